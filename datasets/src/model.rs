@@ -1,0 +1,352 @@
+//! The run-log data model: one [`Run`] is one experiment trial.
+//!
+//! Units are SI throughout: seconds, metres, radians, metres per second.
+//! Positions are in the *arena frame*: origin at the arena's upwind-left
+//! corner seen from above, x along the tunnel (the wind blows towards +x in
+//! the lab's convention), y across it, angles counter-clockwise from +x.
+//! Times in the series are seconds since [`RunMetadata::start_time`].
+
+use std::collections::BTreeMap;
+
+use chrono::{DateTime, Utc};
+use serde::{Deserialize, Serialize};
+
+use crate::float;
+
+/// Everything known about a run besides its time series.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunMetadata {
+    /// Unique within a dataset; also the file stem of the run's MCAP file.
+    pub run_id: String,
+    /// The campaign (a series of experiments) the run belongs to.
+    pub campaign: String,
+    /// The configuration label runs are grouped by (for example `A`..`G` in
+    /// the thesis's Table 3.1).
+    pub configuration: String,
+    /// Name of the plume-tracking algorithm (for example `casting`).
+    pub algorithm: String,
+    /// Algorithm parameters by name. Numbers are SI (a `beta` angle in
+    /// radians, a `d_lost` distance in metres) unless the name says otherwise.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, ParameterValue>,
+    pub arena: Arena,
+    pub source: Source,
+    pub wind: Wind,
+    /// The robots that took part, by id (the `robot` field of every sample).
+    pub robots: Vec<u32>,
+    /// Wall-clock start of the run; every sample's `t` counts from here.
+    pub start_time: DateTime<Utc>,
+    /// Length of the run in seconds from `start_time` to the end of recording.
+    #[serde(with = "float::finite_or_tagged")]
+    pub duration_s: f64,
+    pub outcome: Outcome,
+    /// What produced the run: a simulation seed or the hardware used.
+    pub provenance: Provenance,
+    #[serde(default)]
+    pub notes: String,
+}
+
+/// An algorithm parameter: a number, a flag or a text label.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ParameterValue {
+    Number(#[serde(with = "float::finite_or_tagged")] f64),
+    Flag(bool),
+    Text(String),
+}
+
+/// Usable floor of the arena, in metres: x in `[0, length_m]`, y in `[0, width_m]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Arena {
+    #[serde(with = "float::finite_or_tagged")]
+    pub length_m: f64,
+    #[serde(with = "float::finite_or_tagged")]
+    pub width_m: f64,
+}
+
+impl Arena {
+    /// The simulated arena of the thesis: 16 m x 4 m.
+    pub const THESIS: Arena = Arena { length_m: 16.0, width_m: 4.0 };
+
+    pub fn contains(&self, x: f64, y: f64, margin_m: f64) -> bool {
+        x >= -margin_m && x <= self.length_m + margin_m && y >= -margin_m && y <= self.width_m + margin_m
+    }
+}
+
+/// The odor source: a disc on the floor. Reaching it ends a run as a success.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Source {
+    #[serde(with = "float::finite_or_tagged")]
+    pub x: f64,
+    #[serde(with = "float::finite_or_tagged")]
+    pub y: f64,
+    #[serde(with = "float::finite_or_tagged")]
+    pub radius_m: f64,
+}
+
+/// The tunnel's mean wind.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Wind {
+    #[serde(with = "float::finite_or_tagged")]
+    pub speed_m_s: f64,
+    /// Direction the air moves towards, radians counter-clockwise from +x
+    /// (0 for the lab's tunnel).
+    #[serde(with = "float::finite_or_tagged")]
+    pub direction_rad: f64,
+}
+
+/// How the run ended.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Outcome {
+    pub kind: OutcomeKind,
+    /// Why, in words (`reached source`, `touched wall`, `gave up`, `time limit`, ...).
+    #[serde(default)]
+    pub reason: String,
+    /// When the outcome was decided, seconds from start; `None` if unknown.
+    #[serde(default, with = "float::option_finite_or_tagged")]
+    pub time_s: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OutcomeKind {
+    /// A robot reached the source area.
+    Success,
+    /// The robots gave up, touched a wall, or ran out of time.
+    Failure,
+    /// The run was stopped or its recording was cut (not a result of the algorithm).
+    Aborted,
+}
+
+impl OutcomeKind {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            OutcomeKind::Success => "success",
+            OutcomeKind::Failure => "failure",
+            OutcomeKind::Aborted => "aborted",
+        }
+    }
+
+    pub fn parse(text: &str) -> Option<Self> {
+        match text {
+            "success" => Some(OutcomeKind::Success),
+            "failure" => Some(OutcomeKind::Failure),
+            "aborted" => Some(OutcomeKind::Aborted),
+            _ => None,
+        }
+    }
+}
+
+impl Outcome {
+    /// The outcome stored when recording starts: if the file is cut before
+    /// the final metadata is written, this is what a reader sees.
+    pub fn unfinished() -> Self {
+        Outcome { kind: OutcomeKind::Aborted, reason: "recording did not finish".into(), time_s: None }
+    }
+}
+
+/// What produced the run.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Provenance {
+    /// Seed of a simulated run (replaying it with this seed gives the same run).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+    /// Description of the hardware of a real run (robots, cameras, tunnel settings).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hardware: Option<String>,
+}
+
+/// Where a pose came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PoseOrigin {
+    Camera,
+    Odometry,
+    Simulation,
+}
+
+impl PoseOrigin {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            PoseOrigin::Camera => "camera",
+            PoseOrigin::Odometry => "odometry",
+            PoseOrigin::Simulation => "simulation",
+        }
+    }
+
+    pub fn parse(text: &str) -> Option<Self> {
+        match text {
+            "camera" => Some(PoseOrigin::Camera),
+            "odometry" => Some(PoseOrigin::Odometry),
+            "simulation" => Some(PoseOrigin::Simulation),
+            _ => None,
+        }
+    }
+}
+
+/// A robot's position and heading at time `t`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Pose {
+    /// Seconds since the run's start.
+    #[serde(with = "float::finite_or_tagged")]
+    pub t: f64,
+    pub robot: u32,
+    /// Metres, arena frame.
+    #[serde(with = "float::finite_or_tagged")]
+    pub x: f64,
+    #[serde(with = "float::finite_or_tagged")]
+    pub y: f64,
+    /// Radians counter-clockwise from +x.
+    #[serde(with = "float::finite_or_tagged")]
+    pub heading: f64,
+    pub origin: PoseOrigin,
+    /// Tracker quality in [0, 1] (blob match score), when known.
+    #[serde(default, skip_serializing_if = "Option::is_none", with = "float::option_finite_or_tagged")]
+    pub quality: Option<f64>,
+}
+
+/// A raw odor-sensor reading (sensor units, for example the MiCS-5521's ADC value).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct OdorReading {
+    #[serde(with = "float::finite_or_tagged")]
+    pub t: f64,
+    pub robot: u32,
+    #[serde(with = "float::finite_or_tagged")]
+    pub value: f64,
+}
+
+/// A wind-direction estimate from a robot's wind sensor.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WindReading {
+    #[serde(with = "float::finite_or_tagged")]
+    pub t: f64,
+    pub robot: u32,
+    /// Direction the wind comes from, radians counter-clockwise from the
+    /// robot's forward axis (robot frame).
+    #[serde(with = "float::finite_or_tagged")]
+    pub angle: f64,
+    /// The estimator's confidence (the board's L_best; larger is better).
+    #[serde(with = "float::finite_or_tagged")]
+    pub confidence: f64,
+    /// The six thermistor values s_1..s_6, when the board sent them.
+    #[serde(default, skip_serializing_if = "Option::is_none", with = "float::option_array6")]
+    pub raw: Option<[f64; 6]>,
+}
+
+/// Direction of a device sentence, seen from the computer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Direction {
+    /// Received from the device.
+    In,
+    /// Sent to the device.
+    Out,
+}
+
+impl Direction {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Direction::In => "in",
+            Direction::Out => "out",
+        }
+    }
+
+    pub fn parse(text: &str) -> Option<Self> {
+        match text {
+            "in" => Some(Direction::In),
+            "out" => Some(Direction::Out),
+            _ => None,
+        }
+    }
+}
+
+/// One sentence exchanged with a lab device (trigger box, pump).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DeviceEvent {
+    #[serde(with = "float::finite_or_tagged")]
+    pub t: f64,
+    /// Device name (`trigger-box`, `pump`, ...).
+    pub device: String,
+    pub direction: Direction,
+    /// The sentence text as on the wire, without line ending.
+    pub sentence: String,
+}
+
+/// A whole run: metadata and every time series, each sorted by time as recorded.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    pub metadata: RunMetadata,
+    pub poses: Vec<Pose>,
+    pub odor: Vec<OdorReading>,
+    pub wind: Vec<WindReading>,
+    pub device_events: Vec<DeviceEvent>,
+}
+
+impl Run {
+    pub fn new(metadata: RunMetadata) -> Self {
+        Run { metadata, poses: Vec::new(), odor: Vec::new(), wind: Vec::new(), device_events: Vec::new() }
+    }
+
+    /// Number of samples in each stream, in [`Stream::ALL`] order.
+    pub fn sample_counts(&self) -> [(Stream, usize); 4] {
+        [
+            (Stream::Poses, self.poses.len()),
+            (Stream::Odor, self.odor.len()),
+            (Stream::Wind, self.wind.len()),
+            (Stream::DeviceEvents, self.device_events.len()),
+        ]
+    }
+
+    /// Times of one stream's samples, in file order.
+    pub fn times(&self, stream: Stream) -> Vec<f64> {
+        match stream {
+            Stream::Poses => self.poses.iter().map(|s| s.t).collect(),
+            Stream::Odor => self.odor.iter().map(|s| s.t).collect(),
+            Stream::Wind => self.wind.iter().map(|s| s.t).collect(),
+            Stream::DeviceEvents => self.device_events.iter().map(|s| s.t).collect(),
+        }
+    }
+}
+
+/// The four time series of a run. The name is the MCAP topic (with a leading
+/// `/`) and the export table name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stream {
+    Poses,
+    Odor,
+    Wind,
+    DeviceEvents,
+}
+
+impl Stream {
+    pub const ALL: [Stream; 4] = [Stream::Poses, Stream::Odor, Stream::Wind, Stream::DeviceEvents];
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            Stream::Poses => "poses",
+            Stream::Odor => "odor",
+            Stream::Wind => "wind",
+            Stream::DeviceEvents => "device_events",
+        }
+    }
+
+    pub fn topic(&self) -> &'static str {
+        match self {
+            Stream::Poses => "/poses",
+            Stream::Odor => "/odor",
+            Stream::Wind => "/wind",
+            Stream::DeviceEvents => "/device_events",
+        }
+    }
+
+    pub fn from_topic(topic: &str) -> Option<Self> {
+        Stream::ALL.into_iter().find(|s| s.topic() == topic)
+    }
+}
+
+impl std::fmt::Display for Stream {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}

@@ -1,0 +1,31 @@
+//! One run, one MCAP file.
+//!
+//! Layout (readable by any MCAP tool, for example `mcap info` or Foxglove):
+//! - profile empty, library `plumelab`;
+//! - one channel per stream (`/poses`, `/odor`, `/wind`, `/device_events`),
+//!   message encoding `json`, schema encoding `jsonschema`
+//!   (see [`schema`]); one message per sample, its log time the run's start
+//!   plus the sample's `t`;
+//! - zstd-compressed chunks, closed at least every second while recording
+//!   so that a crash loses at most the last second;
+//! - run metadata in metadata records named [`METADATA_NAME`], written once
+//!   when recording starts (outcome: aborted, "recording did not finish") and
+//!   again by [`RunWriter::finish`]; the last one in the file is the
+//!   authoritative one. Its key `json` holds [`RunMetadata`] as JSON; the
+//!   other keys repeat a few fields for people browsing with MCAP tools.
+//!
+//! [`RunMetadata`]: crate::model::RunMetadata
+
+pub mod read;
+pub mod schema;
+pub mod write;
+
+pub use read::{read_run, read_run_bytes, Damage, ReadMode, RunFile, RunReadError};
+pub use write::{write_run, RunWriteError, RunWriter, WriterOptions};
+
+/// Name of the metadata record that holds a run's metadata.
+pub const METADATA_NAME: &str = "plumelab.run";
+/// Version of the layout above, stored under the metadata key `format`.
+pub const FORMAT: &str = "plumelab.run/1";
+/// File extension of run files.
+pub const EXTENSION: &str = "mcap";

@@ -1,0 +1,133 @@
+//! Long-format tables of a dataset, for pandas, DuckDB, Spark and polars.
+//!
+//! An export folder holds one table per stream plus the `runs` table:
+//!
+//! | table | columns |
+//! |---|---|
+//! | `runs` | run_id, campaign, configuration, algorithm, outcome, success, outcome_reason, outcome_time_s, source_x, source_y, source_radius, arena_length_m, arena_width_m, wind_speed_m_s, wind_direction_rad, robots, start_time, duration_s, seed, hardware, notes, parameters_json, then `param_<name>` per algorithm parameter |
+//! | `poses` | run_id, configuration, robot, t, x, y, heading, origin, quality |
+//! | `odor` | run_id, configuration, robot, t, value |
+//! | `wind` | run_id, configuration, robot, t, angle, confidence, raw_1 .. raw_6 |
+//! | `device_events` | run_id, configuration, t, device, direction, sentence |
+//!
+//! `t` is seconds from the run's start, positions metres in the arena frame,
+//! angles radians (see [`crate::model`]). `robots` is the run's robot ids
+//! separated by `;`. `parameters_json` holds the exact parameter map, so
+//! that a round trip through the tables loses nothing; the `param_` columns
+//! are there for querying (numbers as Float64, flags as Boolean, anything
+//! mixed as text).
+//!
+//! Parquet: `TABLE/configuration=VALUE/part-0.parquet` (Hive partitioning;
+//! the configuration column lives in the folder name, percent-encoded),
+//! zstd-compressed. CSV: `TABLE.csv`, with the configuration as a column.
+//! A manifest `plumelab-tables.json` names the format version.
+
+mod export;
+mod import;
+
+use std::path::PathBuf;
+
+pub use export::{export_runs, ExportSummary, TableExporter};
+pub use import::{read_parquet_tables, looks_like_tables};
+
+use crate::model::Stream;
+
+/// The manifest file of an export folder.
+pub const MANIFEST: &str = "plumelab-tables.json";
+/// Format version written into the manifest.
+pub const FORMAT: &str = "plumelab.tables/1";
+/// The Hive partition column.
+pub const PARTITION_COLUMN: &str = "configuration";
+/// Name of the runs table.
+pub const RUNS_TABLE: &str = "runs";
+
+/// Table names in export order.
+pub fn table_names() -> [&'static str; 5] {
+    [RUNS_TABLE, Stream::Poses.name(), Stream::Odor.name(), Stream::Wind.name(), Stream::DeviceEvents.name()]
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TableFormat {
+    Parquet,
+    Csv,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum TablesError {
+    #[error("cannot write {path}: {source}")]
+    Write { path: PathBuf, source: std::io::Error },
+    #[error("cannot read {path}: {source}")]
+    Read { path: PathBuf, source: std::io::Error },
+    #[error("{path}: {message}")]
+    Polars { path: PathBuf, message: String },
+    #[error("{path} is not a plumelab table export: {reason}")]
+    NotAnExport { path: PathBuf, reason: String },
+    #[error("{path}: column '{column}' is missing")]
+    MissingColumn { path: PathBuf, column: String },
+    #[error("{path}: column '{column}' has type {found}, expected {expected}")]
+    ColumnType { path: PathBuf, column: String, found: String, expected: &'static str },
+    #[error("{path}: row {row}, column '{column}': {reason}")]
+    BadValue { path: PathBuf, row: usize, column: String, reason: String },
+    #[error("{path}: row {row} belongs to run '{run_id}', which is not in the runs table")]
+    UnknownRun { path: PathBuf, row: usize, run_id: String },
+}
+
+/// Percent-encodes a partition value the way Hive, pyarrow and DuckDB read
+/// it back: everything but ASCII letters, digits and `-_.` is `%XX`.
+pub fn escape_partition_value(value: &str) -> String {
+    if value.is_empty() {
+        return "__HIVE_DEFAULT_PARTITION__".to_string();
+    }
+    let mut out = String::with_capacity(value.len());
+    for b in value.bytes() {
+        if b.is_ascii_alphanumeric() || matches!(b, b'-' | b'_' | b'.') {
+            out.push(b as char);
+        } else {
+            out.push_str(&format!("%{b:02X}"));
+        }
+    }
+    out
+}
+
+/// Inverse of [`escape_partition_value`]; `None` for malformed escapes.
+pub fn unescape_partition_value(text: &str) -> Option<String> {
+    if text == "__HIVE_DEFAULT_PARTITION__" {
+        return Some(String::new());
+    }
+    let bytes = text.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' {
+            let hex = text.get(i + 1..i + 3)?;
+            out.push(u8::from_str_radix(hex, 16).ok()?);
+            i += 3;
+        } else {
+            out.push(bytes[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8(out).ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn escaping_matches_hive_examples() {
+        assert_eq!(escape_partition_value("A"), "A");
+        assert_eq!(escape_partition_value("beta=10 deg/2"), "beta%3D10%20deg%2F2");
+        assert_eq!(escape_partition_value(""), "__HIVE_DEFAULT_PARTITION__");
+    }
+
+    proptest! {
+        #[test]
+        fn partition_values_round_trip(value in ".*") {
+            let escaped = escape_partition_value(&value);
+            prop_assert!(escaped.bytes().all(|b| b.is_ascii_alphanumeric() || b"-_.%".contains(&b)));
+            prop_assert_eq!(unescape_partition_value(&escaped), Some(value));
+        }
+    }
+}

@@ -1,0 +1,453 @@
+//! `plumelab datasets ...`
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{bail, Context};
+use clap::{Args, Subcommand, ValueEnum};
+use datasets::import::{NmeaLayout, SwisTrackOptions};
+use datasets::inspect::{self, Limits, Severity};
+use datasets::runlog::{self, ReadMode, WriterOptions};
+use datasets::tables::{self, TableFormat};
+use datasets::{Arena, Dataset, Outcome, OutcomeKind, Source};
+use serde::Serialize;
+
+use crate::output::Output;
+
+#[derive(Debug, Subcommand)]
+pub enum DatasetsCommand {
+    /// Show runs, robots, durations, sample counts and rates per stream.
+    Info(InfoArgs),
+    /// Check schema and physical sanity; exit code 1 when any error is found.
+    Validate(ValidateArgs),
+    /// Write a dataset as Parquet (Hive-partitioned by configuration), CSV, or MCAP run files.
+    Export(ExportArgs),
+    /// Convert legacy recordings into run files.
+    #[command(subcommand)]
+    Import(ImportCommand),
+    /// Write a clean run file from a damaged or unfinished one (a crash mid-recording).
+    Recover(RecoverArgs),
+}
+
+/// DATASET is a run file (.mcap), a folder of run files (searched recursively),
+/// or a folder written by `datasets export --format parquet`.
+#[derive(Debug, Args)]
+pub struct InfoArgs {
+    pub dataset: PathBuf,
+    /// List every run, not only the totals.
+    #[arg(long)]
+    pub runs: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct ValidateArgs {
+    /// A run file, a folder of run files, or an exported Parquet folder.
+    pub dataset: PathBuf,
+    /// Fastest plausible robot speed, m/s; faster moves are reported as jumps.
+    #[arg(long, default_value_t = Limits::default().max_speed_m_s)]
+    pub max_speed: f64,
+    /// Position noise allowed on top of the speed limit, metres.
+    #[arg(long, default_value_t = Limits::default().jump_tolerance_m)]
+    pub jump_tolerance: f64,
+    /// How far outside the arena a pose may lie, metres.
+    #[arg(long, default_value_t = Limits::default().arena_margin_m)]
+    pub arena_margin: f64,
+    /// Findings listed per check and run (the rest are counted).
+    #[arg(long, default_value_t = Limits::default().max_findings_per_check)]
+    pub max_findings: usize,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum ExportFormat {
+    /// Parquet tables, TABLE/configuration=VALUE/part-0.parquet.
+    Parquet,
+    /// One CSV file per table.
+    Csv,
+    /// One MCAP run file per run (for example from exported Parquet).
+    Mcap,
+}
+
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// A run file, a folder of run files, or an exported Parquet folder.
+    pub dataset: PathBuf,
+    #[arg(long, value_enum)]
+    pub format: ExportFormat,
+    /// Output folder (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum ImportCommand {
+    /// SwisTrack NMEA logs ($FRAMENUMBER / $PARTICLE) or tab-separated particle files, one run per file.
+    Swistrack(SwisTrackArgs),
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum LayoutArg {
+    /// Decide from the first $PARTICLE sentence (8 or 4 fields).
+    Auto,
+    /// $PARTICLE,id,x_img,y_img,x_world,y_world,area,orientation,compactness
+    Current,
+    /// $PARTICLE,id,x,y,alpha
+    Old,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum WorldUnit {
+    M,
+    Cm,
+    Mm,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum AngleUnit {
+    Rad,
+    Deg,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum OutcomeArg {
+    Success,
+    Failure,
+    Aborted,
+}
+
+#[derive(Debug, Args)]
+pub struct SwisTrackArgs {
+    /// SwisTrack files; each becomes one run named after the file.
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// Output folder for the run files.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// $PARTICLE field order of NMEA logs.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub layout: LayoutArg,
+    /// Camera frame rate of NMEA logs, Hz (they carry frame numbers, not times).
+    #[arg(long, default_value_t = 15.0)]
+    pub frame_rate: f64,
+    /// Unit of the world coordinates in the files.
+    #[arg(long, value_enum, default_value = "m")]
+    pub world_unit: WorldUnit,
+    /// Unit of the orientation field.
+    #[arg(long, value_enum, default_value = "rad")]
+    pub orientation_unit: AngleUnit,
+    /// Skip malformed lines (they are listed) instead of stopping at the first.
+    #[arg(long)]
+    pub skip_bad_lines: bool,
+    /// Robot id for particle files whose name has no number.
+    #[arg(long)]
+    pub robot: Option<u32>,
+    #[arg(long, default_value = "swistrack-import")]
+    pub campaign: String,
+    #[arg(long, default_value = "imported")]
+    pub configuration: String,
+    #[arg(long, default_value = "unknown")]
+    pub algorithm: String,
+    /// Arena size LENGTHxWIDTH in metres.
+    #[arg(long, default_value = "18x4", value_parser = parse_arena)]
+    pub arena: Arena,
+    /// Source X,Y,RADIUS in metres, arena frame.
+    #[arg(long, default_value = "1,2,0.12", value_parser = parse_source)]
+    pub source: Source,
+    /// Outcome to record (SwisTrack files do not say); default: aborted, "not recorded".
+    #[arg(long, value_enum)]
+    pub outcome: Option<OutcomeArg>,
+}
+
+#[derive(Debug, Args)]
+pub struct RecoverArgs {
+    /// The damaged run file.
+    pub input: PathBuf,
+    /// Where to write the clean run file.
+    pub output: PathBuf,
+}
+
+fn parse_arena(text: &str) -> Result<Arena, String> {
+    let (l, w) = text.split_once(['x', 'X']).ok_or("expected LENGTHxWIDTH, for example 16x4")?;
+    let num = |s: &str| s.trim().parse::<f64>().map_err(|_| format!("'{s}' is not a number"));
+    Ok(Arena { length_m: num(l)?, width_m: num(w)? })
+}
+
+fn parse_source(text: &str) -> Result<Source, String> {
+    let parts: Vec<&str> = text.split(',').collect();
+    let [x, y, r] = parts[..] else { return Err("expected X,Y,RADIUS, for example 1,2,0.12".into()) };
+    let num = |s: &str| s.trim().parse::<f64>().map_err(|_| format!("'{s}' is not a number"));
+    Ok(Source { x: num(x)?, y: num(y)?, radius_m: num(r)? })
+}
+
+pub fn run(cmd: DatasetsCommand, out: &Output) -> anyhow::Result<ExitCode> {
+    match cmd {
+        DatasetsCommand::Info(a) => info(a, out),
+        DatasetsCommand::Validate(a) => validate(a, out),
+        DatasetsCommand::Export(a) => export(a, out),
+        DatasetsCommand::Import(ImportCommand::Swistrack(a)) => import_swistrack(a, out),
+        DatasetsCommand::Recover(a) => recover(a, out),
+    }
+}
+
+fn info(args: InfoArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    let dataset = Dataset::open(&args.dataset)?;
+    let bar = out.progress(dataset.file_count().map(|n| n as u64), "reading");
+    let mut runs = vec![];
+    for loaded in dataset.load(ReadMode::Strict) {
+        bar.inc(1);
+        runs.push(inspect::run_info(&loaded?));
+    }
+    bar.finish_and_clear();
+    let info = inspect::dataset_info(dataset.root.clone(), runs);
+    out.result(&info, || print_info(&info, args.runs))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_info(info: &inspect::DatasetInfo, each_run: bool) {
+    println!("{}: {} runs, {:.1} s recorded in all", info.root.display(), info.runs, info.total_duration_s);
+    println!("robots: {:?}", info.robots);
+    for (c, n) in &info.configurations {
+        println!("  configuration {c}: {n} runs");
+    }
+    for (s, n) in &info.samples {
+        println!("  {s}: {n} samples");
+    }
+    if info.damaged_runs > 0 {
+        println!("{} runs are damaged or unfinished (see `datasets validate`)", info.damaged_runs);
+    }
+    if each_run {
+        for r in &info.run_info {
+            let streams: Vec<String> = r
+                .streams
+                .iter()
+                .map(|s| match s.rate_hz {
+                    Some(hz) => format!("{} {} ({hz:.1} Hz)", s.stream, s.samples),
+                    None => format!("{} {}", s.stream, s.samples),
+                })
+                .collect();
+            println!(
+                "{} [{}] {} {:.1} s robots {:?}: {}{}",
+                r.run_id,
+                r.configuration,
+                r.outcome,
+                r.duration_s,
+                r.robots,
+                streams.join(", "),
+                r.damage.as_ref().map(|d| format!(" DAMAGED: {d}")).unwrap_or_default()
+            );
+        }
+    }
+}
+
+fn validate(args: ValidateArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    let dataset = Dataset::open(&args.dataset)?;
+    let limits = Limits {
+        max_speed_m_s: args.max_speed,
+        jump_tolerance_m: args.jump_tolerance,
+        arena_margin_m: args.arena_margin,
+        max_findings_per_check: args.max_findings,
+    };
+    let bar = out.progress(dataset.file_count().map(|n| n as u64), "validating");
+    let report = inspect::validate_dataset(dataset.load(ReadMode::Strict), limits, || bar.inc(1));
+    bar.finish_and_clear();
+    out.result(&report, || {
+        for f in &report.findings {
+            println!("{f}");
+        }
+        println!("{} runs checked: {} errors, {} warnings", report.runs, report.errors, report.warnings);
+    })?;
+    let has_errors = report.findings.iter().any(|f| f.severity == Severity::Error);
+    Ok(if has_errors { ExitCode::from(1) } else { ExitCode::SUCCESS })
+}
+
+#[derive(Serialize)]
+struct McapExport {
+    out_dir: PathBuf,
+    runs: usize,
+    files: Vec<PathBuf>,
+}
+
+fn export(args: ExportArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    let dataset = Dataset::open(&args.dataset)?;
+    let bar = out.progress(dataset.file_count().map(|n| n as u64), "reading");
+    match args.format {
+        ExportFormat::Mcap => {
+            std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
+            let mut files = vec![];
+            for loaded in dataset.load(ReadMode::Strict) {
+                bar.inc(1);
+                let loaded = loaded?;
+                if let Some(d) = &loaded.damage {
+                    bail!("{}: {d}; recover it first with `plumelab datasets recover`", loaded.source.display());
+                }
+                let path = run_file_path(&args.out, &loaded.run.metadata.run_id)?;
+                runlog::write_run(&path, &loaded.run, WriterOptions::default())?;
+                files.push(path);
+            }
+            bar.finish_and_clear();
+            let summary = McapExport { out_dir: args.out.clone(), runs: files.len(), files };
+            out.result(&summary, || eprintln!("wrote {} run files to {}", summary.runs, summary.out_dir.display()))?;
+        }
+        ExportFormat::Parquet | ExportFormat::Csv => {
+            let format = if matches!(args.format, ExportFormat::Parquet) { TableFormat::Parquet } else { TableFormat::Csv };
+            let mut exporter = tables::TableExporter::new(format);
+            for loaded in dataset.load(ReadMode::Strict) {
+                bar.inc(1);
+                let loaded = loaded?;
+                if let Some(d) = &loaded.damage {
+                    bail!("{}: {d}; recover it first with `plumelab datasets recover`", loaded.source.display());
+                }
+                exporter.add(&loaded.run);
+            }
+            bar.finish_and_clear();
+            let summary = exporter.write(&args.out)?;
+            out.result(&summary, || {
+                eprintln!("wrote {} runs to {}", summary.runs, summary.out_dir.display());
+                for (table, rows) in &summary.rows {
+                    eprintln!("  {table}: {rows} rows");
+                }
+            })?;
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `DIR/RUN_ID.mcap`, refusing run ids that would escape the folder.
+fn run_file_path(dir: &Path, run_id: &str) -> anyhow::Result<PathBuf> {
+    if run_id.is_empty() || run_id.contains(['/', '\\']) || run_id == "." || run_id == ".." {
+        bail!("run id '{run_id}' cannot be used as a file name");
+    }
+    Ok(dir.join(format!("{run_id}.{}", runlog::EXTENSION)))
+}
+
+#[derive(Serialize)]
+struct ImportedFile {
+    input: PathBuf,
+    output: PathBuf,
+    format: &'static str,
+    robots: Vec<u32>,
+    frames: usize,
+    particles: usize,
+    duration_s: f64,
+    skipped_lines: Vec<(usize, String)>,
+    ignored_sentences: std::collections::BTreeMap<String, usize>,
+}
+
+fn import_swistrack(args: SwisTrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    let options = SwisTrackOptions {
+        layout: match args.layout {
+            LayoutArg::Auto => NmeaLayout::Auto,
+            LayoutArg::Current => NmeaLayout::Current,
+            LayoutArg::Old => NmeaLayout::Old,
+        },
+        frame_rate_hz: args.frame_rate,
+        world_unit_m: match args.world_unit {
+            WorldUnit::M => 1.0,
+            WorldUnit::Cm => 0.01,
+            WorldUnit::Mm => 0.001,
+        },
+        orientation_in_degrees: matches!(args.orientation_unit, AngleUnit::Deg),
+        skip_bad_lines: args.skip_bad_lines,
+        robot: args.robot,
+        campaign: args.campaign,
+        configuration: args.configuration,
+        algorithm: args.algorithm,
+        arena: args.arena,
+        source: args.source,
+        outcome: args.outcome.map(|o| match o {
+            OutcomeArg::Success => OutcomeKind::Success,
+            OutcomeArg::Failure => OutcomeKind::Failure,
+            OutcomeArg::Aborted => OutcomeKind::Aborted,
+        }),
+        ..SwisTrackOptions::default()
+    };
+    std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
+    let bar = out.progress(Some(args.files.len() as u64), "importing");
+    let mut imported = vec![];
+    for file in &args.files {
+        bar.inc(1);
+        let report = datasets::import::import_swistrack(file, &options)?;
+        let output = run_file_path(&args.out, &report.run.metadata.run_id)?;
+        runlog::write_run(&output, &report.run, WriterOptions::default())?;
+        imported.push(ImportedFile {
+            input: file.clone(),
+            output,
+            format: report.format,
+            robots: report.run.metadata.robots.clone(),
+            frames: report.frames,
+            particles: report.particles,
+            duration_s: report.run.metadata.duration_s,
+            skipped_lines: report.skipped_lines,
+            ignored_sentences: report.ignored_sentences,
+        });
+    }
+    bar.finish_and_clear();
+    out.result(&imported, || {
+        for i in &imported {
+            eprintln!(
+                "{} -> {}: {} ({} frames, {} particles, robots {:?}, {:.1} s)",
+                i.input.display(),
+                i.output.display(),
+                i.format,
+                i.frames,
+                i.particles,
+                i.robots,
+                i.duration_s
+            );
+            for (line, reason) in &i.skipped_lines {
+                eprintln!("  skipped line {line}: {reason}");
+            }
+            for (name, n) in &i.ignored_sentences {
+                eprintln!("  ignored {n} ${name} sentences");
+            }
+        }
+        eprintln!("arena {:?} and source {:?} were recorded as given (check them)", options.arena, options.source);
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
+
+#[derive(Serialize)]
+struct Recovered {
+    input: PathBuf,
+    output: PathBuf,
+    damage: Option<runlog::Damage>,
+    finished: bool,
+    samples: usize,
+    duration_s: f64,
+    outcome: Outcome,
+}
+
+fn recover(args: RecoverArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    if args.input == args.output {
+        bail!("OUT must differ from IN: recover never overwrites the damaged original");
+    }
+    let mut file = runlog::read_run(&args.input, ReadMode::Salvage)?;
+    if !file.finished {
+        let m = &mut file.run.metadata;
+        if m.outcome == Outcome::unfinished() {
+            m.outcome.reason = format!(
+                "recording cut at t = {:.3} s; recovered by plumelab datasets recover",
+                m.duration_s
+            );
+        }
+    }
+    runlog::write_run(&args.output, &file.run, WriterOptions::default())?;
+    let samples = file.run.sample_counts().iter().map(|(_, n)| n).sum();
+    let report = Recovered {
+        input: args.input,
+        output: args.output,
+        damage: file.damage,
+        finished: file.finished,
+        samples,
+        duration_s: file.run.metadata.duration_s,
+        outcome: file.run.metadata.outcome.clone(),
+    };
+    out.result(&report, || {
+        match &report.damage {
+            Some(d) => eprintln!("{}: {d}", report.input.display()),
+            None if !report.finished => eprintln!("{}: the recording did not finish", report.input.display()),
+            None => eprintln!("{}: no damage found", report.input.display()),
+        }
+        eprintln!("wrote {} ({} samples, {:.3} s)", report.output.display(), report.samples, report.duration_s);
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
