@@ -20,7 +20,7 @@ pub mod read;
 pub mod schema;
 pub mod write;
 
-pub use read::{read_run, read_run_bytes, Damage, ReadMode, RunFile, RunReadError};
+pub use read::{read_run, read_run_bytes, Damage, DamageKind, ReadMode, RunFile, RunReadError};
 pub use write::{write_run, RunWriteError, RunWriter, WriterOptions};
 
 /// Name of the metadata record that holds a run's metadata.

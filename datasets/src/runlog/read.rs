@@ -243,8 +243,16 @@ impl ReadState {
             match parsed {
                 Record::Chunk { header, data } => self.read_chunk(&record, &header, &data)?,
                 Record::DataEnd(_) => {
-                    // The summary after this point only indexes what we already read.
+                    // The summary after this point only indexes what we
+                    // already read; it only matters whether it is whole.
                     self.data_end_seen = true;
+                    if bytes.len() < 2 * base || !bytes.ends_with(mcap::MAGIC) {
+                        return Err((
+                            DamageKind::Truncated,
+                            (base + pos) as u64,
+                            "the summary section after the data is cut (all samples are intact; tools that need the index may fail)".into(),
+                        ));
+                    }
                     return Ok(());
                 }
                 other => self.take(other, record.offset)?,

@@ -49,6 +49,9 @@ fn partition_files(root: &Path, table: &str) -> Result<Vec<PartFile>, TablesErro
         files.sort();
         out.extend(files.into_iter().map(|path| PartFile { configuration: configuration.clone(), path }));
     }
+    // Configuration order, as the exporter writes them (escaping changes the
+    // order of folder names).
+    out.sort_by(|a, b| (&a.configuration, &a.path).cmp(&(&b.configuration, &b.path)));
     Ok(out)
 }
 

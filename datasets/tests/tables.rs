@@ -1,0 +1,108 @@
+//! Export to Parquet and CSV, and back.
+
+mod common;
+
+use datasets::synthetic::SyntheticCampaign;
+use datasets::tables::{self, TableFormat, TablesError};
+use datasets::*;
+use proptest::prelude::*;
+
+fn sorted(mut runs: Vec<Run>) -> Vec<Run> {
+    // Reading back goes partition by partition (configuration order), then row order.
+    runs.sort_by(|a, b| a.metadata.configuration.cmp(&b.metadata.configuration));
+    runs
+}
+
+#[test]
+fn parquet_round_trip_is_exact_for_a_campaign() {
+    let dir = tempfile::tempdir().unwrap();
+    let runs: Vec<Run> = SyntheticCampaign::demo().runs().collect();
+    let summary = tables::export_runs(&runs, TableFormat::Parquet, dir.path()).unwrap();
+    assert_eq!(summary.runs, 30);
+    assert_eq!(summary.rows["poses"], runs.iter().map(|r| r.poses.len()).sum::<usize>());
+    for table in tables::table_names() {
+        for c in ["zigzag-20", "zigzag-35", "zigzag-50"] {
+            assert!(dir.path().join(table).join(format!("configuration={c}")).join("part-0.parquet").is_file());
+        }
+    }
+    let back = tables::read_parquet_tables(dir.path()).unwrap();
+    assert_eq!(back, sorted(runs));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+    #[test]
+    fn any_runs_round_trip_through_parquet(runs in proptest::collection::vec(common::run(), 1..4)) {
+        // Run ids must be unique within a dataset.
+        let runs: Vec<Run> = runs.into_iter().enumerate().map(|(i, mut r)| { r.metadata.run_id = format!("r{i}"); r }).collect();
+        let dir = tempfile::tempdir().unwrap();
+        tables::export_runs(&runs, TableFormat::Parquet, dir.path()).unwrap();
+        let back = tables::read_parquet_tables(dir.path()).unwrap();
+        let expected = sorted(runs);
+        prop_assert_eq!(back.len(), expected.len());
+        for (a, b) in expected.iter().zip(&back) {
+            prop_assert!(common::same(a, b), "{:?}\n{:?}", a, b);
+        }
+    }
+}
+
+#[test]
+fn csv_tables_have_the_documented_columns() {
+    let dir = tempfile::tempdir().unwrap();
+    let runs: Vec<Run> = SyntheticCampaign::demo().runs().take(3).collect();
+    tables::export_runs(&runs, TableFormat::Csv, dir.path()).unwrap();
+    let header = |t: &str| {
+        let text = std::fs::read_to_string(dir.path().join(format!("{t}.csv"))).unwrap();
+        text.lines().next().unwrap().split(',').map(str::to_string).collect::<Vec<_>>()
+    };
+    let has = |t: &str, cols: &[&str]| {
+        let h = header(t);
+        for c in cols {
+            assert!(h.iter().any(|x| x == c), "{t}.csv lacks {c}: {h:?}");
+        }
+    };
+    has("runs", &["run_id", "campaign", "configuration", "algorithm", "outcome", "success", "source_x", "source_y", "source_radius", "start_time", "duration_s", "param_zigzag"]);
+    has("poses", &["run_id", "robot", "t", "x", "y", "heading", "origin"]);
+    has("odor", &["run_id", "robot", "t", "value"]);
+    has("wind", &["run_id", "robot", "t", "angle", "confidence"]);
+    has("device_events", &["run_id", "t", "device", "direction", "sentence"]);
+    let poses = std::fs::read_to_string(dir.path().join("poses.csv")).unwrap();
+    assert_eq!(poses.lines().count() - 1, runs.iter().map(|r| r.poses.len()).sum::<usize>());
+}
+
+#[test]
+fn mixed_parameter_types_become_text_columns_and_still_round_trip() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut runs: Vec<Run> = SyntheticCampaign::demo().runs().take(2).collect();
+    runs[0].metadata.parameters.insert("mode".into(), ParameterValue::Number(2.0));
+    runs[1].metadata.parameters.insert("mode".into(), ParameterValue::Text("fast".into()));
+    tables::export_runs(&runs, TableFormat::Parquet, dir.path()).unwrap();
+    assert_eq!(tables::read_parquet_tables(dir.path()).unwrap(), sorted(runs));
+}
+
+#[test]
+fn missing_or_mistyped_columns_are_named() {
+    use polars::prelude::*;
+    let dir = tempfile::tempdir().unwrap();
+    let runs: Vec<Run> = SyntheticCampaign::demo().runs().take(1).collect();
+    tables::export_runs(&runs, TableFormat::Parquet, dir.path()).unwrap();
+    let path = dir.path().join("poses/configuration=zigzag-20/part-0.parquet");
+    let df = ParquetReader::new(std::fs::File::open(&path).unwrap()).finish().unwrap();
+    let mut without = df.drop("heading").unwrap();
+    ParquetWriter::new(std::fs::File::create(&path).unwrap()).finish(&mut without).unwrap();
+    let err = tables::read_parquet_tables(dir.path()).unwrap_err();
+    assert!(matches!(&err, TablesError::MissingColumn { column, .. } if column == "heading"), "{err}");
+    assert!(err.to_string().contains("part-0.parquet"), "{err}");
+
+    let mut mistyped = df.clone();
+    mistyped.with_column(Column::new("robot".into(), vec!["one"; df.height()])).unwrap();
+    ParquetWriter::new(std::fs::File::create(&path).unwrap()).finish(&mut mistyped).unwrap();
+    let err = tables::read_parquet_tables(dir.path()).unwrap_err();
+    assert!(matches!(&err, TablesError::ColumnType { column, .. } if column == "robot"), "{err}");
+}
+
+#[test]
+fn an_empty_folder_is_not_an_export() {
+    let dir = tempfile::tempdir().unwrap();
+    assert!(matches!(tables::read_parquet_tables(dir.path()), Err(TablesError::NotAnExport { .. })));
+}
