@@ -17,7 +17,12 @@ use clap::{Parser, Subcommand};
 /// (for example `datasets validate`), 2 the command could not do its work
 /// (bad arguments, unreadable input).
 #[derive(Debug, Parser)]
-#[command(name = "plumelab", version, propagate_version = true, max_term_width = 100)]
+#[command(
+    name = "plumelab",
+    version,
+    propagate_version = true,
+    max_term_width = 100
+)]
 struct Cli {
     /// Print the result as JSON on stdout.
     #[arg(long, global = true)]

@@ -26,10 +26,16 @@ pub struct Dataset {
 pub enum DatasetError {
     #[error("{path} does not exist")]
     NotFound { path: PathBuf },
-    #[error("{path} holds no run files (*.{}) and no exported tables", runlog::EXTENSION)]
+    #[error(
+        "{path} holds no run files (*.{}) and no exported tables",
+        runlog::EXTENSION
+    )]
     Empty { path: PathBuf },
     #[error("cannot list {path}: {source}")]
-    List { path: PathBuf, source: std::io::Error },
+    List {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error(transparent)]
     Run(#[from] RunReadError),
     #[error(transparent)]
@@ -64,7 +70,10 @@ impl Dataset {
             }
             DatasetKind::RunFiles(files)
         };
-        Ok(Dataset { root: path.to_path_buf(), kind })
+        Ok(Dataset {
+            root: path.to_path_buf(),
+            kind,
+        })
     }
 
     /// Number of run files, or `None` for tables (known once read).
@@ -78,15 +87,28 @@ impl Dataset {
     /// Loads every run, one at a time for run files. A damaged run file
     /// yields its readable part with a damage report (in `Strict` mode a
     /// corrupt one yields an error and the next files still load).
-    pub fn load(&self, mode: ReadMode) -> Box<dyn Iterator<Item = Result<LoadedRun, DatasetError>> + '_> {
+    pub fn load(
+        &self,
+        mode: ReadMode,
+    ) -> Box<dyn Iterator<Item = Result<LoadedRun, DatasetError>> + '_> {
         match &self.kind {
             DatasetKind::RunFiles(files) => Box::new(files.iter().map(move |path| {
                 let file = runlog::read_run(path, mode)?;
-                Ok(LoadedRun { source: file.path, run: file.run, damage: file.damage, finished: file.finished })
+                Ok(LoadedRun {
+                    source: file.path,
+                    run: file.run,
+                    damage: file.damage,
+                    finished: file.finished,
+                })
             })),
             DatasetKind::Tables(root) => match tables::read_parquet_tables(root) {
                 Ok(runs) => Box::new(runs.into_iter().map(move |run| {
-                    Ok(LoadedRun { source: root.clone(), run, damage: None, finished: true })
+                    Ok(LoadedRun {
+                        source: root.clone(),
+                        run,
+                        damage: None,
+                        finished: true,
+                    })
                 })),
                 Err(e) => Box::new(std::iter::once(Err(e.into()))),
             },
@@ -94,13 +116,18 @@ impl Dataset {
     }
 
     /// Every run, stopping at nothing: errors are items of the iterator.
-    pub fn runs(&self) -> Result<impl Iterator<Item = Result<Run, DatasetError>> + '_, DatasetError> {
+    pub fn runs(
+        &self,
+    ) -> Result<impl Iterator<Item = Result<Run, DatasetError>> + '_, DatasetError> {
         Ok(self.load(ReadMode::Strict).map(|r| r.map(|l| l.run)))
     }
 }
 
 fn collect_run_files(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), DatasetError> {
-    let list_err = |source| DatasetError::List { path: dir.into(), source };
+    let list_err = |source| DatasetError::List {
+        path: dir.into(),
+        source,
+    };
     for entry in std::fs::read_dir(dir).map_err(list_err)? {
         let path = entry.map_err(list_err)?.path();
         if path.is_dir() {

@@ -37,6 +37,6 @@ pub mod tables;
 
 pub use dataset::{Dataset, DatasetError};
 pub use model::{
-    Arena, DeviceEvent, Direction, OdorReading, Outcome, OutcomeKind, ParameterValue, Pose, PoseOrigin, Provenance,
-    Run, RunMetadata, Source, Stream, Wind, WindReading,
+    Arena, DeviceEvent, Direction, OdorReading, Outcome, OutcomeKind, ParameterValue, Pose,
+    PoseOrigin, Provenance, Run, RunMetadata, Source, Stream, Wind, WindReading,
 };

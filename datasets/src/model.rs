@@ -66,10 +66,16 @@ pub struct Arena {
 
 impl Arena {
     /// The simulated arena of the thesis: 16 m x 4 m.
-    pub const THESIS: Arena = Arena { length_m: 16.0, width_m: 4.0 };
+    pub const THESIS: Arena = Arena {
+        length_m: 16.0,
+        width_m: 4.0,
+    };
 
     pub fn contains(&self, x: f64, y: f64, margin_m: f64) -> bool {
-        x >= -margin_m && x <= self.length_m + margin_m && y >= -margin_m && y <= self.width_m + margin_m
+        x >= -margin_m
+            && x <= self.length_m + margin_m
+            && y >= -margin_m
+            && y <= self.width_m + margin_m
     }
 }
 
@@ -141,7 +147,11 @@ impl Outcome {
     /// The outcome stored when recording starts: if the file is cut before
     /// the final metadata is written, this is what a reader sees.
     pub fn unfinished() -> Self {
-        Outcome { kind: OutcomeKind::Aborted, reason: "recording did not finish".into(), time_s: None }
+        Outcome {
+            kind: OutcomeKind::Aborted,
+            reason: "recording did not finish".into(),
+            time_s: None,
+        }
     }
 }
 
@@ -201,7 +211,11 @@ pub struct Pose {
     pub heading: f64,
     pub origin: PoseOrigin,
     /// Tracker quality in [0, 1] (blob match score), when known.
-    #[serde(default, skip_serializing_if = "Option::is_none", with = "float::option_finite_or_tagged")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        with = "float::option_finite_or_tagged"
+    )]
     pub quality: Option<f64>,
 }
 
@@ -229,7 +243,11 @@ pub struct WindReading {
     #[serde(with = "float::finite_or_tagged")]
     pub confidence: f64,
     /// The six thermistor values s_1..s_6, when the board sent them.
-    #[serde(default, skip_serializing_if = "Option::is_none", with = "float::option_array6")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        with = "float::option_array6"
+    )]
     pub raw: Option<[f64; 6]>,
 }
 
@@ -284,7 +302,13 @@ pub struct Run {
 
 impl Run {
     pub fn new(metadata: RunMetadata) -> Self {
-        Run { metadata, poses: Vec::new(), odor: Vec::new(), wind: Vec::new(), device_events: Vec::new() }
+        Run {
+            metadata,
+            poses: Vec::new(),
+            odor: Vec::new(),
+            wind: Vec::new(),
+            device_events: Vec::new(),
+        }
     }
 
     /// Number of samples in each stream, in [`Stream::ALL`] order.
@@ -320,7 +344,12 @@ pub enum Stream {
 }
 
 impl Stream {
-    pub const ALL: [Stream; 4] = [Stream::Poses, Stream::Odor, Stream::Wind, Stream::DeviceEvents];
+    pub const ALL: [Stream; 4] = [
+        Stream::Poses,
+        Stream::Odor,
+        Stream::Wind,
+        Stream::DeviceEvents,
+    ];
 
     pub fn name(&self) -> &'static str {
         match self {

@@ -54,7 +54,11 @@ impl SyntheticCampaign {
         };
         SyntheticCampaign {
             campaign: "synthetic-demo".into(),
-            configurations: vec![cfg("zigzag-20", 20.0, 0.9), cfg("zigzag-35", 35.0, 0.8), cfg("zigzag-50", 50.0, 0.6)],
+            configurations: vec![
+                cfg("zigzag-20", 20.0, 0.9),
+                cfg("zigzag-35", 35.0, 0.8),
+                cfg("zigzag-50", 50.0, 0.6),
+            ],
             runs_per_configuration: 10,
             seed: 2010,
             sample_rate_hz: 10.0,
@@ -67,8 +71,9 @@ impl SyntheticCampaign {
 
     /// Every run of the campaign, configuration by configuration.
     pub fn runs(&self) -> impl Iterator<Item = Run> + '_ {
-        (0..self.configurations.len())
-            .flat_map(move |c| (0..self.runs_per_configuration).map(move |i| synthetic_run(self, c, i)))
+        (0..self.configurations.len()).flat_map(move |c| {
+            (0..self.runs_per_configuration).map(move |i| synthetic_run(self, c, i))
+        })
     }
 }
 
@@ -85,18 +90,37 @@ pub fn synthetic_run(campaign: &SyntheticCampaign, configuration: usize, index: 
         .wrapping_add((configuration as u64) << 32 | index as u64);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let arena = Arena::THESIS;
-    let source = Source { x: 1.0, y: 2.0, radius_m: 0.12 };
+    let source = Source {
+        x: 1.0,
+        y: 2.0,
+        radius_m: 0.12,
+    };
     let succeeds = rng.random::<f64>() < config.success_probability;
-    let gives_up_at_x = if succeeds { f64::NEG_INFINITY } else { rng.random_range(3.0..12.0) };
+    let gives_up_at_x = if succeeds {
+        f64::NEG_INFINITY
+    } else {
+        rng.random_range(3.0..12.0)
+    };
     let jitter = Normal::new(0.0, 0.004).expect("valid sigma");
     let wind_noise = Normal::new(0.0, 0.1).expect("valid sigma");
     let odor_noise = Normal::new(0.0, 3.0).expect("valid sigma");
 
     let mut parameters = BTreeMap::new();
-    parameters.insert("zigzag".to_string(), ParameterValue::Number(config.zigzag_deg.to_radians()));
-    parameters.insert("plume_half_width".to_string(), ParameterValue::Number(PLUME_HALF_WIDTH_M));
+    parameters.insert(
+        "zigzag".to_string(),
+        ParameterValue::Number(config.zigzag_deg.to_radians()),
+    );
+    parameters.insert(
+        "plume_half_width".to_string(),
+        ParameterValue::Number(PLUME_HALF_WIDTH_M),
+    );
     let run_id = format!("{}-{}-{:03}", campaign.campaign, config.label, index);
-    let start_time = Utc.timestamp_opt(1_700_000_000 + (configuration * 10_000 + index * 600) as i64, 0).unwrap();
+    let start_time = Utc
+        .timestamp_opt(
+            1_700_000_000 + (configuration * 10_000 + index * 600) as i64,
+            0,
+        )
+        .unwrap();
     let metadata = RunMetadata {
         run_id,
         campaign: campaign.campaign.clone(),
@@ -105,19 +129,30 @@ pub fn synthetic_run(campaign: &SyntheticCampaign, configuration: usize, index: 
         parameters,
         arena,
         source,
-        wind: Wind { speed_m_s: 1.0, direction_rad: 0.0 },
+        wind: Wind {
+            speed_m_s: 1.0,
+            direction_rad: 0.0,
+        },
         robots: vec![1],
         start_time,
         duration_s: 0.0,
         outcome: Outcome::unfinished(),
-        provenance: Provenance { seed: Some(seed), hardware: None },
+        provenance: Provenance {
+            seed: Some(seed),
+            hardware: None,
+        },
         notes: "synthetic run (datasets::synthetic), not a simulation of the plume".into(),
     };
     let mut run = Run::new(metadata);
     let pump = nmea::Sentence::new("PUMP", ["SET", "1.20"]);
     let ack = nmea::Sentence::new("PUMP", ["OK", "1.20"]);
     for (t, direction, s) in [(0.0, Direction::Out, &pump), (0.02, Direction::In, &ack)] {
-        run.device_events.push(DeviceEvent { t, device: "pump".into(), direction, sentence: s.to_string() });
+        run.device_events.push(DeviceEvent {
+            t,
+            device: "pump".into(),
+            direction,
+            sentence: s.to_string(),
+        });
     }
 
     let dt = 1.0 / campaign.sample_rate_hz;
@@ -139,30 +174,57 @@ pub fn synthetic_run(campaign: &SyntheticCampaign, configuration: usize, index: 
         });
         let lateral = (y - source.y) / PLUME_HALF_WIDTH_M;
         let concentration = 800.0 * (-0.5 * lateral * lateral).exp() / (1.0 + 0.2 * (x - source.x));
-        run.odor.push(OdorReading { t, robot: 1, value: 50.0 + concentration + odor_noise.sample(&mut rng) });
+        run.odor.push(OdorReading {
+            t,
+            robot: 1,
+            value: 50.0 + concentration + odor_noise.sample(&mut rng),
+        });
         if step % 5 == 0 {
             // Wind blows towards +x, so it comes from the arena's pi direction.
-            let (wx, wy): (f64, f64) = (-1.0 + wind_noise.sample(&mut rng), wind_noise.sample(&mut rng));
-            let angle = (wy.atan2(wx) - heading + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+            let (wx, wy): (f64, f64) = (
+                -1.0 + wind_noise.sample(&mut rng),
+                wind_noise.sample(&mut rng),
+            );
+            let angle = (wy.atan2(wx) - heading + std::f64::consts::PI)
+                .rem_euclid(std::f64::consts::TAU)
                 - std::f64::consts::PI;
             let raw = std::array::from_fn(|i| {
                 let tube = i as f64 * std::f64::consts::TAU / 6.0;
                 1.0 + 0.5 * (angle - tube).cos().max(0.0)
             });
-            run.wind.push(WindReading { t, robot: 1, angle, confidence: 0.8, raw: Some(raw) });
+            run.wind.push(WindReading {
+                t,
+                robot: 1,
+                angle,
+                confidence: 0.8,
+                raw: Some(raw),
+            });
         }
         if (x - source.x).hypot(y - source.y) <= source.radius_m {
-            break Outcome { kind: OutcomeKind::Success, reason: "reached source".into(), time_s: Some(t) };
+            break Outcome {
+                kind: OutcomeKind::Success,
+                reason: "reached source".into(),
+                time_s: Some(t),
+            };
         }
         if x <= gives_up_at_x {
-            break Outcome { kind: OutcomeKind::Failure, reason: "gave up".into(), time_s: Some(t) };
+            break Outcome {
+                kind: OutcomeKind::Failure,
+                reason: "gave up".into(),
+                time_s: Some(t),
+            };
         }
         if t >= TIME_LIMIT_S {
-            break Outcome { kind: OutcomeKind::Failure, reason: "time limit".into(), time_s: Some(t) };
+            break Outcome {
+                kind: OutcomeKind::Failure,
+                reason: "time limit".into(),
+                time_s: Some(t),
+            };
         }
         // Zigzag inside the plume, narrowing towards the source so the
         // robot meets the source disc.
-        let half_width = (PLUME_HALF_WIDTH_M * (x - source.x) / 13.5).clamp(0.02, PLUME_HALF_WIDTH_M);
+        let half_width =
+            (PLUME_HALF_WIDTH_M * (x - source.x) / 13.5).clamp(0.02, PLUME_HALF_WIDTH_M);
         if (y - source.y) * side > half_width {
             side = -side;
         }

@@ -5,15 +5,25 @@ mod common;
 use std::io::Cursor;
 use std::time::Duration;
 
-use datasets::runlog::{self, read_run_bytes, DamageKind, ReadMode, RunReadError, RunWriter, WriterOptions};
+use datasets::runlog::{
+    self, read_run_bytes, DamageKind, ReadMode, RunReadError, RunWriter, WriterOptions,
+};
 use datasets::synthetic::{synthetic_run, SyntheticCampaign};
 use datasets::*;
 use proptest::prelude::*;
 
 fn to_bytes(run: &Run, options: WriterOptions) -> Vec<u8> {
-    let mut w = RunWriter::new(Cursor::new(Vec::new()), "<memory>", run.metadata.clone(), options).unwrap();
+    let mut w = RunWriter::new(
+        Cursor::new(Vec::new()),
+        "<memory>",
+        run.metadata.clone(),
+        options,
+    )
+    .unwrap();
     runlog::write::write_samples(&mut w, run).unwrap();
-    w.finish(run.metadata.outcome.clone(), run.metadata.duration_s).unwrap().into_inner()
+    w.finish(run.metadata.outcome.clone(), run.metadata.duration_s)
+        .unwrap()
+        .into_inner()
 }
 
 fn demo_run() -> Run {
@@ -44,7 +54,9 @@ fn standard_mcap_reader_sees_four_json_channels_and_the_metadata() {
         assert_eq!(schema.encoding, "jsonschema");
         assert_eq!(message.channel.message_encoding, "json");
         let _: serde_json::Value = serde_json::from_slice(&message.data).unwrap();
-        *counts.entry(message.channel.topic.clone()).or_insert(0usize) += 1;
+        *counts
+            .entry(message.channel.topic.clone())
+            .or_insert(0usize) += 1;
     }
     assert_eq!(counts["/poses"], run.poses.len());
     assert_eq!(counts["/odor"], run.odor.len());
@@ -53,14 +65,20 @@ fn standard_mcap_reader_sees_four_json_channels_and_the_metadata() {
     let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
     assert_eq!(summary.stats.unwrap().metadata_count, 2);
     // Chunks are zstd-compressed.
-    assert!(summary.chunk_indexes.iter().all(|c| c.compression == "zstd"));
+    assert!(summary
+        .chunk_indexes
+        .iter()
+        .all(|c| c.compression == "zstd"));
 }
 
 #[test]
 fn log_times_increase_through_the_file() {
     let run = demo_run();
     let bytes = to_bytes(&run, WriterOptions::default());
-    let times: Vec<u64> = mcap::MessageStream::new(&bytes).unwrap().map(|m| m.unwrap().log_time).collect();
+    let times: Vec<u64> = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap().log_time)
+        .collect();
     assert!(times.windows(2).all(|w| w[0] <= w[1]));
     let start = run.metadata.start_time.timestamp_nanos_opt().unwrap() as u64;
     assert_eq!(times[0], start);
@@ -81,22 +99,39 @@ proptest! {
 /// returns the bytes and, from the mcap crate's chunk index (an
 /// independent view), each chunk's end offset and the poses up to there.
 fn write_with_flushes(run: &Run, every: usize) -> (Vec<u8>, Vec<(usize, usize, usize)>) {
-    let options = WriterOptions { flush_interval: Duration::from_secs(3600), ..WriterOptions::default() };
-    let mut w = RunWriter::new(Cursor::new(Vec::new()), "<memory>", run.metadata.clone(), options).unwrap();
+    let options = WriterOptions {
+        flush_interval: Duration::from_secs(3600),
+        ..WriterOptions::default()
+    };
+    let mut w = RunWriter::new(
+        Cursor::new(Vec::new()),
+        "<memory>",
+        run.metadata.clone(),
+        options,
+    )
+    .unwrap();
     for (i, p) in run.poses.iter().enumerate() {
         w.write_pose(p).unwrap();
         if (i + 1) % every == 0 {
             w.flush().unwrap();
         }
     }
-    let bytes = w.finish(run.metadata.outcome.clone(), run.metadata.duration_s).unwrap().into_inner();
+    let bytes = w
+        .finish(run.metadata.outcome.clone(), run.metadata.duration_s)
+        .unwrap()
+        .into_inner();
     let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
     let mut total = 0;
     let mut ends = vec![];
     for ci in &summary.chunk_indexes {
-        let (start, end) = (ci.chunk_start_offset as usize, (ci.chunk_start_offset + ci.chunk_length) as usize);
+        let (start, end) = (
+            ci.chunk_start_offset as usize,
+            (ci.chunk_start_offset + ci.chunk_length) as usize,
+        );
         let body = &bytes[start + 9..end];
-        let Ok(mcap::records::Record::Chunk { header, data }) = mcap::parse_record(bytes[start], body) else {
+        let Ok(mcap::records::Record::Chunk { header, data }) =
+            mcap::parse_record(bytes[start], body)
+        else {
             panic!("no chunk at {start}");
         };
         total += mcap::read::ChunkReader::new(header, &data)
@@ -116,14 +151,22 @@ fn a_file_cut_anywhere_keeps_every_complete_chunk() {
     run.wind.clear();
     run.device_events.clear();
     let (bytes, ends) = write_with_flushes(&run, 20);
-    assert!(ends.len() >= 10, "expected one chunk per 20 poses, got {ends:?}");
+    assert!(
+        ends.len() >= 10,
+        "expected one chunk per 20 poses, got {ends:?}"
+    );
     // Header, schemas, channels and the initial metadata all precede the
     // first chunk that holds samples.
     let first_samples_at = ends.iter().find(|(_, _, n)| *n > 0).unwrap().0;
     let mut last_count = 0;
     for cut in (0..bytes.len()).step_by(7).chain([bytes.len() - 1]) {
         let result = read_run_bytes(&bytes[..cut], "cut", ReadMode::Strict);
-        let expected = ends.iter().filter(|(_, end, _)| *end <= cut).map(|(_, _, n)| *n).max().unwrap_or(0);
+        let expected = ends
+            .iter()
+            .filter(|(_, end, _)| *end <= cut)
+            .map(|(_, _, n)| *n)
+            .max()
+            .unwrap_or(0);
         match result {
             Ok(file) => {
                 assert_eq!(file.run.poses.len(), expected, "cut at {cut}");
@@ -140,7 +183,11 @@ fn a_file_cut_anywhere_keeps_every_complete_chunk() {
                     assert_eq!(file.run.metadata.outcome, Outcome::unfinished());
                 }
             }
-            Err(RunReadError::Empty { .. } | RunReadError::NotMcap { .. } | RunReadError::NoRunMetadata { .. }) => {
+            Err(
+                RunReadError::Empty { .. }
+                | RunReadError::NotMcap { .. }
+                | RunReadError::NoRunMetadata { .. },
+            ) => {
                 assert!(cut < first_samples_at, "cut at {cut} lost the metadata");
             }
             Err(e) => panic!("cut at {cut}: unexpected error {e}"),
@@ -157,7 +204,10 @@ fn a_crash_loses_only_what_was_not_flushed() {
     let mut w = RunWriter::create_with(
         &path,
         run.metadata.clone(),
-        WriterOptions { flush_interval: Duration::from_secs(3600), ..Default::default() },
+        WriterOptions {
+            flush_interval: Duration::from_secs(3600),
+            ..Default::default()
+        },
     )
     .unwrap();
     for p in &run.poses[..100] {
@@ -184,7 +234,10 @@ fn with_a_zero_flush_interval_every_sample_is_on_disk_at_once() {
     let mut w = RunWriter::create_with(
         &path,
         run.metadata.clone(),
-        WriterOptions { flush_interval: Duration::ZERO, ..Default::default() },
+        WriterOptions {
+            flush_interval: Duration::ZERO,
+            ..Default::default()
+        },
     )
     .unwrap();
     for (i, p) in run.poses[..30].iter().enumerate() {
@@ -197,15 +250,29 @@ fn with_a_zero_flush_interval_every_sample_is_on_disk_at_once() {
 
 #[test]
 fn bad_files_give_typed_errors() {
-    assert!(matches!(read_run_bytes(b"", "e", ReadMode::Strict), Err(RunReadError::Empty { .. })));
-    assert!(matches!(read_run_bytes(b"PAR1....", "p", ReadMode::Strict), Err(RunReadError::NotMcap { .. })));
-    let msg = read_run_bytes(b"hello world", "x.mcap", ReadMode::Strict).unwrap_err().to_string();
-    assert!(msg.contains("x.mcap") && msg.contains("not an MCAP file"), "{msg}");
+    assert!(matches!(
+        read_run_bytes(b"", "e", ReadMode::Strict),
+        Err(RunReadError::Empty { .. })
+    ));
+    assert!(matches!(
+        read_run_bytes(b"PAR1....", "p", ReadMode::Strict),
+        Err(RunReadError::NotMcap { .. })
+    ));
+    let msg = read_run_bytes(b"hello world", "x.mcap", ReadMode::Strict)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("x.mcap") && msg.contains("not an MCAP file"),
+        "{msg}"
+    );
     // A valid MCAP file that is not a plumelab run.
     let mut other = mcap::Writer::new(Cursor::new(Vec::new())).unwrap();
     other.finish().unwrap();
     let bytes = other.into_inner().into_inner();
-    assert!(matches!(read_run_bytes(&bytes, "o", ReadMode::Strict), Err(RunReadError::NoRunMetadata { .. })));
+    assert!(matches!(
+        read_run_bytes(&bytes, "o", ReadMode::Strict),
+        Err(RunReadError::NoRunMetadata { .. })
+    ));
 }
 
 #[test]

@@ -19,10 +19,18 @@ fn parquet_round_trip_is_exact_for_a_campaign() {
     let runs: Vec<Run> = SyntheticCampaign::demo().runs().collect();
     let summary = tables::export_runs(&runs, TableFormat::Parquet, dir.path()).unwrap();
     assert_eq!(summary.runs, 30);
-    assert_eq!(summary.rows["poses"], runs.iter().map(|r| r.poses.len()).sum::<usize>());
+    assert_eq!(
+        summary.rows["poses"],
+        runs.iter().map(|r| r.poses.len()).sum::<usize>()
+    );
     for table in tables::table_names() {
         for c in ["zigzag-20", "zigzag-35", "zigzag-50"] {
-            assert!(dir.path().join(table).join(format!("configuration={c}")).join("part-0.parquet").is_file());
+            assert!(dir
+                .path()
+                .join(table)
+                .join(format!("configuration={c}"))
+                .join("part-0.parquet")
+                .is_file());
         }
     }
     let back = tables::read_parquet_tables(dir.path()).unwrap();
@@ -53,7 +61,12 @@ fn csv_tables_have_the_documented_columns() {
     tables::export_runs(&runs, TableFormat::Csv, dir.path()).unwrap();
     let header = |t: &str| {
         let text = std::fs::read_to_string(dir.path().join(format!("{t}.csv"))).unwrap();
-        text.lines().next().unwrap().split(',').map(str::to_string).collect::<Vec<_>>()
+        text.lines()
+            .next()
+            .unwrap()
+            .split(',')
+            .map(str::to_string)
+            .collect::<Vec<_>>()
     };
     let has = |t: &str, cols: &[&str]| {
         let h = header(t);
@@ -61,23 +74,57 @@ fn csv_tables_have_the_documented_columns() {
             assert!(h.iter().any(|x| x == c), "{t}.csv lacks {c}: {h:?}");
         }
     };
-    has("runs", &["run_id", "campaign", "configuration", "algorithm", "outcome", "success", "source_x", "source_y", "source_radius", "start_time", "duration_s", "param_zigzag"]);
-    has("poses", &["run_id", "robot", "t", "x", "y", "heading", "origin"]);
+    has(
+        "runs",
+        &[
+            "run_id",
+            "campaign",
+            "configuration",
+            "algorithm",
+            "outcome",
+            "success",
+            "source_x",
+            "source_y",
+            "source_radius",
+            "start_time",
+            "duration_s",
+            "param_zigzag",
+        ],
+    );
+    has(
+        "poses",
+        &["run_id", "robot", "t", "x", "y", "heading", "origin"],
+    );
     has("odor", &["run_id", "robot", "t", "value"]);
     has("wind", &["run_id", "robot", "t", "angle", "confidence"]);
-    has("device_events", &["run_id", "t", "device", "direction", "sentence"]);
+    has(
+        "device_events",
+        &["run_id", "t", "device", "direction", "sentence"],
+    );
     let poses = std::fs::read_to_string(dir.path().join("poses.csv")).unwrap();
-    assert_eq!(poses.lines().count() - 1, runs.iter().map(|r| r.poses.len()).sum::<usize>());
+    assert_eq!(
+        poses.lines().count() - 1,
+        runs.iter().map(|r| r.poses.len()).sum::<usize>()
+    );
 }
 
 #[test]
 fn mixed_parameter_types_become_text_columns_and_still_round_trip() {
     let dir = tempfile::tempdir().unwrap();
     let mut runs: Vec<Run> = SyntheticCampaign::demo().runs().take(2).collect();
-    runs[0].metadata.parameters.insert("mode".into(), ParameterValue::Number(2.0));
-    runs[1].metadata.parameters.insert("mode".into(), ParameterValue::Text("fast".into()));
+    runs[0]
+        .metadata
+        .parameters
+        .insert("mode".into(), ParameterValue::Number(2.0));
+    runs[1]
+        .metadata
+        .parameters
+        .insert("mode".into(), ParameterValue::Text("fast".into()));
     tables::export_runs(&runs, TableFormat::Parquet, dir.path()).unwrap();
-    assert_eq!(tables::read_parquet_tables(dir.path()).unwrap(), sorted(runs));
+    assert_eq!(
+        tables::read_parquet_tables(dir.path()).unwrap(),
+        sorted(runs)
+    );
 }
 
 #[test]
@@ -86,23 +133,42 @@ fn missing_or_mistyped_columns_are_named() {
     let dir = tempfile::tempdir().unwrap();
     let runs: Vec<Run> = SyntheticCampaign::demo().runs().take(1).collect();
     tables::export_runs(&runs, TableFormat::Parquet, dir.path()).unwrap();
-    let path = dir.path().join("poses/configuration=zigzag-20/part-0.parquet");
-    let df = ParquetReader::new(std::fs::File::open(&path).unwrap()).finish().unwrap();
+    let path = dir
+        .path()
+        .join("poses/configuration=zigzag-20/part-0.parquet");
+    let df = ParquetReader::new(std::fs::File::open(&path).unwrap())
+        .finish()
+        .unwrap();
     let mut without = df.drop("heading").unwrap();
-    ParquetWriter::new(std::fs::File::create(&path).unwrap()).finish(&mut without).unwrap();
+    ParquetWriter::new(std::fs::File::create(&path).unwrap())
+        .finish(&mut without)
+        .unwrap();
     let err = tables::read_parquet_tables(dir.path()).unwrap_err();
-    assert!(matches!(&err, TablesError::MissingColumn { column, .. } if column == "heading"), "{err}");
+    assert!(
+        matches!(&err, TablesError::MissingColumn { column, .. } if column == "heading"),
+        "{err}"
+    );
     assert!(err.to_string().contains("part-0.parquet"), "{err}");
 
     let mut mistyped = df.clone();
-    mistyped.with_column(Column::new("robot".into(), vec!["one"; df.height()])).unwrap();
-    ParquetWriter::new(std::fs::File::create(&path).unwrap()).finish(&mut mistyped).unwrap();
+    mistyped
+        .with_column(Column::new("robot".into(), vec!["one"; df.height()]))
+        .unwrap();
+    ParquetWriter::new(std::fs::File::create(&path).unwrap())
+        .finish(&mut mistyped)
+        .unwrap();
     let err = tables::read_parquet_tables(dir.path()).unwrap_err();
-    assert!(matches!(&err, TablesError::ColumnType { column, .. } if column == "robot"), "{err}");
+    assert!(
+        matches!(&err, TablesError::ColumnType { column, .. } if column == "robot"),
+        "{err}"
+    );
 }
 
 #[test]
 fn an_empty_folder_is_not_an_export() {
     let dir = tempfile::tempdir().unwrap();
-    assert!(matches!(tables::read_parquet_tables(dir.path()), Err(TablesError::NotAnExport { .. })));
+    assert!(matches!(
+        tables::read_parquet_tables(dir.path()),
+        Err(TablesError::NotAnExport { .. })
+    ));
 }

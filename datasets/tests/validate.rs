@@ -15,7 +15,10 @@ fn check(run: &Run) -> Vec<Finding> {
 }
 
 fn errors(run: &Run) -> Vec<Finding> {
-    check(run).into_iter().filter(|f| f.severity == Severity::Error).collect()
+    check(run)
+        .into_iter()
+        .filter(|f| f.severity == Severity::Error)
+        .collect()
 }
 
 #[test]
@@ -28,7 +31,10 @@ fn time_going_backwards_is_located() {
     let mut run = clean();
     run.poses[40].t = run.poses[38].t;
     let e = errors(&run);
-    let f = e.iter().find(|f| f.check == "non_monotonic_time").expect("found");
+    let f = e
+        .iter()
+        .find(|f| f.check == "non_monotonic_time")
+        .expect("found");
     assert_eq!((f.stream, f.index), (Some(Stream::Poses), Some(40)));
     assert_eq!(f.file, Path::new("runs/r.mcap"));
     assert_eq!(f.run_id.as_deref(), Some(run.metadata.run_id.as_str()));
@@ -41,8 +47,14 @@ fn non_finite_values_are_errors() {
     run.odor[7].value = f64::INFINITY;
     run.wind[2].raw.as_mut().unwrap()[3] = f64::NEG_INFINITY;
     let e = errors(&run);
-    let at = |s, i| e.iter().any(|f| f.check == "not_finite" && f.stream == Some(s) && f.index == Some(i));
-    assert!(at(Stream::Poses, 5) && at(Stream::Odor, 7) && at(Stream::Wind, 2), "{e:#?}");
+    let at = |s, i| {
+        e.iter()
+            .any(|f| f.check == "not_finite" && f.stream == Some(s) && f.index == Some(i))
+    };
+    assert!(
+        at(Stream::Poses, 5) && at(Stream::Odor, 7) && at(Stream::Wind, 2),
+        "{e:#?}"
+    );
 }
 
 #[test]
@@ -51,7 +63,11 @@ fn a_jump_faster_than_a_robot_can_drive_is_an_error() {
     // 0.1 s between samples: 20 cm would need 2 m/s.
     run.poses[60].y += 0.2;
     let e = errors(&run);
-    let jumps: Vec<_> = e.iter().filter(|f| f.check == "impossible_jump").map(|f| f.index).collect();
+    let jumps: Vec<_> = e
+        .iter()
+        .filter(|f| f.check == "impossible_jump")
+        .map(|f| f.index)
+        .collect();
     // Into the bad sample and back out of it.
     assert_eq!(jumps, vec![Some(60), Some(61)]);
     // 3 cm is camera jitter, not a jump.
@@ -66,8 +82,12 @@ fn poses_outside_the_arena_and_unknown_robots() {
     run.poses[10].y = -0.5;
     run.poses[11].robot = 9;
     let e = errors(&run);
-    assert!(e.iter().any(|f| f.check == "outside_arena" && f.index == Some(10)));
-    assert!(e.iter().any(|f| f.check == "unknown_robot" && f.index == Some(11)));
+    assert!(e
+        .iter()
+        .any(|f| f.check == "outside_arena" && f.index == Some(10)));
+    assert!(e
+        .iter()
+        .any(|f| f.check == "unknown_robot" && f.index == Some(11)));
 }
 
 #[test]
@@ -75,9 +95,13 @@ fn missing_streams() {
     let mut run = clean();
     run.odor.clear();
     let f = check(&run);
-    assert!(f.iter().any(|f| f.check == "missing_stream" && f.stream == Some(Stream::Odor) && f.severity == Severity::Warning));
+    assert!(f.iter().any(|f| f.check == "missing_stream"
+        && f.stream == Some(Stream::Odor)
+        && f.severity == Severity::Warning));
     run.poses.clear();
-    assert!(errors(&run).iter().any(|f| f.check == "missing_stream" && f.stream == Some(Stream::Poses)));
+    assert!(errors(&run)
+        .iter()
+        .any(|f| f.check == "missing_stream" && f.stream == Some(Stream::Poses)));
 }
 
 #[test]
@@ -98,5 +122,9 @@ fn bad_metadata() {
     run.metadata.source.x = 40.0;
     run.metadata.source.radius_m = 0.0;
     let checks: Vec<_> = errors(&run).into_iter().map(|f| f.check).collect();
-    assert_eq!(checks.iter().filter(|c| **c == "bad_source").count(), 2, "{checks:?}");
+    assert_eq!(
+        checks.iter().filter(|c| **c == "bad_source").count(),
+        2,
+        "{checks:?}"
+    );
 }

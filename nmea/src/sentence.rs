@@ -33,9 +33,21 @@ pub enum NmeaError {
     #[error("checksum mismatch: the sentence says {stated:02X}, its bytes give {computed:02X}")]
     ChecksumMismatch { stated: u8, computed: u8 },
     #[error("{name} sentence has no field {index} ({what})")]
-    MissingField { name: String, index: usize, what: String },
-    #[error("{name} sentence field {index} ({what}) is '{value}', which is not a valid {expected}")]
-    BadField { name: String, index: usize, what: String, value: String, expected: &'static str },
+    MissingField {
+        name: String,
+        index: usize,
+        what: String,
+    },
+    #[error(
+        "{name} sentence field {index} ({what}) is '{value}', which is not a valid {expected}"
+    )]
+    BadField {
+        name: String,
+        index: usize,
+        what: String,
+        value: String,
+        expected: &'static str,
+    },
 }
 
 /// One sentence: its name (the first comma-separated word after `$`) and its fields.
@@ -57,7 +69,10 @@ impl Sentence {
         I: IntoIterator<Item = F>,
         F: Into<String>,
     {
-        Sentence { name: name.into(), fields: fields.into_iter().map(Into::into).collect() }
+        Sentence {
+            name: name.into(),
+            fields: fields.into_iter().map(Into::into).collect(),
+        }
     }
 
     /// The sentence as sent on the wire: `$NAME,f1,...*HH\r\n`.
@@ -77,27 +92,39 @@ impl Sentence {
     }
 
     /// Parses one line given as bytes, with an explicit length limit.
-    pub fn parse_bytes(line: &[u8], policy: ChecksumPolicy, max_len: usize) -> Result<Self, NmeaError> {
+    pub fn parse_bytes(
+        line: &[u8],
+        policy: ChecksumPolicy,
+        max_len: usize,
+    ) -> Result<Self, NmeaError> {
         let mut line = line;
         while let [rest @ .., b'\r' | b'\n'] = line {
             line = rest;
         }
         if line.len() > max_len {
-            return Err(NmeaError::TooLong { len: line.len(), limit: max_len });
+            return Err(NmeaError::TooLong {
+                len: line.len(),
+                limit: max_len,
+            });
         }
         let Some((&b'$', rest)) = line.split_first() else {
             return Err(NmeaError::MissingStart);
         };
         if let Some(position) = rest.iter().position(|b| !(0x20..0x7f).contains(b)) {
-            return Err(NmeaError::InvalidByte { position: position + 1, byte: rest[position] });
+            return Err(NmeaError::InvalidByte {
+                position: position + 1,
+                byte: rest[position],
+            });
         }
         // Printable ASCII only from here on, so the byte slices are valid UTF-8.
         let text = std::str::from_utf8(rest).expect("printable ASCII is UTF-8");
         let body = match text.rfind('*') {
             Some(star) => {
                 let (body, stated) = (&text[..star], &text[star + 1..]);
-                let stated = parse_hex_byte(stated)
-                    .ok_or_else(|| NmeaError::MalformedChecksum { text: stated.to_string() })?;
+                let stated =
+                    parse_hex_byte(stated).ok_or_else(|| NmeaError::MalformedChecksum {
+                        text: stated.to_string(),
+                    })?;
                 let computed = checksum(body.as_bytes());
                 if stated != computed {
                     return Err(NmeaError::ChecksumMismatch { stated, computed });
@@ -112,17 +139,23 @@ impl Sentence {
         if name.is_empty() {
             return Err(NmeaError::EmptyName);
         }
-        Ok(Sentence { name: name.to_string(), fields: parts.map(str::to_string).collect() })
+        Ok(Sentence {
+            name: name.to_string(),
+            fields: parts.map(str::to_string).collect(),
+        })
     }
 
     /// Field `index` (0 is the first field after the name) parsed as `T`;
     /// `what` names the field in the error.
     pub fn field<T: FromStr>(&self, index: usize, what: &str) -> Result<T, NmeaError> {
-        let value = self.fields.get(index).ok_or_else(|| NmeaError::MissingField {
-            name: self.name.clone(),
-            index,
-            what: what.to_string(),
-        })?;
+        let value = self
+            .fields
+            .get(index)
+            .ok_or_else(|| NmeaError::MissingField {
+                name: self.name.clone(),
+                index,
+                what: what.to_string(),
+            })?;
         value.trim().parse().map_err(|_| NmeaError::BadField {
             name: self.name.clone(),
             index,
@@ -174,7 +207,11 @@ mod tests {
     #[test]
     fn lower_case_hex_and_lf_are_accepted() {
         let s = Sentence::new("PUMP", ["SET", "1.2"]);
-        let line = s.encode().to_lowercase().replace("$pump", "$PUMP").replace("set", "SET");
+        let line = s
+            .encode()
+            .to_lowercase()
+            .replace("$pump", "$PUMP")
+            .replace("set", "SET");
         let line = line.trim_end_matches("\r\n").to_string() + "\n";
         assert_eq!(Sentence::parse(&line, ChecksumPolicy::Required).unwrap(), s);
     }
@@ -182,23 +219,47 @@ mod tests {
     #[test]
     fn faults_have_their_own_errors() {
         use ChecksumPolicy::*;
-        assert_eq!(Sentence::parse("PARTICLE,1", Optional), Err(NmeaError::MissingStart));
-        assert_eq!(Sentence::parse("$PARTICLE,1", Required), Err(NmeaError::MissingChecksum));
+        assert_eq!(
+            Sentence::parse("PARTICLE,1", Optional),
+            Err(NmeaError::MissingStart)
+        );
+        assert_eq!(
+            Sentence::parse("$PARTICLE,1", Required),
+            Err(NmeaError::MissingChecksum)
+        );
         assert!(Sentence::parse("$PARTICLE,1", Optional).is_ok());
-        assert!(matches!(Sentence::parse("$A,1*4", Optional), Err(NmeaError::MalformedChecksum { .. })));
-        assert!(matches!(Sentence::parse("$A,1*00", Optional), Err(NmeaError::ChecksumMismatch { .. })));
+        assert!(matches!(
+            Sentence::parse("$A,1*4", Optional),
+            Err(NmeaError::MalformedChecksum { .. })
+        ));
+        assert!(matches!(
+            Sentence::parse("$A,1*00", Optional),
+            Err(NmeaError::ChecksumMismatch { .. })
+        ));
         assert_eq!(Sentence::parse("$,1", Optional), Err(NmeaError::EmptyName));
-        assert!(matches!(Sentence::parse("$A,\u{7}", Optional), Err(NmeaError::InvalidByte { position: 3, .. })));
+        assert!(matches!(
+            Sentence::parse("$A,\u{7}", Optional),
+            Err(NmeaError::InvalidByte { position: 3, .. })
+        ));
         let long = format!("${}", "A".repeat(DEFAULT_MAX_LEN));
-        assert!(matches!(Sentence::parse(&long, Optional), Err(NmeaError::TooLong { .. })));
+        assert!(matches!(
+            Sentence::parse(&long, Optional),
+            Err(NmeaError::TooLong { .. })
+        ));
     }
 
     #[test]
     fn field_errors_name_the_field() {
         let s = Sentence::parse("$PARTICLE,x,1.5", ChecksumPolicy::Optional).unwrap();
         let err = s.field::<u32>(0, "id").unwrap_err();
-        assert_eq!(err.to_string(), "PARTICLE sentence field 0 (id) is 'x', which is not a valid non-negative integer");
+        assert_eq!(
+            err.to_string(),
+            "PARTICLE sentence field 0 (id) is 'x', which is not a valid non-negative integer"
+        );
         assert_eq!(s.field::<f64>(1, "x").unwrap(), 1.5);
-        assert!(matches!(s.field::<f64>(2, "y"), Err(NmeaError::MissingField { index: 2, .. })));
+        assert!(matches!(
+            s.field::<f64>(2, "y"),
+            Err(NmeaError::MissingField { index: 2, .. })
+        ));
     }
 }

@@ -34,7 +34,13 @@ impl Decoder {
     }
 
     pub fn with_max_len(policy: ChecksumPolicy, max_len: usize) -> Self {
-        Decoder { policy, max_len, buf: Vec::new(), pos: 0, skipping_long_line: false }
+        Decoder {
+            policy,
+            max_len,
+            buf: Vec::new(),
+            pos: 0,
+            skipping_long_line: false,
+        }
     }
 
     pub fn push(&mut self, bytes: &[u8]) {
@@ -97,13 +103,15 @@ impl Decoder {
             Some(i) => {
                 let line = &rest[..i + 2];
                 self.pos += i + 2;
-                Some(match Sentence::parse_bytes(line, self.policy, self.max_len) {
-                    Ok(s) => Frame::Sentence(s),
-                    Err(error) => Frame::Invalid {
-                        line: String::from_utf8_lossy(line).trim_end().to_string(),
-                        error,
+                Some(
+                    match Sentence::parse_bytes(line, self.policy, self.max_len) {
+                        Ok(s) => Frame::Sentence(s),
+                        Err(error) => Frame::Invalid {
+                            line: String::from_utf8_lossy(line).trim_end().to_string(),
+                            error,
+                        },
                     },
-                })
+                )
             }
             None if rest.len() > self.max_len + 2 => {
                 self.skipping_long_line = true;
@@ -111,7 +119,10 @@ impl Decoder {
                 self.pos += n;
                 Some(Frame::Invalid {
                     line: String::from_utf8_lossy(&rest[..40.min(n)]).into_owned() + "...",
-                    error: NmeaError::TooLong { len: n, limit: self.max_len },
+                    error: NmeaError::TooLong {
+                        len: n,
+                        limit: self.max_len,
+                    },
                 })
             }
             None => None,
@@ -146,8 +157,17 @@ mod tests {
         d.push(good.as_bytes());
         d.push(b"$BAD*00\r\n");
         let frames = drain(&mut d);
-        assert_eq!(sentences(frames.clone()), vec![Sentence::new("TRG", ["ON"])]);
-        assert!(frames.iter().any(|f| matches!(f, Frame::Invalid { error: NmeaError::ChecksumMismatch { .. }, .. })));
+        assert_eq!(
+            sentences(frames.clone()),
+            vec![Sentence::new("TRG", ["ON"])]
+        );
+        assert!(frames.iter().any(|f| matches!(
+            f,
+            Frame::Invalid {
+                error: NmeaError::ChecksumMismatch { .. },
+                ..
+            }
+        )));
         assert!(d.pending().is_empty());
     }
 
@@ -159,7 +179,10 @@ mod tests {
         d.push(a);
         assert!(drain(&mut d).is_empty());
         d.push(b);
-        assert_eq!(sentences(drain(&mut d)), vec![Sentence::new("PUMP", ["STATUS"])]);
+        assert_eq!(
+            sentences(drain(&mut d)),
+            vec![Sentence::new("PUMP", ["STATUS"])]
+        );
     }
 
     #[test]

@@ -166,16 +166,35 @@ pub struct RecoverArgs {
 }
 
 fn parse_arena(text: &str) -> Result<Arena, String> {
-    let (l, w) = text.split_once(['x', 'X']).ok_or("expected LENGTHxWIDTH, for example 16x4")?;
-    let num = |s: &str| s.trim().parse::<f64>().map_err(|_| format!("'{s}' is not a number"));
-    Ok(Arena { length_m: num(l)?, width_m: num(w)? })
+    let (l, w) = text
+        .split_once(['x', 'X'])
+        .ok_or("expected LENGTHxWIDTH, for example 16x4")?;
+    let num = |s: &str| {
+        s.trim()
+            .parse::<f64>()
+            .map_err(|_| format!("'{s}' is not a number"))
+    };
+    Ok(Arena {
+        length_m: num(l)?,
+        width_m: num(w)?,
+    })
 }
 
 fn parse_source(text: &str) -> Result<Source, String> {
     let parts: Vec<&str> = text.split(',').collect();
-    let [x, y, r] = parts[..] else { return Err("expected X,Y,RADIUS, for example 1,2,0.12".into()) };
-    let num = |s: &str| s.trim().parse::<f64>().map_err(|_| format!("'{s}' is not a number"));
-    Ok(Source { x: num(x)?, y: num(y)?, radius_m: num(r)? })
+    let [x, y, r] = parts[..] else {
+        return Err("expected X,Y,RADIUS, for example 1,2,0.12".into());
+    };
+    let num = |s: &str| {
+        s.trim()
+            .parse::<f64>()
+            .map_err(|_| format!("'{s}' is not a number"))
+    };
+    Ok(Source {
+        x: num(x)?,
+        y: num(y)?,
+        radius_m: num(r)?,
+    })
 }
 
 pub fn run(cmd: DatasetsCommand, out: &Output) -> anyhow::Result<ExitCode> {
@@ -203,7 +222,12 @@ fn info(args: InfoArgs, out: &Output) -> anyhow::Result<ExitCode> {
 }
 
 fn print_info(info: &inspect::DatasetInfo, each_run: bool) {
-    println!("{}: {} runs, {:.1} s recorded in all", info.root.display(), info.runs, info.total_duration_s);
+    println!(
+        "{}: {} runs, {:.1} s recorded in all",
+        info.root.display(),
+        info.runs,
+        info.total_duration_s
+    );
     println!("robots: {:?}", info.robots);
     for (c, n) in &info.configurations {
         println!("  configuration {c}: {n} runs");
@@ -212,7 +236,10 @@ fn print_info(info: &inspect::DatasetInfo, each_run: bool) {
         println!("  {s}: {n} samples");
     }
     if info.damaged_runs > 0 {
-        println!("{} runs are damaged or unfinished (see `datasets validate`)", info.damaged_runs);
+        println!(
+            "{} runs are damaged or unfinished (see `datasets validate`)",
+            info.damaged_runs
+        );
     }
     if each_run {
         for r in &info.run_info {
@@ -232,7 +259,10 @@ fn print_info(info: &inspect::DatasetInfo, each_run: bool) {
                 r.duration_s,
                 r.robots,
                 streams.join(", "),
-                r.damage.as_ref().map(|d| format!(" DAMAGED: {d}")).unwrap_or_default()
+                r.damage
+                    .as_ref()
+                    .map(|d| format!(" DAMAGED: {d}"))
+                    .unwrap_or_default()
             );
         }
     }
@@ -253,10 +283,20 @@ fn validate(args: ValidateArgs, out: &Output) -> anyhow::Result<ExitCode> {
         for f in &report.findings {
             println!("{f}");
         }
-        println!("{} runs checked: {} errors, {} warnings", report.runs, report.errors, report.warnings);
+        println!(
+            "{} runs checked: {} errors, {} warnings",
+            report.runs, report.errors, report.warnings
+        );
     })?;
-    let has_errors = report.findings.iter().any(|f| f.severity == Severity::Error);
-    Ok(if has_errors { ExitCode::from(1) } else { ExitCode::SUCCESS })
+    let has_errors = report
+        .findings
+        .iter()
+        .any(|f| f.severity == Severity::Error);
+    Ok(if has_errors {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
 }
 
 #[derive(Serialize)]
@@ -271,37 +311,62 @@ fn export(args: ExportArgs, out: &Output) -> anyhow::Result<ExitCode> {
     let bar = out.progress(dataset.file_count().map(|n| n as u64), "reading");
     match args.format {
         ExportFormat::Mcap => {
-            std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
+            std::fs::create_dir_all(&args.out)
+                .with_context(|| format!("cannot create {}", args.out.display()))?;
             let mut files = vec![];
             for loaded in dataset.load(ReadMode::Strict) {
                 bar.inc(1);
                 let loaded = loaded?;
                 if let Some(d) = &loaded.damage {
-                    bail!("{}: {d}; recover it first with `plumelab datasets recover`", loaded.source.display());
+                    bail!(
+                        "{}: {d}; recover it first with `plumelab datasets recover`",
+                        loaded.source.display()
+                    );
                 }
                 let path = run_file_path(&args.out, &loaded.run.metadata.run_id)?;
                 runlog::write_run(&path, &loaded.run, WriterOptions::default())?;
                 files.push(path);
             }
             bar.finish_and_clear();
-            let summary = McapExport { out_dir: args.out.clone(), runs: files.len(), files };
-            out.result(&summary, || eprintln!("wrote {} run files to {}", summary.runs, summary.out_dir.display()))?;
+            let summary = McapExport {
+                out_dir: args.out.clone(),
+                runs: files.len(),
+                files,
+            };
+            out.result(&summary, || {
+                eprintln!(
+                    "wrote {} run files to {}",
+                    summary.runs,
+                    summary.out_dir.display()
+                )
+            })?;
         }
         ExportFormat::Parquet | ExportFormat::Csv => {
-            let format = if matches!(args.format, ExportFormat::Parquet) { TableFormat::Parquet } else { TableFormat::Csv };
+            let format = if matches!(args.format, ExportFormat::Parquet) {
+                TableFormat::Parquet
+            } else {
+                TableFormat::Csv
+            };
             let mut exporter = tables::TableExporter::new(format);
             for loaded in dataset.load(ReadMode::Strict) {
                 bar.inc(1);
                 let loaded = loaded?;
                 if let Some(d) = &loaded.damage {
-                    bail!("{}: {d}; recover it first with `plumelab datasets recover`", loaded.source.display());
+                    bail!(
+                        "{}: {d}; recover it first with `plumelab datasets recover`",
+                        loaded.source.display()
+                    );
                 }
                 exporter.add(&loaded.run);
             }
             bar.finish_and_clear();
             let summary = exporter.write(&args.out)?;
             out.result(&summary, || {
-                eprintln!("wrote {} runs to {}", summary.runs, summary.out_dir.display());
+                eprintln!(
+                    "wrote {} runs to {}",
+                    summary.runs,
+                    summary.out_dir.display()
+                );
                 for (table, rows) in &summary.rows {
                     eprintln!("  {table}: {rows} rows");
                 }
@@ -360,7 +425,8 @@ fn import_swistrack(args: SwisTrackArgs, out: &Output) -> anyhow::Result<ExitCod
         }),
         ..SwisTrackOptions::default()
     };
-    std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
     let bar = out.progress(Some(args.files.len() as u64), "importing");
     let mut imported = vec![];
     for file in &args.files {
@@ -400,7 +466,10 @@ fn import_swistrack(args: SwisTrackArgs, out: &Output) -> anyhow::Result<ExitCod
                 eprintln!("  ignored {n} ${name} sentences");
             }
         }
-        eprintln!("arena {:?} and source {:?} were recorded as given (check them)", options.arena, options.source);
+        eprintln!(
+            "arena {:?} and source {:?} were recorded as given (check them)",
+            options.arena, options.source
+        );
     })?;
     Ok(ExitCode::SUCCESS)
 }
@@ -444,10 +513,17 @@ fn recover(args: RecoverArgs, out: &Output) -> anyhow::Result<ExitCode> {
     out.result(&report, || {
         match &report.damage {
             Some(d) => eprintln!("{}: {d}", report.input.display()),
-            None if !report.finished => eprintln!("{}: the recording did not finish", report.input.display()),
+            None if !report.finished => {
+                eprintln!("{}: the recording did not finish", report.input.display())
+            }
             None => eprintln!("{}: no damage found", report.input.display()),
         }
-        eprintln!("wrote {} ({} samples, {:.3} s)", report.output.display(), report.samples, report.duration_s);
+        eprintln!(
+            "wrote {} ({} samples, {:.3} s)",
+            report.output.display(),
+            report.samples,
+            report.duration_s
+        );
     })?;
     Ok(ExitCode::SUCCESS)
 }

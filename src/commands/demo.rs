@@ -45,14 +45,24 @@ struct DemoSummary {
 }
 
 pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
-    let campaign = SyntheticCampaign { runs_per_configuration: args.runs_per_configuration, seed: args.seed, ..SyntheticCampaign::demo() };
+    let campaign = SyntheticCampaign {
+        runs_per_configuration: args.runs_per_configuration,
+        seed: args.seed,
+        ..SyntheticCampaign::demo()
+    };
     let runs_dir = args.out.join("runs");
     if runs_dir.exists() {
-        std::fs::remove_dir_all(&runs_dir).with_context(|| format!("cannot clear {}", runs_dir.display()))?;
+        std::fs::remove_dir_all(&runs_dir)
+            .with_context(|| format!("cannot clear {}", runs_dir.display()))?;
     }
-    std::fs::create_dir_all(&runs_dir).with_context(|| format!("cannot create {}", runs_dir.display()))?;
+    std::fs::create_dir_all(&runs_dir)
+        .with_context(|| format!("cannot create {}", runs_dir.display()))?;
 
-    eprintln!("1/4 recording {} synthetic runs into {}", campaign.run_count(), runs_dir.display());
+    eprintln!(
+        "1/4 recording {} synthetic runs into {}",
+        campaign.run_count(),
+        runs_dir.display()
+    );
     let bar = out.progress(Some(campaign.run_count() as u64), "recording");
     let mut runs = vec![];
     for run in campaign.runs() {
@@ -65,11 +75,15 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
 
     eprintln!("2/4 validating");
     let dataset = Dataset::open(&runs_dir)?;
-    let report = inspect::validate_dataset(dataset.load(ReadMode::Strict), Limits::default(), || {});
+    let report =
+        inspect::validate_dataset(dataset.load(ReadMode::Strict), Limits::default(), || {});
     for f in &report.findings {
         eprintln!("  {f}");
     }
-    let infos: Vec<_> = dataset.load(ReadMode::Strict).map(|l| l.map(|l| inspect::run_info(&l))).collect::<Result<_, _>>()?;
+    let infos: Vec<_> = dataset
+        .load(ReadMode::Strict)
+        .map(|l| l.map(|l| inspect::run_info(&l)))
+        .collect::<Result<_, _>>()?;
     let info = inspect::dataset_info(runs_dir.clone(), infos);
 
     eprintln!("3/4 exporting Parquet and CSV");
@@ -77,7 +91,8 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
     let csv = args.out.join("csv");
     for dir in [&parquet, &csv] {
         if dir.exists() {
-            std::fs::remove_dir_all(dir).with_context(|| format!("cannot clear {}", dir.display()))?;
+            std::fs::remove_dir_all(dir)
+                .with_context(|| format!("cannot clear {}", dir.display()))?;
         }
     }
     tables::export_runs(&runs, TableFormat::Parquet, &parquet)?;
@@ -86,12 +101,17 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
     eprintln!("4/4 reading the Parquet tables back");
     let back = tables::read_parquet_tables(&parquet)?;
     let mut sorted = runs.clone();
-    sorted.sort_by(|a, b| (&a.metadata.configuration, &a.metadata.run_id).cmp(&(&b.metadata.configuration, &b.metadata.run_id)));
+    sorted.sort_by(|a, b| {
+        (&a.metadata.configuration, &a.metadata.run_id)
+            .cmp(&(&b.metadata.configuration, &b.metadata.run_id))
+    });
     let exact = back == sorted;
 
     let mut successes = std::collections::BTreeMap::new();
     for r in &runs {
-        let e = successes.entry(r.metadata.configuration.clone()).or_insert((0, 0));
+        let e = successes
+            .entry(r.metadata.configuration.clone())
+            .or_insert((0, 0));
         e.1 += 1;
         if r.metadata.outcome.kind == datasets::OutcomeKind::Success {
             e.0 += 1;
@@ -111,8 +131,15 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
     };
     out.result(&summary, || {
         println!("demo written to {}", summary.out_dir.display());
-        println!("  {} runs as MCAP files in {}", summary.runs, summary.run_files.display());
-        println!("  Parquet tables (Hive-partitioned by configuration) in {}", summary.parquet.display());
+        println!(
+            "  {} runs as MCAP files in {}",
+            summary.runs,
+            summary.run_files.display()
+        );
+        println!(
+            "  Parquet tables (Hive-partitioned by configuration) in {}",
+            summary.parquet.display()
+        );
         println!("  CSV tables in {}", summary.csv.display());
         for (s, n) in &summary.samples {
             println!("  {s}: {n} samples");
@@ -120,9 +147,18 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
         for (c, (ok, n)) in &summary.successes_by_configuration {
             println!("  configuration {c}: {ok} of {n} runs reached the source");
         }
-        println!("  validation: {} errors, {} warnings", summary.validation_errors, summary.validation_warnings);
-        println!("  Parquet round trip exact: {}", summary.parquet_round_trip_exact);
-        println!("next: plumelab datasets info {} --runs", summary.run_files.display());
+        println!(
+            "  validation: {} errors, {} warnings",
+            summary.validation_errors, summary.validation_warnings
+        );
+        println!(
+            "  Parquet round trip exact: {}",
+            summary.parquet_round_trip_exact
+        );
+        println!(
+            "next: plumelab datasets info {} --runs",
+            summary.run_files.display()
+        );
     })?;
     if !exact || report.errors > 0 {
         bail!("the demo's own data failed its checks (round trip exact: {exact}, validation errors: {})", report.errors);

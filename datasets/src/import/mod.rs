@@ -2,4 +2,6 @@
 
 pub mod swistrack;
 
-pub use swistrack::{import_swistrack, parse_swistrack, ImportError, ImportReport, NmeaLayout, SwisTrackOptions};
+pub use swistrack::{
+    import_swistrack, parse_swistrack, ImportError, ImportReport, NmeaLayout, SwisTrackOptions,
+};

@@ -70,9 +70,19 @@ impl Default for SwisTrackOptions {
             algorithm: "unknown".into(),
             // The lab's usable tunnel floor and a source near the inlet
             // (reference notes); callers should pass the real values.
-            arena: Arena { length_m: 18.0, width_m: 4.0 },
-            source: Source { x: 1.0, y: 2.0, radius_m: 0.12 },
-            wind: Wind { speed_m_s: 1.0, direction_rad: 0.0 },
+            arena: Arena {
+                length_m: 18.0,
+                width_m: 4.0,
+            },
+            source: Source {
+                x: 1.0,
+                y: 2.0,
+                radius_m: 0.12,
+            },
+            wind: Wind {
+                speed_m_s: 1.0,
+                direction_rad: 0.0,
+            },
             start_time: DateTime::UNIX_EPOCH,
             outcome: None,
         }
@@ -82,9 +92,16 @@ impl Default for SwisTrackOptions {
 #[derive(Debug, thiserror::Error)]
 pub enum ImportError {
     #[error("cannot read {path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("{path}:{line}: {reason}")]
-    Line { path: PathBuf, line: usize, reason: String },
+    Line {
+        path: PathBuf,
+        line: usize,
+        reason: String,
+    },
     #[error("{path}: no particles found ({reason})")]
     NoParticles { path: PathBuf, reason: String },
     #[error("invalid import options: {0}")]
@@ -106,24 +123,48 @@ pub struct ImportReport {
 }
 
 /// Reads one SwisTrack file.
-pub fn import_swistrack(path: &Path, options: &SwisTrackOptions) -> Result<ImportReport, ImportError> {
-    let bytes = std::fs::read(path).map_err(|source| ImportError::Io { path: path.into(), source })?;
+pub fn import_swistrack(
+    path: &Path,
+    options: &SwisTrackOptions,
+) -> Result<ImportReport, ImportError> {
+    let bytes = std::fs::read(path).map_err(|source| ImportError::Io {
+        path: path.into(),
+        source,
+    })?;
     parse_swistrack(&bytes, path, options)
 }
 
 /// Parses a SwisTrack file's bytes; `path` names it in errors and gives the run id.
-pub fn parse_swistrack(bytes: &[u8], path: &Path, options: &SwisTrackOptions) -> Result<ImportReport, ImportError> {
+pub fn parse_swistrack(
+    bytes: &[u8],
+    path: &Path,
+    options: &SwisTrackOptions,
+) -> Result<ImportReport, ImportError> {
     if !(options.frame_rate_hz.is_finite() && options.frame_rate_hz > 0.0) {
-        return Err(ImportError::Options(format!("frame rate {} Hz must be positive", options.frame_rate_hz)));
+        return Err(ImportError::Options(format!(
+            "frame rate {} Hz must be positive",
+            options.frame_rate_hz
+        )));
     }
     if !(options.world_unit_m.is_finite() && options.world_unit_m > 0.0) {
-        return Err(ImportError::Options(format!("world unit {} m must be positive", options.world_unit_m)));
+        return Err(ImportError::Options(format!(
+            "world unit {} m must be positive",
+            options.world_unit_m
+        )));
     }
     let text = String::from_utf8_lossy(bytes);
-    let first_data = text.lines().map(str::trim).find(|l| !l.is_empty() && !l.starts_with('%') && !l.starts_with('#'));
+    let first_data = text
+        .lines()
+        .map(str::trim)
+        .find(|l| !l.is_empty() && !l.starts_with('%') && !l.starts_with('#'));
     let mut parser = Parser::new(path, options);
     match first_data {
-        None => return Err(ImportError::NoParticles { path: path.into(), reason: "the file has no data lines".into() }),
+        None => {
+            return Err(ImportError::NoParticles {
+                path: path.into(),
+                reason: "the file has no data lines".into(),
+            })
+        }
         Some(l) if l.starts_with('$') => parser.nmea(&text)?,
         Some(_) => parser.particles_file(&text)?,
     }
@@ -143,7 +184,16 @@ struct Parser<'a> {
 
 impl<'a> Parser<'a> {
     fn new(path: &'a Path, options: &'a SwisTrackOptions) -> Self {
-        Parser { path, options, format: "", poses: vec![], lines: 0, frames: 0, skipped: vec![], ignored: BTreeMap::new() }
+        Parser {
+            path,
+            options,
+            format: "",
+            poses: vec![],
+            lines: 0,
+            frames: 0,
+            skipped: vec![],
+            ignored: BTreeMap::new(),
+        }
     }
 
     /// A malformed line: fatal, or noted and skipped.
@@ -152,7 +202,11 @@ impl<'a> Parser<'a> {
             self.skipped.push((line, reason));
             Ok(())
         } else {
-            Err(ImportError::Line { path: self.path.into(), line, reason })
+            Err(ImportError::Line {
+                path: self.path.into(),
+                line,
+                reason,
+            })
         }
     }
 
@@ -187,7 +241,10 @@ impl<'a> Parser<'a> {
                     Ok(f) => {
                         let first = frame.map_or(f, |(first, _)| first);
                         if f < first {
-                            self.bad_line(line_no, format!("frame {f} comes before the first frame {first}"))?;
+                            self.bad_line(
+                                line_no,
+                                format!("frame {f} comes before the first frame {first}"),
+                            )?;
                             continue;
                         }
                         frame = Some((first, f));
@@ -227,12 +284,19 @@ impl<'a> Parser<'a> {
     fn particle(&self, s: &nmea::Sentence, layout: NmeaLayout, t: f64) -> Result<Pose, String> {
         let expected = if layout == NmeaLayout::Old { 4 } else { 8 };
         if s.fields.len() != expected {
-            return Err(format!("PARTICLE has {} fields; this log's layout has {expected}", s.fields.len()));
+            return Err(format!(
+                "PARTICLE has {} fields; this log's layout has {expected}",
+                s.fields.len()
+            ));
         }
         let e = |e: nmea::NmeaError| e.to_string();
         let robot: u32 = s.field(0, "id").map_err(e)?;
         let (x, y, orientation) = match layout {
-            NmeaLayout::Old => (s.field::<f64>(1, "x").map_err(e)?, s.field::<f64>(2, "y").map_err(e)?, s.field::<f64>(3, "alpha").map_err(e)?),
+            NmeaLayout::Old => (
+                s.field::<f64>(1, "x").map_err(e)?,
+                s.field::<f64>(2, "y").map_err(e)?,
+                s.field::<f64>(3, "alpha").map_err(e)?,
+            ),
             _ => (
                 s.field::<f64>(3, "x_world").map_err(e)?,
                 s.field::<f64>(4, "y_world").map_err(e)?,
@@ -244,16 +308,31 @@ impl<'a> Parser<'a> {
 
     fn pose(&self, robot: u32, t: f64, x: f64, y: f64, orientation: f64) -> Result<Pose, String> {
         if !(x.is_finite() && y.is_finite() && orientation.is_finite()) {
-            return Err(format!("position ({x}, {y}) or orientation {orientation} is not a finite number"));
+            return Err(format!(
+                "position ({x}, {y}) or orientation {orientation} is not a finite number"
+            ));
         }
         let unit = self.options.world_unit_m;
-        Ok(Pose { t, robot, x: x * unit, y: y * unit, heading: self.heading(orientation), origin: PoseOrigin::Camera, quality: None })
+        Ok(Pose {
+            t,
+            robot,
+            x: x * unit,
+            y: y * unit,
+            heading: self.heading(orientation),
+            origin: PoseOrigin::Camera,
+            quality: None,
+        })
     }
 
     fn particles_file(&mut self, text: &str) -> Result<(), ImportError> {
         self.format = "swistrack-particles";
-        const COLUMNS: &str = "frame, time, x_img, y_img, x_world, y_world, area, orientation, compactness";
-        let robot = self.options.robot.or_else(|| number_in_name(self.path)).unwrap_or(0);
+        const COLUMNS: &str =
+            "frame, time, x_img, y_img, x_world, y_world, area, orientation, compactness";
+        let robot = self
+            .options
+            .robot
+            .or_else(|| number_in_name(self.path))
+            .unwrap_or(0);
         let mut t0: Option<f64> = None;
         let mut seen_data = false;
         for (n, raw) in text.lines().enumerate() {
@@ -272,14 +351,30 @@ impl<'a> Parser<'a> {
                     continue;
                 }
                 Err(_) => {
-                    let bad = cols.iter().position(|c| c.parse::<f64>().is_err()).unwrap_or(0);
-                    self.bad_line(line_no, format!("column {} ('{}') is not a number; columns are {COLUMNS}", bad + 1, cols[bad]))?;
+                    let bad = cols
+                        .iter()
+                        .position(|c| c.parse::<f64>().is_err())
+                        .unwrap_or(0);
+                    self.bad_line(
+                        line_no,
+                        format!(
+                            "column {} ('{}') is not a number; columns are {COLUMNS}",
+                            bad + 1,
+                            cols[bad]
+                        ),
+                    )?;
                     continue;
                 }
             };
             seen_data = true;
             if numbers.len() != 9 {
-                self.bad_line(line_no, format!("expected 9 tab-separated columns ({COLUMNS}), found {}", numbers.len()))?;
+                self.bad_line(
+                    line_no,
+                    format!(
+                        "expected 9 tab-separated columns ({COLUMNS}), found {}",
+                        numbers.len()
+                    ),
+                )?;
                 continue;
             }
             let time = numbers[1];
@@ -307,10 +402,21 @@ impl<'a> Parser<'a> {
         let o = self.options;
         let robots: BTreeSet<u32> = self.poses.iter().map(|p| p.robot).collect();
         let duration_s = self.poses.iter().map(|p| p.t).fold(0.0, f64::max);
-        let run_id = self.path.file_stem().map_or_else(|| "swistrack".into(), |s| s.to_string_lossy().into_owned());
+        let run_id = self
+            .path
+            .file_stem()
+            .map_or_else(|| "swistrack".into(), |s| s.to_string_lossy().into_owned());
         let outcome = match o.outcome {
-            Some(kind) => Outcome { kind, reason: "set at import".into(), time_s: None },
-            None => Outcome { kind: OutcomeKind::Aborted, reason: "outcome not recorded in the SwisTrack file".into(), time_s: None },
+            Some(kind) => Outcome {
+                kind,
+                reason: "set at import".into(),
+                time_s: None,
+            },
+            None => Outcome {
+                kind: OutcomeKind::Aborted,
+                reason: "outcome not recorded in the SwisTrack file".into(),
+                time_s: None,
+            },
         };
         let mut run = Run::new(RunMetadata {
             run_id,
@@ -325,7 +431,10 @@ impl<'a> Parser<'a> {
             start_time: o.start_time,
             duration_s,
             outcome,
-            provenance: Provenance { seed: None, hardware: Some(format!("SwisTrack ({})", self.format)) },
+            provenance: Provenance {
+                seed: None,
+                hardware: Some(format!("SwisTrack ({})", self.format)),
+            },
             notes: format!("imported from {}", self.path.display()),
         });
         let particles = self.poses.len();
@@ -344,6 +453,11 @@ impl<'a> Parser<'a> {
 
 fn number_in_name(path: &Path) -> Option<u32> {
     let stem = path.file_stem()?.to_string_lossy();
-    let digits: String = stem.chars().rev().skip_while(|c| !c.is_ascii_digit()).take_while(char::is_ascii_digit).collect();
+    let digits: String = stem
+        .chars()
+        .rev()
+        .skip_while(|c| !c.is_ascii_digit())
+        .take_while(char::is_ascii_digit)
+        .collect();
     digits.chars().rev().collect::<String>().parse().ok()
 }

@@ -81,7 +81,11 @@ pub fn run_info(loaded: &LoadedRun) -> RunInfo {
         streams: run
             .sample_counts()
             .into_iter()
-            .map(|(stream, samples)| StreamInfo { stream, samples, rate_hz: rate_per_robot(run, stream) })
+            .map(|(stream, samples)| StreamInfo {
+                stream,
+                samples,
+                rate_hz: rate_per_robot(run, stream),
+            })
             .collect(),
         damage: match (&loaded.damage, loaded.finished) {
             (Some(d), _) => Some(d.to_string()),
@@ -108,7 +112,11 @@ pub fn dataset_info(root: PathBuf, runs: impl IntoIterator<Item = RunInfo>) -> D
         runs: run_info.len(),
         robots: robots.into_iter().collect(),
         configurations,
-        total_duration_s: run_info.iter().map(|r| r.duration_s).filter(|d| d.is_finite()).sum(),
+        total_duration_s: run_info
+            .iter()
+            .map(|r| r.duration_s)
+            .filter(|d| d.is_finite())
+            .sum(),
         samples,
         damaged_runs: run_info.iter().filter(|r| r.damage.is_some()).count(),
         run_info,

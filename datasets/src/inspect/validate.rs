@@ -62,7 +62,12 @@ pub struct Limits {
 
 impl Default for Limits {
     fn default() -> Self {
-        Limits { max_speed_m_s: 0.30, jump_tolerance_m: 0.05, arena_margin_m: 0.10, max_findings_per_check: 10 }
+        Limits {
+            max_speed_m_s: 0.30,
+            jump_tolerance_m: 0.05,
+            arena_margin_m: 0.10,
+            max_findings_per_check: 10,
+        }
     }
 }
 
@@ -89,7 +94,14 @@ struct Collector<'a> {
 }
 
 impl Collector<'_> {
-    fn add(&mut self, severity: Severity, check: &'static str, stream: Option<Stream>, index: Option<usize>, message: String) {
+    fn add(
+        &mut self,
+        severity: Severity,
+        check: &'static str,
+        stream: Option<Stream>,
+        index: Option<usize>,
+        message: String,
+    ) {
         let n = self.per_check.entry((check, stream)).or_insert(0);
         *n += 1;
         if *n <= self.limits.max_findings_per_check {
@@ -126,7 +138,10 @@ impl Collector<'_> {
                 stream,
                 index: None,
                 check,
-                message: format!("{} more like the above not listed", n - self.limits.max_findings_per_check),
+                message: format!(
+                    "{} more like the above not listed",
+                    n - self.limits.max_findings_per_check
+                ),
             });
         }
         self.findings
@@ -137,118 +152,284 @@ impl Collector<'_> {
 pub fn validate_run(run: &Run, file: &Path, limits: Limits) -> Vec<Finding> {
     use Severity::*;
     let m = &run.metadata;
-    let mut c = Collector { file, run_id: Some(&m.run_id), limits, per_check: HashMap::new(), findings: vec![] };
+    let mut c = Collector {
+        file,
+        run_id: Some(&m.run_id),
+        limits,
+        per_check: HashMap::new(),
+        findings: vec![],
+    };
 
     let finite = |v: f64| v.is_finite();
-    if !(finite(m.arena.length_m) && finite(m.arena.width_m) && m.arena.length_m > 0.0 && m.arena.width_m > 0.0) {
-        c.add(Error, "bad_arena", None, None, format!("arena {} m x {} m is not a positive size", m.arena.length_m, m.arena.width_m));
+    if !(finite(m.arena.length_m)
+        && finite(m.arena.width_m)
+        && m.arena.length_m > 0.0
+        && m.arena.width_m > 0.0)
+    {
+        c.add(
+            Error,
+            "bad_arena",
+            None,
+            None,
+            format!(
+                "arena {} m x {} m is not a positive size",
+                m.arena.length_m, m.arena.width_m
+            ),
+        );
     }
     if !(finite(m.source.radius_m) && m.source.radius_m > 0.0) {
-        c.add(Error, "bad_source", None, None, format!("source radius {} m is not positive", m.source.radius_m));
+        c.add(
+            Error,
+            "bad_source",
+            None,
+            None,
+            format!("source radius {} m is not positive", m.source.radius_m),
+        );
     }
     if !m.arena.contains(m.source.x, m.source.y, 0.0) {
-        c.add(Error, "bad_source", None, None, format!("source ({}, {}) lies outside the arena", m.source.x, m.source.y));
+        c.add(
+            Error,
+            "bad_source",
+            None,
+            None,
+            format!(
+                "source ({}, {}) lies outside the arena",
+                m.source.x, m.source.y
+            ),
+        );
     }
     if !(finite(m.duration_s) && m.duration_s >= 0.0) {
-        c.add(Error, "bad_duration", None, None, format!("duration {} s is not a non-negative number", m.duration_s));
+        c.add(
+            Error,
+            "bad_duration",
+            None,
+            None,
+            format!("duration {} s is not a non-negative number", m.duration_s),
+        );
     }
     if m.robots.is_empty() {
-        c.add(Error, "no_robots", None, None, "the run lists no robots".into());
+        c.add(
+            Error,
+            "no_robots",
+            None,
+            None,
+            "the run lists no robots".into(),
+        );
     }
     if run.poses.is_empty() {
-        c.add(Error, "missing_stream", Some(Stream::Poses), None, "the run has no poses".into());
+        c.add(
+            Error,
+            "missing_stream",
+            Some(Stream::Poses),
+            None,
+            "the run has no poses".into(),
+        );
     }
-    for (stream, n) in [(Stream::Odor, run.odor.len()), (Stream::Wind, run.wind.len())] {
+    for (stream, n) in [
+        (Stream::Odor, run.odor.len()),
+        (Stream::Wind, run.wind.len()),
+    ] {
         if n == 0 {
-            c.add(Warning, "missing_stream", Some(stream), None, format!("the run has no {stream} readings"));
+            c.add(
+                Warning,
+                "missing_stream",
+                Some(stream),
+                None,
+                format!("the run has no {stream} readings"),
+            );
         }
     }
     let listed: HashSet<u32> = m.robots.iter().copied().collect();
     for robot in &m.robots {
         if !run.poses.is_empty() && !run.poses.iter().any(|p| p.robot == *robot) {
-            c.add(Error, "missing_stream", Some(Stream::Poses), None, format!("robot {robot} has no poses"));
+            c.add(
+                Error,
+                "missing_stream",
+                Some(Stream::Poses),
+                None,
+                format!("robot {robot} has no poses"),
+            );
         }
     }
 
     // Time checks shared by all streams.
-    let check_times = |c: &mut Collector, stream: Stream, samples: &mut dyn Iterator<Item = (u32, f64)>| {
-        let mut last: BTreeMap<u32, f64> = BTreeMap::new();
-        for (i, (robot, t)) in samples.enumerate() {
-            if stream != Stream::DeviceEvents && !listed.contains(&robot) {
-                c.add(Error, "unknown_robot", Some(stream), Some(i), format!("robot {robot} is not in the run's robot list"));
-            }
-            if !t.is_finite() {
-                c.add(Error, "not_finite", Some(stream), Some(i), format!("t is {t}"));
-                continue;
-            }
-            if t < 0.0 {
-                c.add(Error, "negative_time", Some(stream), Some(i), format!("t = {t} s is before the run's start"));
-            }
-            if m.duration_s.is_finite() && t > m.duration_s + 1.0 {
-                c.add(Warning, "after_end", Some(stream), Some(i), format!("t = {t} s is after the run's end ({} s)", m.duration_s));
-            }
-            if let Some(prev) = last.insert(robot, t) {
-                if t < prev {
-                    c.add(Error, "non_monotonic_time", Some(stream), Some(i), format!("t = {t} s comes after t = {prev} s (robot {robot})"));
+    let check_times =
+        |c: &mut Collector, stream: Stream, samples: &mut dyn Iterator<Item = (u32, f64)>| {
+            let mut last: BTreeMap<u32, f64> = BTreeMap::new();
+            for (i, (robot, t)) in samples.enumerate() {
+                if stream != Stream::DeviceEvents && !listed.contains(&robot) {
+                    c.add(
+                        Error,
+                        "unknown_robot",
+                        Some(stream),
+                        Some(i),
+                        format!("robot {robot} is not in the run's robot list"),
+                    );
+                }
+                if !t.is_finite() {
+                    c.add(
+                        Error,
+                        "not_finite",
+                        Some(stream),
+                        Some(i),
+                        format!("t is {t}"),
+                    );
+                    continue;
+                }
+                if t < 0.0 {
+                    c.add(
+                        Error,
+                        "negative_time",
+                        Some(stream),
+                        Some(i),
+                        format!("t = {t} s is before the run's start"),
+                    );
+                }
+                if m.duration_s.is_finite() && t > m.duration_s + 1.0 {
+                    c.add(
+                        Warning,
+                        "after_end",
+                        Some(stream),
+                        Some(i),
+                        format!("t = {t} s is after the run's end ({} s)", m.duration_s),
+                    );
+                }
+                if let Some(prev) = last.insert(robot, t) {
+                    if t < prev {
+                        c.add(
+                            Error,
+                            "non_monotonic_time",
+                            Some(stream),
+                            Some(i),
+                            format!("t = {t} s comes after t = {prev} s (robot {robot})"),
+                        );
+                    }
                 }
             }
-        }
-    };
-    check_times(&mut c, Stream::Poses, &mut run.poses.iter().map(|s| (s.robot, s.t)));
-    check_times(&mut c, Stream::Odor, &mut run.odor.iter().map(|s| (s.robot, s.t)));
-    check_times(&mut c, Stream::Wind, &mut run.wind.iter().map(|s| (s.robot, s.t)));
-    check_times(&mut c, Stream::DeviceEvents, &mut run.device_events.iter().map(|s| (0, s.t)));
+        };
+    check_times(
+        &mut c,
+        Stream::Poses,
+        &mut run.poses.iter().map(|s| (s.robot, s.t)),
+    );
+    check_times(
+        &mut c,
+        Stream::Odor,
+        &mut run.odor.iter().map(|s| (s.robot, s.t)),
+    );
+    check_times(
+        &mut c,
+        Stream::Wind,
+        &mut run.wind.iter().map(|s| (s.robot, s.t)),
+    );
+    check_times(
+        &mut c,
+        Stream::DeviceEvents,
+        &mut run.device_events.iter().map(|s| (0, s.t)),
+    );
 
     let mut previous: HashMap<u32, (f64, f64, f64)> = HashMap::new();
     for (i, p) in run.poses.iter().enumerate() {
         for (name, v) in [("x", p.x), ("y", p.y), ("heading", p.heading)] {
             if !v.is_finite() {
-                c.add(Error, "not_finite", Some(Stream::Poses), Some(i), format!("{name} is {v}"));
+                c.add(
+                    Error,
+                    "not_finite",
+                    Some(Stream::Poses),
+                    Some(i),
+                    format!("{name} is {v}"),
+                );
             }
         }
         if let Some(q) = p.quality {
             if !q.is_finite() {
-                c.add(Error, "not_finite", Some(Stream::Poses), Some(i), format!("quality is {q}"));
+                c.add(
+                    Error,
+                    "not_finite",
+                    Some(Stream::Poses),
+                    Some(i),
+                    format!("quality is {q}"),
+                );
             }
         }
         if !(p.t.is_finite() && p.x.is_finite() && p.y.is_finite()) {
             continue;
         }
         if !m.arena.contains(p.x, p.y, limits.arena_margin_m) {
-            c.add(Error, "outside_arena", Some(Stream::Poses), Some(i), format!(
-                "robot {} at ({:.3}, {:.3}) m is outside the {} m x {} m arena",
-                p.robot, p.x, p.y, m.arena.length_m, m.arena.width_m
-            ));
+            c.add(
+                Error,
+                "outside_arena",
+                Some(Stream::Poses),
+                Some(i),
+                format!(
+                    "robot {} at ({:.3}, {:.3}) m is outside the {} m x {} m arena",
+                    p.robot, p.x, p.y, m.arena.length_m, m.arena.width_m
+                ),
+            );
         }
         if let Some((t0, x0, y0)) = previous.insert(p.robot, (p.t, p.x, p.y)) {
             let dt = (p.t - t0).max(0.0);
             let d = (p.x - x0).hypot(p.y - y0);
             if d > limits.max_speed_m_s * dt + limits.jump_tolerance_m {
-                c.add(Error, "impossible_jump", Some(Stream::Poses), Some(i), format!(
-                    "robot {} moved {:.3} m in {:.3} s ({:.2} m/s; the limit is {} m/s)",
-                    p.robot, d, dt, if dt > 0.0 { d / dt } else { f64::INFINITY }, limits.max_speed_m_s
-                ));
+                c.add(
+                    Error,
+                    "impossible_jump",
+                    Some(Stream::Poses),
+                    Some(i),
+                    format!(
+                        "robot {} moved {:.3} m in {:.3} s ({:.2} m/s; the limit is {} m/s)",
+                        p.robot,
+                        d,
+                        dt,
+                        if dt > 0.0 { d / dt } else { f64::INFINITY },
+                        limits.max_speed_m_s
+                    ),
+                );
             }
         }
     }
     for (i, o) in run.odor.iter().enumerate() {
         if !o.value.is_finite() {
-            c.add(Error, "not_finite", Some(Stream::Odor), Some(i), format!("value is {}", o.value));
+            c.add(
+                Error,
+                "not_finite",
+                Some(Stream::Odor),
+                Some(i),
+                format!("value is {}", o.value),
+            );
         }
     }
     for (i, w) in run.wind.iter().enumerate() {
         let raw = w.raw.into_iter().flatten();
-        for (name, v) in [("angle", w.angle), ("confidence", w.confidence)].into_iter().chain(raw.map(|v| ("raw", v))) {
+        for (name, v) in [("angle", w.angle), ("confidence", w.confidence)]
+            .into_iter()
+            .chain(raw.map(|v| ("raw", v)))
+        {
             if !v.is_finite() {
-                c.add(Error, "not_finite", Some(Stream::Wind), Some(i), format!("{name} is {v}"));
+                c.add(
+                    Error,
+                    "not_finite",
+                    Some(Stream::Wind),
+                    Some(i),
+                    format!("{name} is {v}"),
+                );
             }
         }
     }
     if m.outcome.kind == crate::OutcomeKind::Success {
         let reach = m.source.radius_m + limits.jump_tolerance_m;
-        let reached = run.poses.iter().any(|p| (p.x - m.source.x).hypot(p.y - m.source.y) <= reach);
+        let reached = run
+            .poses
+            .iter()
+            .any(|p| (p.x - m.source.x).hypot(p.y - m.source.y) <= reach);
         if !run.poses.is_empty() && !reached {
-            c.add(Warning, "success_not_reached", Some(Stream::Poses), None, "the outcome is success but no pose is within the source radius".into());
+            c.add(
+                Warning,
+                "success_not_reached",
+                Some(Stream::Poses),
+                None,
+                "the outcome is success but no pose is within the source radius".into(),
+            );
         }
     }
     c.finish()
@@ -302,17 +483,33 @@ pub fn validate_dataset(
             findings.push(finding("unfinished", "the recording did not finish".into()));
         }
         if let Some(first) = seen.insert(run_id.clone(), loaded.source.clone()) {
-            findings.push(finding("duplicate_run_id", format!("run id also used by {}", first.display())));
+            findings.push(finding(
+                "duplicate_run_id",
+                format!("run id also used by {}", first.display()),
+            ));
         }
         findings.extend(validate_run(&loaded.run, &loaded.source, limits));
     }
-    let errors = findings.iter().filter(|f| f.severity == Severity::Error).count();
-    ValidationReport { runs: count, errors, warnings: findings.len() - errors, findings }
+    let errors = findings
+        .iter()
+        .filter(|f| f.severity == Severity::Error)
+        .count();
+    ValidationReport {
+        runs: count,
+        errors,
+        warnings: findings.len() - errors,
+        findings,
+    }
 }
 
 fn error_path(e: &crate::runlog::RunReadError) -> PathBuf {
     use crate::runlog::RunReadError::*;
     match e {
-        Io { path, .. } | Empty { path } | NotMcap { path } | NoRunMetadata { path, .. } | BadMetadata { path, .. } | Corrupt { path, .. } => path.clone(),
+        Io { path, .. }
+        | Empty { path }
+        | NotMcap { path }
+        | NoRunMetadata { path, .. }
+        | BadMetadata { path, .. }
+        | Corrupt { path, .. } => path.clone(),
     }
 }

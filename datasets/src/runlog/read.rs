@@ -75,7 +75,11 @@ impl fmt::Display for Damage {
             DamageKind::Truncated => "file is cut short",
             DamageKind::Corrupt => "file is corrupt",
         };
-        write!(f, "{what} at byte {} of {}: {}; ", self.offset, self.file_len, self.detail)?;
+        write!(
+            f,
+            "{what} at byte {} of {}: {}; ",
+            self.offset, self.file_len, self.detail
+        )?;
         write!(f, "{} samples recovered", self.samples_recovered)?;
         match self.last_sample_t {
             Some(t) => write!(f, " up to t = {t:.3} s")?,
@@ -88,32 +92,52 @@ impl fmt::Display for Damage {
 #[derive(Debug, thiserror::Error)]
 pub enum RunReadError {
     #[error("cannot read run file {path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("run file {path} is empty (zero bytes)")]
     Empty { path: PathBuf },
     #[error("{path} is not an MCAP file: it does not start with the MCAP magic bytes")]
     NotMcap { path: PathBuf },
     #[error("{path} is an MCAP file but not a plumelab run: it has no '{METADATA_NAME}' metadata record{}", damage_suffix(.damage))]
-    NoRunMetadata { path: PathBuf, damage: Option<Damage> },
+    NoRunMetadata {
+        path: PathBuf,
+        damage: Option<Damage>,
+    },
     #[error("run file {path}: the run metadata at byte {offset} is invalid: {reason}")]
-    BadMetadata { path: PathBuf, offset: u64, reason: String },
+    BadMetadata {
+        path: PathBuf,
+        offset: u64,
+        reason: String,
+    },
     #[error("run file {path}: {damage} (plumelab datasets recover keeps what is readable)")]
     Corrupt { path: PathBuf, damage: Damage },
 }
 
 fn damage_suffix(damage: &Option<Damage>) -> String {
-    damage.as_ref().map(|d| format!(" ({d})")).unwrap_or_default()
+    damage
+        .as_ref()
+        .map(|d| format!(" ({d})"))
+        .unwrap_or_default()
 }
 
 /// Reads the run file at `path`.
 pub fn read_run(path: impl AsRef<Path>, mode: ReadMode) -> Result<RunFile, RunReadError> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|source| RunReadError::Io { path: path.into(), source })?;
+    let bytes = std::fs::read(path).map_err(|source| RunReadError::Io {
+        path: path.into(),
+        source,
+    })?;
     read_run_bytes(&bytes, path, mode)
 }
 
 /// Reads a run file held in memory; `path` names it in errors.
-pub fn read_run_bytes(bytes: &[u8], path: impl AsRef<Path>, mode: ReadMode) -> Result<RunFile, RunReadError> {
+pub fn read_run_bytes(
+    bytes: &[u8],
+    path: impl AsRef<Path>,
+    mode: ReadMode,
+) -> Result<RunFile, RunReadError> {
     let path = path.as_ref().to_path_buf();
     if bytes.is_empty() {
         return Err(RunReadError::Empty { path });
@@ -134,14 +158,21 @@ pub fn read_run_bytes(bytes: &[u8], path: impl AsRef<Path>, mode: ReadMode) -> R
     });
     if let (Some(d), ReadMode::Strict) = (&damage, mode) {
         if d.kind == DamageKind::Corrupt {
-            return Err(RunReadError::Corrupt { path, damage: d.clone() });
+            return Err(RunReadError::Corrupt {
+                path,
+                damage: d.clone(),
+            });
         }
     }
     let Some((offset, json)) = state.metadata_json.take() else {
         return Err(RunReadError::NoRunMetadata { path, damage });
     };
-    let mut metadata: RunMetadata = serde_json::from_str(&json)
-        .map_err(|e| RunReadError::BadMetadata { path: path.clone(), offset, reason: e.to_string() })?;
+    let mut metadata: RunMetadata =
+        serde_json::from_str(&json).map_err(|e| RunReadError::BadMetadata {
+            path: path.clone(),
+            offset,
+            reason: e.to_string(),
+        })?;
     let finished = state.data_end_seen;
     if !finished && state.metadata_records == 1 {
         metadata.duration_s = state.last_t.unwrap_or(0.0).max(0.0);
@@ -151,7 +182,12 @@ pub fn read_run_bytes(bytes: &[u8], path: impl AsRef<Path>, mode: ReadMode) -> R
     run.odor = state.odor;
     run.wind = state.wind;
     run.device_events = state.device_events;
-    Ok(RunFile { path, run, damage, finished })
+    Ok(RunFile {
+        path,
+        run,
+        damage,
+        finished,
+    })
 }
 
 #[derive(Default)]
@@ -183,7 +219,11 @@ struct RawRecord<'a> {
 
 /// Walks the records in `buf` (which starts at file offset `base`).
 /// Returns the records and, if the buffer ends inside a record, where.
-fn next_record<'a>(buf: &'a [u8], pos: &mut usize, base: u64) -> Option<Result<RawRecord<'a>, Stop>> {
+fn next_record<'a>(
+    buf: &'a [u8],
+    pos: &mut usize,
+    base: u64,
+) -> Option<Result<RawRecord<'a>, Stop>> {
     let rest = &buf[*pos..];
     if rest.is_empty() {
         return None;
@@ -211,7 +251,11 @@ fn next_record<'a>(buf: &'a [u8], pos: &mut usize, base: u64) -> Option<Result<R
     }
     let body = &rest[9..9 + len as usize];
     *pos += 9 + len as usize;
-    Some(Ok(RawRecord { offset, opcode, body }))
+    Some(Ok(RawRecord {
+        offset,
+        opcode,
+        body,
+    }))
 }
 
 fn opcode_name(op: u8) -> &'static str {
@@ -265,17 +309,29 @@ impl ReadState {
         ))
     }
 
-    fn read_chunk(&mut self, record: &RawRecord, header: &mcap::records::ChunkHeader, data: &[u8]) -> Result<(), Stop> {
+    fn read_chunk(
+        &mut self,
+        record: &RawRecord,
+        header: &mcap::records::ChunkHeader,
+        data: &[u8],
+    ) -> Result<(), Stop> {
         let corrupt = |detail: String| (DamageKind::Corrupt, record.offset, detail);
         if header.uncompressed_size > MAX_CHUNK_BYTES {
-            return Err(corrupt(format!("chunk declares {} uncompressed bytes", header.uncompressed_size)));
+            return Err(corrupt(format!(
+                "chunk declares {} uncompressed bytes",
+                header.uncompressed_size
+            )));
         }
         let inner: std::borrow::Cow<[u8]> = match header.compression.as_str() {
             "" => data.into(),
             "zstd" => zstd::bulk::decompress(data, header.uncompressed_size as usize)
                 .map_err(|e| corrupt(format!("chunk does not decompress: {e}")))?
                 .into(),
-            other => return Err(corrupt(format!("chunk uses compression '{other}', which plumelab cannot read"))),
+            other => {
+                return Err(corrupt(format!(
+                    "chunk uses compression '{other}', which plumelab cannot read"
+                )))
+            }
         };
         if inner.len() as u64 != header.uncompressed_size {
             return Err(corrupt(format!(
@@ -295,8 +351,10 @@ impl ReadState {
         }
         let mut pos = 0;
         while let Some(inner_record) = next_record(&inner, &mut pos, 0) {
-            let inner_record = inner_record.map_err(|(_, _, d)| corrupt(format!("inside chunk: {d}")))?;
-            let parsed = parse(&inner_record).map_err(|(_, _, d)| corrupt(format!("inside chunk: {d}")))?;
+            let inner_record =
+                inner_record.map_err(|(_, _, d)| corrupt(format!("inside chunk: {d}")))?;
+            let parsed =
+                parse(&inner_record).map_err(|(_, _, d)| corrupt(format!("inside chunk: {d}")))?;
             self.take(parsed, record.offset)?;
         }
         Ok(())
@@ -311,7 +369,11 @@ impl ReadState {
             }
             Record::Metadata(m) if m.name == METADATA_NAME => {
                 let json = m.metadata.get("json").cloned().ok_or_else(|| {
-                    (DamageKind::Corrupt, offset, format!("'{METADATA_NAME}' metadata has no 'json' key"))
+                    (
+                        DamageKind::Corrupt,
+                        offset,
+                        format!("'{METADATA_NAME}' metadata has no 'json' key"),
+                    )
                 })?;
                 self.metadata_json = Some((offset, json));
                 self.metadata_records += 1;
@@ -334,7 +396,13 @@ impl ReadState {
             offset: u64,
         ) -> Result<T, Stop> {
             serde_json::from_slice(data).map_err(|e| {
-                (DamageKind::Corrupt, offset, format!("{stream} sample {index} (in the chunk at this byte) is not valid: {e}"))
+                (
+                    DamageKind::Corrupt,
+                    offset,
+                    format!(
+                        "{stream} sample {index} (in the chunk at this byte) is not valid: {e}"
+                    ),
+                )
             })
         }
         let t = match stream {
@@ -354,7 +422,8 @@ impl ReadState {
                 s.t
             }
             Stream::DeviceEvents => {
-                let s: crate::DeviceEvent = parse_sample(data, stream, self.device_events.len(), offset)?;
+                let s: crate::DeviceEvent =
+                    parse_sample(data, stream, self.device_events.len(), offset)?;
                 let t = s.t;
                 self.device_events.push(s);
                 t
@@ -370,6 +439,10 @@ impl ReadState {
 
 fn parse<'a>(record: &RawRecord<'a>) -> Result<Record<'a>, Stop> {
     mcap::parse_record(record.opcode, record.body).map_err(|e| {
-        (DamageKind::Corrupt, record.offset, format!("{} record does not parse: {e}", opcode_name(record.opcode)))
+        (
+            DamageKind::Corrupt,
+            record.offset,
+            format!("{} record does not parse: {e}", opcode_name(record.opcode)),
+        )
     })
 }

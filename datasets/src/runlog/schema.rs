@@ -20,7 +20,8 @@ pub fn schema_name(stream: Stream) -> &'static str {
 /// The JSON Schema of a stream's messages.
 pub fn json_schema(stream: Stream) -> Value {
     let number = float::json_schema();
-    let robot = json!({"type": "integer", "minimum": 0, "maximum": u32::MAX, "description": "robot id"});
+    let robot =
+        json!({"type": "integer", "minimum": 0, "maximum": u32::MAX, "description": "robot id"});
     let t = json!({"oneOf": number["oneOf"], "description": "seconds since the run's start"});
     let (properties, required) = match stream {
         Stream::Poses => (

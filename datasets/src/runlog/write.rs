@@ -10,18 +10,33 @@ use mcap::records::{MessageHeader, Metadata};
 use serde::Serialize;
 
 use super::{schema, FORMAT, METADATA_NAME};
-use crate::model::{DeviceEvent, OdorReading, Outcome, Pose, Run, RunMetadata, Stream, WindReading};
+use crate::model::{
+    DeviceEvent, OdorReading, Outcome, Pose, Run, RunMetadata, Stream, WindReading,
+};
 
 #[derive(Debug, thiserror::Error)]
 pub enum RunWriteError {
     #[error("cannot create run file {path}: {source}")]
-    Create { path: PathBuf, source: std::io::Error },
+    Create {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("writing run file {path}: {source}")]
-    Mcap { path: PathBuf, source: mcap::McapError },
+    Mcap {
+        path: PathBuf,
+        source: mcap::McapError,
+    },
     #[error("writing run file {path}: cannot encode {what} as JSON: {source}")]
-    Encode { path: PathBuf, what: &'static str, source: serde_json::Error },
+    Encode {
+        path: PathBuf,
+        what: &'static str,
+        source: serde_json::Error,
+    },
     #[error("writing run file {path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
 }
 
 /// Settings of a [`RunWriter`].
@@ -38,7 +53,11 @@ pub struct WriterOptions {
 
 impl Default for WriterOptions {
     fn default() -> Self {
-        WriterOptions { flush_interval: Duration::from_secs(1), chunk_size: 4 << 20, compression_level: 1 }
+        WriterOptions {
+            flush_interval: Duration::from_secs(1),
+            chunk_size: 4 << 20,
+            compression_level: 1,
+        }
     }
 }
 
@@ -77,8 +96,16 @@ impl RunWriter<BufWriter<File>> {
         options: WriterOptions,
     ) -> Result<Self, RunWriteError> {
         let path = path.as_ref();
-        let file = File::create(path).map_err(|source| RunWriteError::Create { path: path.into(), source })?;
-        RunWriter::new(BufWriter::with_capacity(1 << 20, file), path, metadata, options)
+        let file = File::create(path).map_err(|source| RunWriteError::Create {
+            path: path.into(),
+            source,
+        })?;
+        RunWriter::new(
+            BufWriter::with_capacity(1 << 20, file),
+            path,
+            metadata,
+            options,
+        )
     }
 }
 
@@ -91,7 +118,10 @@ impl<W: Write + Seek> RunWriter<W> {
         options: WriterOptions,
     ) -> Result<Self, RunWriteError> {
         let label = label.into();
-        let mcap_err = |source| RunWriteError::Mcap { path: label.clone(), source };
+        let mcap_err = |source| RunWriteError::Mcap {
+            path: label.clone(),
+            source,
+        };
         let mut mcap = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             .compression_level(options.compression_level)
@@ -102,12 +132,17 @@ impl<W: Write + Seek> RunWriter<W> {
             .map_err(mcap_err)?;
         let mut channels = [0u16; 4];
         for (slot, stream) in channels.iter_mut().zip(Stream::ALL) {
-            let schema_json = serde_json::to_vec(&schema::json_schema(stream)).expect("schema is valid JSON");
-            let schema_id =
-                mcap.add_schema(schema::schema_name(stream), "jsonschema", &schema_json).map_err(mcap_err)?;
-            *slot = mcap.add_channel(schema_id, stream.topic(), "json", &BTreeMap::new()).map_err(mcap_err)?;
+            let schema_json =
+                serde_json::to_vec(&schema::json_schema(stream)).expect("schema is valid JSON");
+            let schema_id = mcap
+                .add_schema(schema::schema_name(stream), "jsonschema", &schema_json)
+                .map_err(mcap_err)?;
+            *slot = mcap
+                .add_channel(schema_id, stream.topic(), "json", &BTreeMap::new())
+                .map_err(mcap_err)?;
         }
-        let start_ns = u64::try_from(metadata.start_time.timestamp_nanos_opt().unwrap_or(0)).unwrap_or(0);
+        let start_ns =
+            u64::try_from(metadata.start_time.timestamp_nanos_opt().unwrap_or(0)).unwrap_or(0);
         let mut writer = RunWriter {
             mcap: Some(mcap),
             label,
@@ -146,7 +181,12 @@ impl<W: Write + Seek> RunWriter<W> {
         self.write_sample(Stream::DeviceEvents, event.t, event)
     }
 
-    fn write_sample<T: Serialize>(&mut self, stream: Stream, t: f64, sample: &T) -> Result<(), RunWriteError> {
+    fn write_sample<T: Serialize>(
+        &mut self,
+        stream: Stream,
+        t: f64,
+        sample: &T,
+    ) -> Result<(), RunWriteError> {
         self.buf.clear();
         serde_json::to_writer(&mut self.buf, sample).map_err(|source| RunWriteError::Encode {
             path: self.label.clone(),
@@ -166,7 +206,10 @@ impl<W: Write + Seek> RunWriter<W> {
             .as_mut()
             .expect("writer is open until finish")
             .write_to_known_channel(&header, &self.buf)
-            .map_err(|source| RunWriteError::Mcap { path: label.clone(), source })?;
+            .map_err(|source| RunWriteError::Mcap {
+                path: label.clone(),
+                source,
+            })?;
         if self.last_flush.elapsed() >= self.options.flush_interval {
             self.flush()?;
         }
@@ -176,7 +219,11 @@ impl<W: Write + Seek> RunWriter<W> {
     fn log_time(&self, t: f64) -> u64 {
         // Negative or non-finite times (which validate reports) still get a
         // timestamp: the run's start.
-        let offset = if t.is_finite() && t > 0.0 { (t * 1e9).round() as u64 } else { 0 };
+        let offset = if t.is_finite() && t > 0.0 {
+            (t * 1e9).round() as u64
+        } else {
+            0
+        };
         self.start_ns.saturating_add(offset)
     }
 
@@ -188,7 +235,10 @@ impl<W: Write + Seek> RunWriter<W> {
             .as_mut()
             .expect("writer is open until finish")
             .flush()
-            .map_err(|source| RunWriteError::Mcap { path: label.clone(), source })?;
+            .map_err(|source| RunWriteError::Mcap {
+                path: label.clone(),
+                source,
+            })?;
         self.last_flush = Instant::now();
         Ok(())
     }
@@ -205,13 +255,22 @@ impl<W: Write + Seek> RunWriter<W> {
         map.insert("run_id".to_string(), metadata.run_id.clone());
         map.insert("configuration".to_string(), metadata.configuration.clone());
         map.insert("algorithm".to_string(), metadata.algorithm.clone());
-        map.insert("outcome".to_string(), metadata.outcome.kind.as_str().to_string());
+        map.insert(
+            "outcome".to_string(),
+            metadata.outcome.kind.as_str().to_string(),
+        );
         let label = &self.label;
         self.mcap
             .as_mut()
             .expect("writer is open until finish")
-            .write_metadata(&Metadata { name: METADATA_NAME.to_string(), metadata: map })
-            .map_err(|source| RunWriteError::Mcap { path: label.clone(), source })
+            .write_metadata(&Metadata {
+                name: METADATA_NAME.to_string(),
+                metadata: map,
+            })
+            .map_err(|source| RunWriteError::Mcap {
+                path: label.clone(),
+                source,
+            })
     }
 
     /// Writes the final metadata (with the run's outcome and duration), the
@@ -223,9 +282,15 @@ impl<W: Write + Seek> RunWriter<W> {
         self.write_metadata_record(&metadata)?;
         let mut mcap = self.mcap.take().expect("writer is open until finish");
         let label = self.label.clone();
-        mcap.finish().map_err(|source| RunWriteError::Mcap { path: label.clone(), source })?;
+        mcap.finish().map_err(|source| RunWriteError::Mcap {
+            path: label.clone(),
+            source,
+        })?;
         let mut inner = mcap.into_inner();
-        inner.flush().map_err(|source| RunWriteError::Io { path: label, source })?;
+        inner.flush().map_err(|source| RunWriteError::Io {
+            path: label,
+            source,
+        })?;
         Ok(inner)
     }
 }
@@ -244,7 +309,11 @@ impl<W: Write + Seek> Drop for RunWriter<W> {
 
 /// Writes a whole run at once (simulation, import, export back to MCAP),
 /// merging the streams in time order so the file's log times increase.
-pub fn write_run(path: impl AsRef<Path>, run: &Run, options: WriterOptions) -> Result<(), RunWriteError> {
+pub fn write_run(
+    path: impl AsRef<Path>,
+    run: &Run,
+    options: WriterOptions,
+) -> Result<(), RunWriteError> {
     let path = path.as_ref();
     let mut writer = RunWriter::create_with(path, run.metadata.clone(), options)?;
     write_samples(&mut writer, run)?;
@@ -254,9 +323,17 @@ pub fn write_run(path: impl AsRef<Path>, run: &Run, options: WriterOptions) -> R
 
 /// Writes every sample of `run` into `writer`, merged by time (stable: equal
 /// times keep stream order, and each stream keeps its own order).
-pub fn write_samples<W: Write + Seek>(writer: &mut RunWriter<W>, run: &Run) -> Result<(), RunWriteError> {
+pub fn write_samples<W: Write + Seek>(
+    writer: &mut RunWriter<W>,
+    run: &Run,
+) -> Result<(), RunWriteError> {
     let mut next = [0usize; 4];
-    let lens = [run.poses.len(), run.odor.len(), run.wind.len(), run.device_events.len()];
+    let lens = [
+        run.poses.len(),
+        run.odor.len(),
+        run.wind.len(),
+        run.device_events.len(),
+    ];
     loop {
         let time_of = |s: usize, i: usize| match s {
             0 => run.poses[i].t,

@@ -4,7 +4,10 @@ use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
 
-use super::{escape_partition_value, table_names, TableFormat, TablesError, FORMAT, MANIFEST, PARTITION_COLUMN};
+use super::{
+    escape_partition_value, table_names, TableFormat, TablesError, FORMAT, MANIFEST,
+    PARTITION_COLUMN,
+};
 use crate::model::{ParameterValue, Run, RunMetadata};
 
 /// What an export wrote.
@@ -60,11 +63,18 @@ pub struct TableExporter {
 
 impl TableExporter {
     pub fn new(format: TableFormat) -> Self {
-        TableExporter { format, partitions: BTreeMap::new(), run_count: 0 }
+        TableExporter {
+            format,
+            partitions: BTreeMap::new(),
+            run_count: 0,
+        }
     }
 
     pub fn add(&mut self, run: &Run) {
-        let part = self.partitions.entry(run.metadata.configuration.clone()).or_default();
+        let part = self
+            .partitions
+            .entry(run.metadata.configuration.clone())
+            .or_default();
         let idx = part.runs.len() as u32;
         part.runs.push(run.metadata.clone());
         for p in &run.poses {
@@ -111,8 +121,12 @@ impl TableExporter {
         };
         fs::create_dir_all(out_dir).map_err(write_err(out_dir))?;
         let params = ParameterColumns::of(self.partitions.values().flat_map(|p| p.runs.iter()));
-        let mut summary =
-            ExportSummary { out_dir: out_dir.to_path_buf(), runs: self.run_count, rows: BTreeMap::new(), files: vec![] };
+        let mut summary = ExportSummary {
+            out_dir: out_dir.to_path_buf(),
+            runs: self.run_count,
+            rows: BTreeMap::new(),
+            files: vec![],
+        };
         let mut csv_frames: BTreeMap<&'static str, Vec<DataFrame>> = BTreeMap::new();
         for (configuration, part) in &self.partitions {
             let frames = part.frames(&params).map_err(|e| polars_err(out_dir, e))?;
@@ -120,9 +134,10 @@ impl TableExporter {
                 *summary.rows.entry(table.to_string()).or_default() += df.height();
                 match self.format {
                     TableFormat::Parquet => {
-                        let dir = out_dir
-                            .join(table)
-                            .join(format!("{PARTITION_COLUMN}={}", escape_partition_value(configuration)));
+                        let dir = out_dir.join(table).join(format!(
+                            "{PARTITION_COLUMN}={}",
+                            escape_partition_value(configuration)
+                        ));
                         fs::create_dir_all(&dir).map_err(write_err(&dir))?;
                         let path = dir.join("part-0.parquet");
                         let file = File::create(&path).map_err(write_err(&path))?;
@@ -133,8 +148,12 @@ impl TableExporter {
                         summary.files.push(path);
                     }
                     TableFormat::Csv => {
-                        let config_col = Column::new(PARTITION_COLUMN.into(), vec![configuration.as_str(); df.height()]);
-                        df.insert_column(1, config_col).map_err(|e| polars_err(out_dir, e))?;
+                        let config_col = Column::new(
+                            PARTITION_COLUMN.into(),
+                            vec![configuration.as_str(); df.height()],
+                        );
+                        df.insert_column(1, config_col)
+                            .map_err(|e| polars_err(out_dir, e))?;
                         csv_frames.entry(table).or_default().push(df);
                     }
                 }
@@ -155,7 +174,10 @@ impl TableExporter {
                     None => continue,
                 };
                 let file = File::create(&path).map_err(write_err(&path))?;
-                CsvWriter::new(file).include_header(true).finish(&mut df).map_err(|e| polars_err(&path, e))?;
+                CsvWriter::new(file)
+                    .include_header(true)
+                    .finish(&mut df)
+                    .map_err(|e| polars_err(&path, e))?;
                 summary.files.push(path);
             }
         }
@@ -168,7 +190,11 @@ impl TableExporter {
             "created_by": concat!("plumelab ", env!("CARGO_PKG_VERSION")),
         });
         let path = out_dir.join(MANIFEST);
-        fs::write(&path, serde_json::to_vec_pretty(&manifest).expect("manifest is JSON")).map_err(write_err(&path))?;
+        fs::write(
+            &path,
+            serde_json::to_vec_pretty(&manifest).expect("manifest is JSON"),
+        )
+        .map_err(write_err(&path))?;
         summary.files.push(path);
         Ok(summary)
     }
@@ -188,7 +214,10 @@ pub fn export_runs<'a>(
 }
 
 pub(super) fn polars_err(path: &Path, e: PolarsError) -> TablesError {
-    TablesError::Polars { path: path.to_path_buf(), message: e.to_string() }
+    TablesError::Polars {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -236,50 +265,105 @@ fn text_of(value: &ParameterValue) -> String {
 
 impl Partition {
     fn run_ids<'a>(&'a self, name: &str, idx: &'a [u32]) -> Column {
-        StringChunked::from_iter_values(name.into(), idx.iter().map(|&i| self.runs[i as usize].run_id.as_str()))
-            .into_column()
+        StringChunked::from_iter_values(
+            name.into(),
+            idx.iter().map(|&i| self.runs[i as usize].run_id.as_str()),
+        )
+        .into_column()
     }
 
     fn frames(&self, params: &ParameterColumns) -> PolarsResult<[DataFrame; 5]> {
         let m = &self.runs;
         let col = |name: &str, values: Vec<f64>| Column::new(name.into(), values);
         let mut runs_cols = vec![
-            Column::new("run_id".into(), m.iter().map(|r| r.run_id.as_str()).collect::<Vec<_>>()),
-            Column::new("campaign".into(), m.iter().map(|r| r.campaign.as_str()).collect::<Vec<_>>()),
-            Column::new("algorithm".into(), m.iter().map(|r| r.algorithm.as_str()).collect::<Vec<_>>()),
-            Column::new("outcome".into(), m.iter().map(|r| r.outcome.kind.as_str()).collect::<Vec<_>>()),
+            Column::new(
+                "run_id".into(),
+                m.iter().map(|r| r.run_id.as_str()).collect::<Vec<_>>(),
+            ),
+            Column::new(
+                "campaign".into(),
+                m.iter().map(|r| r.campaign.as_str()).collect::<Vec<_>>(),
+            ),
+            Column::new(
+                "algorithm".into(),
+                m.iter().map(|r| r.algorithm.as_str()).collect::<Vec<_>>(),
+            ),
+            Column::new(
+                "outcome".into(),
+                m.iter()
+                    .map(|r| r.outcome.kind.as_str())
+                    .collect::<Vec<_>>(),
+            ),
             Column::new(
                 "success".into(),
-                m.iter().map(|r| r.outcome.kind == crate::OutcomeKind::Success).collect::<Vec<_>>(),
+                m.iter()
+                    .map(|r| r.outcome.kind == crate::OutcomeKind::Success)
+                    .collect::<Vec<_>>(),
             ),
-            Column::new("outcome_reason".into(), m.iter().map(|r| r.outcome.reason.as_str()).collect::<Vec<_>>()),
-            Column::new("outcome_time_s".into(), m.iter().map(|r| r.outcome.time_s).collect::<Vec<_>>()),
+            Column::new(
+                "outcome_reason".into(),
+                m.iter()
+                    .map(|r| r.outcome.reason.as_str())
+                    .collect::<Vec<_>>(),
+            ),
+            Column::new(
+                "outcome_time_s".into(),
+                m.iter().map(|r| r.outcome.time_s).collect::<Vec<_>>(),
+            ),
             col("source_x", m.iter().map(|r| r.source.x).collect()),
             col("source_y", m.iter().map(|r| r.source.y).collect()),
-            col("source_radius", m.iter().map(|r| r.source.radius_m).collect()),
-            col("arena_length_m", m.iter().map(|r| r.arena.length_m).collect()),
+            col(
+                "source_radius",
+                m.iter().map(|r| r.source.radius_m).collect(),
+            ),
+            col(
+                "arena_length_m",
+                m.iter().map(|r| r.arena.length_m).collect(),
+            ),
             col("arena_width_m", m.iter().map(|r| r.arena.width_m).collect()),
-            col("wind_speed_m_s", m.iter().map(|r| r.wind.speed_m_s).collect()),
-            col("wind_direction_rad", m.iter().map(|r| r.wind.direction_rad).collect()),
+            col(
+                "wind_speed_m_s",
+                m.iter().map(|r| r.wind.speed_m_s).collect(),
+            ),
+            col(
+                "wind_direction_rad",
+                m.iter().map(|r| r.wind.direction_rad).collect(),
+            ),
             Column::new(
                 "robots".into(),
                 m.iter()
-                    .map(|r| r.robots.iter().map(u32::to_string).collect::<Vec<_>>().join(";"))
+                    .map(|r| {
+                        r.robots
+                            .iter()
+                            .map(u32::to_string)
+                            .collect::<Vec<_>>()
+                            .join(";")
+                    })
                     .collect::<Vec<_>>(),
             ),
             Int64Chunked::from_vec(
                 "start_time".into(),
-                m.iter().map(|r| r.start_time.timestamp_nanos_opt().unwrap_or(i64::MIN)).collect(),
+                m.iter()
+                    .map(|r| r.start_time.timestamp_nanos_opt().unwrap_or(i64::MIN))
+                    .collect(),
             )
             .into_datetime(TimeUnit::Nanoseconds, Some(TimeZone::UTC))
             .into_column(),
             col("duration_s", m.iter().map(|r| r.duration_s).collect()),
-            Column::new("seed".into(), m.iter().map(|r| r.provenance.seed).collect::<Vec<_>>()),
+            Column::new(
+                "seed".into(),
+                m.iter().map(|r| r.provenance.seed).collect::<Vec<_>>(),
+            ),
             Column::new(
                 "hardware".into(),
-                m.iter().map(|r| r.provenance.hardware.as_deref()).collect::<Vec<_>>(),
+                m.iter()
+                    .map(|r| r.provenance.hardware.as_deref())
+                    .collect::<Vec<_>>(),
             ),
-            Column::new("notes".into(), m.iter().map(|r| r.notes.as_str()).collect::<Vec<_>>()),
+            Column::new(
+                "notes".into(),
+                m.iter().map(|r| r.notes.as_str()).collect::<Vec<_>>(),
+            ),
             Column::new(
                 "parameters_json".into(),
                 m.iter()
@@ -309,7 +393,10 @@ impl Partition {
                         })
                         .collect::<Vec<_>>(),
                 ),
-                ParamKind::Text => Column::new(column.into(), values.map(|v| v.map(text_of)).collect::<Vec<_>>()),
+                ParamKind::Text => Column::new(
+                    column.into(),
+                    values.map(|v| v.map(text_of)).collect::<Vec<_>>(),
+                ),
             });
         }
         let runs = DataFrame::new_infer_height(runs_cols)?;

@@ -30,16 +30,21 @@ fn partition_files(root: &Path, table: &str) -> Result<Vec<PartFile>, TablesErro
         move |source| TablesError::Read { path, source }
     };
     let mut out = vec![];
-    let mut entries: Vec<_> =
-        std::fs::read_dir(&dir).map_err(read_err(&dir))?.collect::<Result<_, _>>().map_err(read_err(&dir))?;
+    let mut entries: Vec<_> = std::fs::read_dir(&dir)
+        .map_err(read_err(&dir))?
+        .collect::<Result<_, _>>()
+        .map_err(read_err(&dir))?;
     entries.sort_by_key(|e| e.file_name());
     for entry in entries {
         let name = entry.file_name().to_string_lossy().into_owned();
-        let Some(value) = name.strip_prefix(&format!("{PARTITION_COLUMN}=")) else { continue };
-        let configuration = unescape_partition_value(value).ok_or_else(|| TablesError::NotAnExport {
-            path: entry.path(),
-            reason: format!("partition folder name '{name}' has a malformed %-escape"),
-        })?;
+        let Some(value) = name.strip_prefix(&format!("{PARTITION_COLUMN}=")) else {
+            continue;
+        };
+        let configuration =
+            unescape_partition_value(value).ok_or_else(|| TablesError::NotAnExport {
+                path: entry.path(),
+                reason: format!("partition folder name '{name}' has a malformed %-escape"),
+            })?;
         let mut files: Vec<_> = std::fs::read_dir(entry.path())
             .map_err(read_err(&entry.path()))?
             .filter_map(Result::ok)
@@ -47,7 +52,10 @@ fn partition_files(root: &Path, table: &str) -> Result<Vec<PartFile>, TablesErro
             .filter(|p| p.extension().is_some_and(|e| e == "parquet"))
             .collect();
         files.sort();
-        out.extend(files.into_iter().map(|path| PartFile { configuration: configuration.clone(), path }));
+        out.extend(files.into_iter().map(|path| PartFile {
+            configuration: configuration.clone(),
+            path,
+        }));
     }
     // Configuration order, as the exporter writes them (escaping changes the
     // order of folder names).
@@ -56,8 +64,13 @@ fn partition_files(root: &Path, table: &str) -> Result<Vec<PartFile>, TablesErro
 }
 
 fn read_frame(path: &Path) -> Result<DataFrame, TablesError> {
-    let file = File::open(path).map_err(|source| TablesError::Read { path: path.into(), source })?;
-    ParquetReader::new(file).finish().map_err(|e| polars_err(path, e))
+    let file = File::open(path).map_err(|source| TablesError::Read {
+        path: path.into(),
+        source,
+    })?;
+    ParquetReader::new(file)
+        .finish()
+        .map_err(|e| polars_err(path, e))
 }
 
 /// Typed access to a frame's columns, with errors that name file and column.
@@ -70,10 +83,18 @@ impl<'a> Frame<'a> {
     fn column(&self, name: &str) -> Result<&'a Column, TablesError> {
         self.df
             .column(name)
-            .map_err(|_| TablesError::MissingColumn { path: self.path.into(), column: name.into() })
+            .map_err(|_| TablesError::MissingColumn {
+                path: self.path.into(),
+                column: name.into(),
+            })
     }
 
-    fn typed<T>(&self, name: &str, expected: &'static str, get: impl Fn(&'a Column) -> PolarsResult<T>) -> Result<T, TablesError> {
+    fn typed<T>(
+        &self,
+        name: &str,
+        expected: &'static str,
+        get: impl Fn(&'a Column) -> PolarsResult<T>,
+    ) -> Result<T, TablesError> {
         let column = self.column(name)?;
         get(column).map_err(|_| TablesError::ColumnType {
             path: self.path.into(),
@@ -120,7 +141,12 @@ impl<'a> Frame<'a> {
     }
 
     fn bad(&self, row: usize, column: &str, reason: String) -> TablesError {
-        TablesError::BadValue { path: self.path.into(), row, column: column.into(), reason }
+        TablesError::BadValue {
+            path: self.path.into(),
+            row,
+            column: column.into(),
+            reason,
+        }
     }
 }
 
@@ -138,19 +164,31 @@ pub fn read_parquet_tables(root: &Path) -> Result<Vec<Run>, TablesError> {
     let mut by_id: HashMap<String, usize> = HashMap::new();
     for part in &runs_parts {
         let df = read_frame(&part.path)?;
-        let f = Frame { df: &df, path: &part.path };
+        let f = Frame {
+            df: &df,
+            path: &part.path,
+        };
         let run_id = f.req_str("run_id")?;
         let campaign = f.req_str("campaign")?;
         let algorithm = f.req_str("algorithm")?;
         let outcome = f.req_str("outcome")?;
         let outcome_reason = f.req_str("outcome_reason")?;
         let outcome_time = f.f64("outcome_time_s")?;
-        let (sx, sy, sr) = (f.req_f64("source_x")?, f.req_f64("source_y")?, f.req_f64("source_radius")?);
+        let (sx, sy, sr) = (
+            f.req_f64("source_x")?,
+            f.req_f64("source_y")?,
+            f.req_f64("source_radius")?,
+        );
         let (al, aw) = (f.req_f64("arena_length_m")?, f.req_f64("arena_width_m")?);
-        let (ws, wd) = (f.req_f64("wind_speed_m_s")?, f.req_f64("wind_direction_rad")?);
+        let (ws, wd) = (
+            f.req_f64("wind_speed_m_s")?,
+            f.req_f64("wind_direction_rad")?,
+        );
         let robots = f.req_str("robots")?;
         let start: Vec<Option<i64>> = f
-            .typed("start_time", "datetime[ns]", |c| c.datetime().map(|d| d.physical().clone()))?
+            .typed("start_time", "datetime[ns]", |c| {
+                c.datetime().map(|d| d.physical().clone())
+            })?
             .iter()
             .collect();
         let duration = f.req_f64("duration_s")?;
@@ -159,8 +197,13 @@ pub fn read_parquet_tables(root: &Path) -> Result<Vec<Run>, TablesError> {
         let notes = f.req_str("notes")?;
         let params = f.req_str("parameters_json")?;
         for row in 0..df.height() {
-            let kind = OutcomeKind::parse(outcome[row])
-                .ok_or_else(|| f.bad(row, "outcome", format!("'{}' is not success, failure or aborted", outcome[row])))?;
+            let kind = OutcomeKind::parse(outcome[row]).ok_or_else(|| {
+                f.bad(
+                    row,
+                    "outcome",
+                    format!("'{}' is not success, failure or aborted", outcome[row]),
+                )
+            })?;
             let parameters: BTreeMap<String, ParameterValue> = serde_json::from_str(params[row])
                 .map_err(|e| f.bad(row, "parameters_json", e.to_string()))?;
             let robots = if robots[row].is_empty() {
@@ -179,61 +222,124 @@ pub fn read_parquet_tables(root: &Path) -> Result<Vec<Run>, TablesError> {
                 configuration: part.configuration.clone(),
                 algorithm: algorithm[row].to_string(),
                 parameters,
-                arena: Arena { length_m: al[row], width_m: aw[row] },
-                source: Source { x: sx[row], y: sy[row], radius_m: sr[row] },
-                wind: Wind { speed_m_s: ws[row], direction_rad: wd[row] },
+                arena: Arena {
+                    length_m: al[row],
+                    width_m: aw[row],
+                },
+                source: Source {
+                    x: sx[row],
+                    y: sy[row],
+                    radius_m: sr[row],
+                },
+                wind: Wind {
+                    speed_m_s: ws[row],
+                    direction_rad: wd[row],
+                },
                 robots,
                 start_time: DateTime::from_timestamp_nanos(start_ns),
                 duration_s: duration[row],
-                outcome: Outcome { kind, reason: outcome_reason[row].to_string(), time_s: outcome_time[row] },
-                provenance: Provenance { seed: seed[row], hardware: hardware[row].map(str::to_string) },
+                outcome: Outcome {
+                    kind,
+                    reason: outcome_reason[row].to_string(),
+                    time_s: outcome_time[row],
+                },
+                provenance: Provenance {
+                    seed: seed[row],
+                    hardware: hardware[row].map(str::to_string),
+                },
                 notes: notes[row].to_string(),
             };
             if by_id.insert(metadata.run_id.clone(), runs.len()).is_some() {
-                return Err(f.bad(row, "run_id", format!("run '{}' appears twice", metadata.run_id)));
+                return Err(f.bad(
+                    row,
+                    "run_id",
+                    format!("run '{}' appears twice", metadata.run_id),
+                ));
             }
             runs.push(Run::new(metadata));
         }
     }
 
     let run_index = |f: &Frame, ids: &[&str], row: usize| -> Result<usize, TablesError> {
-        by_id.get(ids[row]).copied().ok_or_else(|| TablesError::UnknownRun {
-            path: f.path.into(),
-            row,
-            run_id: ids[row].to_string(),
-        })
+        by_id
+            .get(ids[row])
+            .copied()
+            .ok_or_else(|| TablesError::UnknownRun {
+                path: f.path.into(),
+                row,
+                run_id: ids[row].to_string(),
+            })
     };
 
     for part in partition_files(root, Stream::Poses.name())? {
         let df = read_frame(&part.path)?;
-        let f = Frame { df: &df, path: &part.path };
+        let f = Frame {
+            df: &df,
+            path: &part.path,
+        };
         let ids = f.req_str("run_id")?;
-        let (robot, t, x, y, h) = (f.u32("robot")?, f.req_f64("t")?, f.req_f64("x")?, f.req_f64("y")?, f.req_f64("heading")?);
+        let (robot, t, x, y, h) = (
+            f.u32("robot")?,
+            f.req_f64("t")?,
+            f.req_f64("x")?,
+            f.req_f64("y")?,
+            f.req_f64("heading")?,
+        );
         let origin = f.req_str("origin")?;
         let quality = f.f64("quality")?;
         for row in 0..df.height() {
-            let origin = PoseOrigin::parse(origin[row])
-                .ok_or_else(|| f.bad(row, "origin", format!("'{}' is not camera, odometry or simulation", origin[row])))?;
+            let origin = PoseOrigin::parse(origin[row]).ok_or_else(|| {
+                f.bad(
+                    row,
+                    "origin",
+                    format!("'{}' is not camera, odometry or simulation", origin[row]),
+                )
+            })?;
             let i = run_index(&f, &ids, row)?;
-            runs[i].poses.push(Pose { t: t[row], robot: robot[row], x: x[row], y: y[row], heading: h[row], origin, quality: quality[row] });
+            runs[i].poses.push(Pose {
+                t: t[row],
+                robot: robot[row],
+                x: x[row],
+                y: y[row],
+                heading: h[row],
+                origin,
+                quality: quality[row],
+            });
         }
     }
     for part in partition_files(root, Stream::Odor.name())? {
         let df = read_frame(&part.path)?;
-        let f = Frame { df: &df, path: &part.path };
+        let f = Frame {
+            df: &df,
+            path: &part.path,
+        };
         let ids = f.req_str("run_id")?;
         let (robot, t, value) = (f.u32("robot")?, f.req_f64("t")?, f.req_f64("value")?);
         for row in 0..df.height() {
             let i = run_index(&f, &ids, row)?;
-            runs[i].odor.push(OdorReading { t: t[row], robot: robot[row], value: value[row] });
+            runs[i].odor.push(OdorReading {
+                t: t[row],
+                robot: robot[row],
+                value: value[row],
+            });
         }
     }
     for part in partition_files(root, Stream::Wind.name())? {
         let df = read_frame(&part.path)?;
-        let f = Frame { df: &df, path: &part.path };
+        let f = Frame {
+            df: &df,
+            path: &part.path,
+        };
         let ids = f.req_str("run_id")?;
-        let (robot, t, angle, confidence) = (f.u32("robot")?, f.req_f64("t")?, f.req_f64("angle")?, f.req_f64("confidence")?);
-        let raw: Vec<Vec<Option<f64>>> = (1..=6).map(|k| f.f64(&format!("raw_{k}"))).collect::<Result<_, _>>()?;
+        let (robot, t, angle, confidence) = (
+            f.u32("robot")?,
+            f.req_f64("t")?,
+            f.req_f64("angle")?,
+            f.req_f64("confidence")?,
+        );
+        let raw: Vec<Vec<Option<f64>>> = (1..=6)
+            .map(|k| f.f64(&format!("raw_{k}")))
+            .collect::<Result<_, _>>()?;
         for row in 0..df.height() {
             let values: Vec<Option<f64>> = raw.iter().map(|c| c[row]).collect();
             let raw = if values.iter().all(Option::is_some) {
@@ -241,21 +347,43 @@ pub fn read_parquet_tables(root: &Path) -> Result<Vec<Run>, TablesError> {
             } else if values.iter().all(Option::is_none) {
                 None
             } else {
-                return Err(f.bad(row, "raw_1", "raw_1..raw_6 must be all present or all missing".into()));
+                return Err(f.bad(
+                    row,
+                    "raw_1",
+                    "raw_1..raw_6 must be all present or all missing".into(),
+                ));
             };
             let i = run_index(&f, &ids, row)?;
-            runs[i].wind.push(WindReading { t: t[row], robot: robot[row], angle: angle[row], confidence: confidence[row], raw });
+            runs[i].wind.push(WindReading {
+                t: t[row],
+                robot: robot[row],
+                angle: angle[row],
+                confidence: confidence[row],
+                raw,
+            });
         }
     }
     for part in partition_files(root, Stream::DeviceEvents.name())? {
         let df = read_frame(&part.path)?;
-        let f = Frame { df: &df, path: &part.path };
+        let f = Frame {
+            df: &df,
+            path: &part.path,
+        };
         let ids = f.req_str("run_id")?;
         let t = f.req_f64("t")?;
-        let (device, direction, sentence) = (f.req_str("device")?, f.req_str("direction")?, f.req_str("sentence")?);
+        let (device, direction, sentence) = (
+            f.req_str("device")?,
+            f.req_str("direction")?,
+            f.req_str("sentence")?,
+        );
         for row in 0..df.height() {
-            let direction = Direction::parse(direction[row])
-                .ok_or_else(|| f.bad(row, "direction", format!("'{}' is not in or out", direction[row])))?;
+            let direction = Direction::parse(direction[row]).ok_or_else(|| {
+                f.bad(
+                    row,
+                    "direction",
+                    format!("'{}' is not in or out", direction[row]),
+                )
+            })?;
             let i = run_index(&f, &ids, row)?;
             runs[i].device_events.push(DeviceEvent {
                 t: t[row],

@@ -28,7 +28,7 @@ mod import;
 use std::path::PathBuf;
 
 pub use export::{export_runs, ExportSummary, TableExporter};
-pub use import::{read_parquet_tables, looks_like_tables};
+pub use import::{looks_like_tables, read_parquet_tables};
 
 use crate::model::Stream;
 
@@ -43,7 +43,13 @@ pub const RUNS_TABLE: &str = "runs";
 
 /// Table names in export order.
 pub fn table_names() -> [&'static str; 5] {
-    [RUNS_TABLE, Stream::Poses.name(), Stream::Odor.name(), Stream::Wind.name(), Stream::DeviceEvents.name()]
+    [
+        RUNS_TABLE,
+        Stream::Poses.name(),
+        Stream::Odor.name(),
+        Stream::Wind.name(),
+        Stream::DeviceEvents.name(),
+    ]
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -55,9 +61,15 @@ pub enum TableFormat {
 #[derive(Debug, thiserror::Error)]
 pub enum TablesError {
     #[error("cannot write {path}: {source}")]
-    Write { path: PathBuf, source: std::io::Error },
+    Write {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("cannot read {path}: {source}")]
-    Read { path: PathBuf, source: std::io::Error },
+    Read {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("{path}: {message}")]
     Polars { path: PathBuf, message: String },
     #[error("{path} is not a plumelab table export: {reason}")]
@@ -65,11 +77,25 @@ pub enum TablesError {
     #[error("{path}: column '{column}' is missing")]
     MissingColumn { path: PathBuf, column: String },
     #[error("{path}: column '{column}' has type {found}, expected {expected}")]
-    ColumnType { path: PathBuf, column: String, found: String, expected: &'static str },
+    ColumnType {
+        path: PathBuf,
+        column: String,
+        found: String,
+        expected: &'static str,
+    },
     #[error("{path}: row {row}, column '{column}': {reason}")]
-    BadValue { path: PathBuf, row: usize, column: String, reason: String },
+    BadValue {
+        path: PathBuf,
+        row: usize,
+        column: String,
+        reason: String,
+    },
     #[error("{path}: row {row} belongs to run '{run_id}', which is not in the runs table")]
-    UnknownRun { path: PathBuf, row: usize, run_id: String },
+    UnknownRun {
+        path: PathBuf,
+        row: usize,
+        run_id: String,
+    },
 }
 
 /// Percent-encodes a partition value the way Hive, pyarrow and DuckDB read
@@ -118,7 +144,10 @@ mod tests {
     #[test]
     fn escaping_matches_hive_examples() {
         assert_eq!(escape_partition_value("A"), "A");
-        assert_eq!(escape_partition_value("beta=10 deg/2"), "beta%3D10%20deg%2F2");
+        assert_eq!(
+            escape_partition_value("beta=10 deg/2"),
+            "beta%3D10%20deg%2F2"
+        );
         assert_eq!(escape_partition_value(""), "__HIVE_DEFAULT_PARTITION__");
     }
 

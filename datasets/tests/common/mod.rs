@@ -39,48 +39,118 @@ pub fn metadata() -> impl Strategy<Value = RunMetadata> {
         proptest::collection::vec(0u32..5, 0..3),
         (0i64..4_000_000_000_000_000_000, any_f64()),
         (0u8..3, text(), proptest::option::of(any_f64())),
-        (proptest::option::of(any::<u64>()), proptest::option::of(text()), text()),
+        (
+            proptest::option::of(any::<u64>()),
+            proptest::option::of(text()),
+            text(),
+        ),
     )
-        .prop_map(|((run_id, campaign, configuration, algorithm), parameters, (a, b, c, d, e), robots, (ns, duration_s), (kind, reason, time_s), (seed, hardware, notes))| {
-            RunMetadata {
-                run_id,
-                campaign,
-                configuration,
-                algorithm,
-                parameters: parameters.into_iter().collect::<BTreeMap<_, _>>(),
-                arena: Arena { length_m: a, width_m: b },
-                source: Source { x: c, y: d, radius_m: e },
-                wind: Wind { speed_m_s: 1.0, direction_rad: e },
+        .prop_map(
+            |(
+                (run_id, campaign, configuration, algorithm),
+                parameters,
+                (a, b, c, d, e),
                 robots,
-                start_time: DateTime::<Utc>::from_timestamp_nanos(ns),
-                duration_s,
-                outcome: Outcome {
-                    kind: [OutcomeKind::Success, OutcomeKind::Failure, OutcomeKind::Aborted][kind as usize],
-                    reason,
-                    time_s,
-                },
-                provenance: Provenance { seed, hardware },
-                notes,
-            }
-        })
+                (ns, duration_s),
+                (kind, reason, time_s),
+                (seed, hardware, notes),
+            )| {
+                RunMetadata {
+                    run_id,
+                    campaign,
+                    configuration,
+                    algorithm,
+                    parameters: parameters.into_iter().collect::<BTreeMap<_, _>>(),
+                    arena: Arena {
+                        length_m: a,
+                        width_m: b,
+                    },
+                    source: Source {
+                        x: c,
+                        y: d,
+                        radius_m: e,
+                    },
+                    wind: Wind {
+                        speed_m_s: 1.0,
+                        direction_rad: e,
+                    },
+                    robots,
+                    start_time: DateTime::<Utc>::from_timestamp_nanos(ns),
+                    duration_s,
+                    outcome: Outcome {
+                        kind: [
+                            OutcomeKind::Success,
+                            OutcomeKind::Failure,
+                            OutcomeKind::Aborted,
+                        ][kind as usize],
+                        reason,
+                        time_s,
+                    },
+                    provenance: Provenance { seed, hardware },
+                    notes,
+                }
+            },
+        )
 }
 
 fn origin() -> impl Strategy<Value = PoseOrigin> {
-    prop_oneof![Just(PoseOrigin::Camera), Just(PoseOrigin::Odometry), Just(PoseOrigin::Simulation)]
+    prop_oneof![
+        Just(PoseOrigin::Camera),
+        Just(PoseOrigin::Odometry),
+        Just(PoseOrigin::Simulation)
+    ]
 }
 
 pub fn run() -> impl Strategy<Value = Run> {
-    let pose = (any_f64(), 0u32..5, any_f64(), any_f64(), any_f64(), origin(), proptest::option::of(any_f64()))
-        .prop_map(|(t, robot, x, y, heading, origin, quality)| Pose { t, robot, x, y, heading, origin, quality });
-    let odor = (any_f64(), 0u32..5, any_f64()).prop_map(|(t, robot, value)| OdorReading { t, robot, value });
-    let wind = (any_f64(), 0u32..5, any_f64(), any_f64(), proptest::option::of(proptest::array::uniform6(any_f64())))
-        .prop_map(|(t, robot, angle, confidence, raw)| WindReading { t, robot, angle, confidence, raw });
-    let event = (any_f64(), "[a-z-]{1,8}", any::<bool>(), ".{0,20}").prop_map(|(t, device, inbound, sentence)| DeviceEvent {
+    let pose = (
+        any_f64(),
+        0u32..5,
+        any_f64(),
+        any_f64(),
+        any_f64(),
+        origin(),
+        proptest::option::of(any_f64()),
+    )
+        .prop_map(|(t, robot, x, y, heading, origin, quality)| Pose {
+            t,
+            robot,
+            x,
+            y,
+            heading,
+            origin,
+            quality,
+        });
+    let odor = (any_f64(), 0u32..5, any_f64()).prop_map(|(t, robot, value)| OdorReading {
         t,
-        device,
-        direction: if inbound { Direction::In } else { Direction::Out },
-        sentence,
+        robot,
+        value,
     });
+    let wind = (
+        any_f64(),
+        0u32..5,
+        any_f64(),
+        any_f64(),
+        proptest::option::of(proptest::array::uniform6(any_f64())),
+    )
+        .prop_map(|(t, robot, angle, confidence, raw)| WindReading {
+            t,
+            robot,
+            angle,
+            confidence,
+            raw,
+        });
+    let event = (any_f64(), "[a-z-]{1,8}", any::<bool>(), ".{0,20}").prop_map(
+        |(t, device, inbound, sentence)| DeviceEvent {
+            t,
+            device,
+            direction: if inbound {
+                Direction::In
+            } else {
+                Direction::Out
+            },
+            sentence,
+        },
+    );
     (
         metadata(),
         proptest::collection::vec(pose, 0..30),
@@ -88,7 +158,13 @@ pub fn run() -> impl Strategy<Value = Run> {
         proptest::collection::vec(wind, 0..10),
         proptest::collection::vec(event, 0..5),
     )
-        .prop_map(|(metadata, poses, odor, wind, device_events)| Run { metadata, poses, odor, wind, device_events })
+        .prop_map(|(metadata, poses, odor, wind, device_events)| Run {
+            metadata,
+            poses,
+            odor,
+            wind,
+            device_events,
+        })
 }
 
 /// Equality that treats NaN as equal to NaN: f64's Debug form is exact

@@ -1,0 +1,38 @@
+# plumelab: two commands do all the set-up on a fresh Debian bookworm machine.
+#   make demo   the end-to-end demo on built-in data (output in demo-out/)
+#   make test   the whole test suite
+# Both install what is missing (as root; otherwise they print the command).
+
+CARGO ?= cargo
+SYSTEM_PACKAGES := libopencv-dev clang libclang-dev libudev-dev pkg-config
+DEMO_OUT ?= demo-out
+
+.PHONY: demo test system-deps test-deps bench fuzz fmt check-tools
+
+demo: system-deps check-tools
+	$(CARGO) run --quiet -- demo --out $(DEMO_OUT)
+
+test: system-deps test-deps check-tools
+	$(CARGO) test --workspace --no-fail-fast
+
+system-deps:
+	@scripts/ensure-system-packages.sh $(SYSTEM_PACKAGES)
+
+test-deps: system-deps
+	@scripts/ensure-python-packages.sh tests/interop/requirements.txt
+
+check-tools:
+	@command -v $(CARGO) >/dev/null || { echo "cargo is missing: install Rust with rustup (https://rustup.rs)" >&2; exit 1; }
+
+# Benchmarks (release build; figures are printed, never asserted).
+bench: system-deps check-tools
+	$(CARGO) bench -p datasets --bench runlog
+
+# Short fuzzing session of every target (needs cargo-fuzz; stable toolchain via RUSTC_BOOTSTRAP).
+FUZZ_SECONDS ?= 60
+fuzz:
+	cd fuzz && for t in $$(RUSTC_BOOTSTRAP=1 cargo fuzz list); do \
+	  RUSTC_BOOTSTRAP=1 cargo fuzz run $$t -- -max_total_time=$(FUZZ_SECONDS) || exit 1; done
+
+fmt:
+	$(CARGO) fmt --all

@@ -1,0 +1,317 @@
+//! End-to-end: the `plumelab` binary on real files, and third-party readers
+//! (pandas, pyarrow, DuckDB, the MCAP reference reader) on what it writes.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn plumelab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_plumelab"))
+        .args(args)
+        .output()
+        .expect("plumelab runs")
+}
+
+fn ok_json(args: &[&str]) -> Value {
+    let out = plumelab(args);
+    assert!(
+        out.status.success(),
+        "plumelab {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!(
+            "{args:?}: not JSON ({e}): {}",
+            String::from_utf8_lossy(&out.stdout)
+        )
+    })
+}
+
+fn demo(dir: &Path) -> Value {
+    let out = dir.join("demo");
+    ok_json(&[
+        "demo",
+        "--out",
+        out.to_str().unwrap(),
+        "--runs-per-configuration",
+        "4",
+        "--json",
+    ])
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn help_lists_every_subcommand() {
+    let out = plumelab(&["help"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    for cmd in ["demo", "datasets"] {
+        assert!(text.contains(cmd), "{text}");
+    }
+    let out = plumelab(&["datasets", "--help"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    for cmd in ["info", "validate", "export", "import", "recover"] {
+        assert!(
+            text.lines().any(|l| l.trim_start().starts_with(cmd)),
+            "{cmd} missing in {text}"
+        );
+    }
+    for args in [
+        &["datasets", "info", "--help"][..],
+        &["datasets", "import", "swistrack", "--help"],
+        &["demo", "--help"],
+    ] {
+        assert!(plumelab(args).status.success(), "{args:?}");
+    }
+}
+
+#[test]
+fn demo_info_validate_and_third_party_readers() {
+    let dir = tempfile::tempdir().unwrap();
+    let summary = demo(dir.path());
+    assert_eq!(summary["parquet_round_trip_exact"], true);
+    assert_eq!(summary["runs"], 12);
+    let runs_dir = PathBuf::from(summary["run_files"].as_str().unwrap());
+    let parquet = PathBuf::from(summary["parquet"].as_str().unwrap());
+
+    let info = ok_json(&["datasets", "info", s(&runs_dir), "--json"]);
+    assert_eq!(info["runs"], 12);
+    assert_eq!(info["samples"]["poses"], summary["samples"]["poses"]);
+    let rate = info["run_info"][0]["streams"][0]["rate_hz"]
+        .as_f64()
+        .unwrap();
+    assert!((rate - 10.0).abs() < 1e-6, "pose rate {rate}");
+
+    // The exported tables read as the same dataset.
+    let from_tables = ok_json(&["datasets", "info", s(&parquet), "--json"]);
+    assert_eq!(from_tables["samples"], info["samples"]);
+    assert_eq!(
+        plumelab(&["datasets", "validate", s(&runs_dir)])
+            .status
+            .code(),
+        Some(0)
+    );
+
+    let mut messages = serde_json::Map::new();
+    for r in info["run_info"].as_array().unwrap().iter().take(3) {
+        let file = Path::new(r["source"].as_str().unwrap())
+            .file_name()
+            .unwrap()
+            .to_str()
+            .unwrap()
+            .to_string();
+        let mut topics = serde_json::Map::new();
+        for st in r["streams"].as_array().unwrap() {
+            if st["samples"].as_u64().unwrap() > 0 {
+                topics.insert(
+                    format!("/{}", st["stream"].as_str().unwrap()),
+                    st["samples"].clone(),
+                );
+            }
+        }
+        messages.insert(file, Value::Object(topics));
+    }
+    let expected = serde_json::json!({
+        "runs": 12,
+        "poses": info["samples"]["poses"],
+        "configurations": info["configurations"].as_object().unwrap().keys().collect::<Vec<_>>(),
+        "messages_per_file": messages,
+    });
+    let expected_path = dir.path().join("expected.json");
+    std::fs::write(&expected_path, expected.to_string()).unwrap();
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/interop/check_interop.py");
+    let out = Command::new("python3")
+        .args([s(&script), s(&parquet), s(&runs_dir), s(&expected_path)])
+        .output()
+        .expect("python3 runs");
+    assert!(
+        out.status.success(),
+        "third-party readers failed (install them with `make test-deps`): {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn parquet_back_to_mcap_gives_the_same_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let summary = demo(dir.path());
+    let parquet = summary["parquet"].as_str().unwrap();
+    let back = dir.path().join("back");
+    let out = ok_json(&[
+        "datasets",
+        "export",
+        parquet,
+        "--format",
+        "mcap",
+        "--out",
+        s(&back),
+        "--json",
+    ]);
+    assert_eq!(out["runs"], 12);
+    for file in std::fs::read_dir(summary["run_files"].as_str().unwrap()).unwrap() {
+        let original = file.unwrap().path();
+        let copy = back.join(original.file_name().unwrap());
+        let a = datasets::runlog::read_run(&original, datasets::runlog::ReadMode::Strict).unwrap();
+        let b = datasets::runlog::read_run(&copy, datasets::runlog::ReadMode::Strict).unwrap();
+        assert_eq!(a.run, b.run, "{}", original.display());
+    }
+}
+
+#[test]
+fn validate_exits_1_and_locates_each_error() {
+    use datasets::synthetic::{synthetic_run, SyntheticCampaign};
+    let dir = tempfile::tempdir().unwrap();
+    let mut run = synthetic_run(&SyntheticCampaign::demo(), 0, 1);
+    run.poses[17].x = f64::NAN;
+    run.odor[30].t = -1.0;
+    let path = dir.path().join("bad.mcap");
+    datasets::runlog::write_run(&path, &run, Default::default()).unwrap();
+    let out = plumelab(&["datasets", "validate", s(dir.path()), "--json"]);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let findings = report["findings"].as_array().unwrap();
+    let has = |check: &str, stream: &str, index: u64| {
+        findings.iter().any(|f| {
+            f["check"] == check
+                && f["stream"] == stream
+                && f["index"] == index
+                && f["file"] == s(&path)
+                && f["run_id"] == run.metadata.run_id.as_str()
+        })
+    };
+    assert!(has("not_finite", "poses", 17), "{findings:#?}");
+    assert!(has("negative_time", "odor", 30), "{findings:#?}");
+    // Human output names the same place.
+    let text =
+        String::from_utf8_lossy(&plumelab(&["datasets", "validate", s(&path)]).stdout).to_string();
+    assert!(
+        text.contains(&format!(
+            "error: {}: run {}: poses[17]: x is NaN",
+            s(&path),
+            run.metadata.run_id
+        )),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_cut_recording_is_reported_and_recovered() {
+    use datasets::synthetic::{synthetic_run, SyntheticCampaign};
+    let dir = tempfile::tempdir().unwrap();
+    let run = synthetic_run(&SyntheticCampaign::demo(), 2, 0);
+    let full = dir.path().join("full.mcap");
+    // Small chunks, as a live recording closes one every second.
+    let options = datasets::runlog::WriterOptions {
+        chunk_size: 16 << 10,
+        ..Default::default()
+    };
+    datasets::runlog::write_run(&full, &run, options).unwrap();
+    let bytes = std::fs::read(&full).unwrap();
+    let cut_dir = dir.path().join("cut");
+    std::fs::create_dir(&cut_dir).unwrap();
+    let cut = cut_dir.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3]).unwrap();
+
+    let info = ok_json(&["datasets", "info", s(&cut), "--json"]);
+    let damage = info["run_info"][0]["damage"].as_str().unwrap();
+    assert!(
+        damage.contains("file is cut short") && damage.contains("samples recovered"),
+        "{damage}"
+    );
+    assert_eq!(
+        plumelab(&["datasets", "validate", s(&cut)]).status.code(),
+        Some(1)
+    );
+
+    let fixed = dir.path().join("fixed.mcap");
+    let report = ok_json(&["datasets", "recover", s(&cut), s(&fixed), "--json"]);
+    assert_eq!(report["finished"], false);
+    assert_eq!(report["outcome"]["kind"], "aborted");
+    let back = datasets::runlog::read_run(&fixed, datasets::runlog::ReadMode::Strict).unwrap();
+    assert!(back.finished && back.damage.is_none());
+    let n = back.run.poses.len();
+    assert!(n > 0 && n < run.poses.len());
+    assert_eq!(back.run.poses, run.poses[..n]);
+    assert!(back.run.metadata.outcome.reason.contains("recovered"));
+    assert_eq!(
+        plumelab(&["datasets", "validate", s(&fixed)]).status.code(),
+        Some(0)
+    );
+    // Recover never overwrites its input.
+    assert_eq!(
+        plumelab(&["datasets", "recover", s(&cut), s(&cut)])
+            .status
+            .code(),
+        Some(2)
+    );
+}
+
+#[test]
+fn swistrack_import_to_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("trial-3.nmea");
+    let mut text = String::new();
+    for f in 0..50 {
+        text += &nmea::Sentence::new("FRAMENUMBER", [f.to_string()]).encode();
+        let x = format!("{:.4}", 14.0 - 0.01 * f as f64);
+        text += &nmea::Sentence::new(
+            "PARTICLE",
+            ["1", "10", "20", x.as_str(), "2.0", "30", "3.14", "0.9"],
+        )
+        .encode();
+    }
+    std::fs::write(&log, text).unwrap();
+    let out = dir.path().join("runs");
+    let report = ok_json(&[
+        "datasets",
+        "import",
+        "swistrack",
+        s(&log),
+        "--out",
+        s(&out),
+        "--frame-rate",
+        "10",
+        "--arena",
+        "16x4",
+        "--json",
+    ]);
+    assert_eq!(report[0]["particles"], 50);
+    let run =
+        datasets::runlog::read_run(out.join("trial-3.mcap"), datasets::runlog::ReadMode::Strict)
+            .unwrap()
+            .run;
+    assert_eq!(run.poses.len(), 50);
+    assert_eq!(run.metadata.arena.length_m, 16.0);
+    assert!((run.metadata.duration_s - 4.9).abs() < 1e-12);
+    // Bad input: exit 2 and the file and line in the message.
+    std::fs::write(&log, "$FRAMENUMBER,1\n$PARTICLE,1,2\n").unwrap();
+    let bad = plumelab(&["datasets", "import", "swistrack", s(&log), "--out", s(&out)]);
+    assert_eq!(bad.status.code(), Some(2));
+    let msg = String::from_utf8_lossy(&bad.stderr);
+    assert!(msg.contains("trial-3.nmea:2"), "{msg}");
+}
+
+#[test]
+fn unreadable_input_gives_a_plain_error() {
+    let out = plumelab(&["datasets", "info", "/nonexistent/runs"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr).trim(),
+        "error: /nonexistent/runs does not exist"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("x.mcap");
+    std::fs::write(&f, b"not mcap").unwrap();
+    let out = plumelab(&["datasets", "info", s(&f)]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("is not an MCAP file"));
+}
