@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use crate::model::Run;
 use crate::runlog::{self, Damage, ReadMode, RunReadError};
+#[cfg(feature = "tables")]
 use crate::tables::{self, TablesError};
 
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -13,6 +14,7 @@ pub enum DatasetKind {
     /// MCAP run files, sorted by path.
     RunFiles(Vec<PathBuf>),
     /// An export folder of Parquet tables.
+    #[cfg(feature = "tables")]
     Tables(PathBuf),
 }
 
@@ -38,6 +40,7 @@ pub enum DatasetError {
     },
     #[error(transparent)]
     Run(#[from] RunReadError),
+    #[cfg(feature = "tables")]
     #[error(transparent)]
     Tables(#[from] TablesError),
 }
@@ -59,8 +62,8 @@ impl Dataset {
         }
         let kind = if path.is_file() {
             DatasetKind::RunFiles(vec![path.to_path_buf()])
-        } else if tables::looks_like_tables(path) {
-            DatasetKind::Tables(path.to_path_buf())
+        } else if let Some(kind) = tables_kind(path) {
+            kind
         } else {
             let mut files = vec![];
             collect_run_files(path, &mut files)?;
@@ -80,6 +83,7 @@ impl Dataset {
     pub fn file_count(&self) -> Option<usize> {
         match &self.kind {
             DatasetKind::RunFiles(files) => Some(files.len()),
+            #[cfg(feature = "tables")]
             DatasetKind::Tables(_) => None,
         }
     }
@@ -101,6 +105,7 @@ impl Dataset {
                     finished: file.finished,
                 })
             })),
+            #[cfg(feature = "tables")]
             DatasetKind::Tables(root) => match tables::read_parquet_tables(root) {
                 Ok(runs) => Box::new(runs.into_iter().map(move |run| {
                     Ok(LoadedRun {
@@ -121,6 +126,16 @@ impl Dataset {
     ) -> Result<impl Iterator<Item = Result<Run, DatasetError>> + '_, DatasetError> {
         Ok(self.load(ReadMode::Strict).map(|r| r.map(|l| l.run)))
     }
+}
+
+#[cfg(feature = "tables")]
+fn tables_kind(dir: &Path) -> Option<DatasetKind> {
+    tables::looks_like_tables(dir).then(|| DatasetKind::Tables(dir.to_path_buf()))
+}
+
+#[cfg(not(feature = "tables"))]
+fn tables_kind(_: &Path) -> Option<DatasetKind> {
+    None
 }
 
 fn collect_run_files(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), DatasetError> {

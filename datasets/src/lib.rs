@@ -33,6 +33,7 @@ pub mod inspect;
 pub mod model;
 pub mod runlog;
 pub mod synthetic;
+#[cfg(feature = "tables")]
 pub mod tables;
 
 pub use dataset::{Dataset, DatasetError};
