@@ -14,7 +14,10 @@ use datasets::tables::{self, TableFormat};
 use datasets::{Pose, PoseOrigin, Run};
 
 fn main() {
-    let total: usize = std::env::args().skip(1).find_map(|a| a.parse().ok()).unwrap_or(10_000_000);
+    let total: usize = std::env::args()
+        .skip(1)
+        .find_map(|a| a.parse().ok())
+        .unwrap_or(10_000_000);
     let runs_n = 20;
     let per_run = total / runs_n;
     let dir = tempfile::tempdir().expect("temp dir");
@@ -46,13 +49,18 @@ fn main() {
     let samples = (runs_n * per_run) as f64;
     println!("samples: {}", runs_n * per_run);
 
-    let paths: Vec<_> = (0..runs_n).map(|r| dir.path().join(format!("bench-{r:02}.mcap"))).collect();
+    let paths: Vec<_> = (0..runs_n)
+        .map(|r| dir.path().join(format!("bench-{r:02}.mcap")))
+        .collect();
     let t0 = Instant::now();
     for (run, path) in runs.iter().zip(&paths) {
         runlog::write_run(path, run, WriterOptions::default()).expect("write");
     }
     let write_s = t0.elapsed().as_secs_f64();
-    let bytes: u64 = paths.iter().map(|p| std::fs::metadata(p).unwrap().len()).sum();
+    let bytes: u64 = paths
+        .iter()
+        .map(|p| std::fs::metadata(p).unwrap().len())
+        .sum();
     println!(
         "mcap write (plumelab RunWriter): {write_s:.2} s, {:.2} M samples/s, {:.1} MB on disk ({:.1} bytes/sample)",
         samples / write_s / 1e6,
@@ -63,11 +71,18 @@ fn main() {
     let t0 = Instant::now();
     let mut read_back = 0;
     for path in &paths {
-        read_back += runlog::read_run(path, ReadMode::Strict).expect("read").run.poses.len();
+        read_back += runlog::read_run(path, ReadMode::Strict)
+            .expect("read")
+            .run
+            .poses
+            .len();
     }
     let read_s = t0.elapsed().as_secs_f64();
     assert_eq!(read_back, runs_n * per_run);
-    println!("mcap read (plumelab read_run, decoded to Pose): {read_s:.2} s, {:.2} M samples/s", samples / read_s / 1e6);
+    println!(
+        "mcap read (plumelab read_run, decoded to Pose): {read_s:.2} s, {:.2} M samples/s",
+        samples / read_s / 1e6
+    );
 
     let t0 = Instant::now();
     let mut raw = 0;
@@ -93,17 +108,29 @@ fn main() {
         }
     }
     let dec_s = t0.elapsed().as_secs_f64();
-    println!("mcap read (raw mcap::MessageStream + serde_json to Pose): {dec_s:.2} s, {:.2} M samples/s", decoded as f64 / dec_s / 1e6);
+    println!(
+        "mcap read (raw mcap::MessageStream + serde_json to Pose): {dec_s:.2} s, {:.2} M samples/s",
+        decoded as f64 / dec_s / 1e6
+    );
 
     let out = dir.path().join("parquet");
     let t0 = Instant::now();
     tables::export_runs(&runs, TableFormat::Parquet, &out).expect("export");
     let export_s = t0.elapsed().as_secs_f64();
-    println!("parquet export: {export_s:.2} s, {:.2} M samples/s", samples / export_s / 1e6);
+    println!(
+        "parquet export: {export_s:.2} s, {:.2} M samples/s",
+        samples / export_s / 1e6
+    );
 
     let t0 = Instant::now();
     let back = tables::read_parquet_tables(&out).expect("read parquet");
     let pq_read_s = t0.elapsed().as_secs_f64();
-    assert_eq!(back.iter().map(|r| r.poses.len()).sum::<usize>(), runs_n * per_run);
-    println!("parquet read back to runs: {pq_read_s:.2} s, {:.2} M samples/s", samples / pq_read_s / 1e6);
+    assert_eq!(
+        back.iter().map(|r| r.poses.len()).sum::<usize>(),
+        runs_n * per_run
+    );
+    println!(
+        "parquet read back to runs: {pq_read_s:.2} s, {:.2} M samples/s",
+        samples / pq_read_s / 1e6
+    );
 }

@@ -75,8 +75,15 @@ impl Sentence {
         }
     }
 
-    /// The sentence as sent on the wire: `$NAME,f1,...*HH\r\n`.
+    /// The sentence as sent on the wire: `$NAME,f1,...*HH\r\n`. Names and
+    /// fields must not contain the framing characters `$ * ,` or line breaks.
     pub fn encode(&self) -> String {
+        debug_assert!(
+            std::iter::once(&self.name)
+                .chain(&self.fields)
+                .all(|f| !f.contains(['$', '*', ',', '\r', '\n'])),
+            "framing character inside a field: {self:?}"
+        );
         let mut body = self.name.clone();
         for f in &self.fields {
             body.push(',');

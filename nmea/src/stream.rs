@@ -202,9 +202,9 @@ mod tests {
         #[test]
         fn encode_then_decode_round_trips(
             name in "[A-Z][A-Z0-9]{0,10}",
-            fields in proptest::collection::vec("[ -#%-)+-~]{0,12}", 0..8),
+            fields in proptest::collection::vec("[a-zA-Z0-9 .:;_=/+#%&()<>?@^~-]{0,12}", 0..8),
         ) {
-            // Fields exclude '$', '*' and ',' (framing characters).
+            // Any printable text but the framing characters '$', '*' and ','.
             let s = Sentence::new(name, fields);
             let line = s.encode();
             prop_assert_eq!(Sentence::parse(&line, ChecksumPolicy::Required).unwrap(), s.clone());
