@@ -165,36 +165,34 @@ pub struct RecoverArgs {
     pub output: PathBuf,
 }
 
+/// `N` numbers separated by any of `separators`; `form` shows the expected text.
+fn parse_numbers<const N: usize>(
+    text: &str,
+    separators: &[char],
+    form: &str,
+) -> Result<[f64; N], String> {
+    let parts: Vec<&str> = text.split(separators).collect();
+    if parts.len() != N {
+        return Err(format!("expected {form}"));
+    }
+    let mut out = [0.0; N];
+    for (slot, part) in out.iter_mut().zip(parts) {
+        *slot = part
+            .trim()
+            .parse()
+            .map_err(|_| format!("'{part}' is not a number (expected {form})"))?;
+    }
+    Ok(out)
+}
+
 fn parse_arena(text: &str) -> Result<Arena, String> {
-    let (l, w) = text
-        .split_once(['x', 'X'])
-        .ok_or("expected LENGTHxWIDTH, for example 16x4")?;
-    let num = |s: &str| {
-        s.trim()
-            .parse::<f64>()
-            .map_err(|_| format!("'{s}' is not a number"))
-    };
-    Ok(Arena {
-        length_m: num(l)?,
-        width_m: num(w)?,
-    })
+    let [length_m, width_m] = parse_numbers(text, &['x', 'X'], "LENGTHxWIDTH, for example 16x4")?;
+    Ok(Arena { length_m, width_m })
 }
 
 fn parse_source(text: &str) -> Result<Source, String> {
-    let parts: Vec<&str> = text.split(',').collect();
-    let [x, y, r] = parts[..] else {
-        return Err("expected X,Y,RADIUS, for example 1,2,0.12".into());
-    };
-    let num = |s: &str| {
-        s.trim()
-            .parse::<f64>()
-            .map_err(|_| format!("'{s}' is not a number"))
-    };
-    Ok(Source {
-        x: num(x)?,
-        y: num(y)?,
-        radius_m: num(r)?,
-    })
+    let [x, y, radius_m] = parse_numbers(text, &[','], "X,Y,RADIUS, for example 1,2,0.12")?;
+    Ok(Source { x, y, radius_m })
 }
 
 pub fn run(cmd: DatasetsCommand, out: &Output) -> anyhow::Result<ExitCode> {
