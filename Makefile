@@ -28,9 +28,12 @@ check-tools:
 bench: system-deps check-tools
 	$(CARGO) bench -p datasets --bench runlog
 
-# Short fuzzing session of every target (needs cargo-fuzz; stable toolchain via RUSTC_BOOTSTRAP).
+# Short fuzzing session of every target, the run reader seeded with demo runs
+# (needs `cargo install cargo-fuzz`; stable toolchain via RUSTC_BOOTSTRAP).
 FUZZ_SECONDS ?= 60
-fuzz:
+fuzz: check-tools
+	$(CARGO) run --quiet -- demo --out fuzz/seed-demo --runs-per-configuration 1 >/dev/null
+	mkdir -p fuzz/corpus/mcap_run_reader && cp fuzz/seed-demo/runs/*.mcap fuzz/corpus/mcap_run_reader/
 	cd fuzz && for t in $$(RUSTC_BOOTSTRAP=1 cargo fuzz list); do \
 	  RUSTC_BOOTSTRAP=1 cargo fuzz run $$t -- -max_total_time=$(FUZZ_SECONDS) || exit 1; done
 
