@@ -321,3 +321,23 @@ fn salvage_keeps_the_chunks_before_a_corrupt_one() {
     assert_eq!(file.run.poses, run.poses[..ends[3].2]);
     assert_eq!(file.damage.unwrap().kind, DamageKind::Corrupt);
 }
+
+#[test]
+fn a_writer_dropped_on_an_error_leaves_a_readable_unfinished_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("dropped.mcap");
+    let run = demo_run();
+    {
+        let mut w = RunWriter::create(&path, run.metadata.clone()).unwrap();
+        for p in &run.poses[..80] {
+            w.write_pose(p).unwrap();
+        }
+        // Dropped here without finish, as on an early return with `?`.
+    }
+    let file = runlog::read_run(&path, ReadMode::Strict).unwrap();
+    assert!(file.damage.is_none());
+    assert!(!file.finished);
+    assert_eq!(file.run.poses, run.poses[..80]);
+    assert_eq!(file.run.metadata.outcome, Outcome::unfinished());
+    assert_eq!(file.run.metadata.duration_s, run.poses[79].t);
+}

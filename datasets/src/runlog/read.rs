@@ -12,7 +12,7 @@ use mcap::records::Record;
 use serde::Deserialize;
 
 use super::METADATA_NAME;
-use crate::model::{Run, RunMetadata, Stream};
+use crate::model::{Outcome, Run, RunMetadata, Stream};
 
 /// How to treat damage in the middle of a file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -32,9 +32,10 @@ pub struct RunFile {
     pub run: Run,
     /// Where reading stopped before the end of the data, and why.
     pub damage: Option<Damage>,
-    /// Whether the file reached its regular end (the writer's `finish`). An
-    /// unfinished run keeps the metadata written when recording started,
-    /// with outcome `aborted` and its duration set to its last sample's time.
+    /// Whether the recording was finished by the writer's `finish` and the
+    /// file reached its regular end. An unfinished run keeps the metadata
+    /// written when recording started, with outcome `aborted` ("recording
+    /// did not finish") and its duration set to its last sample's time.
     pub finished: bool,
 }
 
@@ -173,10 +174,13 @@ pub fn read_run_bytes(
             offset,
             reason: e.to_string(),
         })?;
-    let finished = state.data_end_seen;
-    if !finished && state.metadata_records == 1 {
+    // Only the metadata written when recording started: the writer's
+    // `finish` never ran (a crash, or the writer was dropped on an error).
+    let only_initial = state.metadata_records == 1 && metadata.outcome == Outcome::unfinished();
+    if only_initial {
         metadata.duration_s = state.last_t.unwrap_or(0.0).max(0.0);
     }
+    let finished = state.data_end_seen && !only_initial;
     let mut run = Run::new(metadata);
     run.poses = state.poses;
     run.odor = state.odor;
