@@ -181,6 +181,13 @@ pub fn read_run_bytes(
         metadata.duration_s = state.last_t.unwrap_or(0.0).max(0.0);
     }
     let finished = state.data_end_seen && !only_initial;
+    tracing::debug!(
+        path = %path.display(),
+        samples = state.samples,
+        finished,
+        damaged = damage.is_some(),
+        "read run file"
+    );
     let mut run = Run::new(metadata);
     run.poses = state.poses;
     run.odor = state.odor;

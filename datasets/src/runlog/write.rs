@@ -286,6 +286,7 @@ impl<W: Write + Seek> RunWriter<W> {
             path: label.clone(),
             source,
         })?;
+        tracing::debug!(path = %label.display(), samples = self.sequence, "finished run file");
         let mut inner = mcap.into_inner();
         inner.flush().map_err(|source| RunWriteError::Io {
             path: label,

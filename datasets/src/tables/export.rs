@@ -145,6 +145,7 @@ impl TableExporter {
                             .with_compression(ParquetCompression::Zstd(None))
                             .finish(&mut df)
                             .map_err(|e| polars_err(&path, e))?;
+                        tracing::debug!(path = %path.display(), rows = df.height(), "wrote table partition");
                         summary.files.push(path);
                     }
                     TableFormat::Csv => {
