@@ -1,0 +1,183 @@
+//! The odor-source pump driver and its speed-to-flow calibration.
+
+use serde::Deserialize;
+
+use crate::client::Client;
+use crate::error::DeviceError;
+use crate::link::{Link, LinkOptions, SentenceLog};
+use crate::protocol::{speed_to_permille, Protocol, Pump as PumpProtocol, PumpCommand, PumpState};
+
+const SAFE_STATE_ATTEMPTS: u32 = 3;
+
+/// Measured flow at some pump speeds; flows in between are interpolated
+/// linearly. TOML: `points = [[0, 0.0], [25, 0.6], [50, 1.2], [100, 2.3]]`
+/// (speed in percent, flow in l/min).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct FlowCalibration {
+    pub points: Vec<[f64; 2]>,
+}
+
+impl FlowCalibration {
+    pub fn from_toml(text: &str, path: &str) -> Result<Self, DeviceError> {
+        let bad = |reason: String| DeviceError::Calibration {
+            path: path.to_string(),
+            reason,
+        };
+        let cal: FlowCalibration = toml::from_str(text).map_err(|e| bad(e.to_string()))?;
+        if cal.points.len() < 2 {
+            return Err(bad(
+                "needs at least two [speed_percent, flow_l_min] points".into()
+            ));
+        }
+        for w in cal.points.windows(2) {
+            if !(w[1][0] > w[0][0] && w[1][1] > w[0][1]) {
+                return Err(bad(format!(
+                    "points must increase in speed and flow: {:?} then {:?}",
+                    w[0], w[1]
+                )));
+            }
+        }
+        if cal.points.iter().flatten().any(|v| !v.is_finite())
+            || cal.points[0][0] < 0.0
+            || cal.points.last().unwrap()[0] > 100.0
+        {
+            return Err(bad(
+                "speeds must lie in 0..100 and all values be finite".into()
+            ));
+        }
+        Ok(cal)
+    }
+
+    /// The pump speed (percent) that gives `flow_l_min`.
+    pub fn speed_for_flow(&self, flow_l_min: f64) -> Result<f64, DeviceError> {
+        let p = &self.points;
+        let (lo, hi) = (p[0][1], p.last().expect("two points")[1]);
+        if !(flow_l_min >= lo && flow_l_min <= hi) {
+            return Err(DeviceError::Invalid(format!(
+                "flow {flow_l_min} l/min is outside the calibrated {lo}..{hi} l/min"
+            )));
+        }
+        let i = p
+            .windows(2)
+            .position(|w| flow_l_min <= w[1][1])
+            .expect("inside the range");
+        let ([s0, f0], [s1, f1]) = (p[i], p[i + 1]);
+        Ok(s0 + (flow_l_min - f0) * (s1 - s0) / (f1 - f0))
+    }
+}
+
+/// The pump. Until [`Pump::keep_state`] is called, dropping the driver
+/// stops the pump.
+pub struct Pump {
+    client: Client<PumpProtocol>,
+    armed: bool,
+}
+
+impl Pump {
+    pub fn open(port: &str, options: LinkOptions) -> Result<Self, DeviceError> {
+        Ok(Pump {
+            client: Client::new(Link::open(port, PumpProtocol::DEVICE, options)?),
+            armed: true,
+        })
+    }
+
+    pub fn set_log(&mut self, log: Box<dyn SentenceLog>) {
+        self.client.link.set_log(log);
+    }
+
+    pub fn status(&mut self) -> Result<PumpState, DeviceError> {
+        self.client.request(&PumpCommand::Status)
+    }
+
+    pub fn set_speed(&mut self, percent: f64) -> Result<PumpState, DeviceError> {
+        let permille = speed_to_permille(percent).ok_or_else(|| {
+            DeviceError::Invalid(format!("pump speed {percent} % is outside 0..100 %"))
+        })?;
+        self.client.request(&PumpCommand::Speed(permille))?;
+        self.verify(&format!("SPEED {percent}"), |s| {
+            s.speed_permille == permille && s.running == (permille > 0)
+        })
+    }
+
+    pub fn set_flow(
+        &mut self,
+        flow_l_min: f64,
+        calibration: &FlowCalibration,
+    ) -> Result<PumpState, DeviceError> {
+        self.set_speed(calibration.speed_for_flow(flow_l_min)?)
+    }
+
+    pub fn stop(&mut self) -> Result<PumpState, DeviceError> {
+        self.client.request(&PumpCommand::Stop)?;
+        self.verify("STOP", |s| !s.running)
+    }
+
+    /// Stops the pump (bounded attempts).
+    pub fn safe_state(&mut self) -> Result<(), DeviceError> {
+        let state = self
+            .client
+            .request_with_attempts(&PumpCommand::Stop, SAFE_STATE_ATTEMPTS)?;
+        if state.running {
+            return Err(DeviceError::NotVerified {
+                device: PumpProtocol::DEVICE,
+                command: "STOP".into(),
+                expected: "stopped".into(),
+                found: format!("{state:?}"),
+            });
+        }
+        self.armed = false;
+        Ok(())
+    }
+
+    pub fn keep_state(&mut self) {
+        self.armed = false;
+    }
+
+    fn verify(
+        &mut self,
+        command: &str,
+        ok: impl Fn(&PumpState) -> bool,
+    ) -> Result<PumpState, DeviceError> {
+        let state = self.status()?;
+        if ok(&state) {
+            Ok(state)
+        } else {
+            Err(DeviceError::NotVerified {
+                device: PumpProtocol::DEVICE,
+                command: command.into(),
+                expected: command.into(),
+                found: format!("{state:?}"),
+            })
+        }
+    }
+}
+
+impl Drop for Pump {
+    fn drop(&mut self) {
+        if self.armed {
+            if let Err(e) = self.safe_state() {
+                tracing::error!("could not stop the pump: {e}");
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn flow_interpolates_between_measured_points() {
+        let cal =
+            FlowCalibration::from_toml("points = [[0, 0.0], [50, 1.0], [100, 3.0]]", "cal.toml")
+                .unwrap();
+        assert_eq!(cal.speed_for_flow(0.5).unwrap(), 25.0);
+        assert_eq!(cal.speed_for_flow(2.0).unwrap(), 75.0);
+        assert!(cal.speed_for_flow(3.5).is_err());
+        assert!(FlowCalibration::from_toml("points = [[0, 0.0], [50, 0.0]]", "c").is_err());
+        let err = FlowCalibration::from_toml("points = 3", "c.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(err.starts_with("flow calibration c.toml:"), "{err}");
+    }
+}
