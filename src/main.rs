@@ -43,6 +43,9 @@ enum Command {
     /// Inspect, validate, export, import and recover run logs.
     #[command(subcommand)]
     Datasets(commands::datasets::DatasetsCommand),
+    /// Drive the camera trigger box and the odor-source pump; emulate them for dry runs.
+    #[command(subcommand)]
+    Devices(commands::devices::DevicesCommand),
 }
 
 fn main() -> ExitCode {
@@ -52,6 +55,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Demo(args) => commands::demo::run(args, &out),
         Command::Datasets(cmd) => commands::datasets::run(cmd, &out),
+        Command::Devices(cmd) => commands::devices::run(cmd, &out),
     };
     match result {
         Ok(code) => code,

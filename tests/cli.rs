@@ -48,7 +48,7 @@ fn s(p: &Path) -> &str {
 fn help_lists_every_subcommand() {
     let out = plumelab(&["help"]);
     let text = String::from_utf8_lossy(&out.stdout);
-    for cmd in ["demo", "datasets"] {
+    for cmd in ["demo", "datasets", "devices"] {
         assert!(text.contains(cmd), "{text}");
     }
     let out = plumelab(&["datasets", "--help"]);
@@ -314,4 +314,75 @@ fn unreadable_input_gives_a_plain_error() {
     let out = plumelab(&["datasets", "info", s(&f)]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("is not an MCAP file"));
+}
+
+#[test]
+fn devices_against_an_emulator_process() {
+    use std::io::{BufRead, BufReader};
+    use std::process::Stdio;
+    let mut emulator = Command::new(env!("CARGO_BIN_EXE_plumelab"))
+        .args([
+            "devices",
+            "emulate",
+            "pump",
+            "--json",
+            "--faults",
+            "drop=0.05,corrupt=0.05",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    BufReader::new(emulator.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let started: Value = serde_json::from_str(&line).unwrap();
+    let port = started["path"].as_str().unwrap().to_string();
+    let dir = tempfile::tempdir().unwrap();
+    let cal = dir.path().join("flow.toml");
+    std::fs::write(&cal, "points = [[0, 0.0], [50, 1.0], [100, 2.4]]\n").unwrap();
+    let state = ok_json(&[
+        "devices",
+        "pump",
+        "--port",
+        &port,
+        "set",
+        "1.2",
+        "--calibration",
+        s(&cal),
+        "--json",
+    ]);
+    assert_eq!(state["running"], true);
+    // 1.2 l/min lies 0.2/1.4 of the way from 50 % to 100 %.
+    assert_eq!(state["speed_permille"], 571);
+    let state = ok_json(&["devices", "pump", "--port", &port, "status", "--json"]);
+    assert_eq!(state["speed_permille"], 571);
+    // A refused value: exit 2, the pump is stopped, and the message says why.
+    let out = plumelab(&["devices", "pump", "--port", &port, "set-speed", "140"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("outside 0..100") && err.contains("safe state"),
+        "{err}"
+    );
+    assert_eq!(
+        ok_json(&["devices", "pump", "--port", &port, "status", "--json"])["running"],
+        false
+    );
+    // Ctrl-C ends the emulator cleanly with a summary.
+    nix_kill_int(emulator.id());
+    let status = emulator.wait().unwrap();
+    assert!(status.success());
+    let mut summary = String::new();
+    std::io::Read::read_to_string(&mut emulator.stderr.take().unwrap(), &mut summary).unwrap();
+    assert!(summary.contains("commands"), "{summary}");
+}
+
+fn nix_kill_int(pid: u32) {
+    let status = Command::new("kill")
+        .args(["-INT", &pid.to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
 }

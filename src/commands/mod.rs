@@ -1,2 +1,3 @@
 pub mod datasets;
 pub mod demo;
+pub mod devices;
