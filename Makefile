@@ -26,7 +26,7 @@ check-tools:
 
 # Benchmarks (release build; figures are printed, never asserted).
 bench: system-deps check-tools
-	$(CARGO) bench -p datasets --bench runlog
+	$(CARGO) bench --workspace
 
 # Short fuzzing session of every target, the run reader seeded with demo runs
 # (needs `cargo install cargo-fuzz`; stable toolchain via RUSTC_BOOTSTRAP).

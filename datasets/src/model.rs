@@ -320,16 +320,6 @@ impl Run {
             (Stream::DeviceEvents, self.device_events.len()),
         ]
     }
-
-    /// Times of one stream's samples, in file order.
-    pub fn times(&self, stream: Stream) -> Vec<f64> {
-        match stream {
-            Stream::Poses => self.poses.iter().map(|s| s.t).collect(),
-            Stream::Odor => self.odor.iter().map(|s| s.t).collect(),
-            Stream::Wind => self.wind.iter().map(|s| s.t).collect(),
-            Stream::DeviceEvents => self.device_events.iter().map(|s| s.t).collect(),
-        }
-    }
 }
 
 /// The four time series of a run. The name is the MCAP topic (with a leading

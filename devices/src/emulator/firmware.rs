@@ -1,7 +1,7 @@
 //! The boards' firmware as pure state machines: a sentence in, a reply
 //! out. The PTY server feeds them; tests can call them directly.
 
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use nmea::{ChecksumPolicy, NmeaError, Sentence};
 
@@ -211,11 +211,10 @@ impl Firmware<Pump> for PumpFirmware {
     }
 }
 
-/// The reply delay the protocol promises at most.
-pub const MAX_REPLY_DELAY: Duration = Duration::from_millis(50);
-
 #[cfg(test)]
 mod tests {
+    use std::time::Duration;
+
     use super::*;
 
     fn line(s: Sentence) -> Vec<u8> {
