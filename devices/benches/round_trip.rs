@@ -5,7 +5,7 @@
 use std::time::{Duration, Instant};
 
 use devices::emulator::{EmulatedDevice, Emulator, Faults};
-use devices::{LinkOptions, TriggerBox};
+use devices::{LinkOptions, SafeState, TriggerBox};
 
 fn main() {
     let n: usize = std::env::args()

@@ -105,3 +105,90 @@ impl<P: Protocol> Client<P> {
         }
     }
 }
+
+/// Attempts spent on reaching the safe state: bounded, so an unplugged
+/// board cannot hold up an exit.
+const SAFE_STATE_ATTEMPTS: u32 = 3;
+
+/// A device that must be left safe (trigger disabled, pump stopped) unless
+/// told otherwise.
+pub trait SafeState {
+    /// Puts the device in its safe state, with a bounded number of attempts.
+    fn safe_state(&mut self) -> Result<(), DeviceError>;
+    /// Leaves the device as it is when the driver is dropped (a one-shot
+    /// command that should stay in effect).
+    fn keep_state(&mut self);
+}
+
+/// A client that puts its board in the safe state when dropped, unless
+/// [`SafeState::keep_state`] was called. The drivers are built on it.
+pub struct Guarded<P: Protocol> {
+    pub(crate) client: Client<P>,
+    armed: bool,
+}
+
+impl<P: Protocol> Guarded<P> {
+    pub(crate) fn new(client: Client<P>) -> Self {
+        Guarded {
+            client,
+            armed: true,
+        }
+    }
+
+    pub(crate) fn status(&mut self) -> Result<P::State, DeviceError> {
+        self.client.request(&P::STATUS)
+    }
+
+    /// Sends `command`, then checks with a status query that `ok` holds.
+    pub(crate) fn set_verified(
+        &mut self,
+        command: &P::Command,
+        expected: &str,
+        ok: impl Fn(&P::State) -> bool,
+    ) -> Result<P::State, DeviceError> {
+        self.client.request(command)?;
+        let state = self.status()?;
+        if ok(&state) {
+            Ok(state)
+        } else {
+            Err(DeviceError::NotVerified {
+                device: P::DEVICE,
+                command: format!("{command:?}"),
+                expected: expected.into(),
+                found: format!("{state:?}"),
+            })
+        }
+    }
+}
+
+impl<P: Protocol> SafeState for Guarded<P> {
+    fn safe_state(&mut self) -> Result<(), DeviceError> {
+        let state = self
+            .client
+            .request_with_attempts(&P::SAFE, SAFE_STATE_ATTEMPTS)?;
+        if !P::is_safe(&state) {
+            return Err(DeviceError::NotVerified {
+                device: P::DEVICE,
+                command: format!("{:?}", P::SAFE),
+                expected: P::SAFE_STATE.into(),
+                found: format!("{state:?}"),
+            });
+        }
+        self.armed = false;
+        Ok(())
+    }
+
+    fn keep_state(&mut self) {
+        self.armed = false;
+    }
+}
+
+impl<P: Protocol> Drop for Guarded<P> {
+    fn drop(&mut self) {
+        if self.armed {
+            if let Err(e) = self.safe_state() {
+                tracing::error!("could not leave the {} {}: {e}", P::DEVICE, P::SAFE_STATE);
+            }
+        }
+    }
+}

@@ -3,7 +3,7 @@
 //! pseudo-terminals.
 //!
 //! ```no_run
-//! use devices::{LinkOptions, TriggerBox, Pump};
+//! use devices::{LinkOptions, Pump, SafeState, TriggerBox};
 //!
 //! let mut trigger = TriggerBox::open("/dev/ttyACM0", LinkOptions::default())?;
 //! // Disable, wait for the cameras, set 66 ms, enable, verify.
@@ -31,6 +31,7 @@ pub mod protocol;
 pub mod pump;
 pub mod trigger;
 
+pub use client::SafeState;
 pub use error::DeviceError;
 pub use link::{LinkOptions, SentenceLog};
 pub use pump::{FlowCalibration, Pump};

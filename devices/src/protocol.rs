@@ -68,6 +68,13 @@ pub trait Protocol {
     const DEVICE: &'static str;
     type Command: Clone + std::fmt::Debug + PartialEq;
     type State: Clone + Copy + std::fmt::Debug + PartialEq;
+    /// The status query.
+    const STATUS: Self::Command;
+    /// The command that puts the board in its safe state (PROTOCOL.md, Safety).
+    const SAFE: Self::Command;
+    /// The safe state in words, and whether `state` is it.
+    const SAFE_STATE: &'static str;
+    fn is_safe(state: &Self::State) -> bool;
 
     fn command_fields(command: &Self::Command) -> Vec<String>;
     fn parse_command(name: &str, args: &[String]) -> Result<Self::Command, (ErrorCode, String)>;
@@ -163,6 +170,15 @@ pub trait Protocol {
     }
 }
 
+/// A command that takes no arguments, or a SYNTAX refusal.
+fn without_args<C>(name: &str, args: &[String], command: C) -> Result<C, (ErrorCode, String)> {
+    if args.is_empty() {
+        Ok(command)
+    } else {
+        Err((ErrorCode::Syntax, format!("{name} takes no arguments")))
+    }
+}
+
 fn parse_flag(text: &str) -> Option<bool> {
     match text {
         "0" => Some(false),
@@ -203,6 +219,13 @@ impl Protocol for Trigger {
     const DEVICE: &'static str = "trigger-box";
     type Command = TriggerCommand;
     type State = TriggerState;
+    const STATUS: TriggerCommand = TriggerCommand::Status;
+    const SAFE: TriggerCommand = TriggerCommand::Disable;
+    const SAFE_STATE: &'static str = "disabled";
+
+    fn is_safe(state: &TriggerState) -> bool {
+        !state.enabled
+    }
 
     fn command_fields(command: &TriggerCommand) -> Vec<String> {
         match command {
@@ -214,17 +237,10 @@ impl Protocol for Trigger {
     }
 
     fn parse_command(name: &str, args: &[String]) -> Result<TriggerCommand, (ErrorCode, String)> {
-        let no_args = |c| {
-            if args.is_empty() {
-                Ok(c)
-            } else {
-                Err((ErrorCode::Syntax, format!("{name} takes no arguments")))
-            }
-        };
         match name {
-            "ENABLE" => no_args(TriggerCommand::Enable),
-            "DISABLE" => no_args(TriggerCommand::Disable),
-            "STATUS" => no_args(TriggerCommand::Status),
+            "ENABLE" => without_args(name, args, TriggerCommand::Enable),
+            "DISABLE" => without_args(name, args, TriggerCommand::Disable),
+            "STATUS" => without_args(name, args, TriggerCommand::Status),
             "INTERVAL" => {
                 let [ms] = args else {
                     return Err((ErrorCode::Syntax, "INTERVAL takes one argument".into()));
@@ -306,6 +322,13 @@ impl Protocol for Pump {
     const DEVICE: &'static str = "pump";
     type Command = PumpCommand;
     type State = PumpState;
+    const STATUS: PumpCommand = PumpCommand::Status;
+    const SAFE: PumpCommand = PumpCommand::Stop;
+    const SAFE_STATE: &'static str = "stopped";
+
+    fn is_safe(state: &PumpState) -> bool {
+        !state.running
+    }
 
     fn command_fields(command: &PumpCommand) -> Vec<String> {
         match command {
@@ -316,16 +339,9 @@ impl Protocol for Pump {
     }
 
     fn parse_command(name: &str, args: &[String]) -> Result<PumpCommand, (ErrorCode, String)> {
-        let no_args = |c| {
-            if args.is_empty() {
-                Ok(c)
-            } else {
-                Err((ErrorCode::Syntax, format!("{name} takes no arguments")))
-            }
-        };
         match name {
-            "STOP" => no_args(PumpCommand::Stop),
-            "STATUS" => no_args(PumpCommand::Status),
+            "STOP" => without_args(name, args, PumpCommand::Stop),
+            "STATUS" => without_args(name, args, PumpCommand::Status),
             "SPEED" => {
                 let [p] = args else {
                     return Err((ErrorCode::Syntax, "SPEED takes one argument".into()));

@@ -2,12 +2,10 @@
 
 use serde::Deserialize;
 
-use crate::client::Client;
+use crate::client::{Client, Guarded, SafeState};
 use crate::error::DeviceError;
 use crate::link::{Link, LinkOptions, SentenceLog};
 use crate::protocol::{speed_to_permille, Protocol, Pump as PumpProtocol, PumpCommand, PumpState};
-
-const SAFE_STATE_ATTEMPTS: u32 = 3;
 
 /// Measured flow at some pump speeds; flows in between are interpolated
 /// linearly. TOML: `points = [[0, 0.0], [25, 0.6], [50, 1.2], [100, 2.3]]`
@@ -66,37 +64,37 @@ impl FlowCalibration {
     }
 }
 
-/// The pump. Until [`Pump::keep_state`] is called, dropping the driver
-/// stops the pump.
+/// The pump. Until [`SafeState::keep_state`] is called, dropping the
+/// driver stops the pump.
 pub struct Pump {
-    client: Client<PumpProtocol>,
-    armed: bool,
+    board: Guarded<PumpProtocol>,
 }
 
 impl Pump {
     pub fn open(port: &str, options: LinkOptions) -> Result<Self, DeviceError> {
+        let link = Link::open(port, PumpProtocol::DEVICE, options)?;
         Ok(Pump {
-            client: Client::new(Link::open(port, PumpProtocol::DEVICE, options)?),
-            armed: true,
+            board: Guarded::new(Client::new(link)),
         })
     }
 
     pub fn set_log(&mut self, log: Box<dyn SentenceLog>) {
-        self.client.link.set_log(log);
+        self.board.client.link.set_log(log);
     }
 
     pub fn status(&mut self) -> Result<PumpState, DeviceError> {
-        self.client.request(&PumpCommand::Status)
+        self.board.status()
     }
 
     pub fn set_speed(&mut self, percent: f64) -> Result<PumpState, DeviceError> {
         let permille = speed_to_permille(percent).ok_or_else(|| {
             DeviceError::Invalid(format!("pump speed {percent} % is outside 0..100 %"))
         })?;
-        self.client.request(&PumpCommand::Speed(permille))?;
-        self.verify(&format!("SPEED {percent}"), |s| {
-            s.speed_permille == permille && s.running == (permille > 0)
-        })
+        let expected = format!("speed {percent} %");
+        self.board
+            .set_verified(&PumpCommand::Speed(permille), &expected, |s| {
+                s.speed_permille == permille && s.running == (permille > 0)
+            })
     }
 
     pub fn set_flow(
@@ -108,57 +106,18 @@ impl Pump {
     }
 
     pub fn stop(&mut self) -> Result<PumpState, DeviceError> {
-        self.client.request(&PumpCommand::Stop)?;
-        self.verify("STOP", |s| !s.running)
-    }
-
-    /// Stops the pump (bounded attempts).
-    pub fn safe_state(&mut self) -> Result<(), DeviceError> {
-        let state = self
-            .client
-            .request_with_attempts(&PumpCommand::Stop, SAFE_STATE_ATTEMPTS)?;
-        if state.running {
-            return Err(DeviceError::NotVerified {
-                device: PumpProtocol::DEVICE,
-                command: "STOP".into(),
-                expected: "stopped".into(),
-                found: format!("{state:?}"),
-            });
-        }
-        self.armed = false;
-        Ok(())
-    }
-
-    pub fn keep_state(&mut self) {
-        self.armed = false;
-    }
-
-    fn verify(
-        &mut self,
-        command: &str,
-        ok: impl Fn(&PumpState) -> bool,
-    ) -> Result<PumpState, DeviceError> {
-        let state = self.status()?;
-        if ok(&state) {
-            Ok(state)
-        } else {
-            Err(DeviceError::NotVerified {
-                device: PumpProtocol::DEVICE,
-                command: command.into(),
-                expected: command.into(),
-                found: format!("{state:?}"),
-            })
-        }
+        self.board
+            .set_verified(&PumpCommand::Stop, "stopped", |s| !s.running)
     }
 }
 
-impl Drop for Pump {
-    fn drop(&mut self) {
-        if self.armed {
-            if let Err(e) = self.safe_state() {
-                tracing::error!("could not stop the pump: {e}");
-            }
-        }
+impl SafeState for Pump {
+    fn safe_state(&mut self) -> Result<(), DeviceError> {
+        self.board.safe_state()
+    }
+
+    fn keep_state(&mut self) {
+        self.board.keep_state()
     }
 }
 

@@ -4,7 +4,7 @@ use std::time::{Duration, Instant};
 
 use devices::emulator::firmware::Applied;
 use devices::emulator::{EmulatedDevice, Emulator, Faults};
-use devices::{DeviceError, LinkOptions, Pump, TriggerBox};
+use devices::{DeviceError, LinkOptions, Pump, SafeState, TriggerBox};
 use rand::{RngExt, SeedableRng};
 
 fn fast() -> LinkOptions {

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context};
 use clap::{Args, Subcommand, ValueEnum};
+use datasets::dataset::LoadedRun;
 use datasets::import::{NmeaLayout, SwisTrackOptions};
 use datasets::inspect::{self, Limits, Severity};
 use datasets::runlog::{self, ReadMode, WriterOptions};
@@ -314,13 +315,7 @@ fn export(args: ExportArgs, out: &Output) -> anyhow::Result<ExitCode> {
             let mut files = vec![];
             for loaded in dataset.load(ReadMode::Strict) {
                 bar.inc(1);
-                let loaded = loaded?;
-                if let Some(d) = &loaded.damage {
-                    bail!(
-                        "{}: {d}; recover it first with `plumelab datasets recover`",
-                        loaded.source.display()
-                    );
-                }
+                let loaded = undamaged(loaded)?;
                 let path = run_file_path(&args.out, &loaded.run.metadata.run_id)?;
                 runlog::write_run(&path, &loaded.run, WriterOptions::default())?;
                 files.push(path);
@@ -348,13 +343,7 @@ fn export(args: ExportArgs, out: &Output) -> anyhow::Result<ExitCode> {
             let mut exporter = tables::TableExporter::new(format);
             for loaded in dataset.load(ReadMode::Strict) {
                 bar.inc(1);
-                let loaded = loaded?;
-                if let Some(d) = &loaded.damage {
-                    bail!(
-                        "{}: {d}; recover it first with `plumelab datasets recover`",
-                        loaded.source.display()
-                    );
-                }
+                let loaded = undamaged(loaded)?;
                 exporter.add(&loaded.run);
             }
             bar.finish_and_clear();
@@ -372,6 +361,18 @@ fn export(args: ExportArgs, out: &Output) -> anyhow::Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Export refuses damaged runs: a partial run would pass for a whole one.
+fn undamaged(loaded: Result<LoadedRun, datasets::DatasetError>) -> anyhow::Result<LoadedRun> {
+    let loaded = loaded?;
+    if let Some(d) = &loaded.damage {
+        bail!(
+            "{}: {d}; recover it first with `plumelab datasets recover`",
+            loaded.source.display()
+        );
+    }
+    Ok(loaded)
 }
 
 /// `DIR/RUN_ID.mcap`, refusing run ids that would escape the folder.

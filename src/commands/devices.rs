@@ -9,7 +9,7 @@ use anyhow::{bail, Context};
 use clap::{Args, Subcommand, ValueEnum};
 use devices::discovery::{self, PortFilter};
 use devices::emulator::{EmulatedDevice, Emulator, Faults};
-use devices::{DeviceError, FlowCalibration, LinkOptions, Pump, TriggerBox};
+use devices::{DeviceError, FlowCalibration, LinkOptions, Pump, SafeState, TriggerBox};
 use serde::Serialize;
 
 use crate::output::Output;
@@ -192,21 +192,20 @@ fn list(args: ListArgs, out: &Output) -> anyhow::Result<ExitCode> {
 fn finish<T: Serialize>(
     result: Result<T, DeviceError>,
     interrupted: &AtomicBool,
-    keep: impl FnOnce(),
-    safe: impl FnOnce() -> Result<(), DeviceError>,
+    device: &mut impl SafeState,
     out: &Output,
     human: impl FnOnce(&T),
 ) -> anyhow::Result<ExitCode> {
     let stop_reason = match result {
         Ok(_) if interrupted.load(Ordering::SeqCst) => "interrupted".to_string(),
         Ok(value) => {
-            keep();
+            device.keep_state();
             out.result(&value, || human(&value))?;
             return Ok(ExitCode::SUCCESS);
         }
         Err(e) => e.to_string(),
     };
-    match safe() {
+    match device.safe_state() {
         Ok(()) => eprintln!("device left in its safe state"),
         Err(e) => eprintln!("error: could not put the device in its safe state: {e}"),
     }
@@ -242,22 +241,14 @@ fn trigger(args: TriggerArgs, out: &Output) -> anyhow::Result<ExitCode> {
             })
         }
     };
-    let cell = std::cell::RefCell::new(t);
-    finish(
-        result,
-        &interrupted,
-        || cell.borrow_mut().keep_state(),
-        || cell.borrow_mut().safe_state(),
-        out,
-        |s| {
-            println!(
-                "trigger: {} interval {} ms, {} frames",
-                if s.enabled { "enabled" } else { "disabled" },
-                s.interval_ms,
-                s.frames
-            )
-        },
-    )
+    finish(result, &interrupted, &mut t, out, |s| {
+        println!(
+            "trigger: {} interval {} ms, {} frames",
+            if s.enabled { "enabled" } else { "disabled" },
+            s.interval_ms,
+            s.frames
+        )
+    })
 }
 
 fn pump(args: PumpArgs, out: &Output) -> anyhow::Result<ExitCode> {
@@ -283,21 +274,13 @@ fn pump(args: PumpArgs, out: &Output) -> anyhow::Result<ExitCode> {
         PumpAction::Stop => p.stop(),
         PumpAction::Status => p.status(),
     };
-    let cell = std::cell::RefCell::new(p);
-    finish(
-        result,
-        &interrupted,
-        || cell.borrow_mut().keep_state(),
-        || cell.borrow_mut().safe_state(),
-        out,
-        |s| {
-            println!(
-                "pump: {} at {:.1} %",
-                if s.running { "running" } else { "stopped" },
-                s.speed_percent()
-            )
-        },
-    )
+    finish(result, &interrupted, &mut p, out, |s| {
+        println!(
+            "pump: {} at {:.1} %",
+            if s.running { "running" } else { "stopped" },
+            s.speed_percent()
+        )
+    })
 }
 
 #[derive(Serialize)]
