@@ -386,3 +386,51 @@ fn nix_kill_int(pid: u32) {
         .unwrap();
     assert!(status.success());
 }
+
+#[test]
+fn ctrl_c_during_sync_leaves_the_trigger_disabled() {
+    use std::io::{BufRead, BufReader};
+    use std::process::Stdio;
+    let mut emulator = Command::new(env!("CARGO_BIN_EXE_plumelab"))
+        .args(["devices", "emulate", "trigger-box"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut port = String::new();
+    BufReader::new(emulator.stdout.take().unwrap())
+        .read_line(&mut port)
+        .unwrap();
+    let port = port.trim().to_string();
+    ok_json(&["devices", "trigger", "--port", &port, "enable", "--json"]);
+    let sync = Command::new(env!("CARGO_BIN_EXE_plumelab"))
+        .args([
+            "devices",
+            "trigger",
+            "--port",
+            &port,
+            "sync",
+            "--interval",
+            "66",
+            "--wait-ready",
+            "10",
+        ])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    nix_kill_int(sync.id());
+    let out = sync.wait_with_output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("safe state"));
+    let state = ok_json(&["devices", "trigger", "--port", &port, "status", "--json"]);
+    assert_eq!(state["enabled"], false);
+    assert_eq!(state["interval_ms"], 100, "the interval was never set");
+    nix_kill_int(emulator.id());
+    assert!(emulator.wait().unwrap().success());
+}
