@@ -403,7 +403,7 @@ fn ctrl_c_during_sync_leaves_the_trigger_disabled() {
         .unwrap();
     let port = port.trim().to_string();
     ok_json(&["devices", "trigger", "--port", &port, "enable", "--json"]);
-    let sync = Command::new(env!("CARGO_BIN_EXE_plumelab"))
+    let mut sync = Command::new(env!("CARGO_BIN_EXE_plumelab"))
         .args([
             "devices",
             "trigger",
@@ -413,21 +413,27 @@ fn ctrl_c_during_sync_leaves_the_trigger_disabled() {
             "--interval",
             "66",
             "--wait-ready",
-            "10",
+            "30",
         ])
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(500));
+    // Interrupt once it says it is waiting for the cameras.
+    let mut stderr = BufReader::new(sync.stderr.take().unwrap());
+    let mut line = String::new();
+    while !line.contains("waiting") {
+        line.clear();
+        assert!(
+            stderr.read_line(&mut line).unwrap() > 0,
+            "sync ended before waiting"
+        );
+    }
     nix_kill_int(sync.id());
-    let out = sync.wait_with_output().unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(130),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(String::from_utf8_lossy(&out.stderr).contains("safe state"));
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut stderr, &mut rest).unwrap();
+    let status = sync.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "{rest}");
+    assert!(rest.contains("safe state"), "{rest}");
     let state = ok_json(&["devices", "trigger", "--port", &port, "status", "--json"]);
     assert_eq!(state["enabled"], false);
     assert_eq!(state["interval_ms"], 100, "the interval was never set");

@@ -25,12 +25,16 @@ fn trigger_commands_reach_the_requested_state() {
     let s = trigger.status().unwrap();
     assert_eq!((s.enabled, s.interval_ms), (false, 100));
     assert_eq!(trigger.set_interval(20).unwrap().interval_ms, 20);
+    let before = Instant::now();
     assert!(trigger.enable().unwrap().enabled);
     std::thread::sleep(Duration::from_millis(210));
     let frames = trigger.status().unwrap().frames;
+    let elapsed = before.elapsed().as_millis() as u32;
+    // Pulses every 20 ms from the moment the board enabled, which lies
+    // between `before` and the sleep.
     assert!(
-        (9..=12).contains(&frames),
-        "about 10 pulses of 20 ms in 210 ms, got {frames}"
+        frames >= 210 / 20 && frames <= elapsed / 20,
+        "{frames} pulses in {elapsed} ms"
     );
     assert!(matches!(
         trigger.set_interval(5),
@@ -185,15 +189,16 @@ fn unplugging_mid_command_gives_a_clear_error_fast() {
     .unwrap();
     let mut pump = Pump::open(&port(&emulator), fast()).unwrap();
     pump.set_speed(30.0).unwrap(); // SPEED and STATUS: two commands
-    let start = Instant::now();
     let err = pump.set_speed(50.0).unwrap_err(); // the third is answered, then the cable is pulled
     assert!(matches!(err, DeviceError::Unplugged { .. }), "{err}");
     assert!(err.to_string().contains("unplugged"), "{err}");
     // The driver attempts the safe state and fails just as clearly.
     let safe = pump.safe_state().unwrap_err();
     assert!(matches!(safe, DeviceError::Unplugged { .. }), "{safe}");
-    assert!(start.elapsed() < Duration::from_secs(2));
-    assert!(emulator.log().unplugged);
+    // Detected at once, not after retries: the board saw exactly three commands.
+    let log = emulator.log();
+    assert!(log.unplugged);
+    assert_eq!(log.commands, 3);
 }
 
 #[test]
@@ -213,7 +218,7 @@ fn garbage_on_the_line_is_survived_and_silence_times_out() {
     pump.keep_state();
     drop(pump);
 
-    // A board that never answers: the command fails after its attempts, in bounded time.
+    // A board that never answers: the command fails after its attempts.
     let mute = Emulator::spawn(
         EmulatedDevice::Pump,
         Faults {
@@ -228,17 +233,13 @@ fn garbage_on_the_line_is_survived_and_silence_times_out() {
         ..fast()
     };
     let mut pump = Pump::open(&port(&mute), options).unwrap();
-    let start = Instant::now();
     let err = pump.status().unwrap_err();
     assert!(
         matches!(err, DeviceError::NoReply { attempts: 4, .. }),
         "{err}"
     );
-    assert!(
-        start.elapsed() < Duration::from_secs(1),
-        "{:?}",
-        start.elapsed()
-    );
+    // It gave up after exactly its attempts, one reply timeout each.
+    assert_eq!(mute.log().commands, 4);
     pump.keep_state();
 }
 

@@ -230,6 +230,7 @@ fn trigger(args: TriggerArgs, out: &Output) -> anyhow::Result<ExitCode> {
         } => {
             let flag = interrupted.clone();
             t.sync(interval, move || {
+                eprintln!("trigger disabled; waiting {wait_ready} s for the cameras to start");
                 let until = Instant::now() + Duration::from_secs_f64(wait_ready.max(0.0));
                 while Instant::now() < until {
                     if flag.load(Ordering::SeqCst) {
