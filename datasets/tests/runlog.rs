@@ -341,3 +341,57 @@ fn a_writer_dropped_on_an_error_leaves_a_readable_unfinished_run() {
     assert_eq!(file.run.metadata.outcome, Outcome::unfinished());
     assert_eq!(file.run.metadata.duration_s, run.poses[79].t);
 }
+
+#[test]
+fn an_undecodable_sample_is_located_and_salvage_keeps_those_before_it() {
+    // Built with the mcap crate directly (uncompressed chunks), so one
+    // message can carry bad JSON while the file structure is intact.
+    let run = demo_run();
+    let mut w = mcap::WriteOptions::new()
+        .compression(None)
+        .create(Cursor::new(Vec::new()))
+        .unwrap();
+    let schema = w.add_schema("plumelab.Pose", "jsonschema", b"{}").unwrap();
+    let channel = w
+        .add_channel(schema, "/poses", "json", &Default::default())
+        .unwrap();
+    let mut meta = std::collections::BTreeMap::new();
+    meta.insert(
+        "json".to_string(),
+        serde_json::to_string(&run.metadata).unwrap(),
+    );
+    w.write_metadata(&mcap::records::Metadata {
+        name: "plumelab.run".into(),
+        metadata: meta,
+    })
+    .unwrap();
+    for (i, p) in run.poses[..9].iter().enumerate() {
+        let data = if i == 6 {
+            b"{\"t\": oops}".to_vec()
+        } else {
+            serde_json::to_vec(p).unwrap()
+        };
+        let header = mcap::records::MessageHeader {
+            channel_id: channel,
+            sequence: i as u32,
+            log_time: i as u64,
+            publish_time: i as u64,
+        };
+        w.write_to_known_channel(&header, &data).unwrap();
+        if i == 2 {
+            w.flush().unwrap(); // poses 0..3 in a chunk of their own
+        }
+    }
+    w.finish().unwrap();
+    let bytes = w.into_inner().into_inner();
+    let err = read_run_bytes(&bytes, "bad.mcap", ReadMode::Strict).unwrap_err();
+    let msg = err.to_string();
+    assert!(
+        matches!(err, RunReadError::Corrupt { .. }) && msg.contains("poses sample 6"),
+        "{msg}"
+    );
+    let file = read_run_bytes(&bytes, "bad.mcap", ReadMode::Salvage).unwrap();
+    assert_eq!(file.run.poses, run.poses[..6]);
+    assert!(!file.finished);
+    assert_eq!(file.damage.unwrap().samples_recovered, 6);
+}

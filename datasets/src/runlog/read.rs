@@ -4,12 +4,14 @@
 //! over the file's records is done here because a damage report needs the
 //! byte offset of every record, which those readers do not expose.
 
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::fmt;
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-use mcap::records::Record;
-use serde::Deserialize;
+use mcap::records::{op, Record};
+use rayon::prelude::*;
 
 use super::METADATA_NAME;
 use crate::model::{Outcome, Run, RunMetadata, Stream};
@@ -146,16 +148,37 @@ pub fn read_run_bytes(
     if !bytes.starts_with(mcap::MAGIC) {
         return Err(RunReadError::NotMcap { path });
     }
-    let mut state = ReadState::default();
-    let outcome = state.walk(bytes);
     let file_len = bytes.len() as u64;
-    let damage = outcome.err().map(|(kind, offset, detail)| Damage {
+    let mut scan = Scan::default();
+    let mut stop = scan.walk(bytes).err();
+    // Decoding the JSON samples is most of the work: chunk by chunk, in parallel.
+    let decoded: Vec<_> = scan.batches.par_iter().map(decode_batch).collect();
+    let mut samples = Samples::default();
+    for (batch, (part, error)) in scan.batches.iter().zip(decoded) {
+        let bases = samples.counts();
+        samples.append(part);
+        if let Some((stream, index, reason)) = error {
+            let index = bases[stream as usize] + index;
+            stop = Some((
+                DamageKind::Corrupt,
+                batch.offset,
+                format!(
+                    "{stream} sample {index} (in the chunk at this byte) is not valid: {reason}"
+                ),
+            ));
+            // Nothing after the damage counts, metadata included.
+            scan.metadata.retain(|(offset, _)| *offset < batch.offset);
+            scan.data_end_seen = false;
+            break;
+        }
+    }
+    let damage = stop.map(|(kind, offset, detail)| Damage {
         kind,
         offset,
         file_len,
         detail,
-        last_sample_t: state.last_t,
-        samples_recovered: state.samples,
+        last_sample_t: samples.last_t,
+        samples_recovered: samples.total,
     });
     if let (Some(d), ReadMode::Strict) = (&damage, mode) {
         if d.kind == DamageKind::Corrupt {
@@ -165,7 +188,8 @@ pub fn read_run_bytes(
             });
         }
     }
-    let Some((offset, json)) = state.metadata_json.take() else {
+    let metadata_records = scan.metadata.len();
+    let Some((offset, json)) = scan.metadata.pop() else {
         return Err(RunReadError::NoRunMetadata { path, damage });
     };
     let mut metadata: RunMetadata =
@@ -176,23 +200,23 @@ pub fn read_run_bytes(
         })?;
     // Only the metadata written when recording started: the writer's
     // `finish` never ran (a crash, or the writer was dropped on an error).
-    let only_initial = state.metadata_records == 1 && metadata.outcome == Outcome::unfinished();
+    let only_initial = metadata_records == 1 && metadata.outcome == Outcome::unfinished();
     if only_initial {
-        metadata.duration_s = state.last_t.unwrap_or(0.0).max(0.0);
+        metadata.duration_s = samples.last_t.unwrap_or(0.0).max(0.0);
     }
-    let finished = state.data_end_seen && !only_initial;
+    let finished = scan.data_end_seen && !only_initial;
     tracing::debug!(
         path = %path.display(),
-        samples = state.samples,
+        samples = samples.total,
         finished,
         damaged = damage.is_some(),
         "read run file"
     );
     let mut run = Run::new(metadata);
-    run.poses = state.poses;
-    run.odor = state.odor;
-    run.wind = state.wind;
-    run.device_events = state.device_events;
+    run.poses = samples.poses;
+    run.odor = samples.odor;
+    run.wind = samples.wind;
+    run.device_events = samples.device_events;
     Ok(RunFile {
         path,
         run,
@@ -201,18 +225,100 @@ pub fn read_run_bytes(
     })
 }
 
+/// The messages of one chunk (or one message outside chunks), located in
+/// their buffer: found in order by [`Scan::walk`], decoded in parallel.
+struct Batch<'a> {
+    /// File offset of the record, for damage reports.
+    offset: u64,
+    buf: Cow<'a, [u8]>,
+    messages: Vec<(Stream, Range<usize>)>,
+}
+
+/// What the walk over the records found, in file order.
 #[derive(Default)]
-struct ReadState {
+struct Scan<'a> {
     channels: HashMap<u16, Stream>,
-    metadata_json: Option<(u64, String)>,
-    metadata_records: usize,
+    /// Every `plumelab.run` metadata record: (offset, json). The last wins.
+    metadata: Vec<(u64, String)>,
     data_end_seen: bool,
+    batches: Vec<Batch<'a>>,
+}
+
+/// Decoded samples, stream by stream.
+#[derive(Default)]
+struct Samples {
     poses: Vec<crate::Pose>,
     odor: Vec<crate::OdorReading>,
     wind: Vec<crate::WindReading>,
     device_events: Vec<crate::DeviceEvent>,
-    samples: u64,
+    total: u64,
     last_t: Option<f64>,
+}
+
+impl Samples {
+    /// Samples so far per stream, in `Stream` order.
+    fn counts(&self) -> [usize; 4] {
+        [
+            self.poses.len(),
+            self.odor.len(),
+            self.wind.len(),
+            self.device_events.len(),
+        ]
+    }
+
+    fn append(&mut self, mut other: Samples) {
+        self.poses.append(&mut other.poses);
+        self.odor.append(&mut other.odor);
+        self.wind.append(&mut other.wind);
+        self.device_events.append(&mut other.device_events);
+        self.total += other.total;
+        self.last_t = match (self.last_t, other.last_t) {
+            (Some(a), Some(b)) => Some(a.max(b)),
+            (a, b) => a.or(b),
+        };
+    }
+
+    fn note_time(&mut self, t: f64) {
+        self.total += 1;
+        if t.is_finite() {
+            self.last_t = Some(self.last_t.map_or(t, |l| l.max(t)));
+        }
+    }
+}
+
+/// Decodes a batch's samples; on an undecodable one, returns those before
+/// it and (stream, index within this batch, reason).
+fn decode_batch(batch: &Batch) -> (Samples, Option<(Stream, usize, String)>) {
+    let mut out = Samples::default();
+    let mut local = [0usize; 4];
+    for (stream, range) in &batch.messages {
+        let data = &batch.buf[range.clone()];
+        let result = match stream {
+            Stream::Poses => serde_json::from_slice(data).map(|s: crate::Pose| {
+                out.poses.push(s);
+                s.t
+            }),
+            Stream::Odor => serde_json::from_slice(data).map(|s: crate::OdorReading| {
+                out.odor.push(s);
+                s.t
+            }),
+            Stream::Wind => serde_json::from_slice(data).map(|s: crate::WindReading| {
+                out.wind.push(s);
+                s.t
+            }),
+            Stream::DeviceEvents => serde_json::from_slice(data).map(|s: crate::DeviceEvent| {
+                let t = s.t;
+                out.device_events.push(s);
+                t
+            }),
+        };
+        match result {
+            Ok(t) => out.note_time(t),
+            Err(e) => return (out, Some((*stream, local[*stream as usize], e.to_string()))),
+        }
+        local[*stream as usize] += 1;
+    }
+    (out, None)
 }
 
 type Stop = (DamageKind, u64, String);
@@ -269,9 +375,8 @@ fn next_record<'a>(
     }))
 }
 
-fn opcode_name(op: u8) -> &'static str {
-    use mcap::records::op;
-    match op {
+fn opcode_name(opcode: u8) -> &'static str {
+    match opcode {
         op::HEADER => "header",
         op::FOOTER => "footer",
         op::SCHEMA => "schema",
@@ -287,16 +392,34 @@ fn opcode_name(op: u8) -> &'static str {
     }
 }
 
-impl ReadState {
-    fn walk(&mut self, bytes: &[u8]) -> Result<(), Stop> {
+impl<'a> Scan<'a> {
+    fn walk(&mut self, bytes: &'a [u8]) -> Result<(), Stop> {
         let base = mcap::MAGIC.len();
         let data = &bytes[base..];
         let mut pos = 0;
         while let Some(record) = next_record(data, &mut pos, base as u64) {
             let record = record?;
-            let parsed = parse(&record)?;
-            match parsed {
-                Record::Chunk { header, data } => self.read_chunk(&record, &header, &data)?,
+            match record.opcode {
+                // Messages outside chunks are allowed by MCAP; rare.
+                op::MESSAGE => {
+                    if let Some(message) = self.message(record.body, 0, record.offset)? {
+                        self.batches.push(Batch {
+                            offset: record.offset,
+                            buf: Cow::Borrowed(record.body),
+                            messages: vec![message],
+                        });
+                    }
+                    continue;
+                }
+                op::CHUNK => {
+                    if let Record::Chunk { header, data } = parse(&record)? {
+                        self.chunk(&record, &header, data)?;
+                    }
+                    continue;
+                }
+                _ => {}
+            }
+            match parse(&record)? {
                 Record::DataEnd(_) => {
                     // The summary after this point only indexes what we
                     // already read; it only matters whether it is whole.
@@ -320,11 +443,11 @@ impl ReadState {
         ))
     }
 
-    fn read_chunk(
+    fn chunk(
         &mut self,
         record: &RawRecord,
         header: &mcap::records::ChunkHeader,
-        data: &[u8],
+        data: Cow<'a, [u8]>,
     ) -> Result<(), Stop> {
         let corrupt = |detail: String| (DamageKind::Corrupt, record.offset, detail);
         if header.uncompressed_size > MAX_CHUNK_BYTES {
@@ -333,9 +456,9 @@ impl ReadState {
                 header.uncompressed_size
             )));
         }
-        let inner: std::borrow::Cow<[u8]> = match header.compression.as_str() {
-            "" => data.into(),
-            "zstd" => zstd::bulk::decompress(data, header.uncompressed_size as usize)
+        let inner: Cow<'a, [u8]> = match header.compression.as_str() {
+            "" => data,
+            "zstd" => zstd::bulk::decompress(&data, header.uncompressed_size as usize)
                 .map_err(|e| corrupt(format!("chunk does not decompress: {e}")))?
                 .into(),
             other => {
@@ -360,15 +483,62 @@ impl ReadState {
                 )));
             }
         }
+        let mut messages = vec![];
         let mut pos = 0;
-        while let Some(inner_record) = next_record(&inner, &mut pos, 0) {
+        loop {
+            let body_start = pos + 9;
+            let Some(inner_record) = next_record(&inner, &mut pos, 0) else {
+                break;
+            };
             let inner_record =
                 inner_record.map_err(|(_, _, d)| corrupt(format!("inside chunk: {d}")))?;
-            let parsed =
-                parse(&inner_record).map_err(|(_, _, d)| corrupt(format!("inside chunk: {d}")))?;
-            self.take(parsed, record.offset)?;
+            if inner_record.opcode == op::MESSAGE {
+                if let Some((stream, range)) =
+                    self.message(inner_record.body, body_start, record.offset)?
+                {
+                    messages.push((stream, range));
+                }
+            } else {
+                let parsed = parse(&inner_record)
+                    .map_err(|(_, _, d)| corrupt(format!("inside chunk: {d}")))?;
+                self.take(parsed, record.offset)?;
+            }
+        }
+        if !messages.is_empty() {
+            self.batches.push(Batch {
+                offset: record.offset,
+                buf: inner,
+                messages,
+            });
         }
         Ok(())
+    }
+
+    /// A message record's stream and where its data lies (`body_start` is
+    /// the body's position in its buffer); `None` for channels not ours.
+    fn message(
+        &self,
+        body: &[u8],
+        body_start: usize,
+        offset: u64,
+    ) -> Result<Option<(Stream, Range<usize>)>, Stop> {
+        // channel id (2), sequence (4), log time (8), publish time (8), data.
+        const HEADER: usize = 22;
+        if body.len() < HEADER {
+            return Err((
+                DamageKind::Corrupt,
+                offset,
+                format!(
+                    "a message record of {} bytes is shorter than its header",
+                    body.len()
+                ),
+            ));
+        }
+        let channel = u16::from_le_bytes([body[0], body[1]]);
+        Ok(self
+            .channels
+            .get(&channel)
+            .map(|&stream| (stream, body_start + HEADER..body_start + body.len())))
     }
 
     fn take(&mut self, record: Record, offset: u64) -> Result<(), Stop> {
@@ -386,63 +556,9 @@ impl ReadState {
                         format!("'{METADATA_NAME}' metadata has no 'json' key"),
                     )
                 })?;
-                self.metadata_json = Some((offset, json));
-                self.metadata_records += 1;
-            }
-            Record::Message { header, data } => {
-                if let Some(&stream) = self.channels.get(&header.channel_id) {
-                    self.decode(stream, &data, offset)?;
-                }
+                self.metadata.push((offset, json));
             }
             _ => {}
-        }
-        Ok(())
-    }
-
-    fn decode(&mut self, stream: Stream, data: &[u8], offset: u64) -> Result<(), Stop> {
-        fn parse_sample<'a, T: Deserialize<'a>>(
-            data: &'a [u8],
-            stream: Stream,
-            index: usize,
-            offset: u64,
-        ) -> Result<T, Stop> {
-            serde_json::from_slice(data).map_err(|e| {
-                (
-                    DamageKind::Corrupt,
-                    offset,
-                    format!(
-                        "{stream} sample {index} (in the chunk at this byte) is not valid: {e}"
-                    ),
-                )
-            })
-        }
-        let t = match stream {
-            Stream::Poses => {
-                let s: crate::Pose = parse_sample(data, stream, self.poses.len(), offset)?;
-                self.poses.push(s);
-                s.t
-            }
-            Stream::Odor => {
-                let s: crate::OdorReading = parse_sample(data, stream, self.odor.len(), offset)?;
-                self.odor.push(s);
-                s.t
-            }
-            Stream::Wind => {
-                let s: crate::WindReading = parse_sample(data, stream, self.wind.len(), offset)?;
-                self.wind.push(s);
-                s.t
-            }
-            Stream::DeviceEvents => {
-                let s: crate::DeviceEvent =
-                    parse_sample(data, stream, self.device_events.len(), offset)?;
-                let t = s.t;
-                self.device_events.push(s);
-                t
-            }
-        };
-        self.samples += 1;
-        if t.is_finite() {
-            self.last_t = Some(self.last_t.map_or(t, |l: f64| l.max(t)));
         }
         Ok(())
     }
