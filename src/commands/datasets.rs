@@ -7,7 +7,7 @@ use anyhow::{bail, Context};
 use clap::{Args, Subcommand, ValueEnum};
 use datasets::dataset::LoadedRun;
 use datasets::import::{NmeaLayout, SwisTrackOptions};
-use datasets::inspect::{self, Limits, Severity};
+use datasets::inspect::{self, Limits};
 use datasets::runlog::{self, ReadMode, WriterOptions};
 use datasets::tables::{self, TableFormat};
 use datasets::{Arena, Dataset, Outcome, OutcomeKind, Source};
@@ -287,11 +287,7 @@ fn validate(args: ValidateArgs, out: &Output) -> anyhow::Result<ExitCode> {
             report.runs, report.errors, report.warnings
         );
     })?;
-    let has_errors = report
-        .findings
-        .iter()
-        .any(|f| f.severity == Severity::Error);
-    Ok(if has_errors {
+    Ok(if !report.ok() {
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS

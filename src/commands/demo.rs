@@ -74,16 +74,15 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
     bar.finish_and_clear();
 
     eprintln!("2/4 validating");
-    let dataset = Dataset::open(&runs_dir)?;
+    let loaded: Vec<_> = Dataset::open(&runs_dir)?
+        .load(ReadMode::Strict)
+        .collect::<Result<_, _>>()?;
     let report =
-        inspect::validate_dataset(dataset.load(ReadMode::Strict), Limits::default(), || {});
+        inspect::validate_dataset(loaded.iter().cloned().map(Ok), Limits::default(), || {});
     for f in &report.findings {
         eprintln!("  {f}");
     }
-    let infos: Vec<_> = dataset
-        .load(ReadMode::Strict)
-        .map(|l| l.map(|l| inspect::run_info(&l)))
-        .collect::<Result<_, _>>()?;
+    let infos: Vec<_> = loaded.iter().map(inspect::run_info).collect();
     let info = inspect::dataset_info(runs_dir.clone(), infos);
 
     eprintln!("3/4 exporting Parquet and CSV");
@@ -107,16 +106,6 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
     });
     let exact = back == sorted;
 
-    let mut successes = std::collections::BTreeMap::new();
-    for r in &runs {
-        let e = successes
-            .entry(r.metadata.configuration.clone())
-            .or_insert((0, 0));
-        e.1 += 1;
-        if r.metadata.outcome.kind == datasets::OutcomeKind::Success {
-            e.0 += 1;
-        }
-    }
     let summary = DemoSummary {
         out_dir: args.out.clone(),
         runs: runs.len(),
@@ -125,8 +114,12 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
         csv,
         validation_errors: report.errors,
         validation_warnings: report.warnings,
+        successes_by_configuration: info
+            .configurations
+            .iter()
+            .map(|(c, &n)| (c.clone(), (info.successes.get(c).copied().unwrap_or(0), n)))
+            .collect(),
         samples: info.samples,
-        successes_by_configuration: successes,
         parquet_round_trip_exact: exact,
     };
     out.result(&summary, || {

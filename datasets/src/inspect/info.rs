@@ -35,7 +35,10 @@ pub struct DatasetInfo {
     pub root: PathBuf,
     pub runs: usize,
     pub robots: Vec<u32>,
+    /// Runs per configuration.
     pub configurations: BTreeMap<String, usize>,
+    /// Runs that reached the source, per configuration.
+    pub successes: BTreeMap<String, usize>,
     pub total_duration_s: f64,
     pub samples: BTreeMap<Stream, usize>,
     pub damaged_runs: usize,
@@ -99,10 +102,13 @@ pub fn dataset_info(root: PathBuf, runs: impl IntoIterator<Item = RunInfo>) -> D
     let run_info: Vec<RunInfo> = runs.into_iter().collect();
     let mut robots = BTreeSet::new();
     let mut configurations = BTreeMap::new();
+    let mut successes = BTreeMap::new();
     let mut samples = BTreeMap::new();
     for r in &run_info {
         robots.extend(r.robots.iter().copied());
         *configurations.entry(r.configuration.clone()).or_insert(0) += 1;
+        *successes.entry(r.configuration.clone()).or_insert(0) +=
+            usize::from(r.outcome == crate::OutcomeKind::Success.as_str());
         for s in &r.streams {
             *samples.entry(s.stream).or_insert(0) += s.samples;
         }
@@ -112,6 +118,7 @@ pub fn dataset_info(root: PathBuf, runs: impl IntoIterator<Item = RunInfo>) -> D
         runs: run_info.len(),
         robots: robots.into_iter().collect(),
         configurations,
+        successes,
         total_duration_s: run_info
             .iter()
             .map(|r| r.duration_s)
