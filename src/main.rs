@@ -43,6 +43,9 @@ enum Command {
     /// Inspect, validate, export, import and recover run logs.
     #[command(subcommand)]
     Datasets(commands::datasets::DatasetsCommand),
+    /// Simulate wind-tunnel experiments (plume, robots, algorithms) into run files.
+    #[command(subcommand)]
+    Sim(commands::sim::SimCommand),
     /// Drive the camera trigger box and the odor-source pump; emulate them for dry runs.
     #[command(subcommand)]
     Devices(commands::devices::DevicesCommand),
@@ -56,6 +59,7 @@ fn main() -> ExitCode {
         Command::Demo(args) => commands::demo::run(args, &out),
         Command::Datasets(cmd) => commands::datasets::run(cmd, &out),
         Command::Devices(cmd) => commands::devices::run(cmd, &out),
+        Command::Sim(cmd) => commands::sim::run(cmd, &out),
     };
     match result {
         Ok(code) => code,

@@ -24,6 +24,7 @@
 //! - [`dataset`]: a folder of runs, whichever format it is in.
 //! - [`inspect`]: `info` (what is in a dataset) and `validate` (is it sane).
 //! - [`import`]: legacy formats (SwisTrack logs and particle files).
+//! - [`sim`]: the wind-tunnel simulator (plumes, robots, algorithms, sweeps).
 //! - [`synthetic`]: deterministic synthetic runs for tests, demos and benchmarks.
 
 pub mod dataset;
@@ -32,12 +33,14 @@ pub mod import;
 pub mod inspect;
 pub mod model;
 pub mod runlog;
+pub mod sim;
 pub mod synthetic;
 #[cfg(feature = "tables")]
 pub mod tables;
 
 pub use dataset::{Dataset, DatasetError};
 pub use model::{
-    Arena, DeviceEvent, Direction, OdorReading, Outcome, OutcomeKind, ParameterValue, Pose,
-    PoseOrigin, Provenance, Run, RunMetadata, Source, Stream, Wind, WindReading,
+    Arena, BehaviourChange, DeviceEvent, Direction, OdorReading, Outcome, OutcomeKind,
+    ParameterValue, Pose, PoseOrigin, Provenance, Run, RunMetadata, Source, Stream, Wind,
+    WindReading,
 };

@@ -290,6 +290,20 @@ pub struct DeviceEvent {
     pub sentence: String,
 }
 
+/// A robot's plume-tracking behaviour switched (for example from `surge` to
+/// `cast`): what the algorithm decided, and why.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BehaviourChange {
+    /// Seconds since the run's start.
+    #[serde(with = "float::finite_or_tagged")]
+    pub t: f64,
+    pub robot: u32,
+    /// The behaviour entered (`surge`, `cast`, `spiral`, `upwind`, `crosswind`, `gave-up`, ...).
+    pub behaviour: String,
+    /// Why, in words (`plume lost`, `odor hit`, `cast ended without odor`, ...).
+    pub reason: String,
+}
+
 /// A whole run: metadata and every time series, each sorted by time as recorded.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Run {
@@ -298,6 +312,7 @@ pub struct Run {
     pub odor: Vec<OdorReading>,
     pub wind: Vec<WindReading>,
     pub device_events: Vec<DeviceEvent>,
+    pub behaviour: Vec<BehaviourChange>,
 }
 
 impl Run {
@@ -308,21 +323,23 @@ impl Run {
             odor: Vec::new(),
             wind: Vec::new(),
             device_events: Vec::new(),
+            behaviour: Vec::new(),
         }
     }
 
     /// Number of samples in each stream, in [`Stream::ALL`] order.
-    pub fn sample_counts(&self) -> [(Stream, usize); 4] {
+    pub fn sample_counts(&self) -> [(Stream, usize); 5] {
         [
             (Stream::Poses, self.poses.len()),
             (Stream::Odor, self.odor.len()),
             (Stream::Wind, self.wind.len()),
             (Stream::DeviceEvents, self.device_events.len()),
+            (Stream::Behaviour, self.behaviour.len()),
         ]
     }
 }
 
-/// The four time series of a run. The name is the MCAP topic (with a leading
+/// The five time series of a run. The name is the MCAP topic (with a leading
 /// `/`) and the export table name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -331,14 +348,16 @@ pub enum Stream {
     Odor,
     Wind,
     DeviceEvents,
+    Behaviour,
 }
 
 impl Stream {
-    pub const ALL: [Stream; 4] = [
+    pub const ALL: [Stream; 5] = [
         Stream::Poses,
         Stream::Odor,
         Stream::Wind,
         Stream::DeviceEvents,
+        Stream::Behaviour,
     ];
 
     pub fn name(&self) -> &'static str {
@@ -347,6 +366,7 @@ impl Stream {
             Stream::Odor => "odor",
             Stream::Wind => "wind",
             Stream::DeviceEvents => "device_events",
+            Stream::Behaviour => "behaviour",
         }
     }
 
@@ -356,6 +376,7 @@ impl Stream {
             Stream::Odor => "/odor",
             Stream::Wind => "/wind",
             Stream::DeviceEvents => "/device_events",
+            Stream::Behaviour => "/behaviour",
         }
     }
 

@@ -101,6 +101,10 @@ fn csv_tables_have_the_documented_columns() {
         "device_events",
         &["run_id", "t", "device", "direction", "sentence"],
     );
+    has(
+        "behaviour",
+        &["run_id", "robot", "t", "behaviour", "reason"],
+    );
     let poses = std::fs::read_to_string(dir.path().join("poses.csv")).unwrap();
     assert_eq!(
         poses.lines().count() - 1,

@@ -53,6 +53,10 @@ pub struct ValidateArgs {
     /// How far outside the arena a pose may lie, metres.
     #[arg(long, default_value_t = Limits::default().arena_margin_m)]
     pub arena_margin: f64,
+    /// How far from the source disc a successful robot's centre may stay, metres
+    /// (its body touches the source area: robot radius plus tracking error).
+    #[arg(long, default_value_t = Limits::default().source_margin_m)]
+    pub source_margin: f64,
     /// Findings listed per check and run (the rest are counted).
     #[arg(long, default_value_t = Limits::default().max_findings_per_check)]
     pub max_findings: usize,
@@ -273,6 +277,7 @@ fn validate(args: ValidateArgs, out: &Output) -> anyhow::Result<ExitCode> {
         max_speed_m_s: args.max_speed,
         jump_tolerance_m: args.jump_tolerance,
         arena_margin_m: args.arena_margin,
+        source_margin_m: args.source_margin,
         max_findings_per_check: args.max_findings,
     };
     let bar = out.progress(dataset.file_count().map(|n| n as u64), "validating");

@@ -1,3 +1,4 @@
 pub mod datasets;
 pub mod demo;
 pub mod devices;
+pub mod sim;

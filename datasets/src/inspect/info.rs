@@ -60,6 +60,7 @@ fn rate_per_robot(run: &Run, stream: Stream) -> Option<f64> {
         Stream::Odor => run.odor.iter().for_each(|s| add(s.robot, s.t)),
         Stream::Wind => run.wind.iter().for_each(|s| add(s.robot, s.t)),
         Stream::DeviceEvents => run.device_events.iter().for_each(|s| add(0, s.t)),
+        Stream::Behaviour => run.behaviour.iter().for_each(|s| add(s.robot, s.t)),
     }
     let rates: Vec<f64> = spans
         .values()

@@ -56,6 +56,10 @@ pub struct Limits {
     pub jump_tolerance_m: f64,
     /// How far outside the arena a pose may lie (tracking of a robot at the wall).
     pub arena_margin_m: f64,
+    /// How far from the source disc a successful robot's centre may stay: a
+    /// run succeeds when the robot's body touches the source area, so its
+    /// radius (6 cm for a Khepera III) plus tracking error.
+    pub source_margin_m: f64,
     /// At most this many findings of one check per run are listed; the rest are counted.
     pub max_findings_per_check: usize,
 }
@@ -66,6 +70,7 @@ impl Default for Limits {
             max_speed_m_s: 0.30,
             jump_tolerance_m: 0.05,
             arena_margin_m: 0.10,
+            source_margin_m: 0.10,
             max_findings_per_check: 10,
         }
     }
@@ -327,6 +332,11 @@ pub fn validate_run(run: &Run, file: &Path, limits: Limits) -> Vec<Finding> {
         Stream::DeviceEvents,
         &mut run.device_events.iter().map(|s| (0, s.t)),
     );
+    check_times(
+        &mut c,
+        Stream::Behaviour,
+        &mut run.behaviour.iter().map(|s| (s.robot, s.t)),
+    );
 
     let mut previous: HashMap<u32, (f64, f64, f64)> = HashMap::new();
     for (i, p) in run.poses.iter().enumerate() {
@@ -417,7 +427,7 @@ pub fn validate_run(run: &Run, file: &Path, limits: Limits) -> Vec<Finding> {
         }
     }
     if m.outcome.kind == crate::OutcomeKind::Success {
-        let reach = m.source.radius_m + limits.jump_tolerance_m;
+        let reach = m.source.radius_m + limits.source_margin_m;
         let reached = run
             .poses
             .iter()

@@ -2,7 +2,7 @@
 //!
 //! Layout (readable by any MCAP tool, for example `mcap info` or Foxglove):
 //! - profile empty, library `plumelab`;
-//! - one channel per stream (`/poses`, `/odor`, `/wind`, `/device_events`),
+//! - one channel per stream (`/poses`, `/odor`, `/wind`, `/device_events`, `/behaviour`),
 //!   message encoding `json`, schema encoding `jsonschema`
 //!   (see [`schema`]); one message per sample, its log time the run's start
 //!   plus the sample's `t`;

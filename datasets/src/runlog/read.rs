@@ -217,6 +217,7 @@ pub fn read_run_bytes(
     run.odor = samples.odor;
     run.wind = samples.wind;
     run.device_events = samples.device_events;
+    run.behaviour = samples.behaviour;
     Ok(RunFile {
         path,
         run,
@@ -251,18 +252,20 @@ struct Samples {
     odor: Vec<crate::OdorReading>,
     wind: Vec<crate::WindReading>,
     device_events: Vec<crate::DeviceEvent>,
+    behaviour: Vec<crate::BehaviourChange>,
     total: u64,
     last_t: Option<f64>,
 }
 
 impl Samples {
     /// Samples so far per stream, in `Stream` order.
-    fn counts(&self) -> [usize; 4] {
+    fn counts(&self) -> [usize; Stream::ALL.len()] {
         [
             self.poses.len(),
             self.odor.len(),
             self.wind.len(),
             self.device_events.len(),
+            self.behaviour.len(),
         ]
     }
 
@@ -271,6 +274,7 @@ impl Samples {
         self.odor.append(&mut other.odor);
         self.wind.append(&mut other.wind);
         self.device_events.append(&mut other.device_events);
+        self.behaviour.append(&mut other.behaviour);
         self.total += other.total;
         self.last_t = match (self.last_t, other.last_t) {
             (Some(a), Some(b)) => Some(a.max(b)),
@@ -290,7 +294,7 @@ impl Samples {
 /// it and (stream, index within this batch, reason).
 fn decode_batch(batch: &Batch) -> (Samples, Option<(Stream, usize, String)>) {
     let mut out = Samples::default();
-    let mut local = [0usize; 4];
+    let mut local = [0usize; Stream::ALL.len()];
     for (stream, range) in &batch.messages {
         let data = &batch.buf[range.clone()];
         let result = match stream {
@@ -309,6 +313,11 @@ fn decode_batch(batch: &Batch) -> (Samples, Option<(Stream, usize, String)>) {
             Stream::DeviceEvents => serde_json::from_slice(data).map(|s: crate::DeviceEvent| {
                 let t = s.t;
                 out.device_events.push(s);
+                t
+            }),
+            Stream::Behaviour => serde_json::from_slice(data).map(|s: crate::BehaviourChange| {
+                let t = s.t;
+                out.behaviour.push(s);
                 t
             }),
         };

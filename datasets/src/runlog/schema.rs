@@ -1,4 +1,4 @@
-//! JSON Schemas of the four streams, stored in the MCAP file so that
+//! JSON Schemas of the five streams, stored in the MCAP file so that
 //! generic tools can decode the messages. They describe exactly what
 //! [`crate::model`] serialises.
 
@@ -14,6 +14,7 @@ pub fn schema_name(stream: Stream) -> &'static str {
         Stream::Odor => "plumelab.OdorReading",
         Stream::Wind => "plumelab.WindReading",
         Stream::DeviceEvents => "plumelab.DeviceEvent",
+        Stream::Behaviour => "plumelab.BehaviourChange",
     }
 }
 
@@ -56,6 +57,14 @@ pub fn json_schema(stream: Stream) -> Value {
                 "sentence": {"type": "string", "description": "NMEA sentence as on the wire, without line ending"},
             }),
             json!(["t", "device", "direction", "sentence"]),
+        ),
+        Stream::Behaviour => (
+            json!({
+                "t": t, "robot": robot,
+                "behaviour": {"type": "string", "description": "the behaviour entered (surge, cast, spiral, ...)"},
+                "reason": {"type": "string", "description": "why the algorithm switched"},
+            }),
+            json!(["t", "robot", "behaviour", "reason"]),
         ),
     };
     json!({

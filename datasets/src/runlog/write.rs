@@ -11,7 +11,7 @@ use serde::Serialize;
 
 use super::{schema, FORMAT, METADATA_NAME};
 use crate::model::{
-    DeviceEvent, OdorReading, Outcome, Pose, Run, RunMetadata, Stream, WindReading,
+    BehaviourChange, DeviceEvent, OdorReading, Outcome, Pose, Run, RunMetadata, Stream, WindReading,
 };
 
 #[derive(Debug, thiserror::Error)]
@@ -75,7 +75,7 @@ pub struct RunWriter<W: Write + Seek> {
     mcap: Option<mcap::Writer<W>>,
     label: PathBuf,
     metadata: RunMetadata,
-    channels: [u16; 4],
+    channels: [u16; Stream::ALL.len()],
     sequence: u32,
     start_ns: u64,
     last_flush: Instant,
@@ -130,7 +130,7 @@ impl<W: Write + Seek> RunWriter<W> {
             .library(concat!("plumelab ", env!("CARGO_PKG_VERSION")))
             .create(writer)
             .map_err(mcap_err)?;
-        let mut channels = [0u16; 4];
+        let mut channels = [0u16; Stream::ALL.len()];
         for (slot, stream) in channels.iter_mut().zip(Stream::ALL) {
             let schema_json =
                 serde_json::to_vec(&schema::json_schema(stream)).expect("schema is valid JSON");
@@ -179,6 +179,10 @@ impl<W: Write + Seek> RunWriter<W> {
 
     pub fn write_device_event(&mut self, event: &DeviceEvent) -> Result<(), RunWriteError> {
         self.write_sample(Stream::DeviceEvents, event.t, event)
+    }
+
+    pub fn write_behaviour(&mut self, change: &BehaviourChange) -> Result<(), RunWriteError> {
+        self.write_sample(Stream::Behaviour, change.t, change)
     }
 
     fn write_sample<T: Serialize>(
@@ -328,22 +332,24 @@ pub fn write_samples<W: Write + Seek>(
     writer: &mut RunWriter<W>,
     run: &Run,
 ) -> Result<(), RunWriteError> {
-    let mut next = [0usize; 4];
+    let mut next = [0usize; Stream::ALL.len()];
     let lens = [
         run.poses.len(),
         run.odor.len(),
         run.wind.len(),
         run.device_events.len(),
+        run.behaviour.len(),
     ];
     loop {
         let time_of = |s: usize, i: usize| match s {
             0 => run.poses[i].t,
             1 => run.odor[i].t,
             2 => run.wind[i].t,
-            _ => run.device_events[i].t,
+            3 => run.device_events[i].t,
+            _ => run.behaviour[i].t,
         };
         let mut best: Option<(usize, f64)> = None;
-        for s in 0..4 {
+        for s in 0..lens.len() {
             if next[s] < lens[s] {
                 let t = time_of(s, next[s]);
                 if best.is_none_or(|(_, bt)| t.total_cmp(&bt).is_lt()) {
@@ -358,7 +364,8 @@ pub fn write_samples<W: Write + Seek>(
             0 => writer.write_pose(&run.poses[i])?,
             1 => writer.write_odor(&run.odor[i])?,
             2 => writer.write_wind(&run.wind[i])?,
-            _ => writer.write_device_event(&run.device_events[i])?,
+            3 => writer.write_device_event(&run.device_events[i])?,
+            _ => writer.write_behaviour(&run.behaviour[i])?,
         }
     }
     Ok(())

@@ -51,6 +51,12 @@ struct Partition {
     d_device: Vec<String>,
     d_direction: Vec<&'static str>,
     d_sentence: Vec<String>,
+    // behaviour changes
+    b_run: Vec<u32>,
+    b_robot: Vec<u32>,
+    b_t: Vec<f64>,
+    b_behaviour: Vec<String>,
+    b_reason: Vec<String>,
 }
 
 /// Collects runs, then writes them as tables. Rows keep each run's sample
@@ -109,6 +115,13 @@ impl TableExporter {
             part.d_device.push(d.device.clone());
             part.d_direction.push(d.direction.as_str());
             part.d_sentence.push(d.sentence.clone());
+        }
+        for b in &run.behaviour {
+            part.b_run.push(idx);
+            part.b_robot.push(b.robot);
+            part.b_t.push(b.t);
+            part.b_behaviour.push(b.behaviour.clone());
+            part.b_reason.push(b.reason.clone());
         }
         self.run_count += 1;
     }
@@ -273,7 +286,7 @@ impl Partition {
         .into_column()
     }
 
-    fn frames(&self, params: &ParameterColumns) -> PolarsResult<[DataFrame; 5]> {
+    fn frames(&self, params: &ParameterColumns) -> PolarsResult<[DataFrame; 6]> {
         let m = &self.runs;
         let col = |name: &str, values: Vec<f64>| Column::new(name.into(), values);
         let mut runs_cols = vec![
@@ -436,6 +449,13 @@ impl Partition {
             Column::new("direction".into(), &self.d_direction),
             Column::new("sentence".into(), &self.d_sentence),
         ])?;
-        Ok([runs, poses, odor, wind, device_events])
+        let behaviour = DataFrame::new_infer_height(vec![
+            self.run_ids("run_id", &self.b_run),
+            Column::new("robot".into(), &self.b_robot),
+            Column::new("t".into(), &self.b_t),
+            Column::new("behaviour".into(), &self.b_behaviour),
+            Column::new("reason".into(), &self.b_reason),
+        ])?;
+        Ok([runs, poses, odor, wind, device_events, behaviour])
     }
 }

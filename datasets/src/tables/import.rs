@@ -393,5 +393,24 @@ pub fn read_parquet_tables(root: &Path) -> Result<Vec<Run>, TablesError> {
             });
         }
     }
+    for part in partition_files(root, Stream::Behaviour.name())? {
+        let df = read_frame(&part.path)?;
+        let f = Frame {
+            df: &df,
+            path: &part.path,
+        };
+        let ids = f.req_str("run_id")?;
+        let (robot, t) = (f.u32("robot")?, f.req_f64("t")?);
+        let (behaviour, reason) = (f.req_str("behaviour")?, f.req_str("reason")?);
+        for row in 0..df.height() {
+            let i = run_index(&f, &ids, row)?;
+            runs[i].behaviour.push(BehaviourChange {
+                t: t[row],
+                robot: robot[row],
+                behaviour: behaviour[row].to_string(),
+                reason: reason[row].to_string(),
+            });
+        }
+    }
     Ok(runs)
 }

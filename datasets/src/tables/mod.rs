@@ -9,6 +9,7 @@
 //! | `odor` | run_id, configuration, robot, t, value |
 //! | `wind` | run_id, configuration, robot, t, angle, confidence, raw_1 .. raw_6 |
 //! | `device_events` | run_id, configuration, t, device, direction, sentence |
+//! | `behaviour` | run_id, configuration, robot, t, behaviour, reason |
 //!
 //! `t` is seconds from the run's start, positions metres in the arena frame,
 //! angles radians (see [`crate::model`]). `robots` is the run's robot ids
@@ -42,13 +43,14 @@ pub const PARTITION_COLUMN: &str = "configuration";
 pub const RUNS_TABLE: &str = "runs";
 
 /// Table names in export order.
-pub fn table_names() -> [&'static str; 5] {
+pub fn table_names() -> [&'static str; 6] {
     [
         RUNS_TABLE,
         Stream::Poses.name(),
         Stream::Odor.name(),
         Stream::Wind.name(),
         Stream::DeviceEvents.name(),
+        Stream::Behaviour.name(),
     ]
 }
 

@@ -151,20 +151,33 @@ pub fn run() -> impl Strategy<Value = Run> {
             sentence,
         },
     );
+    let behaviour =
+        (any_f64(), 0u32..5, "[a-z-]{1,8}", ".{0,20}").prop_map(|(t, robot, behaviour, reason)| {
+            BehaviourChange {
+                t,
+                robot,
+                behaviour,
+                reason,
+            }
+        });
     (
         metadata(),
         proptest::collection::vec(pose, 0..30),
         proptest::collection::vec(odor, 0..10),
         proptest::collection::vec(wind, 0..10),
         proptest::collection::vec(event, 0..5),
+        proptest::collection::vec(behaviour, 0..5),
     )
-        .prop_map(|(metadata, poses, odor, wind, device_events)| Run {
-            metadata,
-            poses,
-            odor,
-            wind,
-            device_events,
-        })
+        .prop_map(
+            |(metadata, poses, odor, wind, device_events, behaviour)| Run {
+                metadata,
+                poses,
+                odor,
+                wind,
+                device_events,
+                behaviour,
+            },
+        )
 }
 
 /// Equality that treats NaN as equal to NaN: f64's Debug form is exact

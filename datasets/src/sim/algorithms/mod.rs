@@ -1,0 +1,134 @@
+//! The plume-tracking algorithms of the thesis's chapter 3, one file each.
+//!
+//! An algorithm sees what a robot senses (binary odor after the threshold,
+//! the distance it moved) and may measure the wind through [`RobotIo`]; it
+//! answers with a heading to steer to, or gives up. All three share the
+//! plume-lost filter ([`PlumeLostFilter`]).
+
+mod casting;
+mod surge_cast;
+mod surge_spiral;
+
+pub use casting::Casting;
+pub use surge_cast::SurgeCast;
+pub use surge_spiral::SurgeSpiral;
+
+use rand_chacha::ChaCha8Rng;
+
+use super::config::AlgorithmConfig;
+use super::wind::wrap_angle;
+
+/// What the algorithm knows at a step.
+#[derive(Debug, Clone, Copy)]
+pub struct Observation {
+    /// Concentration above the threshold.
+    pub in_plume: bool,
+    /// Distance travelled since the previous step.
+    pub travelled_m: f64,
+    /// The robot's heading (odometry is perfect in simulation).
+    pub heading: f64,
+}
+
+/// What the algorithm decided.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Decision {
+    /// Steer to this heading (arena frame).
+    Steer(f64),
+    /// Stop: the algorithm cannot go on (why, in words).
+    GiveUp(&'static str),
+}
+
+/// The robot's services to its algorithm.
+pub trait RobotIo {
+    /// Measures the wind; returns the measured upwind direction in the
+    /// arena frame (the reading is recorded).
+    fn measure_upwind(&mut self) -> f64;
+    /// Records a behaviour change.
+    fn behaviour(&mut self, behaviour: &'static str, reason: &'static str);
+    /// Randomness for choices the thesis leaves open.
+    fn rng(&mut self) -> &mut ChaCha8Rng;
+}
+
+/// "Plume lost" once the robot has been out of the plume for `d_lost`
+/// along its path (the filter of the thesis's Figure 3.10).
+#[derive(Debug, Clone, Copy)]
+pub struct PlumeLostFilter {
+    d_lost: f64,
+    out_for: f64,
+}
+
+impl PlumeLostFilter {
+    pub fn new(d_lost: f64) -> Self {
+        PlumeLostFilter {
+            d_lost,
+            out_for: 0.0,
+        }
+    }
+
+    /// Feeds one step; true once the plume counts as lost.
+    pub fn lost(&mut self, obs: &Observation) -> bool {
+        if obs.in_plume {
+            self.out_for = 0.0;
+        } else {
+            self.out_for += obs.travelled_m;
+        }
+        self.out_for >= self.d_lost
+    }
+
+    pub fn reset(&mut self) {
+        self.out_for = 0.0;
+    }
+}
+
+/// Which side the plume most likely is, from the heading the robot drove
+/// and a fresh upwind measurement: +1 counter-clockwise (to the left when
+/// facing upwind), -1 clockwise. Driving counter-clockwise of the true
+/// upwind direction drifts the robot to its left, leaving the plume on its
+/// right, and vice versa.
+pub fn plume_side(heading: f64, measured_upwind: f64, io: &mut dyn RobotIo) -> f64 {
+    let drift = wrap_angle(heading - measured_upwind);
+    if drift > 0.0 {
+        -1.0
+    } else if drift < 0.0 {
+        1.0
+    } else {
+        super::wind::random_sign(io.rng())
+    }
+}
+
+/// An algorithm instance driving one robot.
+#[derive(Debug, Clone)]
+pub enum Algorithm {
+    Casting(Casting),
+    SurgeSpiral(SurgeSpiral),
+    SurgeCast(SurgeCast),
+}
+
+impl Algorithm {
+    /// Starts the algorithm (the robot is in the plume): measures the wind
+    /// and returns the first decision.
+    pub fn start(config: &AlgorithmConfig, io: &mut dyn RobotIo) -> (Self, Decision) {
+        match *config {
+            AlgorithmConfig::Casting { beta_deg, d_lost_m } => {
+                let (a, d) = Casting::start(beta_deg.to_radians(), d_lost_m, io);
+                (Algorithm::Casting(a), d)
+            }
+            AlgorithmConfig::SurgeSpiral { d_gap_m, d_lost_m } => {
+                let (a, d) = SurgeSpiral::start(d_gap_m, d_lost_m, io);
+                (Algorithm::SurgeSpiral(a), d)
+            }
+            AlgorithmConfig::SurgeCast { d_cast_m, d_lost_m } => {
+                let (a, d) = SurgeCast::start(d_cast_m, d_lost_m, io);
+                (Algorithm::SurgeCast(a), d)
+            }
+        }
+    }
+
+    pub fn step(&mut self, obs: &Observation, io: &mut dyn RobotIo) -> Decision {
+        match self {
+            Algorithm::Casting(a) => a.step(obs, io),
+            Algorithm::SurgeSpiral(a) => a.step(obs, io),
+            Algorithm::SurgeCast(a) => a.step(obs, io),
+        }
+    }
+}

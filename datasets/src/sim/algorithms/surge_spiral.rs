@@ -1,0 +1,77 @@
+//! Surge-spiral (3.1.2): straight upwind until the plume is lost for
+//! d_lost, then an Archimedean spiral of gap d_gap, started upwind and
+//! turning towards the side the plume most likely is, until odor is hit.
+
+use super::{plume_side, Decision, Observation, PlumeLostFilter, RobotIo};
+
+#[derive(Debug, Clone, Copy)]
+enum State {
+    Surge,
+    /// Spiral r = b theta about the point where it started; the tangent
+    /// there points upwind (`start_heading`).
+    Spiral {
+        start_heading: f64,
+        turn: f64,
+        theta: f64,
+    },
+}
+
+#[derive(Debug, Clone)]
+pub struct SurgeSpiral {
+    /// Spiral parameter b = d_gap / (2 pi): the radius grows by d_gap per turn.
+    b: f64,
+    filter: PlumeLostFilter,
+    state: State,
+    heading: f64,
+}
+
+impl SurgeSpiral {
+    pub fn start(d_gap: f64, d_lost: f64, io: &mut dyn RobotIo) -> (Self, Decision) {
+        let heading = io.measure_upwind();
+        io.behaviour("surge", "start");
+        let s = SurgeSpiral {
+            b: d_gap / std::f64::consts::TAU,
+            filter: PlumeLostFilter::new(d_lost),
+            state: State::Surge,
+            heading,
+        };
+        (s, Decision::Steer(heading))
+    }
+
+    pub fn step(&mut self, obs: &Observation, io: &mut dyn RobotIo) -> Decision {
+        match &mut self.state {
+            State::Surge => {
+                if self.filter.lost(obs) {
+                    let upwind = io.measure_upwind();
+                    let turn = plume_side(obs.heading, upwind, io);
+                    self.state = State::Spiral {
+                        start_heading: upwind,
+                        turn,
+                        theta: 0.0,
+                    };
+                    self.heading = upwind;
+                    io.behaviour("spiral", "plume lost");
+                }
+            }
+            State::Spiral {
+                start_heading,
+                turn,
+                theta,
+            } => {
+                if obs.in_plume {
+                    self.heading = io.measure_upwind();
+                    self.state = State::Surge;
+                    self.filter.reset();
+                    io.behaviour("surge", "odor hit");
+                } else {
+                    // Arc length of the spiral: ds = b sqrt(1 + theta^2) dtheta.
+                    *theta += obs.travelled_m / (self.b * (1.0 + *theta * *theta).sqrt());
+                    // Tangent of (b theta cos(phi), b theta sin(phi)),
+                    // phi = start + turn theta: at theta = 0 it is the start heading.
+                    self.heading = *start_heading + *turn * (*theta + theta.atan());
+                }
+            }
+        }
+        Decision::Steer(self.heading)
+    }
+}

@@ -1,0 +1,486 @@
+//! What one simulated configuration is made of. Every field has the thesis's
+//! value as its default (sections 2.2 and 3.2.2), so a sweep file only states
+//! what differs. Units are SI except where a name says otherwise (`_deg`).
+
+use serde::{Deserialize, Serialize};
+
+use super::SimError;
+
+/// One configuration of the simulator: arena, plume, sensors, robots and
+/// algorithm. Runs of a configuration differ only in their seed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimConfig {
+    /// The label runs are grouped by (`A`, `casting-beta-10`, ...).
+    pub label: String,
+    /// Runs of this configuration; `None` takes the sweep's `runs_per_configuration`.
+    #[serde(default)]
+    pub runs: Option<usize>,
+    #[serde(default)]
+    pub arena: ArenaConfig,
+    #[serde(default)]
+    pub source: SourceConfig,
+    #[serde(default)]
+    pub wind: WindConfig,
+    #[serde(default)]
+    pub plume: PlumeConfig,
+    #[serde(default)]
+    pub odor_sensor: OdorSensorConfig,
+    #[serde(default)]
+    pub wind_sensor: WindSensorConfig,
+    #[serde(default)]
+    pub robot: RobotConfig,
+    #[serde(default)]
+    pub team: TeamConfig,
+    pub algorithm: AlgorithmConfig,
+    /// A run that has not reached the source after this long fails.
+    #[serde(default = "defaults::time_limit_s")]
+    pub time_limit_s: f64,
+    /// Simulation time step (the thesis's 32 ms).
+    #[serde(default = "defaults::dt_s")]
+    pub dt_s: f64,
+    /// Poses and odor readings are recorded every this many seconds
+    /// (rounded to whole steps); behaviour changes and wind readings always.
+    #[serde(default = "defaults::log_interval_s")]
+    pub log_interval_s: f64,
+}
+
+mod defaults {
+    pub fn time_limit_s() -> f64 {
+        600.0
+    }
+    pub fn dt_s() -> f64 {
+        0.032
+    }
+    pub fn log_interval_s() -> f64 {
+        0.096
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ArenaConfig {
+    pub length_m: f64,
+    pub width_m: f64,
+}
+
+impl Default for ArenaConfig {
+    fn default() -> Self {
+        ArenaConfig {
+            length_m: 16.0,
+            width_m: 4.0,
+        }
+    }
+}
+
+/// The source disc; `y_m` defaults to the arena's centre line.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SourceConfig {
+    pub x_m: f64,
+    pub y_m: Option<f64>,
+    pub radius_m: f64,
+}
+
+impl Default for SourceConfig {
+    fn default() -> Self {
+        SourceConfig {
+            x_m: 1.0,
+            y_m: None,
+            radius_m: 0.12,
+        }
+    }
+}
+
+/// Uniform wind blowing along +x, optionally drifting sideways and with a
+/// fluctuating direction (an Ornstein-Uhlenbeck process, shared by the whole
+/// arena since the field is uniform).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WindConfig {
+    pub speed_m_s: f64,
+    /// Sideways drift of the plume in metres per metre downwind (the
+    /// tunnel's 0.05); the wind gets that cross-wind component.
+    pub drift_per_m: f64,
+    /// Standard deviation of the direction fluctuation, degrees (0: none).
+    pub direction_sd_deg: f64,
+    /// Correlation time of the direction fluctuation.
+    pub direction_tau_s: f64,
+}
+
+impl Default for WindConfig {
+    fn default() -> Self {
+        WindConfig {
+            speed_m_s: 1.0,
+            drift_per_m: 0.0,
+            direction_sd_deg: 0.0,
+            direction_tau_s: 5.0,
+        }
+    }
+}
+
+/// The odor plume model.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum PlumeConfig {
+    /// Farrell's filament model as in the thesis (2.2.3).
+    Filament {
+        #[serde(default = "filament::rate_hz")]
+        rate_hz: f64,
+        #[serde(default = "filament::initial_width_m")]
+        initial_width_m: f64,
+        /// Random-walk velocity of a filament, m/s per axis (see
+        /// [`crate::sim::plume`] for why this is a velocity).
+        #[serde(default = "filament::sigma_p_m_s")]
+        sigma_p_m_s: f64,
+        #[serde(default = "filament::gamma_m2_s")]
+        gamma_m2_s: f64,
+        /// Particles per filament (s).
+        #[serde(default = "filament::particles")]
+        particles: f64,
+    },
+    /// The theory's straight binary plume (3.3.1): concentration 1 within
+    /// `width_m / 2` of the line from the source downwind, else 0.
+    Straight {
+        #[serde(default = "straight_width_m")]
+        width_m: f64,
+    },
+}
+
+mod filament {
+    pub fn rate_hz() -> f64 {
+        100.0
+    }
+    pub fn initial_width_m() -> f64 {
+        0.1
+    }
+    pub fn sigma_p_m_s() -> f64 {
+        0.1
+    }
+    pub fn gamma_m2_s() -> f64 {
+        4e-7
+    }
+    pub fn particles() -> f64 {
+        8.3e9
+    }
+}
+
+fn straight_width_m() -> f64 {
+    0.354
+}
+
+impl Default for PlumeConfig {
+    fn default() -> Self {
+        PlumeConfig::Filament {
+            rate_hz: filament::rate_hz(),
+            initial_width_m: filament::initial_width_m(),
+            sigma_p_m_s: filament::sigma_p_m_s(),
+            gamma_m2_s: filament::gamma_m2_s(),
+            particles: filament::particles(),
+        }
+    }
+}
+
+impl PlumeConfig {
+    pub fn name(&self) -> &'static str {
+        match self {
+            PlumeConfig::Filament { .. } => "filament",
+            PlumeConfig::Straight { .. } => "straight",
+        }
+    }
+}
+
+/// The robot's odor sensor and its binary "in plume" threshold.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OdorSensorConfig {
+    /// Concentration above which the robot is in the plume; `None` takes the
+    /// plume model's default (see [`crate::sim::plume::Plume::default_threshold`]).
+    pub threshold: Option<f64>,
+    /// Standard deviation of additive Gaussian noise (concentration units).
+    pub noise_sd: f64,
+    /// Time constant of a first-order lag (0: none).
+    pub lag_s: f64,
+}
+
+impl Default for OdorSensorConfig {
+    fn default() -> Self {
+        OdorSensorConfig {
+            threshold: None,
+            noise_sd: 0.0,
+            lag_s: 0.0,
+        }
+    }
+}
+
+/// The wind-direction sensor: the wind vector plus N(0, sigma_a^2) on each
+/// component (eq. 2.14), as an angle in the robot frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WindSensorConfig {
+    /// m/s; 0 is a perfect sensor; the thesis's 0.1 is about 5.7 degrees at 1 m/s.
+    pub sigma_a_m_s: f64,
+}
+
+impl Default for WindSensorConfig {
+    fn default() -> Self {
+        WindSensorConfig { sigma_a_m_s: 0.1 }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RobotKind {
+    /// Khepera III: differential drive, 12 cm diameter, 8.84 cm wheel base.
+    Khepera3,
+    /// A holonomic point that turns instantly (the theory's robot).
+    Point,
+}
+
+impl RobotKind {
+    pub fn name(&self) -> &'static str {
+        match self {
+            RobotKind::Khepera3 => "khepera3",
+            RobotKind::Point => "point",
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobotConfig {
+    pub kind: RobotKind,
+    /// Forward speed on straight lines.
+    pub speed_m_s: f64,
+}
+
+impl Default for RobotConfig {
+    fn default() -> Self {
+        RobotConfig {
+            kind: RobotKind::Khepera3,
+            speed_m_s: 0.106,
+        }
+    }
+}
+
+/// A team of robots released on the plume's centre line at evenly spaced x
+/// positions in `start_x_m` (interval centres: one robot starts in the middle).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TeamConfig {
+    pub size: u32,
+    pub start_x_m: [f64; 2],
+}
+
+impl Default for TeamConfig {
+    fn default() -> Self {
+        TeamConfig {
+            size: 1,
+            start_x_m: [14.5, 16.0],
+        }
+    }
+}
+
+impl TeamConfig {
+    /// The x coordinate robot `i` of the team starts at.
+    pub fn start_x(&self, i: u32) -> f64 {
+        let [a, b] = self.start_x_m;
+        a + (b - a) * (i as f64 + 0.5) / self.size as f64
+    }
+}
+
+/// The plume-tracking algorithm and its parameters (3.1).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum AlgorithmConfig {
+    /// Upwind at `beta_deg` to the wind until the plume is lost for
+    /// `d_lost_m`, then cross-wind back until odor is hit.
+    Casting { beta_deg: f64, d_lost_m: f64 },
+    /// Straight upwind until lost, then an Archimedean spiral of gap `d_gap_m`.
+    SurgeSpiral { d_gap_m: f64, d_lost_m: f64 },
+    /// Straight upwind until lost, then cross-wind `d_cast_m` to each side;
+    /// gives up if that finds no odor.
+    SurgeCast { d_cast_m: f64, d_lost_m: f64 },
+}
+
+impl AlgorithmConfig {
+    pub fn name(&self) -> &'static str {
+        match self {
+            AlgorithmConfig::Casting { .. } => "casting",
+            AlgorithmConfig::SurgeSpiral { .. } => "surge-spiral",
+            AlgorithmConfig::SurgeCast { .. } => "surge-cast",
+        }
+    }
+
+    pub fn d_lost_m(&self) -> f64 {
+        match *self {
+            AlgorithmConfig::Casting { d_lost_m, .. }
+            | AlgorithmConfig::SurgeSpiral { d_lost_m, .. }
+            | AlgorithmConfig::SurgeCast { d_lost_m, .. } => d_lost_m,
+        }
+    }
+}
+
+impl SimConfig {
+    /// The source's y coordinate (the arena's centre line unless stated).
+    pub fn source_y(&self) -> f64 {
+        self.source.y_m.unwrap_or(self.arena.width_m / 2.0)
+    }
+
+    /// Checks every value a run depends on; the error names the field.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let bad = |field: &str, reason: String| {
+            Err(SimError::Config {
+                configuration: self.label.clone(),
+                field: field.to_string(),
+                reason,
+            })
+        };
+        let positive = [
+            ("arena.length_m", self.arena.length_m),
+            ("arena.width_m", self.arena.width_m),
+            ("source.radius_m", self.source.radius_m),
+            ("wind.speed_m_s", self.wind.speed_m_s),
+            ("wind.direction_tau_s", self.wind.direction_tau_s),
+            ("robot.speed_m_s", self.robot.speed_m_s),
+            ("time_limit_s", self.time_limit_s),
+            ("dt_s", self.dt_s),
+            ("log_interval_s", self.log_interval_s),
+            ("algorithm.d_lost_m", self.algorithm.d_lost_m()),
+        ];
+        for (field, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(field, format!("must be a positive number, got {v}"));
+            }
+        }
+        let non_negative = [
+            ("odor_sensor.noise_sd", self.odor_sensor.noise_sd),
+            ("odor_sensor.lag_s", self.odor_sensor.lag_s),
+            ("wind_sensor.sigma_a_m_s", self.wind_sensor.sigma_a_m_s),
+            ("wind.direction_sd_deg", self.wind.direction_sd_deg),
+        ];
+        for (field, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(field, format!("must be zero or positive, got {v}"));
+            }
+        }
+        if self.label.is_empty() {
+            return bad("label", "must not be empty".into());
+        }
+        if self.label.contains(['/', '\\']) {
+            return bad(
+                "label",
+                format!("'{}' must not contain a path separator", self.label),
+            );
+        }
+        if !self.wind.drift_per_m.is_finite() || self.wind.drift_per_m.abs() > 0.5 {
+            return bad(
+                "wind.drift_per_m",
+                format!(
+                    "must be within -0.5..0.5 m per m, got {}",
+                    self.wind.drift_per_m
+                ),
+            );
+        }
+        // The filament index relies on the wind always blowing downwind
+        // (see plume.rs); a fluctuation this large would also not be a tunnel.
+        if self.wind.direction_sd_deg > 20.0 {
+            return bad(
+                "wind.direction_sd_deg",
+                format!(
+                    "at most 20 degrees is supported, got {}",
+                    self.wind.direction_sd_deg
+                ),
+            );
+        }
+        if self.dt_s > 0.5 {
+            return bad("dt_s", format!("at most 0.5 s, got {}", self.dt_s));
+        }
+        let (sx, sy) = (self.source.x_m, self.source_y());
+        if !(sx > 0.0 && sx < self.arena.length_m && sy > 0.0 && sy < self.arena.width_m) {
+            return bad("source", format!("({sx}, {sy}) is not inside the arena"));
+        }
+        if self.team.size == 0 || self.team.size > 50 {
+            return bad(
+                "team.size",
+                format!("must be 1 to 50 robots, got {}", self.team.size),
+            );
+        }
+        let [a, b] = self.team.start_x_m;
+        if !(a.is_finite() && b.is_finite() && a <= b && a > 0.0 && b <= self.arena.length_m) {
+            return bad(
+                "team.start_x_m",
+                format!(
+                    "[{a}, {b}] must be an interval inside the arena's length {}",
+                    self.arena.length_m
+                ),
+            );
+        }
+        if let Some(t) = self.odor_sensor.threshold {
+            if !t.is_finite() {
+                return bad(
+                    "odor_sensor.threshold",
+                    format!("must be a number, got {t}"),
+                );
+            }
+        }
+        match self.plume {
+            PlumeConfig::Filament {
+                rate_hz,
+                initial_width_m,
+                sigma_p_m_s,
+                gamma_m2_s,
+                particles,
+            } => {
+                for (field, v) in [
+                    ("plume.rate_hz", rate_hz),
+                    ("plume.initial_width_m", initial_width_m),
+                    ("plume.particles", particles),
+                ] {
+                    if !(v.is_finite() && v > 0.0) {
+                        return bad(field, format!("must be a positive number, got {v}"));
+                    }
+                }
+                for (field, v) in [
+                    ("plume.sigma_p_m_s", sigma_p_m_s),
+                    ("plume.gamma_m2_s", gamma_m2_s),
+                ] {
+                    if !(v.is_finite() && v >= 0.0) {
+                        return bad(field, format!("must be zero or positive, got {v}"));
+                    }
+                }
+                if rate_hz > 10_000.0 {
+                    return bad(
+                        "plume.rate_hz",
+                        format!("at most 10000 filaments per second, got {rate_hz}"),
+                    );
+                }
+            }
+            PlumeConfig::Straight { width_m } => {
+                if !(width_m.is_finite() && width_m > 0.0) {
+                    return bad(
+                        "plume.width_m",
+                        format!("must be a positive number, got {width_m}"),
+                    );
+                }
+            }
+        }
+        let (name, v) = match self.algorithm {
+            AlgorithmConfig::Casting { beta_deg, .. } => ("algorithm.beta_deg", beta_deg),
+            AlgorithmConfig::SurgeSpiral { d_gap_m, .. } => ("algorithm.d_gap_m", d_gap_m),
+            AlgorithmConfig::SurgeCast { d_cast_m, .. } => ("algorithm.d_cast_m", d_cast_m),
+        };
+        if !(v.is_finite() && v > 0.0) {
+            return bad(name, format!("must be a positive number, got {v}"));
+        }
+        if let AlgorithmConfig::Casting { beta_deg, .. } = self.algorithm {
+            if beta_deg >= 90.0 {
+                return bad(
+                    "algorithm.beta_deg",
+                    format!("must be below 90 degrees (upwind), got {beta_deg}"),
+                );
+            }
+        }
+        Ok(())
+    }
+}

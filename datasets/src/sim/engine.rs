@@ -1,0 +1,384 @@
+//! One simulated run: plume, wind, robots and their algorithms stepped
+//! together, recorded as a [`Run`].
+
+use std::collections::BTreeMap;
+
+use chrono::{DateTime, Utc};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+use super::algorithms::{Algorithm, Decision, Observation, RobotIo};
+use super::config::{AlgorithmConfig, SimConfig};
+use super::plume::{Plume, Source as PlumeSource};
+use super::robot::Body;
+use super::wind::{WindField, WindSensor};
+use super::SimError;
+use crate::model::*;
+
+/// Robots closer than this (centre to centre, beyond their bodies) steer apart.
+const AVOIDANCE_GAP_M: f64 = 0.1;
+
+/// Where and when a run sits in its sweep.
+#[derive(Debug, Clone)]
+pub struct RunContext {
+    pub run_id: String,
+    pub campaign: String,
+    pub seed: u64,
+    pub start_time: DateTime<Utc>,
+}
+
+struct RobotSim {
+    id: u32,
+    body: Body,
+    algorithm: Algorithm,
+    heading_command: f64,
+    sensed: f64,
+    travelled: f64,
+    /// Why the robot stopped, if it did.
+    stopped: Option<String>,
+}
+
+/// The services a robot's algorithm uses during one step.
+struct Io<'a> {
+    t: f64,
+    robot: u32,
+    heading: f64,
+    wind: &'a WindField,
+    sensor: &'a WindSensor,
+    rng: &'a mut ChaCha8Rng,
+    run: &'a mut Run,
+}
+
+impl RobotIo for Io<'_> {
+    fn measure_upwind(&mut self) -> f64 {
+        let m = self.sensor.measure(self.wind, self.heading, self.rng);
+        self.run.wind.push(WindReading {
+            t: self.t,
+            robot: self.robot,
+            angle: m.from_robot_frame,
+            confidence: 1.0,
+            raw: None,
+        });
+        m.upwind_world
+    }
+
+    fn behaviour(&mut self, behaviour: &'static str, reason: &'static str) {
+        self.run.behaviour.push(BehaviourChange {
+            t: self.t,
+            robot: self.robot,
+            behaviour: behaviour.into(),
+            reason: reason.into(),
+        });
+    }
+
+    fn rng(&mut self) -> &mut ChaCha8Rng {
+        self.rng
+    }
+}
+
+/// Simulates one run of `config` with `ctx.seed`. The same configuration
+/// and seed give the same run, bit for bit.
+pub fn simulate_run(config: &SimConfig, ctx: &RunContext) -> Result<Run, SimError> {
+    config.validate()?;
+    let mut rng = ChaCha8Rng::seed_from_u64(ctx.seed);
+    let dt = config.dt_s;
+    let source = PlumeSource {
+        x: config.source.x_m,
+        y: config.source_y(),
+        radius_m: config.source.radius_m,
+    };
+    let mut wind = WindField::new(&config.wind, &mut rng);
+    let mut plume = Plume::new(&config.plume, source, dt, config.arena.length_m);
+    // Let the plume fill the arena before the robots start.
+    let warm_up_s = (config.arena.length_m - source.x) / config.wind.speed_m_s + 5.0;
+    for _ in 0..(warm_up_s / dt).ceil() as u64 {
+        wind.step(dt, &mut rng);
+        plume.step(&wind, &mut rng);
+    }
+    let threshold = config
+        .odor_sensor
+        .threshold
+        .unwrap_or_else(|| plume.default_threshold());
+    let sensor = WindSensor::new(&config.wind_sensor);
+    let mut run = Run::new(metadata(config, ctx, threshold));
+
+    // Robots start on the plume's centre line, facing upwind.
+    let upwind = wind.mean_direction() + std::f64::consts::PI;
+    let mut robots = Vec::new();
+    for i in 0..config.team.size {
+        let x = config.team.start_x(i);
+        let y = source.y + (x - source.x) * config.wind.drift_per_m;
+        let body = Body::new(&config.robot, x, y, upwind);
+        let mut io = Io {
+            t: 0.0,
+            robot: i,
+            heading: body.heading,
+            wind: &wind,
+            sensor: &sensor,
+            rng: &mut rng,
+            run: &mut run,
+        };
+        let (algorithm, decision) = Algorithm::start(&config.algorithm, &mut io);
+        let Decision::Steer(heading_command) = decision else {
+            unreachable!("algorithms start by steering")
+        };
+        robots.push(RobotSim {
+            id: i,
+            body,
+            algorithm,
+            heading_command,
+            sensed: 0.0,
+            travelled: 0.0,
+            stopped: None,
+        });
+    }
+
+    let log_every = ((config.log_interval_s / dt).round() as u64).max(1);
+    let max_steps = (config.time_limit_s / dt).ceil() as u64;
+    let lag =
+        (config.odor_sensor.lag_s > 0.0).then(|| 1.0 - (-dt / config.odor_sensor.lag_s).exp());
+    // Success is the robot's body touching the source area ("physical
+    // vicinity of the source", 3.1), as the thesis's supervisor judged it; a
+    // point robot must be on the disc.
+    let reach = |b: &Body| (b.x - source.x).hypot(b.y - source.y) <= source.radius_m + b.radius();
+    let mut outcome = None;
+    let mut step = 0u64;
+    while outcome.is_none() {
+        let t = step as f64 * dt;
+        // Sense and decide.
+        for r in robots.iter_mut().filter(|r| r.stopped.is_none()) {
+            let c = plume.concentration(r.body.x, r.body.y, &wind, &mut rng);
+            r.sensed = match lag {
+                Some(k) => r.sensed + k * (c - r.sensed),
+                None => c,
+            };
+            let mut reading = r.sensed;
+            if config.odor_sensor.noise_sd > 0.0 {
+                let n: f64 = StandardNormal.sample(&mut rng);
+                reading += config.odor_sensor.noise_sd * n;
+            }
+            if step % log_every == 0 {
+                log_pose(&mut run, t, r);
+                run.odor.push(OdorReading {
+                    t,
+                    robot: r.id,
+                    value: reading,
+                });
+            }
+            let obs = Observation {
+                in_plume: reading > threshold,
+                travelled_m: r.travelled,
+                heading: r.body.heading,
+            };
+            let mut io = Io {
+                t,
+                robot: r.id,
+                heading: r.body.heading,
+                wind: &wind,
+                sensor: &sensor,
+                rng: &mut rng,
+                run: &mut run,
+            };
+            match r.algorithm.step(&obs, &mut io) {
+                Decision::Steer(h) => r.heading_command = h,
+                Decision::GiveUp(why) => {
+                    r.stopped = Some(why.to_string());
+                    log_pose(&mut run, t, r);
+                }
+            }
+        }
+        // Move, steering around each other.
+        let positions: Vec<(f64, f64, f64, bool)> = robots
+            .iter()
+            .map(|r| (r.body.x, r.body.y, r.body.radius(), r.stopped.is_none()))
+            .collect();
+        for (i, r) in robots.iter_mut().enumerate() {
+            if r.stopped.is_some() {
+                continue;
+            }
+            let heading = avoid(i, r.heading_command, &positions);
+            r.travelled = r.body.drive(heading, dt);
+        }
+        step += 1;
+        let t = step as f64 * dt;
+        for r in robots.iter_mut().filter(|r| r.stopped.is_none()) {
+            let b = &r.body;
+            if !config.arena_contains(b.x, b.y, b.radius()) {
+                r.stopped = Some("touched wall".into());
+                log_pose(&mut run, t, r);
+                run.behaviour.push(BehaviourChange {
+                    t,
+                    robot: r.id,
+                    behaviour: "stopped".into(),
+                    reason: "touched wall".into(),
+                });
+            }
+        }
+        if let Some(r) = robots
+            .iter()
+            .find(|r| r.stopped.is_none() && reach(&r.body))
+        {
+            outcome = Some(Outcome {
+                kind: OutcomeKind::Success,
+                reason: format!("robot {} reached the source", r.id),
+                time_s: Some(t),
+            });
+        } else if robots.iter().all(|r| r.stopped.is_some()) {
+            let reasons: Vec<String> = robots
+                .iter()
+                .map(|r| r.stopped.clone().unwrap_or_default())
+                .collect();
+            let reason = if robots.len() == 1 {
+                reasons[0].clone()
+            } else {
+                format!("every robot stopped: {}", reasons.join("; "))
+            };
+            outcome = Some(Outcome {
+                kind: OutcomeKind::Failure,
+                reason,
+                time_s: Some(t),
+            });
+        } else if step >= max_steps {
+            outcome = Some(Outcome {
+                kind: OutcomeKind::Failure,
+                reason: "time limit".into(),
+                time_s: Some(t),
+            });
+        }
+        if outcome.is_some() {
+            for r in robots.iter().filter(|r| r.stopped.is_none()) {
+                log_pose(&mut run, t, r);
+            }
+            break;
+        }
+        wind.step(dt, &mut rng);
+        plume.step(&wind, &mut rng);
+    }
+    let outcome = outcome.expect("loop ends with an outcome");
+    run.metadata.duration_s = outcome.time_s.unwrap_or(0.0);
+    run.metadata.outcome = outcome;
+    // Samples were pushed robot by robot within a step; keep each stream in time order.
+    run.poses
+        .sort_by(|a, b| a.t.total_cmp(&b.t).then(a.robot.cmp(&b.robot)));
+    Ok(run)
+}
+
+fn log_pose(run: &mut Run, t: f64, r: &RobotSim) {
+    if run
+        .poses
+        .last()
+        .is_some_and(|p| p.robot == r.id && p.t == t)
+    {
+        return;
+    }
+    run.poses.push(Pose {
+        t,
+        robot: r.id,
+        x: r.body.x,
+        y: r.body.y,
+        heading: r.body.heading,
+        origin: PoseOrigin::Simulation,
+        quality: None,
+    });
+}
+
+/// The commanded heading bent away from robots that are too close.
+fn avoid(i: usize, heading: f64, robots: &[(f64, f64, f64, bool)]) -> f64 {
+    let (x, y, radius, _) = robots[i];
+    let (mut vx, mut vy) = (heading.cos(), heading.sin());
+    let mut near = false;
+    for (j, &(ox, oy, oradius, active)) in robots.iter().enumerate() {
+        if j == i || !active {
+            continue;
+        }
+        let range = radius + oradius + AVOIDANCE_GAP_M;
+        let (dx, dy) = (x - ox, y - oy);
+        let d = dx.hypot(dy);
+        if d < range && d > 1e-9 {
+            let push = 2.0 * (1.0 - d / range);
+            vx += push * dx / d;
+            vy += push * dy / d;
+            near = true;
+        }
+    }
+    if near {
+        vy.atan2(vx)
+    } else {
+        heading
+    }
+}
+
+fn metadata(config: &SimConfig, ctx: &RunContext, threshold: f64) -> RunMetadata {
+    use ParameterValue::*;
+    let mut parameters = BTreeMap::new();
+    let mut number = |name: &str, v: f64| {
+        parameters.insert(name.to_string(), Number(v));
+    };
+    match config.algorithm {
+        AlgorithmConfig::Casting { beta_deg, d_lost_m } => {
+            number("beta", beta_deg.to_radians());
+            number("d_lost", d_lost_m);
+        }
+        AlgorithmConfig::SurgeSpiral { d_gap_m, d_lost_m } => {
+            number("d_gap", d_gap_m);
+            number("d_lost", d_lost_m);
+        }
+        AlgorithmConfig::SurgeCast { d_cast_m, d_lost_m } => {
+            number("d_cast", d_cast_m);
+            number("d_lost", d_lost_m);
+        }
+    }
+    number("sigma_a", config.wind_sensor.sigma_a_m_s);
+    number("threshold", threshold);
+    number("speed", config.robot.speed_m_s);
+    number("team_size", config.team.size as f64);
+    if let super::config::PlumeConfig::Straight { width_m } = config.plume {
+        number("plume_width", width_m);
+    }
+    parameters.insert("plume".into(), Text(config.plume.name().into()));
+    parameters.insert("robot".into(), Text(config.robot.kind.name().into()));
+    RunMetadata {
+        run_id: ctx.run_id.clone(),
+        campaign: ctx.campaign.clone(),
+        configuration: config.label.clone(),
+        algorithm: config.algorithm.name().into(),
+        parameters,
+        arena: Arena {
+            length_m: config.arena.length_m,
+            width_m: config.arena.width_m,
+        },
+        source: Source {
+            x: config.source.x_m,
+            y: config.source_y(),
+            radius_m: config.source.radius_m,
+        },
+        wind: Wind {
+            speed_m_s: config.wind.speed_m_s * (1.0 + config.wind.drift_per_m.powi(2)).sqrt(),
+            direction_rad: config.wind.drift_per_m.atan(),
+        },
+        robots: (0..config.team.size).collect(),
+        start_time: ctx.start_time,
+        duration_s: 0.0,
+        outcome: Outcome::unfinished(),
+        provenance: Provenance {
+            seed: Some(ctx.seed),
+            hardware: None,
+        },
+        notes: format!(
+            "simulated by plumelab {} (datasets::sim); configuration: {}",
+            env!("CARGO_PKG_VERSION"),
+            serde_json::to_string(config).expect("a configuration is JSON")
+        ),
+    }
+}
+
+impl SimConfig {
+    /// True if a body of `radius` at (x, y) is clear of the walls.
+    pub fn arena_contains(&self, x: f64, y: f64, radius: f64) -> bool {
+        x - radius >= 0.0
+            && x + radius <= self.arena.length_m
+            && y - radius >= 0.0
+            && y + radius <= self.arena.width_m
+    }
+}

@@ -1,0 +1,322 @@
+//! Odor plumes: the thesis's filament model (2.2.3, after Farrell et al.)
+//! and the theory's straight binary plume (3.3.1).
+//!
+//! # The filament model as implemented
+//! The source emits `rate_hz` filaments per second, each starting at a
+//! uniformly random point of the source disc (at the sensors' height, z = 0)
+//! with width w0. Every step a filament moves with the wind and by a random
+//! walk, `p += a dt + v`, v three independent N(0, (sigma_p dt)^2): the
+//! thesis gives sigma_p = 0.1 "m" per step, but that would spread the plume
+//! metres wide within seconds; read as a velocity (0.1 m/s times dt) it gives
+//! the ~35 cm plume width 14 m downwind that its Table 3.2 reports (checked
+//! in the tests). The width grows as dw/dt = gamma / (2 w), i.e.
+//! w^2 = w0^2 + gamma * age (eq. 2.10 with its dt restored). A filament adds
+//! `s / w^3 * exp(-|u - p|^2 / w^2)` to the concentration at u (eq. 2.12 as
+//! corrected in the notes).
+//!
+//! # Why it is fast
+//! Two observations make a query cost a few hundred filaments instead of
+//! the ~1 500 alive, and make a step cost nothing per filament:
+//! - The wind is uniform, so every filament's advection is the same shared
+//!   displacement; only the random walk is its own. A random walk's
+//!   increments are independent Gaussians, so a filament's walk is advanced
+//!   lazily, only when a query needs it, by one draw of N(0, k (sigma_p dt)^2)
+//!   for the k steps since its last update: the same distribution as k
+//!   single steps.
+//! - Filaments are kept in birth order, which (with the wind always blowing
+//!   downwind) is x order up to the source radius and the walk. That is the
+//!   spatial binning: a query finds the birth range that can be near it by
+//!   binary search and visits only that.
+
+use std::collections::VecDeque;
+use std::f64::consts::TAU;
+
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+use super::config::PlumeConfig;
+use super::wind::WindField;
+
+/// A filament contributes nothing measurable beyond this many widths
+/// (exp(-36) ~ 2e-16 of its peak).
+const CUTOFF_WIDTHS: f64 = 6.0;
+/// How many walk standard deviations a filament may stray from its birth
+/// order position before a query misses it (probability ~ 1e-9).
+const WALK_SDS: f64 = 6.0;
+
+/// A plume the simulator can query.
+#[derive(Debug, Clone)]
+pub enum Plume {
+    Filament(FilamentPlume),
+    Straight(StraightPlume),
+}
+
+impl Plume {
+    pub fn new(config: &PlumeConfig, source: Source, dt: f64, arena_length_m: f64) -> Self {
+        match *config {
+            PlumeConfig::Filament {
+                rate_hz,
+                initial_width_m,
+                sigma_p_m_s,
+                gamma_m2_s,
+                particles,
+            } => Plume::Filament(FilamentPlume {
+                filaments: VecDeque::new(),
+                source,
+                rate_hz,
+                initial_width_m,
+                walk_sd_per_step: sigma_p_m_s * dt,
+                gamma_m2_s,
+                particles,
+                dt,
+                step: 0,
+                due: 0.0,
+                drop_beyond_x: arena_length_m + 1.0,
+            }),
+            PlumeConfig::Straight { width_m } => Plume::Straight(StraightPlume { source, width_m }),
+        }
+    }
+
+    /// The "in plume" threshold used when a configuration states none.
+    pub fn default_threshold(&self) -> f64 {
+        match self {
+            Plume::Filament(_) => FilamentPlume::DEFAULT_THRESHOLD,
+            Plume::Straight(_) => 0.5,
+        }
+    }
+
+    /// Advances the plume by one step (the wind field has already moved).
+    pub fn step(&mut self, wind: &WindField, rng: &mut ChaCha8Rng) {
+        if let Plume::Filament(p) = self {
+            p.step(wind, rng);
+        }
+    }
+
+    /// Concentration at arena point (x, y), at the sensors' height.
+    pub fn concentration(&mut self, x: f64, y: f64, wind: &WindField, rng: &mut ChaCha8Rng) -> f64 {
+        match self {
+            Plume::Filament(p) => p.concentration(x, y, wind, rng),
+            Plume::Straight(p) => p.concentration(x, y, wind),
+        }
+    }
+}
+
+/// The source disc, where filaments are born.
+#[derive(Debug, Clone, Copy)]
+pub struct Source {
+    pub x: f64,
+    pub y: f64,
+    pub radius_m: f64,
+}
+
+#[derive(Debug, Clone)]
+struct Filament {
+    /// Birth position minus the air's displacement at birth: the position
+    /// now is this + the displacement now + the walk.
+    origin: [f64; 3],
+    /// The source centre's x minus the air's x displacement at birth:
+    /// monotone in birth order, so filaments can be binary-searched by it.
+    key_x: f64,
+    walk: [f64; 3],
+    walk_step: u64,
+    birth_step: u64,
+}
+
+/// Farrell's filament plume (see the module documentation).
+#[derive(Debug, Clone)]
+pub struct FilamentPlume {
+    filaments: VecDeque<Filament>,
+    source: Source,
+    rate_hz: f64,
+    initial_width_m: f64,
+    walk_sd_per_step: f64,
+    gamma_m2_s: f64,
+    particles: f64,
+    dt: f64,
+    step: u64,
+    /// Filaments owed to the emission rate (fractional part carried over).
+    due: f64,
+    drop_beyond_x: f64,
+}
+
+impl FilamentPlume {
+    /// The default "in plume" threshold: the concentration at which the
+    /// time-averaged binary plume 14 m downwind is 35 cm wide, the width w
+    /// of the thesis's Table 3.2 (measured by `plume_profile`; checked in
+    /// the tests). The thesis's own c = 100 is in Webots' units, which it
+    /// does not give: with s = 8.3e9 and widths in metres, 100 would count a
+    /// robot 60 cm from the centre line as in the plume (a 1.3 m wide band).
+    /// 2e13 is also what the mean field predicts: the filaments' mean
+    /// concentration, rate/U * s pi^(3/2) / (2 pi sd_y sd_z) ~ 6.6e13 on the
+    /// centre line, falls to 2e13 at 17.7 cm.
+    pub const DEFAULT_THRESHOLD: f64 = 2.0e13;
+
+    /// Filaments alive.
+    pub fn len(&self) -> usize {
+        self.filaments.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.filaments.is_empty()
+    }
+
+    fn step(&mut self, wind: &WindField, rng: &mut ChaCha8Rng) {
+        self.step += 1;
+        let a = wind.advected();
+        while let Some(f) = self.filaments.front() {
+            if f.key_x + a[0] > self.drop_beyond_x {
+                self.filaments.pop_front();
+            } else {
+                break;
+            }
+        }
+        self.due += self.rate_hz * self.dt;
+        while self.due >= 1.0 {
+            self.due -= 1.0;
+            // Uniform over the disc: radius by the square root.
+            let r = self.source.radius_m * rng.random::<f64>().sqrt();
+            let phi = TAU * rng.random::<f64>();
+            let (x, y) = (self.source.x + r * phi.cos(), self.source.y + r * phi.sin());
+            self.filaments.push_back(Filament {
+                origin: [x - a[0], y - a[1], 0.0],
+                key_x: self.source.x - a[0],
+                walk: [0.0; 3],
+                walk_step: self.step,
+                birth_step: self.step,
+            });
+        }
+    }
+
+    fn width(&self, f: &Filament) -> f64 {
+        let age = (self.step - f.birth_step) as f64 * self.dt;
+        (self.initial_width_m.powi(2) + self.gamma_m2_s * age).sqrt()
+    }
+
+    /// Brings a filament's random walk up to the current step.
+    fn advance_walk(f: &mut Filament, now: u64, sd_per_step: f64, rng: &mut ChaCha8Rng) {
+        let k = now - f.walk_step;
+        if k > 0 && sd_per_step > 0.0 {
+            let sd = sd_per_step * (k as f64).sqrt();
+            for w in &mut f.walk {
+                let n: f64 = StandardNormal.sample(rng);
+                *w += sd * n;
+            }
+        }
+        f.walk_step = now;
+    }
+
+    /// Indices of filaments that may be within `reach` of x, by birth order.
+    fn candidates(&self, x: f64, reach: f64, wind: &WindField) -> std::ops::Range<usize> {
+        let Some(oldest) = self.filaments.front() else {
+            return 0..0;
+        };
+        let age_steps = (self.step - oldest.birth_step) as f64;
+        let slack = self.source.radius_m
+            + WALK_SDS * self.walk_sd_per_step * age_steps.sqrt()
+            + CUTOFF_WIDTHS * self.width(oldest)
+            + reach;
+        let ax = wind.advected()[0];
+        // key_x + ax decreases along the deque (older filaments are further downwind).
+        let start = self.filaments.partition_point(|f| f.key_x + ax > x + slack);
+        let end = self
+            .filaments
+            .partition_point(|f| f.key_x + ax >= x - slack);
+        start..end.max(start)
+    }
+
+    fn concentration(&mut self, x: f64, y: f64, wind: &WindField, rng: &mut ChaCha8Rng) -> f64 {
+        let range = self.candidates(x, 0.0, wind);
+        let a = wind.advected();
+        let (now, sd) = (self.step, self.walk_sd_per_step);
+        let mut c = 0.0;
+        for i in range {
+            let w = self.width(&self.filaments[i]);
+            let f = &mut self.filaments[i];
+            Self::advance_walk(f, now, sd, rng);
+            let dx = f.origin[0] + a[0] + f.walk[0] - x;
+            let dy = f.origin[1] + a[1] + f.walk[1] - y;
+            let dz = f.origin[2] + f.walk[2];
+            let d2 = dx * dx + dy * dy + dz * dz;
+            let w2 = w * w;
+            if d2 < CUTOFF_WIDTHS * CUTOFF_WIDTHS * w2 {
+                c += self.particles / (w2 * w) * (-d2 / w2).exp();
+            }
+        }
+        c
+    }
+
+    /// The concentration at (x, y) summed over every filament, with every
+    /// walk brought up to date first: the plain O(filaments) computation the
+    /// binned [`Plume::concentration`] must agree with (used by the tests).
+    #[doc(hidden)]
+    pub fn concentration_exhaustive(
+        &mut self,
+        x: f64,
+        y: f64,
+        wind: &WindField,
+        rng: &mut ChaCha8Rng,
+    ) -> f64 {
+        let a = wind.advected();
+        let (now, sd) = (self.step, self.walk_sd_per_step);
+        let mut c = 0.0;
+        for i in 0..self.filaments.len() {
+            let w = self.width(&self.filaments[i]);
+            let f = &mut self.filaments[i];
+            Self::advance_walk(f, now, sd, rng);
+            let p = [
+                f.origin[0] + a[0] + f.walk[0],
+                f.origin[1] + a[1] + f.walk[1],
+                f.origin[2] + f.walk[2],
+            ];
+            let d2 = (p[0] - x).powi(2) + (p[1] - y).powi(2) + p[2].powi(2);
+            c += self.particles / w.powi(3) * (-d2 / (w * w)).exp();
+        }
+        c
+    }
+
+    /// Lateral (y) positions of the filaments whose centre is now within
+    /// `half_band_m` of the cross-section at `x`: samples of the plume's
+    /// cross-wind profile.
+    pub fn lateral_positions_at(
+        &mut self,
+        x: f64,
+        half_band_m: f64,
+        wind: &WindField,
+        rng: &mut ChaCha8Rng,
+        out: &mut Vec<f64>,
+    ) {
+        let range = self.candidates(x, half_band_m, wind);
+        let a = wind.advected();
+        let (now, sd) = (self.step, self.walk_sd_per_step);
+        for i in range {
+            let f = &mut self.filaments[i];
+            Self::advance_walk(f, now, sd, rng);
+            if (f.origin[0] + a[0] + f.walk[0] - x).abs() <= half_band_m {
+                out.push(f.origin[1] + a[1] + f.walk[1]);
+            }
+        }
+    }
+}
+
+/// The theory's plume: a band of constant width from the source downwind
+/// along the mean wind, concentration 1 inside and 0 outside.
+#[derive(Debug, Clone, Copy)]
+pub struct StraightPlume {
+    source: Source,
+    width_m: f64,
+}
+
+impl StraightPlume {
+    fn concentration(&self, x: f64, y: f64, wind: &WindField) -> f64 {
+        let d = wind.mean_direction();
+        let (dx, dy) = (x - self.source.x, y - self.source.y);
+        let along = dx * d.cos() + dy * d.sin();
+        let across = -dx * d.sin() + dy * d.cos();
+        if along >= 0.0 && across.abs() <= self.width_m / 2.0 {
+            1.0
+        } else {
+            0.0
+        }
+    }
+}

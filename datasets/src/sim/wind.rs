@@ -1,0 +1,147 @@
+//! The wind field: uniform over the arena, constant or with a fluctuating
+//! direction, and the robots' wind-direction sensor.
+
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+use super::config::{WindConfig, WindSensorConfig};
+
+/// The wind at the current time (the same everywhere: the tunnel's flow is
+/// laminar and homogeneous within 0.2 m/s).
+#[derive(Debug, Clone)]
+pub struct WindField {
+    speed: f64,
+    /// Mean direction the air moves towards (radians from +x): the drift's
+    /// cross-wind component turns it slightly.
+    mean_direction: f64,
+    fluctuation_sd: f64,
+    tau_s: f64,
+    /// Current deviation from the mean direction (Ornstein-Uhlenbeck).
+    deviation: f64,
+    /// Displacement of the air since time 0, metres: what every filament has
+    /// been advected by (the field is uniform, so this is shared).
+    advected: [f64; 2],
+}
+
+impl WindField {
+    pub fn new(config: &WindConfig, rng: &mut ChaCha8Rng) -> Self {
+        let fluctuation_sd = config.direction_sd_deg.to_radians();
+        let deviation = if fluctuation_sd > 0.0 {
+            let n: f64 = StandardNormal.sample(rng);
+            fluctuation_sd * n
+        } else {
+            0.0
+        };
+        WindField {
+            speed: config.speed_m_s * (1.0 + config.drift_per_m.powi(2)).sqrt(),
+            mean_direction: config.drift_per_m.atan(),
+            fluctuation_sd,
+            tau_s: config.direction_tau_s,
+            deviation,
+            advected: [0.0, 0.0],
+        }
+    }
+
+    /// The mean direction the air moves towards.
+    pub fn mean_direction(&self) -> f64 {
+        self.mean_direction
+    }
+
+    /// The direction the air moves towards now.
+    pub fn direction(&self) -> f64 {
+        self.mean_direction + self.deviation
+    }
+
+    /// The wind vector now, m/s.
+    pub fn velocity(&self) -> [f64; 2] {
+        let d = self.direction();
+        [self.speed * d.cos(), self.speed * d.sin()]
+    }
+
+    /// Air displacement since time 0.
+    pub fn advected(&self) -> [f64; 2] {
+        self.advected
+    }
+
+    /// Advances the field by one step.
+    pub fn step(&mut self, dt: f64, rng: &mut ChaCha8Rng) {
+        let [vx, vy] = self.velocity();
+        self.advected[0] += vx * dt;
+        self.advected[1] += vy * dt;
+        if self.fluctuation_sd > 0.0 {
+            // Exact OU update over dt: stationary sd stays fluctuation_sd.
+            let a = (-dt / self.tau_s).exp();
+            let noise: f64 = StandardNormal.sample(rng);
+            self.deviation =
+                a * self.deviation + self.fluctuation_sd * (1.0 - a * a).sqrt() * noise;
+        }
+    }
+}
+
+/// The wind-direction sensor of eq. 2.14: the wind vector plus independent
+/// N(0, sigma_a^2) on each component, reported in the robot frame.
+#[derive(Debug, Clone, Copy)]
+pub struct WindSensor {
+    sigma_a: f64,
+}
+
+/// One reading of the wind sensor.
+#[derive(Debug, Clone, Copy)]
+pub struct WindMeasurement {
+    /// Direction the wind comes from, radians counter-clockwise from the
+    /// robot's forward axis (the run log's convention).
+    pub from_robot_frame: f64,
+    /// The same direction in the arena frame, as the robot computes it from
+    /// its (perfect) odometry heading: the upwind direction it will steer by.
+    pub upwind_world: f64,
+}
+
+impl WindSensor {
+    pub fn new(config: &WindSensorConfig) -> Self {
+        WindSensor {
+            sigma_a: config.sigma_a_m_s,
+        }
+    }
+
+    pub fn measure(
+        &self,
+        wind: &WindField,
+        robot_heading: f64,
+        rng: &mut ChaCha8Rng,
+    ) -> WindMeasurement {
+        let [mut vx, mut vy] = wind.velocity();
+        if self.sigma_a > 0.0 {
+            let nx: f64 = StandardNormal.sample(rng);
+            let ny: f64 = StandardNormal.sample(rng);
+            vx += self.sigma_a * nx;
+            vy += self.sigma_a * ny;
+        }
+        // The wind comes from the direction opposite to where it blows.
+        let upwind_world = wrap_angle(vy.atan2(vx) + std::f64::consts::PI);
+        WindMeasurement {
+            from_robot_frame: wrap_angle(upwind_world - robot_heading),
+            upwind_world,
+        }
+    }
+}
+
+/// An angle in (-pi, pi].
+pub fn wrap_angle(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let r = a.rem_euclid(TAU);
+    if r > PI {
+        r - TAU
+    } else {
+        r
+    }
+}
+
+/// A uniformly random sign, for choices the thesis leaves open.
+pub(crate) fn random_sign(rng: &mut ChaCha8Rng) -> f64 {
+    if rng.random::<bool>() {
+        1.0
+    } else {
+        -1.0
+    }
+}

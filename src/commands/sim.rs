@@ -1,0 +1,194 @@
+//! `plumelab sim ...`
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{bail, Context};
+use clap::{Args, Subcommand};
+use datasets::sim::{self, plume_profile, run_sweep, Sweep};
+use serde::Serialize;
+
+use crate::output::Output;
+
+#[derive(Debug, Subcommand)]
+pub enum SimCommand {
+    /// Simulate every run of a sweep and write them as run files (OUT/CONFIGURATION/RUN.mcap).
+    Runs(RunsArgs),
+    /// Measure the filament plume's cross-wind profile (time-averaged width, time in plume).
+    Plume(PlumeArgs),
+}
+
+/// A sweep file lists configurations (algorithm, parameters, plume model,
+/// sensor noise, team size) and the runs per configuration; see
+/// datasets/sweeps/ for the thesis's experiments. Run i of the sweep gets a
+/// seed derived from the sweep's seed and i, so the files are the same for
+/// any --jobs and any run can be replayed alone with --only.
+#[derive(Debug, Args)]
+pub struct RunsArgs {
+    /// The sweep file (TOML).
+    #[arg(long)]
+    pub config: PathBuf,
+    /// Output folder (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Simulate only these runs (ids like `A-003`, comma separated).
+    #[arg(long, value_delimiter = ',')]
+    pub only: Vec<String>,
+    /// Only list the runs with their seeds; simulate nothing.
+    #[arg(long)]
+    pub plan: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct PlumeArgs {
+    /// The sweep file whose configuration's plume to measure.
+    #[arg(long)]
+    pub config: PathBuf,
+    /// The configuration (label); default: the first.
+    #[arg(long)]
+    pub configuration: Option<String>,
+    /// Distance downwind of the source of the cross-section, metres.
+    #[arg(long, default_value_t = 14.0)]
+    pub downwind_m: f64,
+    /// Simulated time averaged over, seconds (after the plume has filled the arena).
+    #[arg(long, default_value_t = 300.0)]
+    pub duration_s: f64,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+pub fn run(cmd: SimCommand, out: &Output) -> anyhow::Result<ExitCode> {
+    match cmd {
+        SimCommand::Runs(args) => runs(args, out),
+        SimCommand::Plume(args) => plume(args, out),
+    }
+}
+
+#[derive(Serialize)]
+struct PlanEntry<'a> {
+    run_id: &'a str,
+    configuration: &'a str,
+    index: usize,
+    seed: u64,
+}
+
+fn runs(args: RunsArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    let sweep = Sweep::from_file(&args.config)?;
+    let mut planned = sweep.plan();
+    if !args.only.is_empty() {
+        for id in &args.only {
+            if !planned.iter().any(|p| &p.run_id == id) {
+                bail!(
+                    "{}: no run '{id}' in this sweep (run ids look like '{}')",
+                    args.config.display(),
+                    planned.first().map(|p| p.run_id.as_str()).unwrap_or("?")
+                );
+            }
+        }
+        planned.retain(|p| args.only.contains(&p.run_id));
+    }
+    if args.plan {
+        let entries: Vec<PlanEntry> = planned
+            .iter()
+            .map(|p| PlanEntry {
+                run_id: &p.run_id,
+                configuration: &sweep.configurations[p.configuration].label,
+                index: p.index,
+                seed: p.seed,
+            })
+            .collect();
+        out.result(&entries, || {
+            for e in &entries {
+                println!("{}\t{}\tseed {}", e.run_id, e.configuration, e.seed);
+            }
+        })?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(jobs) = args.jobs {
+        if jobs == 0 {
+            bail!("--jobs must be at least 1");
+        }
+        pool = pool.num_threads(jobs);
+    }
+    let pool = pool.build().context("cannot start worker threads")?;
+    let bar = out.progress(Some(planned.len() as u64), "simulating");
+    let summary = pool.install(|| run_sweep(&sweep, &planned, &args.out, &|_| bar.inc(1)))?;
+    bar.finish_and_clear();
+    out.result(&summary, || {
+        println!(
+            "{}: {} runs in {:.1} s ({:.0} runs/s) -> {}",
+            summary.sweep,
+            summary.runs,
+            summary.seconds,
+            summary.runs as f64 / summary.seconds.max(1e-9),
+            summary.out_dir.display()
+        );
+        println!(
+            "{:<20} {:>5} {:>9} {:>8} {:>12}",
+            "configuration", "runs", "successes", "rate", "mean time s"
+        );
+        for c in &summary.configurations {
+            println!(
+                "{:<20} {:>5} {:>9} {:>7.0}% {:>12.1}",
+                c.configuration,
+                c.runs,
+                c.successes,
+                100.0 * c.success_rate,
+                c.mean_duration_s
+            );
+        }
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn plume(args: PlumeArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    let sweep = Sweep::from_file(&args.config)?;
+    let config = match &args.configuration {
+        None => &sweep.configurations[0],
+        Some(label) => sweep
+            .configurations
+            .iter()
+            .find(|c| &c.label == label)
+            .with_context(|| {
+                format!(
+                    "{}: no configuration '{label}' (it has: {})",
+                    args.config.display(),
+                    sweep
+                        .configurations
+                        .iter()
+                        .map(|c| c.label.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            })?,
+    };
+    if !(args.downwind_m > 0.0 && args.duration_s > 0.0) {
+        bail!("--downwind-m and --duration-s must be positive");
+    }
+    let profile: sim::PlumeProfile =
+        plume_profile(config, args.seed, args.downwind_m, args.duration_s)?;
+    out.result(&profile, || {
+        println!(
+            "{} m downwind ({} filament samples over {} s):",
+            profile.downwind_m, profile.samples, args.duration_s
+        );
+        println!(
+            "  filament spread: sd {:.3} m, width (4 sd) {:.3} m, centre offset {:+.3} m",
+            profile.lateral_sd_m, profile.width_m, profile.mean_offset_m
+        );
+        println!(
+            "  binary plume at threshold {:e}: {:.3} m wide (time in plume integrated across)",
+            profile.threshold, profile.binary_width_m
+        );
+        for (o, f) in profile.offsets_m.iter().zip(&profile.time_in_plume) {
+            if *f > 0.0 {
+                println!("  {:+.2} m  {:5.1} % in plume", o, 100.0 * f);
+            }
+        }
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
