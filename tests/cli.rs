@@ -48,7 +48,7 @@ fn s(p: &Path) -> &str {
 fn help_lists_every_subcommand() {
     let out = plumelab(&["help"]);
     let text = String::from_utf8_lossy(&out.stdout);
-    for cmd in ["demo", "datasets", "devices"] {
+    for cmd in ["demo", "datasets", "devices", "sim"] {
         assert!(text.contains(cmd), "{text}");
     }
     let out = plumelab(&["datasets", "--help"]);
@@ -439,4 +439,112 @@ fn ctrl_c_during_sync_leaves_the_trigger_disabled() {
     assert_eq!(state["interval_ms"], 100, "the interval was never set");
     nix_kill_int(emulator.id());
     assert!(emulator.wait().unwrap().success());
+}
+
+#[test]
+fn sim_runs_to_a_dataset_then_info_validate_and_plots() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = dir.path().join("sweep.toml");
+    std::fs::write(
+        &sweep,
+        r#"
+name = "cli"
+seed = 4
+runs_per_configuration = 3
+[[configuration]]
+label = "spiral"
+algorithm = { kind = "surge-spiral", d_gap_m = 0.222, d_lost_m = 0.614 }
+[[configuration]]
+label = "cast"
+algorithm = { kind = "surge-cast", d_cast_m = 0.4, d_lost_m = 0.614 }
+"#,
+    )
+    .unwrap();
+    let out = dir.path().join("runs");
+    let plots = dir.path().join("plots");
+    let summary = ok_json(&[
+        "sim",
+        "runs",
+        "--config",
+        s(&sweep),
+        "--out",
+        s(&out),
+        "--jobs",
+        "2",
+        "--plot",
+        s(&plots),
+        "--json",
+    ]);
+    assert_eq!(summary["runs"], 6);
+    assert_eq!(summary["configurations"].as_array().unwrap().len(), 2);
+    assert!(out.join("spiral/spiral-001.mcap").is_file());
+    assert!(plots.join("success-rate.svg").is_file() && plots.join("success-rate.png").is_file());
+    let info = ok_json(&["datasets", "info", s(&out), "--json"]);
+    assert_eq!(info["runs"], 6, "{info}");
+    let report = ok_json(&["datasets", "validate", s(&out), "--json"]);
+    assert_eq!(report["errors"], 0, "{report}");
+
+    // One run replayed alone is the same file.
+    let again = dir.path().join("again");
+    ok_json(&[
+        "sim",
+        "runs",
+        "--config",
+        s(&sweep),
+        "--out",
+        s(&again),
+        "--only",
+        "cast-002",
+        "--json",
+    ]);
+    assert_eq!(
+        std::fs::read(out.join("cast/cast-002.mcap")).unwrap(),
+        std::fs::read(again.join("cast/cast-002.mcap")).unwrap()
+    );
+    assert!(!again.join("cast/cast-001.mcap").exists());
+
+    let plan = ok_json(&[
+        "sim",
+        "runs",
+        "--config",
+        s(&sweep),
+        "--out",
+        s(&again),
+        "--plan",
+        "--json",
+    ]);
+    assert_eq!(plan.as_array().unwrap().len(), 6);
+
+    let profile = ok_json(&[
+        "sim",
+        "plume",
+        "--config",
+        s(&sweep),
+        "--duration-s",
+        "30",
+        "--plot",
+        s(&plots),
+        "--json",
+    ]);
+    assert!(profile["width_m"].as_f64().unwrap() > 0.2);
+    assert!(plots.join("concentration.png").is_file() && plots.join("plume-profile.svg").is_file());
+
+    // Errors name the file and the field.
+    std::fs::write(&sweep, "name = \"x\"\nseed = 1\n[[configuration]]\nlabel = \"a\"\nalgorithm = { kind = \"casting\", beta_deg = 5.0 }\n").unwrap();
+    let bad = plumelab(&["sim", "runs", "--config", s(&sweep), "--out", s(&again)]);
+    assert_eq!(bad.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        err.contains("sweep.toml") && err.contains("d_lost_m"),
+        "{err}"
+    );
+    let bad = plumelab(&[
+        "sim",
+        "runs",
+        "--config",
+        s(&dir.path().join("missing.toml")),
+        "--out",
+        s(&again),
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
 }

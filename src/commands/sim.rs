@@ -8,6 +8,8 @@ use clap::{Args, Subcommand};
 use datasets::sim::{self, plume_profile, run_sweep, Sweep};
 use serde::Serialize;
 
+use analysis::figures::{BarChart, LineChart, Series};
+
 use crate::output::Output;
 
 #[derive(Debug, Subcommand)]
@@ -40,6 +42,9 @@ pub struct RunsArgs {
     /// Only list the runs with their seeds; simulate nothing.
     #[arg(long)]
     pub plan: bool,
+    /// Also draw the success rate per configuration into this folder (SVG and PNG).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -58,6 +63,10 @@ pub struct PlumeArgs {
     pub duration_s: f64,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Also draw the profile, and the concentration one robot of this
+    /// configuration senses over a run (its first run), into this folder.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
 }
 
 pub fn run(cmd: SimCommand, out: &Output) -> anyhow::Result<ExitCode> {
@@ -118,6 +127,21 @@ fn runs(args: RunsArgs, out: &Output) -> anyhow::Result<ExitCode> {
     let bar = out.progress(Some(planned.len() as u64), "simulating");
     let summary = pool.install(|| run_sweep(&sweep, &planned, &args.out, &|_| bar.inc(1)))?;
     bar.finish_and_clear();
+    if let Some(dir) = &args.plot {
+        let chart = BarChart {
+            title: format!("{}: success rate per configuration", summary.sweep),
+            y_label: "success rate".into(),
+            bars: summary
+                .configurations
+                .iter()
+                .map(|c| (c.configuration.clone(), c.success_rate))
+                .collect(),
+            y_range: Some((0.0, 1.0)),
+        };
+        for f in chart.write(&dir.join("success-rate"))? {
+            eprintln!("wrote {}", f.display());
+        }
+    }
     out.result(&summary, || {
         println!(
             "{}: {} runs in {:.1} s ({:.0} runs/s) -> {}",
@@ -171,6 +195,66 @@ fn plume(args: PlumeArgs, out: &Output) -> anyhow::Result<ExitCode> {
     }
     let profile: sim::PlumeProfile =
         plume_profile(config, args.seed, args.downwind_m, args.duration_s)?;
+    if let Some(dir) = &args.plot {
+        let profile_chart = LineChart {
+            title: format!(
+                "time in plume {} m downwind (threshold {:e})",
+                profile.downwind_m, profile.threshold
+            ),
+            x_label: "cross-wind offset from the centre line [m]".into(),
+            y_label: "fraction of time in plume".into(),
+            series: vec![Series {
+                name: format!("binary width {:.3} m", profile.binary_width_m),
+                points: profile
+                    .offsets_m
+                    .iter()
+                    .copied()
+                    .zip(profile.time_in_plume.iter().copied())
+                    .collect(),
+            }],
+            horizontal_line: None,
+            log_y: false,
+        };
+        let mut files = profile_chart.write(&dir.join("plume-profile"))?;
+        // One robot's concentration over a run (the thesis's Figure 1.1).
+        let first = sweep
+            .plan()
+            .into_iter()
+            .find(|p| sweep.configurations[p.configuration].label == config.label)
+            .context("the configuration has no runs")?;
+        let run = sim::simulate_run(config, &sweep.context(&first))?;
+        let threshold = run
+            .metadata
+            .parameters
+            .get("threshold")
+            .and_then(|v| match v {
+                datasets::ParameterValue::Number(x) => Some(*x),
+                _ => None,
+            });
+        let trace = LineChart {
+            title: format!(
+                "{}: concentration at robot 0 ({}, {})",
+                run.metadata.run_id, run.metadata.algorithm, run.metadata.outcome.reason
+            ),
+            x_label: "time [s]".into(),
+            y_label: "concentration (log)".into(),
+            series: vec![Series {
+                name: "robot 0".into(),
+                points: run
+                    .odor
+                    .iter()
+                    .filter(|o| o.robot == 0)
+                    .map(|o| (o.t, o.value.max(1.0)))
+                    .collect(),
+            }],
+            horizontal_line: threshold.map(|t| ("threshold".to_string(), t)),
+            log_y: true,
+        };
+        files.extend(trace.write(&dir.join("concentration"))?);
+        for f in files {
+            eprintln!("wrote {}", f.display());
+        }
+    }
     out.result(&profile, || {
         println!(
             "{} m downwind ({} filament samples over {} s):",

@@ -45,6 +45,9 @@ pub struct SimConfig {
     pub log_interval_s: f64,
 }
 
+/// Runs of one configuration a sweep may ask for.
+pub const MAX_RUNS_PER_CONFIGURATION: usize = 100_000;
+
 mod defaults {
     pub fn time_limit_s() -> f64 {
         600.0
@@ -393,8 +396,28 @@ impl SimConfig {
                 ),
             );
         }
-        if self.dt_s > 0.5 {
-            return bad("dt_s", format!("at most 0.5 s, got {}", self.dt_s));
+        // Bounds that keep one run's work and memory finite (a typo of a
+        // few zeros should be an error, not a run that never ends).
+        let bounded = [
+            ("dt_s", self.dt_s, 1e-3, 0.5),
+            ("time_limit_s", self.time_limit_s, 0.0, 86_400.0),
+            ("wind.speed_m_s", self.wind.speed_m_s, 0.05, 20.0),
+            ("arena.length_m", self.arena.length_m, 0.0, 1_000.0),
+            ("arena.width_m", self.arena.width_m, 0.0, 1_000.0),
+            ("robot.speed_m_s", self.robot.speed_m_s, 0.0, 5.0),
+        ];
+        for (field, v, lo, hi) in bounded {
+            if !(v >= lo && v <= hi) {
+                return bad(field, format!("must be within {lo}..{hi}, got {v}"));
+            }
+        }
+        if let Some(runs) = self.runs {
+            if runs > MAX_RUNS_PER_CONFIGURATION {
+                return bad(
+                    "runs",
+                    format!("at most {MAX_RUNS_PER_CONFIGURATION} runs, got {runs}"),
+                );
+            }
         }
         let (sx, sy) = (self.source.x_m, self.source_y());
         if !(sx > 0.0 && sx < self.arena.length_m && sy > 0.0 && sy < self.arena.width_m) {
@@ -449,10 +472,10 @@ impl SimConfig {
                         return bad(field, format!("must be zero or positive, got {v}"));
                     }
                 }
-                if rate_hz > 10_000.0 {
+                if rate_hz > 1_000.0 {
                     return bad(
                         "plume.rate_hz",
-                        format!("at most 10000 filaments per second, got {rate_hz}"),
+                        format!("at most 1000 filaments per second, got {rate_hz}"),
                     );
                 }
             }

@@ -154,6 +154,16 @@ impl Sweep {
         for c in &configurations {
             c.validate()?;
         }
+        if file.runs_per_configuration > super::config::MAX_RUNS_PER_CONFIGURATION {
+            return Err(SimError::Sweep {
+                path: None,
+                reason: format!(
+                    "runs_per_configuration: at most {}, got {}",
+                    super::config::MAX_RUNS_PER_CONFIGURATION,
+                    file.runs_per_configuration
+                ),
+            });
+        }
         let mut seen = std::collections::BTreeSet::new();
         for c in &configurations {
             if !seen.insert(c.label.clone()) {

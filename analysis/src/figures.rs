@@ -1,0 +1,289 @@
+//! Charts drawn with plotters, each written as `STEM.svg` and `STEM.png`
+//! from one description, so the two always show the same thing.
+
+use std::path::{Path, PathBuf};
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+#[derive(Debug, thiserror::Error)]
+pub enum FigureError {
+    #[error("cannot draw {path}: {reason}")]
+    Draw { path: PathBuf, reason: String },
+    #[error("{path}: nothing to draw ({reason})")]
+    Empty { path: PathBuf, reason: String },
+}
+
+const SIZE: (u32, u32) = (960, 540);
+const PALETTE: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+];
+
+/// One named line of (x, y) points.
+#[derive(Debug, Clone)]
+pub struct Series {
+    pub name: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Lines over a common x axis, optionally with a labelled horizontal line
+/// (a threshold) and a logarithmic y axis.
+#[derive(Debug, Clone)]
+pub struct LineChart {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub series: Vec<Series>,
+    pub horizontal_line: Option<(String, f64)>,
+    pub log_y: bool,
+}
+
+/// Labelled vertical bars (for example a rate per configuration).
+#[derive(Debug, Clone)]
+pub struct BarChart {
+    pub title: String,
+    pub y_label: String,
+    pub bars: Vec<(String, f64)>,
+    /// The y axis range; `None` fits the bars.
+    pub y_range: Option<(f64, f64)>,
+}
+
+fn draw_err(path: &Path) -> impl Fn(String) -> FigureError + '_ {
+    move |reason| FigureError::Draw {
+        path: path.to_path_buf(),
+        reason,
+    }
+}
+
+/// A chart that can draw itself on any plotters backend.
+trait Figure {
+    /// Checks there is something to draw (before any file is created).
+    fn check(&self, stem: &Path) -> Result<(), FigureError>;
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+}
+
+/// Draws `figure` into STEM.svg and STEM.png.
+fn write_both(figure: &impl Figure, stem: &Path) -> Result<Vec<PathBuf>, FigureError> {
+    figure.check(stem)?;
+    let svg = stem.with_extension("svg");
+    let png = stem.with_extension("png");
+    if let Some(dir) = stem.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| draw_err(dir)(e.to_string()))?;
+    }
+    {
+        let root = SVGBackend::new(&svg, SIZE).into_drawing_area();
+        figure.draw(&root).map_err(draw_err(&svg))?;
+        root.present().map_err(|e| draw_err(&svg)(e.to_string()))?;
+    }
+    {
+        let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
+        figure.draw(&root).map_err(draw_err(&png))?;
+        root.present().map_err(|e| draw_err(&png)(e.to_string()))?;
+    }
+    Ok(vec![svg, png])
+}
+
+/// Axis numbers short enough to read: scientific beyond 1e5 and below 1e-3.
+fn axis_number(v: f64) -> String {
+    if v != 0.0 && (v.abs() >= 1e5 || v.abs() < 1e-3) {
+        format!("{v:.1e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+fn finite_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    (lo <= hi).then(|| {
+        if lo == hi {
+            (lo - 0.5, hi + 0.5)
+        } else {
+            (lo, hi)
+        }
+    })
+}
+
+impl LineChart {
+    /// Writes STEM.svg and STEM.png; returns their paths.
+    pub fn write(&self, stem: &Path) -> Result<Vec<PathBuf>, FigureError> {
+        write_both(self, stem)
+    }
+
+    fn keep(&self, v: f64) -> bool {
+        v.is_finite() && (!self.log_y || v > 0.0)
+    }
+
+    fn ranges(&self) -> Result<((f64, f64), (f64, f64)), &'static str> {
+        let xs = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.0));
+        let ys = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.1))
+            .chain(self.horizontal_line.iter().map(|h| h.1))
+            .filter(|&v| self.keep(v));
+        let x = finite_range(xs).ok_or("no finite x")?;
+        let y = finite_range(ys).ok_or(if self.log_y {
+            "no positive y for a log axis"
+        } else {
+            "no finite y"
+        })?;
+        Ok((x, y))
+    }
+}
+
+impl Figure for LineChart {
+    fn check(&self, stem: &Path) -> Result<(), FigureError> {
+        self.ranges()
+            .map(|_| ())
+            .map_err(|reason| FigureError::Empty {
+                path: stem.to_path_buf(),
+                reason: reason.into(),
+            })
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let ((x0, x1), (y0, y1)) = self.ranges()?;
+        macro_rules! draw_with {
+            ($y_axis:expr) => {{
+                root.fill(&WHITE).map_err(|e| e.to_string())?;
+                let mut chart = ChartBuilder::on(root)
+                    .caption(&self.title, ("sans-serif", 24))
+                    .margin(12)
+                    .x_label_area_size(44)
+                    .y_label_area_size(80)
+                    .build_cartesian_2d(x0..x1, $y_axis)
+                    .map_err(|e| e.to_string())?;
+                chart
+                    .configure_mesh()
+                    .x_desc(&self.x_label)
+                    .y_desc(&self.y_label)
+                    .y_label_formatter(&|v| axis_number(*v))
+                    .draw()
+                    .map_err(|e| e.to_string())?;
+                for (k, s) in self.series.iter().enumerate() {
+                    let color = PALETTE[k % PALETTE.len()];
+                    chart
+                        .draw_series(LineSeries::new(
+                            s.points
+                                .iter()
+                                .copied()
+                                .filter(|p| p.0.is_finite() && self.keep(p.1)),
+                            color.stroke_width(2),
+                        ))
+                        .map_err(|e| e.to_string())?
+                        .label(&s.name)
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                        });
+                }
+                if let Some((name, y)) = &self.horizontal_line {
+                    chart
+                        .draw_series(LineSeries::new([(x0, *y), (x1, *y)], BLACK.stroke_width(1)))
+                        .map_err(|e| e.to_string())?
+                        .label(name)
+                        .legend(|(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(1))
+                        });
+                }
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK)
+                    .draw()
+                    .map_err(|e| e.to_string())?;
+                Ok(())
+            }};
+        }
+        if self.log_y {
+            draw_with!((y0..y1 * 1.5).log_scale())
+        } else {
+            let pad = (y1 - y0) * 0.05;
+            draw_with!((y0 - pad)..(y1 + pad))
+        }
+    }
+}
+
+impl BarChart {
+    /// Writes STEM.svg and STEM.png; returns their paths.
+    pub fn write(&self, stem: &Path) -> Result<Vec<PathBuf>, FigureError> {
+        write_both(self, stem)
+    }
+}
+
+impl Figure for BarChart {
+    fn check(&self, stem: &Path) -> Result<(), FigureError> {
+        if self.bars.is_empty() {
+            return Err(FigureError::Empty {
+                path: stem.to_path_buf(),
+                reason: "no bars".into(),
+            });
+        }
+        Ok(())
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let (y0, y1) = match self.y_range {
+            Some(r) => r,
+            None => {
+                let (lo, hi) = finite_range(self.bars.iter().map(|b| b.1)).unwrap_or((0.0, 1.0));
+                (lo.min(0.0), hi * 1.1)
+            }
+        };
+        let n = self.bars.len();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, ("sans-serif", 24))
+            .margin(12)
+            .x_label_area_size(90)
+            .y_label_area_size(70)
+            .build_cartesian_2d((0..n - 1).into_segmented(), y0..y1)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(n)
+            .x_label_formatter(&|x| match x {
+                // plotters centres rotated tick labels on the tick whatever
+                // the anchor: padding by the label's length puts the
+                // visible text below the axis.
+                SegmentValue::CenterOf(i) => self
+                    .bars
+                    .get(*i)
+                    .map(|b| format!("{}{}", " ".repeat(b.0.chars().count() + 1), b.0))
+                    .unwrap_or_default(),
+                _ => String::new(),
+            })
+            .x_label_style(
+                TextStyle::from(("sans-serif", 13).into_font()).transform(FontTransform::Rotate90),
+            )
+            .y_desc(&self.y_label)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(self.bars.iter().enumerate().map(|(i, (_, v))| {
+                let mut bar = Rectangle::new(
+                    [
+                        (SegmentValue::Exact(i), y0.max(0.0)),
+                        (SegmentValue::Exact(i + 1), *v),
+                    ],
+                    PALETTE[0].filled(),
+                );
+                bar.set_margin(0, 0, 6, 6);
+                bar
+            }))
+            .map_err(|e| e.to_string())?;
+        Ok(())
+    }
+}

@@ -1,0 +1,62 @@
+use analysis::figures::{BarChart, FigureError, LineChart, Series};
+
+#[test]
+fn charts_are_written_as_svg_and_png() {
+    let dir = tempfile::tempdir().unwrap();
+    let bars = BarChart {
+        title: "success rate".into(),
+        y_label: "rate".into(),
+        bars: vec![("casting-beta-05".into(), 0.42), ("B".into(), 0.9)],
+        y_range: Some((0.0, 1.0)),
+    };
+    let files = bars.write(&dir.path().join("sub/rate")).unwrap();
+    let svg = std::fs::read_to_string(&files[0]).unwrap();
+    assert!(
+        svg.starts_with("<svg") && svg.contains("success rate") && svg.contains("casting-beta-05")
+    );
+    let png = std::fs::read(&files[1]).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+
+    let line = LineChart {
+        title: "odor".into(),
+        x_label: "t".into(),
+        y_label: "c".into(),
+        series: vec![Series {
+            name: "robot 0".into(),
+            points: vec![(0.0, 1e12), (1.0, f64::NAN), (2.0, 3e13), (3.0, 0.0)],
+        }],
+        horizontal_line: Some(("threshold".into(), 2e13)),
+        log_y: true,
+    };
+    let files = line.write(&dir.path().join("odor")).unwrap();
+    assert!(std::fs::read_to_string(&files[0])
+        .unwrap()
+        .contains("threshold"));
+}
+
+#[test]
+fn nothing_to_draw_is_an_error_naming_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let line = LineChart {
+        title: "x".into(),
+        x_label: "t".into(),
+        y_label: "c".into(),
+        series: vec![Series {
+            name: "r".into(),
+            points: vec![(0.0, 0.0), (1.0, -1.0)],
+        }],
+        horizontal_line: None,
+        log_y: true,
+    };
+    let err = line.write(&dir.path().join("empty")).unwrap_err();
+    assert!(matches!(err, FigureError::Empty { .. }));
+    assert!(err.to_string().contains("empty") && err.to_string().contains("log axis"));
+    assert!(!dir.path().join("empty.svg").exists());
+    let bars = BarChart {
+        title: "x".into(),
+        y_label: "y".into(),
+        bars: vec![],
+        y_range: None,
+    };
+    assert!(bars.write(&dir.path().join("none")).is_err());
+}
