@@ -330,6 +330,21 @@ impl SimConfig {
         self.source.y_m.unwrap_or(self.arena.width_m / 2.0)
     }
 
+    /// How long the plume runs before the robots start, so that it fills
+    /// the arena downwind of the source.
+    pub fn warm_up_s(&self) -> f64 {
+        (self.arena.length_m - self.source.x_m) / self.wind.speed_m_s + 5.0
+    }
+
+    /// The source disc as the plume models see it.
+    pub fn plume_source(&self) -> super::plume::Source {
+        super::plume::Source {
+            x: self.source.x_m,
+            y: self.source_y(),
+            radius_m: self.source.radius_m,
+        }
+    }
+
     /// Checks every value a run depends on; the error names the field.
     pub fn validate(&self) -> Result<(), SimError> {
         let bad = |field: &str, reason: String| {

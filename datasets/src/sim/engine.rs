@@ -10,7 +10,7 @@ use rand_distr::{Distribution, StandardNormal};
 
 use super::algorithms::{Algorithm, Decision, Observation, RobotIo};
 use super::config::{AlgorithmConfig, SimConfig};
-use super::plume::{Plume, Source as PlumeSource};
+use super::plume::Plume;
 use super::robot::Body;
 use super::wind::{WindField, WindSensor};
 use super::SimError;
@@ -83,23 +83,15 @@ pub fn simulate_run(config: &SimConfig, ctx: &RunContext) -> Result<Run, SimErro
     config.validate()?;
     let mut rng = ChaCha8Rng::seed_from_u64(ctx.seed);
     let dt = config.dt_s;
-    let source = PlumeSource {
-        x: config.source.x_m,
-        y: config.source_y(),
-        radius_m: config.source.radius_m,
-    };
+    let source = config.plume_source();
     let mut wind = WindField::new(&config.wind, &mut rng);
     let mut plume = Plume::new(&config.plume, source, dt, config.arena.length_m);
     // Let the plume fill the arena before the robots start.
-    let warm_up_s = (config.arena.length_m - source.x) / config.wind.speed_m_s + 5.0;
-    for _ in 0..(warm_up_s / dt).ceil() as u64 {
+    for _ in 0..(config.warm_up_s() / dt).ceil() as u64 {
         wind.step(dt, &mut rng);
         plume.step(&wind, &mut rng);
     }
-    let threshold = config
-        .odor_sensor
-        .threshold
-        .unwrap_or_else(|| plume.default_threshold());
+    let threshold = plume.threshold(config.odor_sensor.threshold);
     let sensor = WindSensor::new(&config.wind_sensor);
     let mut run = Run::new(metadata(config, ctx, threshold));
 

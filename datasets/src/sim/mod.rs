@@ -128,17 +128,10 @@ pub fn plume_profile(
     config.validate()?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let dt = config.dt_s;
-    let source = plume::Source {
-        x: config.source.x_m,
-        y: config.source_y(),
-        radius_m: config.source.radius_m,
-    };
+    let source = config.plume_source();
     let mut wind = wind::WindField::new(&config.wind, &mut rng);
     let mut plume = plume::Plume::new(&config.plume, source, dt, config.arena.length_m);
-    let threshold = config
-        .odor_sensor
-        .threshold
-        .unwrap_or_else(|| plume.default_threshold());
+    let threshold = plume.threshold(config.odor_sensor.threshold);
     let plume::Plume::Filament(_) = &plume else {
         return Err(SimError::Config {
             configuration: config.label.clone(),
@@ -151,7 +144,7 @@ pub fn plume_profile(
     let offsets_m: Vec<f64> = (-40..=40).map(|k| k as f64 * PROFILE_SPACING_M).collect();
     let mut hits = vec![0usize; offsets_m.len()];
     let mut queries = 0usize;
-    let warm_up = ((config.arena.length_m - source.x) / config.wind.speed_m_s + 5.0) / dt;
+    let warm_up = config.warm_up_s() / dt;
     let total = warm_up + duration_s / dt;
     let every = (0.5 / dt).round().max(1.0) as u64;
     let mut ys = Vec::new();

@@ -86,6 +86,11 @@ impl Plume {
         }
     }
 
+    /// The threshold `stated` in a configuration, or this plume's default.
+    pub fn threshold(&self, stated: Option<f64>) -> f64 {
+        stated.unwrap_or_else(|| self.default_threshold())
+    }
+
     /// Advances the plume by one step (the wind field has already moved).
     pub fn step(&mut self, wind: &WindField, rng: &mut ChaCha8Rng) {
         if let Plume::Filament(p) = self {

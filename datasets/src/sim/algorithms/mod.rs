@@ -96,6 +96,13 @@ pub fn plume_side(heading: f64, measured_upwind: f64, io: &mut dyn RobotIo) -> f
     }
 }
 
+/// The start of both surge algorithms: measure the wind, surge upwind.
+fn start_surge(io: &mut dyn RobotIo) -> f64 {
+    let heading = io.measure_upwind();
+    io.behaviour("surge", "start");
+    heading
+}
+
 /// An algorithm instance driving one robot.
 #[derive(Debug, Clone)]
 pub enum Algorithm {

@@ -28,8 +28,7 @@ pub struct SurgeCast {
 
 impl SurgeCast {
     pub fn start(d_cast: f64, d_lost: f64, io: &mut dyn RobotIo) -> (Self, Decision) {
-        let heading = io.measure_upwind();
-        io.behaviour("surge", "start");
+        let heading = super::start_surge(io);
         let s = SurgeCast {
             d_cast,
             filter: PlumeLostFilter::new(d_lost),

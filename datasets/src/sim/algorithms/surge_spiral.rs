@@ -27,8 +27,7 @@ pub struct SurgeSpiral {
 
 impl SurgeSpiral {
     pub fn start(d_gap: f64, d_lost: f64, io: &mut dyn RobotIo) -> (Self, Decision) {
-        let heading = io.measure_upwind();
-        io.behaviour("surge", "start");
+        let heading = super::start_surge(io);
         let s = SurgeSpiral {
             b: d_gap / std::f64::consts::TAU,
             filter: PlumeLostFilter::new(d_lost),
