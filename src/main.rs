@@ -43,6 +43,9 @@ enum Command {
     /// Inspect, validate, export, import and recover run logs.
     #[command(subcommand)]
     Datasets(commands::datasets::DatasetsCommand),
+    /// Calibrate the overhead cameras (Tsai's model) from image/world point pairs.
+    #[command(subcommand)]
+    Calib(commands::calib::CalibCommand),
     /// Simulate wind-tunnel experiments (plume, robots, algorithms) into run files.
     #[command(subcommand)]
     Sim(commands::sim::SimCommand),
@@ -60,6 +63,7 @@ fn main() -> ExitCode {
         Command::Datasets(cmd) => commands::datasets::run(cmd, &out),
         Command::Devices(cmd) => commands::devices::run(cmd, &out),
         Command::Sim(cmd) => commands::sim::run(cmd, &out),
+        Command::Calib(cmd) => commands::calib::run(cmd, &out),
     };
     match result {
         Ok(code) => code,

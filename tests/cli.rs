@@ -48,7 +48,7 @@ fn s(p: &Path) -> &str {
 fn help_lists_every_subcommand() {
     let out = plumelab(&["help"]);
     let text = String::from_utf8_lossy(&out.stdout);
-    for cmd in ["demo", "datasets", "devices", "sim"] {
+    for cmd in ["demo", "datasets", "devices", "sim", "calib"] {
         assert!(text.contains(cmd), "{text}");
     }
     let out = plumelab(&["datasets", "--help"]);
@@ -547,4 +547,103 @@ algorithm = { kind = "surge-cast", d_cast_m = 0.4, d_lost_m = 0.614 }
         s(&again),
     ]);
     assert_eq!(bad.status.code(), Some(2));
+}
+
+#[test]
+fn calib_tsai_fits_a_points_file_and_exports_swistrack_xml() {
+    let dir = tempfile::tempdir().unwrap();
+    let camera = calib::synthetic::lab_camera();
+    let points = calib::synthetic::point_pairs(&camera, 600, 0.05, 0.5, 21);
+    let mut text = String::from("x_image,y_image,x_world,y_world\n");
+    for p in &points {
+        text += &format!("{},{},{},{}\n", p.image.0, p.image.1, p.world.0, p.world.1);
+    }
+    let file = dir.path().join("points.csv");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.path().join("camera.toml");
+    let xml = dir.path().join("camera.xml");
+    let plots = dir.path().join("plots");
+    let summary = ok_json(&[
+        "calib",
+        "tsai",
+        "--points",
+        s(&file),
+        "--image-size",
+        "1024x768",
+        "--pixel-size-mm",
+        "0.0046",
+        "--focal-mm",
+        "1.8",
+        "--camera-height-m",
+        "1.6",
+        "--marker-height-m",
+        "0.05",
+        "--seed",
+        "3",
+        "--plot",
+        s(&plots),
+        "--export-swistrack",
+        s(&xml),
+        "--out",
+        s(&out),
+        "--json",
+    ]);
+    for key in [
+        "points",
+        "mean_world_error_m",
+        "rms_world_error_m",
+        "max_world_error_m",
+        "rms_reprojection_px",
+        "seconds",
+    ] {
+        assert!(summary[key].is_number(), "{key}: {summary}");
+    }
+    assert_eq!(summary["points"], 600);
+    assert!(summary["rms_reprojection_px"].as_f64().unwrap() < 1.0);
+    assert!(summary["rms_world_error_m"].as_f64().unwrap() < 0.005);
+    assert_eq!(summary["parameters"]["tz"]["fixed"], true);
+    for name in [
+        "rx", "ry", "rz", "tx", "ty", "f", "kappa1", "cx", "cy", "sx",
+    ] {
+        assert!(
+            summary["parameters"][name]["sd"].as_f64().unwrap() > 0.0,
+            "{name}"
+        );
+    }
+    let f = summary["parameters"]["f"]["value"].as_f64().unwrap();
+    assert!((f - 1.8).abs() < 0.02, "{f}");
+    let saved = calib::tsai::files::CalibrationFile::read(&out).unwrap();
+    assert_eq!(saved.parameters.f, f);
+    let xml_text = std::fs::read_to_string(&xml).unwrap();
+    assert!(xml_text.contains("<calibration>") && xml_text.contains("<aa>"));
+    for stem in ["residuals", "error-histogram", "error-vs-radius"] {
+        assert!(
+            plots.join(format!("{stem}.svg")).is_file()
+                && plots.join(format!("{stem}.png")).is_file()
+        );
+    }
+    // Without a scale the command explains what to state.
+    let bad = plumelab(&["calib", "tsai", "--points", s(&file), "--out", s(&out)]);
+    assert_eq!(bad.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        err.contains("points.csv") && err.contains("--camera-height-m"),
+        "{err}"
+    );
+    std::fs::write(&file, "1 2 3 4\n5 6 seven 8\n").unwrap();
+    let bad = plumelab(&[
+        "calib",
+        "tsai",
+        "--points",
+        s(&file),
+        "--focal-mm",
+        "1.8",
+        "--out",
+        s(&out),
+    ]);
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        err.contains("points.csv:2") && err.contains("x_world"),
+        "{err}"
+    );
 }

@@ -60,6 +60,85 @@ fn draw_err(path: &Path) -> impl Fn(String) -> FigureError + '_ {
     }
 }
 
+/// Points and line segments in a plane (for example residual vectors over
+/// an image, or errors against a distance).
+#[derive(Debug, Clone)]
+pub struct ScatterChart {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub points: Vec<(f64, f64)>,
+    /// Segments drawn from their first to their second point.
+    pub segments: Vec<((f64, f64), (f64, f64))>,
+    /// Fixed axis ranges; `None` fits the data. An image uses (0, width)
+    /// and (height, 0) so that v grows downwards.
+    pub x_range: Option<(f64, f64)>,
+    pub y_range: Option<(f64, f64)>,
+}
+
+impl ScatterChart {
+    /// Writes STEM.svg and STEM.png; returns their paths.
+    pub fn write(&self, stem: &Path) -> Result<Vec<PathBuf>, FigureError> {
+        write_both(self, stem)
+    }
+
+    fn ranges(&self) -> Option<((f64, f64), (f64, f64))> {
+        let all = || {
+            self.points
+                .iter()
+                .copied()
+                .chain(self.segments.iter().flat_map(|(a, b)| [*a, *b]))
+        };
+        let x = self.x_range.or_else(|| finite_range(all().map(|p| p.0)))?;
+        let y = self.y_range.or_else(|| finite_range(all().map(|p| p.1)))?;
+        Some((x, y))
+    }
+}
+
+impl Figure for ScatterChart {
+    fn check(&self, stem: &Path) -> Result<(), FigureError> {
+        self.ranges().map(|_| ()).ok_or_else(|| FigureError::Empty {
+            path: stem.to_path_buf(),
+            reason: "no finite points".into(),
+        })
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let ((x0, x1), (y0, y1)) = self.ranges().ok_or("no finite points")?;
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, ("sans-serif", 24))
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(80)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .y_label_formatter(&|v| axis_number(*v))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(
+                self.segments
+                    .iter()
+                    .map(|(a, b)| PathElement::new(vec![*a, *b], PALETTE[1].stroke_width(1))),
+            )
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(
+                self.points
+                    .iter()
+                    .filter(|p| p.0.is_finite() && p.1.is_finite())
+                    .map(|p| Circle::new(*p, 2, PALETTE[0].filled())),
+            )
+            .map_err(|e| e.to_string())?;
+        Ok(())
+    }
+}
+
 /// A chart that can draw itself on any plotters backend.
 trait Figure {
     /// Checks there is something to draw (before any file is created).

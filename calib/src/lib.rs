@@ -1,5 +1,29 @@
-//! Camera and wind-sensor calibration for plumelab (not built yet).
+//! Camera calibration for plumelab: Tsai's model, fitted robustly to
+//! image/world point pairs from overhead cameras that look almost straight
+//! down.
 //!
-//! This crate will own the Tsai camera model and its fitting, rose-pattern
-//! reconstruction, joint multi-camera calibration and wind-sensor
-//! calibration (see the crate README). It depends on no other plumelab crate.
+//! ```
+//! use calib::tsai::{SensorConstants, TsaiCamera, TsaiParameters};
+//! let camera = TsaiCamera {
+//!     sensor: SensorConstants::square(0.0046, 1024, 768),
+//!     params: TsaiParameters {
+//!         rx: std::f64::consts::PI, ry: 0.0, rz: 0.0, // looking straight down
+//!         tx: -2.0, ty: 1.0, tz: 1.6,                 // above (2, 1), 1.6 m high
+//!         f: 1.8, kappa1: 0.03, cx: 512.0, cy: 384.0, sx: 1.0,
+//!     },
+//! };
+//! let (u, v) = camera.world_to_image(2.3, 1.2, 0.1).unwrap();
+//! let (x, y) = camera.image_to_world(u, v, 0.1).unwrap();
+//! assert!((x - 2.3).abs() < 1e-9 && (y - 1.2).abs() < 1e-9);
+//! ```
+//!
+//! - [`tsai`]: the model (`world_to_image`, `image_to_world` onto z = h),
+//!   [`tsai::fit`] (homography start, particle swarm, Levenberg-Marquardt,
+//!   standard deviations, cross-validation, outliers), [`tsai::files`]
+//!   (TOML calibration, SwisTrack XML).
+//! - [`points`]: point-pair files (text, SwisTrack point lists).
+//! - [`synthetic`]: point pairs from known parameters, for tests and benchmarks.
+
+pub mod points;
+pub mod synthetic;
+pub mod tsai;

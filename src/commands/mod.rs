@@ -1,3 +1,4 @@
+pub mod calib;
 pub mod datasets;
 pub mod demo;
 pub mod devices;

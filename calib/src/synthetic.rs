@@ -1,0 +1,64 @@
+//! Point pairs generated from known parameters: the golden data of the
+//! tests and the benchmark.
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::points::PointPair;
+use crate::tsai::{SensorConstants, TsaiCamera, TsaiParameters};
+
+/// The lab's camera as the issue describes it: 1024x768, 4.6 um pixels, a
+/// 1.8 mm lens 1.6 m above the floor looking down with a few degrees of
+/// tilt, strong barrel distortion (1 + kappa r^2 = 1.26 at the corners).
+pub fn lab_camera() -> TsaiCamera {
+    TsaiCamera {
+        sensor: SensorConstants::square(0.0046, 1024, 768),
+        params: TsaiParameters {
+            rx: std::f64::consts::PI - 0.05,
+            ry: 0.035,
+            rz: 0.02,
+            tx: -2.1,
+            ty: 1.3,
+            tz: 1.6,
+            f: 1.8,
+            kappa1: 0.03,
+            cx: 515.0,
+            cy: 380.0,
+            sx: 1.0,
+        },
+    }
+}
+
+/// `n` pairs at uniformly random image points of `camera` (kept where they
+/// map), world points on the plane z = `plane_z_m`, and image coordinates
+/// with Gaussian noise of `noise_px` (Box-Muller, seeded).
+pub fn point_pairs(
+    camera: &TsaiCamera,
+    n: usize,
+    plane_z_m: f64,
+    noise_px: f64,
+    seed: u64,
+) -> Vec<PointPair> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (w, h) = (
+        camera.sensor.width_px as f64,
+        camera.sensor.height_px as f64,
+    );
+    let mut out = Vec::with_capacity(n);
+    while out.len() < n {
+        let (u, v) = (rng.random::<f64>() * w, rng.random::<f64>() * h);
+        let Some(world) = camera.image_to_world(u, v, plane_z_m) else {
+            continue;
+        };
+        let mut normal = || {
+            let (a, b): (f64, f64) = (rng.random::<f64>().max(1e-300), rng.random());
+            (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
+        };
+        let (nu, nv) = (noise_px * normal(), noise_px * normal());
+        out.push(PointPair {
+            image: (u + nu, v + nv),
+            world,
+        });
+    }
+    out
+}

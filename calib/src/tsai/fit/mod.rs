@@ -1,0 +1,583 @@
+//! Fitting a [`TsaiCamera`] to image/world point pairs.
+//!
+//! The problem ([`problem`]) is separate from the solvers: an initial
+//! estimate from a plane homography ([`init`]), a seeded particle swarm
+//! within the stated bounds ([`pso`]), and Levenberg-Marquardt on the
+//! world-plane residuals ([`lm`]); for the maximum-error objective a
+//! Nelder-Mead polish follows. Same points, options and seed give the same
+//! parameters to the last bit.
+
+pub mod init;
+pub mod lm;
+pub mod problem;
+pub mod pso;
+
+use std::time::Instant;
+
+use nalgebra::DMatrix;
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+use self::init::{initial_parameters, ScaleHint};
+use self::problem::{Parameterization, WorldPlaneProblem};
+use self::pso::ObjectiveCost;
+use crate::points::PointPair;
+use crate::tsai::{SensorConstants, TsaiCamera, TsaiParameters};
+
+/// What the fit minimises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Objective {
+    /// Root-mean-square world-plane error (least squares).
+    Rms,
+    /// Maximum world-plane error over all points (the lab's 2009 PSO).
+    Max,
+}
+
+/// The camera's mounting height above the floor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Height {
+    /// Known: Tz is fixed at it (the lab's convention: for a camera looking
+    /// nearly straight down, Tz is its height above the floor).
+    Fixed(f64),
+    /// Bounded: Tz is searched within [lo, hi] and kept there.
+    Range(f64, f64),
+    Unknown,
+}
+
+#[derive(Debug, Clone)]
+pub struct FitOptions {
+    pub sensor: SensorConstants,
+    /// Height of the calibrated markers above the floor (the plane z = h).
+    pub plane_z_m: f64,
+    pub height: Height,
+    /// Focal length from the lens's datasheet; the search stays within 20 % of it.
+    pub focal_mm: Option<f64>,
+    pub objective: Objective,
+    /// Huber loss with this scale (metres) instead of squares.
+    pub huber_m: Option<f64>,
+    /// Reject points whose error exceeds this many RMS errors (repeatedly).
+    pub reject_beyond_rms: Option<f64>,
+    pub seed: u64,
+    pub particles: usize,
+    pub iterations: u64,
+    /// Folds of the cross-validation (0 or 1: none).
+    pub folds: usize,
+}
+
+impl FitOptions {
+    pub fn new(sensor: SensorConstants) -> Self {
+        FitOptions {
+            sensor,
+            plane_z_m: 0.0,
+            height: Height::Unknown,
+            focal_mm: None,
+            objective: Objective::Rms,
+            huber_m: None,
+            reject_beyond_rms: None,
+            seed: 0,
+            particles: 40,
+            iterations: 150,
+            folds: 5,
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum FitError {
+    #[error("{0} point pairs; the fit needs at least {1}")]
+    TooFewPoints(usize, usize),
+    #[error("the world points lie on a line; a plane's calibration needs points spread in two directions")]
+    Collinear,
+    #[error("point {index}: {what} is not a finite number")]
+    NotFinite { index: usize, what: &'static str },
+    #[error("state the camera height (--camera-height-m or a range) or the focal length (--focal-mm): looking almost straight down, the two cannot be told apart")]
+    NeedScale,
+    #[error("bad option: {0}")]
+    Option(String),
+    #[error("no initial estimate: the points do not fit a plane seen by a camera ({0})")]
+    NoInitialEstimate(&'static str),
+    #[error("the particle swarm failed: {0}")]
+    Search(String),
+}
+
+/// One parameter with its standard deviation.
+#[derive(Debug, Clone, Serialize)]
+pub struct ParameterEstimate {
+    pub value: f64,
+    /// From the Jacobian at the optimum; 0 for a fixed parameter.
+    pub sd: f64,
+    pub fixed: bool,
+}
+
+/// A point left out of the fit.
+#[derive(Debug, Clone, Serialize)]
+pub struct RejectedPoint {
+    pub index: usize,
+    pub error_m: f64,
+}
+
+/// The honest figures of a fit.
+#[derive(Debug, Clone, Serialize)]
+pub struct FitReport {
+    pub points: usize,
+    pub points_used: usize,
+    pub objective: Objective,
+    pub mean_world_error_m: f64,
+    pub rms_world_error_m: f64,
+    pub max_world_error_m: f64,
+    pub rms_reprojection_px: f64,
+    /// Mean RMS world error on held-out points over the folds.
+    pub cross_validation_rms_m: Option<f64>,
+    pub folds: usize,
+    pub parameters: std::collections::BTreeMap<String, ParameterEstimate>,
+    pub rejected: Vec<RejectedPoint>,
+    pub warnings: Vec<String>,
+    /// World error of every used point, in input order (for plots).
+    #[serde(skip)]
+    pub errors_m: Vec<(usize, f64)>,
+    pub seconds: f64,
+}
+
+#[derive(Debug, Clone)]
+pub struct TsaiFit {
+    pub camera: TsaiCamera,
+    pub report: FitReport,
+}
+
+/// Checks the input, returns the minimum point count for the free parameters.
+fn check_input(points: &[PointPair], free: usize) -> Result<(), FitError> {
+    for (index, p) in points.iter().enumerate() {
+        for (what, v) in [
+            ("x_image", p.image.0),
+            ("y_image", p.image.1),
+            ("x_world", p.world.0),
+            ("y_world", p.world.1),
+        ] {
+            if !v.is_finite() {
+                return Err(FitError::NotFinite { index, what });
+            }
+        }
+    }
+    // Each pair gives two equations; ask for one pair per parameter so the
+    // fit is overdetermined and the standard deviations mean something.
+    let needed = free.max(6);
+    if points.len() < needed {
+        return Err(FitError::TooFewPoints(points.len(), needed));
+    }
+    let n = points.len() as f64;
+    let (mx, my) = points.iter().fold((0.0, 0.0), |(a, b), p| {
+        (a + p.world.0 / n, b + p.world.1 / n)
+    });
+    let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
+    for p in points {
+        let (dx, dy) = (p.world.0 - mx, p.world.1 - my);
+        sxx += dx * dx;
+        syy += dy * dy;
+        sxy += dx * dy;
+    }
+    let tr = sxx + syy;
+    let det = sxx * syy - sxy * sxy;
+    let disc = ((tr * tr / 4.0) - det).max(0.0).sqrt();
+    let (l1, l2) = (tr / 2.0 + disc, tr / 2.0 - disc);
+    if !(l1 > 0.0) || l2 / l1 < 1e-8 {
+        return Err(FitError::Collinear);
+    }
+    Ok(())
+}
+
+/// Fits Tsai's model to `points`.
+pub fn fit_tsai(points: &[PointPair], options: &FitOptions) -> Result<TsaiFit, FitError> {
+    let started = Instant::now();
+    let s = options.sensor;
+    if !(s.dx_mm > 0.0
+        && s.dy_mm > 0.0
+        && s.ncx > 0.0
+        && s.nfx > 0.0
+        && s.width_px > 0
+        && s.height_px > 0)
+    {
+        return Err(FitError::Option(
+            "sensor constants (pixel size, image size) must be positive".into(),
+        ));
+    }
+    if let Some(f) = options.focal_mm {
+        if !(f > 0.0 && f.is_finite()) {
+            return Err(FitError::Option(format!("focal length {f} mm")));
+        }
+    }
+    let mut free = [true; 11];
+    let mut warnings = Vec::new();
+    let hint_height = match options.height {
+        Height::Fixed(h) => {
+            free[5] = false;
+            Some(h)
+        }
+        Height::Range(lo, hi) => {
+            if !(lo < hi && lo > options.plane_z_m) {
+                return Err(FitError::Option(format!(
+                    "camera height range {lo}..{hi} m (must be increasing and above the marker plane)"
+                )));
+            }
+            Some((lo + hi) / 2.0)
+        }
+        Height::Unknown => None,
+    };
+    if let Some(h) = hint_height {
+        if !(h > options.plane_z_m && h.is_finite()) {
+            return Err(FitError::Option(format!(
+                "camera height {h} m must be above the marker plane at {} m",
+                options.plane_z_m
+            )));
+        }
+    }
+    if hint_height.is_none() && options.focal_mm.is_none() {
+        return Err(FitError::NeedScale);
+    }
+    check_input(points, free.iter().filter(|f| **f).count())?;
+
+    let (w, h) = (s.width_px as f64, s.height_px as f64);
+    let outside = points
+        .iter()
+        .filter(|p| !(p.image.0 >= 0.0 && p.image.0 <= w && p.image.1 >= 0.0 && p.image.1 <= h))
+        .count();
+    if outside > 0 {
+        warnings.push(format!(
+            "{outside} point(s) lie outside the {}x{} image",
+            s.width_px, s.height_px
+        ));
+    }
+
+    let hint = ScaleHint {
+        focal_mm: options.focal_mm,
+        height_m: hint_height,
+    };
+    let mut start = initial_parameters(points, s, options.plane_z_m, hint)
+        .ok_or(FitError::NoInitialEstimate("degenerate homography"))?;
+    if let Height::Fixed(height) = options.height {
+        start.tz = height;
+    }
+    let mut parameterization = Parameterization {
+        base: start.to_array(),
+        free,
+    };
+    let (mut lower, mut upper) = bounds(&start, options, &parameterization);
+
+    // Points in use (outlier rejection shrinks this set).
+    let mut used: Vec<usize> = (0..points.len()).collect();
+    let mut rejected: Vec<RejectedPoint> = Vec::new();
+    let mut subset: Vec<PointPair> = points.to_vec();
+    let mut best = parameterization.free_values(&start.to_array());
+
+    for round in 0..4 {
+        let problem = WorldPlaneProblem {
+            points: &subset,
+            sensor: s,
+            plane_z_m: options.plane_z_m,
+            parameterization: parameterization.clone(),
+            weights: None,
+        };
+        if round == 0 {
+            // Global search, then keep the better of it and the estimate.
+            let cost = ObjectiveCost {
+                problem: &problem,
+                objective: options.objective,
+            };
+            let start_cost = cost.value(&best);
+            let (found, found_cost) = pso::search(
+                cost,
+                (lower.clone(), upper.clone()),
+                options.particles,
+                options.iterations,
+                options.seed,
+            )
+            .map_err(|e| FitError::Search(e.to_string()))?;
+            if found_cost < start_cost {
+                best = found;
+            }
+        }
+        best = local_refinement(&problem, &best, options);
+        // Least squares is unbounded; a stated height range is not.
+        if let (Height::Range(lo, hi), true) = (options.height, parameterization.free[5]) {
+            let mut full = parameterization.full(&best);
+            if full[5] < lo || full[5] > hi {
+                let bound = full[5].clamp(lo, hi);
+                warnings.push(format!(
+                    "tz wanted {:.4} m, outside the stated range {lo}..{hi} m: fixed at {bound} m",
+                    full[5]
+                ));
+                full[5] = bound;
+                parameterization.base = full;
+                parameterization.free[5] = false;
+                free[5] = false;
+                (lower, upper) = bounds(&start, options, &parameterization);
+                let fixed = WorldPlaneProblem {
+                    parameterization: parameterization.clone(),
+                    ..problem.clone()
+                };
+                best = local_refinement(&fixed, &parameterization.free_values(&full), options);
+            }
+        }
+        let Some(k) = options.reject_beyond_rms else {
+            break;
+        };
+        let errors = problem.errors(&best);
+        let rms = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
+        let keep: Vec<bool> = errors.iter().map(|e| *e <= k * rms).collect();
+        if keep.iter().all(|k| *k) {
+            break;
+        }
+        let mut next_used = Vec::new();
+        for (j, &i) in used.iter().enumerate() {
+            if keep[j] {
+                next_used.push(i);
+            } else {
+                rejected.push(RejectedPoint {
+                    index: i,
+                    error_m: errors[j],
+                });
+            }
+        }
+        if next_used.len() < parameterization.free_indices().len().max(6) {
+            return Err(FitError::TooFewPoints(next_used.len(), 11));
+        }
+        used = next_used;
+        subset = used.iter().map(|&i| points[i]).collect();
+    }
+    rejected.sort_by_key(|r| r.index);
+
+    let problem = WorldPlaneProblem {
+        points: &subset,
+        sensor: s,
+        plane_z_m: options.plane_z_m,
+        parameterization: parameterization.clone(),
+        weights: None,
+    };
+    let camera = problem.camera(&best);
+    let errors = problem.errors(&best);
+    let n = errors.len() as f64;
+    let rms = (errors.iter().map(|e| e * e).sum::<f64>() / n).sqrt();
+    let sds = standard_deviations(&problem, &best);
+    let mut parameters = std::collections::BTreeMap::new();
+    let full = parameterization.full(&best);
+    let free_idx = parameterization.free_indices();
+    for (i, name) in TsaiParameters::NAMES.iter().enumerate() {
+        let sd = free_idx
+            .iter()
+            .position(|&j| j == i)
+            .and_then(|c| sds.as_ref().map(|s| s[c]))
+            .unwrap_or(0.0);
+        parameters.insert(
+            name.to_string(),
+            ParameterEstimate {
+                value: full[i],
+                sd,
+                fixed: !free[i],
+            },
+        );
+    }
+    if sds.is_none() {
+        warnings.push("the Jacobian at the optimum is singular: parameters are not all determined; standard deviations are 0".into());
+    }
+    // At a bound: the local refinement is unbounded, the stated priors are not.
+    for (c, &i) in free_idx.iter().enumerate() {
+        let (lo, hi) = (lower[c], upper[c]);
+        let v = full[i];
+        let tol = 1e-6 * (hi - lo);
+        if v <= lo + tol || v >= hi - tol {
+            warnings.push(format!(
+                "{} = {v} is at or beyond its search bound [{lo}, {hi}]: check the stated priors",
+                TsaiParameters::NAMES[i]
+            ));
+        }
+    }
+    let reprojection: Vec<f64> = subset
+        .iter()
+        .filter_map(|p| {
+            camera
+                .world_to_image(p.world.0, p.world.1, options.plane_z_m)
+                .map(|(u, v)| (u - p.image.0).hypot(v - p.image.1))
+        })
+        .collect();
+    let cross_validation_rms_m = (options.folds >= 2 && subset.len() >= 2 * options.folds)
+        .then(|| cross_validate(&subset, &parameterization, &best, options));
+    let report = FitReport {
+        points: points.len(),
+        points_used: subset.len(),
+        objective: options.objective,
+        mean_world_error_m: errors.iter().sum::<f64>() / n,
+        rms_world_error_m: rms,
+        max_world_error_m: errors.iter().cloned().fold(0.0, f64::max),
+        rms_reprojection_px: (reprojection.iter().map(|e| e * e).sum::<f64>()
+            / reprojection.len().max(1) as f64)
+            .sqrt(),
+        cross_validation_rms_m,
+        folds: options.folds,
+        parameters,
+        rejected,
+        warnings,
+        errors_m: used.iter().copied().zip(errors.iter().copied()).collect(),
+        seconds: started.elapsed().as_secs_f64(),
+    };
+    Ok(TsaiFit { camera, report })
+}
+
+/// Search bounds of the free parameters around the initial estimate.
+fn bounds(
+    start: &TsaiParameters,
+    options: &FitOptions,
+    parameterization: &Parameterization,
+) -> (Vec<f64>, Vec<f64>) {
+    let s = options.sensor;
+    let half_diag_mm = (s.dpx() * s.width_px as f64).hypot(s.dy_mm * s.height_px as f64) / 2.0;
+    let r2 = half_diag_mm * half_diag_mm;
+    let tz = start.tz.abs().max(0.1);
+    let f_range = match options.focal_mm {
+        Some(f) => (0.8 * f, 1.2 * f),
+        None => (0.6 * start.f, 1.6 * start.f),
+    };
+    let tz_range = match options.height {
+        Height::Range(lo, hi) => (lo - options.plane_z_m, hi - options.plane_z_m),
+        _ => (0.5 * tz, 1.5 * tz),
+    };
+    let all: [(f64, f64); 11] = [
+        (start.rx - 0.15, start.rx + 0.15),
+        (start.ry - 0.15, start.ry + 0.15),
+        (start.rz - 0.15, start.rz + 0.15),
+        (start.tx - 0.25 * tz, start.tx + 0.25 * tz),
+        (start.ty - 0.25 * tz, start.ty + 0.25 * tz),
+        tz_range,
+        f_range,
+        // Distortion factor 1 + kappa r^2 at the image corner within [0.7, 2].
+        (-0.3 / r2, 1.0 / r2),
+        (
+            start.cx - 0.1 * s.width_px as f64,
+            start.cx + 0.1 * s.width_px as f64,
+        ),
+        (
+            start.cy - 0.1 * s.height_px as f64,
+            start.cy + 0.1 * s.height_px as f64,
+        ),
+        (0.97, 1.03),
+    ];
+    let idx = parameterization.free_indices();
+    (
+        idx.iter().map(|&i| all[i].0).collect(),
+        idx.iter().map(|&i| all[i].1).collect(),
+    )
+}
+
+/// Least squares (optionally Huber by reweighting), then for the maximum
+/// objective a Nelder-Mead polish of the maximum error.
+fn local_refinement(problem: &WorldPlaneProblem, start: &[f64], options: &FitOptions) -> Vec<f64> {
+    let mut x = lm::refine(problem, start);
+    if let Some(delta) = options.huber_m {
+        for _ in 0..5 {
+            let weights = problem
+                .errors(&x)
+                .iter()
+                .map(|e| if *e <= delta { 1.0 } else { delta / e })
+                .collect();
+            let weighted = WorldPlaneProblem {
+                weights: Some(weights),
+                ..problem.clone()
+            };
+            x = lm::refine(&weighted, &x);
+        }
+    }
+    if options.objective == Objective::Max {
+        x = polish_max(problem, &x);
+    }
+    x
+}
+
+fn polish_max(problem: &WorldPlaneProblem, start: &[f64]) -> Vec<f64> {
+    use argmin::core::{Executor, State};
+    use argmin::solver::neldermead::NelderMead;
+    let idx = problem.parameterization.free_indices();
+    let mut simplex = vec![start.to_vec()];
+    for (c, &i) in idx.iter().enumerate() {
+        let mut v = start.to_vec();
+        v[c] += 1e-3 * WorldPlaneProblem::scale(i).max(start[c].abs());
+        simplex.push(v);
+    }
+    let cost = ObjectiveCost {
+        problem,
+        objective: Objective::Max,
+    };
+    let before = cost.value(start);
+    let Ok(solver) = NelderMead::new(simplex).with_sd_tolerance(1e-12) else {
+        return start.to_vec();
+    };
+    match Executor::new(cost, solver)
+        .configure(|s| s.max_iters(3000))
+        .run()
+    {
+        Ok(r) if r.state().get_best_cost() < before => r
+            .state()
+            .get_best_param()
+            .cloned()
+            .unwrap_or_else(|| start.to_vec()),
+        _ => start.to_vec(),
+    }
+}
+
+/// sd_j = sqrt(s^2 (J^T J)^-1_jj), s^2 = RSS / (2N - p).
+fn standard_deviations(problem: &WorldPlaneProblem, x: &[f64]) -> Option<Vec<f64>> {
+    let (cols, jac) = problem.jacobian(x);
+    let rows = jac.len() / cols.max(1);
+    let j = DMatrix::from_row_slice(rows, cols, &jac);
+    let mut r = Vec::new();
+    problem.residuals_into(x, &mut r);
+    let dof = rows as f64 - cols as f64;
+    if dof <= 0.0 {
+        return None;
+    }
+    let s2 = r.iter().map(|v| v * v).sum::<f64>() / dof;
+    let cov = (j.transpose() * &j).try_inverse()?;
+    let sds: Vec<f64> = (0..cols)
+        .map(|c| (s2 * cov[(c, c)]).max(0.0).sqrt())
+        .collect();
+    sds.iter().all(|v| v.is_finite()).then_some(sds)
+}
+
+/// k-fold cross-validation: refit (from the full fit) without each fold,
+/// measure the RMS world error on it.
+fn cross_validate(
+    points: &[PointPair],
+    parameterization: &Parameterization,
+    best: &[f64],
+    options: &FitOptions,
+) -> f64 {
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.shuffle(&mut ChaCha8Rng::seed_from_u64(options.seed ^ 0x5eed));
+    let k = options.folds;
+    let mut total = 0.0;
+    for fold in 0..k {
+        let (test, train): (Vec<(usize, &usize)>, Vec<(usize, &usize)>) = order
+            .iter()
+            .enumerate()
+            .partition(|(pos, _)| pos % k == fold);
+        let test: Vec<usize> = test.into_iter().map(|(_, &i)| i).collect();
+        let train: Vec<usize> = train.into_iter().map(|(_, &i)| i).collect();
+        let train_pts: Vec<PointPair> = train.iter().map(|&i| points[i]).collect();
+        let test_pts: Vec<PointPair> = test.iter().map(|&i| points[i]).collect();
+        let problem = WorldPlaneProblem {
+            points: &train_pts,
+            sensor: options.sensor,
+            plane_z_m: options.plane_z_m,
+            parameterization: parameterization.clone(),
+            weights: None,
+        };
+        let x = lm::refine(&problem, best);
+        let held_out = WorldPlaneProblem {
+            points: &test_pts,
+            ..problem
+        };
+        let e = held_out.errors(&x);
+        total += (e.iter().map(|v| v * v).sum::<f64>() / e.len().max(1) as f64).sqrt();
+    }
+    total / k as f64
+}

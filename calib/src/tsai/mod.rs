@@ -1,0 +1,265 @@
+//! Tsai's camera model (R. Tsai 1987) with R. Willson's conventions
+//! (libtsai), for a camera looking at a plane.
+//!
+//! # Conventions
+//! - World frame: metres, x and y on the floor, z up. A world point
+//!   p_w maps to the camera frame as p_c = R p_w + T (T in metres).
+//! - R = Rz(rz) Ry(ry) Rx(rx) (radians), libtsai's order:
+//!   r1 = cb cg, r2 = cg sa sb - ca sg, r3 = sa sg + ca cg sb,
+//!   r4 = cb sg, r5 = sa sb sg + ca cg, r6 = ca sb sg - cg sa,
+//!   r7 = -sb, r8 = cb sa, r9 = ca cb (a = rx, b = ry, g = rz).
+//!   A camera looking straight down has rx = pi (its z axis points at the
+//!   floor) and tz = its height above the floor.
+//! - Sensor plane in millimetres: undistorted Xu = f xc / zc, Yu = f yc / zc,
+//!   f in mm. Radial distortion: Xu = Xd (1 + kappa1 r^2), r^2 = Xd^2 + Yd^2
+//!   (mm^2, kappa1 in 1/mm^2; kappa1 > 0 is barrel distortion).
+//! - Image in pixels, u to the right, v down (rows):
+//!   Xd = dx' (u - cx) / sx, Yd = dy (cy - v), with dx' = dx Ncx / Nfx.
+//!   The v axis is flipped as in SwisTrack (so an exported calibration maps
+//!   exactly as SwisTrack's CalibrationFileTSAI component reads it).
+//!
+//! Distorted to undistorted is closed form; undistorted to distorted needs
+//! the root of kappa1 r^3 + r - ru = 0, found by Newton's method to 1e-9 px.
+
+pub mod files;
+pub mod fit;
+
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// The camera's fixed constants, from its datasheet.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorConstants {
+    /// Centre-to-centre distance of sensor elements along x, mm.
+    pub dx_mm: f64,
+    /// Centre-to-centre distance of sensor elements along y, mm.
+    pub dy_mm: f64,
+    /// Sensor elements along x.
+    pub ncx: f64,
+    /// Pixels along x in a frame (as sampled).
+    pub nfx: f64,
+    /// Image size in pixels.
+    pub width_px: u32,
+    pub height_px: u32,
+}
+
+impl SensorConstants {
+    /// Square pixels of `pixel_mm` on a `width x height` sensor sampled 1:1.
+    pub fn square(pixel_mm: f64, width_px: u32, height_px: u32) -> Self {
+        SensorConstants {
+            dx_mm: pixel_mm,
+            dy_mm: pixel_mm,
+            ncx: width_px as f64,
+            nfx: width_px as f64,
+            width_px,
+            height_px,
+        }
+    }
+
+    /// libtsai's dpx: the effective x spacing of frame pixels.
+    pub fn dpx(&self) -> f64 {
+        self.dx_mm * self.ncx / self.nfx
+    }
+}
+
+/// The 11 fitted parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TsaiParameters {
+    pub rx: f64,
+    pub ry: f64,
+    pub rz: f64,
+    pub tx: f64,
+    pub ty: f64,
+    pub tz: f64,
+    /// Focal length, mm.
+    pub f: f64,
+    /// Radial distortion, 1/mm^2.
+    pub kappa1: f64,
+    /// Principal point, pixels.
+    pub cx: f64,
+    pub cy: f64,
+    /// Horizontal scale factor (uncertainty of dx).
+    pub sx: f64,
+}
+
+impl TsaiParameters {
+    pub const NAMES: [&'static str; 11] = [
+        "rx", "ry", "rz", "tx", "ty", "tz", "f", "kappa1", "cx", "cy", "sx",
+    ];
+
+    pub fn to_array(&self) -> [f64; 11] {
+        [
+            self.rx,
+            self.ry,
+            self.rz,
+            self.tx,
+            self.ty,
+            self.tz,
+            self.f,
+            self.kappa1,
+            self.cx,
+            self.cy,
+            self.sx,
+        ]
+    }
+
+    pub fn from_array(p: &[f64]) -> Self {
+        TsaiParameters {
+            rx: p[0],
+            ry: p[1],
+            rz: p[2],
+            tx: p[3],
+            ty: p[4],
+            tz: p[5],
+            f: p[6],
+            kappa1: p[7],
+            cx: p[8],
+            cy: p[9],
+            sx: p[10],
+        }
+    }
+
+    /// The rotation matrix R = Rz Ry Rx.
+    pub fn rotation(&self) -> Matrix3<f64> {
+        let (sa, ca) = self.rx.sin_cos();
+        let (sb, cb) = self.ry.sin_cos();
+        let (sg, cg) = self.rz.sin_cos();
+        Matrix3::new(
+            cb * cg,
+            cg * sa * sb - ca * sg,
+            sa * sg + ca * cg * sb,
+            cb * sg,
+            sa * sb * sg + ca * cg,
+            ca * sb * sg - cg * sa,
+            -sb,
+            cb * sa,
+            ca * cb,
+        )
+    }
+
+    /// Euler angles (rx, ry, rz) of a rotation matrix in this convention.
+    pub fn angles_of(r: &Matrix3<f64>) -> (f64, f64, f64) {
+        let ry = (-r[(2, 0)]).clamp(-1.0, 1.0).asin();
+        let rx = r[(2, 1)].atan2(r[(2, 2)]);
+        let rz = r[(1, 0)].atan2(r[(0, 0)]);
+        (rx, ry, rz)
+    }
+}
+
+/// A calibrated camera: constants and parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TsaiCamera {
+    pub sensor: SensorConstants,
+    pub params: TsaiParameters,
+}
+
+/// Newton iterations stop when the distorted radius changes by less than
+/// this (mm); 1e-12 mm is ~2e-10 px for 4.6 um pixels, inside 1e-9 px.
+const DISTORTION_TOLERANCE_MM: f64 = 1e-12;
+
+impl TsaiCamera {
+    /// Distorted sensor coordinates (mm) of an image point (pixels).
+    pub fn image_to_sensor(&self, u: f64, v: f64) -> (f64, f64) {
+        let p = &self.params;
+        (
+            self.sensor.dpx() * (u - p.cx) / p.sx,
+            self.sensor.dy_mm * (p.cy - v),
+        )
+    }
+
+    /// Image point (pixels) of distorted sensor coordinates (mm).
+    pub fn sensor_to_image(&self, xd: f64, yd: f64) -> (f64, f64) {
+        let p = &self.params;
+        (
+            xd * p.sx / self.sensor.dpx() + p.cx,
+            p.cy - yd / self.sensor.dy_mm,
+        )
+    }
+
+    /// Undistorts sensor coordinates (closed form).
+    pub fn undistort(&self, xd: f64, yd: f64) -> (f64, f64) {
+        let k = 1.0 + self.params.kappa1 * (xd * xd + yd * yd);
+        (xd * k, yd * k)
+    }
+
+    /// Distorts sensor coordinates: solves kappa1 rd^3 + rd = ru for rd by
+    /// Newton's method from rd = ru. `None` where no distorted point maps
+    /// there (strong barrel distortion folds the outer image).
+    pub fn distort(&self, xu: f64, yu: f64) -> Option<(f64, f64)> {
+        let ru = xu.hypot(yu);
+        let k = self.params.kappa1;
+        if ru == 0.0 || k == 0.0 {
+            return Some((xu, yu));
+        }
+        let mut rd = ru;
+        for _ in 0..100 {
+            let g = k * rd * rd * rd + rd - ru;
+            let dg = 3.0 * k * rd * rd + 1.0;
+            if dg <= 0.0 {
+                return None;
+            }
+            let step = g / dg;
+            rd -= step;
+            if step.abs() < DISTORTION_TOLERANCE_MM {
+                // The map rd -> ru only inverts where it is increasing.
+                if rd < 0.0 || 3.0 * k * rd * rd + 1.0 <= 0.0 {
+                    return None;
+                }
+                let s = rd / ru;
+                return Some((xu * s, yu * s));
+            }
+        }
+        None
+    }
+
+    /// The image point (pixels) of world point (x, y, z) (metres); `None`
+    /// behind the camera or outside the distortion's invertible range.
+    pub fn world_to_image(&self, x: f64, y: f64, z: f64) -> Option<(f64, f64)> {
+        let pc = self.params.rotation() * Vector3::new(x, y, z) + self.translation();
+        if pc.z <= 0.0 {
+            return None;
+        }
+        let (xu, yu) = (self.params.f * pc.x / pc.z, self.params.f * pc.y / pc.z);
+        let (xd, yd) = self.distort(xu, yu)?;
+        Some(self.sensor_to_image(xd, yd))
+    }
+
+    /// The world point (x, y) on the plane z = `plane_z_m` seen at image
+    /// point (u, v); `None` if the viewing ray does not meet the plane in
+    /// front of the camera.
+    pub fn image_to_world(&self, u: f64, v: f64, plane_z_m: f64) -> Option<(f64, f64)> {
+        let (xd, yd) = self.image_to_sensor(u, v);
+        let (xu, yu) = self.undistort(xd, yd);
+        self.ray_to_plane(&self.params.rotation(), xu, yu, plane_z_m)
+    }
+
+    /// Intersects the ray through undistorted sensor point (xu, yu) with
+    /// the plane z = h: p_w = R^T (s d - T), d = (xu, yu, f).
+    pub(crate) fn ray_to_plane(
+        &self,
+        r: &Matrix3<f64>,
+        xu: f64,
+        yu: f64,
+        h: f64,
+    ) -> Option<(f64, f64)> {
+        let d = Vector3::new(xu, yu, self.params.f);
+        let t = self.translation();
+        let rt = r.transpose();
+        let rd = rt * d;
+        let rt_t = rt * t;
+        if rd.z.abs() < 1e-300 {
+            return None;
+        }
+        let s = (h + rt_t.z) / rd.z;
+        if !(s > 0.0) {
+            return None;
+        }
+        Some((s * rd.x - rt_t.x, s * rd.y - rt_t.y))
+    }
+
+    fn translation(&self) -> Vector3<f64> {
+        Vector3::new(self.params.tx, self.params.ty, self.params.tz)
+    }
+}

@@ -1,0 +1,366 @@
+//! Tsai model and fit against known parameters and SwisTrack's formula.
+
+use std::path::Path;
+
+use calib::points::{parse_point_list_xml, parse_points_text, PointPair};
+use calib::synthetic::{lab_camera, point_pairs};
+use calib::tsai::files::{from_swistrack_xml, to_swistrack_xml, CalibrationFile, FORMAT};
+use calib::tsai::fit::{fit_tsai, FitError, FitOptions, Height, Objective};
+use calib::tsai::{TsaiCamera, TsaiParameters};
+
+const MARKER_Z: f64 = 0.1;
+
+fn options(height: Height) -> FitOptions {
+    let mut o = FitOptions::new(lab_camera().sensor);
+    o.plane_z_m = MARKER_Z;
+    o.height = height;
+    o.focal_mm = Some(1.8);
+    o
+}
+
+#[test]
+fn both_directions_agree_to_1e_9_px() {
+    let camera = lab_camera();
+    let mut worst: f64 = 0.0;
+    for i in 0..=32 {
+        for j in 0..=24 {
+            let (u, v) = (i as f64 * 32.0, j as f64 * 32.0);
+            let (x, y) = camera.image_to_world(u, v, MARKER_Z).unwrap();
+            let (u2, v2) = camera.world_to_image(x, y, MARKER_Z).unwrap();
+            worst = worst.max((u2 - u).hypot(v2 - v));
+            // And the distortion alone, both ways.
+            let (xd, yd) = camera.image_to_sensor(u, v);
+            let (xu, yu) = camera.undistort(xd, yd);
+            let (xd2, yd2) = camera.distort(xu, yu).unwrap();
+            let (u3, v3) = camera.sensor_to_image(xd2, yd2);
+            worst = worst.max((u3 - u).hypot(v3 - v));
+        }
+    }
+    assert!(worst < 1e-9, "{worst} px");
+}
+
+#[test]
+fn looking_straight_down_maps_like_a_pinhole_by_hand() {
+    // rx = pi, no tilt, no distortion: x = cx_world + (u - cx) dx (h/f),
+    // y = cy_world + (v - cy) dy (h/f) with the v axis pointing to -y... worked by hand:
+    // camera frame y = -world y; Yd = dy (cy - v), Yu = f yc / zc.
+    let mut camera = lab_camera();
+    camera.params = TsaiParameters {
+        rx: std::f64::consts::PI,
+        ry: 0.0,
+        rz: 0.0,
+        tx: -2.0,
+        ty: 1.0,
+        tz: 1.6,
+        f: 1.8,
+        kappa1: 0.0,
+        cx: 512.0,
+        cy: 384.0,
+        sx: 1.0,
+    };
+    // Camera at world (2, 1, 1.6); a point 100 px right and 50 px down.
+    let (x, y) = camera.image_to_world(612.0, 434.0, 0.0).unwrap();
+    let scale = 0.0046 * 1.6 / 1.8; // metres per pixel on the floor
+    assert!((x - (2.0 + 100.0 * scale)).abs() < 1e-12, "{x}");
+    assert!((y - (1.0 + 50.0 * scale)).abs() < 1e-12, "{y}");
+}
+
+fn relative_error(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-300)
+}
+
+#[test]
+fn noise_free_data_recovers_every_parameter_to_1e_6() {
+    let truth = lab_camera();
+    let points = point_pairs(&truth, 400, MARKER_Z, 0.0, 1);
+    let fit = fit_tsai(&points, &options(Height::Fixed(1.6))).unwrap();
+    let got = fit.camera.params.to_array();
+    for (i, want) in truth.params.to_array().iter().enumerate() {
+        let e = relative_error(got[i], *want);
+        assert!(
+            e < 1e-6,
+            "{}: {} vs {want} ({e:e})",
+            TsaiParameters::NAMES[i],
+            got[i]
+        );
+    }
+    assert!(
+        fit.report.max_world_error_m < 1e-6,
+        "{:?}",
+        fit.report.max_world_error_m
+    );
+    // The height may also be searched within a range.
+    let fit = fit_tsai(&points, &options(Height::Range(1.5, 1.7))).unwrap();
+    let got = fit.camera.params.to_array();
+    for (i, want) in truth.params.to_array().iter().enumerate() {
+        let e = relative_error(got[i], *want);
+        assert!(
+            e < 1e-6,
+            "range fit {}: {} vs {want} ({e:e})",
+            TsaiParameters::NAMES[i],
+            got[i]
+        );
+    }
+}
+
+#[test]
+fn with_half_a_pixel_of_noise_errors_fall_within_the_reported_sd_about_68_percent_of_the_time() {
+    let truth = lab_camera().params.to_array();
+    let (mut inside, mut total) = (0, 0);
+    for seed in 0..12 {
+        let points = point_pairs(&lab_camera(), 300, MARKER_Z, 0.5, 100 + seed);
+        let mut o = options(Height::Fixed(1.6));
+        o.folds = 0;
+        let fit = fit_tsai(&points, &o).unwrap();
+        for (i, name) in TsaiParameters::NAMES.iter().enumerate() {
+            let p = &fit.report.parameters[*name];
+            if p.fixed {
+                continue;
+            }
+            assert!(p.sd > 0.0, "{name}");
+            total += 1;
+            inside += ((p.value - truth[i]).abs() <= p.sd) as usize;
+        }
+        assert!(fit.report.rms_reprojection_px > 0.3 && fit.report.rms_reprojection_px < 1.0);
+    }
+    let fraction = inside as f64 / total as f64;
+    eprintln!("{inside}/{total} = {fraction:.3} within one sd");
+    // A normal variable is within one sd 68.3 % of the time; 120 draws
+    // (correlated within a fit) give a spread of several percent.
+    assert!((0.5..=0.85).contains(&fraction), "{fraction}");
+}
+
+#[test]
+fn same_input_and_seed_give_the_same_bits() {
+    let points = point_pairs(&lab_camera(), 200, MARKER_Z, 0.5, 7);
+    let o = options(Height::Range(1.55, 1.75));
+    let a = fit_tsai(&points, &o).unwrap();
+    let b = fit_tsai(&points, &o).unwrap();
+    assert_eq!(
+        a.camera.params.to_array().map(f64::to_bits),
+        b.camera.params.to_array().map(f64::to_bits)
+    );
+}
+
+#[test]
+fn max_objective_lowers_the_maximum_error() {
+    let points = point_pairs(&lab_camera(), 300, MARKER_Z, 0.5, 9);
+    let rms = fit_tsai(&points, &options(Height::Fixed(1.6))).unwrap();
+    let mut o = options(Height::Fixed(1.6));
+    o.objective = Objective::Max;
+    let max = fit_tsai(&points, &o).unwrap();
+    assert!(max.report.max_world_error_m <= rms.report.max_world_error_m);
+    assert!(max.report.rms_world_error_m >= rms.report.rms_world_error_m * 0.999);
+}
+
+#[test]
+fn outliers_are_rejected_and_named() {
+    let mut points = point_pairs(&lab_camera(), 300, MARKER_Z, 0.3, 11);
+    for &i in &[5usize, 77, 150] {
+        points[i].world.0 += 0.5;
+    }
+    let mut o = options(Height::Fixed(1.6));
+    o.reject_beyond_rms = Some(3.0);
+    let fit = fit_tsai(&points, &o).unwrap();
+    let rejected: Vec<usize> = fit.report.rejected.iter().map(|r| r.index).collect();
+    assert!(
+        [5, 77, 150].iter().all(|i| rejected.contains(i)),
+        "{rejected:?}"
+    );
+    assert!(rejected.len() <= 6, "{rejected:?}");
+    assert!(fit.report.max_world_error_m < 0.01);
+    // Huber loss alone also keeps them from dragging the fit.
+    let mut o = options(Height::Fixed(1.6));
+    o.huber_m = Some(0.005);
+    let fit = fit_tsai(&points, &o).unwrap();
+    let e = (fit.camera.params.f - 1.8).abs();
+    assert!(e < 0.01, "{e}");
+}
+
+#[test]
+fn degenerate_input_is_refused() {
+    let points = point_pairs(&lab_camera(), 100, MARKER_Z, 0.0, 3);
+    let o = options(Height::Fixed(1.6));
+    assert!(matches!(
+        fit_tsai(&points[..8], &o),
+        Err(FitError::TooFewPoints(8, _))
+    ));
+    let line: Vec<PointPair> = (0..50)
+        .map(|i| PointPair {
+            image: (10.0 * i as f64, 5.0 * i as f64),
+            world: (0.1 * i as f64, 0.05 * i as f64),
+        })
+        .collect();
+    assert!(matches!(fit_tsai(&line, &o), Err(FitError::Collinear)));
+    let mut bad = points.clone();
+    bad[4].image.1 = f64::NAN;
+    let err = fit_tsai(&bad, &o).unwrap_err().to_string();
+    assert!(err.contains("point 4") && err.contains("y_image"), "{err}");
+    let mut o2 = FitOptions::new(lab_camera().sensor);
+    o2.plane_z_m = MARKER_Z;
+    assert!(matches!(fit_tsai(&points, &o2), Err(FitError::NeedScale)));
+    // Points outside the image are a warning.
+    let mut outside = points.clone();
+    outside[0].image.0 = -40.0;
+    let fit = fit_tsai(&outside, &o).unwrap();
+    assert!(
+        fit.report.warnings.iter().any(|w| w.contains("outside")),
+        "{:?}",
+        fit.report.warnings
+    );
+}
+
+/// SwisTrack's TsaiImage2World.m (public repository d28b/swistrack,
+/// Examples/Calibration/TSAI-PSO), written out independently: the v axis
+/// flipped, then the closed-form intersection with z = 0.
+fn swistrack_image_to_world(
+    u: f64,
+    v: f64,
+    r: &[[f64; 3]; 3],
+    t: [f64; 3],
+    f: f64,
+    k1: f64,
+    c: [f64; 2],
+    dx: f64,
+    dy: f64,
+) -> (f64, f64) {
+    let (v, cy) = (-v, -c[1]);
+    let xd = dx * (u - c[0]);
+    let yd = dy * (v - cy);
+    let r2 = xd * xd + yd * yd;
+    let k = 1.0 + k1 * r2;
+    let den = f * (r[0][1] * r[1][0] - r[0][0] * r[1][1])
+        + k * (xd * (r[1][1] * r[2][0] - r[1][0] * r[2][1])
+            + yd * (r[0][0] * r[2][1] - r[0][1] * r[2][0]));
+    let num_x = f * (r[1][1] * t[0] - r[0][1] * t[1])
+        + k * ((r[0][1] * yd - r[1][1] * xd) * t[2] + r[2][1] * (xd * t[1] - yd * t[0]));
+    let num_y = -(f * (r[1][0] * t[0] - r[0][0] * t[1])
+        + k * ((r[0][0] * yd - r[1][0] * xd) * t[2] + r[2][0] * (xd * t[1] - yd * t[0])));
+    (num_x / den, num_y / den)
+}
+
+fn xml_value(xml: &str, tag: &str) -> f64 {
+    let start = xml.find(&format!("<{tag}>")).unwrap() + tag.len() + 2;
+    let rest = &xml[start..];
+    let rest = rest.trim_start();
+    let rest = rest.strip_prefix("<value>").unwrap_or(rest);
+    rest[..rest.find('<').unwrap()].trim().parse().unwrap()
+}
+
+#[test]
+fn swistrack_export_maps_as_plumelab_at_z_0_and_imports_back() {
+    let mut camera = lab_camera();
+    camera.params.sx = 1.004; // folded into dx on export
+    let xml = to_swistrack_xml(&camera);
+    let mut r = [[0.0; 3]; 3];
+    for (i, row) in r.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            let tag = format!("{}{}", (b'a' + i as u8) as char, (b'a' + j as u8) as char);
+            *v = xml_value(&xml, &tag);
+        }
+    }
+    let t = [
+        xml_value(&xml, "Tx"),
+        xml_value(&xml, "Ty"),
+        xml_value(&xml, "Tz"),
+    ];
+    let c = [xml_value(&xml, "Cx"), xml_value(&xml, "Cy")];
+    let (f, k, dx, dy) = (
+        xml_value(&xml, "f"),
+        xml_value(&xml, "k"),
+        xml_value(&xml, "dx"),
+        xml_value(&xml, "dy"),
+    );
+    let imported = from_swistrack_xml(&xml, Path::new("cam.xml"), 1024, 768).unwrap();
+    for (u, v) in [
+        (0.0, 0.0),
+        (512.0, 384.0),
+        (1023.0, 767.0),
+        (100.0, 700.0),
+        (900.0, 50.0),
+    ] {
+        let ours = camera.image_to_world(u, v, 0.0).unwrap();
+        let theirs = swistrack_image_to_world(u, v, &r, t, f, k, c, dx, dy);
+        assert!(
+            (ours.0 - theirs.0).abs() < 1e-9 && (ours.1 - theirs.1).abs() < 1e-9,
+            "{ours:?} {theirs:?}"
+        );
+        let back = imported.image_to_world(u, v, 0.0).unwrap();
+        assert!((ours.0 - back.0).abs() < 1e-9 && (ours.1 - back.1).abs() < 1e-9);
+    }
+    let err = from_swistrack_xml(
+        "<calibration><parameters/></calibration>",
+        Path::new("x.xml"),
+        1024,
+        768,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("x.xml") && err.contains("<R>"), "{err}");
+    let scaled = xml.replace(&format!("<aa>{:e}</aa>", r[0][0]), "<aa>2.0</aa>");
+    assert!(from_swistrack_xml(&scaled, Path::new("x.xml"), 1024, 768)
+        .unwrap_err()
+        .to_string()
+        .contains("not a rotation"));
+}
+
+#[test]
+fn calibration_toml_round_trips_and_names_bad_fields() {
+    let camera: TsaiCamera = lab_camera();
+    let file = CalibrationFile {
+        format: FORMAT.into(),
+        marker_height_m: MARKER_Z,
+        sensor: camera.sensor,
+        parameters: camera.params,
+        fit: None,
+    };
+    let text = file.to_toml();
+    assert_eq!(
+        CalibrationFile::parse(&text, Path::new("c.toml")).unwrap(),
+        file
+    );
+    let err = CalibrationFile::parse(
+        &text.replace(FORMAT, "plumelab.tsai/9"),
+        Path::new("c.toml"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("c.toml") && err.contains("plumelab.tsai/9"));
+    let err = CalibrationFile::parse(&text.replace("kappa1", "kapa1"), Path::new("c.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("kapa1"), "{err}");
+}
+
+#[test]
+fn point_files_text_and_xml() {
+    let text =
+        "# camera 3\nx_image, y_image, x_world, y_world\n10 20 0.5 0.25\n11,21,0.6,0.3 # ok\n\n";
+    let p = parse_points_text(text, Path::new("p.txt")).unwrap();
+    assert_eq!(p.len(), 2);
+    assert_eq!(p[1].image, (11.0, 21.0));
+    let err = parse_points_text("1 2 3 4\n1 2 x 4\n", Path::new("p.txt"))
+        .unwrap_err()
+        .to_string();
+    assert_eq!(err, "p.txt:2: field 3 (x_world) 'x' is not a number");
+    let err = parse_points_text("1 2 3\n", Path::new("p.txt"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("p.txt:1") && err.contains("found 3"), "{err}");
+    assert!(parse_points_text("# nothing\n", Path::new("p.txt")).is_err());
+    // SwisTrack's example point list.
+    let xml = "<?xml version=\"1.0\"?>\n<pointlist>\n\t<points>\n\t\t<point>\n\t\t\t<xworld>2</xworld>\n\t\t\t<yworld>1</yworld>\n\t\t\t<ximage>249.7672</ximage>\n\t\t\t<yimage>185.645</yimage>\n\t\t</point>\n\t</points>\n</pointlist>";
+    let p = parse_point_list_xml(xml, Path::new("l.xml")).unwrap();
+    assert_eq!(p[0].world, (2.0, 1.0));
+    assert_eq!(p[0].image, (249.7672, 185.645));
+    let err = parse_point_list_xml(
+        &xml.replace("<yimage>185.645</yimage>", ""),
+        Path::new("l.xml"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("l.xml") && err.contains("line 4") && err.contains("<yimage>"),
+        "{err}"
+    );
+}

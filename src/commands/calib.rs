@@ -1,0 +1,370 @@
+//! `plumelab calib ...`
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use analysis::figures::{BarChart, ScatterChart};
+use anyhow::{bail, Context};
+use calib::points::read_points;
+use calib::tsai::files::{to_swistrack_xml, CalibrationFile, FitRecord, FORMAT};
+use calib::tsai::fit::{fit_tsai, FitOptions, Height, Objective, ParameterEstimate};
+use calib::tsai::SensorConstants;
+use clap::{Args, Subcommand, ValueEnum};
+use serde::Serialize;
+
+use crate::output::Output;
+
+#[derive(Debug, Subcommand)]
+pub enum CalibCommand {
+    /// Fit Tsai's camera model to image/world point pairs.
+    Tsai(TsaiArgs),
+    /// Write point pairs of the synthetic lab camera (1024x768, 4.6 um pixels,
+    /// 1.8 mm lens 1.6 m up, tilted, barrel distortion) for trying `calib tsai`.
+    SyntheticPoints(SyntheticArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct SyntheticArgs {
+    #[arg(long, default_value_t = 3500)]
+    pub points: usize,
+    /// Gaussian image noise, pixels.
+    #[arg(long, default_value_t = 0.5)]
+    pub noise_px: f64,
+    #[arg(long, default_value_t = 0.0)]
+    pub marker_height_m: f64,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// The points file to write (text, x_image y_image x_world y_world).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum ObjectiveArg {
+    /// Root-mean-square world-plane error.
+    Rms,
+    /// Maximum world-plane error (what the lab's 2009 PSO minimised).
+    Max,
+}
+
+/// Fits the 11 parameters of Tsai's model (rotation, translation, focal
+/// length, radial distortion, principal point, scale) to point pairs.
+/// Overhead cameras look almost straight down, where focal length and
+/// height cannot be told apart: state the camera height (fixed or a range)
+/// or the lens's focal length, or both.
+#[derive(Debug, Args)]
+pub struct TsaiArgs {
+    /// Point pairs: text (`x_image y_image x_world y_world`, whitespace or
+    /// commas, optional header, world in metres) or SwisTrack point-list XML.
+    #[arg(long)]
+    pub points: PathBuf,
+    /// Image size in pixels, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1024x768", value_parser = parse_size)]
+    pub image_size: (u32, u32),
+    /// Sensor element size in mm (square pixels; from the datasheet).
+    #[arg(long, default_value_t = 0.0046)]
+    pub pixel_size_mm: f64,
+    /// Lens focal length in mm; the fit stays within 20 % of it.
+    #[arg(long)]
+    pub focal_mm: Option<f64>,
+    /// Camera (lens) height above the floor in metres: fixes Tz.
+    #[arg(long, conflicts_with = "camera_height_range_m")]
+    pub camera_height_m: Option<f64>,
+    /// Camera height range in metres, LO..HI: Tz is searched within it.
+    #[arg(long, value_parser = parse_range)]
+    pub camera_height_range_m: Option<(f64, f64)>,
+    /// Height of the markers (LEDs) above the floor: the calibrated plane.
+    #[arg(long, default_value_t = 0.0)]
+    pub marker_height_m: f64,
+    #[arg(long, value_enum, default_value_t = ObjectiveArg::Rms)]
+    pub objective: ObjectiveArg,
+    /// Huber loss with this scale in metres (robust to a few bad points).
+    #[arg(long)]
+    pub huber_m: Option<f64>,
+    /// Reject points whose error exceeds this many RMS errors (and refit).
+    #[arg(long)]
+    pub reject_outliers: Option<f64>,
+    /// Seed of the particle swarm and the cross-validation folds.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Folds of the cross-validation (0: none).
+    #[arg(long, default_value_t = 5)]
+    pub folds: usize,
+    /// Draw residual vectors, the error histogram and error against distance
+    /// from the image centre into this folder (SVG and PNG).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Also write the calibration as SwisTrack XML (CalibrationFileTSAI).
+    #[arg(long)]
+    pub export_swistrack: Option<PathBuf>,
+    /// The calibration file to write (TOML).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("'{s}' is not WIDTHxHEIGHT"))?;
+    let parse = |v: &str| v.trim().parse::<u32>().ok().filter(|v| *v > 0);
+    match (parse(w), parse(h)) {
+        (Some(w), Some(h)) => Ok((w, h)),
+        _ => Err(format!("'{s}' is not WIDTHxHEIGHT with positive integers")),
+    }
+}
+
+fn parse_range(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s
+        .split_once("..")
+        .ok_or_else(|| format!("'{s}' is not LO..HI"))?;
+    match (a.trim().parse::<f64>(), b.trim().parse::<f64>()) {
+        (Ok(a), Ok(b)) if a < b => Ok((a, b)),
+        _ => Err(format!("'{s}' is not LO..HI with LO < HI")),
+    }
+}
+
+#[derive(Serialize)]
+struct TsaiSummary {
+    points: usize,
+    points_used: usize,
+    mean_world_error_m: f64,
+    rms_world_error_m: f64,
+    max_world_error_m: f64,
+    rms_reprojection_px: f64,
+    cross_validation_rms_m: Option<f64>,
+    seconds: f64,
+    parameters: BTreeMap<String, ParameterEstimate>,
+    rejected: Vec<calib::tsai::fit::RejectedPoint>,
+    warnings: Vec<String>,
+    out: PathBuf,
+    files: Vec<PathBuf>,
+}
+
+pub fn run(cmd: CalibCommand, out: &Output) -> anyhow::Result<ExitCode> {
+    match cmd {
+        CalibCommand::Tsai(args) => tsai(args, out),
+        CalibCommand::SyntheticPoints(args) => synthetic_points(args, out),
+    }
+}
+
+fn synthetic_points(args: SyntheticArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    if !(args.noise_px >= 0.0 && args.noise_px.is_finite()) {
+        bail!("--noise-px must be zero or positive");
+    }
+    let camera = calib::synthetic::lab_camera();
+    let points = calib::synthetic::point_pairs(
+        &camera,
+        args.points,
+        args.marker_height_m,
+        args.noise_px,
+        args.seed,
+    );
+    let mut text = String::from(
+        "# synthetic lab camera (calib::synthetic::lab_camera)\nx_image y_image x_world y_world\n",
+    );
+    for p in &points {
+        text += &format!("{} {} {} {}\n", p.image.0, p.image.1, p.world.0, p.world.1);
+    }
+    std::fs::write(&args.out, text)
+        .with_context(|| format!("cannot write {}", args.out.display()))?;
+    out.result(
+        &serde_json::json!({"points": points.len(), "out": args.out, "parameters": camera.params}),
+        || {
+            println!("{} point pairs -> {}", points.len(), args.out.display());
+        },
+    )?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn tsai(args: TsaiArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    let points = read_points(&args.points)?;
+    let (width, height) = args.image_size;
+    if !(args.pixel_size_mm > 0.0) {
+        bail!("--pixel-size-mm must be positive");
+    }
+    let mut options = FitOptions::new(SensorConstants::square(args.pixel_size_mm, width, height));
+    options.plane_z_m = args.marker_height_m;
+    options.focal_mm = args.focal_mm;
+    options.height = match (args.camera_height_m, args.camera_height_range_m) {
+        (Some(h), _) => Height::Fixed(h),
+        (None, Some((lo, hi))) => Height::Range(lo, hi),
+        (None, None) => Height::Unknown,
+    };
+    options.objective = match args.objective {
+        ObjectiveArg::Rms => Objective::Rms,
+        ObjectiveArg::Max => Objective::Max,
+    };
+    options.huber_m = args.huber_m;
+    options.reject_beyond_rms = args.reject_outliers;
+    options.seed = args.seed;
+    options.folds = args.folds;
+    let bar = out.progress(None, "fitting");
+    let fit = fit_tsai(&points, &options)
+        .with_context(|| format!("{}: cannot calibrate", args.points.display()))?;
+    bar.finish_and_clear();
+    let r = &fit.report;
+    let file = CalibrationFile {
+        format: FORMAT.into(),
+        marker_height_m: args.marker_height_m,
+        sensor: fit.camera.sensor,
+        parameters: fit.camera.params,
+        fit: Some(FitRecord {
+            points: r.points,
+            points_used: r.points_used,
+            rms_world_error_m: r.rms_world_error_m,
+            max_world_error_m: r.max_world_error_m,
+            rms_reprojection_px: r.rms_reprojection_px,
+            seed: args.seed,
+            created_by: concat!("plumelab ", env!("CARGO_PKG_VERSION")).into(),
+        }),
+    };
+    file.write(&args.out)?;
+    let mut files = vec![args.out.clone()];
+    if let Some(xml) = &args.export_swistrack {
+        std::fs::write(xml, to_swistrack_xml(&fit.camera))
+            .with_context(|| format!("cannot write {}", xml.display()))?;
+        files.push(xml.clone());
+    }
+    if let Some(dir) = &args.plot {
+        files.extend(plots(dir, &points, &fit, args.marker_height_m)?);
+    }
+    let summary = TsaiSummary {
+        points: r.points,
+        points_used: r.points_used,
+        mean_world_error_m: r.mean_world_error_m,
+        rms_world_error_m: r.rms_world_error_m,
+        max_world_error_m: r.max_world_error_m,
+        rms_reprojection_px: r.rms_reprojection_px,
+        cross_validation_rms_m: r.cross_validation_rms_m,
+        seconds: r.seconds,
+        parameters: r.parameters.clone(),
+        rejected: r.rejected.clone(),
+        warnings: r.warnings.clone(),
+        out: args.out.clone(),
+        files,
+    };
+    for w in &summary.warnings {
+        eprintln!("warning: {w}");
+    }
+    out.result(&summary, || {
+        println!(
+            "{} points ({} used), fitted in {:.2} s -> {}",
+            summary.points,
+            summary.points_used,
+            summary.seconds,
+            summary.out.display()
+        );
+        println!(
+            "world error: mean {:.4} m, rms {:.4} m, max {:.4} m; reprojection rms {:.3} px",
+            summary.mean_world_error_m,
+            summary.rms_world_error_m,
+            summary.max_world_error_m,
+            summary.rms_reprojection_px
+        );
+        if let Some(cv) = summary.cross_validation_rms_m {
+            println!("cross-validation rms world error: {cv:.4} m");
+        }
+        for (name, p) in &summary.parameters {
+            if p.fixed {
+                println!("  {name:<7} {:>14.8} (fixed)", p.value);
+            } else {
+                println!("  {name:<7} {:>14.8} +- {:.2e}", p.value, p.sd);
+            }
+        }
+        if !summary.rejected.is_empty() {
+            let list: Vec<String> = summary
+                .rejected
+                .iter()
+                .map(|r| format!("{} ({:.3} m)", r.index, r.error_m))
+                .collect();
+            println!("rejected points (0-based): {}", list.join(", "));
+        }
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Residual vectors over the image, error histogram, error against the
+/// distance from the image centre.
+fn plots(
+    dir: &std::path::Path,
+    points: &[calib::points::PointPair],
+    fit: &calib::tsai::fit::TsaiFit,
+    plane_z: f64,
+) -> anyhow::Result<Vec<PathBuf>> {
+    let camera = &fit.camera;
+    let (w, h) = (
+        camera.sensor.width_px as f64,
+        camera.sensor.height_px as f64,
+    );
+    let errors = &fit.report.errors_m;
+    let max_error = errors.iter().map(|e| e.1).fold(0.0, f64::max).max(1e-12);
+    // The longest residual is drawn 60 px long.
+    let scale = 60.0 / max_error;
+    let mut segments = Vec::new();
+    let mut centre_distance = Vec::new();
+    for &(i, e) in errors {
+        let p = points[i];
+        if let Some((x, y)) = camera.image_to_world(p.image.0, p.image.1, plane_z) {
+            let (dx, dy) = (x - p.world.0, y - p.world.1);
+            // World y grows up the image (v down), as the model's axes do.
+            segments.push((p.image, (p.image.0 + scale * dx, p.image.1 - scale * dy)));
+        }
+        centre_distance.push(((p.image.0 - w / 2.0).hypot(p.image.1 - h / 2.0), e * 100.0));
+    }
+    let mut files = ScatterChart {
+        title: format!(
+            "world residuals x{:.0} (longest = {:.1} cm)",
+            scale,
+            max_error * 100.0
+        ),
+        x_label: "u [px]".into(),
+        y_label: "v [px]".into(),
+        points: errors.iter().map(|&(i, _)| points[i].image).collect(),
+        segments,
+        x_range: Some((0.0, w)),
+        y_range: Some((h, 0.0)),
+    }
+    .write(&dir.join("residuals"))?;
+    files.extend(
+        ScatterChart {
+            title: "world error against distance from the image centre".into(),
+            x_label: "distance from the image centre [px]".into(),
+            y_label: "world error [cm]".into(),
+            points: centre_distance,
+            segments: vec![],
+            x_range: None,
+            y_range: None,
+        }
+        .write(&dir.join("error-vs-radius"))?,
+    );
+    let bins = 20;
+    let width_cm = max_error * 100.0 / bins as f64;
+    let mut counts = vec![0usize; bins];
+    for &(_, e) in errors {
+        counts[((e * 100.0 / width_cm) as usize).min(bins - 1)] += 1;
+    }
+    files.extend(
+        BarChart {
+            title: "world error histogram".into(),
+            y_label: "points".into(),
+            bars: counts
+                .iter()
+                .enumerate()
+                .map(|(k, &c)| {
+                    (
+                        format!(
+                            "{:.2}-{:.2} cm",
+                            k as f64 * width_cm,
+                            (k + 1) as f64 * width_cm
+                        ),
+                        c as f64,
+                    )
+                })
+                .collect(),
+            y_range: None,
+        }
+        .write(&dir.join("error-histogram"))?,
+    );
+    Ok(files)
+}
