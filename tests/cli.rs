@@ -622,6 +622,32 @@ fn calib_tsai_fits_a_points_file_and_exports_swistrack_xml() {
                 && plots.join(format!("{stem}.png")).is_file()
         );
     }
+    // The exported XML imports back to the same mapping.
+    let imported = dir.path().join("imported.toml");
+    ok_json(&[
+        "calib",
+        "import-swistrack",
+        s(&xml),
+        "--image-size",
+        "1024x768",
+        "--out",
+        s(&imported),
+        "--json",
+    ]);
+    let a = saved.camera();
+    let b = calib::tsai::files::CalibrationFile::read(&imported)
+        .unwrap()
+        .camera();
+    for (u, v) in [(0.0, 0.0), (512.0, 384.0), (1000.0, 700.0)] {
+        let (pa, pb) = (
+            a.image_to_world(u, v, 0.0).unwrap(),
+            b.image_to_world(u, v, 0.0).unwrap(),
+        );
+        assert!(
+            (pa.0 - pb.0).abs() < 1e-9 && (pa.1 - pb.1).abs() < 1e-9,
+            "{pa:?} {pb:?}"
+        );
+    }
     // Without a scale the command explains what to state.
     let bad = plumelab(&["calib", "tsai", "--points", s(&file), "--out", s(&out)]);
     assert_eq!(bad.status.code(), Some(2));

@@ -19,9 +19,26 @@ use crate::output::Output;
 pub enum CalibCommand {
     /// Fit Tsai's camera model to image/world point pairs.
     Tsai(TsaiArgs),
+    /// Convert a SwisTrack calibration XML (CalibrationFileTSAI) into a calibration file.
+    ImportSwistrack(ImportArgs),
     /// Write point pairs of the synthetic lab camera (1024x768, 4.6 um pixels,
     /// 1.8 mm lens 1.6 m up, tilted, barrel distortion) for trying `calib tsai`.
     SyntheticPoints(SyntheticArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct ImportArgs {
+    /// SwisTrack's calibration XML (<calibration><parameters> R, T, C, dx, dy, sx, k, f).
+    pub xml: PathBuf,
+    /// Image size in pixels, WIDTHxHEIGHT (not stored in SwisTrack's file).
+    #[arg(long, default_value = "1024x768", value_parser = parse_size)]
+    pub image_size: (u32, u32),
+    /// Height of the markers above the floor the calibration is for.
+    #[arg(long, default_value_t = 0.0)]
+    pub marker_height_m: f64,
+    /// The calibration file to write (TOML).
+    #[arg(long)]
+    pub out: PathBuf,
 }
 
 #[derive(Debug, Args)]
@@ -145,7 +162,30 @@ pub fn run(cmd: CalibCommand, out: &Output) -> anyhow::Result<ExitCode> {
     match cmd {
         CalibCommand::Tsai(args) => tsai(args, out),
         CalibCommand::SyntheticPoints(args) => synthetic_points(args, out),
+        CalibCommand::ImportSwistrack(args) => import_swistrack(args, out),
     }
+}
+
+fn import_swistrack(args: ImportArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    let text = std::fs::read_to_string(&args.xml)
+        .with_context(|| format!("cannot read {}", args.xml.display()))?;
+    let (w, h) = args.image_size;
+    let camera = calib::tsai::files::from_swistrack_xml(&text, &args.xml, w, h)?;
+    let file = CalibrationFile {
+        format: FORMAT.into(),
+        marker_height_m: args.marker_height_m,
+        sensor: camera.sensor,
+        parameters: camera.params,
+        fit: None,
+    };
+    file.write(&args.out)?;
+    out.result(
+        &serde_json::json!({"out": args.out, "parameters": camera.params}),
+        || {
+            println!("{} -> {}", args.xml.display(), args.out.display());
+        },
+    )?;
+    Ok(ExitCode::SUCCESS)
 }
 
 fn synthetic_points(args: SyntheticArgs, out: &Output) -> anyhow::Result<ExitCode> {
