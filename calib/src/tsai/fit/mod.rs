@@ -324,7 +324,7 @@ pub fn fit_tsai(points: &[PointPair], options: &FitOptions) -> Result<TsaiFit, F
             break;
         };
         let errors = problem.errors(&best);
-        let rms = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
+        let rms = problem::rms(&errors);
         let keep: Vec<bool> = errors.iter().map(|e| *e <= k * rms).collect();
         if keep.iter().all(|k| *k) {
             break;
@@ -358,7 +358,7 @@ pub fn fit_tsai(points: &[PointPair], options: &FitOptions) -> Result<TsaiFit, F
     let camera = problem.camera(&best);
     let errors = problem.errors(&best);
     let n = errors.len() as f64;
-    let rms = (errors.iter().map(|e| e * e).sum::<f64>() / n).sqrt();
+    let rms = problem::rms(&errors);
     let sds = standard_deviations(&problem, &best);
     let mut parameters = std::collections::BTreeMap::new();
     let full = parameterization.full(&best);
@@ -410,9 +410,7 @@ pub fn fit_tsai(points: &[PointPair], options: &FitOptions) -> Result<TsaiFit, F
         mean_world_error_m: errors.iter().sum::<f64>() / n,
         rms_world_error_m: rms,
         max_world_error_m: errors.iter().cloned().fold(0.0, f64::max),
-        rms_reprojection_px: (reprojection.iter().map(|e| e * e).sum::<f64>()
-            / reprojection.len().max(1) as f64)
-            .sqrt(),
+        rms_reprojection_px: problem::rms(&reprojection),
         cross_validation_rms_m,
         folds: options.folds,
         parameters,
@@ -577,7 +575,7 @@ fn cross_validate(
             ..problem
         };
         let e = held_out.errors(&x);
-        total += (e.iter().map(|v| v * v).sum::<f64>() / e.len().max(1) as f64).sqrt();
+        total += problem::rms(&e);
     }
     total / k as f64
 }

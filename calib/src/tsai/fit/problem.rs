@@ -40,6 +40,11 @@ pub struct WorldPlaneProblem<'a> {
     pub weights: Option<Vec<f64>>,
 }
 
+/// Root mean square of `values` (0 for none).
+pub fn rms(values: &[f64]) -> f64 {
+    (values.iter().map(|v| v * v).sum::<f64>() / values.len().max(1) as f64).sqrt()
+}
+
 /// A world error that stands for "this point does not map at all", large
 /// enough that no optimiser prefers it, finite so the solvers keep going.
 pub const UNMAPPED_ERROR_M: f64 = 100.0;

@@ -19,9 +19,7 @@ impl ObjectiveCost<'_, '_> {
     pub fn value(&self, free: &[f64]) -> f64 {
         let errors = self.problem.errors(free);
         match self.objective {
-            Objective::Rms => {
-                (errors.iter().map(|e| e * e).sum::<f64>() / errors.len().max(1) as f64).sqrt()
-            }
+            Objective::Rms => super::problem::rms(&errors),
             Objective::Max => errors.iter().cloned().fold(0.0, f64::max),
         }
     }
