@@ -26,6 +26,7 @@ check-tools:
 
 # Benchmarks (release build; figures are printed, never asserted).
 bench: system-deps check-tools
+	@scripts/ensure-python-packages.sh analysis/benches/requirements.txt "pandas numpy scipy pyarrow"
 	$(CARGO) bench --workspace
 
 # Short fuzzing session of every target, the run reader seeded with demo runs

@@ -3,12 +3,15 @@
 # (the third-party readers the end-to-end tests check our files with).
 # As root (or inside a virtualenv) it runs pip; otherwise it prints the command.
 set -euo pipefail
+# Usage: ensure-python-packages.sh REQUIREMENTS [MODULES] (MODULES: the
+# import names to check, space separated; default the interop readers).
 req="$1"
-if python3 -c "import pandas, pyarrow, duckdb, mcap" 2>/dev/null; then
+modules="${2:-pandas pyarrow duckdb mcap}"
+if python3 -c "import ${modules// /, }" 2>/dev/null; then
   exit 0
 fi
 if [ "$(id -u)" -ne 0 ] && [ -z "${VIRTUAL_ENV:-}" ]; then
-  echo "the end-to-end tests need the Python packages in $req" >&2
+  echo "the Python packages in $req are missing" >&2
   echo "Run:  python3 -m pip install --user -r $req" >&2
   exit 1
 fi

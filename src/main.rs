@@ -43,6 +43,8 @@ enum Command {
     /// Inspect, validate, export, import and recover run logs.
     #[command(subcommand)]
     Datasets(commands::datasets::DatasetsCommand),
+    /// Turn recorded runs into metrics, intervals, figures and an HTML report.
+    Analyze(commands::analyze::AnalyzeArgs),
     /// Calibrate the overhead cameras (Tsai's model) from image/world point pairs.
     #[command(subcommand)]
     Calib(commands::calib::CalibCommand),
@@ -64,6 +66,7 @@ fn main() -> ExitCode {
         Command::Devices(cmd) => commands::devices::run(cmd, &out),
         Command::Sim(cmd) => commands::sim::run(cmd, &out),
         Command::Calib(cmd) => commands::calib::run(cmd, &out),
+        Command::Analyze(args) => commands::analyze::run(args, &out),
     };
     match result {
         Ok(code) => code,

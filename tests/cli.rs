@@ -48,7 +48,7 @@ fn s(p: &Path) -> &str {
 fn help_lists_every_subcommand() {
     let out = plumelab(&["help"]);
     let text = String::from_utf8_lossy(&out.stdout);
-    for cmd in ["demo", "datasets", "devices", "sim", "calib"] {
+    for cmd in ["demo", "datasets", "devices", "sim", "calib", "analyze"] {
         assert!(text.contains(cmd), "{text}");
     }
     let out = plumelab(&["datasets", "--help"]);
@@ -672,4 +672,122 @@ fn calib_tsai_fits_a_points_file_and_exports_swistrack_xml() {
         err.contains("points.csv:2") && err.contains("x_world"),
         "{err}"
     );
+}
+
+#[test]
+fn analyze_simulated_runs_to_tables_figures_and_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = dir.path().join("sweep.toml");
+    std::fs::write(
+        &sweep,
+        r#"
+name = "analyze"
+seed = 5
+runs_per_configuration = 6
+[defaults]
+algorithm = { kind = "surge-cast", d_cast_m = 0.4, d_lost_m = 0.614 }
+[[configuration]]
+label = "single"
+[[configuration]]
+label = "pair"
+team = { size = 2 }
+[[configuration]]
+label = "casting"
+algorithm = { kind = "casting", beta_deg = 30.0, d_lost_m = 0.614 }
+"#,
+    )
+    .unwrap();
+    let runs = dir.path().join("runs");
+    ok_json(&[
+        "sim",
+        "runs",
+        "--config",
+        s(&sweep),
+        "--out",
+        s(&runs),
+        "--json",
+    ]);
+    let out = dir.path().join("analysis");
+    let result = ok_json(&[
+        "analyze",
+        s(&runs),
+        "--out",
+        s(&out),
+        "--resamples",
+        "999",
+        "--team-samples",
+        "5000",
+        "--seed",
+        "2",
+        "--json",
+    ]);
+    let configurations = result["configurations"].as_array().unwrap();
+    assert_eq!(configurations.len(), 3);
+    for c in configurations {
+        for key in [
+            "configuration",
+            "runs",
+            "successes",
+            "success_rate",
+            "success_rate_ci",
+            "distance_overhead_mean",
+            "distance_overhead_ci",
+            "travelled_distance_mean_m",
+            "time_to_target_mean_s",
+            "ratio_in_plume_mean",
+            "upwind_speed_mean_m_s",
+            "mean_speed_m_s",
+        ] {
+            assert!(c.get(key).is_some(), "{key} missing in {c}");
+        }
+        assert_eq!(c["runs"], 6);
+    }
+    let casting = configurations
+        .iter()
+        .find(|c| c["configuration"] == "casting")
+        .unwrap();
+    let methods: Vec<&str> = casting["distance_overhead_ci"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|i| i["method"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        methods,
+        ["t", "exponential", "bootstrap-percentile", "bootstrap-bca"],
+        "{casting}"
+    );
+    // The team of two is set against the single robot's expectation.
+    let checks = result["team_checks"].as_array().unwrap();
+    assert_eq!(checks.len(), 1, "{result}");
+    assert_eq!(checks[0]["single"], "single");
+    assert_eq!(checks[0]["team"], "pair");
+    for f in [
+        "report.html",
+        "runs.csv",
+        "configurations.csv",
+        "comparisons.csv",
+        "teams.csv",
+        "analysis.json",
+        "figures/distance-overhead.svg",
+        "figures/success-rate.png",
+        "figures/distance-overhead-boxes.svg",
+        "figures/trajectories.png",
+        "figures/teams.svg",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let runs_csv = std::fs::read_to_string(out.join("runs.csv")).unwrap();
+    assert_eq!(runs_csv.lines().count(), 1 + 18);
+    // Bad options are refused.
+    let bad = plumelab(&[
+        "analyze",
+        s(&runs),
+        "--out",
+        s(&out),
+        "--smoothing",
+        "median",
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("moving-average:K"));
 }

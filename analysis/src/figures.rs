@@ -49,6 +49,8 @@ pub struct BarChart {
     pub title: String,
     pub y_label: String,
     pub bars: Vec<(String, f64)>,
+    /// Interval whiskers, one (lower, upper) per bar (NaN: none); empty: no whiskers.
+    pub whiskers: Vec<(f64, f64)>,
     /// The y axis range; `None` fits the bars.
     pub y_range: Option<(f64, f64)>,
 }
@@ -316,7 +318,13 @@ impl Figure for BarChart {
         let (y0, y1) = match self.y_range {
             Some(r) => r,
             None => {
-                let (lo, hi) = finite_range(self.bars.iter().map(|b| b.1)).unwrap_or((0.0, 1.0));
+                let (lo, hi) = finite_range(
+                    self.bars
+                        .iter()
+                        .map(|b| b.1)
+                        .chain(self.whiskers.iter().flat_map(|w| [w.0, w.1])),
+                )
+                .unwrap_or((0.0, 1.0));
                 (lo.min(0.0), hi * 1.1)
             }
         };
@@ -362,6 +370,240 @@ impl Figure for BarChart {
                 bar.set_margin(0, 0, 6, 6);
                 bar
             }))
+            .map_err(|e| e.to_string())?;
+        for (i, (lo, hi)) in self.whiskers.iter().enumerate() {
+            if !(lo.is_finite() && hi.is_finite()) {
+                continue;
+            }
+            let mid = SegmentValue::CenterOf(i);
+            let style = BLACK.stroke_width(2);
+            chart
+                .draw_series([PathElement::new(
+                    vec![(mid.clone(), *lo), (mid.clone(), *hi)],
+                    style,
+                )])
+                .map_err(|e| e.to_string())?;
+            for y in [*lo, *hi] {
+                chart
+                    .draw_series([Circle::new((mid.clone(), y), 3, BLACK.filled())])
+                    .map_err(|e| e.to_string())?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Box plots with Tukey whiskers computed here: the box is the quartiles
+/// (type 7), the whiskers reach the most extreme data within 1.5 IQR of
+/// the box, and points beyond are drawn as outliers. (plotters' own box
+/// plot puts the whiskers at the fences, beyond the data.)
+#[derive(Debug, Clone)]
+pub struct BoxPlot {
+    pub title: String,
+    pub y_label: String,
+    pub groups: Vec<(String, Vec<f64>)>,
+}
+
+/// The five numbers and outliers of one box.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TukeyBox {
+    pub q1: f64,
+    pub median: f64,
+    pub q3: f64,
+    pub whisker_low: f64,
+    pub whisker_high: f64,
+    pub outliers: Vec<f64>,
+}
+
+impl TukeyBox {
+    pub fn of(values: &[f64]) -> Option<TukeyBox> {
+        let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+        if v.is_empty() {
+            return None;
+        }
+        v.sort_by(f64::total_cmp);
+        let q = |p: f64| crate::stats::quantile_sorted(&v, p);
+        let (q1, median, q3) = (q(0.25), q(0.5), q(0.75));
+        let iqr = q3 - q1;
+        let (lo_fence, hi_fence) = (q1 - 1.5 * iqr, q3 + 1.5 * iqr);
+        let inside: Vec<f64> = v
+            .iter()
+            .copied()
+            .filter(|x| *x >= lo_fence && *x <= hi_fence)
+            .collect();
+        Some(TukeyBox {
+            q1,
+            median,
+            q3,
+            whisker_low: inside.first().copied().unwrap_or(q1),
+            whisker_high: inside.last().copied().unwrap_or(q3),
+            outliers: v
+                .iter()
+                .copied()
+                .filter(|x| *x < lo_fence || *x > hi_fence)
+                .collect(),
+        })
+    }
+}
+
+impl BoxPlot {
+    pub fn write(&self, stem: &Path) -> Result<Vec<PathBuf>, FigureError> {
+        write_both(self, stem)
+    }
+}
+
+impl Figure for BoxPlot {
+    fn check(&self, stem: &Path) -> Result<(), FigureError> {
+        if self.groups.iter().all(|g| TukeyBox::of(&g.1).is_none()) {
+            return Err(FigureError::Empty {
+                path: stem.to_path_buf(),
+                reason: "no finite values".into(),
+            });
+        }
+        Ok(())
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let n = self.groups.len();
+        let (lo, hi) = finite_range(self.groups.iter().flat_map(|g| g.1.iter().copied()))
+            .ok_or("no finite values")?;
+        let pad = (hi - lo) * 0.05;
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, ("sans-serif", 24))
+            .margin(12)
+            .x_label_area_size(90)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0f64..n as f64, (lo - pad)..(hi + pad))
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(0)
+            .y_desc(&self.y_label)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for (i, (name, values)) in self.groups.iter().enumerate() {
+            let Some(b) = TukeyBox::of(values) else {
+                continue;
+            };
+            let c = i as f64 + 0.5;
+            let style = PALETTE[0].stroke_width(2);
+            let draw = |e: PathElement<(f64, f64)>| e;
+            chart
+                .draw_series([Rectangle::new([(c - 0.3, b.q1), (c + 0.3, b.q3)], style)])
+                .map_err(|e| e.to_string())?;
+            chart
+                .draw_series([
+                    draw(PathElement::new(
+                        vec![(c - 0.3, b.median), (c + 0.3, b.median)],
+                        PALETTE[1].stroke_width(3),
+                    )),
+                    draw(PathElement::new(
+                        vec![(c, b.q3), (c, b.whisker_high)],
+                        style,
+                    )),
+                    draw(PathElement::new(vec![(c, b.q1), (c, b.whisker_low)], style)),
+                    draw(PathElement::new(
+                        vec![(c - 0.15, b.whisker_high), (c + 0.15, b.whisker_high)],
+                        style,
+                    )),
+                    draw(PathElement::new(
+                        vec![(c - 0.15, b.whisker_low), (c + 0.15, b.whisker_low)],
+                        style,
+                    )),
+                ])
+                .map_err(|e| e.to_string())?;
+            chart
+                .draw_series(
+                    b.outliers
+                        .iter()
+                        .map(|y| Cross::new((c, *y), 4, PALETTE[1].stroke_width(2))),
+                )
+                .map_err(|e| e.to_string())?;
+            chart
+                .draw_series([Text::new(
+                    name.clone(),
+                    (c - 0.3, lo - pad * 0.5),
+                    ("sans-serif", 13),
+                )])
+                .map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    }
+}
+
+/// Robot paths over the arena, each point shaded by a value in [0, 1]
+/// (odor concentration), with the source disc.
+#[derive(Debug, Clone)]
+pub struct TrajectoryChart {
+    pub title: String,
+    pub arena: (f64, f64),
+    pub source: (f64, f64, f64),
+    pub paths: Vec<Vec<(f64, f64, f64)>>,
+}
+
+impl TrajectoryChart {
+    pub fn write(&self, stem: &Path) -> Result<Vec<PathBuf>, FigureError> {
+        write_both(self, stem)
+    }
+}
+
+impl Figure for TrajectoryChart {
+    fn check(&self, stem: &Path) -> Result<(), FigureError> {
+        if self.paths.iter().all(|p| p.is_empty()) || !(self.arena.0 > 0.0 && self.arena.1 > 0.0) {
+            return Err(FigureError::Empty {
+                path: stem.to_path_buf(),
+                reason: "no paths".into(),
+            });
+        }
+        Ok(())
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, ("sans-serif", 22))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(0f64..self.arena.0, 0f64..self.arena.1)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc("x [m] (wind towards +x)")
+            .y_desc("y [m]")
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for path in &self.paths {
+            chart
+                .draw_series(path.iter().map(|&(x, y, s)| {
+                    let s = if s.is_finite() {
+                        s.clamp(0.0, 1.0)
+                    } else {
+                        0.0
+                    };
+                    // Grey (no odor) to red (most).
+                    let color = RGBColor(
+                        (120.0 + 135.0 * s) as u8,
+                        (120.0 * (1.0 - s)) as u8,
+                        (120.0 * (1.0 - s)) as u8,
+                    );
+                    Circle::new((x, y), 1, color.filled())
+                }))
+                .map_err(|e| e.to_string())?;
+        }
+        let (sx, sy, r) = self.source;
+        chart
+            .draw_series([PathElement::new(
+                (0..=40)
+                    .map(|k| {
+                        let a = k as f64 / 40.0 * std::f64::consts::TAU;
+                        (sx + r * a.cos(), sy + r * a.sin())
+                    })
+                    .collect::<Vec<_>>(),
+                BLACK.stroke_width(2),
+            )])
             .map_err(|e| e.to_string())?;
         Ok(())
     }

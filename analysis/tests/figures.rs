@@ -7,6 +7,7 @@ fn charts_are_written_as_svg_and_png() {
         title: "success rate".into(),
         y_label: "rate".into(),
         bars: vec![("casting-beta-05".into(), 0.42), ("B".into(), 0.9)],
+        whiskers: vec![],
         y_range: Some((0.0, 1.0)),
     };
     let files = bars.write(&dir.path().join("sub/rate")).unwrap();
@@ -56,6 +57,7 @@ fn nothing_to_draw_is_an_error_naming_the_file() {
         title: "x".into(),
         y_label: "y".into(),
         bars: vec![],
+        whiskers: vec![],
         y_range: None,
     };
     assert!(bars.write(&dir.path().join("none")).is_err());

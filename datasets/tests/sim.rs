@@ -429,3 +429,34 @@ fn every_shipped_sweep_parses() {
     assert_eq!(labels, ["A", "B", "C", "D", "E", "F", "G"]);
     assert!(t.plan().len() == 140);
 }
+
+#[test]
+fn a_configuration_of_another_algorithm_replaces_the_default_one() {
+    let sweep = Sweep::parse(
+        r#"
+        name = "merge"
+        seed = 1
+        [defaults]
+        algorithm = { kind = "surge-cast", d_cast_m = 0.4, d_lost_m = 0.614 }
+        wind_sensor = { sigma_a_m_s = 0.05 }
+        [[configuration]]
+        label = "cast"
+        [[configuration]]
+        label = "casting"
+        algorithm = { kind = "casting", beta_deg = 30.0, d_lost_m = 0.5 }
+        [[configuration]]
+        label = "shorter"
+        algorithm = { d_cast_m = 0.2 }
+        "#,
+    )
+    .unwrap();
+    let c = &sweep.configurations;
+    assert!(
+        matches!(c[1].algorithm, AlgorithmConfig::Casting { beta_deg, d_lost_m } if beta_deg == 30.0 && d_lost_m == 0.5)
+    );
+    // Same kind: merged key by key.
+    assert!(
+        matches!(c[2].algorithm, AlgorithmConfig::SurgeCast { d_cast_m, d_lost_m } if d_cast_m == 0.2 && d_lost_m == 0.614)
+    );
+    assert!(c.iter().all(|c| c.wind_sensor.sigma_a_m_s == 0.05));
+}

@@ -402,6 +402,7 @@ fn plots(
                     )
                 })
                 .collect(),
+            whiskers: vec![],
             y_range: None,
         }
         .write(&dir.join("error-histogram"))?,

@@ -1,3 +1,4 @@
+pub mod analyze;
 pub mod calib;
 pub mod datasets;
 pub mod demo;

@@ -245,9 +245,20 @@ fn to_config(table: toml::Table) -> Result<SimConfig, String> {
 }
 
 /// Deep merge: tables merge key by key, anything else in `over` replaces.
+/// A tagged table (`kind` of an algorithm, `model` of a plume) whose tag
+/// differs replaces the default whole: a casting configuration must not
+/// inherit a default surge-cast's `d_cast_m`.
 fn merge(base: &mut toml::Table, over: toml::Table) {
+    let retagged = |b: &toml::Table, o: &toml::Table| {
+        ["kind", "model"]
+            .iter()
+            .any(|tag| o.get(*tag).is_some_and(|t| b.get(*tag) != Some(t)))
+    };
     for (k, v) in over {
         match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) if retagged(b, &o) => {
+                *b = o;
+            }
             (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
             (_, v) => {
                 base.insert(k, v);

@@ -153,6 +153,65 @@ impl<'a> Frame<'a> {
 /// Reads an export folder written with [`crate::tables::TableFormat::Parquet`]
 /// back into runs (in the order of their partitions, then rows).
 pub fn read_parquet_tables(root: &Path) -> Result<Vec<Run>, TablesError> {
+    let (mut runs, by_id) = read_runs_table(root)?;
+    read_streams(root, &mut runs, &by_id)?;
+    Ok(runs)
+}
+
+/// Only the `runs` table: every run's metadata, no samples.
+pub fn read_run_metadata(root: &Path) -> Result<Vec<RunMetadata>, TablesError> {
+    Ok(read_runs_table(root)?
+        .0
+        .into_iter()
+        .map(|r| r.metadata)
+        .collect())
+}
+
+/// The Parquet files of one stream's table, in export order.
+pub fn stream_partition_files(root: &Path, stream: Stream) -> Result<Vec<PathBuf>, TablesError> {
+    Ok(partition_files(root, stream.name())?
+        .into_iter()
+        .map(|p| p.path)
+        .collect())
+}
+
+/// One partition file with only `columns` read (for analyses of large
+/// exports that need a few columns); a missing column is an error naming it.
+pub fn read_partition_columns(path: &Path, columns: &[&str]) -> Result<DataFrame, TablesError> {
+    let file = File::open(path).map_err(|source| TablesError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let df = ParquetReader::new(file)
+        .with_columns(Some(columns.iter().map(|c| c.to_string()).collect()))
+        .finish()
+        .map_err(|e| polars_err(path, e))?;
+    for c in columns {
+        if df.column(c).is_err() {
+            return Err(TablesError::MissingColumn {
+                path: path.to_path_buf(),
+                column: c.to_string(),
+            });
+        }
+    }
+    Ok(df)
+}
+
+/// One stream's table, every partition, with only `columns` read.
+pub fn read_stream_columns(
+    root: &Path,
+    stream: Stream,
+    columns: &[&str],
+) -> Result<Vec<DataFrame>, TablesError> {
+    stream_partition_files(root, stream)?
+        .iter()
+        .map(|p| read_partition_columns(p, columns))
+        .collect()
+}
+
+type RunsById = HashMap<String, usize>;
+
+fn read_runs_table(root: &Path) -> Result<(Vec<Run>, RunsById), TablesError> {
     let runs_parts = partition_files(root, RUNS_TABLE)?;
     if runs_parts.is_empty() {
         return Err(TablesError::NotAnExport {
@@ -259,7 +318,10 @@ pub fn read_parquet_tables(root: &Path) -> Result<Vec<Run>, TablesError> {
             runs.push(Run::new(metadata));
         }
     }
+    Ok((runs, by_id))
+}
 
+fn read_streams(root: &Path, runs: &mut [Run], by_id: &RunsById) -> Result<(), TablesError> {
     let run_index = |f: &Frame, ids: &[&str], row: usize| -> Result<usize, TablesError> {
         by_id
             .get(ids[row])
@@ -412,5 +474,5 @@ pub fn read_parquet_tables(root: &Path) -> Result<Vec<Run>, TablesError> {
             });
         }
     }
-    Ok(runs)
+    Ok(())
 }

@@ -29,7 +29,10 @@ mod import;
 use std::path::PathBuf;
 
 pub use export::{export_runs, ExportSummary, TableExporter};
-pub use import::{looks_like_tables, read_parquet_tables};
+pub use import::{
+    looks_like_tables, read_parquet_tables, read_partition_columns, read_run_metadata,
+    read_stream_columns, stream_partition_files,
+};
 
 use crate::model::Stream;
 

@@ -1,0 +1,476 @@
+//! Writing an analysis: CSV and JSON of every table, the figures, and a
+//! self-contained HTML report (inline SVG, the tables, each interval's
+//! method stated).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use crate::figures::{BarChart, BoxPlot, LineChart, Series, TrajectoryChart};
+use crate::{Analysis, AnalysisError};
+
+fn write(path: &Path, text: &str) -> Result<(), AnalysisError> {
+    std::fs::write(path, text).map_err(|source| AnalysisError::Write {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map(|x| format!("{x}")).unwrap_or_default()
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// Writes `OUT/{runs.csv, configurations.csv, comparisons.csv, teams.csv,
+/// analysis.json, figures/*, report.html}`; returns the files.
+pub fn write_report(analysis: &Analysis, out: &Path) -> Result<Vec<PathBuf>, AnalysisError> {
+    let figures_dir = out.join("figures");
+    std::fs::create_dir_all(&figures_dir).map_err(|source| AnalysisError::Write {
+        path: figures_dir.clone(),
+        source,
+    })?;
+    let mut files = Vec::new();
+
+    let mut runs = String::from("run_id,configuration,group,success,robot,travelled_distance_m,upwind_distance_m,distance_overhead,time_to_target_s,ratio_in_plume,upwind_speed_m_s,mean_speed_m_s,problems\n");
+    for r in &analysis.run_metrics {
+        let _ = writeln!(
+            runs,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            csv_field(&r.run_id),
+            csv_field(&r.configuration),
+            csv_field(&r.group),
+            r.success,
+            r.robot.map(|x| x.to_string()).unwrap_or_default(),
+            opt(r.travelled_distance_m),
+            opt(r.upwind_distance_m),
+            opt(r.distance_overhead),
+            opt(r.time_to_target_s),
+            opt(r.ratio_in_plume),
+            opt(r.upwind_speed_m_s),
+            opt(r.mean_speed_m_s),
+            csv_field(&r.problems.join("; "))
+        );
+    }
+    let path = out.join("runs.csv");
+    write(&path, &runs)?;
+    files.push(path);
+
+    let mut table = String::from("configuration,runs,successes,success_rate,success_wilson_lower,success_wilson_upper,success_cp_lower,success_cp_upper,distance_overhead_n,distance_overhead_mean,distance_overhead_sd,ci_method,ci_lower,ci_upper,travelled_distance_mean_m,time_to_target_mean_s,ratio_in_plume_mean,upwind_speed_mean_m_s,mean_speed_m_s\n");
+    for c in &analysis.configurations {
+        let intervals: Vec<Option<&crate::stats::Interval>> = if c.distance_overhead_ci.is_empty() {
+            vec![None]
+        } else {
+            c.distance_overhead_ci.iter().map(Some).collect()
+        };
+        for ci in intervals {
+            let _ = writeln!(
+                table,
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                csv_field(&c.configuration),
+                c.runs,
+                c.successes,
+                c.success_rate,
+                opt(c.success_rate_ci.as_ref().map(|i| i.lower)),
+                opt(c.success_rate_ci.as_ref().map(|i| i.upper)),
+                opt(c.success_rate_ci_clopper_pearson.as_ref().map(|i| i.lower)),
+                opt(c.success_rate_ci_clopper_pearson.as_ref().map(|i| i.upper)),
+                c.distance_overhead_n,
+                opt(c.distance_overhead_mean),
+                opt(c.distance_overhead_sd),
+                ci.map(|i| i.method).unwrap_or(""),
+                opt(ci.map(|i| i.lower)),
+                opt(ci.map(|i| i.upper)),
+                opt(c.travelled_distance_mean_m),
+                opt(c.time_to_target_mean_s),
+                opt(c.ratio_in_plume_mean),
+                opt(c.upwind_speed_mean_m_s),
+                opt(c.mean_speed_m_s)
+            );
+        }
+    }
+    let path = out.join("configurations.csv");
+    write(&path, &table)?;
+    files.push(path);
+
+    let mut comparisons = String::from("a,b,mean_difference,ci_lower,ci_upper,differs\n");
+    for c in &analysis.comparisons {
+        let _ = writeln!(
+            comparisons,
+            "{},{},{},{},{},{}",
+            csv_field(&c.a),
+            csv_field(&c.b),
+            c.mean_difference,
+            c.difference_ci.lower,
+            c.difference_ci.upper,
+            c.differs
+        );
+    }
+    let path = out.join("comparisons.csv");
+    write(&path, &comparisons)?;
+    files.push(path);
+
+    let mut teams = String::from("configuration,team_size,expected_success,monte_carlo_success,mean_distance_overhead,samples\n");
+    for c in &analysis.configurations {
+        for t in &c.teams {
+            let _ = writeln!(
+                teams,
+                "{},{},{},{},{},{}",
+                csv_field(&c.configuration),
+                t.team_size,
+                t.expected_success,
+                t.monte_carlo_success,
+                opt(t.mean),
+                t.samples
+            );
+        }
+    }
+    let path = out.join("teams.csv");
+    write(&path, &teams)?;
+    files.push(path);
+
+    let path = out.join("analysis.json");
+    write(
+        &path,
+        &serde_json::to_string_pretty(&serde_json::json!({
+            "summary": analysis,
+            "runs": analysis.run_metrics,
+        }))
+        .expect("analysis is JSON"),
+    )?;
+    files.push(path);
+
+    let figures = draw_figures(analysis, &figures_dir)?;
+    let html = html_report(analysis, &figures)?;
+    let path = out.join("report.html");
+    write(&path, &html)?;
+    files.extend(figures);
+    files.push(path);
+    Ok(files)
+}
+
+fn numeric_order(names: &mut [String]) {
+    if names.iter().all(|n| n.parse::<f64>().is_ok()) {
+        names.sort_by(|a, b| {
+            a.parse::<f64>()
+                .unwrap()
+                .total_cmp(&b.parse::<f64>().unwrap())
+        });
+    }
+}
+
+fn draw_figures(analysis: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, AnalysisError> {
+    let mut files = Vec::new();
+    let mut order: Vec<String> = analysis
+        .configurations
+        .iter()
+        .map(|c| c.configuration.clone())
+        .collect();
+    numeric_order(&mut order);
+    let by_name = |n: &str| {
+        analysis
+            .configurations
+            .iter()
+            .find(|c| c.configuration == n)
+            .expect("listed")
+    };
+    let t_of = |c: &crate::ConfigurationSummary| {
+        c.distance_overhead_ci
+            .iter()
+            .find(|i| i.method == "t")
+            .or(c.distance_overhead_ci.first())
+            .map(|i| (i.lower, i.upper))
+            .unwrap_or((f64::NAN, f64::NAN))
+    };
+    let with_do: Vec<&String> = order
+        .iter()
+        .filter(|n| by_name(n).distance_overhead_mean.is_some())
+        .collect();
+    if !with_do.is_empty() {
+        files.extend(
+            BarChart {
+                title: format!(
+                    "distance overhead (mean, {:.0} % interval; successful runs)",
+                    analysis.level * 100.0
+                ),
+                y_label: "distance overhead d_t / d_u".into(),
+                bars: with_do
+                    .iter()
+                    .map(|n| ((*n).clone(), by_name(n).distance_overhead_mean.unwrap()))
+                    .collect(),
+                whiskers: with_do.iter().map(|n| t_of(by_name(n))).collect(),
+                y_range: None,
+            }
+            .write(&dir.join("distance-overhead"))?,
+        );
+    }
+    files.extend(
+        BarChart {
+            title: format!(
+                "success rate (Wilson {:.0} % interval)",
+                analysis.level * 100.0
+            ),
+            y_label: "success rate".into(),
+            bars: order
+                .iter()
+                .map(|n| (n.clone(), by_name(n).success_rate))
+                .collect(),
+            whiskers: order
+                .iter()
+                .map(|n| {
+                    by_name(n)
+                        .success_rate_ci
+                        .as_ref()
+                        .map(|i| (i.lower, i.upper))
+                        .unwrap_or((f64::NAN, f64::NAN))
+                })
+                .collect(),
+            y_range: Some((0.0, 1.0)),
+        }
+        .write(&dir.join("success-rate"))?,
+    );
+    let groups: Vec<(String, Vec<f64>)> = order
+        .iter()
+        .map(|n| {
+            (
+                n.clone(),
+                analysis
+                    .run_metrics
+                    .iter()
+                    .filter(|r| &r.group == n && r.success)
+                    .filter_map(|r| r.distance_overhead)
+                    .collect(),
+            )
+        })
+        .collect();
+    if groups.iter().any(|g| !g.1.is_empty()) {
+        files.extend(
+            BoxPlot {
+                title: "distance overhead of successful runs (Tukey box plots)".into(),
+                y_label: "distance overhead".into(),
+                groups,
+            }
+            .write(&dir.join("distance-overhead-boxes"))?,
+        );
+    }
+    // Q_N histograms of the first configuration with team expectations.
+    if let Some(c) = analysis
+        .configurations
+        .iter()
+        .find(|c| c.teams.iter().any(|t| !t.values.is_empty()))
+    {
+        let series: Vec<Series> = c
+            .teams
+            .iter()
+            .filter(|t| !t.values.is_empty())
+            .map(|t| {
+                let (lo, hi) = (
+                    t.values[0],
+                    t.values[t.values.len() - 1].max(t.values[0] + 1e-9),
+                );
+                let bins = 40;
+                let w = (hi - lo) / bins as f64;
+                let mut counts = vec![0usize; bins];
+                for v in &t.values {
+                    counts[(((v - lo) / w) as usize).min(bins - 1)] += 1;
+                }
+                Series {
+                    name: format!("Q_{} (mean {:.3})", t.team_size, t.mean.unwrap_or(f64::NAN)),
+                    points: counts
+                        .iter()
+                        .enumerate()
+                        .map(|(k, n)| {
+                            (
+                                lo + (k as f64 + 0.5) * w,
+                                *n as f64 / (t.samples as f64 * w),
+                            )
+                        })
+                        .collect(),
+                }
+            })
+            .collect();
+        files.extend(
+            LineChart {
+                title: format!("{}: expected team distance overhead Q_N", c.configuration),
+                x_label: "distance overhead of the first robot to arrive".into(),
+                y_label: "density".into(),
+                series,
+                horizontal_line: None,
+                log_y: false,
+            }
+            .write(&dir.join("teams"))?,
+        );
+    }
+    // Trajectories of up to 5 runs of the first configuration, shaded by odor.
+    if let Some(first) = order.first() {
+        let input = &analysis.input;
+        let pose_ranges = crate::metrics::run_ranges(&input.poses, input.runs.len());
+        let odor_ranges = crate::metrics::run_ranges(&input.odor, input.runs.len());
+        let picked: Vec<usize> = (0..input.runs.len())
+            .filter(|&i| &input.runs[i].group == first)
+            .take(5)
+            .collect();
+        if let Some(&i0) = picked.first() {
+            let max_odor = picked
+                .iter()
+                .flat_map(|&i| odor_ranges[i].clone())
+                .map(|r| input.odor.a[r])
+                .filter(|v| v.is_finite())
+                .fold(0.0f64, f64::max)
+                .max(1e-300);
+            let paths = picked
+                .iter()
+                .map(|&i| {
+                    let odor: Vec<(f64, f64)> = odor_ranges[i]
+                        .clone()
+                        .map(|r| (input.odor.t[r], input.odor.a[r]))
+                        .collect();
+                    pose_ranges[i]
+                        .clone()
+                        .map(|r| {
+                            let t = input.poses.t[r];
+                            let k = odor.partition_point(|o| o.0 < t);
+                            let c = odor.get(k).or(odor.last()).map(|o| o.1).unwrap_or(0.0);
+                            (input.poses.a[r], input.poses.b[r], (c / max_odor).sqrt())
+                        })
+                        .collect()
+                })
+                .collect();
+            let (sx, sy, sr) = input.runs[i0].source;
+            let xs = picked
+                .iter()
+                .flat_map(|&i| pose_ranges[i].clone())
+                .map(|r| input.poses.a[r]);
+            let ys = picked
+                .iter()
+                .flat_map(|&i| pose_ranges[i].clone())
+                .map(|r| input.poses.b[r]);
+            let ax = xs.filter(|v| v.is_finite()).fold(sx + sr, f64::max) + 0.5;
+            let ay = ys.filter(|v| v.is_finite()).fold(sy + sr, f64::max) + 0.5;
+            files.extend(
+                TrajectoryChart {
+                    title: format!("{first}: trajectories shaded by odor (grey none, red most)"),
+                    arena: (ax, ay),
+                    source: (sx, sy, sr),
+                    paths,
+                }
+                .write(&dir.join("trajectories"))?,
+            );
+        }
+    }
+    Ok(files)
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+fn html_report(analysis: &Analysis, figures: &[PathBuf]) -> Result<String, AnalysisError> {
+    let f = |v: Option<f64>, d: usize| v.map(|x| format!("{x:.d$}")).unwrap_or_else(|| "-".into());
+    let mut h = String::from("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>plumelab analysis</title><style>body{font-family:sans-serif;max-width:1100px;margin:2em auto}table{border-collapse:collapse}td,th{border:1px solid #999;padding:3px 6px;text-align:right}th{background:#eee}td:first-child{text-align:left}</style></head><body>\n");
+    let _ = writeln!(h, "<h1>Analysis of {} runs</h1>", analysis.runs);
+    let _ = writeln!(h, "<p>Path length: {}. Means other than the success rate are over successful runs only, as in the thesis's Table 3.1. Interval level {:.0} %.</p>", html_escape(&analysis.smoothing), analysis.level * 100.0);
+    h += "<h2>Per configuration</h2>\n<table><tr><th>configuration</th><th>runs</th><th>success ratio [Wilson]</th><th>distance overhead</th><th>intervals</th><th>travelled distance [m]</th><th>time to target [s]</th><th>ratio in plume</th><th>upwind speed [m/s]</th><th>mean robot speed [m/s]</th></tr>\n";
+    for c in &analysis.configurations {
+        let cis: Vec<String> = c
+            .distance_overhead_ci
+            .iter()
+            .map(|i| format!("{}: [{:.4}, {:.4}]", i.method, i.lower, i.upper))
+            .collect();
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td><td>{}</td><td>{:.1} % [{}, {}]</td><td>{} (n = {})</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            html_escape(&c.configuration),
+            c.runs,
+            c.success_rate * 100.0,
+            f(c.success_rate_ci.as_ref().map(|i| i.lower), 3),
+            f(c.success_rate_ci.as_ref().map(|i| i.upper), 3),
+            f(c.distance_overhead_mean, 4),
+            c.distance_overhead_n,
+            cis.join("<br>"),
+            f(c.travelled_distance_mean_m, 2),
+            f(c.time_to_target_mean_s, 1),
+            f(c.ratio_in_plume_mean.map(|r| r * 100.0), 1),
+            f(c.upwind_speed_mean_m_s, 3),
+            f(c.mean_speed_m_s, 3)
+        );
+    }
+    h += "</table>\n<h2>Methods</h2><ul>\
+<li><b>t</b>: mean +- t(1 - a/2, n - 1) s / sqrt(n), for normal data.</li>\
+<li><b>exponential</b>: d_o - 1 taken as exponential: [1 + 2n m / chi2(1 - a/2, 2n), 1 + 2n m / chi2(a/2, 2n)], m the mean of d_o - 1.</li>\
+<li><b>bootstrap-percentile</b> and <b>bootstrap-bca</b> (bias-corrected and accelerated, jackknife acceleration): seeded resampling of the runs.</li>\
+<li>Success rate: <b>Wilson</b> score interval (table) and <b>Clopper-Pearson</b> (CSV, JSON).</li>\
+<li>Teams without collaboration: Q_N by Monte Carlo (min over N runs drawn with replacement; failures count as infinite); expected success 1 - (1 - s)^N.</li>\
+<li>Comparisons: bootstrap percentile interval of the difference of mean distance overheads.</li></ul>\n";
+    h += "<h2>Teams</h2>\n<table><tr><th>configuration</th><th>N</th><th>expected success 1-(1-s)^N</th><th>Monte Carlo success</th><th>mean Q_N</th><th>measured team size</th></tr>\n";
+    for c in &analysis.configurations {
+        for t in &c.teams {
+            let _ = writeln!(
+                h,
+                "<tr><td>{}</td><td>{}</td><td>{:.3}</td><td>{:.3}</td><td>{}</td><td>{}</td></tr>",
+                html_escape(&c.configuration),
+                t.team_size,
+                t.expected_success,
+                t.monte_carlo_success,
+                f(t.mean, 4),
+                c.measured_team_size
+                    .map(|s| s.to_string())
+                    .unwrap_or_else(|| "-".into())
+            );
+        }
+    }
+    h += "</table>\n";
+    if !analysis.team_checks.is_empty() {
+        h += "<h2>Measured teams against their expectation</h2>\n<table><tr><th>single</th><th>team</th><th>N</th><th>expected success</th><th>measured success</th><th>expected mean d_o</th><th>measured mean d_o</th></tr>\n";
+        for t in &analysis.team_checks {
+            let _ = writeln!(h, "<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.3}</td><td>{:.3}</td><td>{}</td><td>{}</td></tr>", html_escape(&t.single), html_escape(&t.team), t.team_size, t.expected_success, t.measured_success, f(t.expected_mean_distance_overhead, 4), f(t.measured_mean_distance_overhead, 4));
+        }
+        h += "</table>\n";
+    }
+    h += "<h2>Comparisons of mean distance overhead</h2>\n<table><tr><th>a</th><th>b</th><th>mean a - b</th><th>interval</th><th>differs</th></tr>\n";
+    for c in &analysis.comparisons {
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td><td>{}</td><td>{:.4}</td><td>[{:.4}, {:.4}]</td><td>{}</td></tr>",
+            html_escape(&c.a),
+            html_escape(&c.b),
+            c.mean_difference,
+            c.difference_ci.lower,
+            c.difference_ci.upper,
+            if c.differs { "yes" } else { "no" }
+        );
+    }
+    h += "</table>\n<h2>Figures</h2>\n";
+    for svg in figures
+        .iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "svg"))
+    {
+        let text = std::fs::read_to_string(svg).map_err(|source| AnalysisError::Write {
+            path: svg.clone(),
+            source,
+        })?;
+        let body = text.find("<svg").map(|i| &text[i..]).unwrap_or(&text);
+        let _ = writeln!(h, "<div>{body}</div>");
+    }
+    let problems: Vec<&String> = analysis
+        .configurations
+        .iter()
+        .flat_map(|c| c.problems.iter())
+        .collect();
+    if !problems.is_empty() {
+        h += "<h2>Runs with problems (not averaged where a metric is missing)</h2><ul>\n";
+        for p in problems {
+            let _ = writeln!(h, "<li>{}</li>", html_escape(p));
+        }
+        h += "</ul>\n";
+    }
+    h += "</body></html>\n";
+    Ok(h)
+}

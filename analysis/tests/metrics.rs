@@ -1,0 +1,270 @@
+//! Per-run metrics against a second, deliberately simple implementation on
+//! generated runs with known answers, through run files and Parquet.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use analysis::{analyze, AnalysisOptions, RunMetrics, Smoothing};
+use chrono::TimeZone;
+use datasets::*;
+
+fn metadata(id: &str, configuration: &str, success: bool, time: f64) -> RunMetadata {
+    RunMetadata {
+        run_id: id.into(),
+        campaign: "test".into(),
+        configuration: configuration.into(),
+        algorithm: "casting".into(),
+        parameters: BTreeMap::from([("threshold".to_string(), ParameterValue::Number(0.5))]),
+        arena: Arena::THESIS,
+        source: Source {
+            x: 1.0,
+            y: 2.0,
+            radius_m: 0.12,
+        },
+        wind: Wind {
+            speed_m_s: 1.0,
+            direction_rad: 0.0,
+        },
+        robots: vec![0],
+        start_time: chrono::Utc.with_ymd_and_hms(2010, 1, 1, 0, 0, 0).unwrap(),
+        duration_s: time,
+        outcome: Outcome {
+            kind: if success {
+                OutcomeKind::Success
+            } else {
+                OutcomeKind::Failure
+            },
+            reason: "test".into(),
+            time_s: Some(time),
+        },
+        provenance: Provenance {
+            seed: None,
+            hardware: None,
+        },
+        notes: String::new(),
+    }
+}
+
+fn run_from(
+    id: &str,
+    configuration: &str,
+    success: bool,
+    points: &[(f64, f64)],
+    in_plume: &[bool],
+) -> Run {
+    let dt = 0.5;
+    let mut run = Run::new(metadata(
+        id,
+        configuration,
+        success,
+        dt * (points.len() - 1) as f64,
+    ));
+    for (i, &(x, y)) in points.iter().enumerate() {
+        let t = i as f64 * dt;
+        run.poses.push(Pose {
+            t,
+            robot: 0,
+            x,
+            y,
+            heading: 0.0,
+            origin: PoseOrigin::Simulation,
+            quality: None,
+        });
+        run.odor.push(OdorReading {
+            t,
+            robot: 0,
+            value: if in_plume[i % in_plume.len()] {
+                1.0
+            } else {
+                0.0
+            },
+        });
+    }
+    run
+}
+
+/// The simple implementation: sum of segment lengths; d_u from the
+/// notes' definition; ratio = share of readings above 0.5.
+fn simple(points: &[(f64, f64)], success: bool, in_plume: &[bool], n: usize) -> (f64, f64, f64) {
+    let mut d_t = 0.0;
+    for i in 1..points.len() {
+        let (a, b) = (points[i - 1], points[i]);
+        d_t += ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt();
+    }
+    let d = |p: (f64, f64)| ((p.0 - 1.0).powi(2) + (p.1 - 2.0).powi(2)).sqrt();
+    let d_u = d(points[0])
+        - if success {
+            0.0
+        } else {
+            d(points[points.len() - 1])
+        };
+    let hits = (0..n).filter(|i| in_plume[i % in_plume.len()]).count();
+    (d_t, d_u, hits as f64 / n as f64)
+}
+
+fn find<'a>(m: &'a [RunMetrics], id: &str) -> &'a RunMetrics {
+    m.iter().find(|r| r.run_id == id).unwrap()
+}
+
+#[test]
+fn metrics_match_a_simple_implementation_on_known_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let runs_dir = dir.path().join("runs");
+    std::fs::create_dir_all(&runs_dir).unwrap();
+    // A straight line from 15 m to the source's edge: d_o = 13.88 / 14.
+    let straight: Vec<(f64, f64)> = (0..=139).map(|i| (15.0 - 0.1 * i as f64, 2.0)).collect();
+    // A zigzag at +-45 degrees: every 0.2 m upwind takes 0.2 sqrt(2) m.
+    let zigzag: Vec<(f64, f64)> = (0..=69)
+        .map(|i| (15.0 - 0.2 * i as f64, if i % 2 == 0 { 2.0 } else { 2.2 }))
+        .collect();
+    // Stops short: failure 5 m from the source.
+    let short: Vec<(f64, f64)> = (0..=90).map(|i| (15.0 - 0.1 * i as f64, 2.0)).collect();
+    let plume = [true, true, false, true];
+    let cases = [
+        ("straight", "A", true, &straight),
+        ("zigzag", "A", true, &zigzag),
+        ("short", "B", false, &short),
+    ];
+    for (id, cfg, success, pts) in cases {
+        let run = run_from(id, cfg, success, pts, &plume);
+        runlog::write_run(
+            runs_dir.join(format!("{id}.mcap")),
+            &run,
+            runlog::WriterOptions::default(),
+        )
+        .unwrap();
+    }
+    let result = analyze(&runs_dir, &AnalysisOptions::default()).unwrap();
+    for (id, _, success, pts) in cases {
+        let m = find(&result.run_metrics, id);
+        let (d_t, d_u, ratio) = simple(pts, success, &plume, pts.len());
+        assert!((m.travelled_distance_m.unwrap() - d_t).abs() < 1e-9, "{id}");
+        assert!((m.upwind_distance_m.unwrap() - d_u).abs() < 1e-9, "{id}");
+        assert!(
+            (m.distance_overhead.unwrap() - d_t / d_u).abs() < 1e-9,
+            "{id}"
+        );
+        assert!((m.ratio_in_plume.unwrap() - ratio).abs() < 1e-12, "{id}");
+        assert!(m.problems.is_empty(), "{id}: {:?}", m.problems);
+    }
+    // Known answers by hand.
+    let z = find(&result.run_metrics, "zigzag");
+    let seg = (0.2f64 * 0.2 + 0.2 * 0.2).sqrt();
+    assert!((z.travelled_distance_m.unwrap() - 69.0 * seg).abs() < 1e-9);
+    let s = find(&result.run_metrics, "straight");
+    assert!((s.distance_overhead.unwrap() - 13.9 / 14.0).abs() < 1e-9);
+    assert!((s.time_to_target_s.unwrap() - 69.5).abs() < 1e-12);
+    let short = find(&result.run_metrics, "short");
+    assert!((short.upwind_distance_m.unwrap() - 9.0).abs() < 1e-9);
+    assert!(short.time_to_target_s.is_none());
+    // Table: A has 2 successes of 2, B 0 of 1 (its d_o is not averaged).
+    let a = result
+        .configurations
+        .iter()
+        .find(|c| c.configuration == "A")
+        .unwrap();
+    assert_eq!((a.runs, a.successes, a.distance_overhead_n), (2, 2, 2));
+    let b = result
+        .configurations
+        .iter()
+        .find(|c| c.configuration == "B")
+        .unwrap();
+    assert_eq!((b.successes, b.distance_overhead_n), (0, 0));
+    assert!(b.distance_overhead_mean.is_none());
+
+    // The same through an exported Parquet folder.
+    let loaded: Vec<Run> = Dataset::open(&runs_dir)
+        .unwrap()
+        .runs()
+        .unwrap()
+        .map(|r| r.unwrap())
+        .collect();
+    let parquet = dir.path().join("parquet");
+    tables::export_runs(loaded.iter(), tables::TableFormat::Parquet, &parquet).unwrap();
+    let from_parquet = analyze(&parquet, &AnalysisOptions::default()).unwrap();
+    for (id, ..) in cases {
+        let (a, b) = (
+            find(&result.run_metrics, id),
+            find(&from_parquet.run_metrics, id),
+        );
+        assert_eq!(a.distance_overhead, b.distance_overhead, "{id}");
+        assert_eq!(a.ratio_in_plume, b.ratio_in_plume, "{id}");
+    }
+    // Smoothing shortens the jittery zigzag and says so.
+    let mut o = AnalysisOptions::default();
+    o.metrics.smoothing = Smoothing::MovingAverage(2);
+    let smooth = analyze(&runs_dir, &o).unwrap();
+    assert!(
+        find(&smooth.run_metrics, "zigzag")
+            .travelled_distance_m
+            .unwrap()
+            < 14.0
+    );
+    assert!(smooth.smoothing.contains("moving average over 2"));
+
+    // The report files.
+    let files = analysis::report::write_report(&result, &dir.path().join("out")).unwrap();
+    let html = std::fs::read_to_string(dir.path().join("out/report.html")).unwrap();
+    assert!(
+        html.contains("<svg")
+            && html.contains("Clopper-Pearson")
+            && html.contains("successful runs only")
+    );
+    assert!(files.iter().any(|f| f.ends_with("configurations.csv")));
+}
+
+#[test]
+fn bad_runs_are_reported_not_averaged() {
+    let dir = tempfile::tempdir().unwrap();
+    let line: Vec<(f64, f64)> = (0..50).map(|i| (10.0 - 0.1 * i as f64, 2.0)).collect();
+    let mut runs = vec![];
+    let mut nan = run_from("nan", "A", true, &line, &[true]);
+    nan.poses[10].x = f64::NAN;
+    runs.push(nan);
+    runs.push(run_from("single", "A", true, &line[..1], &[true]));
+    let still: Vec<(f64, f64)> = (0..20).map(|_| (10.0, 2.0)).collect();
+    runs.push(run_from("still", "A", false, &still, &[true]));
+    let inside: Vec<(f64, f64)> = (0..20).map(|i| (1.0 + 0.001 * i as f64, 2.0)).collect();
+    runs.push(run_from("inside", "A", true, &inside, &[true]));
+    let mut no_odor = run_from("no-odor", "A", true, &line, &[true]);
+    no_odor.odor.clear();
+    runs.push(no_odor);
+    let mut no_poses = run_from("no-poses", "A", true, &line, &[true]);
+    no_poses.poses.clear();
+    runs.push(no_poses);
+    runs.push(run_from("good", "A", true, &line, &[true]));
+    for r in &runs {
+        runlog::write_run(
+            dir.path().join(format!("{}.mcap", r.metadata.run_id)),
+            r,
+            runlog::WriterOptions::default(),
+        )
+        .unwrap();
+    }
+    let result = analyze(dir.path(), &AnalysisOptions::default()).unwrap();
+    let expect = [
+        ("nan", "non-finite pose"),
+        ("single", "1 pose sample"),
+        ("still", "no upwind progress"),
+        ("inside", "inside the source area"),
+        ("no-odor", "no odor readings"),
+        ("no-poses", "no poses"),
+    ];
+    for (id, what) in expect {
+        let m = find(&result.run_metrics, id);
+        assert!(
+            m.problems.iter().any(|p| p.contains(what)),
+            "{id}: {:?}",
+            m.problems
+        );
+        if id != "no-odor" {
+            assert!(m.distance_overhead.is_none(), "{id}");
+        }
+    }
+    let a = &result.configurations[0];
+    // Only "good" and "no-odor" have a distance overhead.
+    assert_eq!(a.distance_overhead_n, 2);
+    assert!(a.problems.len() >= 6);
+    assert!(find(&result.run_metrics, "good").problems.is_empty());
+    let _ = Path::new("");
+}

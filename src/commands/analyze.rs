@@ -1,0 +1,142 @@
+//! `plumelab analyze DATASET --out DIR`
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use analysis::{analyze, AnalysisOptions, IntervalMethods, Smoothing};
+use anyhow::bail;
+use clap::{Args, ValueEnum};
+
+use crate::output::Output;
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum CiArg {
+    /// Student t (normal data).
+    T,
+    /// Exponential: chi-square with 2n degrees of freedom on d_o - 1.
+    Exp,
+    /// Bootstrap percentile and BCa.
+    Bootstrap,
+    All,
+}
+
+/// Per-run metrics (travelled and upwind distance, distance overhead, time
+/// to target, ratio in plume, speeds), the per-configuration table with
+/// intervals, comparisons, team expectations, figures and an HTML report.
+/// DATASET is a folder of run files or an exported Parquet folder.
+#[derive(Debug, Args)]
+pub struct AnalyzeArgs {
+    pub dataset: PathBuf,
+    /// Output folder: report.html, CSV and JSON tables, figures/.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Group runs by this field: configuration (default), algorithm,
+    /// campaign, or an algorithm parameter's name (for sweeps).
+    #[arg(long)]
+    pub group_by: Option<String>,
+    #[arg(long, value_enum, default_value_t = CiArg::All)]
+    pub ci: CiArg,
+    /// Confidence level of every interval.
+    #[arg(long, default_value_t = 0.95)]
+    pub level: f64,
+    /// Team sizes for the expected team performance, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "1,2,5")]
+    pub teams: Vec<u32>,
+    /// `none` (the raw recorded path) or `moving-average:K` (K poses).
+    #[arg(long, default_value = "none", value_parser = parse_smoothing)]
+    pub smoothing: Smoothing,
+    /// Bootstrap resamples.
+    #[arg(long, default_value_t = 9999)]
+    pub resamples: usize,
+    /// Monte Carlo samples of each team expectation.
+    #[arg(long, default_value_t = 100_000)]
+    pub team_samples: usize,
+    /// Seed of the bootstrap and the Monte Carlo.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+fn parse_smoothing(s: &str) -> Result<Smoothing, String> {
+    if s == "none" {
+        return Ok(Smoothing::None);
+    }
+    match s
+        .strip_prefix("moving-average:")
+        .map(|k| k.parse::<usize>())
+    {
+        Some(Ok(k)) if k >= 2 => Ok(Smoothing::MovingAverage(k)),
+        _ => Err(format!("'{s}': use none or moving-average:K with K >= 2")),
+    }
+}
+
+pub fn run(args: AnalyzeArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    if !(args.level > 0.0 && args.level < 1.0) {
+        bail!("--level must be between 0 and 1, got {}", args.level);
+    }
+    if args.resamples < 100 || args.teams.contains(&0) {
+        bail!("--resamples must be at least 100 and team sizes at least 1");
+    }
+    let mut options = AnalysisOptions {
+        group_by: args.group_by.clone(),
+        ..Default::default()
+    };
+    options.metrics.smoothing = args.smoothing;
+    options.summary.level = args.level;
+    options.summary.methods = match args.ci {
+        CiArg::T => IntervalMethods::T,
+        CiArg::Exp => IntervalMethods::Exponential,
+        CiArg::Bootstrap => IntervalMethods::Bootstrap,
+        CiArg::All => IntervalMethods::All,
+    };
+    options.summary.resamples = args.resamples;
+    options.summary.seed = args.seed;
+    options.summary.team_sizes = args.teams.clone();
+    options.summary.team_samples = args.team_samples;
+    let bar = out.progress(None, "analysing");
+    let result = analyze(&args.dataset, &options)?;
+    std::fs::create_dir_all(&args.out)?;
+    let files = analysis::report::write_report(&result, &args.out)?;
+    bar.finish_and_clear();
+    let problems: usize = result.configurations.iter().map(|c| c.problems.len()).sum();
+    if problems > 0 {
+        eprintln!("warning: {problems} run(s) have metrics that could not be computed; see report.html or runs.csv");
+    }
+    out.result(&result, || {
+        println!(
+            "{} runs in {:.2} s ({}); report: {}",
+            result.runs,
+            result.seconds,
+            result.smoothing,
+            args.out.join("report.html").display()
+        );
+        println!(
+            "{:<16} {:>5} {:>8} {:>10} {:>22} {:>9} {:>8}",
+            "configuration", "runs", "success", "d_o", "t interval", "d_t [m]", "time [s]"
+        );
+        for c in &result.configurations {
+            let t = c.distance_overhead_ci.iter().find(|i| i.method == "t");
+            println!(
+                "{:<16} {:>5} {:>7.0}% {:>10} {:>22} {:>9} {:>8}",
+                c.configuration,
+                c.runs,
+                c.success_rate * 100.0,
+                c.distance_overhead_mean
+                    .map(|v| format!("{v:.4}"))
+                    .unwrap_or("-".into()),
+                t.map(|i| format!("[{:.4}, {:.4}]", i.lower, i.upper))
+                    .unwrap_or("-".into()),
+                c.travelled_distance_mean_m
+                    .map(|v| format!("{v:.2}"))
+                    .unwrap_or("-".into()),
+                c.time_to_target_mean_s
+                    .map(|v| format!("{v:.1}"))
+                    .unwrap_or("-".into()),
+            );
+        }
+        println!(
+            "(distance statistics over successful runs only; {} files written)",
+            files.len()
+        );
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
