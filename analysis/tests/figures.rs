@@ -62,3 +62,26 @@ fn nothing_to_draw_is_an_error_naming_the_file() {
     };
     assert!(bars.write(&dir.path().join("none")).is_err());
 }
+
+#[test]
+fn tukey_whiskers_stop_at_the_data() {
+    use analysis::figures::TukeyBox;
+    // By hand (quartiles of type 7): 1..9 and 100: q1 3.25, median 5.5,
+    // q3 7.75, IQR 4.5, fences -3.5 and 14.5: whiskers at the data 1 and 9
+    // (not at the fences), 100 an outlier.
+    let mut v: Vec<f64> = (1..=9).map(f64::from).collect();
+    v.push(100.0);
+    let b = TukeyBox::of(&v).unwrap();
+    assert_eq!((b.q1, b.median, b.q3), (3.25, 5.5, 7.75));
+    assert_eq!((b.whisker_low, b.whisker_high), (1.0, 9.0));
+    assert_eq!(b.outliers, vec![100.0]);
+    let dir = tempfile::tempdir().unwrap();
+    let files = analysis::figures::BoxPlot {
+        title: "boxes".into(),
+        y_label: "d_o".into(),
+        groups: vec![("A".into(), v), ("B".into(), vec![1.0, 1.1, 1.2])],
+    }
+    .write(&dir.path().join("boxes"))
+    .unwrap();
+    assert_eq!(files.len(), 2);
+}
