@@ -169,7 +169,7 @@ fn team_checks(
 /// A configuration's single-robot results for the team Monte Carlo: the
 /// successful runs' distance overheads, failures as `None`.
 fn single_results(c: &ConfigurationSummary) -> Vec<Option<f64>> {
-    let failures = c.runs - c.distance_overhead_n;
+    let failures = c.runs - c.successes;
     c.distance_overheads
         .iter()
         .map(|d| Some(*d))

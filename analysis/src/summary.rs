@@ -136,8 +136,11 @@ pub fn summarise(
                 ci.extend(stats::percentile_of(&bootstrap_means, options.level));
                 ci.extend(stats::bca_of(&d_o, &bootstrap_means, options.level));
             }
+            // Failures are infinite; a success without a distance overhead
+            // (a run with problems) is left out rather than counted as one.
             let results: Vec<Option<f64>> = runs
                 .iter()
+                .filter(|r| !r.success || r.distance_overhead.is_some())
                 .map(|r| if r.success { r.distance_overhead } else { None })
                 .collect();
             let teams = options
