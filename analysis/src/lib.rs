@@ -48,6 +48,7 @@ pub enum AnalysisError {
         path: std::path::PathBuf,
         source: std::io::Error,
     },
+    /// Nothing to analyse, or an option out of range.
     #[error("{0}")]
     Empty(String),
 }
@@ -80,6 +81,12 @@ pub struct Analysis {
 /// Loads a dataset and computes metrics, the table and comparisons.
 pub fn analyze(dataset: &Path, options: &AnalysisOptions) -> Result<Analysis, AnalysisError> {
     let started = std::time::Instant::now();
+    let level = options.summary.level;
+    if !(level > 0.0 && level < 1.0) {
+        return Err(AnalysisError::Empty(format!(
+            "the confidence level must be between 0 and 1, got {level}"
+        )));
+    }
     let input = input::load(dataset, options.group_by.as_deref())?;
     if input.runs.is_empty() {
         return Err(AnalysisError::Empty(format!(

@@ -111,10 +111,7 @@ pub fn simulate_run(config: &SimConfig, ctx: &RunContext) -> Result<Run, SimErro
             rng: &mut rng,
             run: &mut run,
         };
-        let (algorithm, decision) = Algorithm::start(&config.algorithm, &mut io);
-        let Decision::Steer(heading_command) = decision else {
-            unreachable!("algorithms start by steering")
-        };
+        let (algorithm, heading_command) = Algorithm::start(&config.algorithm, &mut io);
         robots.push(RobotSim {
             id: i,
             body,

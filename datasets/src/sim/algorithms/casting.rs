@@ -24,7 +24,7 @@ pub struct Casting {
 }
 
 impl Casting {
-    pub fn start(beta: f64, d_lost: f64, io: &mut dyn RobotIo) -> (Self, Decision) {
+    pub fn start(beta: f64, d_lost: f64, io: &mut dyn RobotIo) -> (Self, f64) {
         let upwind = io.measure_upwind();
         let side = random_sign(io.rng());
         io.behaviour("upwind", "start");
@@ -36,7 +36,7 @@ impl Casting {
             heading: upwind + side * beta,
         };
         let heading = c.heading;
-        (c, Decision::Steer(heading))
+        (c, heading)
     }
 
     pub fn step(&mut self, obs: &Observation, io: &mut dyn RobotIo) -> Decision {

@@ -113,8 +113,8 @@ pub enum Algorithm {
 
 impl Algorithm {
     /// Starts the algorithm (the robot is in the plume): measures the wind
-    /// and returns the first decision.
-    pub fn start(config: &AlgorithmConfig, io: &mut dyn RobotIo) -> (Self, Decision) {
+    /// and returns the first heading to steer to.
+    pub fn start(config: &AlgorithmConfig, io: &mut dyn RobotIo) -> (Self, f64) {
         match *config {
             AlgorithmConfig::Casting { beta_deg, d_lost_m } => {
                 let (a, d) = Casting::start(beta_deg.to_radians(), d_lost_m, io);

@@ -27,7 +27,7 @@ pub struct SurgeCast {
 }
 
 impl SurgeCast {
-    pub fn start(d_cast: f64, d_lost: f64, io: &mut dyn RobotIo) -> (Self, Decision) {
+    pub fn start(d_cast: f64, d_lost: f64, io: &mut dyn RobotIo) -> (Self, f64) {
         let heading = super::start_surge(io);
         let s = SurgeCast {
             d_cast,
@@ -35,7 +35,7 @@ impl SurgeCast {
             state: State::Surge,
             heading,
         };
-        (s, Decision::Steer(heading))
+        (s, heading)
     }
 
     pub fn step(&mut self, obs: &Observation, io: &mut dyn RobotIo) -> Decision {

@@ -26,7 +26,7 @@ pub struct SurgeSpiral {
 }
 
 impl SurgeSpiral {
-    pub fn start(d_gap: f64, d_lost: f64, io: &mut dyn RobotIo) -> (Self, Decision) {
+    pub fn start(d_gap: f64, d_lost: f64, io: &mut dyn RobotIo) -> (Self, f64) {
         let heading = super::start_surge(io);
         let s = SurgeSpiral {
             b: d_gap / std::f64::consts::TAU,
@@ -34,7 +34,7 @@ impl SurgeSpiral {
             state: State::Surge,
             heading,
         };
-        (s, Decision::Steer(heading))
+        (s, heading)
     }
 
     pub fn step(&mut self, obs: &Observation, io: &mut dyn RobotIo) -> Decision {
