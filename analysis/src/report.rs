@@ -269,27 +269,13 @@ fn draw_figures(analysis: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, Analysi
             .iter()
             .filter(|t| !t.values.is_empty())
             .map(|t| {
-                let (lo, hi) = (
-                    t.values[0],
-                    t.values[t.values.len() - 1].max(t.values[0] + 1e-9),
-                );
-                let bins = 40;
-                let w = (hi - lo) / bins as f64;
-                let mut counts = vec![0usize; bins];
-                for v in &t.values {
-                    counts[(((v - lo) / w) as usize).min(bins - 1)] += 1;
-                }
+                let (lo, hi) = (t.values[0], t.values[t.values.len() - 1]);
+                let h = crate::stats::Histogram::new(&t.values, lo, hi.max(lo + 1e-9), 40);
                 Series {
                     name: format!("Q_{} (mean {:.3})", t.team_size, t.mean.unwrap_or(f64::NAN)),
-                    points: counts
-                        .iter()
-                        .enumerate()
-                        .map(|(k, n)| {
-                            (
-                                lo + (k as f64 + 0.5) * w,
-                                *n as f64 / (t.samples as f64 * w),
-                            )
-                        })
+                    points: h
+                        .bins()
+                        .map(|(a, b, n)| ((a + b) / 2.0, n as f64 / (t.samples as f64 * h.width)))
                         .collect(),
                 }
             })

@@ -242,3 +242,33 @@ pub fn clopper_pearson(successes: usize, n: usize, level: f64) -> Option<Interva
         level,
     })
 }
+
+/// Equal-width histogram of the finite `values` over [lo, hi] (the last
+/// bin includes hi; values outside are clamped into the end bins).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Histogram {
+    pub lo: f64,
+    pub width: f64,
+    pub counts: Vec<usize>,
+}
+
+impl Histogram {
+    pub fn new(values: &[f64], lo: f64, hi: f64, bins: usize) -> Histogram {
+        let bins = bins.max(1);
+        let width = ((hi - lo) / bins as f64).max(f64::MIN_POSITIVE);
+        let mut counts = vec![0usize; bins];
+        for v in values.iter().filter(|v| v.is_finite()) {
+            let k = ((v - lo) / width).max(0.0) as usize;
+            counts[k.min(bins - 1)] += 1;
+        }
+        Histogram { lo, width, counts }
+    }
+
+    /// (lower edge, upper edge, count) of each bin.
+    pub fn bins(&self) -> impl Iterator<Item = (f64, f64, usize)> + '_ {
+        self.counts.iter().enumerate().map(|(k, &c)| {
+            let a = self.lo + k as f64 * self.width;
+            (a, a + self.width, c)
+        })
+    }
+}

@@ -2,7 +2,6 @@
 //! generated runs with known answers, through run files and Parquet.
 
 use std::collections::BTreeMap;
-use std::path::Path;
 
 use analysis::{analyze, AnalysisOptions, RunMetrics, Smoothing};
 use chrono::TimeZone;
@@ -266,5 +265,4 @@ fn bad_runs_are_reported_not_averaged() {
     assert_eq!(a.distance_overhead_n, 2);
     assert!(a.problems.len() >= 6);
     assert!(find(&result.run_metrics, "good").problems.is_empty());
-    let _ = Path::new("");
 }

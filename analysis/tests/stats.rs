@@ -91,3 +91,12 @@ fn team_success_matches_table_3_3() {
         ));
     }
 }
+
+#[test]
+fn histogram_bins_by_hand() {
+    // [0, 1) [1, 2) [2, 3]: 3.0 falls in the last bin, NaN nowhere.
+    let h = Histogram::new(&[0.0, 0.5, 1.0, 2.9, 3.0, f64::NAN], 0.0, 3.0, 3);
+    assert_eq!(h.counts, vec![2, 1, 2]);
+    let bins: Vec<(f64, f64, usize)> = h.bins().collect();
+    assert_eq!(bins[1], (1.0, 2.0, 1));
+}

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use analysis::figures::{BarChart, ScatterChart};
+use analysis::stats::Histogram;
 use anyhow::{bail, Context};
 use calib::points::read_points;
 use calib::tsai::files::{to_swistrack_xml, CalibrationFile, FitRecord, FORMAT};
@@ -337,21 +338,22 @@ fn plots(
         camera.sensor.width_px as f64,
         camera.sensor.height_px as f64,
     );
-    let errors = &fit.report.errors_m;
-    let max_error = errors.iter().map(|e| e.1).fold(0.0, f64::max).max(1e-12);
-    // The longest residual is drawn 60 px long.
+    let residuals = fit.residuals(points, plane_z);
+    let max_error = residuals
+        .iter()
+        .map(|r| r.error_m)
+        .fold(0.0, f64::max)
+        .max(1e-12);
+    // The longest residual is drawn 60 px long; world y grows up the image
+    // (v down), as the model's axes do.
     let scale = 60.0 / max_error;
-    let mut segments = Vec::new();
-    let mut centre_distance = Vec::new();
-    for &(i, e) in errors {
-        let p = points[i];
-        if let Some((x, y)) = camera.image_to_world(p.image.0, p.image.1, plane_z) {
-            let (dx, dy) = (x - p.world.0, y - p.world.1);
-            // World y grows up the image (v down), as the model's axes do.
-            segments.push((p.image, (p.image.0 + scale * dx, p.image.1 - scale * dy)));
-        }
-        centre_distance.push(((p.image.0 - w / 2.0).hypot(p.image.1 - h / 2.0), e * 100.0));
-    }
+    let segments = residuals
+        .iter()
+        .filter_map(|r| {
+            let (dx, dy) = r.world_error?;
+            Some((r.image, (r.image.0 + scale * dx, r.image.1 - scale * dy)))
+        })
+        .collect();
     let mut files = ScatterChart {
         title: format!(
             "world residuals x{:.0} (longest = {:.1} cm)",
@@ -360,7 +362,7 @@ fn plots(
         ),
         x_label: "u [px]".into(),
         y_label: "v [px]".into(),
-        points: errors.iter().map(|&(i, _)| points[i].image).collect(),
+        points: residuals.iter().map(|r| r.image).collect(),
         segments,
         x_range: Some((0.0, w)),
         y_range: Some((h, 0.0)),
@@ -371,36 +373,28 @@ fn plots(
             title: "world error against distance from the image centre".into(),
             x_label: "distance from the image centre [px]".into(),
             y_label: "world error [cm]".into(),
-            points: centre_distance,
+            points: residuals
+                .iter()
+                .map(|r| {
+                    let d = (r.image.0 - w / 2.0).hypot(r.image.1 - h / 2.0);
+                    (d, r.error_m * 100.0)
+                })
+                .collect(),
             segments: vec![],
             x_range: None,
             y_range: None,
         }
         .write(&dir.join("error-vs-radius"))?,
     );
-    let bins = 20;
-    let width_cm = max_error * 100.0 / bins as f64;
-    let mut counts = vec![0usize; bins];
-    for &(_, e) in errors {
-        counts[((e * 100.0 / width_cm) as usize).min(bins - 1)] += 1;
-    }
+    let errors_cm: Vec<f64> = residuals.iter().map(|r| r.error_m * 100.0).collect();
+    let histogram = Histogram::new(&errors_cm, 0.0, max_error * 100.0, 20);
     files.extend(
         BarChart {
             title: "world error histogram".into(),
             y_label: "points".into(),
-            bars: counts
-                .iter()
-                .enumerate()
-                .map(|(k, &c)| {
-                    (
-                        format!(
-                            "{:.2}-{:.2} cm",
-                            k as f64 * width_cm,
-                            (k + 1) as f64 * width_cm
-                        ),
-                        c as f64,
-                    )
-                })
+            bars: histogram
+                .bins()
+                .map(|(a, b, c)| (format!("{a:.2}-{b:.2} cm"), c as f64))
                 .collect(),
             whiskers: vec![],
             y_range: None,

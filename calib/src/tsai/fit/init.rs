@@ -122,11 +122,9 @@ pub fn initial_parameters(
     params.ty = t.y;
     params.tz = t.z;
     params.f = f;
-    params.iter_finite().then_some(params)
-}
-
-impl TsaiParameters {
-    fn iter_finite(&self) -> bool {
-        self.to_array().iter().all(|v| v.is_finite())
-    }
+    params
+        .to_array()
+        .iter()
+        .all(|v| v.is_finite())
+        .then_some(params)
 }

@@ -147,7 +147,41 @@ pub struct TsaiFit {
     pub report: FitReport,
 }
 
-/// Checks the input, returns the minimum point count for the free parameters.
+/// One used point's world-plane residual.
+#[derive(Debug, Clone, Copy)]
+pub struct Residual {
+    pub index: usize,
+    pub image: (f64, f64),
+    /// Mapped minus true world position, metres (`None` if it did not map).
+    pub world_error: Option<(f64, f64)>,
+    pub error_m: f64,
+}
+
+impl TsaiFit {
+    /// The residual of every point the fit used, in input order.
+    pub fn residuals(&self, points: &[PointPair], plane_z_m: f64) -> Vec<Residual> {
+        self.report
+            .errors_m
+            .iter()
+            .map(|&(index, error_m)| {
+                let p = points[index];
+                let world_error = self
+                    .camera
+                    .image_to_world(p.image.0, p.image.1, plane_z_m)
+                    .map(|(x, y)| (x - p.world.0, y - p.world.1));
+                Residual {
+                    index,
+                    image: p.image,
+                    world_error,
+                    error_m,
+                }
+            })
+            .collect()
+    }
+}
+
+/// Refuses non-finite values, fewer pairs than free parameters (at least
+/// 6) and collinear world points.
 fn check_input(points: &[PointPair], free: usize) -> Result<(), FitError> {
     for (index, p) in points.iter().enumerate() {
         for (what, v) in [
@@ -340,8 +374,9 @@ pub fn fit_tsai(points: &[PointPair], options: &FitOptions) -> Result<TsaiFit, F
                 });
             }
         }
-        if next_used.len() < parameterization.free_indices().len().max(6) {
-            return Err(FitError::TooFewPoints(next_used.len(), 11));
+        let needed = parameterization.free_indices().len().max(6);
+        if next_used.len() < needed {
+            return Err(FitError::TooFewPoints(next_used.len(), needed));
         }
         used = next_used;
         subset = used.iter().map(|&i| points[i]).collect();
