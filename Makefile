@@ -30,11 +30,13 @@ bench: system-deps check-tools
 	$(CARGO) bench --workspace
 
 # Short fuzzing session of every target, the run reader seeded with demo runs
+# and the sweep parser with the shipped sweeps
 # (needs `cargo install cargo-fuzz`; stable toolchain via RUSTC_BOOTSTRAP).
 FUZZ_SECONDS ?= 60
 fuzz: check-tools
 	$(CARGO) run --quiet -- demo --out fuzz/seed-demo --runs-per-configuration 1 >/dev/null
 	mkdir -p fuzz/corpus/mcap_run_reader && cp fuzz/seed-demo/runs/*.mcap fuzz/corpus/mcap_run_reader/
+	mkdir -p fuzz/corpus/sim_sweep && cp sim/sweeps/*.toml fuzz/corpus/sim_sweep/
 	cd fuzz && for t in $$(RUSTC_BOOTSTRAP=1 cargo fuzz list); do \
 	  RUSTC_BOOTSTRAP=1 cargo fuzz run $$t -- -max_total_time=$(FUZZ_SECONDS) || exit 1; done
 

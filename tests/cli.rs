@@ -2,31 +2,12 @@
 //! (pandas, pyarrow, DuckDB, the MCAP reference reader) on what it writes.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
 use serde_json::Value;
 
-fn plumelab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_plumelab"))
-        .args(args)
-        .output()
-        .expect("plumelab runs")
-}
-
-fn ok_json(args: &[&str]) -> Value {
-    let out = plumelab(args);
-    assert!(
-        out.status.success(),
-        "plumelab {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
-        panic!(
-            "{args:?}: not JSON ({e}): {}",
-            String::from_utf8_lossy(&out.stdout)
-        )
-    })
-}
+mod common;
+use common::{ok_json, plumelab, s};
 
 fn demo(dir: &Path) -> Value {
     let out = dir.join("demo");
@@ -38,10 +19,6 @@ fn demo(dir: &Path) -> Value {
         "4",
         "--json",
     ])
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
 }
 
 #[test]
@@ -163,7 +140,7 @@ fn parquet_back_to_mcap_gives_the_same_runs() {
 
 #[test]
 fn validate_exits_1_and_locates_each_error() {
-    use datasets::synthetic::{synthetic_run, SyntheticCampaign};
+    use sim::{synthetic_run, SyntheticCampaign};
     let dir = tempfile::tempdir().unwrap();
     let mut run = synthetic_run(&SyntheticCampaign::demo(), 0, 1);
     run.poses[17].x = f64::NAN;
@@ -205,7 +182,7 @@ fn validate_exits_1_and_locates_each_error() {
 
 #[test]
 fn a_cut_recording_is_reported_and_recovered() {
-    use datasets::synthetic::{synthetic_run, SyntheticCampaign};
+    use sim::{synthetic_run, SyntheticCampaign};
     let dir = tempfile::tempdir().unwrap();
     let run = synthetic_run(&SyntheticCampaign::demo(), 2, 0);
     let full = dir.path().join("full.mcap");

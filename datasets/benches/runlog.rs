@@ -9,9 +9,11 @@
 use std::time::Instant;
 
 use datasets::runlog::{self, ReadMode, WriterOptions};
-use datasets::synthetic::{synthetic_run, SyntheticCampaign};
 use datasets::tables::{self, TableFormat};
 use datasets::{Pose, PoseOrigin, Run};
+
+#[path = "../tests/common/fixture.rs"]
+mod fixture;
 
 fn main() {
     let total: usize = std::env::args()
@@ -21,7 +23,7 @@ fn main() {
     let runs_n = 20;
     let per_run = total / runs_n;
     let dir = tempfile::tempdir().expect("temp dir");
-    let template = synthetic_run(&SyntheticCampaign::demo(), 0, 0).metadata;
+    let template = fixture::run(0, 0).metadata;
     let runs: Vec<Run> = (0..runs_n)
         .map(|r| {
             let mut metadata = template.clone();

@@ -24,8 +24,9 @@
 //! - [`dataset`]: a folder of runs, whichever format it is in.
 //! - [`inspect`]: `info` (what is in a dataset) and `validate` (is it sane).
 //! - [`import`]: legacy formats (SwisTrack logs and particle files).
-//! - [`sim`]: the wind-tunnel simulator (plumes, robots, algorithms, sweeps).
-//! - [`synthetic`]: deterministic synthetic runs for tests, demos and benchmarks.
+//!
+//! The wind-tunnel simulator, which writes runs in this format, is its own
+//! crate (`sim`).
 
 pub mod dataset;
 pub mod float;
@@ -33,8 +34,6 @@ pub mod import;
 pub mod inspect;
 pub mod model;
 pub mod runlog;
-pub mod sim;
-pub mod synthetic;
 #[cfg(feature = "tables")]
 pub mod tables;
 

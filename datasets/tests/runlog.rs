@@ -8,7 +8,6 @@ use std::time::Duration;
 use datasets::runlog::{
     self, read_run_bytes, DamageKind, ReadMode, RunReadError, RunWriter, WriterOptions,
 };
-use datasets::synthetic::{synthetic_run, SyntheticCampaign};
 use datasets::*;
 use proptest::prelude::*;
 
@@ -27,11 +26,11 @@ fn to_bytes(run: &Run, options: WriterOptions) -> Vec<u8> {
 }
 
 fn demo_run() -> Run {
-    synthetic_run(&SyntheticCampaign::demo(), 1, 3)
+    common::fixture::run(1, 3)
 }
 
 #[test]
-fn synthetic_run_round_trips_through_a_file() {
+fn a_run_round_trips_through_a_file() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("run.mcap");
     let run = demo_run();

@@ -2,7 +2,6 @@
 
 mod common;
 
-use datasets::synthetic::SyntheticCampaign;
 use datasets::tables::{self, TableFormat, TablesError};
 use datasets::*;
 use proptest::prelude::*;
@@ -16,7 +15,7 @@ fn sorted(mut runs: Vec<Run>) -> Vec<Run> {
 #[test]
 fn parquet_round_trip_is_exact_for_a_campaign() {
     let dir = tempfile::tempdir().unwrap();
-    let runs: Vec<Run> = SyntheticCampaign::demo().runs().collect();
+    let runs: Vec<Run> = common::fixture::campaign();
     let summary = tables::export_runs(&runs, TableFormat::Parquet, dir.path()).unwrap();
     assert_eq!(summary.runs, 30);
     assert_eq!(
@@ -24,7 +23,7 @@ fn parquet_round_trip_is_exact_for_a_campaign() {
         runs.iter().map(|r| r.poses.len()).sum::<usize>()
     );
     for table in tables::table_names() {
-        for c in ["zigzag-20", "zigzag-35", "zigzag-50"] {
+        for c in common::fixture::CONFIGURATIONS {
             assert!(dir
                 .path()
                 .join(table)
@@ -57,7 +56,7 @@ proptest! {
 #[test]
 fn csv_tables_have_the_documented_columns() {
     let dir = tempfile::tempdir().unwrap();
-    let runs: Vec<Run> = SyntheticCampaign::demo().runs().take(3).collect();
+    let runs: Vec<Run> = common::fixture::campaign().into_iter().take(3).collect();
     tables::export_runs(&runs, TableFormat::Csv, dir.path()).unwrap();
     let header = |t: &str| {
         let text = std::fs::read_to_string(dir.path().join(format!("{t}.csv"))).unwrap();
@@ -88,7 +87,7 @@ fn csv_tables_have_the_documented_columns() {
             "source_radius",
             "start_time",
             "duration_s",
-            "param_zigzag",
+            "param_amplitude",
         ],
     );
     has(
@@ -115,7 +114,7 @@ fn csv_tables_have_the_documented_columns() {
 #[test]
 fn mixed_parameter_types_become_text_columns_and_still_round_trip() {
     let dir = tempfile::tempdir().unwrap();
-    let mut runs: Vec<Run> = SyntheticCampaign::demo().runs().take(2).collect();
+    let mut runs: Vec<Run> = common::fixture::campaign().into_iter().take(2).collect();
     runs[0]
         .metadata
         .parameters
@@ -135,11 +134,11 @@ fn mixed_parameter_types_become_text_columns_and_still_round_trip() {
 fn missing_or_mistyped_columns_are_named() {
     use polars::prelude::*;
     let dir = tempfile::tempdir().unwrap();
-    let runs: Vec<Run> = SyntheticCampaign::demo().runs().take(1).collect();
+    let runs: Vec<Run> = common::fixture::campaign().into_iter().take(1).collect();
     tables::export_runs(&runs, TableFormat::Parquet, dir.path()).unwrap();
     let path = dir
         .path()
-        .join("poses/configuration=zigzag-20/part-0.parquet");
+        .join("poses/configuration=wobble-20/part-0.parquet");
     let df = ParquetReader::new(std::fs::File::open(&path).unwrap())
         .finish()
         .unwrap();

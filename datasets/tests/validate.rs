@@ -3,11 +3,12 @@
 use std::path::Path;
 
 use datasets::inspect::{validate_run, Finding, Limits, Severity};
-use datasets::synthetic::{synthetic_run, SyntheticCampaign};
 use datasets::*;
 
+mod common;
+
 fn clean() -> Run {
-    synthetic_run(&SyntheticCampaign::demo(), 0, 0)
+    common::fixture::run(0, 0)
 }
 
 fn check(run: &Run) -> Vec<Finding> {

@@ -2,7 +2,7 @@
 //! configuration simulated for a few seconds of simulated time.
 #![no_main]
 
-use datasets::sim::{simulate_run, Sweep};
+use sim::{simulate_run, Sweep};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {

@@ -10,10 +10,10 @@ use anyhow::{bail, Context};
 use clap::Args;
 use datasets::inspect::{self, Limits};
 use datasets::runlog::{self, ReadMode, WriterOptions};
-use datasets::synthetic::SyntheticCampaign;
 use datasets::tables::{self, TableFormat};
 use datasets::Dataset;
 use serde::Serialize;
+use sim::SyntheticCampaign;
 
 use crate::output::Output;
 

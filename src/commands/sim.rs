@@ -5,8 +5,8 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context};
 use clap::{Args, Subcommand};
-use datasets::sim::{self, plume_profile, run_sweep, Sweep};
 use serde::Serialize;
+use sim::{plume_profile, run_sweep, Shard, Sweep, SweepOptions};
 
 use analysis::figures::{BarChart, LineChart, Series};
 
@@ -22,7 +22,7 @@ pub enum SimCommand {
 
 /// A sweep file lists configurations (algorithm, parameters, plume model,
 /// sensor noise, team size) and the runs per configuration; see
-/// datasets/sweeps/ for the thesis's experiments. Run i of the sweep gets a
+/// sim/sweeps/ for the thesis's experiments. Run i of the sweep gets a
 /// seed derived from the sweep's seed and i, so the files are the same for
 /// any --jobs and any run can be replayed alone with --only.
 #[derive(Debug, Args)]
@@ -42,6 +42,17 @@ pub struct RunsArgs {
     /// Only list the runs with their seeds; simulate nothing.
     #[arg(long)]
     pub plan: bool,
+    /// Continue an interrupted sweep in the same --out folder: complete run
+    /// files are kept (each read back and checked), cut, damaged or missing
+    /// ones are simulated again. The result is byte-identical to an
+    /// uninterrupted sweep.
+    #[arg(long)]
+    pub resume: bool,
+    /// Run only shard K of N: every N-th run of the plan starting at run K
+    /// (1-based), e.g. `--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT`.
+    /// The N shards together are the whole sweep, file for file.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<Shard>,
     /// Also draw the success rate per configuration into this folder (SVG and PNG).
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -99,6 +110,9 @@ fn runs(args: RunsArgs, out: &Output) -> anyhow::Result<ExitCode> {
         }
         planned.retain(|p| args.only.contains(&p.run_id));
     }
+    if let Some(shard) = args.shard {
+        planned.retain(|p| shard.contains(p));
+    }
     if args.plan {
         let entries: Vec<PlanEntry> = planned
             .iter()
@@ -125,7 +139,11 @@ fn runs(args: RunsArgs, out: &Output) -> anyhow::Result<ExitCode> {
     }
     let pool = pool.build().context("cannot start worker threads")?;
     let bar = out.progress(Some(planned.len() as u64), "simulating");
-    let summary = pool.install(|| run_sweep(&sweep, &planned, &args.out, &|_| bar.inc(1)))?;
+    let options = SweepOptions {
+        resume: args.resume,
+    };
+    let summary =
+        pool.install(|| run_sweep(&sweep, &planned, &args.out, &options, &|_| bar.inc(1)))?;
     bar.finish_and_clear();
     if let Some(dir) = &args.plot {
         let chart = BarChart {
@@ -149,9 +167,15 @@ fn runs(args: RunsArgs, out: &Output) -> anyhow::Result<ExitCode> {
             summary.sweep,
             summary.runs,
             summary.seconds,
-            summary.runs as f64 / summary.seconds.max(1e-9),
+            summary.simulated as f64 / summary.seconds.max(1e-9),
             summary.out_dir.display()
         );
+        if args.resume {
+            println!(
+                "resumed: {} complete runs kept, {} cut or damaged runs redone, {} simulated in all",
+                summary.kept, summary.redone, summary.simulated
+            );
+        }
         println!(
             "{:<20} {:>5} {:>9} {:>8} {:>12}",
             "configuration", "runs", "successes", "rate", "mean time s"

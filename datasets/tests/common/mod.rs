@@ -1,6 +1,9 @@
 //! Shared strategies for property tests: arbitrary runs, including
-//! non-finite numbers, optional fields and awkward strings.
+//! non-finite numbers, optional fields and awkward strings; and the plain
+//! fixture runs (`fixture`).
 #![allow(dead_code)]
+
+pub mod fixture;
 
 use std::collections::BTreeMap;
 

@@ -5,7 +5,7 @@ use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use super::config::{WindConfig, WindSensorConfig};
+use crate::config::{WindConfig, WindSensorConfig};
 
 /// The wind at the current time (the same everywhere: the tunnel's flow is
 /// laminar and homogeneous within 0.2 m/s).
@@ -25,6 +25,8 @@ pub struct WindField {
 }
 
 impl WindField {
+    /// The field of `config`, its direction fluctuation started from its
+    /// stationary distribution.
     pub fn new(config: &WindConfig, rng: &mut ChaCha8Rng) -> Self {
         let fluctuation_sd = config.direction_sd_deg.to_radians();
         let deviation = if fluctuation_sd > 0.0 {
@@ -98,12 +100,14 @@ pub struct WindMeasurement {
 }
 
 impl WindSensor {
+    /// A sensor with the noise of `config`.
     pub fn new(config: &WindSensorConfig) -> Self {
         WindSensor {
             sigma_a: config.sigma_a_m_s,
         }
     }
 
+    /// One measurement of `wind` by a robot heading `robot_heading`.
     pub fn measure(
         &self,
         wind: &WindField,

@@ -19,6 +19,7 @@ enum State {
 }
 
 #[derive(Debug, Clone)]
+/// The surge-cast algorithm driving one robot.
 pub struct SurgeCast {
     d_cast: f64,
     filter: PlumeLostFilter,
@@ -27,6 +28,7 @@ pub struct SurgeCast {
 }
 
 impl SurgeCast {
+    /// Starts in the plume: measures the wind and returns the first heading.
     pub fn start(d_cast: f64, d_lost: f64, io: &mut dyn RobotIo) -> (Self, f64) {
         let heading = super::start_surge(io);
         let s = SurgeCast {
@@ -38,6 +40,7 @@ impl SurgeCast {
         (s, heading)
     }
 
+    /// One step: what the robot sensed in, where to steer out.
     pub fn step(&mut self, obs: &Observation, io: &mut dyn RobotIo) -> Decision {
         match &mut self.state {
             State::Surge => {

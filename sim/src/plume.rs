@@ -35,8 +35,8 @@ use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use super::config::PlumeConfig;
-use super::wind::WindField;
+use crate::config::{PlumeConfig, SimConfig};
+use crate::wind::WindField;
 
 /// A filament contributes nothing measurable beyond this many widths
 /// (exp(-36) ~ 2e-16 of its peak).
@@ -48,11 +48,25 @@ const WALK_SDS: f64 = 6.0;
 /// A plume the simulator can query.
 #[derive(Debug, Clone)]
 pub enum Plume {
+    /// Farrell's filament plume.
     Filament(FilamentPlume),
+    /// The theory's straight binary plume.
     Straight(StraightPlume),
 }
 
 impl Plume {
+    /// The plume of a configuration, empty (no filament emitted yet).
+    pub fn from_config(config: &SimConfig) -> Self {
+        Plume::new(
+            &config.plume,
+            Source::from_config(config),
+            config.dt_s,
+            config.arena.length_m,
+        )
+    }
+
+    /// A plume of the model `config` from `source`, stepped every `dt`
+    /// seconds; filaments past `arena_length_m` are dropped.
     pub fn new(config: &PlumeConfig, source: Source, dt: f64, arena_length_m: f64) -> Self {
         match *config {
             PlumeConfig::Filament {
@@ -110,9 +124,23 @@ impl Plume {
 /// The source disc, where filaments are born.
 #[derive(Debug, Clone, Copy)]
 pub struct Source {
+    /// Centre, arena frame (m).
     pub x: f64,
+    /// Centre, arena frame (m).
     pub y: f64,
+    /// Radius of the disc (m).
     pub radius_m: f64,
+}
+
+impl Source {
+    /// The source disc of a configuration (on the centre line unless stated).
+    pub fn from_config(config: &SimConfig) -> Self {
+        Source {
+            x: config.source.x_m,
+            y: config.source_y(),
+            radius_m: config.source.radius_m,
+        }
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -162,6 +190,7 @@ impl FilamentPlume {
         self.filaments.len()
     }
 
+    /// True before the first filament is emitted.
     pub fn is_empty(&self) -> bool {
         self.filaments.is_empty()
     }

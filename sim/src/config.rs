@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::SimError;
+use crate::error::SimError;
 
 /// One configuration of the simulator: arena, plume, sensors, robots and
 /// algorithm. Runs of a configuration differ only in their seed.
@@ -17,21 +17,30 @@ pub struct SimConfig {
     #[serde(default)]
     pub runs: Option<usize>,
     #[serde(default)]
+    /// The floor robots drive on.
     pub arena: ArenaConfig,
     #[serde(default)]
+    /// The odor source disc.
     pub source: SourceConfig,
     #[serde(default)]
+    /// The wind field.
     pub wind: WindConfig,
     #[serde(default)]
+    /// The odor plume model.
     pub plume: PlumeConfig,
     #[serde(default)]
+    /// The odor sensor and its "in plume" threshold.
     pub odor_sensor: OdorSensorConfig,
     #[serde(default)]
+    /// The wind-direction sensor.
     pub wind_sensor: WindSensorConfig,
     #[serde(default)]
+    /// The robots' kinematics.
     pub robot: RobotConfig,
     #[serde(default)]
+    /// How many robots start together, and where.
     pub team: TeamConfig,
+    /// The plume-tracking algorithm and its parameters.
     pub algorithm: AlgorithmConfig,
     /// A run that has not reached the source after this long fails.
     #[serde(default = "defaults::time_limit_s")]
@@ -62,8 +71,11 @@ mod defaults {
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
+/// The arena: a rectangle from (0, 0) to (length, width), wind along +x.
 pub struct ArenaConfig {
+    /// Along the wind (the thesis's 16 m).
     pub length_m: f64,
+    /// Across the wind (4 m).
     pub width_m: f64,
 }
 
@@ -80,9 +92,17 @@ impl Default for ArenaConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SourceConfig {
+    /// Distance of the source's centre from the upwind wall (1 m).
     pub x_m: f64,
+    /// Its cross-wind position; `None`: the centre line.
     pub y_m: Option<f64>,
+    /// Radius of the source area (12 cm).
     pub radius_m: f64,
+    /// A run succeeds when a robot's body comes within this distance of
+    /// the source area (0: the body touches it, the thesis's "physical
+    /// vicinity"). See the README on surge-spiral for why it matters.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub reach_margin_m: f64,
 }
 
 impl Default for SourceConfig {
@@ -91,8 +111,16 @@ impl Default for SourceConfig {
             x_m: 1.0,
             y_m: None,
             radius_m: 0.12,
+            reach_margin_m: 0.0,
         }
     }
+}
+
+/// Fields added after the first sweeps are left out of a configuration's
+/// JSON while they hold their default, so that the run files of every
+/// earlier sweep stay byte-identical (the JSON is in each run's notes).
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 /// Uniform wind blowing along +x, optionally drifting sideways and with a
@@ -101,6 +129,7 @@ impl Default for SourceConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WindConfig {
+    /// Mean wind speed (1 m/s).
     pub speed_m_s: f64,
     /// Sideways drift of the plume in metres per metre downwind (the
     /// tunnel's 0.05); the wind gets that cross-wind component.
@@ -129,14 +158,17 @@ pub enum PlumeConfig {
     /// Farrell's filament model as in the thesis (2.2.3).
     Filament {
         #[serde(default = "filament::rate_hz")]
+        /// Filaments emitted per second (100).
         rate_hz: f64,
         #[serde(default = "filament::initial_width_m")]
+        /// Width of a new filament (10 cm).
         initial_width_m: f64,
         /// Random-walk velocity of a filament, m/s per axis (see
-        /// [`crate::sim::plume`] for why this is a velocity).
+        /// [`crate::plume`] for why this is a velocity).
         #[serde(default = "filament::sigma_p_m_s")]
         sigma_p_m_s: f64,
         #[serde(default = "filament::gamma_m2_s")]
+        /// Growth of a filament's squared width, m^2/s (4e-7).
         gamma_m2_s: f64,
         /// Particles per filament (s).
         #[serde(default = "filament::particles")]
@@ -146,6 +178,7 @@ pub enum PlumeConfig {
     /// `width_m / 2` of the line from the source downwind, else 0.
     Straight {
         #[serde(default = "straight_width_m")]
+        /// Width of the band (35.4 cm, Table 3.2).
         width_m: f64,
     },
 }
@@ -185,6 +218,7 @@ impl Default for PlumeConfig {
 }
 
 impl PlumeConfig {
+    /// The model's name as written in run metadata (`filament`, `straight`).
     pub fn name(&self) -> &'static str {
         match self {
             PlumeConfig::Filament { .. } => "filament",
@@ -198,12 +232,16 @@ impl PlumeConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct OdorSensorConfig {
     /// Concentration above which the robot is in the plume; `None` takes the
-    /// plume model's default (see [`crate::sim::plume::Plume::default_threshold`]).
+    /// plume model's default (see [`crate::Plume::default_threshold`]).
     pub threshold: Option<f64>,
     /// Standard deviation of additive Gaussian noise (concentration units).
     pub noise_sd: f64,
     /// Time constant of a first-order lag (0: none).
     pub lag_s: f64,
+    /// How far ahead of the robot's centre the sensor sits (0: at the
+    /// centre; the real robots' sensor is about 7 cm ahead).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub forward_offset_m: f64,
 }
 
 impl Default for OdorSensorConfig {
@@ -212,6 +250,7 @@ impl Default for OdorSensorConfig {
             threshold: None,
             noise_sd: 0.0,
             lag_s: 0.0,
+            forward_offset_m: 0.0,
         }
     }
 }
@@ -233,6 +272,7 @@ impl Default for WindSensorConfig {
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
+/// Which robot drives.
 pub enum RobotKind {
     /// Khepera III: differential drive, 12 cm diameter, 8.84 cm wheel base.
     Khepera3,
@@ -241,6 +281,7 @@ pub enum RobotKind {
 }
 
 impl RobotKind {
+    /// The kind's name as written in run metadata.
     pub fn name(&self) -> &'static str {
         match self {
             RobotKind::Khepera3 => "khepera3",
@@ -251,7 +292,9 @@ impl RobotKind {
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
+/// The robots' kinematics.
 pub struct RobotConfig {
+    /// Which robot.
     pub kind: RobotKind,
     /// Forward speed on straight lines.
     pub speed_m_s: f64,
@@ -271,7 +314,9 @@ impl Default for RobotConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TeamConfig {
+    /// Robots released together (1 to 50).
     pub size: u32,
+    /// The x interval they are spread over, metres (the first robot nearest the source).
     pub start_x_m: [f64; 2],
 }
 
@@ -298,15 +343,31 @@ impl TeamConfig {
 pub enum AlgorithmConfig {
     /// Upwind at `beta_deg` to the wind until the plume is lost for
     /// `d_lost_m`, then cross-wind back until odor is hit.
-    Casting { beta_deg: f64, d_lost_m: f64 },
+    Casting {
+        /// Angle of the upwind legs to the wind, degrees.
+        beta_deg: f64,
+        /// Plume-lost distance, metres.
+        d_lost_m: f64,
+    },
     /// Straight upwind until lost, then an Archimedean spiral of gap `d_gap_m`.
-    SurgeSpiral { d_gap_m: f64, d_lost_m: f64 },
+    SurgeSpiral {
+        /// Growth of the spiral's radius per turn, metres.
+        d_gap_m: f64,
+        /// Plume-lost distance, metres.
+        d_lost_m: f64,
+    },
     /// Straight upwind until lost, then cross-wind `d_cast_m` to each side;
     /// gives up if that finds no odor.
-    SurgeCast { d_cast_m: f64, d_lost_m: f64 },
+    SurgeCast {
+        /// Cross-wind distance to each side, metres.
+        d_cast_m: f64,
+        /// Plume-lost distance, metres.
+        d_lost_m: f64,
+    },
 }
 
 impl AlgorithmConfig {
+    /// The algorithm's name as written in run metadata.
     pub fn name(&self) -> &'static str {
         match self {
             AlgorithmConfig::Casting { .. } => "casting",
@@ -315,6 +376,7 @@ impl AlgorithmConfig {
         }
     }
 
+    /// The plume-lost distance, whichever the algorithm.
     pub fn d_lost_m(&self) -> f64 {
         match *self {
             AlgorithmConfig::Casting { d_lost_m, .. }
@@ -336,13 +398,12 @@ impl SimConfig {
         (self.arena.length_m - self.source.x_m) / self.wind.speed_m_s + 5.0
     }
 
-    /// The source disc as the plume models see it.
-    pub fn plume_source(&self) -> super::plume::Source {
-        super::plume::Source {
-            x: self.source.x_m,
-            y: self.source_y(),
-            radius_m: self.source.radius_m,
-        }
+    /// True if a body of `radius` at (x, y) is clear of the walls.
+    pub fn arena_contains(&self, x: f64, y: f64, radius: f64) -> bool {
+        x - radius >= 0.0
+            && x + radius <= self.arena.length_m
+            && y - radius >= 0.0
+            && y + radius <= self.arena.width_m
     }
 
     /// Checks every value a run depends on; the error names the field.
@@ -372,6 +433,11 @@ impl SimConfig {
             }
         }
         let non_negative = [
+            ("source.reach_margin_m", self.source.reach_margin_m),
+            (
+                "odor_sensor.forward_offset_m",
+                self.odor_sensor.forward_offset_m,
+            ),
             ("odor_sensor.noise_sd", self.odor_sensor.noise_sd),
             ("odor_sensor.lag_s", self.odor_sensor.lag_s),
             ("wind_sensor.sigma_a_m_s", self.wind_sensor.sigma_a_m_s),
@@ -420,6 +486,18 @@ impl SimConfig {
             ("arena.length_m", self.arena.length_m, 0.0, 1_000.0),
             ("arena.width_m", self.arena.width_m, 0.0, 1_000.0),
             ("robot.speed_m_s", self.robot.speed_m_s, 0.0, 5.0),
+            (
+                "source.reach_margin_m",
+                self.source.reach_margin_m,
+                0.0,
+                10.0,
+            ),
+            (
+                "odor_sensor.forward_offset_m",
+                self.odor_sensor.forward_offset_m,
+                0.0,
+                1.0,
+            ),
         ];
         for (field, v, lo, hi) in bounded {
             if !(v >= lo && v <= hi) {

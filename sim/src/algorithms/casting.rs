@@ -5,7 +5,7 @@
 use std::f64::consts::FRAC_PI_2;
 
 use super::{Decision, Observation, PlumeLostFilter, RobotIo};
-use crate::sim::wind::random_sign;
+use crate::wind::random_sign;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum State {
@@ -14,6 +14,7 @@ enum State {
 }
 
 #[derive(Debug, Clone)]
+/// The casting algorithm driving one robot.
 pub struct Casting {
     beta: f64,
     filter: PlumeLostFilter,
@@ -24,6 +25,8 @@ pub struct Casting {
 }
 
 impl Casting {
+    /// Starts in the plume: measures the wind, picks a side at random, and
+    /// returns the first heading (`beta` in radians).
     pub fn start(beta: f64, d_lost: f64, io: &mut dyn RobotIo) -> (Self, f64) {
         let upwind = io.measure_upwind();
         let side = random_sign(io.rng());
@@ -39,6 +42,7 @@ impl Casting {
         (c, heading)
     }
 
+    /// One step: what the robot sensed in, where to steer out.
     pub fn step(&mut self, obs: &Observation, io: &mut dyn RobotIo) -> Decision {
         match self.state {
             State::Upwind => {

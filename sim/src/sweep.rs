@@ -23,27 +23,39 @@
 //! Run `i` of the whole sweep (configurations in file order, runs in
 //! order) has the seed `run_seed(sweep seed, i)`, so any run can be
 //! replayed alone and the sweep's files are identical whatever the number
-//! of threads.
+//! of threads, however the sweep is split into shards ([`Shard`]), and
+//! whether or not it was interrupted and resumed ([`SweepOptions::resume`]).
+//!
+//! A run file appears under its final name only when it is complete: it is
+//! written as `RUN_ID.mcap.partial`, synced to disk and renamed. A crash,
+//! SIGKILL or full disk leaves at most partial files behind, which a resume
+//! removes and redoes.
 
 use std::path::{Path, PathBuf};
+use std::str::FromStr;
 
 use chrono::{DateTime, Duration, TimeZone, Utc};
 use rayon::prelude::*;
 use serde::Deserialize;
 
-use super::config::SimConfig;
-use super::engine::{simulate_run, RunContext};
-use super::SimError;
-use crate::model::OutcomeKind;
-use crate::runlog;
+use crate::config::SimConfig;
+use crate::engine::{run_notes, simulate_run, RunContext};
+use crate::error::SimError;
+use datasets::model::OutcomeKind;
+use datasets::runlog;
 
 /// A parsed sweep: its configurations expanded.
 #[derive(Debug, Clone)]
 pub struct Sweep {
+    /// The sweep's name (`name` in the file).
     pub name: String,
+    /// The seed every run's seed derives from.
     pub seed: u64,
+    /// The campaign its runs belong to (default: the name).
     pub campaign: String,
+    /// Every configuration, `vary` expanded, in file order.
     pub configurations: Vec<SimConfig>,
+    /// Runs of a configuration that does not state its own `runs`.
     pub runs_per_configuration: usize,
     /// Start time of the first run; run i starts i hours later (runs are
     /// simulated, the times only keep them apart and ordered).
@@ -74,8 +86,11 @@ fn default_runs() -> usize {
 pub struct PlannedRun {
     /// Index in the whole sweep (its seed derives from it).
     pub index: usize,
+    /// Index of its configuration in [`Sweep::configurations`].
     pub configuration: usize,
+    /// `LABEL-NNN`, numbered from 1 within the configuration.
     pub run_id: String,
+    /// Its seed, `run_seed(sweep seed, index)`.
     pub seed: u64,
 }
 
@@ -154,12 +169,12 @@ impl Sweep {
         for c in &configurations {
             c.validate()?;
         }
-        if file.runs_per_configuration > super::config::MAX_RUNS_PER_CONFIGURATION {
+        if file.runs_per_configuration > crate::config::MAX_RUNS_PER_CONFIGURATION {
             return Err(SimError::Sweep {
                 path: None,
                 reason: format!(
                     "runs_per_configuration: at most {}, got {}",
-                    super::config::MAX_RUNS_PER_CONFIGURATION,
+                    crate::config::MAX_RUNS_PER_CONFIGURATION,
                     file.runs_per_configuration
                 ),
             });
@@ -285,67 +300,156 @@ fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) -> Result<(
     Ok(())
 }
 
+/// Which part of a sweep one machine runs: every `count`-th run of the
+/// whole plan, starting at run `index` (1-based), as `--shard K/N` says it.
+/// A run's file depends only on its place in the plan, so the union of the
+/// `count` shards is the whole sweep, file for file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// 1 to `count`.
+    pub index: usize,
+    /// How many shards the sweep is split into.
+    pub count: usize,
+}
+
+impl Shard {
+    /// True if planned run `run` belongs to this shard.
+    pub fn contains(&self, run: &PlannedRun) -> bool {
+        run.index % self.count == self.index - 1
+    }
+}
+
+impl FromStr for Shard {
+    type Err = String;
+
+    /// `K/N` with 1 <= K <= N (a Slurm array's task id and count).
+    fn from_str(text: &str) -> Result<Self, String> {
+        let bad = || format!("'{text}' is not a shard: write K/N with 1 <= K <= N, e.g. 2/8");
+        let (k, n) = text.split_once('/').ok_or_else(bad)?;
+        let index: usize = k.trim().parse().map_err(|_| bad())?;
+        let count: usize = n.trim().parse().map_err(|_| bad())?;
+        if count == 0 || index == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// How [`run_sweep`] treats the output folder.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SweepOptions {
+    /// Keep every run file already complete and valid in the output folder
+    /// (read back strictly: every chunk sound, the run finished, its id,
+    /// seed and configuration those of the plan) and simulate only the
+    /// missing, cut or damaged ones. A file of this run id simulated from a
+    /// different configuration or seed is an error, not silently replaced.
+    pub resume: bool,
+}
+
 /// What a finished sweep produced.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct SweepSummary {
+    /// The sweep's name.
     pub sweep: String,
+    /// Where the run files are.
     pub out_dir: PathBuf,
+    /// Runs in the output (simulated now or kept).
     pub runs: usize,
+    /// Runs simulated by this call.
+    pub simulated: usize,
+    /// Complete run files of an earlier, interrupted call that were kept.
+    pub kept: usize,
+    /// Cut or damaged run files (and leftover partial files) that were redone.
+    pub redone: usize,
+    /// Wall-clock seconds of this call.
     pub seconds: f64,
+    /// Success rate and mean duration per configuration, over `runs`.
     pub configurations: Vec<ConfigurationSummary>,
 }
 
+/// One configuration's share of a [`SweepSummary`].
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct ConfigurationSummary {
+    /// The configuration's label.
     pub configuration: String,
+    /// Its runs in the output.
     pub runs: usize,
+    /// Those that reached the source.
     pub successes: usize,
+    /// `successes / runs`.
     pub success_rate: f64,
+    /// Mean run duration (successes and failures), seconds.
     pub mean_duration_s: f64,
+}
+
+/// Where planned run `run` of `sweep` is written below `out_dir`.
+pub fn run_path(sweep: &Sweep, run: &PlannedRun, out_dir: &Path) -> PathBuf {
+    out_dir
+        .join(&sweep.configurations[run.configuration].label)
+        .join(format!("{}.mcap", run.run_id))
+}
+
+/// What one planned run contributed: its outcome and how it got there.
+struct Done {
+    configuration: usize,
+    kind: OutcomeKind,
+    duration_s: f64,
+    how: How,
+}
+
+#[derive(PartialEq)]
+enum How {
+    Simulated,
+    Kept,
+    Redone,
 }
 
 /// Simulates the planned runs (all, or those selected) in parallel and
 /// writes `OUT/CONFIGURATION/RUN_ID.mcap`. `progress` is called once per
-/// finished run (from worker threads).
+/// finished (or kept) run, from worker threads.
 pub fn run_sweep(
     sweep: &Sweep,
     runs: &[PlannedRun],
     out_dir: &Path,
+    options: &SweepOptions,
     progress: &(dyn Fn(&PlannedRun) + Sync),
 ) -> Result<SweepSummary, SimError> {
     let started = std::time::Instant::now();
-    let results: Vec<Result<(usize, OutcomeKind, f64), SimError>> = runs
+    let results: Vec<Result<Done, SimError>> = runs
         .par_iter()
         .map(|planned| {
-            let config = &sweep.configurations[planned.configuration];
-            let run = simulate_run(config, &sweep.context(planned))?;
-            let dir = out_dir.join(&config.label);
-            std::fs::create_dir_all(&dir).map_err(|source| SimError::Io {
-                path: dir.clone(),
-                source,
-            })?;
-            let path = dir.join(format!("{}.mcap", planned.run_id));
-            runlog::write_run(&path, &run, runlog::WriterOptions::default())?;
+            let done = one_run(sweep, planned, out_dir, options)?;
             progress(planned);
-            Ok((
-                planned.configuration,
-                run.metadata.outcome.kind,
-                run.metadata.duration_s,
-            ))
+            Ok(done)
         })
         .collect();
     let mut per_config: Vec<(usize, usize, f64)> = vec![(0, 0, 0.0); sweep.configurations.len()];
+    let (mut simulated, mut kept, mut redone) = (0, 0, 0);
     for r in results {
-        let (c, kind, duration) = r?;
-        let e = &mut per_config[c];
+        let done = r?;
+        let e = &mut per_config[done.configuration];
         e.0 += 1;
-        e.1 += (kind == OutcomeKind::Success) as usize;
-        e.2 += duration;
+        e.1 += (done.kind == OutcomeKind::Success) as usize;
+        e.2 += done.duration_s;
+        match done.how {
+            How::Simulated => simulated += 1,
+            How::Kept => kept += 1,
+            How::Redone => redone += 1,
+        }
     }
     Ok(SweepSummary {
         sweep: sweep.name.clone(),
         out_dir: out_dir.to_path_buf(),
         runs: runs.len(),
+        simulated: simulated + redone,
+        kept,
+        redone,
         seconds: started.elapsed().as_secs_f64(),
         configurations: sweep
             .configurations
@@ -361,4 +465,85 @@ pub fn run_sweep(
             })
             .collect(),
     })
+}
+
+fn one_run(
+    sweep: &Sweep,
+    planned: &PlannedRun,
+    out_dir: &Path,
+    options: &SweepOptions,
+) -> Result<Done, SimError> {
+    let config = &sweep.configurations[planned.configuration];
+    let path = run_path(sweep, planned, out_dir);
+    let partial = path.with_extension("mcap.partial");
+    let mut how = How::Simulated;
+    if options.resume {
+        if partial.exists() {
+            std::fs::remove_file(&partial).map_err(SimError::io(&partial))?;
+            how = How::Redone;
+        }
+        if path.exists() {
+            match kept_run(sweep, planned, &path)? {
+                Some((kind, duration_s)) => {
+                    return Ok(Done {
+                        configuration: planned.configuration,
+                        kind,
+                        duration_s,
+                        how: How::Kept,
+                    })
+                }
+                None => how = How::Redone,
+            }
+        }
+    }
+    let run = simulate_run(config, &sweep.context(planned))?;
+    let dir = path.parent().expect("a run path has a folder");
+    std::fs::create_dir_all(dir).map_err(SimError::io(dir))?;
+    runlog::write_run(&partial, &run, runlog::WriterOptions::default())?;
+    // On disk before it has its final name: a crash after the rename can
+    // not leave a final name on a file the disk never got whole.
+    std::fs::File::open(&partial)
+        .and_then(|f| f.sync_all())
+        .map_err(SimError::io(&partial))?;
+    std::fs::rename(&partial, &path).map_err(SimError::io(&path))?;
+    Ok(Done {
+        configuration: planned.configuration,
+        kind: run.metadata.outcome.kind,
+        duration_s: run.metadata.duration_s,
+        how,
+    })
+}
+
+/// The outcome of the run file at `path` if it is complete and is the
+/// planned run; `None` if it is cut or damaged (to be redone); an error if
+/// it is a sound file of another configuration or seed.
+fn kept_run(
+    sweep: &Sweep,
+    planned: &PlannedRun,
+    path: &Path,
+) -> Result<Option<(OutcomeKind, f64)>, SimError> {
+    let file = match runlog::read_run(path, runlog::ReadMode::Strict) {
+        Ok(file) if file.finished && file.damage.is_none() => file,
+        _ => return Ok(None),
+    };
+    let m = &file.run.metadata;
+    let config = &sweep.configurations[planned.configuration];
+    if m.run_id != planned.run_id
+        || m.provenance.seed != Some(planned.seed)
+        || m.notes != run_notes(config)
+    {
+        return Err(SimError::Sweep {
+            path: Some(path.to_path_buf()),
+            reason: format!(
+                "cannot resume: this file holds run '{}' (seed {}) of another sweep or configuration \
+                 than planned run '{}' (seed {}); resume into the folder the sweep was started in, \
+                 or start afresh in an empty folder",
+                m.run_id,
+                m.provenance.seed.map_or("none".into(), |s| s.to_string()),
+                planned.run_id,
+                planned.seed
+            ),
+        });
+    }
+    Ok(Some((m.outcome.kind, m.duration_s)))
 }

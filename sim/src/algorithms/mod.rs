@@ -15,8 +15,8 @@ pub use surge_spiral::SurgeSpiral;
 
 use rand_chacha::ChaCha8Rng;
 
-use super::config::AlgorithmConfig;
-use super::wind::wrap_angle;
+use crate::config::AlgorithmConfig;
+use crate::wind::wrap_angle;
 
 /// What the algorithm knows at a step.
 #[derive(Debug, Clone, Copy)]
@@ -58,6 +58,7 @@ pub struct PlumeLostFilter {
 }
 
 impl PlumeLostFilter {
+    /// A filter that declares the plume lost after `d_lost` metres out of it.
     pub fn new(d_lost: f64) -> Self {
         PlumeLostFilter {
             d_lost,
@@ -75,6 +76,7 @@ impl PlumeLostFilter {
         self.out_for >= self.d_lost
     }
 
+    /// Back in the plume: the distance out of it starts again from 0.
     pub fn reset(&mut self) {
         self.out_for = 0.0;
     }
@@ -92,7 +94,7 @@ pub fn plume_side(heading: f64, measured_upwind: f64, io: &mut dyn RobotIo) -> f
     } else if drift < 0.0 {
         1.0
     } else {
-        super::wind::random_sign(io.rng())
+        crate::wind::random_sign(io.rng())
     }
 }
 
@@ -106,8 +108,11 @@ fn start_surge(io: &mut dyn RobotIo) -> f64 {
 /// An algorithm instance driving one robot.
 #[derive(Debug, Clone)]
 pub enum Algorithm {
+    /// Casting (3.1.1).
     Casting(Casting),
+    /// Surge-spiral (3.1.2).
     SurgeSpiral(SurgeSpiral),
+    /// Surge-cast (3.1.3).
     SurgeCast(SurgeCast),
 }
 
@@ -131,6 +136,7 @@ impl Algorithm {
         }
     }
 
+    /// One step: what the robot sensed in, where to steer out.
     pub fn step(&mut self, obs: &Observation, io: &mut dyn RobotIo) -> Decision {
         match self {
             Algorithm::Casting(a) => a.step(obs, io),

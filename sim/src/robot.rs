@@ -1,8 +1,8 @@
 //! Robot bodies and how they move: a Khepera III (differential drive) or a
 //! holonomic point.
 
-use super::config::{RobotConfig, RobotKind};
-use super::wind::wrap_angle;
+use crate::config::{RobotConfig, RobotKind};
+use crate::wind::wrap_angle;
 
 /// Khepera III wheel base (distance between the wheels' contact points).
 pub const KHEPERA3_WHEEL_BASE_M: f64 = 0.0884;
@@ -14,7 +14,9 @@ const STEERING_GAIN: f64 = 6.0;
 /// A robot's body in the arena.
 #[derive(Debug, Clone, Copy)]
 pub struct Body {
+    /// Centre, arena frame (m).
     pub x: f64,
+    /// Centre, arena frame (m).
     pub y: f64,
     /// Radians counter-clockwise from +x.
     pub heading: f64,
@@ -23,6 +25,7 @@ pub struct Body {
 }
 
 impl Body {
+    /// A body of `config`'s kind at (x, y), facing `heading`.
     pub fn new(config: &RobotConfig, x: f64, y: f64, heading: f64) -> Self {
         Body {
             x,

@@ -3,13 +3,10 @@
 
 use std::path::Path;
 
-use datasets::sim::config::AlgorithmConfig;
-use datasets::sim::plume::{FilamentPlume, Plume, Source};
-use datasets::sim::wind::WindField;
-use datasets::sim::*;
 use datasets::{OutcomeKind, Run};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use sim::*;
 
 fn sweep_file(name: &str) -> Sweep {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -140,6 +137,65 @@ fn surge_algorithms_with_a_perfect_sensor_go_straight_to_the_source() {
 }
 
 #[test]
+fn a_reach_margin_ends_a_straight_run_that_much_earlier() {
+    // A Khepera III (6 cm body) surging straight up the centre line of a
+    // straight plume with a perfect sensor succeeds when its centre is
+    // 12 cm (source) + 6 cm (body) + the margin from the source's centre.
+    let stop_distance = |margin: f64| {
+        let sweep = Sweep::parse(&format!(
+            r#"
+            name = "reach"
+            seed = 1
+            runs_per_configuration = 1
+            [defaults]
+            plume = {{ model = "straight", width_m = 0.354 }}
+            source = {{ reach_margin_m = {margin} }}
+            wind_sensor = {{ sigma_a_m_s = 0.0 }}
+            team = {{ start_x_m = [15.0, 15.0] }}
+            [[configuration]]
+            label = "x"
+            algorithm = {{ kind = "surge-spiral", d_gap_m = 0.222, d_lost_m = 0.614 }}
+            "#
+        ))
+        .unwrap();
+        let run = simulate(&sweep, &sweep.plan()[0]);
+        assert_eq!(run.metadata.outcome.kind, OutcomeKind::Success);
+        let end = run.poses.last().unwrap();
+        (end.x - run.metadata.source.x).hypot(end.y - run.metadata.source.y)
+    };
+    // Within one step of driving (10.6 cm/s x 32 ms = 3.4 mm).
+    for margin in [0.0, 0.05, 0.3] {
+        let d = stop_distance(margin);
+        assert!(
+            d <= 0.18 + margin && d > 0.18 + margin - 0.0034,
+            "margin {margin}: stopped {d} m from the source"
+        );
+    }
+}
+
+#[test]
+fn new_fields_keep_old_configurations_byte_for_byte() {
+    // Fields added later are left out of a configuration's JSON (and so of
+    // every run's notes) while they hold their default.
+    let config: SimConfig = toml::from_str(
+        "label = \"a\"\nalgorithm = { kind = \"casting\", beta_deg = 20.0, d_lost_m = 0.4 }",
+    )
+    .unwrap();
+    let json = serde_json::to_string(&config).unwrap();
+    assert!(
+        !json.contains("reach_margin_m") && !json.contains("forward_offset_m"),
+        "{json}"
+    );
+    let mut moved = config.clone();
+    moved.source.reach_margin_m = 0.05;
+    moved.odor_sensor.forward_offset_m = 0.07;
+    let json = serde_json::to_string(&moved).unwrap();
+    assert!(json.contains("\"reach_margin_m\":0.05") && json.contains("\"forward_offset_m\":0.07"));
+    let back: SimConfig = serde_json::from_str(&json).unwrap();
+    assert_eq!(back, moved);
+}
+
+#[test]
 fn filament_plume_is_35_cm_wide_14_m_downwind() {
     let sweep = sweep_file("table-3-1.toml");
     let profile = plume_profile(&sweep.configurations[0], 3, 14.0, 200.0).unwrap();
@@ -225,7 +281,7 @@ fn binned_concentration_equals_the_sum_over_every_filament() {
 #[test]
 fn trends_with_a_noisy_sensor() {
     // A reduced version of figures 3.7 and 3.9 (the full sweeps are in
-    // datasets/sweeps): casting fails more at small beta than at large;
+    // sim/sweeps): casting fails more at small beta than at large;
     // surge-cast fails for a very small cast distance.
     let sweep = Sweep::parse(
         r#"
@@ -303,7 +359,7 @@ fn sweeps_are_identical_whatever_the_thread_count() {
             .num_threads(threads)
             .build()
             .unwrap();
-        pool.install(|| run_sweep(&sweep, &plan, dir.path(), &|_| {}))
+        pool.install(|| run_sweep(&sweep, &plan, dir.path(), &SweepOptions::default(), &|_| {}))
             .unwrap();
     }
     for p in &plan {

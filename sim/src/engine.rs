@@ -8,13 +8,13 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use super::algorithms::{Algorithm, Decision, Observation, RobotIo};
-use super::config::{AlgorithmConfig, SimConfig};
-use super::plume::Plume;
-use super::robot::Body;
-use super::wind::{WindField, WindSensor};
-use super::SimError;
-use crate::model::*;
+use crate::algorithms::{Algorithm, Decision, Observation, RobotIo};
+use crate::config::{AlgorithmConfig, SimConfig};
+use crate::error::SimError;
+use crate::plume::{Plume, Source as SourceDisc};
+use crate::robot::Body;
+use crate::wind::{WindField, WindSensor};
+use datasets::model::*;
 
 /// Robots closer than this (centre to centre, beyond their bodies) steer apart.
 const AVOIDANCE_GAP_M: f64 = 0.1;
@@ -22,9 +22,14 @@ const AVOIDANCE_GAP_M: f64 = 0.1;
 /// Where and when a run sits in its sweep.
 #[derive(Debug, Clone)]
 pub struct RunContext {
+    /// The run's id (`LABEL-NNN` in a sweep).
     pub run_id: String,
+    /// The campaign it belongs to.
     pub campaign: String,
+    /// Its seed: the run is a pure function of the configuration and this.
     pub seed: u64,
+    /// Its start time (a simulated run is placed on the calendar only to keep
+    /// runs apart and ordered).
     pub start_time: DateTime<Utc>,
 }
 
@@ -83,9 +88,9 @@ pub fn simulate_run(config: &SimConfig, ctx: &RunContext) -> Result<Run, SimErro
     config.validate()?;
     let mut rng = ChaCha8Rng::seed_from_u64(ctx.seed);
     let dt = config.dt_s;
-    let source = config.plume_source();
+    let source = SourceDisc::from_config(config);
     let mut wind = WindField::new(&config.wind, &mut rng);
-    let mut plume = Plume::new(&config.plume, source, dt, config.arena.length_m);
+    let mut plume = Plume::from_config(config);
     // Let the plume fill the arena before the robots start.
     for _ in 0..(config.warm_up_s() / dt).ceil() as u64 {
         wind.step(dt, &mut rng);
@@ -130,14 +135,20 @@ pub fn simulate_run(config: &SimConfig, ctx: &RunContext) -> Result<Run, SimErro
     // Success is the robot's body touching the source area ("physical
     // vicinity of the source", 3.1), as the thesis's supervisor judged it; a
     // point robot must be on the disc.
-    let reach = |b: &Body| (b.x - source.x).hypot(b.y - source.y) <= source.radius_m + b.radius();
+    let reach_m = source.radius_m + config.source.reach_margin_m;
+    let reach = |b: &Body| (b.x - source.x).hypot(b.y - source.y) <= reach_m + b.radius();
+    let sensor_ahead = config.odor_sensor.forward_offset_m;
     let mut outcome = None;
     let mut step = 0u64;
     while outcome.is_none() {
         let t = step as f64 * dt;
         // Sense and decide.
         for r in robots.iter_mut().filter(|r| r.stopped.is_none()) {
-            let c = plume.concentration(r.body.x, r.body.y, &wind, &mut rng);
+            let (sx, sy) = (
+                r.body.x + sensor_ahead * r.body.heading.cos(),
+                r.body.y + sensor_ahead * r.body.heading.sin(),
+            );
+            let c = plume.concentration(sx, sy, &wind, &mut rng);
             r.sensed = match lag {
                 Some(k) => r.sensed + k * (c - r.sensed),
                 None => c,
@@ -322,7 +333,7 @@ fn metadata(config: &SimConfig, ctx: &RunContext, threshold: f64) -> RunMetadata
     number("threshold", threshold);
     number("speed", config.robot.speed_m_s);
     number("team_size", config.team.size as f64);
-    if let super::config::PlumeConfig::Straight { width_m } = config.plume {
+    if let crate::config::PlumeConfig::Straight { width_m } = config.plume {
         number("plume_width", width_m);
     }
     parameters.insert("plume".into(), Text(config.plume.name().into()));
@@ -354,20 +365,19 @@ fn metadata(config: &SimConfig, ctx: &RunContext, threshold: f64) -> RunMetadata
             seed: Some(ctx.seed),
             hardware: None,
         },
-        notes: format!(
-            "simulated by plumelab {} (datasets::sim); configuration: {}",
-            env!("CARGO_PKG_VERSION"),
-            serde_json::to_string(config).expect("a configuration is JSON")
-        ),
+        notes: run_notes(config),
     }
 }
 
-impl SimConfig {
-    /// True if a body of `radius` at (x, y) is clear of the walls.
-    pub fn arena_contains(&self, x: f64, y: f64, radius: f64) -> bool {
-        x - radius >= 0.0
-            && x + radius <= self.arena.length_m
-            && y - radius >= 0.0
-            && y + radius <= self.arena.width_m
-    }
+/// The notes of every run of `config`: the simulator and the configuration
+/// in full (JSON), so a file tells how to simulate it again.
+pub(crate) fn run_notes(config: &SimConfig) -> String {
+    // "datasets::sim" is where the simulator lived when these words were
+    // chosen; they are in every run file, and the files of a sweep stay
+    // byte-identical across versions only while the words do.
+    format!(
+        "simulated by plumelab {} (datasets::sim); configuration: {}",
+        env!("CARGO_PKG_VERSION"),
+        serde_json::to_string(config).expect("a configuration is JSON")
+    )
 }

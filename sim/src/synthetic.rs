@@ -7,7 +7,7 @@
 //! pure function of its configuration and seed.
 //!
 //! ```
-//! use datasets::synthetic::{SyntheticCampaign, synthetic_run};
+//! use sim::{SyntheticCampaign, synthetic_run};
 //! let campaign = SyntheticCampaign::demo();
 //! let run = synthetic_run(&campaign, 0, 0);
 //! assert_eq!(run, synthetic_run(&campaign, 0, 0));
@@ -21,11 +21,12 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
-use crate::model::*;
+use datasets::model::*;
 
 /// One synthetic configuration: a zigzag angle and how often runs succeed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SyntheticConfiguration {
+    /// The configuration label.
     pub label: String,
     /// Angle of the zigzag legs to the upwind direction, degrees.
     pub zigzag_deg: f64,
@@ -36,9 +37,13 @@ pub struct SyntheticConfiguration {
 /// A campaign of synthetic runs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SyntheticCampaign {
+    /// The campaign name of every run.
     pub campaign: String,
+    /// The configurations, in order.
     pub configurations: Vec<SyntheticConfiguration>,
+    /// Runs of each configuration.
     pub runs_per_configuration: usize,
+    /// Every run's seed derives from this.
     pub seed: u64,
     /// Pose (and odor) sample rate, Hz.
     pub sample_rate_hz: f64,
@@ -65,6 +70,7 @@ impl SyntheticCampaign {
         }
     }
 
+    /// Runs in the campaign.
     pub fn run_count(&self) -> usize {
         self.configurations.len() * self.runs_per_configuration
     }
@@ -141,7 +147,7 @@ pub fn synthetic_run(campaign: &SyntheticCampaign, configuration: usize, index: 
             seed: Some(seed),
             hardware: None,
         },
-        notes: "synthetic run (datasets::synthetic), not a simulation of the plume".into(),
+        notes: "synthetic run (sim::synthetic), not a simulation of the plume".into(),
     };
     let mut run = Run::new(metadata);
     let pump = nmea::Sentence::new("PUMP", ["SET", "1.20"]);

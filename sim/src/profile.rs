@@ -1,101 +1,21 @@
-//! The wind-tunnel simulator: filament or straight plumes, Khepera III or
-//! point robots, and the thesis's plume-tracking algorithms, writing runs in
-//! the run-log format.
-//!
-//! ```
-//! use datasets::sim::{simulate_run, RunContext, SimConfig};
-//! use datasets::OutcomeKind;
-//!
-//! let config: SimConfig = toml::from_str(r#"
-//!     label = "surge-spiral"
-//!     algorithm = { kind = "surge-spiral", d_gap_m = 0.222, d_lost_m = 0.614 }
-//!     plume = { model = "straight" }
-//! "#).unwrap();
-//! let ctx = RunContext {
-//!     run_id: "example-001".into(),
-//!     campaign: "docs".into(),
-//!     seed: 7,
-//!     start_time: chrono::DateTime::UNIX_EPOCH,
-//! };
-//! let run = simulate_run(&config, &ctx).unwrap();
-//! assert_eq!(run.metadata.outcome.kind, OutcomeKind::Success);
-//! assert_eq!(run, simulate_run(&config, &ctx).unwrap()); // seeded: same run
-//! ```
-//!
-//! - [`config`]: what a configuration is made of (TOML), with the thesis's defaults.
-//! - [`plume`]: the filament plume (and why its queries are fast) and the straight plume.
-//! - [`wind`]: the wind field and the wind-direction sensor.
-//! - [`robot`]: Khepera III and point kinematics.
-//! - [`algorithms`]: casting, surge-spiral, surge-cast.
-//! - [`simulate_run`]: one run; [`sweep`]: many, in parallel, to run files.
-//! - [`plume_profile`]: the filament plume's cross-wind profile, to check its width.
-
-pub mod algorithms;
-pub mod config;
-mod engine;
-pub mod plume;
-pub mod robot;
-pub mod sweep;
-pub mod wind;
-
-use std::path::{Path, PathBuf};
+//! The filament plume's cross-wind profile: how wide the simulated plume is
+//! and how often a point beside its centre line is in it (to check the
+//! model against the thesis's Table 3.2).
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-pub use config::SimConfig;
-pub use engine::{simulate_run, RunContext};
-pub use sweep::{run_seed, run_sweep, PlannedRun, Sweep, SweepSummary};
-
-use crate::runlog::RunWriteError;
-
-#[derive(Debug, thiserror::Error)]
-pub enum SimError {
-    #[error("configuration '{configuration}': {field}: {reason}")]
-    Config {
-        configuration: String,
-        field: String,
-        reason: String,
-    },
-    #[error("{}{reason}", path.as_ref().map(|p| format!("{}: ", p.display())).unwrap_or_default())]
-    Sweep {
-        path: Option<PathBuf>,
-        reason: String,
-    },
-    #[error("{path}: {source}")]
-    Io {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-    #[error(transparent)]
-    Write(#[from] RunWriteError),
-}
-
-impl SimError {
-    fn in_file(self, file: &Path) -> Self {
-        match self {
-            SimError::Sweep { path: None, reason } => SimError::Sweep {
-                path: Some(file.to_path_buf()),
-                reason,
-            },
-            SimError::Config {
-                configuration,
-                field,
-                reason,
-            } => SimError::Sweep {
-                path: Some(file.to_path_buf()),
-                reason: format!("configuration '{configuration}': {field}: {reason}"),
-            },
-            other => other,
-        }
-    }
-}
+use crate::config::SimConfig;
+use crate::error::SimError;
+use crate::plume::{Plume, Source};
+use crate::wind::WindField;
 
 const PROFILE_SPACING_M: f64 = 0.02;
 
 /// The filament plume's cross-wind profile at one distance downwind.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct PlumeProfile {
+    /// Where the cross-section is, metres downwind of the source.
     pub downwind_m: f64,
     /// Filament centres sampled in the cross-section.
     pub samples: usize,
@@ -109,10 +29,12 @@ pub struct PlumeProfile {
     /// Fraction of time the concentration is above `threshold`, at lateral
     /// offsets `offsets_m` from the plume's centre line.
     pub threshold: f64,
+    /// Cross-wind offsets from the centre line the time in plume is sampled at, metres.
     pub offsets_m: Vec<f64>,
     /// Width of the binary plume: the time in plume integrated across the
     /// section (a band this wide, always in plume, holds as much).
     pub binary_width_m: f64,
+    /// The fraction of time in plume at each of `offsets_m`.
     pub time_in_plume: Vec<f64>,
 }
 
@@ -128,11 +50,11 @@ pub fn plume_profile(
     config.validate()?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let dt = config.dt_s;
-    let source = config.plume_source();
-    let mut wind = wind::WindField::new(&config.wind, &mut rng);
-    let mut plume = plume::Plume::new(&config.plume, source, dt, config.arena.length_m);
+    let source = Source::from_config(config);
+    let mut wind = WindField::new(&config.wind, &mut rng);
+    let mut plume = Plume::from_config(config);
     let threshold = plume.threshold(config.odor_sensor.threshold);
-    let plume::Plume::Filament(_) = &plume else {
+    let Plume::Filament(_) = &plume else {
         return Err(SimError::Config {
             configuration: config.label.clone(),
             field: "plume.model".into(),
@@ -154,7 +76,7 @@ pub fn plume_profile(
         if (step as f64) < warm_up || step % every != 0 {
             continue;
         }
-        if let plume::Plume::Filament(f) = &mut plume {
+        if let Plume::Filament(f) = &mut plume {
             f.lateral_positions_at(x, 0.05, &wind, &mut rng, &mut ys);
         }
         for (k, dy) in offsets_m.iter().enumerate() {

@@ -17,6 +17,7 @@ enum State {
 }
 
 #[derive(Debug, Clone)]
+/// The surge-spiral algorithm driving one robot.
 pub struct SurgeSpiral {
     /// Spiral parameter b = d_gap / (2 pi): the radius grows by d_gap per turn.
     b: f64,
@@ -26,6 +27,7 @@ pub struct SurgeSpiral {
 }
 
 impl SurgeSpiral {
+    /// Starts in the plume: measures the wind and returns the first heading.
     pub fn start(d_gap: f64, d_lost: f64, io: &mut dyn RobotIo) -> (Self, f64) {
         let heading = super::start_surge(io);
         let s = SurgeSpiral {
@@ -37,6 +39,7 @@ impl SurgeSpiral {
         (s, heading)
     }
 
+    /// One step: what the robot sensed in, where to steer out.
     pub fn step(&mut self, obs: &Observation, io: &mut dyn RobotIo) -> Decision {
         match &mut self.state {
             State::Surge => {

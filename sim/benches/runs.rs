@@ -8,17 +8,17 @@
 //! work of one run (the same steps and queries), since that is all it
 //! changes.
 //!
-//! `cargo bench -p datasets --no-default-features --bench sim [-- RUNS]`
+//! `cargo bench -p sim --bench runs [-- RUNS]`
 //! (no polars needed) prints one line per measurement.
 
 use std::collections::VecDeque;
 use std::time::Instant;
 
-use datasets::sim::{run_sweep, simulate_run, Sweep};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
+use sim::{run_sweep, simulate_run, Sweep, SweepOptions};
 
 fn main() {
     let runs: usize = std::env::args()
@@ -58,7 +58,7 @@ fn main() {
 
     let dir = tempfile::tempdir().expect("temp dir");
     let t = Instant::now();
-    run_sweep(&sweep, &plan, dir.path(), &|_| {}).expect("sweep");
+    run_sweep(&sweep, &plan, dir.path(), &SweepOptions::default(), &|_| {}).expect("sweep");
     let s = t.elapsed().as_secs_f64();
     println!(
         "simulate and write {runs} run files: {s:.2} s, {:.0} runs/s",

@@ -1,0 +1,73 @@
+//! The wind-tunnel simulator of plumelab and its synthetic lab data.
+//!
+//! The simulator steps a filament (or straight) odor plume in a uniform
+//! wind, Khepera III (or point) robots and the thesis's plume-tracking
+//! algorithms together, and writes every run in the run-log format of
+//! [`datasets`]. Runs are pure functions of their configuration and seed.
+//!
+//! ```
+//! use sim::{simulate_run, RunContext, SimConfig};
+//! use datasets::OutcomeKind;
+//!
+//! let config: SimConfig = toml::from_str(r#"
+//!     label = "surge-spiral"
+//!     algorithm = { kind = "surge-spiral", d_gap_m = 0.222, d_lost_m = 0.614 }
+//!     plume = { model = "straight" }
+//! "#).unwrap();
+//! let ctx = RunContext {
+//!     run_id: "example-001".into(),
+//!     campaign: "docs".into(),
+//!     seed: 7,
+//!     start_time: chrono::DateTime::UNIX_EPOCH,
+//! };
+//! let run = simulate_run(&config, &ctx).unwrap();
+//! assert_eq!(run.metadata.outcome.kind, OutcomeKind::Success);
+//! assert_eq!(run, simulate_run(&config, &ctx).unwrap()); // seeded: same run
+//! ```
+//!
+//! The principal types:
+//! - [`SimConfig`]: one configuration (TOML), every default the thesis's;
+//!   its parts ([`PlumeConfig`], [`AlgorithmConfig`], ...) sit below the
+//!   models that read them.
+//! - [`Plume`] ([`FilamentPlume`], [`StraightPlume`]), [`WindField`] and
+//!   [`WindSensor`], [`Body`]: the models, each built from its configuration.
+//! - [`Algorithm`]: casting, surge-spiral and surge-cast, behind the
+//!   [`RobotIo`] services of a robot.
+//! - [`simulate_run`]: one run; [`Sweep`] and [`run_sweep`]: many, in
+//!   parallel, to run files, resumable ([`SweepOptions::resume`]) and
+//!   splittable across machines ([`Shard`]).
+//! - [`plume_profile`]: the filament plume's cross-wind profile.
+//! - [`SyntheticCampaign`]: stand-in runs of a plausible shape for the demo
+//!   and for tests of the file formats (not a simulation of the plume).
+#![deny(missing_docs)]
+
+mod algorithms;
+mod config;
+mod engine;
+mod error;
+mod plume;
+mod profile;
+mod robot;
+mod sweep;
+mod synthetic;
+mod wind;
+
+pub use algorithms::{
+    plume_side, Algorithm, Casting, Decision, Observation, PlumeLostFilter, RobotIo, SurgeCast,
+    SurgeSpiral,
+};
+pub use config::{
+    AlgorithmConfig, ArenaConfig, OdorSensorConfig, PlumeConfig, RobotConfig, RobotKind, SimConfig,
+    SourceConfig, TeamConfig, WindConfig, WindSensorConfig, MAX_RUNS_PER_CONFIGURATION,
+};
+pub use engine::{simulate_run, RunContext};
+pub use error::SimError;
+pub use plume::{FilamentPlume, Plume, Source, StraightPlume};
+pub use profile::{plume_profile, PlumeProfile};
+pub use robot::{Body, KHEPERA3_RADIUS_M, KHEPERA3_WHEEL_BASE_M};
+pub use sweep::{
+    run_path, run_seed, run_sweep, ConfigurationSummary, PlannedRun, Shard, Sweep, SweepOptions,
+    SweepSummary,
+};
+pub use synthetic::{synthetic_run, SyntheticCampaign, SyntheticConfiguration};
+pub use wind::{wrap_angle, WindField, WindMeasurement, WindSensor};

@@ -1,0 +1,36 @@
+//! Running the `plumelab` binary from the end-to-end tests.
+#![allow(dead_code)]
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+/// Runs `plumelab ARGS` to completion.
+pub fn plumelab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_plumelab"))
+        .args(args)
+        .output()
+        .expect("plumelab runs")
+}
+
+/// Runs `plumelab ARGS`, which must succeed and print JSON on stdout.
+pub fn ok_json(args: &[&str]) -> Value {
+    let out = plumelab(args);
+    assert!(
+        out.status.success(),
+        "plumelab {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!(
+            "{args:?}: not JSON ({e}): {}",
+            String::from_utf8_lossy(&out.stdout)
+        )
+    })
+}
+
+/// A path as an argument.
+pub fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
