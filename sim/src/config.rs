@@ -164,7 +164,7 @@ pub enum PlumeConfig {
         /// Width of a new filament (10 cm).
         initial_width_m: f64,
         /// Random-walk velocity of a filament, m/s per axis (see
-        /// [`crate::plume`] for why this is a velocity).
+        /// [`crate::FilamentPlume`] for why this is a velocity).
         #[serde(default = "filament::sigma_p_m_s")]
         sigma_p_m_s: f64,
         #[serde(default = "filament::gamma_m2_s")]

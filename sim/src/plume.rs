@@ -1,32 +1,5 @@
 //! Odor plumes: the thesis's filament model (2.2.3, after Farrell et al.)
 //! and the theory's straight binary plume (3.3.1).
-//!
-//! # The filament model as implemented
-//! The source emits `rate_hz` filaments per second, each starting at a
-//! uniformly random point of the source disc (at the sensors' height, z = 0)
-//! with width w0. Every step a filament moves with the wind and by a random
-//! walk, `p += a dt + v`, v three independent N(0, (sigma_p dt)^2): the
-//! thesis gives sigma_p = 0.1 "m" per step, but that would spread the plume
-//! metres wide within seconds; read as a velocity (0.1 m/s times dt) it gives
-//! the ~35 cm plume width 14 m downwind that its Table 3.2 reports (checked
-//! in the tests). The width grows as dw/dt = gamma / (2 w), i.e.
-//! w^2 = w0^2 + gamma * age (eq. 2.10 with its dt restored). A filament adds
-//! `s / w^3 * exp(-|u - p|^2 / w^2)` to the concentration at u (eq. 2.12 as
-//! corrected in the notes).
-//!
-//! # Why it is fast
-//! Two observations make a query cost a few hundred filaments instead of
-//! the ~1 500 alive, and make a step cost nothing per filament:
-//! - The wind is uniform, so every filament's advection is the same shared
-//!   displacement; only the random walk is its own. A random walk's
-//!   increments are independent Gaussians, so a filament's walk is advanced
-//!   lazily, only when a query needs it, by one draw of N(0, k (sigma_p dt)^2)
-//!   for the k steps since its last update: the same distribution as k
-//!   single steps.
-//! - Filaments are kept in birth order, which (with the wind always blowing
-//!   downwind) is x order up to the source radius and the walk. That is the
-//!   spatial binning: a query finds the birth range that can be near it by
-//!   binary search and visits only that.
 
 use std::collections::VecDeque;
 use std::f64::consts::TAU;
@@ -156,7 +129,34 @@ struct Filament {
     birth_step: u64,
 }
 
-/// Farrell's filament plume (see the module documentation).
+/// Farrell's filament plume.
+///
+/// # The filament model as implemented
+/// The source emits `rate_hz` filaments per second, each starting at a
+/// uniformly random point of the source disc (at the sensors' height, z = 0)
+/// with width w0. Every step a filament moves with the wind and by a random
+/// walk, `p += a dt + v`, v three independent N(0, (sigma_p dt)^2): the
+/// thesis gives sigma_p = 0.1 "m" per step, but that would spread the plume
+/// metres wide within seconds; read as a velocity (0.1 m/s times dt) it gives
+/// the ~35 cm plume width 14 m downwind that its Table 3.2 reports (checked
+/// in the tests). The width grows as dw/dt = gamma / (2 w), i.e.
+/// w^2 = w0^2 + gamma * age (eq. 2.10 with its dt restored). A filament adds
+/// `s / w^3 * exp(-|u - p|^2 / w^2)` to the concentration at u (eq. 2.12 as
+/// corrected in the notes).
+///
+/// # Why it is fast
+/// Two observations make a query cost a few hundred filaments instead of
+/// the ~1 500 alive, and make a step cost nothing per filament:
+/// - The wind is uniform, so every filament's advection is the same shared
+///   displacement; only the random walk is its own. A random walk's
+///   increments are independent Gaussians, so a filament's walk is advanced
+///   lazily, only when a query needs it, by one draw of N(0, k (sigma_p dt)^2)
+///   for the k steps since its last update: the same distribution as k
+///   single steps.
+/// - Filaments are kept in birth order, which (with the wind always blowing
+///   downwind) is x order up to the source radius and the walk. That is the
+///   spatial binning: a query finds the birth range that can be near it by
+///   binary search and visits only that.
 #[derive(Debug, Clone)]
 pub struct FilamentPlume {
     filaments: VecDeque<Filament>,
