@@ -16,29 +16,29 @@ pub struct SimConfig {
     /// Runs of this configuration; `None` takes the sweep's `runs_per_configuration`.
     #[serde(default)]
     pub runs: Option<usize>,
-    #[serde(default)]
     /// The floor robots drive on.
+    #[serde(default)]
     pub arena: ArenaConfig,
-    #[serde(default)]
     /// The odor source disc.
+    #[serde(default)]
     pub source: SourceConfig,
-    #[serde(default)]
     /// The wind field.
+    #[serde(default)]
     pub wind: WindConfig,
-    #[serde(default)]
     /// The odor plume model.
+    #[serde(default)]
     pub plume: PlumeConfig,
-    #[serde(default)]
     /// The odor sensor and its "in plume" threshold.
+    #[serde(default)]
     pub odor_sensor: OdorSensorConfig,
-    #[serde(default)]
     /// The wind-direction sensor.
+    #[serde(default)]
     pub wind_sensor: WindSensorConfig,
-    #[serde(default)]
     /// The robots' kinematics.
-    pub robot: RobotConfig,
     #[serde(default)]
+    pub robot: RobotConfig,
     /// How many robots start together, and where.
+    #[serde(default)]
     pub team: TeamConfig,
     /// The plume-tracking algorithm and its parameters.
     pub algorithm: AlgorithmConfig,
@@ -69,9 +69,9 @@ mod defaults {
     }
 }
 
+/// The arena: a rectangle from (0, 0) to (length, width), wind along +x.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-/// The arena: a rectangle from (0, 0) to (length, width), wind along +x.
 pub struct ArenaConfig {
     /// Along the wind (the thesis's 16 m).
     pub length_m: f64,
@@ -157,18 +157,18 @@ impl Default for WindConfig {
 pub enum PlumeConfig {
     /// Farrell's filament model as in the thesis (2.2.3).
     Filament {
-        #[serde(default = "filament::rate_hz")]
         /// Filaments emitted per second (100).
+        #[serde(default = "filament::rate_hz")]
         rate_hz: f64,
-        #[serde(default = "filament::initial_width_m")]
         /// Width of a new filament (10 cm).
+        #[serde(default = "filament::initial_width_m")]
         initial_width_m: f64,
         /// Random-walk velocity of a filament, m/s per axis (see
         /// [`crate::FilamentPlume`] for why this is a velocity).
         #[serde(default = "filament::sigma_p_m_s")]
         sigma_p_m_s: f64,
-        #[serde(default = "filament::gamma_m2_s")]
         /// Growth of a filament's squared width, m^2/s (4e-7).
+        #[serde(default = "filament::gamma_m2_s")]
         gamma_m2_s: f64,
         /// Particles per filament (s).
         #[serde(default = "filament::particles")]
@@ -177,8 +177,8 @@ pub enum PlumeConfig {
     /// The theory's straight binary plume (3.3.1): concentration 1 within
     /// `width_m / 2` of the line from the source downwind, else 0.
     Straight {
-        #[serde(default = "straight_width_m")]
         /// Width of the band (35.4 cm, Table 3.2).
+        #[serde(default = "straight_width_m")]
         width_m: f64,
     },
 }
@@ -270,9 +270,9 @@ impl Default for WindSensorConfig {
     }
 }
 
+/// Which robot drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
-/// Which robot drives.
 pub enum RobotKind {
     /// Khepera III: differential drive, 12 cm diameter, 8.84 cm wheel base.
     Khepera3,
@@ -290,9 +290,9 @@ impl RobotKind {
     }
 }
 
+/// The robots' kinematics.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-/// The robots' kinematics.
 pub struct RobotConfig {
     /// Which robot.
     pub kind: RobotKind,

@@ -13,8 +13,8 @@ enum State {
     Crosswind,
 }
 
-#[derive(Debug, Clone)]
 /// The casting algorithm driving one robot.
+#[derive(Debug, Clone)]
 pub struct Casting {
     beta: f64,
     filter: PlumeLostFilter,

@@ -18,8 +18,8 @@ enum State {
     },
 }
 
-#[derive(Debug, Clone)]
 /// The surge-cast algorithm driving one robot.
+#[derive(Debug, Clone)]
 pub struct SurgeCast {
     d_cast: f64,
     filter: PlumeLostFilter,

@@ -16,8 +16,8 @@ enum State {
     },
 }
 
-#[derive(Debug, Clone)]
 /// The surge-spiral algorithm driving one robot.
+#[derive(Debug, Clone)]
 pub struct SurgeSpiral {
     /// Spiral parameter b = d_gap / (2 pi): the radius grows by d_gap per turn.
     b: f64,
