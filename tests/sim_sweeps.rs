@@ -59,11 +59,10 @@ fn sweep_file(dir: &Path) -> PathBuf {
     path
 }
 
-#[test]
-fn a_sweep_killed_with_sigkill_resumes_to_the_same_files() {
-    let dir = tempfile::tempdir().unwrap();
-    let sweep = sweep_file(dir.path());
-    let whole = dir.path().join("whole");
+/// The sweep file in `dir`, and the files of the sweep run uninterrupted.
+fn whole_sweep(dir: &Path) -> (PathBuf, BTreeMap<PathBuf, Vec<u8>>) {
+    let sweep = sweep_file(dir);
+    let whole = dir.join("whole");
     ok_json(&[
         "sim",
         "runs",
@@ -73,7 +72,13 @@ fn a_sweep_killed_with_sigkill_resumes_to_the_same_files() {
         s(&whole),
         "--json",
     ]);
-    let expected = files(&whole);
+    (sweep, files(&whole))
+}
+
+#[test]
+fn a_sweep_killed_with_sigkill_resumes_to_the_same_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let (sweep, expected) = whole_sweep(dir.path());
     assert_eq!(expected.len(), 60);
 
     // Kill the sweep once a few runs are on disk.
@@ -205,18 +210,7 @@ fn resume_refuses_a_folder_of_another_sweep() {
 #[test]
 fn shards_together_are_the_whole_sweep() {
     let dir = tempfile::tempdir().unwrap();
-    let sweep = sweep_file(dir.path());
-    let whole = dir.path().join("whole");
-    ok_json(&[
-        "sim",
-        "runs",
-        "--config",
-        s(&sweep),
-        "--out",
-        s(&whole),
-        "--json",
-    ]);
-    let expected = files(&whole);
+    let (sweep, expected) = whole_sweep(dir.path());
     let mut union = BTreeMap::new();
     for k in 1..=4 {
         let out = dir.path().join(format!("shard-{k}"));
@@ -249,7 +243,7 @@ fn shards_together_are_the_whole_sweep() {
             "--config",
             s(&sweep),
             "--out",
-            s(&whole),
+            s(&dir.path().join("bad")),
             "--shard",
             bad,
         ]);
