@@ -9,7 +9,8 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{ok_json, plumelab, s};
+use common::{fails, ok_json, s};
+use serde_json::Value;
 
 /// Every file below `dir`, by path relative to it, with its bytes.
 fn files(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
@@ -63,16 +64,16 @@ fn sweep_file(dir: &Path) -> PathBuf {
 fn whole_sweep(dir: &Path) -> (PathBuf, BTreeMap<PathBuf, Vec<u8>>) {
     let sweep = sweep_file(dir);
     let whole = dir.join("whole");
-    ok_json(&[
-        "sim",
-        "runs",
-        "--config",
-        s(&sweep),
-        "--out",
-        s(&whole),
-        "--json",
-    ]);
+    sim_runs(&sweep, &whole, &[]);
     (sweep, files(&whole))
+}
+
+/// `plumelab sim runs --config SWEEP --out OUT EXTRA... --json`.
+fn sim_runs(sweep: &Path, out: &Path, extra: &[&str]) -> Value {
+    let mut args = vec!["sim", "runs", "--config", s(sweep), "--out", s(out)];
+    args.extend_from_slice(extra);
+    args.push("--json");
+    ok_json(&args)
 }
 
 #[test]
@@ -124,16 +125,7 @@ fn a_sweep_killed_with_sigkill_resumes_to_the_same_files() {
     std::fs::create_dir_all(cut.join("cast")).unwrap();
     std::fs::write(cut.join("cast/cast-030.mcap.partial"), b"MCAP half").unwrap();
 
-    let summary = ok_json(&[
-        "sim",
-        "runs",
-        "--config",
-        s(&sweep),
-        "--out",
-        s(&cut),
-        "--resume",
-        "--json",
-    ]);
+    let summary = sim_runs(&sweep, &cut, &["--resume"]);
     assert_eq!(summary["runs"], 60, "{summary}");
     assert_eq!(
         summary["kept"].as_u64().unwrap() as usize,
@@ -158,19 +150,13 @@ fn a_sweep_killed_with_sigkill_resumes_to_the_same_files() {
             path.display()
         );
     }
-    // The per-configuration figures count kept runs too.
-    let whole_again = ok_json(&[
-        "sim",
-        "runs",
-        "--config",
-        s(&sweep),
-        "--out",
-        s(&cut),
-        "--resume",
-        "--json",
-    ]);
-    assert_eq!(whole_again["kept"], 60);
-    assert_eq!(whole_again["simulated"], 0);
+    // Resuming a finished sweep simulates nothing, and its per-configuration
+    // figures, made from the kept files alone, are those of a fresh sweep.
+    let again = sim_runs(&sweep, &cut, &["--resume"]);
+    assert_eq!(again["kept"], 60);
+    assert_eq!(again["simulated"], 0);
+    let fresh = sim_runs(&sweep, &dir.path().join("fresh"), &[]);
+    assert_eq!(again["configurations"], fresh["configurations"]);
 }
 
 #[test]
@@ -178,19 +164,9 @@ fn resume_refuses_a_folder_of_another_sweep() {
     let dir = tempfile::tempdir().unwrap();
     let sweep = sweep_file(dir.path());
     let out = dir.path().join("runs");
-    ok_json(&[
-        "sim",
-        "runs",
-        "--config",
-        s(&sweep),
-        "--out",
-        s(&out),
-        "--only",
-        "spiral-001",
-        "--json",
-    ]);
+    sim_runs(&sweep, &out, &["--only", "spiral-001"]);
     std::fs::write(&sweep, SWEEP.replace("seed = 11", "seed = 12")).unwrap();
-    let bad = plumelab(&[
+    let err = fails(&[
         "sim",
         "runs",
         "--config",
@@ -199,8 +175,6 @@ fn resume_refuses_a_folder_of_another_sweep() {
         s(&out),
         "--resume",
     ]);
-    assert_eq!(bad.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&bad.stderr);
     assert!(
         err.contains("spiral-001.mcap") && err.contains("cannot resume"),
         "{err}"
@@ -215,17 +189,7 @@ fn shards_together_are_the_whole_sweep() {
     for k in 1..=4 {
         let out = dir.path().join(format!("shard-{k}"));
         let shard = format!("{k}/4");
-        let summary = ok_json(&[
-            "sim",
-            "runs",
-            "--config",
-            s(&sweep),
-            "--out",
-            s(&out),
-            "--shard",
-            &shard,
-            "--json",
-        ]);
+        let summary = sim_runs(&sweep, &out, &["--shard", &shard]);
         assert_eq!(summary["runs"], 15, "{summary}");
         for (path, bytes) in files(&out) {
             assert!(union.insert(path, bytes).is_none(), "a run in two shards");
@@ -237,7 +201,7 @@ fn shards_together_are_the_whole_sweep() {
     );
 
     for bad in ["0/4", "5/4", "1/0", "two/4", "3"] {
-        let out = plumelab(&[
+        let err = fails(&[
             "sim",
             "runs",
             "--config",
@@ -247,11 +211,7 @@ fn shards_together_are_the_whole_sweep() {
             "--shard",
             bad,
         ]);
-        assert_eq!(out.status.code(), Some(2), "--shard {bad}");
-        assert!(
-            String::from_utf8_lossy(&out.stderr).contains("K/N"),
-            "--shard {bad}"
-        );
+        assert!(err.contains("K/N"), "--shard {bad}: {err}");
     }
 }
 
@@ -264,17 +224,7 @@ fn shipped_sweep_files_are_unchanged_since_the_move() {
     let dir = tempfile::tempdir().unwrap();
     let sweep = Path::new(env!("CARGO_MANIFEST_DIR")).join("sim/sweeps/table-3-1.toml");
     let out = dir.path().join("t31");
-    ok_json(&[
-        "sim",
-        "runs",
-        "--config",
-        s(&sweep),
-        "--out",
-        s(&out),
-        "--only",
-        PINNED_RUNS,
-        "--json",
-    ]);
+    sim_runs(&sweep, &out, &["--only", PINNED_RUNS]);
     let got: Vec<(String, u32, usize)> = files(&out)
         .into_iter()
         .map(|(p, b)| (p.display().to_string(), crc32fast::hash(&b), b.len()))

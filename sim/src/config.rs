@@ -398,6 +398,16 @@ impl SimConfig {
         (self.arena.length_m - self.source.x_m) / self.wind.speed_m_s + 5.0
     }
 
+    /// The source disc (filaments are born on it; reaching it is success),
+    /// as the run's metadata records it.
+    pub fn source_disc(&self) -> datasets::Source {
+        datasets::Source {
+            x: self.source.x_m,
+            y: self.source_y(),
+            radius_m: self.source.radius_m,
+        }
+    }
+
     /// True if a body of `radius` at (x, y) is clear of the walls.
     pub fn arena_contains(&self, x: f64, y: f64, radius: f64) -> bool {
         x - radius >= 0.0
@@ -433,11 +443,6 @@ impl SimConfig {
             }
         }
         let non_negative = [
-            ("source.reach_margin_m", self.source.reach_margin_m),
-            (
-                "odor_sensor.forward_offset_m",
-                self.odor_sensor.forward_offset_m,
-            ),
             ("odor_sensor.noise_sd", self.odor_sensor.noise_sd),
             ("odor_sensor.lag_s", self.odor_sensor.lag_s),
             ("wind_sensor.sigma_a_m_s", self.wind_sensor.sigma_a_m_s),

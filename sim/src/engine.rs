@@ -11,7 +11,7 @@ use rand_distr::{Distribution, StandardNormal};
 use crate::algorithms::{Algorithm, Decision, Observation, RobotIo};
 use crate::config::{AlgorithmConfig, SimConfig};
 use crate::error::SimError;
-use crate::plume::{Plume, Source as SourceDisc};
+use crate::plume::Plume;
 use crate::robot::Body;
 use crate::wind::{WindField, WindSensor};
 use datasets::model::*;
@@ -88,7 +88,7 @@ pub fn simulate_run(config: &SimConfig, ctx: &RunContext) -> Result<Run, SimErro
     config.validate()?;
     let mut rng = ChaCha8Rng::seed_from_u64(ctx.seed);
     let dt = config.dt_s;
-    let source = SourceDisc::from_config(config);
+    let source = config.source_disc();
     let mut wind = WindField::new(&config.wind, &mut rng);
     let mut plume = Plume::from_config(config);
     // Let the plume fill the arena before the robots start.
@@ -348,11 +348,7 @@ fn metadata(config: &SimConfig, ctx: &RunContext, threshold: f64) -> RunMetadata
             length_m: config.arena.length_m,
             width_m: config.arena.width_m,
         },
-        source: Source {
-            x: config.source.x_m,
-            y: config.source_y(),
-            radius_m: config.source.radius_m,
-        },
+        source: config.source_disc(),
         wind: Wind {
             speed_m_s: config.wind.speed_m_s * (1.0 + config.wind.drift_per_m.powi(2)).sqrt(),
             direction_rad: config.wind.drift_per_m.atan(),

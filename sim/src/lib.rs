@@ -62,7 +62,7 @@ pub use config::{
 };
 pub use engine::{simulate_run, RunContext};
 pub use error::SimError;
-pub use plume::{FilamentPlume, Plume, Source, StraightPlume};
+pub use plume::{FilamentPlume, Plume, StraightPlume};
 pub use profile::{plume_profile, PlumeProfile};
 pub use robot::{Body, KHEPERA3_RADIUS_M, KHEPERA3_WHEEL_BASE_M};
 pub use sweep::{

@@ -8,6 +8,8 @@ use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
+use datasets::Source;
+
 use crate::config::{PlumeConfig, SimConfig};
 use crate::wind::WindField;
 
@@ -32,7 +34,7 @@ impl Plume {
     pub fn from_config(config: &SimConfig) -> Self {
         Plume::new(
             &config.plume,
-            Source::from_config(config),
+            config.source_disc(),
             config.dt_s,
             config.arena.length_m,
         )
@@ -90,28 +92,6 @@ impl Plume {
         match self {
             Plume::Filament(p) => p.concentration(x, y, wind, rng),
             Plume::Straight(p) => p.concentration(x, y, wind),
-        }
-    }
-}
-
-/// The source disc, where filaments are born.
-#[derive(Debug, Clone, Copy)]
-pub struct Source {
-    /// Centre, arena frame (m).
-    pub x: f64,
-    /// Centre, arena frame (m).
-    pub y: f64,
-    /// Radius of the disc (m).
-    pub radius_m: f64,
-}
-
-impl Source {
-    /// The source disc of a configuration (on the centre line unless stated).
-    pub fn from_config(config: &SimConfig) -> Self {
-        Source {
-            x: config.source.x_m,
-            y: config.source_y(),
-            radius_m: config.source.radius_m,
         }
     }
 }

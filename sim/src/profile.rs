@@ -7,7 +7,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::config::SimConfig;
 use crate::error::SimError;
-use crate::plume::{Plume, Source};
+use crate::plume::Plume;
 use crate::wind::WindField;
 
 const PROFILE_SPACING_M: f64 = 0.02;
@@ -50,7 +50,7 @@ pub fn plume_profile(
     config.validate()?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let dt = config.dt_s;
-    let source = Source::from_config(config);
+    let source = config.source_disc();
     let mut wind = WindField::new(&config.wind, &mut rng);
     let mut plume = Plume::from_config(config);
     let threshold = plume.threshold(config.odor_sensor.threshold);

@@ -109,10 +109,7 @@ pub fn run_seed(sweep_seed: u64, index: usize) -> u64 {
 impl Sweep {
     /// Reads a sweep file.
     pub fn from_file(path: &Path) -> Result<Self, SimError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = std::fs::read_to_string(path).map_err(SimError::io(path))?;
         Self::parse(&text).map_err(|e| e.in_file(path))
     }
 
@@ -332,12 +329,6 @@ impl FromStr for Shard {
             return Err(bad());
         }
         Ok(Shard { index, count })
-    }
-}
-
-impl std::fmt::Display for Shard {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}/{}", self.index, self.count)
     }
 }
 

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use datasets::{OutcomeKind, Run};
+use datasets::{OutcomeKind, Run, Source};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use sim::*;

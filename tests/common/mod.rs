@@ -30,6 +30,14 @@ pub fn ok_json(args: &[&str]) -> Value {
     })
 }
 
+/// Runs `plumelab ARGS`, which must fail as a command that could not do
+/// its work (exit code 2); returns what it said on stderr.
+pub fn fails(args: &[&str]) -> String {
+    let out = plumelab(args);
+    assert_eq!(out.status.code(), Some(2), "plumelab {args:?}");
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
 /// A path as an argument.
 pub fn s(p: &Path) -> &str {
     p.to_str().unwrap()

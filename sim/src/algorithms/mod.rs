@@ -98,11 +98,43 @@ pub fn plume_side(heading: f64, measured_upwind: f64, io: &mut dyn RobotIo) -> f
     }
 }
 
-/// The start of both surge algorithms: measure the wind, surge upwind.
-fn start_surge(io: &mut dyn RobotIo) -> f64 {
-    let heading = io.measure_upwind();
-    io.behaviour("surge", "start");
-    heading
+/// The upwind surge that surge-spiral and surge-cast share: straight
+/// upwind (as last measured) until the plume is lost for d_lost, and back
+/// to it on an odor hit; only how they search for the plume differs.
+#[derive(Debug, Clone, Copy)]
+struct Surge {
+    filter: PlumeLostFilter,
+}
+
+impl Surge {
+    /// Starts surging (the robot is in the plume): measures the wind and
+    /// returns the upwind heading.
+    fn start(d_lost: f64, io: &mut dyn RobotIo) -> (Self, f64) {
+        let heading = io.measure_upwind();
+        io.behaviour("surge", "start");
+        let surge = Surge {
+            filter: PlumeLostFilter::new(d_lost),
+        };
+        (surge, heading)
+    }
+
+    /// One surging step: once the plume counts as lost, a fresh upwind
+    /// measurement and the side the plume most likely is ([`plume_side`]).
+    fn lost(&mut self, obs: &Observation, io: &mut dyn RobotIo) -> Option<(f64, f64)> {
+        if !self.filter.lost(obs) {
+            return None;
+        }
+        let upwind = io.measure_upwind();
+        Some((upwind, plume_side(obs.heading, upwind, io)))
+    }
+
+    /// Odor hit while searching: surge again, on a fresh upwind heading.
+    fn resume(&mut self, io: &mut dyn RobotIo) -> f64 {
+        let heading = io.measure_upwind();
+        self.filter.reset();
+        io.behaviour("surge", "odor hit");
+        heading
+    }
 }
 
 /// An algorithm instance driving one robot.

@@ -4,7 +4,7 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use super::{plume_side, Decision, Observation, PlumeLostFilter, RobotIo};
+use super::{Decision, Observation, RobotIo, Surge};
 
 #[derive(Debug, Clone, Copy)]
 enum State {
@@ -22,7 +22,7 @@ enum State {
 #[derive(Debug, Clone)]
 pub struct SurgeCast {
     d_cast: f64,
-    filter: PlumeLostFilter,
+    surge: Surge,
     state: State,
     heading: f64,
 }
@@ -30,10 +30,10 @@ pub struct SurgeCast {
 impl SurgeCast {
     /// Starts in the plume: measures the wind and returns the first heading.
     pub fn start(d_cast: f64, d_lost: f64, io: &mut dyn RobotIo) -> (Self, f64) {
-        let heading = super::start_surge(io);
+        let (surge, heading) = Surge::start(d_lost, io);
         let s = SurgeCast {
             d_cast,
-            filter: PlumeLostFilter::new(d_lost),
+            surge,
             state: State::Surge,
             heading,
         };
@@ -44,9 +44,7 @@ impl SurgeCast {
     pub fn step(&mut self, obs: &Observation, io: &mut dyn RobotIo) -> Decision {
         match &mut self.state {
             State::Surge => {
-                if self.filter.lost(obs) {
-                    let upwind = io.measure_upwind();
-                    let side = plume_side(obs.heading, upwind, io);
+                if let Some((upwind, side)) = self.surge.lost(obs, io) {
                     self.heading = upwind + side * FRAC_PI_2;
                     self.state = State::Cast {
                         heading: self.heading,
@@ -64,10 +62,8 @@ impl SurgeCast {
                 first,
             } => {
                 if obs.in_plume {
-                    self.heading = io.measure_upwind();
+                    self.heading = self.surge.resume(io);
                     self.state = State::Surge;
-                    self.filter.reset();
-                    io.behaviour("surge", "odor hit");
                 } else {
                     *done += obs.travelled_m;
                     if *done >= *length {

@@ -2,7 +2,7 @@
 //! d_lost, then an Archimedean spiral of gap d_gap, started upwind and
 //! turning towards the side the plume most likely is, until odor is hit.
 
-use super::{plume_side, Decision, Observation, PlumeLostFilter, RobotIo};
+use super::{Decision, Observation, RobotIo, Surge};
 
 #[derive(Debug, Clone, Copy)]
 enum State {
@@ -21,7 +21,7 @@ enum State {
 pub struct SurgeSpiral {
     /// Spiral parameter b = d_gap / (2 pi): the radius grows by d_gap per turn.
     b: f64,
-    filter: PlumeLostFilter,
+    surge: Surge,
     state: State,
     heading: f64,
 }
@@ -29,10 +29,10 @@ pub struct SurgeSpiral {
 impl SurgeSpiral {
     /// Starts in the plume: measures the wind and returns the first heading.
     pub fn start(d_gap: f64, d_lost: f64, io: &mut dyn RobotIo) -> (Self, f64) {
-        let heading = super::start_surge(io);
+        let (surge, heading) = Surge::start(d_lost, io);
         let s = SurgeSpiral {
             b: d_gap / std::f64::consts::TAU,
-            filter: PlumeLostFilter::new(d_lost),
+            surge,
             state: State::Surge,
             heading,
         };
@@ -43,9 +43,7 @@ impl SurgeSpiral {
     pub fn step(&mut self, obs: &Observation, io: &mut dyn RobotIo) -> Decision {
         match &mut self.state {
             State::Surge => {
-                if self.filter.lost(obs) {
-                    let upwind = io.measure_upwind();
-                    let turn = plume_side(obs.heading, upwind, io);
+                if let Some((upwind, turn)) = self.surge.lost(obs, io) {
                     self.state = State::Spiral {
                         start_heading: upwind,
                         turn,
@@ -61,10 +59,8 @@ impl SurgeSpiral {
                 theta,
             } => {
                 if obs.in_plume {
-                    self.heading = io.measure_upwind();
+                    self.heading = self.surge.resume(io);
                     self.state = State::Surge;
-                    self.filter.reset();
-                    io.behaviour("surge", "odor hit");
                 } else {
                     // Arc length of the spiral: ds = b sqrt(1 + theta^2) dtheta.
                     *theta += obs.travelled_m / (self.b * (1.0 + *theta * *theta).sqrt());
