@@ -45,7 +45,7 @@ enum Command {
     Datasets(commands::datasets::DatasetsCommand),
     /// Turn recorded runs into metrics, intervals, figures and an HTML report.
     Analyze(commands::analyze::AnalyzeArgs),
-    /// Calibrate the overhead cameras (Tsai's model) from image/world point pairs.
+    /// Calibrate the overhead cameras (Tsai's model) and the robots' wind-direction boards.
     #[command(subcommand)]
     Calib(commands::calib::CalibCommand),
     /// Simulate wind-tunnel experiments (plume, robots, algorithms) into run files.

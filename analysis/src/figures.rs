@@ -174,7 +174,15 @@ fn axis_number(v: f64) -> String {
     if v != 0.0 && (v.abs() >= 1e5 || v.abs() < 1e-3) {
         format!("{v:.1e}")
     } else {
-        format!("{v}")
+        // Six decimals, trailing zeros dropped: tick values are sums of
+        // binary fractions (0.18000000000000002), not what a reader wants.
+        let text = format!("{v:.6}");
+        let text = text.trim_end_matches('0').trim_end_matches('.');
+        if text == "-0" {
+            "0".into()
+        } else {
+            text.into()
+        }
     }
 }
 
@@ -606,5 +614,20 @@ impl Figure for TrajectoryChart {
             )])
             .map_err(|e| e.to_string())?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::axis_number;
+
+    #[test]
+    fn tick_labels_are_short() {
+        assert_eq!(axis_number(0.1 + 0.08), "0.18");
+        assert_eq!(axis_number(2.0), "2");
+        assert_eq!(axis_number(-12.5), "-12.5");
+        assert_eq!(axis_number(0.0), "0");
+        assert_eq!(axis_number(2.5e-4), "2.5e-4");
+        assert_eq!(axis_number(123456.0), "1.2e5");
     }
 }

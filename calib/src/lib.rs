@@ -23,7 +23,10 @@
 //!   (TOML calibration, SwisTrack XML).
 //! - [`points`]: point-pair files (text, SwisTrack point lists).
 //! - [`synthetic`]: point pairs from known parameters, for tests and benchmarks.
+//! - [`wind`]: the wind-direction board: table fitting, the estimator in
+//!   floating and fixed point, the firmware export.
 
 pub mod points;
 pub mod synthetic;
 pub mod tsai;
+pub mod wind;

@@ -37,6 +37,8 @@
 //!   parallel, to run files, resumable ([`SweepOptions::resume`]) and
 //!   splittable across machines ([`Shard`]).
 //! - [`plume_profile`]: the filament plume's cross-wind profile.
+//! - [`record_wind_board`]: recordings of a synthetic wind-direction board
+//!   (turning, or held at fixed angles), for `calib wind`.
 //! - [`SyntheticCampaign`]: stand-in runs of a plausible shape for the demo
 //!   and for tests of the file formats (not a simulation of the plume).
 #![deny(missing_docs)]
@@ -51,6 +53,7 @@ mod robot;
 mod sweep;
 mod synthetic;
 mod wind;
+mod wind_board;
 
 pub use algorithms::{
     plume_side, Algorithm, Casting, Decision, Observation, PlumeLostFilter, RobotIo, SurgeCast,
@@ -71,3 +74,6 @@ pub use sweep::{
 };
 pub use synthetic::{synthetic_run, SyntheticCampaign, SyntheticConfiguration};
 pub use wind::{wrap_angle, WindField, WindMeasurement, WindSensor};
+pub use wind_board::{
+    record_wind_board, write_wind_recording, BoardMotion, BoardSample, WindBoardRecording,
+};

@@ -4,3 +4,4 @@ pub mod datasets;
 pub mod demo;
 pub mod devices;
 pub mod sim;
+pub mod wind;

@@ -6,7 +6,10 @@ use std::process::ExitCode;
 use anyhow::{bail, Context};
 use clap::{Args, Subcommand};
 use serde::Serialize;
-use sim::{plume_profile, run_sweep, Shard, Sweep, SweepOptions};
+use sim::{
+    plume_profile, record_wind_board, run_sweep, write_wind_recording, BoardMotion, Shard, Sweep,
+    SweepOptions, WindBoardRecording,
+};
 
 use analysis::figures::{BarChart, LineChart, Series};
 
@@ -18,6 +21,41 @@ pub enum SimCommand {
     Runs(RunsArgs),
     /// Measure the filament plume's cross-wind profile (time-averaged width, time in plume).
     Plume(PlumeArgs),
+    /// Record a synthetic wind-direction board (CSV t,s1..s6,angle_deg) for `calib wind`.
+    Wind(WindArgs),
+}
+
+/// The board turns at a constant rate in a laminar 1 m/s wind (or is held
+/// at fixed angles); its six sensors have their own gain, offset, noise and
+/// slow drift (see sim/README.md). The board's identity is --board; the
+/// recording's noise is --seed: record a board twice with two seeds for a
+/// calibration and an evaluation.
+#[derive(Debug, Args)]
+pub struct WindArgs {
+    /// The recording to write (CSV).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Full turns to record.
+    #[arg(long, default_value_t = 10.0)]
+    pub turns: f64,
+    /// The robot's turn rate, degrees per second (counter-clockwise).
+    #[arg(long, default_value_t = 6.0)]
+    pub turn_rate_deg_s: f64,
+    /// Hold the robot at these wind angles instead of turning (degrees, comma separated).
+    #[arg(long, value_delimiter = ',')]
+    pub fixed_angles: Vec<f64>,
+    /// With --fixed-angles: seconds held at each angle.
+    #[arg(long, default_value_t = 20.0)]
+    pub seconds_per_angle: f64,
+    /// The wind angle at the first sample, degrees.
+    #[arg(long, default_value_t = 0.0)]
+    pub start_angle_deg: f64,
+    /// The board (its gains, offsets and drift).
+    #[arg(long, default_value_t = 1)]
+    pub board: u64,
+    /// The recording's noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
 }
 
 /// A sweep file lists configurations (algorithm, parameters, plume model,
@@ -84,6 +122,7 @@ pub fn run(cmd: SimCommand, out: &Output) -> anyhow::Result<ExitCode> {
     match cmd {
         SimCommand::Runs(args) => runs(args, out),
         SimCommand::Plume(args) => plume(args, out),
+        SimCommand::Wind(args) => wind(args, out),
     }
 }
 
@@ -299,5 +338,62 @@ fn plume(args: PlumeArgs, out: &Output) -> anyhow::Result<ExitCode> {
             }
         }
     })?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn wind(args: WindArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    let motion = if args.fixed_angles.is_empty() {
+        if !(args.turns > 0.0 && args.turns <= 1000.0) {
+            bail!("--turns must be within 0..1000, got {}", args.turns);
+        }
+        if !(args.turn_rate_deg_s.is_finite()
+            && args.turn_rate_deg_s != 0.0
+            && args.turn_rate_deg_s.abs() <= 360.0)
+        {
+            bail!(
+                "--turn-rate-deg-s must be non-zero and at most 360, got {}",
+                args.turn_rate_deg_s
+            );
+        }
+        BoardMotion::Turning {
+            turns: args.turns,
+            rate_deg_s: args.turn_rate_deg_s,
+        }
+    } else {
+        if let Some(a) = args.fixed_angles.iter().find(|a| !a.is_finite()) {
+            bail!("--fixed-angles: {a} is not an angle");
+        }
+        if !(args.seconds_per_angle > 0.0 && args.seconds_per_angle <= 3600.0) {
+            bail!(
+                "--seconds-per-angle must be within 0..3600, got {}",
+                args.seconds_per_angle
+            );
+        }
+        BoardMotion::Fixed {
+            angles_deg: args.fixed_angles.clone(),
+            seconds_each: args.seconds_per_angle,
+        }
+    };
+    let recording = WindBoardRecording {
+        board: args.board,
+        seed: args.seed,
+        sample_rate_hz: 10.0,
+        motion,
+        start_angle_deg: args.start_angle_deg,
+    };
+    let samples = record_wind_board(&recording);
+    write_wind_recording(&args.out, &samples)?;
+    let seconds = samples.last().map_or(0.0, |s| s.t);
+    out.result(
+        &serde_json::json!({"out": args.out, "samples": samples.len(), "seconds": seconds, "board": args.board, "seed": args.seed}),
+        || {
+            println!(
+                "board {}: {} samples ({seconds:.0} s) -> {}",
+                args.board,
+                samples.len(),
+                args.out.display()
+            );
+        },
+    )?;
     Ok(ExitCode::SUCCESS)
 }

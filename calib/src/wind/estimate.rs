@@ -1,0 +1,142 @@
+//! The board's direction estimator in floating point (thesis 2.1.4, eq. 2.2
+//! with its squares restored): minimise over the angle a
+//!
+//! `L(a) = (a - a_prev)^2 / sigma_A^2 + sum_{i=1..5} (q_i - mu_i(a))^2 / sigma_i(a)^2`
+//!
+//! with sigma_A = 16 degrees, searching a_prev +- 45 degrees by successive
+//! approximation: the best of centre and centre +- h, h halved from 22.5
+//! degrees until the estimate is resolved to 0.7 degrees. The steps are
+//! power-of-two fractions of the circle, so that the fixed-point estimator
+//! takes the very same ones; the last is 0.3515625 degrees (the one before,
+//! 0.703125, would leave the estimate on a lattice just coarser than 0.7).
+//! A parabola through the costs at the last point and its two neighbours
+//! then places the minimum between grid points. That costs two more
+//! evaluations, one division and the cost at the estimate; it is what makes the floating- and
+//! fixed-point estimators agree: without it, where the cost has two nearly
+//! equal grid points (a flat minimum), the two arithmetics' last-digit
+//! differences picked different ones, two steps (0.70 degrees) apart. The first sample, and any sample whose best sensor term is poor
+//! (the wind turned faster than the prior allows), get a full-circle search:
+//! the 64 table angles, then the same refinement from 2.8125 degrees. The
+//! best value is the confidence: small is good.
+
+use super::recording::wrap_deg;
+use super::table::{WindTable, TABLE_ANGLES, TABLE_STEP_DEG};
+
+/// The prior's standard deviation on the change between samples, degrees.
+pub const SIGMA_A_DEG: f64 = 16.0;
+/// The first step of the windowed search (the window is about +-45 degrees).
+pub const WINDOW_STEP_DEG: f64 = 22.5;
+/// The last step of the refinement.
+pub const FINAL_STEP_DEG: f64 = 360.0 / 1024.0;
+/// A best sensor term above this (a chi-square of 5 degrees of freedom
+/// exceeds it with probability ~1e-4) sends the estimator round the circle.
+pub const POOR_FIT: f64 = 25.0;
+
+/// One estimate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate {
+    /// The wind angle, degrees in [0, 360).
+    pub angle_deg: f64,
+    /// L at the estimate: small is a confident estimate.
+    pub confidence: f64,
+}
+
+/// The estimator running over a sequence of samples, as the board does.
+#[derive(Debug, Clone)]
+pub struct WindEstimator<'a> {
+    table: &'a WindTable,
+    previous: Option<f64>,
+}
+
+impl<'a> WindEstimator<'a> {
+    /// An estimator that has seen no sample yet.
+    pub fn new(table: &'a WindTable) -> Self {
+        WindEstimator {
+            table,
+            previous: None,
+        }
+    }
+
+    /// The angle the next sample's search starts from (`None`: round the
+    /// whole circle), as after an estimate of `previous`.
+    pub fn set_previous(&mut self, previous: Option<f64>) {
+        self.previous = previous;
+    }
+
+    /// The sensor term of L at `a`: how well the normalised sample `q`
+    /// matches the table there (sensors 1..5; q_6 is redundant).
+    pub fn sensor_term(&self, q: &[f64; 6], a: f64) -> f64 {
+        let (mu, sigma) = self.table.at(a);
+        (0..5).map(|i| ((q[i] - mu[i]) / sigma[i]).powi(2)).sum()
+    }
+
+    fn cost(&self, q: &[f64; 6], a: f64, prior: Option<f64>) -> f64 {
+        let p = prior.map_or(0.0, |p| (wrap_deg(a - p) / SIGMA_A_DEG).powi(2));
+        p + self.sensor_term(q, a)
+    }
+
+    fn refine(
+        &self,
+        q: &[f64; 6],
+        mut centre: f64,
+        mut step: f64,
+        prior: Option<f64>,
+    ) -> (f64, f64) {
+        let mut best = self.cost(q, centre, prior);
+        while step >= FINAL_STEP_DEG {
+            for candidate in [centre - step, centre + step] {
+                let c = self.cost(q, candidate, prior);
+                if c < best {
+                    best = c;
+                    centre = candidate;
+                }
+            }
+            step /= 2.0;
+        }
+        let left = self.cost(q, centre - FINAL_STEP_DEG, prior);
+        let right = self.cost(q, centre + FINAL_STEP_DEG, prior);
+        let curvature = left - 2.0 * best + right;
+        let offset = if curvature > 0.0 {
+            (FINAL_STEP_DEG * (left - right) / (2.0 * curvature))
+                .clamp(-FINAL_STEP_DEG, FINAL_STEP_DEG)
+        } else {
+            0.0
+        };
+        let angle = (centre + offset).rem_euclid(360.0);
+        (angle, self.cost(q, angle, prior))
+    }
+
+    fn full_circle(&self, q: &[f64; 6]) -> (f64, f64) {
+        let start = (0..TABLE_ANGLES)
+            .map(|k| k as f64 * TABLE_STEP_DEG)
+            .map(|a| (a, self.sensor_term(q, a)))
+            .fold((0.0, f64::INFINITY), |b, c| if c.1 < b.1 { c } else { b });
+        self.refine(q, start.0, TABLE_STEP_DEG / 2.0, None)
+    }
+
+    /// Estimates the wind angle of normalised sample `q` (shares summing
+    /// to 1), given the samples before it.
+    pub fn estimate(&mut self, q: &[f64; 6]) -> Estimate {
+        let (angle, confidence) = match self.previous {
+            None => self.full_circle(q),
+            Some(prev) => {
+                let (a, c) = self.refine(q, prev, WINDOW_STEP_DEG, Some(prev));
+                if self.sensor_term(q, a) > POOR_FIT {
+                    let (fa, fc) = self.full_circle(q);
+                    if fc < c {
+                        (fa, fc)
+                    } else {
+                        (a, c)
+                    }
+                } else {
+                    (a, c)
+                }
+            }
+        };
+        self.previous = Some(angle);
+        Estimate {
+            angle_deg: angle,
+            confidence,
+        }
+    }
+}

@@ -1,0 +1,234 @@
+//! The same estimator in the board's integer arithmetic (a 40 MHz
+//! microcontroller without floating point), and the table in the integer
+//! form the firmware loads.
+//!
+//! Number formats:
+//! - shares q_i and table means mu: Q24 (`u32`, 2^24 = 1.0);
+//! - table standard deviations sigma: Q28 (`u32`, 2^28 = 1.0), at least 1;
+//! - angles: binary angles (`u16`, 65536 = 360 degrees, 0.0055 degrees a
+//!   unit), so wrapping is the integers' own and every search step (22.5
+//!   degrees = 4096 down to 0.3515625 degrees = 64) is exact; the final
+//!   parabola's offset is rounded to a unit;
+//! - the cost L: Q24 (`u64`), each term the square of a Q12 ratio (rounded
+//!   to nearest; clamped at 4096 sigma, hopeless anyway), summed with
+//!   saturation.
+//!
+//! Linear interpolation of the table: entry k = a >> 10, fraction
+//! f = a & 1023 (of 1024), kept unshifted (mu in Q34, sigma in Q38) until
+//! the ratio `((q << 10) - mu) << 16 / sigma` gives Q12: one 64-bit
+//! division per sensor (the board's class of microcontroller multiplies
+//! 32 x 32 -> 64 in one instruction and divides in a few dozen cycles;
+//! about 80 evaluations an estimate fit its 1 ms).
+//!
+//! Why so fine: the estimator's cost often has two near-equal minima, and
+//! anything that moves the cost by more than a few thousandths picks the
+//! other one. Measured on a synthetic board (1 800 held-out samples): with
+//! 16-bit tables (shares in Q16, sigma in Q20) the cost moved by 0.01-0.05
+//! and 49 estimates (2.7 %) left the floating-point one by more than 0.7
+//! degrees, up to 3.2; with these 32-bit tables none did (the largest
+//! difference was one final search step, 0.35 degrees).
+//! 32-bit tables are 3 KB of the board's flash.
+
+use super::estimate::{POOR_FIT, SIGMA_A_DEG};
+use super::table::{WindTable, TABLE_ANGLES};
+
+/// One in Q24 (shares and means).
+pub const Q24_ONE: f64 = (1u64 << 24) as f64;
+/// One in Q28 (standard deviations).
+pub const Q28_ONE: f64 = (1u64 << 28) as f64;
+/// Binary-angle units per degree.
+pub const BAM_PER_DEG: f64 = 65536.0 / 360.0;
+const WINDOW_STEP: u16 = 4096;
+const FINAL_STEP: u16 = 64;
+const TABLE_STEP: u16 = 1024;
+/// sigma_A in binary-angle units (16 degrees).
+const SIGMA_A_BAM: i64 = (SIGMA_A_DEG * BAM_PER_DEG + 0.5) as i64;
+const COST_ONE: f64 = (1u64 << 24) as f64;
+const POOR_FIT_Q24: u64 = (POOR_FIT * COST_ONE) as u64;
+const RATIO_LIMIT: i64 = 1 << 24;
+
+/// The table as the firmware holds it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FixedTable {
+    /// Q24 means, `[angle][sensor]`.
+    pub mu: [[u32; 6]; TABLE_ANGLES],
+    /// Q28 standard deviations, `[angle][sensor]`, at least 1.
+    pub sigma: [[u32; 6]; TABLE_ANGLES],
+}
+
+fn to_fixed(v: f64, one: f64) -> u32 {
+    (v * one).round().clamp(0.0, u32::MAX as f64) as u32
+}
+
+impl FixedTable {
+    /// The table rounded to the board's formats.
+    pub fn from_table(table: &WindTable) -> Self {
+        FixedTable {
+            mu: std::array::from_fn(|k| table.mu[k].map(|m| to_fixed(m, Q24_ONE))),
+            sigma: std::array::from_fn(|k| table.sigma[k].map(|s| to_fixed(s, Q28_ONE).max(1))),
+        }
+    }
+
+    /// The sensor term at binary angle `a`, Q24.
+    pub fn sensor_term(&self, q: &[u32; 6], a: u16) -> u64 {
+        let k = (a >> 10) as usize;
+        let n = (k + 1) % TABLE_ANGLES;
+        let f = (a & 1023) as i64;
+        let lerp = |x: u32, y: u32| ((x as i64) << 10) + (y as i64 - x as i64) * f;
+        let mut sum = 0u64;
+        for i in 0..5 {
+            let mu = lerp(self.mu[k][i], self.mu[n][i]);
+            let sigma = lerp(self.sigma[k][i], self.sigma[n][i]).max(1);
+            let z = ratio_q12((((q[i] as i64) << 10) - mu) << 4, sigma);
+            sum = sum.saturating_add((z * z) as u64);
+        }
+        sum
+    }
+
+    fn cost(&self, q: &[u32; 6], a: u16, prior: Option<u16>) -> u64 {
+        let p = prior.map_or(0, |p| {
+            let d = a.wrapping_sub(p) as i16 as i64;
+            let z = ratio_q12(d, SIGMA_A_BAM);
+            (z * z) as u64
+        });
+        p.saturating_add(self.sensor_term(q, a))
+    }
+
+    fn refine(
+        &self,
+        q: &[u32; 6],
+        mut centre: u16,
+        mut step: u16,
+        prior: Option<u16>,
+    ) -> (u16, u64) {
+        let mut best = self.cost(q, centre, prior);
+        while step >= FINAL_STEP {
+            for candidate in [centre.wrapping_sub(step), centre.wrapping_add(step)] {
+                let c = self.cost(q, candidate, prior);
+                if c < best {
+                    best = c;
+                    centre = candidate;
+                }
+            }
+            step /= 2;
+        }
+        let left = self.cost(q, centre.wrapping_sub(FINAL_STEP), prior) as i128;
+        let right = self.cost(q, centre.wrapping_add(FINAL_STEP), prior) as i128;
+        let curvature = left - 2 * best as i128 + right;
+        let offset = if curvature > 0 {
+            let num = FINAL_STEP as i128 * (left - right);
+            let den = 2 * curvature;
+            let rounded = if num >= 0 {
+                (num + den / 2) / den
+            } else {
+                (num - den / 2) / den
+            };
+            rounded.clamp(-(FINAL_STEP as i128), FINAL_STEP as i128) as i16
+        } else {
+            0
+        };
+        let angle = centre.wrapping_add_signed(offset);
+        (angle, self.cost(q, angle, prior))
+    }
+
+    fn full_circle(&self, q: &[u32; 6]) -> (u16, u64) {
+        let mut start = (0u16, u64::MAX);
+        for k in 0..TABLE_ANGLES as u16 {
+            let a = k * TABLE_STEP;
+            let c = self.sensor_term(q, a);
+            if c < start.1 {
+                start = (a, c);
+            }
+        }
+        self.refine(q, start.0, TABLE_STEP / 2, None)
+    }
+}
+
+/// `num / den` rounded to nearest, in Q12 of whatever `num / den` is
+/// (`den` positive), clamped at 4096.
+fn ratio_q12(num: i64, den: i64) -> i64 {
+    let scaled = num << 12;
+    let half = den / 2;
+    let z = if scaled >= 0 {
+        (scaled + half) / den
+    } else {
+        (scaled - half) / den
+    };
+    z.clamp(-RATIO_LIMIT, RATIO_LIMIT)
+}
+
+/// Q24 shares of six raw readings, as the board computes them from its ADC
+/// counts (rounded to nearest).
+pub fn normalise_fixed(raw: &[u32; 6]) -> [u32; 6] {
+    let sum: u64 = raw.iter().map(|&v| v as u64).sum::<u64>().max(1);
+    raw.map(|v| ((((v as u64) << 24) + sum / 2) / sum) as u32)
+}
+
+/// Floating-point shares rounded to Q24 (for recordings that hold the raw
+/// values in another unit than the board's ADC counts).
+pub fn quantise_shares(q: &[f64; 6]) -> [u32; 6] {
+    q.map(|v| to_fixed(v, Q24_ONE))
+}
+
+/// One fixed-point estimate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FixedEstimate {
+    /// Binary angle (65536 = 360 degrees).
+    pub angle: u16,
+    /// The best cost, Q24.
+    pub confidence_q24: u64,
+}
+
+impl FixedEstimate {
+    /// The angle in degrees, [0, 360).
+    pub fn angle_deg(&self) -> f64 {
+        self.angle as f64 / BAM_PER_DEG
+    }
+
+    /// The confidence as a plain number (comparable with the floating-point one).
+    pub fn confidence(&self) -> f64 {
+        self.confidence_q24 as f64 / COST_ONE
+    }
+}
+
+/// The fixed-point estimator over a sequence of samples.
+#[derive(Debug, Clone)]
+pub struct FixedEstimator<'a> {
+    table: &'a FixedTable,
+    previous: Option<u16>,
+}
+
+impl<'a> FixedEstimator<'a> {
+    /// An estimator that has seen no sample yet.
+    pub fn new(table: &'a FixedTable) -> Self {
+        FixedEstimator {
+            table,
+            previous: None,
+        }
+    }
+
+    /// Estimates the wind angle of Q24 shares `q`.
+    pub fn estimate(&mut self, q: &[u32; 6]) -> FixedEstimate {
+        let (angle, cost) = match self.previous {
+            None => self.table.full_circle(q),
+            Some(prev) => {
+                let (a, c) = self.table.refine(q, prev, WINDOW_STEP, Some(prev));
+                if self.table.sensor_term(q, a) > POOR_FIT_Q24 {
+                    let (fa, fc) = self.table.full_circle(q);
+                    if fc < c {
+                        (fa, fc)
+                    } else {
+                        (a, c)
+                    }
+                } else {
+                    (a, c)
+                }
+            }
+        };
+        self.previous = Some(angle);
+        FixedEstimate {
+            angle,
+            confidence_q24: cost,
+        }
+    }
+}

@@ -1,0 +1,59 @@
+//! The robots' wind-direction board (thesis 2.1.4): six heated thermistors
+//! in tubes 60 degrees apart. A calibration table is fitted from a turning
+//! recording; the board then estimates the wind angle from each sample.
+//!
+//! ```
+//! use calib::wind::{normalise, WindEstimator, WindTable, TABLE_ANGLES};
+//! // A made-up board: each sensor's share peaks when the wind blows into its tube.
+//! let share = |i: usize, a: f64| {
+//!     let lobe = |j: usize| 1.0 + 0.5 * (a - 60.0 * j as f64).to_radians().cos().max(0.0);
+//!     lobe(i) / (0..6).map(lobe).sum::<f64>()
+//! };
+//! let angles: Vec<f64> = (0..TABLE_ANGLES).map(|k| k as f64 * 5.625).collect();
+//! let table = WindTable {
+//!     format: calib::wind::FORMAT.into(),
+//!     mu: angles.iter().map(|&a| std::array::from_fn(|i| share(i, a))).collect(),
+//!     sigma: vec![[0.002; 6]; TABLE_ANGLES],
+//!     angles_deg: angles,
+//!     samples: 0,
+//!     turns: 0.0,
+//!     created_by: "doc".into(),
+//! };
+//! let raw: [f64; 6] = std::array::from_fn(|i| 100.0 * share(i, 100.0));
+//! let estimate = WindEstimator::new(&table).estimate(&normalise(&raw));
+//! assert!((estimate.angle_deg - 100.0).abs() < 1.0);
+//! ```
+//!
+//! - [`WindRecording`]: the recording file (`t,s1..s6[,angle_deg]`).
+//! - [`fit_wind_table`]: the table (64 angles, kernel-weighted mean and
+//!   standard deviation per sensor), refusing recordings that cannot make
+//!   one; [`WindTable`]: the versioned TOML file.
+//! - [`WindEstimator`]: the board's estimator in floating point;
+//!   [`FixedEstimator`] over a [`FixedTable`]: the same in the board's
+//!   integer arithmetic.
+//! - [`estimate_recording`] and [`evaluate`]: a whole recording, and how
+//!   well a table does on one of known angles.
+//! - [`to_binary`], [`to_c_header`]: the table for the firmware.
+
+mod estimate;
+mod eval;
+mod export;
+mod fit;
+mod fixed;
+mod recording;
+mod table;
+
+pub use estimate::{
+    Estimate, WindEstimator, FINAL_STEP_DEG, POOR_FIT, SIGMA_A_DEG, WINDOW_STEP_DEG,
+};
+pub use eval::{estimate_recording, evaluate, Arithmetic, EstimatedSample, WindEvaluation};
+pub use export::{
+    from_binary, to_binary, to_c_header, BinaryTableError, BINARY_LEN, MAGIC, VERSION,
+};
+pub use fit::{fit_wind_table, sample_angles, AngleSource, FitError, MIN_TURNS, SIGMA_FLOOR};
+pub use fixed::{
+    normalise_fixed, quantise_shares, FixedEstimate, FixedEstimator, FixedTable, BAM_PER_DEG,
+    Q24_ONE, Q28_ONE,
+};
+pub use recording::{normalise, wrap_deg, RecordingError, WindRecording};
+pub use table::{TableError, WindTable, FORMAT, TABLE_ANGLES, TABLE_STEP_DEG};

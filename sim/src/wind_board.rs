@@ -1,0 +1,202 @@
+//! Synthetic wind-direction boards and their recordings (thesis 2.1.4): six
+//! heated thermistors, each in a tube, tubes in a star 60 degrees apart;
+//! wind through a tube cools its thermistor, which reads higher (an NTC's
+//! resistance rises as it cools). Written as the recording CSV
+//! `t,s1,s2,s3,s4,s5,s6,angle_deg` that `calib wind` reads.
+//!
+//! What makes a board of realistic quality here:
+//! - the cooling of a sensor against the wind angle relative to its tube:
+//!   a lobe `0.15 + 0.85 max(0, cos d)^1.5` plus a small asymmetry
+//!   `0.04 sin 2d` (a tube's inlet is not perfectly round);
+//! - per-sensor gain (sd 8 %) and offset (5-15 % of the signal): the
+//!   thermistors and heaters are not matched;
+//! - noise, 1 % of the signal per sample;
+//! - slow drift: every sensor's gain wanders by up to 1.5 % over minutes
+//!   (heater temperature), each with its own period and phase;
+//! - the "laminar" 1 m/s wind's direction fluctuates by 2 degrees (sd,
+//!   correlation time 2 s) about the nominal angle that is recorded.
+//!
+//! The board (gains, offsets, drift) is a function of `board`; the
+//! recording's noise and wind of `seed`: two recordings of one board with
+//! different seeds are a calibration and a held-out evaluation.
+
+use std::f64::consts::TAU;
+use std::io::Write;
+use std::path::Path;
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal, StandardNormal};
+
+use crate::error::SimError;
+
+/// How a synthetic board is recorded.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WindBoardRecording {
+    /// The board's identity: its gains, offsets and drift.
+    pub board: u64,
+    /// The recording's noise and wind fluctuation.
+    pub seed: u64,
+    /// Samples per second (the board's 10 Hz).
+    pub sample_rate_hz: f64,
+    /// What the robot does.
+    pub motion: BoardMotion,
+    /// Wind angle of the first sample, degrees.
+    pub start_angle_deg: f64,
+}
+
+/// The robot's motion during a recording.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BoardMotion {
+    /// Turning counter-clockwise at `rate_deg_s` for `turns` full turns
+    /// (the wind angle relative to the robot falls at that rate).
+    Turning {
+        /// Full turns.
+        turns: f64,
+        /// Degrees per second.
+        rate_deg_s: f64,
+    },
+    /// Held at each of these wind angles (degrees) for `seconds_each`.
+    Fixed {
+        /// The angles, in order.
+        angles_deg: Vec<f64>,
+        /// Seconds at each angle.
+        seconds_each: f64,
+    },
+}
+
+impl WindBoardRecording {
+    /// A calibration recording as the thesis made it: about 10 slow turns
+    /// (6 degrees per second: a minute a turn) at 10 Hz.
+    pub fn turning(board: u64, seed: u64, turns: f64) -> Self {
+        WindBoardRecording {
+            board,
+            seed,
+            sample_rate_hz: 10.0,
+            motion: BoardMotion::Turning {
+                turns,
+                rate_deg_s: 6.0,
+            },
+            start_angle_deg: 0.0,
+        }
+    }
+}
+
+/// One recorded sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoardSample {
+    /// Seconds from the start.
+    pub t: f64,
+    /// The six raw readings (arbitrary units, around 1000).
+    pub raw: [f64; 6],
+    /// The nominal wind angle relative to the robot, degrees in [0, 360).
+    pub angle_deg: f64,
+}
+
+struct Board {
+    gain: [f64; 6],
+    offset: [f64; 6],
+    drift_amplitude: [f64; 6],
+    drift_period_s: [f64; 6],
+    drift_phase: [f64; 6],
+}
+
+impl Board {
+    fn new(board: u64) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(board ^ 0x57_494e_4442_4f41);
+        let gain_sd: Normal<f64> = Normal::new(1.0, 0.08).expect("valid sd");
+        Board {
+            gain: std::array::from_fn(|_| gain_sd.sample(&mut rng).max(0.6)),
+            offset: std::array::from_fn(|_| rng.random_range(0.05..0.15)),
+            drift_amplitude: std::array::from_fn(|_| rng.random_range(0.0..0.015)),
+            drift_period_s: std::array::from_fn(|_| rng.random_range(200.0..900.0)),
+            drift_phase: std::array::from_fn(|_| rng.random_range(0.0..TAU)),
+        }
+    }
+
+    /// Sensor i's cooling by wind from `angle_deg` (relative to the robot).
+    fn cooling(i: usize, angle_deg: f64) -> f64 {
+        let d = (angle_deg - 60.0 * i as f64).to_radians();
+        0.15 + 0.85 * d.cos().max(0.0).powf(1.5) + 0.04 * (2.0 * d).sin()
+    }
+
+    fn read(&self, t: f64, wind_angle_deg: f64, rng: &mut ChaCha8Rng) -> [f64; 6] {
+        std::array::from_fn(|i| {
+            let drift = 1.0
+                + self.drift_amplitude[i]
+                    * (TAU * t / self.drift_period_s[i] + self.drift_phase[i]).sin();
+            let signal = 1000.0
+                * (self.gain[i] * drift * (1.0 + 0.6 * Self::cooling(i, wind_angle_deg))
+                    + self.offset[i]);
+            let n: f64 = StandardNormal.sample(rng);
+            (signal * (1.0 + 0.01 * n)).max(1.0)
+        })
+    }
+}
+
+const WIND_SD_DEG: f64 = 2.0;
+const WIND_TAU_S: f64 = 2.0;
+
+/// Records a synthetic board.
+pub fn record_wind_board(rec: &WindBoardRecording) -> Vec<BoardSample> {
+    let board = Board::new(rec.board);
+    let mut rng = ChaCha8Rng::seed_from_u64(rec.seed);
+    let dt = 1.0 / rec.sample_rate_hz;
+    let nominal: Vec<f64> = match &rec.motion {
+        BoardMotion::Turning { turns, rate_deg_s } => {
+            let n = (turns * 360.0 / rate_deg_s.abs() * rec.sample_rate_hz).round() as usize;
+            (0..n)
+                .map(|k| rec.start_angle_deg - rate_deg_s * k as f64 * dt)
+                .collect()
+        }
+        BoardMotion::Fixed {
+            angles_deg,
+            seconds_each,
+        } => {
+            let per = (seconds_each * rec.sample_rate_hz).round().max(1.0) as usize;
+            angles_deg
+                .iter()
+                .flat_map(|&a| std::iter::repeat_n(a, per))
+                .collect()
+        }
+    };
+    // The wind's own direction fluctuation: an exact Ornstein-Uhlenbeck step.
+    let keep = (-dt / WIND_TAU_S).exp();
+    let kick = WIND_SD_DEG * (1.0 - keep * keep).sqrt();
+    let start: f64 = StandardNormal.sample(&mut rng);
+    let mut deviation = WIND_SD_DEG * start;
+    nominal
+        .iter()
+        .enumerate()
+        .map(|(k, &angle)| {
+            let t = k as f64 * dt;
+            let raw = board.read(t, angle + deviation, &mut rng);
+            let n: f64 = StandardNormal.sample(&mut rng);
+            deviation = keep * deviation + kick * n;
+            BoardSample {
+                t,
+                raw,
+                angle_deg: angle.rem_euclid(360.0),
+            }
+        })
+        .collect()
+}
+
+/// Writes samples as the recording CSV (`t,s1..s6,angle_deg`).
+pub fn write_wind_recording(path: &Path, samples: &[BoardSample]) -> Result<(), SimError> {
+    let file = std::fs::File::create(path).map_err(SimError::io(path))?;
+    let mut w = std::io::BufWriter::new(file);
+    let mut write = || -> std::io::Result<()> {
+        writeln!(w, "# synthetic wind-direction board (plumelab sim wind)")?;
+        writeln!(w, "t,s1,s2,s3,s4,s5,s6,angle_deg")?;
+        for s in samples {
+            write!(w, "{:.3}", s.t)?;
+            for v in s.raw {
+                write!(w, ",{v:.3}")?;
+            }
+            writeln!(w, ",{:.4}", s.angle_deg)?;
+        }
+        w.flush()
+    };
+    write().map_err(SimError::io(path))
+}

@@ -1,0 +1,371 @@
+//! `plumelab calib wind ...`: the wind-direction board's table, estimates,
+//! evaluation and firmware export.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use analysis::figures::ScatterChart;
+use anyhow::{bail, Context};
+use calib::wind::{
+    estimate_recording, evaluate, fit_wind_table, normalise, sample_angles, to_binary, to_c_header,
+    AngleSource, Arithmetic, FixedTable, WindEvaluation, WindRecording, WindTable, BINARY_LEN,
+    TABLE_ANGLES,
+};
+use clap::{Args, Subcommand};
+use serde::Serialize;
+
+use crate::output::Output;
+
+#[derive(Debug, Subcommand)]
+pub enum WindCommand {
+    /// Fit the calibration table (64 angles, mean and standard deviation of
+    /// each sensor's share) from a turning recording.
+    Fit(FitArgs),
+    /// Estimate the wind angle of every sample of a recording, as the board does.
+    Estimate(EstimateArgs),
+    /// Judge a table on an independent recording of known angles.
+    Eval(EvalArgs),
+    /// Write the table for the firmware: binary (wind_table.bin) and C header (wind_table.h).
+    Export(ExportArgs),
+}
+
+/// How the recording's angles are known: its `angle_deg` column, or a
+/// constant turn (the robot turning counter-clockwise at R degrees per
+/// second makes the wind angle relative to it fall at R).
+#[derive(Debug, Args)]
+pub struct AngleArgs {
+    /// The robot turned at this constant rate (degrees per second,
+    /// counter-clockwise positive); for recordings without angle_deg.
+    #[arg(long)]
+    pub turn_rate_deg_s: Option<f64>,
+    /// With --turn-rate-deg-s: the wind angle at the first sample, degrees.
+    #[arg(long, default_value_t = 0.0, requires = "turn_rate_deg_s")]
+    pub start_angle_deg: f64,
+}
+
+impl AngleArgs {
+    fn source(&self) -> anyhow::Result<AngleSource> {
+        Ok(match self.turn_rate_deg_s {
+            None => AngleSource::Recorded,
+            Some(r) if r.is_finite() && r != 0.0 => AngleSource::TurnRate {
+                rate_deg_s: r,
+                start_deg: self.start_angle_deg,
+            },
+            Some(r) => bail!("--turn-rate-deg-s must be a non-zero number, got {r}"),
+        })
+    }
+}
+
+/// A recording is CSV `t,s1,s2,s3,s4,s5,s6[,angle_deg]` (seconds, six raw
+/// sensor values, the wind angle relative to the robot in degrees
+/// counter-clockwise from its forward axis); `#` lines are comments.
+#[derive(Debug, Args)]
+pub struct FitArgs {
+    /// The turning recording (at least 3 full turns, the thesis's about 10).
+    #[arg(long)]
+    pub recording: PathBuf,
+    #[command(flatten)]
+    pub angles: AngleArgs,
+    /// The table to write (TOML, plumelab.wind/1).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Also draw samples, mean and standard deviation per sensor over the
+    /// angle (the thesis's Figure 2.7) into this folder.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct EstimateArgs {
+    /// The table (plumelab.wind/1).
+    #[arg(long)]
+    pub calibration: PathBuf,
+    /// The recording to estimate (angle_deg, if present, is ignored).
+    #[arg(long)]
+    pub recording: PathBuf,
+    /// Where to write `t,angle_deg,confidence` per sample.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Use the board's integer arithmetic instead of floating point.
+    #[arg(long)]
+    pub fixed_point: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// The table (plumelab.wind/1).
+    #[arg(long)]
+    pub calibration: PathBuf,
+    /// An independent recording of known angles (not the one the table was fitted on).
+    #[arg(long)]
+    pub recording: PathBuf,
+    #[command(flatten)]
+    pub angles: AngleArgs,
+    /// Also draw the error over the angle into this folder.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// The table (plumelab.wind/1).
+    #[arg(long)]
+    pub calibration: PathBuf,
+    /// Folder for wind_table.bin and wind_table.h (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+pub fn run(cmd: WindCommand, out: &Output) -> anyhow::Result<ExitCode> {
+    match cmd {
+        WindCommand::Fit(args) => fit(args, out),
+        WindCommand::Estimate(args) => estimate(args, out),
+        WindCommand::Eval(args) => eval(args, out),
+        WindCommand::Export(args) => export(args, out),
+    }
+}
+
+#[derive(Serialize)]
+struct FitSummary {
+    recording: PathBuf,
+    out: PathBuf,
+    samples: usize,
+    turns: f64,
+    /// Mean standard deviation of the shares over the table (sensors 1..5).
+    mean_sigma: f64,
+    seconds: f64,
+    files: Vec<PathBuf>,
+}
+
+fn fit(args: FitArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    let started = Instant::now();
+    let rec = WindRecording::read(&args.recording)?;
+    let source = args.angles.source()?;
+    let table = fit_wind_table(&rec, source)?;
+    table.write(&args.out)?;
+    let mut files = vec![args.out.clone()];
+    if let Some(dir) = &args.plot {
+        files.extend(plot_table(
+            &table,
+            &rec,
+            &sample_angles(&rec, source)?,
+            dir,
+        )?);
+    }
+    let summary = FitSummary {
+        recording: args.recording,
+        out: args.out,
+        samples: table.samples,
+        turns: table.turns,
+        mean_sigma: table
+            .sigma
+            .iter()
+            .map(|s| s[..5].iter().sum::<f64>() / 5.0)
+            .sum::<f64>()
+            / TABLE_ANGLES as f64,
+        seconds: started.elapsed().as_secs_f64(),
+        files,
+    };
+    out.result(&summary, || {
+        println!(
+            "{}: {} samples over {:.1} turns -> {} (mean share sd {:.5})",
+            summary.recording.display(),
+            summary.samples,
+            summary.turns,
+            summary.out.display(),
+            summary.mean_sigma
+        );
+        for f in &summary.files[1..] {
+            println!("wrote {}", f.display());
+        }
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The thesis's Figure 2.7: each sensor's shares over the angle, with the
+/// table's mean and mean +- one standard deviation.
+fn plot_table(
+    table: &WindTable,
+    rec: &WindRecording,
+    angles: &[f64],
+    dir: &Path,
+) -> anyhow::Result<Vec<PathBuf>> {
+    let every = (rec.len() / 3000).max(1);
+    let mut files = Vec::new();
+    for i in 0..6 {
+        let points = rec
+            .raw
+            .iter()
+            .zip(angles)
+            .step_by(every)
+            .map(|(raw, a)| (a.rem_euclid(360.0), normalise(raw)[i]))
+            .collect();
+        let mut segments = Vec::new();
+        for offset in [-1.0, 0.0, 1.0] {
+            let line: Vec<(f64, f64)> = (0..=TABLE_ANGLES)
+                .map(|k| {
+                    let j = k % TABLE_ANGLES;
+                    (
+                        table.angles_deg[j] + if k == TABLE_ANGLES { 360.0 } else { 0.0 },
+                        table.mu[j][i] + offset * table.sigma[j][i],
+                    )
+                })
+                .collect();
+            segments.extend(line.windows(2).map(|w| (w[0], w[1])));
+        }
+        files.extend(
+            ScatterChart {
+                title: format!(
+                    "sensor s{}: share over the wind angle, table mean +- sd",
+                    i + 1
+                ),
+                x_label: "wind angle relative to the robot [deg]".into(),
+                y_label: format!("q{0} = s{0} / (s1 + ... + s6)", i + 1),
+                points,
+                segments,
+                x_range: Some((0.0, 360.0)),
+                y_range: None,
+            }
+            .write(&dir.join(format!("wind-s{}", i + 1)))?,
+        );
+    }
+    Ok(files)
+}
+
+#[derive(Serialize)]
+struct EstimateSummary {
+    out: PathBuf,
+    samples: usize,
+    arithmetic: &'static str,
+    seconds: f64,
+}
+
+fn estimate(args: EstimateArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    let table = WindTable::read(&args.calibration)?;
+    let rec = WindRecording::read(&args.recording)?;
+    let arithmetic = if args.fixed_point {
+        Arithmetic::Fixed
+    } else {
+        Arithmetic::Float
+    };
+    let started = Instant::now();
+    let estimates = estimate_recording(&table, &rec, arithmetic);
+    let seconds = started.elapsed().as_secs_f64();
+    let mut text = String::from("t,angle_deg,confidence\n");
+    for e in &estimates {
+        text.push_str(&format!("{},{:.4},{:.6}\n", e.t, e.angle_deg, e.confidence));
+    }
+    std::fs::write(&args.out, text)
+        .with_context(|| format!("cannot write {}", args.out.display()))?;
+    let summary = EstimateSummary {
+        out: args.out,
+        samples: estimates.len(),
+        arithmetic: if args.fixed_point { "fixed" } else { "float" },
+        seconds,
+    };
+    out.result(&summary, || {
+        println!(
+            "{} samples estimated ({}) -> {}",
+            summary.samples,
+            summary.arithmetic,
+            summary.out.display()
+        );
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
+
+#[derive(Serialize)]
+struct EvalSummary {
+    calibration: PathBuf,
+    recording: PathBuf,
+    #[serde(flatten)]
+    evaluation: WindEvaluation,
+    files: Vec<PathBuf>,
+}
+
+fn eval(args: EvalArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    let table = WindTable::read(&args.calibration)?;
+    let rec = WindRecording::read(&args.recording)?;
+    let truth = sample_angles(&rec, args.angles.source()?)?;
+    let evaluation = evaluate(&table, &rec, &truth);
+    let mut files = Vec::new();
+    if let Some(dir) = &args.plot {
+        let bias: Vec<(f64, f64)> = evaluation
+            .bias_deg
+            .iter()
+            .enumerate()
+            .filter_map(|(k, b)| b.map(|b| (table.angles_deg[k], b)))
+            .collect();
+        files.extend(
+            ScatterChart {
+                title: format!(
+                    "estimation error (standard error {:.2} deg); line: mean per table angle",
+                    evaluation.standard_error_deg
+                ),
+                x_label: "true wind angle [deg]".into(),
+                y_label: "error [deg]".into(),
+                points: evaluation.errors.clone(),
+                segments: bias.windows(2).map(|w| (w[0], w[1])).collect(),
+                x_range: Some((0.0, 360.0)),
+                y_range: None,
+            }
+            .write(&dir.join("wind-error"))?,
+        );
+    }
+    let summary = EvalSummary {
+        calibration: args.calibration,
+        recording: args.recording,
+        evaluation,
+        files,
+    };
+    out.result(&summary, || {
+        let e = &summary.evaluation;
+        println!("{} samples of {}", e.samples, summary.recording.display());
+        println!(
+            "  standard error {:.2} deg (fixed point {:.2}), mean error {:+.2} deg",
+            e.standard_error_deg, e.fixed_point_standard_error_deg, e.mean_error_deg
+        );
+        println!(
+            "  within 4 deg {:.1} %, within 8 deg {:.1} %",
+            100.0 * e.within_4_deg,
+            100.0 * e.within_8_deg
+        );
+        println!(
+            "  fixed point differs from floating point by at most {:.3} deg",
+            e.fixed_point_max_difference_deg
+        );
+        println!(
+            "  {:.0} estimates/s floating point, {:.0} fixed point (one core)",
+            e.estimates_per_second_float, e.estimates_per_second_fixed
+        );
+        for f in &summary.files {
+            println!("wrote {}", f.display());
+        }
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn export(args: ExportArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    let table = WindTable::read(&args.calibration)?;
+    let fixed = FixedTable::from_table(&table);
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let bin = args.out.join("wind_table.bin");
+    let header = args.out.join("wind_table.h");
+    std::fs::write(&bin, to_binary(&fixed))
+        .with_context(|| format!("cannot write {}", bin.display()))?;
+    std::fs::write(&header, to_c_header(&fixed))
+        .with_context(|| format!("cannot write {}", header.display()))?;
+    out.result(
+        &serde_json::json!({"binary": bin, "header": header, "binary_bytes": BINARY_LEN}),
+        || {
+            println!(
+                "{} ({BINARY_LEN} bytes), {}",
+                bin.display(),
+                header.display()
+            );
+        },
+    )?;
+    Ok(ExitCode::SUCCESS)
+}

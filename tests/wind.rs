@@ -1,0 +1,334 @@
+//! The wind-direction board end to end: `sim wind` records synthetic
+//! boards, `calib wind fit` calibrates one, `eval` and `estimate` judge it
+//! on held-out recordings, `export` writes the firmware files. The errors
+//! are recomputed here from the written files, apart from `eval`.
+
+use std::path::Path;
+
+use serde_json::Value;
+
+mod common;
+use common::{fails, ok_json, s};
+
+/// Wrapped difference in degrees.
+fn wrapped(a: f64) -> f64 {
+    (a + 180.0).rem_euclid(360.0) - 180.0
+}
+
+/// `angle_deg` of every sample of a recording CSV.
+fn true_angles(path: &Path) -> Vec<f64> {
+    let text = std::fs::read_to_string(path).unwrap();
+    text.lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with('t'))
+        .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+        .collect()
+}
+
+fn record(dir: &Path, name: &str, args: &[&str]) -> std::path::PathBuf {
+    let out = dir.join(name);
+    let mut all = vec!["sim", "wind", "--out", s(&out), "--json"];
+    all.extend_from_slice(args);
+    ok_json(&all);
+    out
+}
+
+#[test]
+fn a_synthetic_board_is_calibrated_and_judged_on_held_out_recordings() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for board in ["1", "2", "3"] {
+        let cal = record(
+            d,
+            &format!("cal-{board}.csv"),
+            &["--board", board, "--seed", "1"],
+        );
+        let held = record(
+            d,
+            &format!("held-{board}.csv"),
+            &[
+                "--board",
+                board,
+                "--seed",
+                "2",
+                "--turns",
+                "3",
+                "--start-angle-deg",
+                "17",
+            ],
+        );
+        let fixed = record(
+            d,
+            &format!("fixed-{board}.csv"),
+            &[
+                "--board",
+                board,
+                "--seed",
+                "3",
+                "--fixed-angles",
+                "0,30,75,120,200,260,333",
+            ],
+        );
+        let table = d.join(format!("wind-{board}.toml"));
+        let plots = d.join(format!("plots-{board}"));
+        let fit = ok_json(&[
+            "calib",
+            "wind",
+            "fit",
+            "--recording",
+            s(&cal),
+            "--out",
+            s(&table),
+            "--plot",
+            s(&plots),
+            "--json",
+        ]);
+        assert_eq!(fit["samples"], 6000, "{fit}");
+        assert!(plots.join("wind-s3.png").is_file() && plots.join("wind-s6.svg").is_file());
+        for recording in [&held, &fixed] {
+            let eval = ok_json(&[
+                "calib",
+                "wind",
+                "eval",
+                "--calibration",
+                s(&table),
+                "--recording",
+                s(recording),
+                "--json",
+            ]);
+            // The thesis's good board: below 4 degrees, 95 % within 8.
+            let se = eval["standard_error_deg"].as_f64().unwrap();
+            assert!(se < 4.0, "board {board}: {eval}");
+            assert!(
+                eval["within_8_deg"].as_f64().unwrap() >= 0.95,
+                "board {board}: {eval}"
+            );
+            // Fixed point within 0.7 degrees of floating point, but where the
+            // cost has two near-equal minima (see the test below).
+            assert!(
+                eval["fixed_point_beyond_0_7_deg"].as_u64().unwrap() <= 1,
+                "{eval}"
+            );
+            assert_eq!(eval["bias_deg"].as_array().unwrap().len(), 64);
+
+            // The same errors, from the estimates file and the recording alone.
+            let truth = true_angles(recording);
+            for fixed_point in [false, true] {
+                let out = d.join("angles.csv");
+                let mut args = vec![
+                    "calib",
+                    "wind",
+                    "estimate",
+                    "--calibration",
+                    s(&table),
+                    "--recording",
+                    s(recording),
+                    "--out",
+                    s(&out),
+                    "--json",
+                ];
+                if fixed_point {
+                    args.push("--fixed-point");
+                }
+                ok_json(&args);
+                let text = std::fs::read_to_string(&out).unwrap();
+                let mut lines = text.lines();
+                assert_eq!(lines.next(), Some("t,angle_deg,confidence"));
+                let angles: Vec<f64> = lines
+                    .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+                    .collect();
+                assert_eq!(angles.len(), truth.len());
+                let rms = (angles
+                    .iter()
+                    .zip(&truth)
+                    .map(|(a, t)| wrapped(a - t).powi(2))
+                    .sum::<f64>()
+                    / truth.len() as f64)
+                    .sqrt();
+                let key = if fixed_point {
+                    "fixed_point_standard_error_deg"
+                } else {
+                    "standard_error_deg"
+                };
+                // The file holds angles to 1e-4 degrees.
+                assert!(
+                    (rms - eval[key].as_f64().unwrap()).abs() < 1e-3,
+                    "{key}: {rms} vs {eval}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn recordings_are_reproducible_and_firmware_files_are_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let a = record(d, "a.csv", &["--board", "4", "--seed", "9", "--turns", "4"]);
+    let b = record(d, "b.csv", &["--board", "4", "--seed", "9", "--turns", "4"]);
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    let c = record(
+        d,
+        "c.csv",
+        &["--board", "4", "--seed", "10", "--turns", "4"],
+    );
+    assert_ne!(std::fs::read(&a).unwrap(), std::fs::read(&c).unwrap());
+
+    let table = d.join("wind.toml");
+    ok_json(&[
+        "calib",
+        "wind",
+        "fit",
+        "--recording",
+        s(&a),
+        "--out",
+        s(&table),
+        "--json",
+    ]);
+    let fw = d.join("fw");
+    let export: Value = ok_json(&[
+        "calib",
+        "wind",
+        "export",
+        "--calibration",
+        s(&table),
+        "--out",
+        s(&fw),
+        "--json",
+    ]);
+    assert_eq!(export["binary_bytes"], 3088);
+    let bin = std::fs::read(fw.join("wind_table.bin")).unwrap();
+    assert_eq!(&bin[..4], b"PWND");
+    let back = calib::wind::from_binary(&bin).unwrap();
+    let table = calib::wind::WindTable::read(&table).unwrap();
+    assert_eq!(back, calib::wind::FixedTable::from_table(&table));
+    let header = std::fs::read_to_string(fw.join("wind_table.h")).unwrap();
+    assert!(header.contains("plumelab_wind_sigma_q28"), "{header}");
+}
+
+#[test]
+fn bad_recordings_are_refused_naming_file_and_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let short = record(d, "short.csv", &["--turns", "2"]);
+    let err = fails(&[
+        "calib",
+        "wind",
+        "fit",
+        "--recording",
+        s(&short),
+        "--out",
+        s(&d.join("w.toml")),
+    ]);
+    assert!(
+        err.contains("short.csv") && err.contains("2.00 full turns"),
+        "{err}"
+    );
+
+    let bad = d.join("bad.csv");
+    std::fs::write(
+        &bad,
+        "t,s1,s2,s3,s4,s5,s6\n0,1,2,3,4,5,6\n0.1,1,2,-3,4,5,6\n",
+    )
+    .unwrap();
+    let err = fails(&[
+        "calib",
+        "wind",
+        "fit",
+        "--recording",
+        s(&bad),
+        "--out",
+        s(&d.join("w.toml")),
+    ]);
+    assert!(
+        err.contains("bad.csv:3") && err.contains("s3 is -3"),
+        "{err}"
+    );
+
+    let no_angles = d.join("no-angles.csv");
+    std::fs::write(&no_angles, "t,s1,s2,s3,s4,s5,s6\n0,1,2,3,4,5,6\n").unwrap();
+    let err = fails(&[
+        "calib",
+        "wind",
+        "fit",
+        "--recording",
+        s(&no_angles),
+        "--out",
+        s(&d.join("w.toml")),
+    ]);
+    assert!(err.contains("--turn-rate-deg-s"), "{err}");
+
+    let err = fails(&[
+        "calib",
+        "wind",
+        "eval",
+        "--calibration",
+        s(&d.join("missing.toml")),
+        "--recording",
+        s(&short),
+    ]);
+    assert!(err.contains("missing.toml"), "{err}");
+}
+
+/// Fixed point agrees with floating point within 0.7 degrees in all but a
+/// few estimates in ten thousand (where the cost has two nearly equal
+/// minima and the arithmetics' last digits chose differently), and is as
+/// accurate.
+#[test]
+fn fixed_point_agrees_with_floating_point_on_many_boards() {
+    use calib::wind::*;
+    use sim::{record_wind_board, BoardMotion, WindBoardRecording};
+    let dir = tempfile::tempdir().unwrap();
+    let to_recording = |samples: &[sim::BoardSample], name: &str| {
+        let path = dir.path().join(name);
+        sim::write_wind_recording(&path, samples).unwrap();
+        WindRecording::read(&path).unwrap()
+    };
+    let (mut estimates, mut beyond) = (0usize, 0usize);
+    for board in 1..=12u64 {
+        let cal = to_recording(
+            &record_wind_board(&WindBoardRecording::turning(board, 1, 10.0)),
+            "cal.csv",
+        );
+        let table = fit_wind_table(&cal, AngleSource::Recorded).unwrap();
+        let held = to_recording(
+            &record_wind_board(&WindBoardRecording {
+                board,
+                seed: 2,
+                sample_rate_hz: 10.0,
+                motion: BoardMotion::Fixed {
+                    angles_deg: (0..36).map(|i| i as f64 * 10.0 + 3.0).collect(),
+                    seconds_each: 10.0,
+                },
+                start_angle_deg: 0.0,
+            }),
+            "held.csv",
+        );
+        let truth = held.angle_deg.clone().unwrap();
+        let float = estimate_recording(&table, &held, Arithmetic::Float);
+        let fixed = estimate_recording(&table, &held, Arithmetic::Fixed);
+        let rms = |e: &[EstimatedSample]| {
+            (e.iter()
+                .zip(&truth)
+                .map(|(e, t)| wrap_deg(e.angle_deg - t).powi(2))
+                .sum::<f64>()
+                / truth.len() as f64)
+                .sqrt()
+        };
+        let (float_se, fixed_se) = (rms(&float), rms(&fixed));
+        assert!(
+            (float_se - fixed_se).abs() < 0.05,
+            "board {board}: {float_se} vs {fixed_se}"
+        );
+        estimates += float.len();
+        beyond += float
+            .iter()
+            .zip(&fixed)
+            .filter(|(a, b)| wrap_deg(a.angle_deg - b.angle_deg).abs() > 0.7)
+            .count();
+    }
+    eprintln!("{beyond} of {estimates} estimates differ by more than 0.7 degrees");
+    assert!(
+        beyond * 1000 < estimates,
+        "{beyond} of {estimates} beyond 0.7 degrees"
+    );
+}
