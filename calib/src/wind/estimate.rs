@@ -20,13 +20,12 @@
 //! best value is the confidence: small is good.
 
 use super::recording::wrap_deg;
-use super::table::{WindTable, TABLE_ANGLES, TABLE_STEP_DEG};
+use super::search::{search, Landscape};
+use super::table::WindTable;
 
 /// The prior's standard deviation on the change between samples, degrees.
 pub const SIGMA_A_DEG: f64 = 16.0;
-/// The first step of the windowed search (the window is about +-45 degrees).
-pub const WINDOW_STEP_DEG: f64 = 22.5;
-/// The last step of the refinement.
+/// The last step of the refinement (one search unit, 1/1024 of the circle).
 pub const FINAL_STEP_DEG: f64 = 360.0 / 1024.0;
 /// A best sensor term above this (a chi-square of 5 degrees of freedom
 /// exceeds it with probability ~1e-4) sends the estimator round the circle.
@@ -70,73 +69,52 @@ impl<'a> WindEstimator<'a> {
         (0..5).map(|i| ((q[i] - mu[i]) / sigma[i]).powi(2)).sum()
     }
 
-    fn cost(&self, q: &[f64; 6], a: f64, prior: Option<f64>) -> f64 {
-        let p = prior.map_or(0.0, |p| (wrap_deg(a - p) / SIGMA_A_DEG).powi(2));
-        p + self.sensor_term(q, a)
-    }
-
-    fn refine(
-        &self,
-        q: &[f64; 6],
-        mut centre: f64,
-        mut step: f64,
-        prior: Option<f64>,
-    ) -> (f64, f64) {
-        let mut best = self.cost(q, centre, prior);
-        while step >= FINAL_STEP_DEG {
-            for candidate in [centre - step, centre + step] {
-                let c = self.cost(q, candidate, prior);
-                if c < best {
-                    best = c;
-                    centre = candidate;
-                }
-            }
-            step /= 2.0;
-        }
-        let left = self.cost(q, centre - FINAL_STEP_DEG, prior);
-        let right = self.cost(q, centre + FINAL_STEP_DEG, prior);
-        let curvature = left - 2.0 * best + right;
-        let offset = if curvature > 0.0 {
-            (FINAL_STEP_DEG * (left - right) / (2.0 * curvature))
-                .clamp(-FINAL_STEP_DEG, FINAL_STEP_DEG)
-        } else {
-            0.0
-        };
-        let angle = (centre + offset).rem_euclid(360.0);
-        (angle, self.cost(q, angle, prior))
-    }
-
-    fn full_circle(&self, q: &[f64; 6]) -> (f64, f64) {
-        let start = (0..TABLE_ANGLES)
-            .map(|k| k as f64 * TABLE_STEP_DEG)
-            .map(|a| (a, self.sensor_term(q, a)))
-            .fold((0.0, f64::INFINITY), |b, c| if c.1 < b.1 { c } else { b });
-        self.refine(q, start.0, TABLE_STEP_DEG / 2.0, None)
-    }
-
     /// Estimates the wind angle of normalised sample `q` (shares summing
     /// to 1), given the samples before it.
     pub fn estimate(&mut self, q: &[f64; 6]) -> Estimate {
-        let (angle, confidence) = match self.previous {
-            None => self.full_circle(q),
-            Some(prev) => {
-                let (a, c) = self.refine(q, prev, WINDOW_STEP_DEG, Some(prev));
-                if self.sensor_term(q, a) > POOR_FIT {
-                    let (fa, fc) = self.full_circle(q);
-                    if fc < c {
-                        (fa, fc)
-                    } else {
-                        (a, c)
-                    }
-                } else {
-                    (a, c)
-                }
-            }
-        };
+        let (angle, confidence) = search(&FloatLandscape { estimator: self, q }, self.previous);
         self.previous = Some(angle);
         Estimate {
             angle_deg: angle,
             confidence,
         }
+    }
+}
+
+/// One sample's cost in floating point.
+struct FloatLandscape<'e, 't> {
+    estimator: &'e WindEstimator<'t>,
+    q: &'e [f64; 6],
+}
+
+impl Landscape for FloatLandscape<'_, '_> {
+    type Angle = f64;
+    type Cost = f64;
+
+    fn zero(&self) -> f64 {
+        0.0
+    }
+
+    fn moved(&self, a: f64, units: i32) -> f64 {
+        a + units as f64 * FINAL_STEP_DEG
+    }
+
+    fn cost(&self, a: f64, prior: Option<f64>) -> f64 {
+        let p = prior.map_or(0.0, |p| (wrap_deg(a - p) / SIGMA_A_DEG).powi(2));
+        p + self.estimator.sensor_term(self.q, a)
+    }
+
+    fn poor(&self, a: f64) -> bool {
+        self.estimator.sensor_term(self.q, a) > POOR_FIT
+    }
+
+    fn vertex(&self, centre: f64, left: f64, at: f64, right: f64) -> f64 {
+        let curvature = left - 2.0 * at + right;
+        let offset = if curvature > 0.0 {
+            ((left - right) / (2.0 * curvature)).clamp(-1.0, 1.0)
+        } else {
+            0.0
+        };
+        (centre + offset * FINAL_STEP_DEG).rem_euclid(360.0)
     }
 }

@@ -30,6 +30,7 @@
 //! 32-bit tables are 3 KB of the board's flash.
 
 use super::estimate::{POOR_FIT, SIGMA_A_DEG};
+use super::search::{search, Landscape};
 use super::table::{WindTable, TABLE_ANGLES};
 
 /// One in Q24 (shares and means).
@@ -38,9 +39,8 @@ pub const Q24_ONE: f64 = (1u64 << 24) as f64;
 pub const Q28_ONE: f64 = (1u64 << 28) as f64;
 /// Binary-angle units per degree.
 pub const BAM_PER_DEG: f64 = 65536.0 / 360.0;
-const WINDOW_STEP: u16 = 4096;
-const FINAL_STEP: u16 = 64;
-const TABLE_STEP: u16 = 1024;
+/// Binary-angle units in one search unit (1/1024 of the circle).
+const SEARCH_UNIT: i32 = 64;
 /// sigma_A in binary-angle units (16 degrees).
 const SIGMA_A_BAM: i64 = (SIGMA_A_DEG * BAM_PER_DEG + 0.5) as i64;
 const COST_ONE: f64 = (1u64 << 24) as f64;
@@ -83,64 +83,6 @@ impl FixedTable {
             sum = sum.saturating_add((z * z) as u64);
         }
         sum
-    }
-
-    fn cost(&self, q: &[u32; 6], a: u16, prior: Option<u16>) -> u64 {
-        let p = prior.map_or(0, |p| {
-            let d = a.wrapping_sub(p) as i16 as i64;
-            let z = ratio_q12(d, SIGMA_A_BAM);
-            (z * z) as u64
-        });
-        p.saturating_add(self.sensor_term(q, a))
-    }
-
-    fn refine(
-        &self,
-        q: &[u32; 6],
-        mut centre: u16,
-        mut step: u16,
-        prior: Option<u16>,
-    ) -> (u16, u64) {
-        let mut best = self.cost(q, centre, prior);
-        while step >= FINAL_STEP {
-            for candidate in [centre.wrapping_sub(step), centre.wrapping_add(step)] {
-                let c = self.cost(q, candidate, prior);
-                if c < best {
-                    best = c;
-                    centre = candidate;
-                }
-            }
-            step /= 2;
-        }
-        let left = self.cost(q, centre.wrapping_sub(FINAL_STEP), prior) as i128;
-        let right = self.cost(q, centre.wrapping_add(FINAL_STEP), prior) as i128;
-        let curvature = left - 2 * best as i128 + right;
-        let offset = if curvature > 0 {
-            let num = FINAL_STEP as i128 * (left - right);
-            let den = 2 * curvature;
-            let rounded = if num >= 0 {
-                (num + den / 2) / den
-            } else {
-                (num - den / 2) / den
-            };
-            rounded.clamp(-(FINAL_STEP as i128), FINAL_STEP as i128) as i16
-        } else {
-            0
-        };
-        let angle = centre.wrapping_add_signed(offset);
-        (angle, self.cost(q, angle, prior))
-    }
-
-    fn full_circle(&self, q: &[u32; 6]) -> (u16, u64) {
-        let mut start = (0u16, u64::MAX);
-        for k in 0..TABLE_ANGLES as u16 {
-            let a = k * TABLE_STEP;
-            let c = self.sensor_term(q, a);
-            if c < start.1 {
-                start = (a, c);
-            }
-        }
-        self.refine(q, start.0, TABLE_STEP / 2, None)
     }
 }
 
@@ -209,26 +151,66 @@ impl<'a> FixedEstimator<'a> {
 
     /// Estimates the wind angle of Q24 shares `q`.
     pub fn estimate(&mut self, q: &[u32; 6]) -> FixedEstimate {
-        let (angle, cost) = match self.previous {
-            None => self.table.full_circle(q),
-            Some(prev) => {
-                let (a, c) = self.table.refine(q, prev, WINDOW_STEP, Some(prev));
-                if self.table.sensor_term(q, a) > POOR_FIT_Q24 {
-                    let (fa, fc) = self.table.full_circle(q);
-                    if fc < c {
-                        (fa, fc)
-                    } else {
-                        (a, c)
-                    }
-                } else {
-                    (a, c)
-                }
-            }
-        };
+        let (angle, cost) = search(
+            &FixedLandscape {
+                table: self.table,
+                q,
+            },
+            self.previous,
+        );
         self.previous = Some(angle);
         FixedEstimate {
             angle,
             confidence_q24: cost,
         }
+    }
+}
+
+/// One sample's cost in the board's integers.
+struct FixedLandscape<'a> {
+    table: &'a FixedTable,
+    q: &'a [u32; 6],
+}
+
+impl Landscape for FixedLandscape<'_> {
+    type Angle = u16;
+    type Cost = u64;
+
+    fn zero(&self) -> u16 {
+        0
+    }
+
+    fn moved(&self, a: u16, units: i32) -> u16 {
+        a.wrapping_add((units * SEARCH_UNIT) as u16)
+    }
+
+    fn cost(&self, a: u16, prior: Option<u16>) -> u64 {
+        let p = prior.map_or(0, |p| {
+            let d = a.wrapping_sub(p) as i16 as i64;
+            let z = ratio_q12(d, SIGMA_A_BAM);
+            (z * z) as u64
+        });
+        p.saturating_add(self.table.sensor_term(self.q, a))
+    }
+
+    fn poor(&self, a: u16) -> bool {
+        self.table.sensor_term(self.q, a) > POOR_FIT_Q24
+    }
+
+    fn vertex(&self, centre: u16, left: u64, at: u64, right: u64) -> u16 {
+        let (left, at, right) = (left as i128, at as i128, right as i128);
+        let curvature = left - 2 * at + right;
+        if curvature <= 0 {
+            return centre;
+        }
+        let num = SEARCH_UNIT as i128 * (left - right);
+        let den = 2 * curvature;
+        let rounded = if num >= 0 {
+            (num + den / 2) / den
+        } else {
+            (num - den / 2) / den
+        };
+        centre
+            .wrapping_add_signed(rounded.clamp(-(SEARCH_UNIT as i128), SEARCH_UNIT as i128) as i16)
     }
 }

@@ -41,11 +41,10 @@ mod export;
 mod fit;
 mod fixed;
 mod recording;
+mod search;
 mod table;
 
-pub use estimate::{
-    Estimate, WindEstimator, FINAL_STEP_DEG, POOR_FIT, SIGMA_A_DEG, WINDOW_STEP_DEG,
-};
+pub use estimate::{Estimate, WindEstimator, FINAL_STEP_DEG, POOR_FIT, SIGMA_A_DEG};
 pub use eval::{estimate_recording, evaluate, Arithmetic, EstimatedSample, WindEvaluation};
 pub use export::{
     from_binary, to_binary, to_c_header, BinaryTableError, BINARY_LEN, MAGIC, VERSION,
