@@ -29,14 +29,15 @@ bench: system-deps check-tools
 	@scripts/ensure-python-packages.sh analysis/benches/requirements.txt "pandas numpy scipy pyarrow"
 	$(CARGO) bench --workspace
 
-# Short fuzzing session of every target, the run reader seeded with demo runs
-# and the sweep parser with the shipped sweeps
+# Short fuzzing session of every target, the run reader seeded with demo runs,
+# the sweep parser with the shipped sweeps, the wind files with a board
 # (needs `cargo install cargo-fuzz`; stable toolchain via RUSTC_BOOTSTRAP).
 FUZZ_SECONDS ?= 60
 fuzz: check-tools
 	$(CARGO) run --quiet -- demo --out fuzz/seed-demo --runs-per-configuration 1 >/dev/null
 	mkdir -p fuzz/corpus/mcap_run_reader && cp fuzz/seed-demo/runs/*.mcap fuzz/corpus/mcap_run_reader/
 	mkdir -p fuzz/corpus/sim_sweep && cp sim/sweeps/*.toml fuzz/corpus/sim_sweep/
+	mkdir -p fuzz/corpus/wind_files && $(CARGO) run --quiet -- sim wind --turns 1 --out fuzz/corpus/wind_files/board.csv >/dev/null
 	cd fuzz && for t in $$(RUSTC_BOOTSTRAP=1 cargo fuzz list); do \
 	  RUSTC_BOOTSTRAP=1 cargo fuzz run $$t -- -max_total_time=$(FUZZ_SECONDS) || exit 1; done
 

@@ -109,6 +109,7 @@ fn a_synthetic_board_is_calibrated_and_judged_on_held_out_recordings() {
                 "{eval}"
             );
             assert_eq!(eval["bias_deg"].as_array().unwrap().len(), 64);
+            assert!(eval["estimates_per_second"]["fixed"].as_f64().unwrap() > 0.0);
 
             // The same errors, from the estimates file and the recording alone.
             let truth = true_angles(recording);

@@ -337,7 +337,7 @@ fn eval(args: EvalArgs, out: &Output) -> anyhow::Result<ExitCode> {
         );
         println!(
             "  {:.0} estimates/s floating point, {:.0} fixed point (one core)",
-            e.estimates_per_second_float, e.estimates_per_second_fixed
+            e.estimates_per_second.float, e.estimates_per_second.fixed
         );
         for f in &summary.files {
             println!("wrote {}", f.display());

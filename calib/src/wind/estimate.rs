@@ -3,21 +3,14 @@
 //!
 //! `L(a) = (a - a_prev)^2 / sigma_A^2 + sum_{i=1..5} (q_i - mu_i(a))^2 / sigma_i(a)^2`
 //!
-//! with sigma_A = 16 degrees, searching a_prev +- 45 degrees by successive
-//! approximation: the best of centre and centre +- h, h halved from 22.5
-//! degrees until the estimate is resolved to 0.7 degrees. The steps are
-//! power-of-two fractions of the circle, so that the fixed-point estimator
-//! takes the very same ones; the last is 0.3515625 degrees (the one before,
-//! 0.703125, would leave the estimate on a lattice just coarser than 0.7).
-//! A parabola through the costs at the last point and its two neighbours
-//! then places the minimum between grid points. That costs two more
-//! evaluations, one division and the cost at the estimate; it is what makes the floating- and
-//! fixed-point estimators agree: without it, where the cost has two nearly
-//! equal grid points (a flat minimum), the two arithmetics' last-digit
-//! differences picked different ones, two steps (0.70 degrees) apart. The first sample, and any sample whose best sensor term is poor
-//! (the wind turned faster than the prior allows), get a full-circle search:
-//! the 64 table angles, then the same refinement from 2.8125 degrees. The
-//! best value is the confidence: small is good.
+//! with sigma_A = 16 degrees, the table linearly interpolated. The search
+//! (in [`super::search`], shared with the fixed-point estimator) looks
+//! within a_prev +- 45 degrees by successive approximation, the best of
+//! centre and centre +- h with h halved from 22.5 degrees until the
+//! estimate is resolved to 0.7 degrees, then places the minimum between
+//! grid points with a parabola; the first sample, and any sample whose best
+//! sensor term is poor (the wind turned faster than the prior allows), get
+//! a full-circle search. The confidence is L at the estimate: small is good.
 
 use super::recording::wrap_deg;
 use super::search::{search, Landscape};

@@ -71,6 +71,15 @@ pub fn estimate_recording(
     }
 }
 
+/// Estimation speed of the two arithmetics.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct EstimatesPerSecond {
+    /// Floating point.
+    pub float: f64,
+    /// The board's fixed point.
+    pub fixed: f64,
+}
+
 /// How well a table estimates a recording of known angles.
 #[derive(Debug, Clone, Serialize)]
 pub struct WindEvaluation {
@@ -87,10 +96,8 @@ pub struct WindEvaluation {
     /// Mean error of the samples nearest each table angle (`None` where
     /// the recording has none), degrees.
     pub bias_deg: Vec<Option<f64>>,
-    /// Floating-point estimates per second on this machine (one core).
-    pub estimates_per_second_float: f64,
-    /// Fixed-point estimates per second on this machine (one core).
-    pub estimates_per_second_fixed: f64,
+    /// Estimates per second on this machine (one core), each arithmetic.
+    pub estimates_per_second: EstimatesPerSecond,
     /// Largest difference between the two estimators' angles, degrees.
     pub fixed_point_max_difference_deg: f64,
     /// Samples where the two estimators' angles differ by more than 0.7
@@ -140,8 +147,10 @@ pub fn evaluate(table: &WindTable, rec: &WindRecording, truth: &[f64]) -> WindEv
             .iter()
             .map(|&(s, k)| (k > 0).then(|| s / k as f64))
             .collect(),
-        estimates_per_second_float: n as f64 / float_s.max(1e-9),
-        estimates_per_second_fixed: n as f64 / fixed_s.max(1e-9),
+        estimates_per_second: EstimatesPerSecond {
+            float: n as f64 / float_s.max(1e-9),
+            fixed: n as f64 / fixed_s.max(1e-9),
+        },
         fixed_point_max_difference_deg: float
             .iter()
             .zip(&fixed)

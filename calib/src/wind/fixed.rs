@@ -18,16 +18,18 @@
 //! the ratio `((q << 10) - mu) << 16 / sigma` gives Q12: one 64-bit
 //! division per sensor (the board's class of microcontroller multiplies
 //! 32 x 32 -> 64 in one instruction and divides in a few dozen cycles;
-//! about 80 evaluations an estimate fit its 1 ms).
+//! at most about 95 evaluations an estimate fit its 1 ms).
 //!
 //! Why so fine: the estimator's cost often has two near-equal minima, and
 //! anything that moves the cost by more than a few thousandths picks the
-//! other one. Measured on a synthetic board (1 800 held-out samples): with
-//! 16-bit tables (shares in Q16, sigma in Q20) the cost moved by 0.01-0.05
-//! and 49 estimates (2.7 %) left the floating-point one by more than 0.7
-//! degrees, up to 3.2; with these 32-bit tables none did (the largest
-//! difference was one final search step, 0.35 degrees).
-//! 32-bit tables are 3 KB of the board's flash.
+//! other one. Measured on a synthetic board (1 800 held-out samples, before
+//! the search ended with a parabola): with 16-bit tables (shares in Q16,
+//! sigma in Q20) the cost moved by 0.01-0.05 and 49 estimates (2.7 %) left
+//! the floating-point one by more than 0.7 degrees, up to 3.2; with these
+//! 32-bit tables none did. With the parabola, over 30 boards and 162 000
+//! estimates, 10 do (up to 2.4 degrees), each between two minima whose
+//! costs differ by about 0.004. The 32-bit tables are 3 KB of the board's
+//! flash.
 
 use super::estimate::{POOR_FIT, SIGMA_A_DEG};
 use super::search::{search, Landscape};

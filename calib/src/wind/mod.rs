@@ -45,7 +45,9 @@ mod search;
 mod table;
 
 pub use estimate::{Estimate, WindEstimator, FINAL_STEP_DEG, POOR_FIT, SIGMA_A_DEG};
-pub use eval::{estimate_recording, evaluate, Arithmetic, EstimatedSample, WindEvaluation};
+pub use eval::{
+    estimate_recording, evaluate, Arithmetic, EstimatedSample, EstimatesPerSecond, WindEvaluation,
+};
 pub use export::{
     from_binary, to_binary, to_c_header, BinaryTableError, BINARY_LEN, MAGIC, VERSION,
 };

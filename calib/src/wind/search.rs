@@ -5,6 +5,15 @@
 //! circle (0.3515625 degrees), which both the degrees of the floating-point
 //! estimator and the binary angles of the fixed-point one hold exactly, so
 //! that the two take the very same steps and differ only in arithmetic.
+//!
+//! The last step is 0.3515625 degrees: the one before, 0.703125, would leave
+//! estimates on a lattice just coarser than the 0.7 degrees asked for. The
+//! parabola through the costs at the last point and its two neighbours
+//! costs two evaluations and one division, and it is what makes the two
+//! arithmetics agree: without it, where the cost has two nearly equal grid
+//! points (a flat minimum), their last-digit differences picked different
+//! ones, two steps (0.70 degrees) apart. An estimate costs about 20
+//! evaluations, about 95 with a full-circle search.
 
 use super::table::TABLE_ANGLES;
 
