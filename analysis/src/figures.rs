@@ -122,19 +122,21 @@ impl Figure for ScatterChart {
             .y_label_formatter(&|v| axis_number(*v))
             .draw()
             .map_err(|e| e.to_string())?;
-        chart
-            .draw_series(
-                self.segments
-                    .iter()
-                    .map(|(a, b)| PathElement::new(vec![*a, *b], PALETTE[1].stroke_width(1))),
-            )
-            .map_err(|e| e.to_string())?;
+        // Points first: the segments (a fitted curve, residual vectors) are
+        // what a dense cloud must not hide.
         chart
             .draw_series(
                 self.points
                     .iter()
                     .filter(|p| p.0.is_finite() && p.1.is_finite())
                     .map(|p| Circle::new(*p, 2, PALETTE[0].filled())),
+            )
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(
+                self.segments
+                    .iter()
+                    .map(|(a, b)| PathElement::new(vec![*a, *b], PALETTE[1].stroke_width(2))),
             )
             .map_err(|e| e.to_string())?;
         Ok(())

@@ -62,7 +62,10 @@ impl AngleArgs {
 /// counter-clockwise from its forward axis); `#` lines are comments.
 #[derive(Debug, Args)]
 pub struct FitArgs {
-    /// The turning recording (at least 3 full turns, the thesis's about 10).
+    /// The turning recording: CSV t,s1,...,s6[,angle_deg] (seconds, six raw
+    /// values, the wind angle relative to the robot in degrees
+    /// counter-clockwise from its forward axis); at least 3 full turns, the
+    /// thesis's about 10.
     #[arg(long)]
     pub recording: PathBuf,
     #[command(flatten)]
