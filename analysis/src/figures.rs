@@ -148,6 +148,10 @@ trait Figure {
     /// Checks there is something to draw (before any file is created).
     fn check(&self, stem: &Path) -> Result<(), FigureError>;
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+    /// Pixel size of the figure.
+    fn size(&self) -> (u32, u32) {
+        SIZE
+    }
 }
 
 /// Draws `figure` into STEM.svg and STEM.png.
@@ -159,12 +163,12 @@ fn write_both(figure: &impl Figure, stem: &Path) -> Result<Vec<PathBuf>, FigureE
         std::fs::create_dir_all(dir).map_err(|e| draw_err(dir)(e.to_string()))?;
     }
     {
-        let root = SVGBackend::new(&svg, SIZE).into_drawing_area();
+        let root = SVGBackend::new(&svg, figure.size()).into_drawing_area();
         figure.draw(&root).map_err(draw_err(&svg))?;
         root.present().map_err(|e| draw_err(&svg)(e.to_string()))?;
     }
     {
-        let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
+        let root = BitMapBackend::new(&png, figure.size()).into_drawing_area();
         figure.draw(&root).map_err(draw_err(&png))?;
         root.present().map_err(|e| draw_err(&png)(e.to_string()))?;
     }
@@ -615,6 +619,117 @@ impl Figure for TrajectoryChart {
                 BLACK.stroke_width(2),
             )])
             .map_err(|e| e.to_string())?;
+        Ok(())
+    }
+}
+
+/// A floor plan in equal aspect: paths (for example a rose pattern's
+/// circles), labelled outlines (cameras' fields of view) and marks
+/// (reference points).
+#[derive(Debug, Clone)]
+pub struct FloorPlan {
+    pub title: String,
+    /// Floor width (x) and depth (y), metres.
+    pub floor: (f64, f64),
+    pub paths: Vec<Vec<(f64, f64)>>,
+    pub outlines: Vec<(String, Vec<(f64, f64)>)>,
+    pub marks: Vec<(f64, f64)>,
+}
+
+/// Margin around the floor in a floor plan, metres.
+const FLOOR_MARGIN_M: f64 = 0.5;
+
+impl FloorPlan {
+    /// Writes STEM.svg and STEM.png; returns their paths.
+    pub fn write(&self, stem: &Path) -> Result<Vec<PathBuf>, FigureError> {
+        write_both(self, stem)
+    }
+}
+
+impl Figure for FloorPlan {
+    fn check(&self, stem: &Path) -> Result<(), FigureError> {
+        if !(self.floor.0 > 0.0 && self.floor.1 > 0.0) || self.paths.iter().all(|p| p.is_empty()) {
+            return Err(FigureError::Empty {
+                path: stem.to_path_buf(),
+                reason: "no floor or no paths".into(),
+            });
+        }
+        Ok(())
+    }
+
+    fn size(&self) -> (u32, u32) {
+        // Equal aspect: the plot area's pixels per metre are the same both
+        // ways (label areas and caption added).
+        let width = 1600u32;
+        let plot_w = (width - 60 - 24) as f64;
+        let (w, h) = (
+            self.floor.0 + 2.0 * FLOOR_MARGIN_M,
+            self.floor.1 + 2.0 * FLOOR_MARGIN_M,
+        );
+        (width, (plot_w * h / w) as u32 + 44 + 24 + 40)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let m = FLOOR_MARGIN_M;
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, ("sans-serif", 24))
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(60)
+            .build_cartesian_2d(-m..self.floor.0 + m, -m..self.floor.1 + m)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc("x [m]")
+            .y_desc("y [m]")
+            .draw()
+            .map_err(|e| e.to_string())?;
+        let (w, h) = self.floor;
+        chart
+            .draw_series([PathElement::new(
+                vec![(0.0, 0.0), (w, 0.0), (w, h), (0.0, h), (0.0, 0.0)],
+                BLACK.stroke_width(2),
+            )])
+            .map_err(|e| e.to_string())?;
+        for path in &self.paths {
+            chart
+                .draw_series([PathElement::new(
+                    path.clone(),
+                    RGBColor(120, 120, 120).stroke_width(1),
+                )])
+                .map_err(|e| e.to_string())?;
+        }
+        for (i, (label, outline)) in self.outlines.iter().enumerate() {
+            let color = PALETTE[i % PALETTE.len()];
+            let mut closed = outline.clone();
+            if let Some(first) = outline.first() {
+                closed.push(*first);
+            }
+            chart
+                .draw_series([PathElement::new(closed, color.stroke_width(2))])
+                .map_err(|e| e.to_string())?
+                .label(label.clone())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+        }
+        chart
+            .draw_series(
+                self.marks
+                    .iter()
+                    .map(|&p| Cross::new(p, 8, BLACK.stroke_width(3))),
+            )
+            .map_err(|e| e.to_string())?;
+        if !self.outlines.is_empty() {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(|e| e.to_string())?;
+        }
         Ok(())
     }
 }

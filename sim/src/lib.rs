@@ -44,12 +44,14 @@
 #![deny(missing_docs)]
 
 mod algorithms;
+mod cameras;
 mod config;
 mod engine;
 mod error;
 mod plume;
 mod profile;
 mod robot;
+mod rose;
 mod sweep;
 mod synthetic;
 mod wind;
@@ -58,6 +60,10 @@ mod wind_board;
 pub use algorithms::{
     plume_side, Algorithm, Casting, Decision, Observation, PlumeLostFilter, RobotIo, SurgeCast,
     SurgeSpiral,
+};
+pub use cameras::{
+    camera_above, lab_cameras, read_camera_session, write_camera_session, NamedCamera,
+    LAB_CAMERA_HEIGHT_M, LAB_FLOOR_M, LAB_MARKER_HEIGHT_M,
 };
 pub use config::{
     AlgorithmConfig, ArenaConfig, OdorSensorConfig, PlumeConfig, RobotConfig, RobotKind, SimConfig,
@@ -68,6 +74,7 @@ pub use error::SimError;
 pub use plume::{FilamentPlume, Plume, StraightPlume};
 pub use profile::{plume_profile, PlumeProfile};
 pub use robot::{Body, KHEPERA3_RADIUS_M, KHEPERA3_WHEEL_BASE_M};
+pub use rose::{simulate_rose, write_rose, RosePlan, RoseRecording};
 pub use sweep::{
     run_path, run_seed, run_sweep, ConfigurationSummary, PlannedRun, Shard, Sweep, SweepOptions,
     SweepSummary,

@@ -25,6 +25,9 @@ pub enum CalibCommand {
     /// Write point pairs of the synthetic lab camera (1024x768, 4.6 um pixels,
     /// 1.8 mm lens 1.6 m up, tilted, barrel distortion) for trying `calib tsai`.
     SyntheticPoints(SyntheticArgs),
+    /// Calibrate every camera at once from a rose-pattern recording: one
+    /// robot's odometry circles, the cameras' image tracks, three references.
+    Rose(super::rose::RoseArgs),
     /// The robots' wind-direction board: fit its table, estimate, evaluate, export for the firmware.
     #[command(subcommand)]
     Wind(super::wind::WindCommand),
@@ -167,6 +170,7 @@ pub fn run(cmd: CalibCommand, out: &Output) -> anyhow::Result<ExitCode> {
         CalibCommand::Tsai(args) => tsai(args, out),
         CalibCommand::SyntheticPoints(args) => synthetic_points(args, out),
         CalibCommand::ImportSwistrack(args) => import_swistrack(args, out),
+        CalibCommand::Rose(args) => super::rose::run(args, out),
         CalibCommand::Wind(cmd) => super::wind::run(cmd, out),
     }
 }

@@ -7,8 +7,9 @@ use anyhow::{bail, Context};
 use clap::{Args, Subcommand};
 use serde::Serialize;
 use sim::{
-    plume_profile, record_wind_board, run_sweep, write_wind_recording, BoardMotion, Shard, Sweep,
-    SweepOptions, WindBoardRecording,
+    lab_cameras, plume_profile, read_camera_session, record_wind_board, run_sweep, simulate_rose,
+    write_rose, write_wind_recording, BoardMotion, RosePlan, Shard, Sweep, SweepOptions,
+    WindBoardRecording, LAB_MARKER_HEIGHT_M,
 };
 
 use analysis::figures::{BarChart, LineChart, Series};
@@ -23,6 +24,45 @@ pub enum SimCommand {
     Plume(PlumeArgs),
     /// Record a synthetic wind-direction board (CSV t,s1..s6,angle_deg) for `calib wind`.
     Wind(WindArgs),
+    /// Drive a synthetic rose pattern under the cameras: odometry, camera
+    /// tracks, references and rose.toml for `calib rose`, with the truth.
+    Rose(RoseArgs),
+}
+
+/// A Khepera III (8.84 cm wheel base) drives 49 overlapping circles of
+/// 1.15 m radius over the floor and three reference circles from marked
+/// points, steered along them by its true pose while its odometry
+/// integrates encoder ticks with the nominal wheel radii: the true wheels
+/// differ by --wheel-mismatch-mm (a calibrated robot: 0.02-0.04 mm; an
+/// uncalibrated one about 0.08 mm) and by a 0.15 % common scale; encoders
+/// quantise, wheels slip a little. Each camera sees the marker through its
+/// true Tsai model with --pixel-noise-px of noise and 1 % of frames lost.
+///
+/// Writes DIR/rose.toml, odometry.csv, references.toml, one CAMERA.csv per
+/// camera, truth.csv (t,x,y) and the true calibrations with their camera
+/// session under DIR/truth/.
+#[derive(Debug, Args)]
+pub struct RoseArgs {
+    /// The cameras: a camera session manifest (plumelab.session/1) whose
+    /// calibrations are the truth. Default: the lab's six cameras (18 m x
+    /// 4 m floor, 1.6 m up, 1.8 mm lenses, 1024x768, 4.6 um pixels).
+    #[arg(long)]
+    pub cameras: Option<PathBuf>,
+    /// Output folder (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Seed of slip, detection noise and dropouts.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// True right minus left wheel diameter, mm (the odometry is not told).
+    #[arg(long, default_value_t = 0.03)]
+    pub wheel_mismatch_mm: f64,
+    /// Circles of the pattern (besides the three reference circles).
+    #[arg(long, default_value_t = 49)]
+    pub circles: usize,
+    /// Detection noise, pixels.
+    #[arg(long, default_value_t = 0.5)]
+    pub pixel_noise_px: f64,
 }
 
 /// The board turns at a constant rate in a laminar 1 m/s wind (or is held
@@ -123,6 +163,7 @@ pub fn run(cmd: SimCommand, out: &Output) -> anyhow::Result<ExitCode> {
         SimCommand::Runs(args) => runs(args, out),
         SimCommand::Plume(args) => plume(args, out),
         SimCommand::Wind(args) => wind(args, out),
+        SimCommand::Rose(args) => rose(args, out),
     }
 }
 
@@ -337,6 +378,65 @@ fn plume(args: PlumeArgs, out: &Output) -> anyhow::Result<ExitCode> {
                 println!("  {:+.2} m  {:5.1} % in plume", o, 100.0 * f);
             }
         }
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn rose(args: RoseArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    if !(args.wheel_mismatch_mm.is_finite() && args.wheel_mismatch_mm.abs() <= 1.0) {
+        bail!(
+            "--wheel-mismatch-mm must be within -1..1 mm, got {}",
+            args.wheel_mismatch_mm
+        );
+    }
+    if !(args.pixel_noise_px.is_finite() && (0.0..=10.0).contains(&args.pixel_noise_px)) {
+        bail!(
+            "--pixel-noise-px must be within 0..10, got {}",
+            args.pixel_noise_px
+        );
+    }
+    if !(4..=400).contains(&args.circles) {
+        bail!("--circles must be within 4..400, got {}", args.circles);
+    }
+    let (cameras, marker_height_m) = match &args.cameras {
+        Some(path) => read_camera_session(path)?,
+        None => (lab_cameras(), LAB_MARKER_HEIGHT_M),
+    };
+    let mut plan = RosePlan::lab(args.seed);
+    plan.diameter_mismatch_mm = args.wheel_mismatch_mm;
+    plan.circles = args.circles;
+    plan.pixel_noise_px = args.pixel_noise_px;
+    plan.marker_height_m = marker_height_m;
+    let bar = out.progress(None, "driving the rose pattern");
+    let recording = simulate_rose(&cameras, &plan);
+    let files = write_rose(&args.out, &cameras, &plan, &recording)?;
+    bar.finish_and_clear();
+    let summary = serde_json::json!({
+        "out": args.out,
+        "manifest": args.out.join("rose.toml"),
+        "truth": args.out.join("truth.csv"),
+        "circles": plan.circles + plan.references.len(),
+        "odometry_samples": recording.odometry.len(),
+        "seconds_driven": recording.odometry.last().map_or(0.0, |s| s.t),
+        "camera_samples": cameras.iter().zip(&recording.tracks)
+            .map(|(c, t)| (c.name.clone(), t.len()))
+            .collect::<std::collections::BTreeMap<_, _>>(),
+        "true_odometry_factors": {
+            "scale": recording.true_factors.0,
+            "imbalance": recording.true_factors.1,
+            "right_left_radius_ratio": (1.0 + recording.true_factors.1) / (1.0 - recording.true_factors.1),
+        },
+        "files": files,
+    });
+    out.result(&summary, || {
+        println!(
+            "{} circles, {} odometry samples over {:.0} s, {} cameras -> {}",
+            plan.circles + plan.references.len(),
+            recording.odometry.len(),
+            recording.odometry.last().map_or(0.0, |s| s.t),
+            cameras.len(),
+            args.out.join("rose.toml").display()
+        );
     })?;
     Ok(ExitCode::SUCCESS)
 }

@@ -259,6 +259,22 @@ impl TsaiCamera {
         Some((s * rd.x - rt_t.x, s * rd.y - rt_t.y))
     }
 
+    /// The same camera with world coordinates measured from (x0, y0, 0) of
+    /// this camera's frame: a world point p here is p - (x0, y0, 0) there.
+    pub fn with_world_origin_at(&self, x0: f64, y0: f64) -> TsaiCamera {
+        // p_c = R p + T = R (p' + o) + T, so T' = T + R o.
+        let t = self.translation() + self.params.rotation() * Vector3::new(x0, y0, 0.0);
+        TsaiCamera {
+            sensor: self.sensor,
+            params: TsaiParameters {
+                tx: t.x,
+                ty: t.y,
+                tz: t.z,
+                ..self.params
+            },
+        }
+    }
+
     fn translation(&self) -> Vector3<f64> {
         Vector3::new(self.params.tx, self.params.ty, self.params.tz)
     }

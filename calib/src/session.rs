@@ -1,0 +1,198 @@
+//! The camera session manifest `plumelab.session/1`: the lab's cameras,
+//! their calibrations and their inputs, as the tracker reads it and the
+//! simulator writes it.
+//!
+//! ```toml
+//! format = "plumelab.session/1"
+//! frame_rate_hz = 10          # frame n of every camera is at t = n / frame_rate_hz
+//! marker_height_m = 0.10      # LED height above the floor
+//! led_spacing_m = 0.05        # optional: expected red-green distance
+//! [[camera]]
+//! name = "cam1"
+//! calibration = "cam1.toml"   # plumelab.tsai/1 or SwisTrack XML, relative to this file
+//! input = "cam1.mkv"          # video file | "frames/%06d.png" | "v4l2:/dev/video0" | "gst:<pipeline>"
+//! ```
+//! Optional per camera: `threshold`, `roi = [x, y, w, h]`, `mask` (an image;
+//! black = ignore).
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::tsai::files::{from_swistrack_xml, CalibrationFile, CalibrationFileError};
+use crate::tsai::TsaiCamera;
+
+/// Format tag of the session manifest.
+pub const SESSION_FORMAT: &str = "plumelab.session/1";
+
+/// A camera session manifest.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SessionManifest {
+    /// Must be [`SESSION_FORMAT`].
+    pub format: String,
+    /// Camera frames per second; frame n of every camera is at n / rate.
+    pub frame_rate_hz: f64,
+    /// LED height above the floor: image-to-world maps onto this plane.
+    pub marker_height_m: f64,
+    /// Expected red-green LED distance, metres, for pairing limits.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub led_spacing_m: Option<f64>,
+    /// The cameras.
+    pub camera: Vec<SessionCamera>,
+}
+
+/// One camera of a session.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SessionCamera {
+    /// Its name.
+    pub name: String,
+    /// Its calibration (`plumelab.tsai/1` TOML or SwisTrack XML), relative
+    /// to the manifest.
+    pub calibration: PathBuf,
+    /// Its frames: a video file, an image sequence (`frames/%06d.png`),
+    /// `v4l2:/dev/videoN` or `gst:<pipeline>`.
+    pub input: String,
+    /// Colour threshold of the LED detection.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub threshold: Option<f64>,
+    /// Region of interest, pixels: x, y, width, height.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roi: Option<[u32; 4]>,
+    /// A mask image, relative to the manifest: black pixels are ignored.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mask: Option<PathBuf>,
+}
+
+/// A session manifest that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum SessionError {
+    /// The manifest cannot be read.
+    #[error("cannot read {path}: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
+    /// The manifest is not a valid session.
+    #[error("{path}: {reason}")]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A camera's calibration cannot be loaded.
+    #[error("camera {camera}: {source}")]
+    Calibration {
+        /// The camera's name.
+        camera: String,
+        /// Why.
+        source: CalibrationFileError,
+    },
+}
+
+impl SessionManifest {
+    /// Reads and checks a manifest.
+    pub fn read(path: &Path) -> Result<Self, SessionError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SessionError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::parse(&text, path)
+    }
+
+    /// Parses and checks manifest text; `path` names it in errors.
+    pub fn parse(text: &str, path: &Path) -> Result<Self, SessionError> {
+        let invalid = |reason: String| SessionError::Invalid {
+            path: path.to_path_buf(),
+            reason,
+        };
+        let m: SessionManifest = toml::from_str(text).map_err(|e| invalid(e.to_string()))?;
+        if m.format != SESSION_FORMAT {
+            return Err(invalid(format!(
+                "format '{}' is not {SESSION_FORMAT} (a newer plumelab, or not a camera session)",
+                m.format
+            )));
+        }
+        if !(m.frame_rate_hz.is_finite() && m.frame_rate_hz > 0.0) {
+            return Err(invalid(format!(
+                "frame_rate_hz = {} must be positive",
+                m.frame_rate_hz
+            )));
+        }
+        if !(m.marker_height_m.is_finite() && m.marker_height_m >= 0.0) {
+            return Err(invalid(format!(
+                "marker_height_m = {} must be zero or positive",
+                m.marker_height_m
+            )));
+        }
+        if let Some(s) = m.led_spacing_m {
+            if !(s.is_finite() && s > 0.0) {
+                return Err(invalid(format!("led_spacing_m = {s} must be positive")));
+            }
+        }
+        if m.camera.is_empty() {
+            return Err(invalid("no [[camera]]".into()));
+        }
+        let mut names = std::collections::BTreeSet::new();
+        for c in &m.camera {
+            if c.name.is_empty() || !names.insert(c.name.as_str()) {
+                return Err(invalid(format!(
+                    "camera name '{}' is empty or used twice",
+                    c.name
+                )));
+            }
+            if let Some([_, _, w, h]) = c.roi {
+                if w == 0 || h == 0 {
+                    return Err(invalid(format!(
+                        "camera {}: roi has zero width or height",
+                        c.name
+                    )));
+                }
+            }
+        }
+        Ok(m)
+    }
+
+    /// Loads camera `camera`'s calibration, the path taken relative to the
+    /// manifest at `manifest_path`. SwisTrack's XML holds no image size:
+    /// `image_size` gives it (the tracker reads it from the video); without,
+    /// an XML calibration is refused.
+    pub fn load_calibration(
+        &self,
+        manifest_path: &Path,
+        camera: &SessionCamera,
+        image_size: Option<(u32, u32)>,
+    ) -> Result<TsaiCamera, SessionError> {
+        let path = manifest_path
+            .parent()
+            .unwrap_or(Path::new(""))
+            .join(&camera.calibration);
+        let failed = |source| SessionError::Calibration {
+            camera: camera.name.clone(),
+            source,
+        };
+        let text = std::fs::read_to_string(&path).map_err(|source| {
+            failed(CalibrationFileError::Read {
+                path: path.clone(),
+                source,
+            })
+        })?;
+        if text.trim_start().starts_with('<') {
+            let Some((w, h)) = image_size else {
+                return Err(failed(CalibrationFileError::Invalid {
+                    path,
+                    reason: "a SwisTrack calibration holds no image size; here a plumelab.tsai/1 calibration is needed (convert it with `plumelab calib import-swistrack --image-size WxH`)".into(),
+                }));
+            };
+            from_swistrack_xml(&text, &path, w, h).map_err(failed)
+        } else {
+            Ok(CalibrationFile::parse(&text, &path)
+                .map_err(failed)?
+                .camera())
+        }
+    }
+}

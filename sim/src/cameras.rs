@@ -1,0 +1,224 @@
+//! The lab's six overhead cameras (thesis 2.1.8) as true Tsai models, and
+//! the camera session that describes them (`plumelab.session/1`).
+//!
+//! Six 1024x768 cameras with 4.6 um pixels and 1.8 mm lenses, 1.6 m above
+//! the 18 m x 4 m floor, one every 3 m along the tunnel, each with its long
+//! image side across the tunnel. At the 10 cm marker plane one camera sees
+//! about 4.6 m across and 3.2 m along the tunnel (barrel distortion widens
+//! the view), so neighbours overlap by about 20 cm. Each camera is
+//! mounted by hand: a few tenths of a degree of tilt, its own lens
+//! (focal length, distortion, principal point) within the spread of one
+//! production batch.
+
+use std::path::{Path, PathBuf};
+
+use calib::session::{SessionCamera, SessionManifest, SESSION_FORMAT};
+use calib::tsai::files::{CalibrationFile, FORMAT as TSAI_FORMAT};
+use calib::tsai::{SensorConstants, TsaiCamera, TsaiParameters};
+
+use crate::error::SimError;
+
+/// The lab floor, metres: x along the tunnel (downwind), y across.
+pub const LAB_FLOOR_M: (f64, f64) = (18.0, 4.0);
+/// Lens height above the floor, metres.
+pub const LAB_CAMERA_HEIGHT_M: f64 = 1.6;
+/// The LEDs' height above the floor, metres.
+pub const LAB_MARKER_HEIGHT_M: f64 = 0.1;
+
+/// A named camera with its true model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NamedCamera {
+    /// `cam1` ... `cam6` for the lab layout.
+    pub name: String,
+    /// The true calibration.
+    pub camera: TsaiCamera,
+}
+
+/// A camera looking down from world position `centre` (metres) with its
+/// image's u axis along world heading `yaw` (radians), tilted by
+/// `tilt_x`, `tilt_y` (radians) from straight down.
+pub fn camera_above(
+    centre: (f64, f64, f64),
+    yaw: f64,
+    tilt_x: f64,
+    tilt_y: f64,
+    lens: TsaiParameters,
+    sensor: SensorConstants,
+) -> TsaiCamera {
+    let mut params = TsaiParameters {
+        rx: std::f64::consts::PI + tilt_x,
+        ry: tilt_y,
+        rz: yaw,
+        tx: 0.0,
+        ty: 0.0,
+        tz: 0.0,
+        ..lens
+    };
+    let r = params.rotation();
+    // p_c = R p_w + T vanishes at the camera centre.
+    let t = |i: usize| -(r[(i, 0)] * centre.0 + r[(i, 1)] * centre.1 + r[(i, 2)] * centre.2);
+    (params.tx, params.ty, params.tz) = (t(0), t(1), t(2));
+    TsaiCamera { sensor, params }
+}
+
+/// The lab's six cameras, `cam1` at the upwind end (x = 1.5 m) to `cam6`
+/// (x = 16.5 m). Deterministic: the tests' and the demo's cameras.
+pub fn lab_cameras() -> Vec<NamedCamera> {
+    let sensor = SensorConstants::square(0.0046, 1024, 768);
+    // Per camera: tilt x, tilt y (rad), yaw offset (rad), focal length (mm),
+    // kappa1 (1/mm^2), principal point offset (px), sx, height offset (m).
+    let spread: [(f64, f64, f64, f64, f64, (f64, f64), f64, f64); 6] = [
+        (
+            0.004,
+            -0.003,
+            0.006,
+            1.812,
+            0.0305,
+            (6.0, -4.0),
+            1.0010,
+            0.012,
+        ),
+        (
+            -0.003,
+            0.005,
+            -0.004,
+            1.795,
+            0.0290,
+            (-5.0, 3.0),
+            0.9995,
+            -0.008,
+        ),
+        (
+            0.006,
+            0.002,
+            0.003,
+            1.803,
+            0.0318,
+            (3.0, 7.0),
+            1.0004,
+            0.004,
+        ),
+        (
+            -0.002,
+            -0.006,
+            -0.007,
+            1.790,
+            0.0296,
+            (-8.0, -2.0),
+            0.9990,
+            -0.015,
+        ),
+        (
+            0.003,
+            0.004,
+            0.005,
+            1.808,
+            0.0310,
+            (4.0, -6.0),
+            1.0007,
+            0.009,
+        ),
+        (
+            -0.005,
+            -0.002,
+            -0.002,
+            1.799,
+            0.0301,
+            (-2.0, 5.0),
+            0.9998,
+            -0.004,
+        ),
+    ];
+    spread
+        .iter()
+        .enumerate()
+        .map(
+            |(k, &(tx, ty, yaw, f, kappa1, (dcx, dcy), sx, dz))| NamedCamera {
+                name: format!("cam{}", k + 1),
+                camera: camera_above(
+                    (1.5 + 3.0 * k as f64, 2.0, LAB_CAMERA_HEIGHT_M + dz),
+                    std::f64::consts::FRAC_PI_2 + yaw,
+                    tx,
+                    ty,
+                    TsaiParameters {
+                        rx: 0.0,
+                        ry: 0.0,
+                        rz: 0.0,
+                        tx: 0.0,
+                        ty: 0.0,
+                        tz: 0.0,
+                        f,
+                        kappa1,
+                        cx: 512.0 + dcx,
+                        cy: 384.0 + dcy,
+                        sx,
+                    },
+                    sensor,
+                ),
+            },
+        )
+        .collect()
+}
+
+/// Writes each camera's calibration (`DIR/NAME.toml`) and a session
+/// manifest `DIR/session.toml` naming them, with `input(name)` as each
+/// camera's input; returns the files written.
+pub fn write_camera_session(
+    dir: &Path,
+    cameras: &[NamedCamera],
+    frame_rate_hz: f64,
+    marker_height_m: f64,
+    input: impl Fn(&str) -> String,
+) -> Result<Vec<PathBuf>, SimError> {
+    std::fs::create_dir_all(dir).map_err(SimError::io(dir))?;
+    let mut files = Vec::new();
+    let mut manifest = SessionManifest {
+        format: SESSION_FORMAT.into(),
+        frame_rate_hz,
+        marker_height_m,
+        led_spacing_m: None,
+        camera: Vec::new(),
+    };
+    for c in cameras {
+        let path = dir.join(format!("{}.toml", c.name));
+        CalibrationFile {
+            format: TSAI_FORMAT.into(),
+            marker_height_m,
+            sensor: c.camera.sensor,
+            parameters: c.camera.params,
+            fit: None,
+        }
+        .write(&path)?;
+        files.push(path);
+        manifest.camera.push(SessionCamera {
+            name: c.name.clone(),
+            calibration: format!("{}.toml", c.name).into(),
+            input: input(&c.name),
+            threshold: None,
+            roi: None,
+            mask: None,
+        });
+    }
+    let path = dir.join("session.toml");
+    let text = toml::to_string_pretty(&manifest).expect("a session is TOML");
+    std::fs::write(&path, text).map_err(SimError::io(&path))?;
+    files.push(path);
+    Ok(files)
+}
+
+/// The cameras of a session manifest (their calibrations as the truth) and
+/// its marker height.
+pub fn read_camera_session(path: &Path) -> Result<(Vec<NamedCamera>, f64), SimError> {
+    let manifest = SessionManifest::read(path)?;
+    let cameras = manifest
+        .camera
+        .iter()
+        .map(|c| {
+            Ok(NamedCamera {
+                name: c.name.clone(),
+                camera: manifest.load_calibration(path, c, None)?,
+            })
+        })
+        .collect::<Result<Vec<_>, SimError>>()?;
+    Ok((cameras, manifest.marker_height_m))
+}

@@ -1,0 +1,350 @@
+//! `plumelab calib rose`: every camera calibrated from a rose-pattern recording.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use analysis::figures::FloorPlan;
+use anyhow::Context;
+use calib::rose::{
+    calibrate_cameras, cameras_against_truth, compare_with_truth, read_truth, reconstruct,
+    refine_jointly, CameraCalibration, CameraTruth, JointReport, Reconstruction, RoseOptions,
+    RoseSession, TruthComparison,
+};
+use calib::tsai::files::{to_swistrack_xml, CalibrationFile, FitRecord, FORMAT};
+use clap::Args;
+use serde::Serialize;
+
+use crate::output::Output;
+
+/// A robot with calibrated odometry drives about 49 overlapping circles
+/// while the cameras record its image track. Where two circles' tracks
+/// cross in an image, both passed one point: the crossings and three
+/// reference points place every circle, and calibrate the odometry's scale
+/// and right/left wheel imbalance on the way. Every camera is then fitted
+/// (Tsai) to its samples' reconstructed world positions.
+///
+/// The manifest (format "plumelab.rose/1") names the odometry CSV
+/// (t,circle,x,y,heading), the references TOML ([[reference]] circle, x, y,
+/// optional t), the marker height, and per [[camera]] its track CSV
+/// (t,x_image,y_image; the tracker's --image-only files work), image_size,
+/// pixel_size_mm, focal_mm and camera_height_m (or camera_height_range_m).
+///
+/// Writes DIR/CAMERA.points, DIR/CAMERA.toml, DIR/CAMERA.xml (SwisTrack),
+/// DIR/reconstruction.csv (t,circle,x,y) and DIR/pattern.svg/.png.
+#[derive(Debug, Args)]
+pub struct RoseArgs {
+    /// The rose-pattern manifest (rose.toml).
+    #[arg(long)]
+    pub session: PathBuf,
+    /// Output folder (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// True positions (CSV t,x,y) of a synthetic or checked recording: adds
+    /// global and local errors, and each camera's error against them.
+    #[arg(long)]
+    pub truth: Option<PathBuf>,
+    /// Refine all cameras and circle placements together afterwards, so that
+    /// positions in camera overlaps agree.
+    #[arg(long)]
+    pub joint: bool,
+    /// Place circles rigidly as recorded, without calibrating the odometry
+    /// (for comparison: wheel mismatch then bends every circle).
+    #[arg(long)]
+    pub rigid: bool,
+    /// Seed of the cameras' particle swarms and cross-validation folds.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+#[derive(Serialize)]
+struct OdometryCalibration {
+    scale: f64,
+    imbalance: f64,
+    right_left_radius_ratio: f64,
+    wheel_base_m: f64,
+    estimated: bool,
+}
+
+#[derive(Serialize)]
+struct CameraSummary {
+    name: String,
+    points: usize,
+    mean_world_error_m: f64,
+    max_world_error_m: f64,
+    rms_reprojection_px: f64,
+    cross_validation_rms_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    against_truth: Option<CameraTruth>,
+    warnings: Vec<String>,
+    files: Vec<PathBuf>,
+}
+
+#[derive(Serialize)]
+struct RoseSummary {
+    circles: usize,
+    crossings: usize,
+    references: usize,
+    residual_rms_m: f64,
+    reconstruction_seconds: f64,
+    seconds: f64,
+    odometry_calibration: OdometryCalibration,
+    cameras: Vec<CameraSummary>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    joint: Option<JointReport>,
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    truth: Option<TruthComparison>,
+    files: Vec<PathBuf>,
+}
+
+pub fn run(args: RoseArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    let started = std::time::Instant::now();
+    let session = RoseSession::read(&args.session)?;
+    let truth = args
+        .truth
+        .as_ref()
+        .map(|p| read_truth(p).map(|t| (p, t)))
+        .transpose()?;
+    let mut options = RoseOptions::new(session.wheel_base_m());
+    options.estimate_odometry = !args.rigid;
+    let bar = out.progress(None, "reconstructing the pattern");
+    let mut rec = reconstruct(&session, &options)
+        .with_context(|| format!("{}: cannot reconstruct", args.session.display()))?;
+    bar.set_message(format!("fitting {} cameras", session.cameras.len()));
+    let mut calibrations = calibrate_cameras(&session, &rec, args.seed)?;
+    let joint = if args.joint {
+        bar.set_message("refining cameras and circles jointly");
+        Some(refine_jointly(
+            &session,
+            &mut rec,
+            &mut calibrations,
+            &options,
+        ))
+    } else {
+        None
+    };
+    bar.finish_and_clear();
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let marker = session.manifest.marker_height_m;
+    let against: Vec<Option<CameraTruth>> = match &truth {
+        Some((_, t)) => cameras_against_truth(&session, &calibrations, t)
+            .into_iter()
+            .map(Some)
+            .collect(),
+        None => vec![None; calibrations.len()],
+    };
+    let mut cameras = Vec::new();
+    for (cal, against_truth) in calibrations.iter().zip(against) {
+        let files = write_camera(&args.out, cal, marker, args.seed)?;
+        let r = &cal.fit.report;
+        cameras.push(CameraSummary {
+            name: cal.name.clone(),
+            points: cal.points.len(),
+            mean_world_error_m: r.mean_world_error_m,
+            max_world_error_m: r.max_world_error_m,
+            rms_reprojection_px: r.rms_reprojection_px,
+            cross_validation_rms_m: r.cross_validation_rms_m,
+            against_truth,
+            warnings: r.warnings.clone(),
+            files,
+        });
+    }
+    let mut files = vec![write_reconstruction(&args.out, &rec)?];
+    files.extend(plot(&args.out, &session, &rec, &calibrations)?);
+    let truth = truth
+        .map(|(path, t)| compare_with_truth(&rec, &t, path))
+        .transpose()?;
+    let summary = RoseSummary {
+        circles: rec.circles.len(),
+        crossings: rec.crossings.len(),
+        references: rec.references.len(),
+        residual_rms_m: rec.residual_rms_m(),
+        reconstruction_seconds: rec.seconds,
+        seconds: started.elapsed().as_secs_f64(),
+        odometry_calibration: OdometryCalibration {
+            scale: rec.factors.scale,
+            imbalance: rec.factors.imbalance,
+            right_left_radius_ratio: rec.factors.right_left_radius_ratio(),
+            wheel_base_m: options.wheel_base_m,
+            estimated: options.estimate_odometry,
+        },
+        cameras,
+        joint,
+        truth,
+        files,
+    };
+    for c in &summary.cameras {
+        for w in &c.warnings {
+            eprintln!("warning: camera {}: {w}", c.name);
+        }
+    }
+    out.result(&summary, || print_summary(&summary, &args.out))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_summary(s: &RoseSummary, dir: &Path) {
+    println!(
+        "{} circles, {} crossings, {} references: residual rms {:.1} mm, reconstructed in {:.2} s ({:.1} s in all)",
+        s.circles,
+        s.crossings,
+        s.references,
+        s.residual_rms_m * 1e3,
+        s.reconstruction_seconds,
+        s.seconds
+    );
+    let o = &s.odometry_calibration;
+    if o.estimated {
+        println!(
+            "odometry calibration: scale {:.5}, right/left wheel radius ratio {:.6}",
+            o.scale, o.right_left_radius_ratio
+        );
+    }
+    if let Some(j) = &s.joint {
+        println!(
+            "joint refinement: {} iterations, camera overlaps disagree by {:.1} mm rms (was {:.1})",
+            j.iterations,
+            j.overlap_rms_after_m * 1e3,
+            j.overlap_rms_before_m * 1e3
+        );
+    }
+    if let Some(t) = &s.truth {
+        println!(
+            "against the truth: global error mean {:.1} mm, max {:.1} mm; local error mean {:.1} mm",
+            t.global_error_mean_m * 1e3,
+            t.global_error_max_m * 1e3,
+            t.local_error_mean_m * 1e3
+        );
+    }
+    for c in &s.cameras {
+        let mut line = format!(
+            "  {:<8} {:>6} points  world error mean {:.1} mm, max {:.1} mm; reprojection rms {:.2} px",
+            c.name,
+            c.points,
+            c.mean_world_error_m * 1e3,
+            c.max_world_error_m * 1e3,
+            c.rms_reprojection_px
+        );
+        if let Some(t) = &c.against_truth {
+            let _ = write!(
+                line,
+                "; against the truth mean {:.1} mm, max {:.1} mm",
+                t.mean_world_error_m * 1e3,
+                t.max_world_error_m * 1e3
+            );
+        }
+        println!("{line}");
+    }
+    println!("-> {}", dir.display());
+}
+
+/// CAMERA.points, CAMERA.toml and CAMERA.xml.
+fn write_camera(
+    dir: &Path,
+    cal: &CameraCalibration,
+    marker_height_m: f64,
+    seed: u64,
+) -> anyhow::Result<Vec<PathBuf>> {
+    let points = dir.join(format!("{}.points", cal.name));
+    let mut text = String::from(
+        "# rose-pattern reconstruction (plumelab calib rose)\nx_image y_image x_world y_world\n",
+    );
+    for p in &cal.points {
+        let _ = writeln!(
+            text,
+            "{} {} {} {}",
+            p.image.0, p.image.1, p.world.0, p.world.1
+        );
+    }
+    std::fs::write(&points, text).with_context(|| format!("cannot write {}", points.display()))?;
+    let toml = dir.join(format!("{}.toml", cal.name));
+    let r = &cal.fit.report;
+    CalibrationFile {
+        format: FORMAT.into(),
+        marker_height_m,
+        sensor: cal.fit.camera.sensor,
+        parameters: cal.fit.camera.params,
+        fit: Some(FitRecord {
+            points: r.points,
+            points_used: r.points_used,
+            rms_world_error_m: r.rms_world_error_m,
+            max_world_error_m: r.max_world_error_m,
+            rms_reprojection_px: r.rms_reprojection_px,
+            seed,
+            created_by: concat!("plumelab ", env!("CARGO_PKG_VERSION"), " calib rose").into(),
+        }),
+    }
+    .write(&toml)?;
+    let xml = dir.join(format!("{}.xml", cal.name));
+    std::fs::write(&xml, to_swistrack_xml(&cal.fit.camera))
+        .with_context(|| format!("cannot write {}", xml.display()))?;
+    Ok(vec![points, toml, xml])
+}
+
+fn write_reconstruction(dir: &Path, rec: &Reconstruction) -> anyhow::Result<PathBuf> {
+    let path = dir.join("reconstruction.csv");
+    let mut text = String::from("t,circle,x,y\n");
+    for (t, circle, x, y) in rec.odometry_world() {
+        let _ = writeln!(text, "{t},{circle},{x:.6},{y:.6}");
+    }
+    std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(path)
+}
+
+/// The reconstructed circles over the floor with each camera's field of
+/// view (its image border mapped onto the marker plane), as in the
+/// thesis's Figure 2.14.
+fn plot(
+    dir: &Path,
+    session: &RoseSession,
+    rec: &Reconstruction,
+    calibrations: &[CameraCalibration],
+) -> anyhow::Result<Vec<PathBuf>> {
+    let h = session.manifest.marker_height_m;
+    let paths: Vec<Vec<(f64, f64)>> = rec
+        .circles
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            let step = c.t.len().div_ceil(400).max(1);
+            c.t.iter()
+                .step_by(step)
+                .filter_map(|&t| rec.world_at(k, t))
+                .collect()
+        })
+        .collect();
+    let outlines = calibrations
+        .iter()
+        .map(|cal| {
+            let (w, hh) = (
+                cal.fit.camera.sensor.width_px as f64,
+                cal.fit.camera.sensor.height_px as f64,
+            );
+            let border: Vec<(f64, f64)> = (0..40)
+                .map(|i| (w * i as f64 / 40.0, 0.0))
+                .chain((0..30).map(|i| (w, hh * i as f64 / 30.0)))
+                .chain((0..40).map(|i| (w - w * i as f64 / 40.0, hh)))
+                .chain((0..30).map(|i| (0.0, hh - hh * i as f64 / 30.0)))
+                .filter_map(|(u, v)| cal.fit.camera.image_to_world(u, v, h))
+                .collect();
+            (cal.name.clone(), border)
+        })
+        .collect();
+    let (mut x1, mut y1) = (0.0f64, 0.0f64);
+    for p in paths.iter().flatten() {
+        x1 = x1.max(p.0);
+        y1 = y1.max(p.1);
+    }
+    let figure = FloorPlan {
+        title: format!(
+            "rose pattern: {} circles, {} crossings, the cameras' fields of view",
+            rec.circles.len(),
+            rec.crossings.len()
+        ),
+        floor: (x1.ceil().max(1.0), y1.ceil().max(1.0)),
+        paths,
+        outlines,
+        marks: rec.references.iter().map(|r| r.world).collect(),
+    };
+    Ok(figure.write(&dir.join("pattern"))?)
+}

@@ -1,0 +1,272 @@
+//! The rose pattern end to end: `sim rose` drives a synthetic pattern under
+//! the lab's six cameras, `calib rose` reconstructs it and calibrates every
+//! camera. The accuracy is recomputed here from the written files against
+//! the truth, apart from `calib rose`'s own figures.
+
+use std::path::Path;
+
+use calib::tsai::files::{from_swistrack_xml, CalibrationFile};
+use serde_json::Value;
+
+mod common;
+use common::{fails, ok_json, s};
+
+/// Rows of a CSV with a header, as numbers.
+fn csv(path: &Path) -> Vec<Vec<f64>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    text.lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|f| f.parse().unwrap()).collect())
+        .collect()
+}
+
+/// The true position at t, linear between the truth's samples.
+fn truth_at(truth: &[Vec<f64>], t: f64) -> Option<(f64, f64)> {
+    let i = truth.iter().position(|r| r[0] >= t)?;
+    if i == 0 {
+        return (truth[0][0] == t).then(|| (truth[0][1], truth[0][2]));
+    }
+    let (a, b) = (&truth[i - 1], &truth[i]);
+    let w = (t - a[0]) / (b[0] - a[0]);
+    Some((a[1] + w * (b[1] - a[1]), a[2] + w * (b[2] - a[2])))
+}
+
+fn simulate(dir: &Path, seed: &str) -> Value {
+    ok_json(&["sim", "rose", "--out", s(dir), "--seed", seed, "--json"])
+}
+
+#[test]
+fn a_synthetic_pattern_calibrates_the_six_cameras_to_centimetres() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (rose, out) = (tmp.path().join("rose"), tmp.path().join("out"));
+    let sim = simulate(&rose, "3");
+    let truth_csv = rose.join("truth.csv");
+    let summary = ok_json(&[
+        "calib",
+        "rose",
+        "--session",
+        s(&rose.join("rose.toml")),
+        "--out",
+        s(&out),
+        "--truth",
+        s(&truth_csv),
+        "--json",
+    ]);
+    assert_eq!(summary["circles"], 52);
+    assert_eq!(summary["references"], 3);
+    assert!(summary["crossings"].as_u64().unwrap() > 300, "{summary}");
+    assert!(summary["residual_rms_m"].as_f64().unwrap() < 0.01);
+
+    // Global and local errors, recomputed from reconstruction.csv (searching
+    // the truth linearly: a separate, simple computation).
+    let truth = csv(&truth_csv);
+    let rec = csv(&out.join("reconstruction.csv"));
+    let mut j = 0;
+    let mut pairs = Vec::new();
+    for r in &rec {
+        while j + 1 < truth.len() && truth[j + 1][0] < r[0] {
+            j += 1;
+        }
+        let (a, b) = (&truth[j], &truth[(j + 1).min(truth.len() - 1)]);
+        let w = if b[0] > a[0] {
+            (r[0] - a[0]) / (b[0] - a[0])
+        } else {
+            0.0
+        };
+        pairs.push((
+            (r[2], r[3]),
+            (a[1] + w * (b[1] - a[1]), a[2] + w * (b[2] - a[2])),
+        ));
+    }
+    let errors: Vec<f64> = pairs
+        .iter()
+        .map(|(p, t)| (p.0 - t.0).hypot(p.1 - t.1))
+        .collect();
+    let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+    let max = errors.iter().copied().fold(0.0, f64::max);
+    assert!(mean <= 0.01, "global error mean {mean} m (thesis: 5 cm)");
+    assert!((mean - summary["global_error_mean_m"].as_f64().unwrap()).abs() < 1e-4);
+    assert!((max - summary["global_error_max_m"].as_f64().unwrap()).abs() < 1e-4);
+    let sub: Vec<_> = pairs.iter().step_by(25).collect();
+    let (mut sum, mut n) = (0.0, 0);
+    for (i, (pi, ti)) in sub.iter().enumerate() {
+        for (pj, tj) in &sub[i + 1..] {
+            let d = (ti.0 - tj.0).hypot(ti.1 - tj.1);
+            if d < 0.5 {
+                sum += ((pi.0 - pj.0).hypot(pi.1 - pj.1) - d).abs();
+                n += 1;
+            }
+        }
+    }
+    let local = sum / n as f64;
+    assert!(
+        n > 10_000 && local <= 0.01,
+        "local error {local} m over {n} pairs (thesis: 2 cm)"
+    );
+
+    // Every camera's calibration against the true positions of its track.
+    let cameras = summary["cameras"].as_array().unwrap();
+    assert_eq!(cameras.len(), 6);
+    for cam in cameras {
+        let name = cam["name"].as_str().unwrap();
+        assert!(cam["points"].as_u64().unwrap() > 2000, "{cam}");
+        for key in [
+            "mean_world_error_m",
+            "max_world_error_m",
+            "rms_reprojection_px",
+        ] {
+            assert!(cam[key].as_f64().unwrap() > 0.0, "{name}: {key}");
+        }
+        let file = CalibrationFile::read(&out.join(format!("{name}.toml"))).unwrap();
+        let camera = file.camera();
+        let worst = csv(&rose.join(format!("{name}.csv")))
+            .iter()
+            .filter_map(|r| {
+                let t = truth_at(&truth, r[0])?;
+                let w = camera.image_to_world(r[1], r[2], 0.1).unwrap();
+                Some((w.0 - t.0).hypot(w.1 - t.1))
+            })
+            .fold(0.0, f64::max);
+        assert!(
+            worst < 0.03,
+            "{name}: max world error {worst} m against the truth (thesis: 8 cm)"
+        );
+        // SwisTrack's XML maps as the TOML does (on the floor plane).
+        let xml = std::fs::read_to_string(out.join(format!("{name}.xml"))).unwrap();
+        let swistrack = from_swistrack_xml(&xml, Path::new("x"), 1024, 768).unwrap();
+        let (a, b) = (
+            camera.image_to_world(100.0, 700.0, 0.0).unwrap(),
+            swistrack.image_to_world(100.0, 700.0, 0.0).unwrap(),
+        );
+        assert!((a.0 - b.0).hypot(a.1 - b.1) < 1e-6);
+        let points = std::fs::read_to_string(out.join(format!("{name}.points"))).unwrap();
+        assert_eq!(
+            points
+                .lines()
+                .filter(|l| !l.starts_with('#') && !l.starts_with('x'))
+                .count() as u64,
+            cam["points"].as_u64().unwrap()
+        );
+    }
+    assert!(out.join("pattern.png").exists() && out.join("pattern.svg").exists());
+
+    // The odometry calibration: the robot's true wheels, which nobody told the solver.
+    let (est, truth_f) = (
+        &summary["odometry_calibration"],
+        &sim["true_odometry_factors"],
+    );
+    let e_true = truth_f["imbalance"].as_f64().unwrap();
+    let e = est["imbalance"].as_f64().unwrap();
+    assert!(
+        (e - e_true).abs() < 0.1 * e_true,
+        "imbalance {e}, true {e_true}"
+    );
+    assert!((est["scale"].as_f64().unwrap() - truth_f["scale"].as_f64().unwrap()).abs() < 5e-4);
+
+    // The same recording and seed give the same files.
+    let again = tmp.path().join("again");
+    ok_json(&[
+        "calib",
+        "rose",
+        "--session",
+        s(&rose.join("rose.toml")),
+        "--out",
+        s(&again),
+        "--json",
+    ]);
+    for f in ["reconstruction.csv", "cam1.toml", "cam4.points", "cam6.xml"] {
+        assert_eq!(
+            std::fs::read(out.join(f)).unwrap(),
+            std::fs::read(again.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+}
+
+#[test]
+fn rigid_placements_leave_the_circles_bent_and_joint_refinement_keeps_the_accuracy() {
+    let tmp = tempfile::tempdir().unwrap();
+    let rose = tmp.path().join("rose");
+    simulate(&rose, "5");
+    let manifest = rose.join("rose.toml");
+    let truth = rose.join("truth.csv");
+    let rigid = ok_json(&[
+        "calib",
+        "rose",
+        "--session",
+        s(&manifest),
+        "--out",
+        s(&tmp.path().join("rigid")),
+        "--truth",
+        s(&truth),
+        "--rigid",
+        "--json",
+    ]);
+    let joint = ok_json(&[
+        "calib",
+        "rose",
+        "--session",
+        s(&manifest),
+        "--out",
+        s(&tmp.path().join("joint")),
+        "--truth",
+        s(&truth),
+        "--joint",
+        "--json",
+    ]);
+    let rigid_mean = rigid["global_error_mean_m"].as_f64().unwrap();
+    let joint_mean = joint["global_error_mean_m"].as_f64().unwrap();
+    assert!(rigid_mean > 0.015, "rigid placements: {rigid_mean} m");
+    assert!(
+        joint_mean <= 0.01 && joint["local_error_mean_m"].as_f64().unwrap() <= 0.01,
+        "{joint}"
+    );
+    assert!(
+        joint["joint"]["overlap_pairs"].as_u64().unwrap() > 1000,
+        "{joint}"
+    );
+    for cam in joint["cameras"].as_array().unwrap() {
+        assert!(
+            cam["against_truth"]["max_world_error_m"].as_f64().unwrap() < 0.03,
+            "{cam}"
+        );
+    }
+}
+
+#[test]
+fn bad_rose_sessions_are_refused_naming_the_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let rose = tmp.path().join("rose");
+    simulate(&rose, "1");
+    let manifest = rose.join("rose.toml");
+    let out = tmp.path().join("out");
+    let missing = tmp.path().join("nothing.toml");
+    let e = fails(&["calib", "rose", "--session", s(&missing), "--out", s(&out)]);
+    assert!(e.contains("nothing.toml"), "{e}");
+    // A sample outside the image.
+    let track = std::fs::read_to_string(rose.join("cam2.csv")).unwrap();
+    let mut lines: Vec<&str> = track.lines().collect();
+    let bad = format!("{},2000.0,10.0", lines[7].split(',').next().unwrap());
+    lines[7] = &bad;
+    std::fs::write(rose.join("cam2.csv"), lines.join("\n")).unwrap();
+    let e = fails(&["calib", "rose", "--session", s(&manifest), "--out", s(&out)]);
+    assert!(
+        e.contains("cam2.csv:8:") && e.contains("outside camera cam2's 1024x768 image"),
+        "{e}"
+    );
+    std::fs::write(rose.join("cam2.csv"), track).unwrap();
+    // Two references only.
+    let refs = std::fs::read_to_string(rose.join("references.toml")).unwrap();
+    let two: String = refs
+        .split("[[reference]]")
+        .take(3)
+        .collect::<Vec<_>>()
+        .join("[[reference]]");
+    std::fs::write(rose.join("references.toml"), two).unwrap();
+    let e = fails(&["calib", "rose", "--session", s(&manifest), "--out", s(&out)]);
+    assert!(
+        e.contains("references.toml") && e.contains("at least three"),
+        "{e}"
+    );
+    assert!(!out.exists(), "nothing is written on failure");
+}
