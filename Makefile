@@ -30,7 +30,8 @@ bench: system-deps check-tools
 	$(CARGO) bench --workspace
 
 # Short fuzzing session of every target, the run reader seeded with demo runs,
-# the sweep parser with the shipped sweeps, the wind files with a board
+# the sweep parser with the shipped sweeps, the wind files with a board,
+# the rose files with a small synthetic pattern
 # (needs `cargo install cargo-fuzz`; stable toolchain via RUSTC_BOOTSTRAP).
 FUZZ_SECONDS ?= 60
 fuzz: check-tools
@@ -38,6 +39,10 @@ fuzz: check-tools
 	mkdir -p fuzz/corpus/mcap_run_reader && cp fuzz/seed-demo/runs/*.mcap fuzz/corpus/mcap_run_reader/
 	mkdir -p fuzz/corpus/sim_sweep && cp sim/sweeps/*.toml fuzz/corpus/sim_sweep/
 	mkdir -p fuzz/corpus/wind_files && $(CARGO) run --quiet -- sim wind --turns 1 --out fuzz/corpus/wind_files/board.csv >/dev/null
+	$(CARGO) run --quiet -- sim rose --circles 4 --out fuzz/seed-rose >/dev/null
+	mkdir -p fuzz/corpus/rose_files && cp fuzz/seed-rose/*.toml fuzz/seed-rose/truth/session.toml fuzz/corpus/rose_files/
+	head -300 fuzz/seed-rose/odometry.csv > fuzz/corpus/rose_files/odometry.csv
+	head -200 fuzz/seed-rose/cam2.csv > fuzz/corpus/rose_files/cam2.csv
 	cd fuzz && for t in $$(RUSTC_BOOTSTRAP=1 cargo fuzz list); do \
 	  RUSTC_BOOTSTRAP=1 cargo fuzz run $$t -- -max_total_time=$(FUZZ_SECONDS) || exit 1; done
 

@@ -30,6 +30,26 @@ pub enum PointsError {
     Empty { path: PathBuf },
 }
 
+/// The spread of planar points along their principal axes: the
+/// eigenvalues (largest first) of the scatter matrix about their mean, in
+/// square metres. The smaller one is zero for points on a line.
+pub fn principal_spread(points: impl Iterator<Item = (f64, f64)> + Clone) -> (f64, f64) {
+    let n = points.clone().count().max(1) as f64;
+    let (mx, my) = points
+        .clone()
+        .fold((0.0, 0.0), |(a, b), p| (a + p.0 / n, b + p.1 / n));
+    let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
+    for (x, y) in points {
+        let (dx, dy) = (x - mx, y - my);
+        sxx += dx * dx;
+        syy += dy * dy;
+        sxy += dx * dy;
+    }
+    let tr = sxx + syy;
+    let disc = (tr * tr / 4.0 - (sxx * syy - sxy * sxy)).max(0.0).sqrt();
+    (tr / 2.0 + disc, tr / 2.0 - disc)
+}
+
 /// Reads a points file, text or XML (by content: XML starts with `<`).
 pub fn read_points(path: &Path) -> Result<Vec<PointPair>, PointsError> {
     let text = std::fs::read_to_string(path).map_err(|source| PointsError::Io {

@@ -65,81 +65,28 @@ pub fn camera_above(
 /// (x = 16.5 m). Deterministic: the tests' and the demo's cameras.
 pub fn lab_cameras() -> Vec<NamedCamera> {
     let sensor = SensorConstants::square(0.0046, 1024, 768);
-    // Per camera: tilt x, tilt y (rad), yaw offset (rad), focal length (mm),
-    // kappa1 (1/mm^2), principal point offset (px), sx, height offset (m).
-    let spread: [(f64, f64, f64, f64, f64, (f64, f64), f64, f64); 6] = [
-        (
-            0.004,
-            -0.003,
-            0.006,
-            1.812,
-            0.0305,
-            (6.0, -4.0),
-            1.0010,
-            0.012,
-        ),
-        (
-            -0.003,
-            0.005,
-            -0.004,
-            1.795,
-            0.0290,
-            (-5.0, 3.0),
-            0.9995,
-            -0.008,
-        ),
-        (
-            0.006,
-            0.002,
-            0.003,
-            1.803,
-            0.0318,
-            (3.0, 7.0),
-            1.0004,
-            0.004,
-        ),
-        (
-            -0.002,
-            -0.006,
-            -0.007,
-            1.790,
-            0.0296,
-            (-8.0, -2.0),
-            0.9990,
-            -0.015,
-        ),
-        (
-            0.003,
-            0.004,
-            0.005,
-            1.808,
-            0.0310,
-            (4.0, -6.0),
-            1.0007,
-            0.009,
-        ),
-        (
-            -0.005,
-            -0.002,
-            -0.002,
-            1.799,
-            0.0301,
-            (-2.0, 5.0),
-            0.9998,
-            -0.004,
-        ),
+    // Per camera: tilt x, tilt y, yaw offset (rad), focal length (mm),
+    // kappa1 (1/mm^2), principal point offset u, v (px), sx, height offset (m).
+    #[rustfmt::skip]
+    let mounting: [[f64; 9]; 6] = [
+        [ 0.004, -0.003,  0.006, 1.812, 0.0305,  6.0, -4.0, 1.0010,  0.012],
+        [-0.003,  0.005, -0.004, 1.795, 0.0290, -5.0,  3.0, 0.9995, -0.008],
+        [ 0.006,  0.002,  0.003, 1.803, 0.0318,  3.0,  7.0, 1.0004,  0.004],
+        [-0.002, -0.006, -0.007, 1.790, 0.0296, -8.0, -2.0, 0.9990, -0.015],
+        [ 0.003,  0.004,  0.005, 1.808, 0.0310,  4.0, -6.0, 1.0007,  0.009],
+        [-0.005, -0.002, -0.002, 1.799, 0.0301, -2.0,  5.0, 0.9998, -0.004],
     ];
-    spread
+    mounting
         .iter()
         .enumerate()
         .map(
-            |(k, &(tx, ty, yaw, f, kappa1, (dcx, dcy), sx, dz))| NamedCamera {
+            |(k, &[tilt_x, tilt_y, yaw, f, kappa1, du, dv, sx, dz])| NamedCamera {
                 name: format!("cam{}", k + 1),
                 camera: camera_above(
                     (1.5 + 3.0 * k as f64, 2.0, LAB_CAMERA_HEIGHT_M + dz),
                     std::f64::consts::FRAC_PI_2 + yaw,
-                    tx,
-                    ty,
+                    tilt_x,
+                    tilt_y,
                     TsaiParameters {
                         rx: 0.0,
                         ry: 0.0,
@@ -149,8 +96,8 @@ pub fn lab_cameras() -> Vec<NamedCamera> {
                         tz: 0.0,
                         f,
                         kappa1,
-                        cx: 512.0 + dcx,
-                        cy: 384.0 + dcy,
+                        cx: 512.0 + du,
+                        cy: 384.0 + dv,
                         sx,
                     },
                     sensor,

@@ -362,10 +362,10 @@ pub fn simulate_rose(cameras: &[NamedCamera], plan: &RosePlan) -> RoseRecording 
                 frame += 1;
                 next_frame = plan.camera_phase_s + frame as f64 / plan.camera_hz;
             }
-            if step % truth_every == 0 {
+            if step.is_multiple_of(truth_every) {
                 rec.truth.push((t, robot.x, robot.y));
             }
-            if step % odometry_every == 0 {
+            if step.is_multiple_of(odometry_every) {
                 rec.odometry.push(OdometrySample {
                     t,
                     circle: label,
@@ -375,6 +375,11 @@ pub fn simulate_rose(cameras: &[NamedCamera], plan: &RosePlan) -> RoseRecording 
                 });
             }
         }
+    }
+    // The truth covers every odometry and camera time.
+    let t = step as f64 * DT;
+    if rec.truth.last().is_some_and(|s| s.0 < t) {
+        rec.truth.push((t, robot.x, robot.y));
     }
     // Recorded travel d times scale (1 +- e) is the true travel.
     let (left, right) = (true_r[0] / nominal_r, true_r[1] / nominal_r);

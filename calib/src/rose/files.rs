@@ -17,6 +17,13 @@ pub const ROSE_FORMAT: &str = "plumelab.rose/1";
 /// points), metres: the default when the manifest states none.
 pub const KHEPERA_III_WHEEL_BASE_M: f64 = 0.0884;
 
+/// Odometry positions beyond this are refused (metres): no lab is that big,
+/// and such numbers would overflow the solve's sums.
+pub const MAX_COORDINATE_M: f64 = 1e5;
+/// Headings beyond this are refused (radians; unwrapped headings grow by
+/// 2 pi per turn, so this allows about 160 000 turns).
+const MAX_HEADING_RAD: f64 = 1e6;
+
 /// The manifest `rose.toml`, as written.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -272,35 +279,8 @@ pub fn parse_manifest(text: &str, path: &Path) -> Result<RoseManifest, RoseError
     Ok(m)
 }
 
-/// Column positions of a CSV header; `required` must all be there.
-fn header_columns(
-    line: &str,
-    path: &Path,
-    line_no: usize,
-    required: &[&str],
-    expected: &str,
-) -> Result<Vec<Option<usize>>, RoseError> {
-    let names: Vec<String> = line
-        .split(',')
-        .map(|f| f.trim().to_ascii_lowercase())
-        .collect();
-    required
-        .iter()
-        .map(|want| Ok(names.iter().position(|n| n == want)))
-        .collect::<Result<Vec<_>, RoseError>>()
-        .and_then(
-            |cols| match required.iter().zip(&cols).find(|(_, c)| c.is_none()) {
-                Some((missing, _)) => Err(RoseError::Line {
-                    path: path.to_path_buf(),
-                    line: line_no,
-                    reason: format!(
-                        "the header '{line}' has no column '{missing}' (expected {expected})"
-                    ),
-                }),
-                None => Ok(cols),
-            },
-        )
-}
+/// A CSV data row: its line, the required columns' values, the optional ones'.
+type CsvRow = (usize, Vec<f64>, Vec<Option<f64>>);
 
 /// Reads the named numeric columns of a CSV file with a header; `optional`
 /// columns may be missing (then `None`). Returns the rows and their lines.
@@ -310,7 +290,7 @@ fn read_csv_columns(
     required: &[&str],
     optional: &[&str],
     expected: &str,
-) -> Result<Vec<(usize, Vec<f64>, Vec<Option<f64>>)>, RoseError> {
+) -> Result<Vec<CsvRow>, RoseError> {
     let mut rows = Vec::new();
     let mut columns: Option<(Vec<usize>, Vec<Option<usize>>, usize)> = None;
     for (n, raw) in text.lines().enumerate() {
@@ -320,14 +300,25 @@ fn read_csv_columns(
             continue;
         }
         let Some((req, opt, width)) = &columns else {
-            let req = header_columns(line, path, line_no, required, expected)?
-                .into_iter()
-                .map(|c| c.expect("checked"))
-                .collect();
             let names: Vec<String> = line
                 .split(',')
                 .map(|f| f.trim().to_ascii_lowercase())
                 .collect();
+            let req = required
+                .iter()
+                .map(|want| {
+                    names
+                        .iter()
+                        .position(|n| n == want)
+                        .ok_or_else(|| RoseError::Line {
+                            path: path.to_path_buf(),
+                            line: line_no,
+                            reason: format!(
+                                "the header '{line}' has no column '{want}' (expected {expected})"
+                            ),
+                        })
+                })
+                .collect::<Result<Vec<_>, _>>()?;
             let opt = optional
                 .iter()
                 .map(|o| names.iter().position(|n| n == o))
@@ -425,6 +416,15 @@ pub fn parse_odometry(text: &str, path: &Path) -> Result<Vec<OdometrySample>, Ro
                 "circle '{}' is not an index (0, 1, ... or -1 between circles)",
                 v[1]
             )));
+        }
+        if v[2].abs() > MAX_COORDINATE_M || v[3].abs() > MAX_COORDINATE_M {
+            return Err(bad(format!(
+                "position ({}, {}) is beyond {MAX_COORDINATE_M} m: not odometry in metres",
+                v[2], v[3]
+            )));
+        }
+        if v[4].abs() > MAX_HEADING_RAD {
+            return Err(bad(format!("heading {} is not an angle in radians", v[4])));
         }
         let circle = v[1] as i64;
         if let Some(prev) = out.last() {

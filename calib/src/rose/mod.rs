@@ -63,11 +63,11 @@ pub use error::RoseError;
 pub use files::{
     parse_manifest, parse_odometry, parse_references, parse_track, read_odometry, read_truth,
     CameraInput, OdometrySample, Reference, RoseCamera, RoseManifest, RoseSession, TrackSample,
-    KHEPERA_III_WHEEL_BASE_M, ROSE_FORMAT,
+    KHEPERA_III_WHEEL_BASE_M, MAX_COORDINATE_M, ROSE_FORMAT,
 };
 pub use joint::{refine_jointly, JointReport};
 pub use odometry::{circles_of, Circle, LocalPoint, LocalTrack, OdometryFactors};
 pub use reconstruct::{
     reconstruct, Placement, Reconstruction, ResolvedReference, RoseOptions, CROSSING_SD_M,
-    REFERENCE_SD_M,
+    MAX_CIRCLES, REFERENCE_SD_M,
 };

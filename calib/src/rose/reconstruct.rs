@@ -29,6 +29,10 @@ pub const CROSSING_SD_M: f64 = 0.004;
 /// Standard deviation of a reference position (a marked point), metres.
 pub const REFERENCE_SD_M: f64 = 0.002;
 
+/// The most circles one reconstruction places (the start's null-space check
+/// is an eigen decomposition of a 4n x 4n matrix).
+pub const MAX_CIRCLES: usize = 500;
+
 /// How to reconstruct.
 #[derive(Debug, Clone, Copy)]
 pub struct RoseOptions {
@@ -206,23 +210,9 @@ fn resolve_references(
             world: (r.x, r.y),
         });
     }
-    // Spread in two directions, as in the point-pair check of the Tsai fit.
-    let n = out.len() as f64;
-    let (mx, my) = out.iter().fold((0.0, 0.0), |(a, b), r| {
-        (a + r.world.0 / n, b + r.world.1 / n)
-    });
-    let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
-    for r in &out {
-        let (dx, dy) = (r.world.0 - mx, r.world.1 - my);
-        sxx += dx * dx;
-        syy += dy * dy;
-        sxy += dx * dy;
-    }
-    let tr = sxx + syy;
-    let disc = (tr * tr / 4.0 - (sxx * syy - sxy * sxy)).max(0.0).sqrt();
-    let (l1, l2) = (tr / 2.0 + disc, tr / 2.0 - disc);
     // Less than 1 cm of spread across the line they lie on.
-    if !(l1 > 0.0) || l2 < 1e-4 {
+    let (_, across) = crate::points::principal_spread(out.iter().map(|r| r.world));
+    if across.is_nan() || across < 1e-4 {
         return Err(bad(
             "the references lie on one line: they cannot fix the rotation; mark a reference point off that line".into(),
         ));
@@ -415,7 +405,7 @@ fn loose_circles(h: &DMatrix<f64>, per_circle: usize) -> Vec<usize> {
     let circles = n / per_circle;
     let diag: Vec<f64> = (0..n).map(|i| h[(i, i)]).collect();
     let mut loose: Vec<usize> = (0..circles)
-        .filter(|&k| (0..per_circle).any(|j| !(diag[per_circle * k + j] > 0.0)))
+        .filter(|&k| (0..per_circle).any(|j| diag[per_circle * k + j] <= 0.0))
         .collect();
     // Jacobi scaling, so that the eigenvalues compare across units.
     let scale: Vec<f64> = diag
@@ -452,6 +442,15 @@ pub fn reconstruct(
         return Err(RoseError::Invalid {
             path: session.odometry_path.clone(),
             reason: "no sample belongs to a circle (all have circle -1)".into(),
+        });
+    }
+    if circles.len() > MAX_CIRCLES {
+        return Err(RoseError::Invalid {
+            path: session.odometry_path.clone(),
+            reason: format!(
+                "{} circles: the reconstruction places at most {MAX_CIRCLES} at once (is the circle column an index per circle?)",
+                circles.len()
+            ),
         });
     }
     let references = resolve_references(&session.references, &circles, &session.references_path)?;

@@ -201,21 +201,7 @@ fn check_input(points: &[PointPair], free: usize) -> Result<(), FitError> {
     if points.len() < needed {
         return Err(FitError::TooFewPoints(points.len(), needed));
     }
-    let n = points.len() as f64;
-    let (mx, my) = points.iter().fold((0.0, 0.0), |(a, b), p| {
-        (a + p.world.0 / n, b + p.world.1 / n)
-    });
-    let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
-    for p in points {
-        let (dx, dy) = (p.world.0 - mx, p.world.1 - my);
-        sxx += dx * dx;
-        syy += dy * dy;
-        sxy += dx * dy;
-    }
-    let tr = sxx + syy;
-    let det = sxx * syy - sxy * sxy;
-    let disc = ((tr * tr / 4.0) - det).max(0.0).sqrt();
-    let (l1, l2) = (tr / 2.0 + disc, tr / 2.0 - disc);
+    let (l1, l2) = crate::points::principal_spread(points.iter().map(|p| p.world));
     if !(l1 > 0.0) || l2 / l1 < 1e-8 {
         return Err(FitError::Collinear);
     }
