@@ -48,7 +48,11 @@ fn main() {
         points: &points,
         sensor: camera.sensor,
         plane_z_m: 0.05,
-        parameterization: Parameterization { base: truth, free },
+        parameterization: Parameterization {
+            base: truth,
+            free,
+            lens_height: None,
+        },
         weights: None,
     };
     let centre = problem.parameterization.free_values(&truth);

@@ -73,7 +73,10 @@ fn relative_error(a: f64, b: f64) -> f64 {
 fn noise_free_data_recovers_every_parameter_to_1e_6() {
     let truth = lab_camera();
     let points = point_pairs(&truth, 400, MARKER_Z, 0.0, 1);
-    let fit = fit_tsai(&points, &options(Height::Fixed(1.6))).unwrap();
+    // The stated height is the lens's above the floor (Tz is not, tilted).
+    let height = truth.params.lens_height();
+    assert!((height - truth.params.tz).abs() > 1e-3);
+    let fit = fit_tsai(&points, &options(Height::Fixed(height))).unwrap();
     let got = fit.camera.params.to_array();
     for (i, want) in truth.params.to_array().iter().enumerate() {
         let e = relative_error(got[i], *want);
@@ -363,4 +366,67 @@ fn point_files_text_and_xml() {
         err.contains("l.xml") && err.contains("line 4") && err.contains("<yimage>"),
         "{err}"
     );
+}
+
+/// The worst world error of `camera` against `truth` over a grid of the image.
+fn worst_over_image(camera: &TsaiCamera, truth: &TsaiCamera, plane: f64) -> f64 {
+    let mut worst: f64 = 0.0;
+    for i in 0..=16 {
+        for j in 0..=12 {
+            let (u, v) = (i as f64 * 64.0, j as f64 * 64.0);
+            let (Some(a), Some(b)) = (
+                camera.image_to_world(u, v, plane),
+                truth.image_to_world(u, v, plane),
+            ) else {
+                continue;
+            };
+            worst = worst.max((a.0 - b.0).hypot(a.1 - b.1));
+        }
+    }
+    worst
+}
+
+#[test]
+fn a_height_range_is_the_cameras_height_above_the_floor_whatever_the_marker_height() {
+    // A tilted camera 1.6617 m up, markers 10 cm above the floor.
+    let mut truth = lab_camera();
+    truth.params.tz = 1.6617;
+    let points = point_pairs(&truth, 2000, MARKER_Z, 0.3, 21);
+    let fit = fit_tsai(&points, &options(Height::Range(1.5, 1.75))).unwrap();
+    let about_tz: Vec<_> = fit
+        .report
+        .warnings
+        .iter()
+        .filter(|w| w.contains("tz"))
+        .collect();
+    assert!(about_tz.is_empty(), "{about_tz:?}");
+    let tz = fit.camera.params.tz;
+    assert!((1.5..=1.75).contains(&tz), "tz {tz}");
+    assert!(worst_over_image(&fit.camera, &truth, MARKER_Z) < 0.005);
+}
+
+#[test]
+fn a_straight_down_camera_with_a_height_range_fits_without_alarms() {
+    // Clean points from a camera looking straight down: Tz and f trade off
+    // freely, so the fit must neither wander off the stated range nor warn.
+    for (k, height) in [1.55, 1.6, 1.68].into_iter().enumerate() {
+        let mut truth = lab_camera();
+        truth.params.rx = std::f64::consts::PI;
+        truth.params.ry = 0.0;
+        truth.params.tz = height;
+        let points = point_pairs(&truth, 1500, MARKER_Z, 0.0, 30 + k as u64);
+        let fit = fit_tsai(&points, &options(Height::Range(1.5, 1.7))).unwrap();
+        assert!(
+            fit.report.warnings.is_empty(),
+            "{height}: {:?}",
+            fit.report.warnings
+        );
+        assert!(
+            (1.5..=1.7).contains(&fit.camera.params.tz),
+            "{height}: tz {}",
+            fit.camera.params.tz
+        );
+        let worst = worst_over_image(&fit.camera, &truth, MARKER_Z);
+        assert!(worst < 1e-3, "{height}: {worst} m");
+    }
 }

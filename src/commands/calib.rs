@@ -92,10 +92,12 @@ pub struct TsaiArgs {
     /// Lens focal length in mm; the fit stays within 20 % of it.
     #[arg(long)]
     pub focal_mm: Option<f64>,
-    /// Camera (lens) height above the floor in metres: fixes Tz.
+    /// The lens's height above the floor in metres (not above the markers):
+    /// fixed there; Tz follows from it and the camera's tilt.
     #[arg(long, conflicts_with = "camera_height_range_m")]
     pub camera_height_m: Option<f64>,
-    /// Camera height range in metres, LO..HI: Tz is searched within it.
+    /// The lens's height above the floor as a range in metres, LO..HI: searched
+    /// within it (warned about only where the bound costs accuracy).
     #[arg(long, value_parser = parse_range)]
     pub camera_height_range_m: Option<(f64, f64)>,
     /// Height of the markers (LEDs) above the floor: the calibrated plane.
@@ -157,6 +159,7 @@ struct TsaiSummary {
     max_world_error_m: f64,
     rms_reprojection_px: f64,
     cross_validation_rms_m: Option<f64>,
+    lens_height_m: f64,
     seconds: f64,
     parameters: BTreeMap<String, ParameterEstimate>,
     rejected: Vec<calib::tsai::fit::RejectedPoint>,
@@ -286,6 +289,7 @@ fn tsai(args: TsaiArgs, out: &Output) -> anyhow::Result<ExitCode> {
         max_world_error_m: r.max_world_error_m,
         rms_reprojection_px: r.rms_reprojection_px,
         cross_validation_rms_m: r.cross_validation_rms_m,
+        lens_height_m: fit.camera.params.lens_height(),
         seconds: r.seconds,
         parameters: r.parameters.clone(),
         rejected: r.rejected.clone(),
@@ -304,6 +308,7 @@ fn tsai(args: TsaiArgs, out: &Output) -> anyhow::Result<ExitCode> {
             summary.seconds,
             summary.out.display()
         );
+        println!("lens {:.4} m above the floor", summary.lens_height_m);
         println!(
             "world error: mean {:.4} m, rms {:.4} m, max {:.4} m; reprojection rms {:.3} px",
             summary.mean_world_error_m,

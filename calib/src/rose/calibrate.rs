@@ -37,11 +37,8 @@ pub fn camera_fit_options(session: &RoseSession, index: usize, seed: u64) -> Fit
     options
 }
 
-/// Fits each camera to its points, in parallel. The fit runs in a frame
-/// whose origin lies under the camera's points and is then moved back:
-/// there Tz is the camera's height for a camera looking nearly straight
-/// down, as the stated height means, while in the pattern's frame a tilt of
-/// a degree moves Tz of a camera 16 m from the origin by 28 cm.
+/// Fits each camera to its points, in parallel (`fit_tsai`: a stated
+/// camera height is the height above the floor wherever the camera hangs).
 pub fn calibrate_cameras(
     session: &RoseSession,
     reconstruction: &Reconstruction,
@@ -54,11 +51,10 @@ pub fn calibrate_cameras(
                     let name = session.cameras[i].camera.name.clone();
                     let points = reconstruction.point_pairs(i);
                     let options = camera_fit_options(session, i, seed);
-                    let fit =
-                        fit_in_local_frame(&points, &options).map_err(|source| RoseError::Fit {
-                            camera: name.clone(),
-                            source,
-                        })?;
+                    let fit = fit_tsai(&points, &options).map_err(|source| RoseError::Fit {
+                        camera: name.clone(),
+                        source,
+                    })?;
                     Ok(CameraCalibration { name, points, fit })
                 })
             })
@@ -69,37 +65,4 @@ pub fn calibrate_cameras(
             .collect()
     });
     results.into_iter().collect()
-}
-
-/// `fit_tsai` with the world origin moved under the points' centroid for
-/// the fit (see [`calibrate_cameras`]); the camera and the reported
-/// translation are given back in the points' own frame (the standard
-/// deviations of tx, ty, tz stay those of the centred frame).
-pub fn fit_in_local_frame(
-    points: &[PointPair],
-    options: &FitOptions,
-) -> Result<TsaiFit, crate::tsai::fit::FitError> {
-    let n = points.len().max(1) as f64;
-    let origin = points.iter().fold((0.0, 0.0), |(a, b), p| {
-        (a + p.world.0 / n, b + p.world.1 / n)
-    });
-    let local: Vec<PointPair> = points
-        .iter()
-        .map(|p| PointPair {
-            image: p.image,
-            world: (p.world.0 - origin.0, p.world.1 - origin.1),
-        })
-        .collect();
-    let mut fit = fit_tsai(&local, options)?;
-    fit.camera = fit.camera.with_world_origin_at(-origin.0, -origin.1);
-    for (name, value) in [
-        ("tx", fit.camera.params.tx),
-        ("ty", fit.camera.params.ty),
-        ("tz", fit.camera.params.tz),
-    ] {
-        if let Some(p) = fit.report.parameters.get_mut(name) {
-            p.value = value;
-        }
-    }
-    Ok(fit)
 }

@@ -59,10 +59,10 @@ pub struct RoseCamera {
     /// The lens's focal length, mm (the fit stays within 20 % of it).
     #[serde(default)]
     pub focal_mm: Option<f64>,
-    /// The camera's height above the floor, metres: fixes Tz.
+    /// The lens's height above the floor, metres (fixed there).
     #[serde(default)]
     pub camera_height_m: Option<f64>,
-    /// Or a range for it: Tz is searched within.
+    /// Or a range for it, searched within.
     #[serde(default)]
     pub camera_height_range_m: Option<[f64; 2]>,
     /// Which particle of a multi-particle track is the robot (tracks with a

@@ -55,7 +55,7 @@ pub use accuracy::{
     cameras_against_truth, compare_with_truth, truth_at, CameraTruth, TruthComparison,
     LOCAL_DISTANCE_M,
 };
-pub use calibrate::{calibrate_cameras, camera_fit_options, fit_in_local_frame, CameraCalibration};
+pub use calibrate::{calibrate_cameras, camera_fit_options, CameraCalibration};
 pub use crossings::{
     assign_to_circles, find_crossings, CircleSample, Crossing, MIN_CROSSING_ANGLE_RAD,
 };

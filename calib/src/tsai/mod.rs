@@ -139,6 +139,21 @@ impl TsaiParameters {
         )
     }
 
+    /// The lens centre's height above the floor, metres: the z of the
+    /// camera centre C = -R^T T. For a camera looking straight down it is
+    /// Tz; tilted, Tz also depends on where the world origin lies.
+    pub fn lens_height(&self) -> f64 {
+        let r = self.rotation();
+        -(r[(0, 2)] * self.tx + r[(1, 2)] * self.ty + r[(2, 2)] * self.tz)
+    }
+
+    /// The Tz that puts the lens centre at height `h` (the other parameters
+    /// kept).
+    pub fn tz_for_lens_height(&self, h: f64) -> f64 {
+        let r = self.rotation();
+        -(h + r[(0, 2)] * self.tx + r[(1, 2)] * self.ty) / r[(2, 2)]
+    }
+
     /// Euler angles (rx, ry, rz) of a rotation matrix in this convention.
     pub fn angles_of(r: &Matrix3<f64>) -> (f64, f64, f64) {
         let ry = (-r[(2, 0)]).clamp(-1.0, 1.0).asin();

@@ -209,7 +209,47 @@ fn check_input(points: &[PointPair], free: usize) -> Result<(), FitError> {
 }
 
 /// Fits Tsai's model to `points`.
+///
+/// The fit runs in a frame whose origin lies under the points' centroid and
+/// the camera is then moved back to the points' frame. There Tz is the
+/// camera's height above the floor for a camera looking nearly straight
+/// down at its points, which is what a stated height (`Height`) means; in
+/// the points' own frame a tilt of a degree moves Tz of a camera 16 m from
+/// the origin by 28 cm. The standard deviations of tx, ty, tz are those of
+/// the centred frame.
 pub fn fit_tsai(points: &[PointPair], options: &FitOptions) -> Result<TsaiFit, FitError> {
+    let n = points.len().max(1) as f64;
+    let origin = points.iter().fold((0.0, 0.0), |(a, b), p| {
+        (a + p.world.0 / n, b + p.world.1 / n)
+    });
+    let origin = if origin.0.is_finite() && origin.1.is_finite() {
+        origin
+    } else {
+        (0.0, 0.0) // the check of the points names the bad one
+    };
+    let centred: Vec<PointPair> = points
+        .iter()
+        .map(|p| PointPair {
+            image: p.image,
+            world: (p.world.0 - origin.0, p.world.1 - origin.1),
+        })
+        .collect();
+    let mut fit = fit_centred(&centred, options)?;
+    fit.camera = fit.camera.with_world_origin_at(-origin.0, -origin.1);
+    for (name, value) in [
+        ("tx", fit.camera.params.tx),
+        ("ty", fit.camera.params.ty),
+        ("tz", fit.camera.params.tz),
+    ] {
+        if let Some(p) = fit.report.parameters.get_mut(name) {
+            p.value = value;
+        }
+    }
+    Ok(fit)
+}
+
+/// [`fit_tsai`] on points centred under the camera.
+fn fit_centred(points: &[PointPair], options: &FitOptions) -> Result<TsaiFit, FitError> {
     let started = Instant::now();
     let s = options.sensor;
     if !(s.dx_mm > 0.0
@@ -282,6 +322,10 @@ pub fn fit_tsai(points: &[PointPair], options: &FitOptions) -> Result<TsaiFit, F
     let mut parameterization = Parameterization {
         base: start.to_array(),
         free,
+        lens_height: match options.height {
+            Height::Fixed(h) => Some(h),
+            _ => None,
+        },
     };
     let (mut lower, mut upper) = bounds(&start, options, &parameterization);
 
@@ -319,25 +363,37 @@ pub fn fit_tsai(points: &[PointPair], options: &FitOptions) -> Result<TsaiFit, F
             }
         }
         best = local_refinement(&problem, &best, options);
-        // Least squares is unbounded; a stated height range is not.
+        // Least squares is unbounded; a stated height range is not. Seen
+        // from straight above, the lens height and the focal length trade
+        // off almost freely, so the search may leave the range at no gain:
+        // then the bound is kept quietly. Only a bound that costs accuracy
+        // is worth a warning.
         if let (Height::Range(lo, hi), true) = (options.height, parameterization.free[5]) {
-            let mut full = parameterization.full(&best);
-            if full[5] < lo || full[5] > hi {
-                let bound = full[5].clamp(lo, hi);
-                warnings.push(format!(
-                    "tz wanted {:.4} m, outside the stated range {lo}..{hi} m: fixed at {bound} m",
-                    full[5]
-                ));
-                full[5] = bound;
+            let full = parameterization.full(&best);
+            let wanted = TsaiParameters::from_array(&full).lens_height();
+            if wanted < lo || wanted > hi {
+                let bound = wanted.clamp(lo, hi);
+                let free_rms = problem::rms(&problem.errors(&best));
                 parameterization.base = full;
                 parameterization.free[5] = false;
+                parameterization.lens_height = Some(bound);
                 free[5] = false;
+                let full = parameterization.full(&parameterization.free_values(&full));
                 (lower, upper) = bounds(&start, options, &parameterization);
                 let fixed = WorldPlaneProblem {
                     parameterization: parameterization.clone(),
                     ..problem.clone()
                 };
                 best = local_refinement(&fixed, &parameterization.free_values(&full), options);
+                let bound_rms = problem::rms(&fixed.errors(&best));
+                if bound_rms > 1.01 * free_rms + HEIGHT_INDIFFERENCE_M {
+                    warnings.push(format!(
+                        "the points put the lens {wanted:.4} m above the floor (rms {:.1} mm), outside the stated range {lo}..{hi} m; at {bound} m the rms is {:.1} mm: check the range and the marker height ({} m), or state only the focal length",
+                        free_rms * 1e3,
+                        bound_rms * 1e3,
+                        options.plane_z_m
+                    ));
+                }
             }
         }
         let Some(k) = options.reject_beyond_rms else {
@@ -443,6 +499,10 @@ pub fn fit_tsai(points: &[PointPair], options: &FitOptions) -> Result<TsaiFit, F
     Ok(TsaiFit { camera, report })
 }
 
+/// A stated height bound that costs less RMS world error than this (and
+/// 1 %) is not worth a warning: the points do not tell the heights apart.
+const HEIGHT_INDIFFERENCE_M: f64 = 1e-4;
+
 /// Search bounds of the free parameters around the initial estimate.
 fn bounds(
     start: &TsaiParameters,
@@ -458,7 +518,9 @@ fn bounds(
         None => (0.6 * start.f, 1.6 * start.f),
     };
     let tz_range = match options.height {
-        Height::Range(lo, hi) => (lo - options.plane_z_m, hi - options.plane_z_m),
+        // Tz is the camera's height above the floor (z = 0), wherever the
+        // markers are: the stated range is searched as stated.
+        Height::Range(lo, hi) => (lo, hi),
         _ => (0.5 * tz, 1.5 * tz),
     };
     let all: [(f64, f64); 11] = [

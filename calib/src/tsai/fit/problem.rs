@@ -9,6 +9,9 @@ use crate::tsai::{SensorConstants, TsaiCamera, TsaiParameters};
 pub struct Parameterization {
     pub base: [f64; 11],
     pub free: [bool; 11],
+    /// A stated lens height (metres above the floor): Tz (not free) then
+    /// follows the other parameters so that the lens stays at it.
+    pub lens_height: Option<f64>,
 }
 
 impl Parameterization {
@@ -20,6 +23,9 @@ impl Parameterization {
         let mut p = self.base;
         for (v, i) in free_values.iter().zip(self.free_indices()) {
             p[i] = *v;
+        }
+        if let Some(h) = self.lens_height {
+            p[5] = TsaiParameters::from_array(&p).tz_for_lens_height(h);
         }
         p
     }
