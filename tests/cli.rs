@@ -7,7 +7,7 @@ use std::process::Command;
 use serde_json::Value;
 
 mod common;
-use common::{ok_json, plumelab, s};
+use common::{fails, ok_json, plumelab, s};
 
 fn demo(dir: &Path) -> Value {
     let out = dir.join("demo");
@@ -767,4 +767,68 @@ algorithm = { kind = "casting", beta_deg = 30.0, d_lost_m = 0.614 }
     ]);
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("moving-average:K"));
+}
+
+#[test]
+fn calib_tsai_fits_two_radial_terms_and_swistrack_gets_one_only_when_forced() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut camera = calib::synthetic::lab_camera();
+    camera.params.kappa2 = 0.002;
+    let points = calib::synthetic::point_pairs(&camera, 800, 0.1, 0.3, 5);
+    let mut text = String::from("x_image y_image x_world y_world\n");
+    for p in &points {
+        text += &format!("{} {} {} {}\n", p.image.0, p.image.1, p.world.0, p.world.1);
+    }
+    let file = dir.path().join("points.txt");
+    std::fs::write(&file, text).unwrap();
+    let (out, xml) = (
+        dir.path().join("camera.toml"),
+        dir.path().join("camera.xml"),
+    );
+    let height = format!("{}", camera.params.lens_height());
+    let args = |extra: &[&str]| {
+        let mut a = vec![
+            "calib",
+            "tsai",
+            "--points",
+            s(&file),
+            "--focal-mm",
+            "1.8",
+            "--camera-height-m",
+            &height,
+            "--marker-height-m",
+            "0.1",
+            "--distortion",
+            "k1k2",
+            "--out",
+            s(&out),
+        ]
+        .into_iter()
+        .map(String::from)
+        .collect::<Vec<_>>();
+        a.extend(extra.iter().map(|e| e.to_string()));
+        a
+    };
+    let refused = args(&["--export-swistrack", s(&xml)]);
+    let e = fails(&refused.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(
+        e.contains("holds one radial term") && e.contains("--force"),
+        "{e}"
+    );
+    assert!(!out.exists() && !xml.exists(), "refused before fitting");
+    let forced = args(&["--export-swistrack", s(&xml), "--force", "--json"]);
+    let summary = ok_json(&forced.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(summary["distortion"], "k1k2");
+    let k2 = summary["parameters"]["kappa2"]["value"].as_f64().unwrap();
+    assert!((k2 - 0.002).abs() < 1e-4, "{k2}");
+    let off = summary["swistrack_approximation_max_m"].as_f64().unwrap();
+    assert!(off > 0.005, "{off}");
+    assert!(summary["warnings"]
+        .to_string()
+        .contains("single-term approximation"));
+    let saved = std::fs::read_to_string(&out).unwrap();
+    assert!(saved.contains("kappa2 = "), "{saved}");
+    let swistrack = std::fs::read_to_string(&xml).unwrap();
+    let approx = calib::tsai::files::from_swistrack_xml(&swistrack, &xml, 1024, 768).unwrap();
+    assert_eq!(approx.params.kappa2, 0.0);
 }

@@ -270,3 +270,45 @@ fn bad_rose_sessions_are_refused_naming_the_file() {
     );
     assert!(!out.exists(), "nothing is written on failure");
 }
+
+#[test]
+fn a_two_term_lens_model_calibrates_the_cameras_without_swistrack_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let rose = tmp.path().join("rose");
+    simulate(&rose, "2");
+    let out = tmp.path().join("out");
+    let summary = ok_json(&[
+        "calib",
+        "rose",
+        "--session",
+        s(&rose.join("rose.toml")),
+        "--out",
+        s(&out),
+        "--truth",
+        s(&rose.join("truth.csv")),
+        "--distortion",
+        "k1k2",
+        "--json",
+    ]);
+    for cam in summary["cameras"].as_array().unwrap() {
+        let name = cam["name"].as_str().unwrap();
+        assert!(
+            cam["against_truth"]["max_world_error_m"].as_f64().unwrap() < 0.03,
+            "{cam}"
+        );
+        assert!(!out.join(format!("{name}.xml")).exists());
+        assert!(
+            cam["warnings"]
+                .to_string()
+                .contains("one radial distortion term"),
+            "{cam}"
+        );
+        let file = CalibrationFile::read(&out.join(format!("{name}.toml"))).unwrap();
+        // The synthetic lenses have one term: the second comes out small.
+        assert!(
+            file.parameters.kappa2.abs() < 5e-4,
+            "{name}: {}",
+            file.parameters.kappa2
+        );
+    }
+}

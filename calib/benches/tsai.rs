@@ -11,6 +11,7 @@ use calib::synthetic::{lab_camera, point_pairs};
 use calib::tsai::fit::problem::{Parameterization, WorldPlaneProblem};
 use calib::tsai::fit::pso::{search, ObjectiveCost};
 use calib::tsai::fit::{fit_tsai, FitOptions, Height, Objective};
+use calib::tsai::TsaiParameters;
 
 fn main() {
     let camera = lab_camera();
@@ -40,7 +41,8 @@ fn main() {
 
     // The peer: the lab's PSO configuration.
     let mut truth = camera.params.to_array();
-    let mut free = [true; 11];
+    let mut free = [true; TsaiParameters::COUNT];
+    free[TsaiParameters::KAPPA2] = false; // Tsai's single radial term
     free[5] = false; // Tz fixed at 1.60 m
     free[10] = false; // sx = 1
     truth[10] = 1.0;

@@ -25,6 +25,7 @@ pub fn lab_camera() -> TsaiCamera {
             cx: 515.0,
             cy: 380.0,
             sx: 1.0,
+            kappa2: 0.0,
         },
     }
 }

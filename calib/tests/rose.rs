@@ -30,6 +30,7 @@ fn camera_over(x: f64, y: f64) -> TsaiCamera {
         cx: 512.0,
         cy: 384.0,
         sx: 1.0,
+        kappa2: 0.0,
     };
     // rx = pi: R = diag(1, -1, -1); T = -R C.
     (params.tx, params.ty, params.tz) = (-x, y, 1.6);

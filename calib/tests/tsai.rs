@@ -5,7 +5,9 @@ use std::path::Path;
 use calib::points::{parse_point_list_xml, parse_points_text, PointPair};
 use calib::synthetic::{lab_camera, point_pairs};
 use calib::tsai::files::{from_swistrack_xml, to_swistrack_xml, CalibrationFile, FORMAT};
-use calib::tsai::fit::{fit_tsai, FitError, FitOptions, Height, Objective};
+use calib::tsai::fit::{
+    fit_tsai, single_term_approximation, Distortion, FitError, FitOptions, Height, Objective,
+};
 use calib::tsai::{TsaiCamera, TsaiParameters};
 
 const MARKER_Z: f64 = 0.1;
@@ -57,6 +59,7 @@ fn looking_straight_down_maps_like_a_pinhole_by_hand() {
         cx: 512.0,
         cy: 384.0,
         sx: 1.0,
+        kappa2: 0.0,
     };
     // Camera at world (2, 1, 1.6); a point 100 px right and 50 px down.
     let (x, y) = camera.image_to_world(612.0, 434.0, 0.0).unwrap();
@@ -112,11 +115,14 @@ fn with_half_a_pixel_of_noise_errors_fall_within_the_reported_sd_about_68_percen
     let (mut inside, mut total) = (0, 0);
     for seed in 0..12 {
         let points = point_pairs(&lab_camera(), 300, MARKER_Z, 0.5, 100 + seed);
-        let mut o = options(Height::Fixed(1.6));
+        let mut o = options(Height::Fixed(lab_camera().params.lens_height()));
         o.folds = 0;
         let fit = fit_tsai(&points, &o).unwrap();
         for (i, name) in TsaiParameters::NAMES.iter().enumerate() {
-            let p = &fit.report.parameters[*name];
+            // kappa2 is not part of the single-term model.
+            let Some(p) = fit.report.parameters.get(*name) else {
+                continue;
+            };
             if p.fixed {
                 continue;
             }
@@ -254,7 +260,7 @@ fn xml_value(xml: &str, tag: &str) -> f64 {
 fn swistrack_export_maps_as_plumelab_at_z_0_and_imports_back() {
     let mut camera = lab_camera();
     camera.params.sx = 1.004; // folded into dx on export
-    let xml = to_swistrack_xml(&camera);
+    let xml = to_swistrack_xml(&camera).unwrap();
     let mut r = [[0.0; 3]; 3];
     for (i, row) in r.iter_mut().enumerate() {
         for (j, v) in row.iter_mut().enumerate() {
@@ -429,4 +435,154 @@ fn a_straight_down_camera_with_a_height_range_fits_without_alarms() {
         let worst = worst_over_image(&fit.camera, &truth, MARKER_Z);
         assert!(worst < 1e-3, "{height}: {worst} m");
     }
+}
+
+/// The lab camera with a second radial term (0.15 of r^4 at the corner,
+/// r^2 = 8.6 mm^2 there).
+fn two_term_camera() -> TsaiCamera {
+    let mut camera = lab_camera();
+    camera.params.kappa2 = 0.002;
+    camera
+}
+
+fn two_term_options() -> FitOptions {
+    let mut o = options(Height::Fixed(lab_camera().params.lens_height()));
+    o.distortion = Distortion::K1k2;
+    o
+}
+
+#[test]
+fn a_two_term_lens_maps_both_ways_to_1e_9_px() {
+    let camera = two_term_camera();
+    let mut worst: f64 = 0.0;
+    for i in 0..=32 {
+        for j in 0..=24 {
+            let (u, v) = (i as f64 * 32.0, j as f64 * 32.0);
+            let (x, y) = camera.image_to_world(u, v, MARKER_Z).unwrap();
+            let (u2, v2) = camera.world_to_image(x, y, MARKER_Z).unwrap();
+            worst = worst.max((u2 - u).hypot(v2 - v));
+        }
+    }
+    assert!(worst < 1e-9, "{worst} px");
+    // By hand at one point: undistorted = distorted (1 + k1 r^2 + k2 r^4).
+    let (xd, yd) = (1.5, -1.0);
+    let r2: f64 = 1.5 * 1.5 + 1.0;
+    let k = 1.0 + 0.03 * r2 + 0.002 * r2 * r2;
+    let (xu, yu) = camera.undistort(xd, yd);
+    assert!((xu - 1.5 * k).abs() < 1e-15 && (yu + k).abs() < 1e-15);
+}
+
+#[test]
+fn a_known_second_radial_term_is_recovered_and_needed() {
+    let truth = two_term_camera();
+    let points = point_pairs(&truth, 2000, MARKER_Z, 0.3, 41);
+    let two = fit_tsai(&points, &two_term_options()).unwrap();
+    let one = fit_tsai(&points, &options(Height::Fixed(truth.params.lens_height()))).unwrap();
+    assert_eq!(two.report.distortion, Distortion::K1k2);
+    assert_eq!(one.report.distortion, Distortion::K1);
+    let k2 = &two.report.parameters["kappa2"];
+    assert!(!k2.fixed && k2.sd > 0.0);
+    assert!(
+        (k2.value - 0.002).abs() < 3.0 * k2.sd.max(2e-5),
+        "kappa2 {} +- {}",
+        k2.value,
+        k2.sd
+    );
+    assert!(!one.report.parameters.contains_key("kappa2"));
+    eprintln!(
+        "kappa2 {} +- {}; max error one term {} m, two {} m; cross-validated rms {:?} vs {:?}",
+        k2.value,
+        k2.sd,
+        one.report.max_world_error_m,
+        two.report.max_world_error_m,
+        one.report.cross_validation_rms_m,
+        two.report.cross_validation_rms_m
+    );
+    // One term cannot describe the lens: its errors are several times larger,
+    // on the fitted points and on held-out ones.
+    let (cv1, cv2) = (
+        one.report.cross_validation_rms_m.unwrap(),
+        two.report.cross_validation_rms_m.unwrap(),
+    );
+    assert!(
+        one.report.max_world_error_m > 3.0 * two.report.max_world_error_m,
+        "{} vs {}",
+        one.report.max_world_error_m,
+        two.report.max_world_error_m
+    );
+    assert!(cv1 > 2.0 * cv2, "cross-validated rms {cv1} vs {cv2}");
+    assert!(worst_over_image(&two.camera, &truth, MARKER_Z) < 0.003);
+    // Both objectives and the outlier rejection work with two terms.
+    let mut o = two_term_options();
+    o.objective = Objective::Max;
+    let max = fit_tsai(&points, &o).unwrap();
+    assert!(max.report.max_world_error_m <= two.report.max_world_error_m * 1.0001);
+    let mut bad = points.clone();
+    bad[17].world.0 += 0.4;
+    let mut o = two_term_options();
+    o.reject_beyond_rms = Some(4.0);
+    let rejected = fit_tsai(&bad, &o).unwrap();
+    assert_eq!(
+        rejected
+            .report
+            .rejected
+            .iter()
+            .map(|r| r.index)
+            .collect::<Vec<_>>(),
+        vec![17]
+    );
+}
+
+#[test]
+fn on_a_single_term_lens_the_second_term_comes_out_near_zero_and_changes_nothing() {
+    let truth = lab_camera();
+    let points = point_pairs(&truth, 2000, MARKER_Z, 0.3, 43);
+    let two = fit_tsai(&points, &two_term_options()).unwrap();
+    let one = fit_tsai(&points, &options(Height::Fixed(truth.params.lens_height()))).unwrap();
+    let k2 = &two.report.parameters["kappa2"];
+    assert!(
+        k2.value.abs() < 3.0 * k2.sd,
+        "kappa2 {} +- {}",
+        k2.value,
+        k2.sd
+    );
+    assert!(worst_over_image(&two.camera, &one.camera, MARKER_Z) < 0.001);
+}
+
+#[test]
+fn swistrack_gets_no_two_term_lens_unless_approximated() {
+    let camera = two_term_camera();
+    let e = to_swistrack_xml(&camera).unwrap_err().to_string();
+    assert!(
+        e.contains("one radial distortion term") && e.contains("--force"),
+        "{e}"
+    );
+    let (k1, worst) = single_term_approximation(&camera, MARKER_Z).unwrap();
+    assert_eq!(k1.params.kappa2, 0.0);
+    assert!(to_swistrack_xml(&k1).is_ok());
+    // The approximation is as far off as one term must be: centimetres at
+    // the border, and exactly what it says.
+    let measured = worst_over_image(&k1, &camera, MARKER_Z);
+    assert!(
+        measured > 0.005 && measured <= worst + 1e-9,
+        "{measured} vs {worst}"
+    );
+    let (_, none) = single_term_approximation(&lab_camera(), MARKER_Z).unwrap();
+    assert!(none < 1e-4, "{none}");
+    // Calibration files carry kappa2 only when it was fitted.
+    let file = |c: &TsaiCamera| {
+        CalibrationFile {
+            format: FORMAT.into(),
+            marker_height_m: MARKER_Z,
+            sensor: c.sensor,
+            parameters: c.params,
+            fit: None,
+        }
+        .to_toml()
+    };
+    assert!(!file(&lab_camera()).contains("kappa2"));
+    let text = file(&camera);
+    assert!(text.contains("kappa2 = 0.002"));
+    let back = CalibrationFile::parse(&text, Path::new("two.toml")).unwrap();
+    assert_eq!(back.camera(), camera);
 }

@@ -12,6 +12,7 @@
 use std::time::Instant;
 
 use calib::rose::{calibrate_cameras, reconstruct, refine_jointly, RoseOptions, RoseSession};
+use calib::tsai::fit::Distortion;
 use sim::{lab_cameras, simulate_rose, write_rose, RosePlan};
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -43,7 +44,7 @@ fn main() {
         let mut rec = reconstruct(&session, &options).expect("reconstruction");
         rec_s.push(t.elapsed().as_secs_f64());
         let t = Instant::now();
-        let mut cals = calibrate_cameras(&session, &rec, 0).expect("fits");
+        let mut cals = calibrate_cameras(&session, &rec, Distortion::K1, 0).expect("fits");
         fits.push(t.elapsed().as_secs_f64());
         let t = Instant::now();
         refine_jointly(&session, &mut rec, &mut cals, &options);

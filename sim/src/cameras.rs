@@ -99,6 +99,7 @@ pub fn lab_cameras() -> Vec<NamedCamera> {
                         cx: 512.0 + du,
                         cy: 384.0 + dv,
                         sx,
+                        kappa2: 0.0,
                     },
                     sensor,
                 ),

@@ -9,7 +9,10 @@ use analysis::stats::Histogram;
 use anyhow::{bail, Context};
 use calib::points::read_points;
 use calib::tsai::files::{to_swistrack_xml, CalibrationFile, FitRecord, FORMAT};
-use calib::tsai::fit::{fit_tsai, FitOptions, Height, Objective, ParameterEstimate};
+use calib::tsai::fit::{
+    fit_tsai, single_term_approximation, Distortion, FitOptions, Height, Objective,
+    ParameterEstimate,
+};
 use calib::tsai::SensorConstants;
 use clap::{Args, Subcommand, ValueEnum};
 use serde::Serialize;
@@ -64,6 +67,25 @@ pub struct SyntheticArgs {
     pub out: PathBuf,
 }
 
+/// The lens model.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum DistortionArg {
+    /// Tsai's single radial term (the thesis's and SwisTrack's model).
+    K1,
+    /// Two radial terms, kappa1 r^2 + kappa2 r^4: for wide-angle lenses that
+    /// one term cannot describe (SwisTrack's XML cannot hold it).
+    K1k2,
+}
+
+impl From<DistortionArg> for Distortion {
+    fn from(d: DistortionArg) -> Self {
+        match d {
+            DistortionArg::K1 => Distortion::K1,
+            DistortionArg::K1k2 => Distortion::K1k2,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum ObjectiveArg {
     /// Root-mean-square world-plane error.
@@ -105,6 +127,9 @@ pub struct TsaiArgs {
     pub marker_height_m: f64,
     #[arg(long, value_enum, default_value_t = ObjectiveArg::Rms)]
     pub objective: ObjectiveArg,
+    /// The lens model: k1 (Tsai's one radial term) or k1k2 (two).
+    #[arg(long, value_enum, default_value_t = DistortionArg::K1)]
+    pub distortion: DistortionArg,
     /// Huber loss with this scale in metres (robust to a few bad points).
     #[arg(long)]
     pub huber_m: Option<f64>,
@@ -122,8 +147,13 @@ pub struct TsaiArgs {
     #[arg(long)]
     pub plot: Option<PathBuf>,
     /// Also write the calibration as SwisTrack XML (CalibrationFileTSAI).
+    /// Refused for a k1k2 fit: SwisTrack holds one radial term.
     #[arg(long)]
     pub export_swistrack: Option<PathBuf>,
+    /// With --export-swistrack of a k1k2 fit: write the best single-term
+    /// approximation instead, and say how far it maps from the fit.
+    #[arg(long, requires = "export_swistrack")]
+    pub force: bool,
     /// The calibration file to write (TOML).
     #[arg(long)]
     pub out: PathBuf,
@@ -164,6 +194,10 @@ struct TsaiSummary {
     parameters: BTreeMap<String, ParameterEstimate>,
     rejected: Vec<calib::tsai::fit::RejectedPoint>,
     warnings: Vec<String>,
+    /// The lens model fitted.
+    distortion: Distortion,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    swistrack_approximation_max_m: Option<f64>,
     out: PathBuf,
     files: Vec<PathBuf>,
 }
@@ -247,6 +281,10 @@ fn tsai(args: TsaiArgs, out: &Output) -> anyhow::Result<ExitCode> {
         ObjectiveArg::Rms => Objective::Rms,
         ObjectiveArg::Max => Objective::Max,
     };
+    options.distortion = args.distortion.into();
+    if options.distortion == Distortion::K1k2 && args.export_swistrack.is_some() && !args.force {
+        bail!("--export-swistrack with --distortion k1k2: SwisTrack's calibration XML holds one radial term; add --force to write the best single-term approximation (and how far it is from the fit)");
+    }
     options.huber_m = args.huber_m;
     options.reject_beyond_rms = args.reject_outliers;
     options.seed = args.seed;
@@ -273,9 +311,31 @@ fn tsai(args: TsaiArgs, out: &Output) -> anyhow::Result<ExitCode> {
     };
     file.write(&args.out)?;
     let mut files = vec![args.out.clone()];
+    let mut warnings = r.warnings.clone();
+    let mut swistrack_approximation_max_m = None;
     if let Some(xml) = &args.export_swistrack {
-        std::fs::write(xml, to_swistrack_xml(&fit.camera))
-            .with_context(|| format!("cannot write {}", xml.display()))?;
+        let text = match to_swistrack_xml(&fit.camera) {
+            Ok(text) => text,
+            Err(e) if !args.force => {
+                bail!(
+                    "{}: not written (the calibration is in {}): {e}",
+                    xml.display(),
+                    args.out.display()
+                )
+            }
+            Err(_) => {
+                let (k1, worst) = single_term_approximation(&fit.camera, args.marker_height_m)
+                    .context("cannot approximate the two-term lens by one term")?;
+                warnings.push(format!(
+                    "{}: SwisTrack's single-term approximation of the two-term fit, up to {:.1} mm off it over the image",
+                    xml.display(),
+                    worst * 1e3
+                ));
+                swistrack_approximation_max_m = Some(worst);
+                to_swistrack_xml(&k1).expect("a single-term camera")
+            }
+        };
+        std::fs::write(xml, text).with_context(|| format!("cannot write {}", xml.display()))?;
         files.push(xml.clone());
     }
     if let Some(dir) = &args.plot {
@@ -293,7 +353,9 @@ fn tsai(args: TsaiArgs, out: &Output) -> anyhow::Result<ExitCode> {
         seconds: r.seconds,
         parameters: r.parameters.clone(),
         rejected: r.rejected.clone(),
-        warnings: r.warnings.clone(),
+        warnings,
+        distortion: r.distortion,
+        swistrack_approximation_max_m,
         out: args.out.clone(),
         files,
     };

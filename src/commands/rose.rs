@@ -52,6 +52,10 @@ pub struct RoseArgs {
     /// (for comparison: wheel mismatch then bends every circle).
     #[arg(long)]
     pub rigid: bool,
+    /// The cameras' lens model: k1 (Tsai's one radial term, what SwisTrack
+    /// reads) or k1k2 (two terms; then no SwisTrack XML is written).
+    #[arg(long, value_enum, default_value_t = super::calib::DistortionArg::K1)]
+    pub distortion: super::calib::DistortionArg,
     /// Seed of the cameras' particle swarms and cross-validation folds.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -111,7 +115,7 @@ pub fn run(args: RoseArgs, out: &Output) -> anyhow::Result<ExitCode> {
     let mut rec = reconstruct(&session, &options)
         .with_context(|| format!("{}: cannot reconstruct", args.session.display()))?;
     bar.set_message(format!("fitting {} cameras", session.cameras.len()));
-    let mut calibrations = calibrate_cameras(&session, &rec, args.seed)?;
+    let mut calibrations = calibrate_cameras(&session, &rec, args.distortion.into(), args.seed)?;
     let joint = if args.joint {
         bar.set_message("refining cameras and circles jointly");
         Some(refine_jointly(
@@ -136,8 +140,10 @@ pub fn run(args: RoseArgs, out: &Output) -> anyhow::Result<ExitCode> {
     };
     let mut cameras = Vec::new();
     for (cal, against_truth) in calibrations.iter().zip(against) {
-        let files = write_camera(&args.out, cal, marker, args.seed)?;
+        let (files, skipped) = write_camera(&args.out, cal, marker, args.seed)?;
         let r = &cal.fit.report;
+        let mut warnings = r.warnings.clone();
+        warnings.extend(skipped);
         cameras.push(CameraSummary {
             name: cal.name.clone(),
             points: cal.points.len(),
@@ -146,7 +152,7 @@ pub fn run(args: RoseArgs, out: &Output) -> anyhow::Result<ExitCode> {
             rms_reprojection_px: r.rms_reprojection_px,
             cross_validation_rms_m: r.cross_validation_rms_m,
             against_truth,
-            warnings: r.warnings.clone(),
+            warnings,
             files,
         });
     }
@@ -238,13 +244,14 @@ fn print_summary(s: &RoseSummary, dir: &Path) {
     println!("-> {}", dir.display());
 }
 
-/// CAMERA.points, CAMERA.toml and CAMERA.xml.
+/// CAMERA.points, CAMERA.toml and CAMERA.xml (not for a two-term lens:
+/// then why, as the second value).
 fn write_camera(
     dir: &Path,
     cal: &CameraCalibration,
     marker_height_m: f64,
     seed: u64,
-) -> anyhow::Result<Vec<PathBuf>> {
+) -> anyhow::Result<(Vec<PathBuf>, Option<String>)> {
     let points = dir.join(format!("{}.points", cal.name));
     let mut text = String::from(
         "# rose-pattern reconstruction (plumelab calib rose)\nx_image y_image x_world y_world\n",
@@ -276,9 +283,17 @@ fn write_camera(
     }
     .write(&toml)?;
     let xml = dir.join(format!("{}.xml", cal.name));
-    std::fs::write(&xml, to_swistrack_xml(&cal.fit.camera))
-        .with_context(|| format!("cannot write {}", xml.display()))?;
-    Ok(vec![points, toml, xml])
+    match to_swistrack_xml(&cal.fit.camera) {
+        Ok(text) => {
+            std::fs::write(&xml, text)
+                .with_context(|| format!("cannot write {}", xml.display()))?;
+            Ok((vec![points, toml, xml], None))
+        }
+        Err(e) => Ok((
+            vec![points, toml],
+            Some(format!("{} not written: {e}", xml.display())),
+        )),
+    }
 }
 
 fn write_reconstruction(dir: &Path, rec: &Reconstruction) -> anyhow::Result<PathBuf> {

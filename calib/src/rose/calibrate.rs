@@ -4,7 +4,7 @@ use super::error::RoseError;
 use super::files::RoseSession;
 use super::reconstruct::Reconstruction;
 use crate::points::PointPair;
-use crate::tsai::fit::{fit_tsai, FitOptions, Height, TsaiFit};
+use crate::tsai::fit::{fit_tsai, Distortion, FitOptions, Height, TsaiFit};
 use crate::tsai::SensorConstants;
 
 /// One camera calibrated from the pattern.
@@ -19,7 +19,12 @@ pub struct CameraCalibration {
 }
 
 /// The fit options of camera `index` of the session, from its manifest entry.
-pub fn camera_fit_options(session: &RoseSession, index: usize, seed: u64) -> FitOptions {
+pub fn camera_fit_options(
+    session: &RoseSession,
+    index: usize,
+    distortion: Distortion,
+    seed: u64,
+) -> FitOptions {
     let cam = &session.cameras[index].camera;
     let mut options = FitOptions::new(SensorConstants::square(
         cam.pixel_size_mm,
@@ -33,6 +38,7 @@ pub fn camera_fit_options(session: &RoseSession, index: usize, seed: u64) -> Fit
         (None, Some([lo, hi])) => Height::Range(lo, hi),
         (None, None) => Height::Unknown,
     };
+    options.distortion = distortion;
     options.seed = seed;
     options
 }
@@ -42,6 +48,7 @@ pub fn camera_fit_options(session: &RoseSession, index: usize, seed: u64) -> Fit
 pub fn calibrate_cameras(
     session: &RoseSession,
     reconstruction: &Reconstruction,
+    distortion: Distortion,
     seed: u64,
 ) -> Result<Vec<CameraCalibration>, RoseError> {
     let results: Vec<Result<CameraCalibration, RoseError>> = std::thread::scope(|scope| {
@@ -50,7 +57,7 @@ pub fn calibrate_cameras(
                 scope.spawn(move || {
                     let name = session.cameras[i].camera.name.clone();
                     let points = reconstruction.point_pairs(i);
-                    let options = camera_fit_options(session, i, seed);
+                    let options = camera_fit_options(session, i, distortion, seed);
                     let fit = fit_tsai(&points, &options).map_err(|source| RoseError::Fit {
                         camera: name.clone(),
                         source,

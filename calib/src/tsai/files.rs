@@ -111,12 +111,25 @@ impl CalibrationFile {
     }
 }
 
+/// A calibration SwisTrack's XML cannot hold.
+#[derive(Debug, thiserror::Error)]
+#[error("SwisTrack's calibration XML holds one radial distortion term; this calibration has two (kappa2 = {kappa2:e} 1/mm^4): export its best single-term approximation instead (`calib tsai --export-swistrack FILE --force`)")]
+pub struct SwistrackExportError {
+    /// The second radial term that cannot be written.
+    pub kappa2: f64,
+}
+
 /// SwisTrack's calibration XML for `camera`. SwisTrack's formula has no
 /// Ncx/Nfx and (in its MATLAB reference) no sx, so the effective pixel
 /// spacing dx Ncx / (Nfx sx) is written as dx and sx as 1: both readings
-/// then map exactly as plumelab does at z = 0.
-pub fn to_swistrack_xml(camera: &TsaiCamera) -> String {
+/// then map exactly as plumelab does at z = 0. A two-term lens
+/// (`kappa2 != 0`) is refused: SwisTrack would map it wrongly without a
+/// word (`fit::single_term_approximation` gives the closest it can hold).
+pub fn to_swistrack_xml(camera: &TsaiCamera) -> Result<String, SwistrackExportError> {
     let p = &camera.params;
+    if p.kappa2 != 0.0 {
+        return Err(SwistrackExportError { kappa2: p.kappa2 });
+    }
     let r = p.rotation();
     let mut out = String::from("<?xml version=\"1.0\"?>\n<calibration>\n\t<parameters>\n\t\t<R>\n");
     for i in 0..3 {
@@ -144,7 +157,7 @@ pub fn to_swistrack_xml(camera: &TsaiCamera) -> String {
         out += &format!("\t\t<{tag}>\n\t\t\t<value>{v:e}</value>\n\t\t</{tag}>\n");
     }
     out += "\t</parameters>\n</calibration>\n";
-    out
+    Ok(out)
 }
 
 /// Reads SwisTrack's calibration XML. The image size is not in the file.
@@ -216,6 +229,7 @@ pub fn from_swistrack_xml(
         cx: child(c, "Cx", "C")?,
         cy: child(c, "Cy", "C")?,
         sx: scalar("sx")?,
+        kappa2: 0.0,
     };
     let back = params.rotation();
     let worst = (back - r).abs().max();

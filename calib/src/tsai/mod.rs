@@ -11,15 +11,17 @@
 //!   A camera looking straight down has rx = pi (its z axis points at the
 //!   floor) and tz = its height above the floor.
 //! - Sensor plane in millimetres: undistorted Xu = f xc / zc, Yu = f yc / zc,
-//!   f in mm. Radial distortion: Xu = Xd (1 + kappa1 r^2), r^2 = Xd^2 + Yd^2
-//!   (mm^2, kappa1 in 1/mm^2; kappa1 > 0 is barrel distortion).
+//!   f in mm. Radial distortion: Xu = Xd (1 + kappa1 r^2 + kappa2 r^4),
+//!   r^2 = Xd^2 + Yd^2 (mm^2, kappa1 in 1/mm^2, kappa2 in 1/mm^4; kappa1 > 0
+//!   is barrel distortion). kappa2 = 0 is Tsai's (and SwisTrack's) model.
 //! - Image in pixels, u to the right, v down (rows):
 //!   Xd = dx' (u - cx) / sx, Yd = dy (cy - v), with dx' = dx Ncx / Nfx.
 //!   The v axis is flipped as in SwisTrack (so an exported calibration maps
 //!   exactly as SwisTrack's CalibrationFileTSAI component reads it).
 //!
 //! Distorted to undistorted is closed form; undistorted to distorted needs
-//! the root of kappa1 r^3 + r - ru = 0, found by Newton's method to 1e-9 px.
+//! the root of r (1 + kappa1 r^2 + kappa2 r^4) - ru = 0, found by Newton's
+//! method to 1e-9 px.
 
 pub mod files;
 pub mod fit;
@@ -63,7 +65,7 @@ impl SensorConstants {
     }
 }
 
-/// The 11 fitted parameters.
+/// The fitted parameters: Tsai's 11, and a second radial term.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TsaiParameters {
@@ -82,14 +84,27 @@ pub struct TsaiParameters {
     pub cy: f64,
     /// Horizontal scale factor (uncertainty of dx).
     pub sx: f64,
+    /// Second radial distortion term, 1/mm^4 (0: Tsai's single-term model,
+    /// and then not written to calibration files).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub kappa2: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 impl TsaiParameters {
-    pub const NAMES: [&'static str; 11] = [
-        "rx", "ry", "rz", "tx", "ty", "tz", "f", "kappa1", "cx", "cy", "sx",
+    /// How many there are.
+    pub const COUNT: usize = 12;
+    /// Their names, in array order.
+    pub const NAMES: [&'static str; Self::COUNT] = [
+        "rx", "ry", "rz", "tx", "ty", "tz", "f", "kappa1", "cx", "cy", "sx", "kappa2",
     ];
+    /// Index of kappa2 in the array.
+    pub const KAPPA2: usize = 11;
 
-    pub fn to_array(&self) -> [f64; 11] {
+    pub fn to_array(&self) -> [f64; Self::COUNT] {
         [
             self.rx,
             self.ry,
@@ -102,6 +117,7 @@ impl TsaiParameters {
             self.cx,
             self.cy,
             self.sx,
+            self.kappa2,
         ]
     }
 
@@ -118,6 +134,7 @@ impl TsaiParameters {
             cx: p[8],
             cy: p[9],
             sx: p[10],
+            kappa2: p[11],
         }
     }
 
@@ -195,31 +212,35 @@ impl TsaiCamera {
 
     /// Undistorts sensor coordinates (closed form).
     pub fn undistort(&self, xd: f64, yd: f64) -> (f64, f64) {
-        let k = 1.0 + self.params.kappa1 * (xd * xd + yd * yd);
+        let r2 = xd * xd + yd * yd;
+        let k = 1.0 + r2 * (self.params.kappa1 + self.params.kappa2 * r2);
         (xd * k, yd * k)
     }
 
-    /// Distorts sensor coordinates: solves kappa1 rd^3 + rd = ru for rd by
-    /// Newton's method from rd = ru. `None` where no distorted point maps
-    /// there (strong barrel distortion folds the outer image).
+    /// Distorts sensor coordinates: solves
+    /// rd (1 + kappa1 rd^2 + kappa2 rd^4) = ru for rd by Newton's method
+    /// from rd = ru. `None` where no distorted point maps there (strong
+    /// barrel distortion folds the outer image).
     pub fn distort(&self, xu: f64, yu: f64) -> Option<(f64, f64)> {
         let ru = xu.hypot(yu);
-        let k = self.params.kappa1;
-        if ru == 0.0 || k == 0.0 {
+        let (k1, k2) = (self.params.kappa1, self.params.kappa2);
+        if ru == 0.0 || (k1 == 0.0 && k2 == 0.0) {
             return Some((xu, yu));
         }
+        // d ru / d rd: the map only inverts where it is increasing.
+        let slope = |rd: f64| 1.0 + rd * rd * (3.0 * k1 + 5.0 * k2 * rd * rd);
         let mut rd = ru;
         for _ in 0..100 {
-            let g = k * rd * rd * rd + rd - ru;
-            let dg = 3.0 * k * rd * rd + 1.0;
+            let r2 = rd * rd;
+            let g = rd * (1.0 + r2 * (k1 + k2 * r2)) - ru;
+            let dg = slope(rd);
             if dg <= 0.0 {
                 return None;
             }
             let step = g / dg;
             rd -= step;
             if step.abs() < DISTORTION_TOLERANCE_MM {
-                // The map rd -> ru only inverts where it is increasing.
-                if rd < 0.0 || 3.0 * k * rd * rd + 1.0 <= 0.0 {
+                if rd < 0.0 || slope(rd) <= 0.0 {
                     return None;
                 }
                 let s = rd / ru;

@@ -76,6 +76,7 @@ pub fn initial_parameters(
         cx: sensor.width_px as f64 / 2.0,
         cy: sensor.height_px as f64 / 2.0,
         sx: 1.0,
+        kappa2: 0.0,
     };
     let camera = TsaiCamera { sensor, params };
     let world: Vec<(f64, f64)> = points.iter().map(|p| p.world).collect();

@@ -36,6 +36,16 @@ pub enum Objective {
     Max,
 }
 
+/// The lens distortion model to fit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Distortion {
+    /// Tsai's single radial term (kappa1), as SwisTrack reads it.
+    K1,
+    /// Two radial terms: undistorted = distorted (1 + kappa1 r^2 + kappa2 r^4).
+    K1k2,
+}
+
 /// The camera's mounting height above the floor.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Height {
@@ -56,6 +66,8 @@ pub struct FitOptions {
     /// Focal length from the lens's datasheet; the search stays within 20 % of it.
     pub focal_mm: Option<f64>,
     pub objective: Objective,
+    /// The lens model (default: Tsai's single radial term).
+    pub distortion: Distortion,
     /// Huber loss with this scale (metres) instead of squares.
     pub huber_m: Option<f64>,
     /// Reject points whose error exceeds this many RMS errors (repeatedly).
@@ -75,6 +87,7 @@ impl FitOptions {
             height: Height::Unknown,
             focal_mm: None,
             objective: Objective::Rms,
+            distortion: Distortion::K1,
             huber_m: None,
             reject_beyond_rms: None,
             seed: 0,
@@ -125,6 +138,8 @@ pub struct FitReport {
     pub points: usize,
     pub points_used: usize,
     pub objective: Objective,
+    /// The lens model fitted.
+    pub distortion: Distortion,
     pub mean_world_error_m: f64,
     pub rms_world_error_m: f64,
     pub max_world_error_m: f64,
@@ -268,7 +283,8 @@ fn fit_centred(points: &[PointPair], options: &FitOptions) -> Result<TsaiFit, Fi
             return Err(FitError::Option(format!("focal length {f} mm")));
         }
     }
-    let mut free = [true; 11];
+    let mut free = [true; TsaiParameters::COUNT];
+    free[TsaiParameters::KAPPA2] = options.distortion == Distortion::K1k2;
     let mut warnings = Vec::new();
     let hint_height = match options.height {
         Height::Fixed(h) => {
@@ -441,6 +457,9 @@ fn fit_centred(points: &[PointPair], options: &FitOptions) -> Result<TsaiFit, Fi
     let full = parameterization.full(&best);
     let free_idx = parameterization.free_indices();
     for (i, name) in TsaiParameters::NAMES.iter().enumerate() {
+        if i == TsaiParameters::KAPPA2 && options.distortion == Distortion::K1 {
+            continue; // not part of the single-term model
+        }
         let sd = free_idx
             .iter()
             .position(|&j| j == i)
@@ -484,6 +503,7 @@ fn fit_centred(points: &[PointPair], options: &FitOptions) -> Result<TsaiFit, Fi
         points: points.len(),
         points_used: subset.len(),
         objective: options.objective,
+        distortion: options.distortion,
         mean_world_error_m: errors.iter().sum::<f64>() / n,
         rms_world_error_m: rms,
         max_world_error_m: errors.iter().cloned().fold(0.0, f64::max),
@@ -497,6 +517,50 @@ fn fit_centred(points: &[PointPair], options: &FitOptions) -> Result<TsaiFit, Fi
         seconds: started.elapsed().as_secs_f64(),
     };
     Ok(TsaiFit { camera, report })
+}
+
+/// The closest single-term (Tsai, SwisTrack) camera to `camera` on the
+/// plane z = `plane_z_m`: fitted to a 48 x 36 grid of its image mapped
+/// through it, lens height and focal length kept. Returns it with the
+/// largest world distance between the two mappings over a finer grid,
+/// metres: what a SwisTrack export of a two-term calibration costs.
+pub fn single_term_approximation(
+    camera: &TsaiCamera,
+    plane_z_m: f64,
+) -> Result<(TsaiCamera, f64), FitError> {
+    let (w, h) = (
+        camera.sensor.width_px as f64,
+        camera.sensor.height_px as f64,
+    );
+    let grid = |nu: usize, nv: usize| -> Vec<(f64, f64)> {
+        (0..=nu)
+            .flat_map(|i| {
+                (0..=nv).map(move |j| (w * i as f64 / nu as f64, h * j as f64 / nv as f64))
+            })
+            .collect()
+    };
+    let points: Vec<PointPair> = grid(48, 36)
+        .into_iter()
+        .filter_map(|image| {
+            let world = camera.image_to_world(image.0, image.1, plane_z_m)?;
+            Some(PointPair { image, world })
+        })
+        .collect();
+    let mut options = FitOptions::new(camera.sensor);
+    options.plane_z_m = plane_z_m;
+    options.height = Height::Fixed(camera.params.lens_height());
+    options.focal_mm = Some(camera.params.f);
+    options.folds = 0;
+    let fit = fit_tsai(&points, &options)?;
+    let worst = grid(96, 72)
+        .into_iter()
+        .filter_map(|(u, v)| {
+            let a = camera.image_to_world(u, v, plane_z_m)?;
+            let b = fit.camera.image_to_world(u, v, plane_z_m)?;
+            Some((a.0 - b.0).hypot(a.1 - b.1))
+        })
+        .fold(0.0, f64::max);
+    Ok((fit.camera, worst))
 }
 
 /// A stated height bound that costs less RMS world error than this (and
@@ -523,7 +587,7 @@ fn bounds(
         Height::Range(lo, hi) => (lo, hi),
         _ => (0.5 * tz, 1.5 * tz),
     };
-    let all: [(f64, f64); 11] = [
+    let all: [(f64, f64); TsaiParameters::COUNT] = [
         (start.rx - 0.15, start.rx + 0.15),
         (start.ry - 0.15, start.ry + 0.15),
         (start.rz - 0.15, start.rz + 0.15),
@@ -542,6 +606,8 @@ fn bounds(
             start.cy + 0.1 * s.height_px as f64,
         ),
         (0.97, 1.03),
+        // The r^4 term alone within +-0.3 at the corner.
+        (-0.3 / (r2 * r2), 0.3 / (r2 * r2)),
     ];
     let idx = parameterization.free_indices();
     (

@@ -7,8 +7,8 @@ use crate::tsai::{SensorConstants, TsaiCamera, TsaiParameters};
 /// Which of the 11 parameters are free, and the values of the fixed ones.
 #[derive(Debug, Clone)]
 pub struct Parameterization {
-    pub base: [f64; 11],
-    pub free: [bool; 11],
+    pub base: [f64; TsaiParameters::COUNT],
+    pub free: [bool; TsaiParameters::COUNT],
     /// A stated lens height (metres above the floor): Tz (not free) then
     /// follows the other parameters so that the lens stays at it.
     pub lens_height: Option<f64>,
@@ -16,10 +16,12 @@ pub struct Parameterization {
 
 impl Parameterization {
     pub fn free_indices(&self) -> Vec<usize> {
-        (0..11).filter(|&i| self.free[i]).collect()
+        (0..TsaiParameters::COUNT)
+            .filter(|&i| self.free[i])
+            .collect()
     }
 
-    pub fn full(&self, free_values: &[f64]) -> [f64; 11] {
+    pub fn full(&self, free_values: &[f64]) -> [f64; TsaiParameters::COUNT] {
         let mut p = self.base;
         for (v, i) in free_values.iter().zip(self.free_indices()) {
             p[i] = *v;
@@ -30,7 +32,7 @@ impl Parameterization {
         p
     }
 
-    pub fn free_values(&self, full: &[f64; 11]) -> Vec<f64> {
+    pub fn free_values(&self, full: &[f64; TsaiParameters::COUNT]) -> Vec<f64> {
         self.free_indices().iter().map(|&i| full[i]).collect()
     }
 }
@@ -101,7 +103,8 @@ impl WorldPlaneProblem<'_> {
             6 => 1.0,       // mm
             7 => 0.01,      // 1/mm^2
             8 | 9 => 100.0, // pixels
-            _ => 1.0,       // sx
+            10 => 1.0,      // sx
+            _ => 1e-3,      // kappa2, 1/mm^4
         }
     }
 
