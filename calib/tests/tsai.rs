@@ -586,3 +586,94 @@ fn swistrack_gets_no_two_term_lens_unless_approximated() {
     let back = CalibrationFile::parse(&text, Path::new("two.toml")).unwrap();
     assert_eq!(back.camera(), camera);
 }
+
+/// The largest world error of `params` over `points`, computed directly.
+fn max_error_of(params: &TsaiParameters, points: &[PointPair]) -> f64 {
+    let camera = TsaiCamera {
+        sensor: lab_camera().sensor,
+        params: *params,
+    };
+    points
+        .iter()
+        .map(
+            |p| match camera.image_to_world(p.image.0, p.image.1, MARKER_Z) {
+                Some((x, y)) => (x - p.world.0).hypot(y - p.world.1),
+                None => f64::INFINITY,
+            },
+        )
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn the_max_objective_reaches_the_minimax_of_a_long_random_search() {
+    use rand::{RngExt, SeedableRng};
+    // Points with five at the image border off by 2-4 cm (a badly
+    // reconstructed corner): there least squares and minimax differ by
+    // centimetres. (A Nelder-Mead polish from least squares, the earlier
+    // method, stopped at 33.9 mm here; the random search reaches 29.7 mm.)
+    let truth = lab_camera();
+    let (n, k) = (2000, 5);
+    let mut points = point_pairs(&truth, n, MARKER_Z, 0.5, 51);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(52);
+    let mut shifted = 0;
+    for p in points.iter_mut() {
+        let (du, dv) = (p.image.0 - 512.0, p.image.1 - 384.0);
+        if du.hypot(dv) > 560.0 && shifted < k {
+            let a = rng.random::<f64>() * std::f64::consts::TAU;
+            let d = 0.02 + 0.02 * rng.random::<f64>();
+            p.world = (p.world.0 + d * a.cos(), p.world.1 + d * a.sin());
+            shifted += 1;
+        }
+    }
+    assert_eq!(shifted, k);
+    let height = Height::Fixed(truth.params.lens_height());
+    let rms = fit_tsai(&points, &options(height)).unwrap();
+    let mut o = options(height);
+    o.objective = Objective::Max;
+    let max = fit_tsai(&points, &o).unwrap();
+    let ls_max = max_error_of(&rms.camera.params, &points);
+    let minimax = max_error_of(&max.camera.params, &points);
+    assert!((minimax - max.report.max_world_error_m).abs() < 1e-9);
+    // A long seeded random search ((1+1) evolution strategy with a
+    // shrinking step) from the least-squares optimum, on the maximum alone.
+    let free: Vec<usize> = (0..11).filter(|&i| i != 5).collect();
+    let scale = [
+        1e-3, 1e-3, 1e-3, 2e-3, 2e-3, 0.0, 2e-3, 2e-4, 1.0, 1.0, 1e-4,
+    ];
+    let mut best = rms.camera.params;
+    let mut best_max = ls_max;
+    let mut step = 1.0;
+    let normal = rand_distr::StandardNormal;
+    for k in 0..30_000 {
+        let mut p = best.to_array();
+        for &i in &free {
+            let z: f64 = rand_distr::Distribution::sample(&normal, &mut rng);
+            p[i] += step * scale[i] * z;
+        }
+        let mut candidate = TsaiParameters::from_array(&p);
+        candidate.tz = candidate.tz_for_lens_height(truth.params.lens_height());
+        let m = max_error_of(&candidate, &points);
+        if m < best_max {
+            best_max = m;
+            best = candidate;
+            step *= 1.5;
+        } else {
+            step *= 0.995f64.max(if k % 1000 == 999 { 0.5 } else { 0.995 });
+        }
+        step = step.clamp(1e-4, 4.0);
+    }
+    eprintln!(
+        "maximum world error: least squares {:.2} mm, max objective {:.2} mm, random search {:.2} mm",
+        ls_max * 1e3,
+        minimax * 1e3,
+        best_max * 1e3
+    );
+    assert!(
+        ls_max - minimax > 0.005,
+        "least squares {ls_max}, minimax {minimax}"
+    );
+    assert!(
+        minimax <= best_max + 2e-4,
+        "minimax {minimax}, random search {best_max}"
+    );
+}

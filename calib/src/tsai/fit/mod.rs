@@ -3,12 +3,14 @@
 //! The problem ([`problem`]) is separate from the solvers: an initial
 //! estimate from a plane homography ([`init`]), a seeded particle swarm
 //! within the stated bounds ([`pso`]), and Levenberg-Marquardt on the
-//! world-plane residuals ([`lm`]); for the maximum-error objective a
-//! Nelder-Mead polish follows. Same points, options and seed give the same
-//! parameters to the last bit.
+//! world-plane residuals ([`lm`]); for the maximum-error objective the
+//! minimax refinement follows ([`minimax`]: L_p continuation, Lawson's
+//! algorithm, a Nelder-Mead polish). Same points, options and seed give
+//! the same parameters to the last bit.
 
 pub mod init;
 pub mod lm;
+pub mod minimax;
 pub mod problem;
 pub mod pso;
 
@@ -617,7 +619,7 @@ fn bounds(
 }
 
 /// Least squares (optionally Huber by reweighting), then for the maximum
-/// objective a Nelder-Mead polish of the maximum error.
+/// objective the minimax refinement ([`minimax`]).
 fn local_refinement(problem: &WorldPlaneProblem, start: &[f64], options: &FitOptions) -> Vec<f64> {
     let mut x = lm::refine(problem, start);
     if let Some(delta) = options.huber_m {
@@ -635,40 +637,9 @@ fn local_refinement(problem: &WorldPlaneProblem, start: &[f64], options: &FitOpt
         }
     }
     if options.objective == Objective::Max {
-        x = polish_max(problem, &x);
+        x = minimax::minimise_max_error(problem, &x);
     }
     x
-}
-
-fn polish_max(problem: &WorldPlaneProblem, start: &[f64]) -> Vec<f64> {
-    use argmin::core::{Executor, State};
-    use argmin::solver::neldermead::NelderMead;
-    let idx = problem.parameterization.free_indices();
-    let mut simplex = vec![start.to_vec()];
-    for (c, &i) in idx.iter().enumerate() {
-        let mut v = start.to_vec();
-        v[c] += 1e-3 * WorldPlaneProblem::scale(i).max(start[c].abs());
-        simplex.push(v);
-    }
-    let cost = ObjectiveCost {
-        problem,
-        objective: Objective::Max,
-    };
-    let before = cost.value(start);
-    let Ok(solver) = NelderMead::new(simplex).with_sd_tolerance(1e-12) else {
-        return start.to_vec();
-    };
-    match Executor::new(cost, solver)
-        .configure(|s| s.max_iters(3000))
-        .run()
-    {
-        Ok(r) if r.state().get_best_cost() < before => r
-            .state()
-            .get_best_param()
-            .cloned()
-            .unwrap_or_else(|| start.to_vec()),
-        _ => start.to_vec(),
-    }
 }
 
 /// sd_j = sqrt(s^2 (J^T J)^-1_jj), s^2 = RSS / (2N - p).
