@@ -30,8 +30,8 @@ use std::path::Path;
 
 use serde::Serialize;
 
-pub use metrics::{MetricOptions, RunMetrics, Smoothing};
-pub use summary::{Comparison, ConfigurationSummary, IntervalMethods, SummaryOptions};
+pub use metrics::{MetricOptions, RunMetrics, Smoothing, UpwindDistance};
+pub use summary::{Comparison, ConfigurationSummary, IntervalMethods, SummaryOptions, Unavailable};
 
 #[derive(Debug, thiserror::Error)]
 pub enum AnalysisError {
@@ -65,6 +65,8 @@ pub struct AnalysisOptions {
 pub struct Analysis {
     pub runs: usize,
     pub smoothing: String,
+    /// How d_u is measured, in words.
+    pub upwind_distance: String,
     pub level: f64,
     pub configurations: Vec<ConfigurationSummary>,
     pub comparisons: Vec<Comparison>,
@@ -106,6 +108,7 @@ pub fn analyze(dataset: &Path, options: &AnalysisOptions) -> Result<Analysis, An
     Ok(Analysis {
         runs: input.runs.len(),
         smoothing: options.metrics.smoothing.describe(),
+        upwind_distance: options.metrics.upwind_distance.describe(),
         level: options.summary.level,
         configurations,
         comparisons,

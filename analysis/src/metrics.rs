@@ -32,9 +32,37 @@ impl Smoothing {
     }
 }
 
+/// Where the upwind distance d_u is measured to.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub enum UpwindDistance {
+    /// To the source's centre, as the thesis defines it:
+    /// d_u = |start - source| - |end - source|, the second term 0 for a
+    /// success. A success ends at the target's edge, so a straight run has
+    /// d_o slightly below 1.
+    ToSource,
+    /// To the edge of the target area as a robot body meets it: both
+    /// distances less the source radius plus the robot's radius (a term
+    /// that ends inside counts as 0), so a straight run has d_o = 1.
+    ToTargetEdge {
+        /// The robot body's radius, metres.
+        robot_radius_m: f64,
+    },
+}
+
+impl UpwindDistance {
+    pub fn describe(&self) -> String {
+        match self {
+            UpwindDistance::ToSource => "d_u = |start - source centre| - |end - source centre|, the second term 0 for a successful run (the thesis's definition; a straight success stops at the target's edge, so its d_o is a little below 1)".into(),
+            UpwindDistance::ToTargetEdge { robot_radius_m } => format!("d_u measured to the target's edge: |start - source centre| - (source radius + {robot_radius_m} m robot radius), less the same for the end (0 for a successful run), so a straight run has d_o = 1"),
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy)]
 pub struct MetricOptions {
     pub smoothing: Smoothing,
+    /// Where d_u is measured to.
+    pub upwind_distance: UpwindDistance,
     /// Odor baseline: mean of the first this many seconds of a run.
     pub baseline_s: f64,
     /// In plume: above baseline + delta, unless the run states a `threshold`.
@@ -45,6 +73,7 @@ impl Default for MetricOptions {
     fn default() -> Self {
         MetricOptions {
             smoothing: Smoothing::None,
+            upwind_distance: UpwindDistance::ToSource,
             baseline_s: 3.0,
             plume_delta: 100.0,
         }
@@ -228,8 +257,16 @@ fn run_metrics(
     }
     let (first, last) = (path.first.expect("samples"), path.last.expect("samples"));
     let start_distance = dist(first);
-    let end_distance = if success { 0.0 } else { dist(last) };
-    let upwind = start_distance - end_distance;
+    let reach = match options.upwind_distance {
+        UpwindDistance::ToSource => 0.0,
+        UpwindDistance::ToTargetEdge { robot_radius_m } => sr + robot_radius_m,
+    };
+    let end_distance = if success {
+        0.0
+    } else {
+        (dist(last) - reach).max(0.0)
+    };
+    let upwind = (start_distance - reach) - end_distance;
     m.travelled_distance_m = Some(path.length);
     m.upwind_distance_m = Some(upwind);
     let time = if success {

@@ -61,17 +61,27 @@ pub fn write_report(analysis: &Analysis, out: &Path) -> Result<Vec<PathBuf>, Ana
     write(&path, &runs)?;
     files.push(path);
 
-    let mut table = String::from("configuration,runs,successes,success_rate,success_wilson_lower,success_wilson_upper,success_cp_lower,success_cp_upper,distance_overhead_n,distance_overhead_mean,distance_overhead_sd,ci_method,ci_lower,ci_upper,travelled_distance_mean_m,time_to_target_mean_s,ratio_in_plume_mean,upwind_speed_mean_m_s,mean_speed_m_s\n");
+    let mut table = String::from("configuration,runs,successes,success_rate,success_wilson_lower,success_wilson_upper,success_cp_lower,success_cp_upper,distance_overhead_n,distance_overhead_mean,distance_overhead_sd,ci_method,ci_lower,ci_upper,travelled_distance_mean_m,time_to_target_mean_s,ratio_in_plume_mean,upwind_speed_mean_m_s,mean_speed_m_s,ci_unavailable\n");
     for c in &analysis.configurations {
-        let intervals: Vec<Option<&crate::stats::Interval>> = if c.distance_overhead_ci.is_empty() {
-            vec![None]
-        } else {
-            c.distance_overhead_ci.iter().map(Some).collect()
-        };
-        for ci in intervals {
+        // One row per interval, and one per requested interval that could
+        // not be computed (with why).
+        let mut intervals: Vec<(&str, Option<f64>, Option<f64>, &str)> = c
+            .distance_overhead_ci
+            .iter()
+            .map(|i| (i.method, Some(i.lower), Some(i.upper), ""))
+            .collect();
+        intervals.extend(
+            c.distance_overhead_ci_unavailable
+                .iter()
+                .map(|u| (u.method, None, None, u.unavailable.as_str())),
+        );
+        if intervals.is_empty() {
+            intervals.push(("", None, None, ""));
+        }
+        for (method, lower, upper, why) in intervals {
             let _ = writeln!(
                 table,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 csv_field(&c.configuration),
                 c.runs,
                 c.successes,
@@ -83,14 +93,15 @@ pub fn write_report(analysis: &Analysis, out: &Path) -> Result<Vec<PathBuf>, Ana
                 c.distance_overhead_n,
                 opt(c.distance_overhead_mean),
                 opt(c.distance_overhead_sd),
-                ci.map(|i| i.method).unwrap_or(""),
-                opt(ci.map(|i| i.lower)),
-                opt(ci.map(|i| i.upper)),
+                method,
+                opt(lower),
+                opt(upper),
                 opt(c.travelled_distance_mean_m),
                 opt(c.time_to_target_mean_s),
                 opt(c.ratio_in_plume_mean),
                 opt(c.upwind_speed_mean_m_s),
-                opt(c.mean_speed_m_s)
+                opt(c.mean_speed_m_s),
+                csv_field(why)
             );
         }
     }
@@ -363,12 +374,24 @@ fn html_report(analysis: &Analysis, figures: &[PathBuf]) -> Result<String, Analy
     let mut h = String::from("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>plumelab analysis</title><style>body{font-family:sans-serif;max-width:1100px;margin:2em auto}table{border-collapse:collapse}td,th{border:1px solid #999;padding:3px 6px;text-align:right}th{background:#eee}td:first-child{text-align:left}</style></head><body>\n");
     let _ = writeln!(h, "<h1>Analysis of {} runs</h1>", analysis.runs);
     let _ = writeln!(h, "<p>Path length: {}. Means other than the success rate are over successful runs only, as in the thesis's Table 3.1. Interval level {:.0} %.</p>", html_escape(&analysis.smoothing), analysis.level * 100.0);
+    let _ = writeln!(
+        h,
+        "<p>Upwind distance: {}. Distance overhead d_o = d_t / d_u.</p>",
+        html_escape(&analysis.upwind_distance)
+    );
     h += "<h2>Per configuration</h2>\n<table><tr><th>configuration</th><th>runs</th><th>success ratio [Wilson]</th><th>distance overhead</th><th>intervals</th><th>travelled distance [m]</th><th>time to target [s]</th><th>ratio in plume</th><th>upwind speed [m/s]</th><th>mean robot speed [m/s]</th></tr>\n";
     for c in &analysis.configurations {
         let cis: Vec<String> = c
             .distance_overhead_ci
             .iter()
             .map(|i| format!("{}: [{:.4}, {:.4}]", i.method, i.lower, i.upper))
+            .chain(c.distance_overhead_ci_unavailable.iter().map(|u| {
+                format!(
+                    "{}: unavailable ({})",
+                    u.method,
+                    html_escape(&u.unavailable)
+                )
+            }))
             .collect();
         let _ = writeln!(
             h,

@@ -57,6 +57,8 @@ pub struct ConfigurationSummary {
     pub distance_overhead_mean: Option<f64>,
     pub distance_overhead_sd: Option<f64>,
     pub distance_overhead_ci: Vec<Interval>,
+    /// Requested intervals that could not be computed, with why.
+    pub distance_overhead_ci_unavailable: Vec<Unavailable>,
     pub travelled_distance_mean_m: Option<f64>,
     pub time_to_target_mean_s: Option<f64>,
     pub ratio_in_plume_mean: Option<f64>,
@@ -73,6 +75,24 @@ pub struct ConfigurationSummary {
     pub distance_overheads: Vec<f64>,
     #[serde(skip)]
     pub bootstrap_means: Vec<f64>,
+}
+
+/// A requested interval that a configuration's sample cannot give.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Unavailable {
+    pub method: &'static str,
+    pub unavailable: String,
+}
+
+/// A sample too small for `method`.
+fn too_few(method: &'static str, d_o: &[f64], needed: usize) -> Unavailable {
+    Unavailable {
+        method,
+        unavailable: format!(
+            "{} successful run(s) with a distance overhead; the {method} interval needs at least {needed}",
+            d_o.len()
+        ),
+    }
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -118,14 +138,30 @@ pub fn summarise(
                 .collect();
             let seed = options.seed.wrapping_add(gi as u64 * 7919);
             let mut ci = Vec::new();
+            let mut unavailable = Vec::new();
             let want = |m: IntervalMethods| {
                 options.methods == m || options.methods == IntervalMethods::All
             };
             if want(IntervalMethods::T) {
-                ci.extend(stats::t_interval(&d_o, options.level));
+                match stats::t_interval(&d_o, options.level) {
+                    Some(i) => ci.push(i),
+                    None => unavailable.push(too_few("t", &d_o, 2)),
+                }
             }
             if want(IntervalMethods::Exponential) {
-                ci.extend(stats::exponential_interval(&d_o, 1.0, options.level));
+                match stats::exponential_interval(&d_o, 1.0, options.level) {
+                    Some(i) => ci.push(i),
+                    None if d_o.is_empty() => unavailable.push(too_few("exponential", &d_o, 1)),
+                    None => {
+                        let below = d_o.iter().filter(|v| **v < 1.0).count();
+                        unavailable.push(Unavailable {
+                            method: "exponential",
+                            unavailable: format!(
+                                "{below} run(s) have d_o < 1; the exponential model needs d_o >= 1 (a success stops at the target's edge, so d_u to the source centre exceeds its straight path: --upwind-distance to-target-edge measures to the edge)"
+                            ),
+                        });
+                    }
+                }
             }
             let bootstrap_means = if d_o.len() >= 2 {
                 stats::bootstrap_means(&d_o, options.resamples, seed)
@@ -133,8 +169,14 @@ pub fn summarise(
                 vec![]
             };
             if want(IntervalMethods::Bootstrap) {
-                ci.extend(stats::percentile_of(&bootstrap_means, options.level));
-                ci.extend(stats::bca_of(&d_o, &bootstrap_means, options.level));
+                match stats::percentile_of(&bootstrap_means, options.level) {
+                    Some(i) => ci.push(i),
+                    None => unavailable.push(too_few("bootstrap-percentile", &d_o, 2)),
+                }
+                match stats::bca_of(&d_o, &bootstrap_means, options.level) {
+                    Some(i) => ci.push(i),
+                    None => unavailable.push(too_few("bootstrap-bca", &d_o, 3)),
+                }
             }
             // Failures are infinite; a success without a distance overhead
             // (a run with problems) is left out rather than counted as one.
@@ -167,6 +209,7 @@ pub fn summarise(
                 distance_overhead_mean: (!d_o.is_empty()).then(|| stats::mean(&d_o)),
                 distance_overhead_sd: (d_o.len() >= 2).then(|| stats::sd(&d_o)),
                 distance_overhead_ci: ci,
+                distance_overhead_ci_unavailable: unavailable,
                 travelled_distance_mean_m: mean_of(&runs, |r| r.travelled_distance_m),
                 time_to_target_mean_s: mean_of(&runs, |r| r.time_to_target_s),
                 ratio_in_plume_mean: mean_of(&runs, |r| r.ratio_in_plume),

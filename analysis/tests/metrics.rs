@@ -170,6 +170,19 @@ fn metrics_match_a_simple_implementation_on_known_runs() {
         .unwrap();
     assert_eq!((b.successes, b.distance_overhead_n), (0, 0));
     assert!(b.distance_overhead_mean.is_none());
+    // Every requested interval is accounted for.
+    let missing: Vec<&str> = b
+        .distance_overhead_ci_unavailable
+        .iter()
+        .map(|u| u.method)
+        .collect();
+    assert_eq!(
+        missing,
+        ["t", "exponential", "bootstrap-percentile", "bootstrap-bca"]
+    );
+    assert!(b.distance_overhead_ci_unavailable[0]
+        .unavailable
+        .contains("0 successful run(s)"));
 
     // The same through an exported Parquet folder.
     let loaded: Vec<Run> = Dataset::open(&runs_dir)
@@ -265,4 +278,89 @@ fn bad_runs_are_reported_not_averaged() {
     assert_eq!(a.distance_overhead_n, 2);
     assert!(a.problems.len() >= 6);
     assert!(find(&result.run_metrics, "good").problems.is_empty());
+}
+
+#[test]
+fn an_interval_that_cannot_be_computed_is_reported_with_why_and_d_u_can_end_at_the_target_edge() {
+    use analysis::UpwindDistance;
+    let dir = tempfile::tempdir().unwrap();
+    let runs_dir = dir.path().join("runs");
+    std::fs::create_dir_all(&runs_dir).unwrap();
+    // Straight from 15 m until the body (6 cm) touches the 12 cm source
+    // disc at x = 1.18: to the centre d_u = 14 m > d_t = 13.82 m.
+    let straight: Vec<(f64, f64)> = (0..=1382).map(|i| (15.0 - 0.01 * i as f64, 2.0)).collect();
+    let zigzag: Vec<(f64, f64)> = (0..=69)
+        .map(|i| (15.0 - 0.2 * i as f64, if i % 2 == 0 { 2.0 } else { 2.2 }))
+        .collect();
+    let plume = [true, false];
+    for (id, pts) in [
+        ("straight", &straight),
+        ("zigzag", &zigzag),
+        ("zigzag2", &zigzag),
+    ] {
+        let run = run_from(id, "A", true, pts, &plume);
+        runlog::write_run(
+            runs_dir.join(format!("{id}.mcap")),
+            &run,
+            runlog::WriterOptions::default(),
+        )
+        .unwrap();
+    }
+    let result = analyze(&runs_dir, &AnalysisOptions::default()).unwrap();
+    let a = &result.configurations[0];
+    let methods: Vec<&str> = a.distance_overhead_ci.iter().map(|i| i.method).collect();
+    assert_eq!(methods, ["t", "bootstrap-percentile", "bootstrap-bca"]);
+    assert_eq!(a.distance_overhead_ci_unavailable.len(), 1);
+    let why = &a.distance_overhead_ci_unavailable[0];
+    assert_eq!(why.method, "exponential");
+    assert!(
+        why.unavailable.contains("1 run(s) have d_o < 1"),
+        "{}",
+        why.unavailable
+    );
+    assert!(why.unavailable.contains("needs d_o >= 1"));
+    // Said in the JSON, the CSV and the report, with the d_u definition.
+    let json = serde_json::to_value(&result).unwrap();
+    let listed = &json["configurations"][0]["distance_overhead_ci_unavailable"][0];
+    assert_eq!(listed["method"], "exponential");
+    assert!(listed["unavailable"].as_str().unwrap().contains("d_o < 1"));
+    let out = dir.path().join("out");
+    analysis::report::write_report(&result, &out).unwrap();
+    let csv = std::fs::read_to_string(out.join("configurations.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().ends_with(",ci_unavailable"));
+    let row = csv
+        .lines()
+        .find(|l| l.contains(",exponential,"))
+        .expect("a row for the exponential interval");
+    assert!(row.contains("d_o < 1"), "{row}");
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(
+        html.contains("exponential: unavailable (1 run(s) have d_o &lt; 1")
+            || html.contains("exponential: unavailable (1 run(s) have d_o < 1"),
+        "{html}"
+    );
+    assert!(html.contains("|start - source centre| - |end - source centre|"));
+
+    // Measured to the target's edge, the straight run has d_o = 1 and
+    // every interval is there.
+    let mut o = AnalysisOptions::default();
+    o.metrics.upwind_distance = UpwindDistance::ToTargetEdge {
+        robot_radius_m: 0.06,
+    };
+    let edge = analyze(&runs_dir, &o).unwrap();
+    let s = find(&edge.run_metrics, "straight");
+    assert!(
+        (s.distance_overhead.unwrap() - 1.0).abs() < 1e-9,
+        "{:?}",
+        s.distance_overhead
+    );
+    assert!((s.upwind_distance_m.unwrap() - 13.82).abs() < 1e-9);
+    let a = &edge.configurations[0];
+    assert!(
+        a.distance_overhead_ci_unavailable.is_empty(),
+        "{:?}",
+        a.distance_overhead_ci_unavailable
+    );
+    assert_eq!(a.distance_overhead_ci.len(), 4);
+    assert!(edge.upwind_distance.contains("target's edge"));
 }

@@ -3,11 +3,22 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use analysis::{analyze, AnalysisOptions, IntervalMethods, Smoothing};
+use analysis::{analyze, AnalysisOptions, IntervalMethods, Smoothing, UpwindDistance};
 use anyhow::bail;
 use clap::{Args, ValueEnum};
 
 use crate::output::Output;
+
+/// Where the upwind distance d_u is measured to.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum UpwindArg {
+    /// The source's centre (the thesis's definition; a straight success has
+    /// d_o a little below 1, and the exponential interval is then unavailable).
+    ToSource,
+    /// The target area's edge as the robot's body meets it (source radius
+    /// plus --robot-radius-m): a straight run has d_o = 1.
+    ToTargetEdge,
+}
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum CiArg {
@@ -42,6 +53,13 @@ pub struct AnalyzeArgs {
     /// Team sizes for the expected team performance, comma separated.
     #[arg(long, value_delimiter = ',', default_value = "1,2,5")]
     pub teams: Vec<u32>,
+    /// Where d_u is measured to.
+    #[arg(long, value_enum, default_value_t = UpwindArg::ToSource)]
+    pub upwind_distance: UpwindArg,
+    /// The robot body's radius for --upwind-distance to-target-edge
+    /// (Khepera III: 6 cm).
+    #[arg(long, default_value_t = 0.06)]
+    pub robot_radius_m: f64,
     /// `none` (the raw recorded path) or `moving-average:K` (K poses).
     #[arg(long, default_value = "none", value_parser = parse_smoothing)]
     pub smoothing: Smoothing,
@@ -81,6 +99,18 @@ pub fn run(args: AnalyzeArgs, out: &Output) -> anyhow::Result<ExitCode> {
         ..Default::default()
     };
     options.metrics.smoothing = args.smoothing;
+    if !(args.robot_radius_m.is_finite() && args.robot_radius_m >= 0.0) {
+        bail!(
+            "--robot-radius-m must be zero or positive, got {}",
+            args.robot_radius_m
+        );
+    }
+    options.metrics.upwind_distance = match args.upwind_distance {
+        UpwindArg::ToSource => UpwindDistance::ToSource,
+        UpwindArg::ToTargetEdge => UpwindDistance::ToTargetEdge {
+            robot_radius_m: args.robot_radius_m,
+        },
+    };
     options.summary.level = args.level;
     options.summary.methods = match args.ci {
         CiArg::T => IntervalMethods::T,
@@ -97,6 +127,14 @@ pub fn run(args: AnalyzeArgs, out: &Output) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&args.out)?;
     let files = analysis::report::write_report(&result, &args.out)?;
     bar.finish_and_clear();
+    for c in &result.configurations {
+        for u in &c.distance_overhead_ci_unavailable {
+            eprintln!(
+                "note: {}: no {} interval: {}",
+                c.configuration, u.method, u.unavailable
+            );
+        }
+    }
     let problems: usize = result.configurations.iter().map(|c| c.problems.len()).sum();
     if problems > 0 {
         eprintln!("warning: {problems} run(s) have metrics that could not be computed; see report.html or runs.csv");

@@ -38,7 +38,7 @@ pub fn minimise_max_error(problem: &WorldPlaneProblem, start: &[f64]) -> Vec<f64
         ..problem.clone()
     };
     let mut best = (max_error(&unweighted, start), start.to_vec());
-    let mut keep = |x: &[f64], best: &mut (f64, Vec<f64>)| {
+    let keep = |x: &[f64], best: &mut (f64, Vec<f64>)| {
         let m = max_error(&unweighted, x);
         if m < best.0 {
             *best = (m, x.to_vec());
