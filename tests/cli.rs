@@ -275,6 +275,38 @@ fn swistrack_import_to_runs() {
     assert_eq!(bad.status.code(), Some(2));
     let msg = String::from_utf8_lossy(&bad.stderr);
     assert!(msg.contains("trial-3.nmea:2"), "{msg}");
+
+    // The lab's per-track files of one recording: one run, the tracks its robots.
+    let header = "%Frame Number\tx (image)\ty (image)\tx (world)\ty (world)\tArea\tOrientation\tCompactness\tTimeStamp (ms)\n";
+    for (track, y) in [(3, "1.5"), (7, "2.5")] {
+        let mut text = String::from(header);
+        for f in 0..20 {
+            let x = format!("{}", 14.0 - 0.01 * f as f64);
+            text += &format!(
+                "{f}\t10\t20\t{x}\t{y}\t30\t3.14\t0.9\t{}\n",
+                1_263_562_512_345i64 + 100 * f
+            );
+        }
+        std::fs::write(dir.path().join(format!("run12_{track:08}.txt")), text).unwrap();
+    }
+    let report = ok_json(&[
+        "datasets",
+        "import",
+        "swistrack",
+        s(&dir.path().join("run12_00000003.txt")),
+        s(&dir.path().join("run12_00000007.txt")),
+        "--out",
+        s(&out),
+        "--json",
+    ]);
+    assert_eq!(report.as_array().unwrap().len(), 1, "{report}");
+    assert_eq!(report[0]["robots"], serde_json::json!([3, 7]));
+    let run =
+        datasets::runlog::read_run(out.join("run12.mcap"), datasets::runlog::ReadMode::Strict)
+            .unwrap()
+            .run;
+    assert_eq!(run.poses.len(), 40);
+    assert!((run.metadata.duration_s - 1.9).abs() < 1e-9);
 }
 
 #[test]

@@ -2,7 +2,10 @@
 
 use std::path::Path;
 
-use datasets::import::{parse_swistrack, ImportError, NmeaLayout, SwisTrackOptions};
+use datasets::import::{
+    import_swistrack_files, parse_swistrack, FileLayout, HeadingSource, ImportError, NmeaLayout,
+    SwisTrackOptions,
+};
 use proptest::prelude::*;
 
 fn nmea(name: &str, fields: &[&str]) -> String {
@@ -31,6 +34,7 @@ fn current_log() -> String {
 fn current_layout_nmea_log() {
     let options = SwisTrackOptions {
         frame_rate_hz: 10.0,
+        heading: HeadingSource::ImageAngle,
         ..Default::default()
     };
     let r = parse_swistrack(
@@ -61,6 +65,7 @@ fn old_layout_is_detected_and_units_apply() {
     let options = SwisTrackOptions {
         world_unit_m: 0.001,
         orientation_in_degrees: true,
+        heading: HeadingSource::ImageAngle,
         ..Default::default()
     };
     let r = parse_swistrack(log.as_bytes(), Path::new("a.txt"), &options).unwrap();
@@ -130,35 +135,7 @@ fn skip_bad_lines_keeps_the_rest_and_lists_what_was_skipped() {
     let r = parse_swistrack(log.as_bytes(), Path::new("e.nmea"), &options).unwrap();
     assert_eq!(r.run.poses.len(), 2);
     assert_eq!(r.skipped_lines.len(), 1);
-    assert_eq!(r.skipped_lines[0].0, 3);
-}
-
-#[test]
-fn particles_file() {
-    let text = "% SwisTrack particles\nframe\ttime\tx_img\ty_img\tx_world\ty_world\tarea\torientation\tcompactness\n\
-                10\t1000.5\t1\t2\t14.0\t2.0\t30\t3.1\t0.9\n11\t1000.6\t1\t2\t13.99\t2.0\t30\t3.1\t0.9\n";
-    let r = parse_swistrack(
-        text.as_bytes(),
-        Path::new("track_0004.txt"),
-        &SwisTrackOptions::default(),
-    )
-    .unwrap();
-    assert_eq!(r.format, "swistrack-particles");
-    assert_eq!(r.run.metadata.robots, vec![4]);
-    assert_eq!(r.run.poses.len(), 2);
-    assert!((r.run.poses[1].t - 0.1).abs() < 1e-9);
-    let bad = "10\t1000.5\t1\t2\t14.0\t2.0\t30\t3.1\n";
-    let err = parse_swistrack(
-        bad.as_bytes(),
-        Path::new("p.txt"),
-        &SwisTrackOptions::default(),
-    )
-    .unwrap_err();
-    assert!(
-        err.to_string()
-            .contains("p.txt:1: expected 9 tab-separated columns"),
-        "{err}"
-    );
+    assert_eq!(r.skipped_lines[0].1, 3);
 }
 
 #[test]
@@ -186,4 +163,261 @@ proptest! {
         with_start.extend(&bytes);
         let _ = parse_swistrack(&with_start, Path::new("fuzz"), &options);
     }
+}
+
+/// A double as C++'s `std::ostream << double` writes it by default: six
+/// significant digits, `%g` style (fixed, or scientific outside
+/// 1e-5..1e6), trailing zeros dropped.
+fn cpp(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    let exponent = v.abs().log10().floor() as i32;
+    let trim = |s: String| {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    };
+    if !(-5..6).contains(&exponent) {
+        let s = format!("{:.5e}", v);
+        let (mantissa, e) = s.split_once('e').unwrap();
+        let e: i32 = e.parse().unwrap();
+        format!(
+            "{}e{}{:02}",
+            trim(mantissa.to_string()),
+            if e < 0 { '-' } else { '+' },
+            e.abs()
+        )
+    } else {
+        trim(format!("{:.*}", (5 - exponent).max(0) as usize, v))
+    }
+}
+
+#[test]
+fn the_cpp_writer_of_these_tests_writes_as_cpp_does() {
+    assert_eq!(cpp(512.5), "512.5");
+    assert_eq!(cpp(13.987654321), "13.9877");
+    assert_eq!(cpp(0.000123456789), "0.000123457");
+    assert_eq!(cpp(1234567.0), "1.23457e+06");
+    assert_eq!(cpp(2.0), "2");
+    assert_eq!(cpp(-3.14159265), "-3.14159");
+}
+
+/// A robot's true track: frame, world x, y, image angle.
+fn truth(robot: u32, frames: std::ops::Range<u64>) -> Vec<(u64, f64, f64, f64)> {
+    frames
+        .map(|f| {
+            let s = f as f64 * 0.1;
+            (
+                f,
+                14.0 - 0.15 * s + 0.001 * robot as f64,
+                1.0 + 0.5 * robot as f64 + 0.2 * (0.3 * s).sin(),
+                0.4 * robot as f64 + 0.01 * s,
+            )
+        })
+        .collect()
+}
+
+/// A per-track file as SwisTrack 2009-2010 (ComponentOutputFile) writes
+/// it: the header, then per frame `<<` of each value with a tab, the
+/// timestamp in milliseconds since 1970 last (-1 when invalid).
+fn write_track_2010(rows: &[(u64, f64, f64, f64)], timestamp: impl Fn(u64) -> i64) -> String {
+    let mut out = String::from("%Frame Number\tx (image)\ty (image)\tx (world)\ty (world)\tArea\tOrientation\tCompactness\tTimeStamp (ms)\n");
+    for &(frame, x, y, a) in rows {
+        out += &format!(
+            "{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\n",
+            frame,
+            cpp(512.0 + 100.0 * x),
+            cpp(384.0 - 100.0 * y),
+            cpp(x),
+            cpp(y),
+            cpp(42.0),
+            cpp(a),
+            cpp(0.8125),
+            timestamp(frame)
+        );
+    }
+    out
+}
+
+/// SwisTrack 2022's particles file (ComponentOutputParticlesToFile): the
+/// header with its trailing tab, every value followed by a tab, ISO 8601
+/// local time with milliseconds, no particle id.
+fn write_particles_2022(frames: &[(u64, Vec<(f64, f64, f64)>)]) -> String {
+    let mut out = String::from("% Frame number\tTime\tX (image)\tY (image)\tX (world)\tY (world)\tArea\tOrientation\tCompactness\t\n");
+    for (frame, particles) in frames {
+        let ms = 1_647_641_159_123i64 + 100 * *frame as i64;
+        let time = chrono::DateTime::from_timestamp_millis(ms)
+            .unwrap()
+            .naive_utc()
+            .format("%Y-%m-%dT%H:%M:%S%.3f");
+        for &(x, y, a) in particles {
+            out += &format!(
+                "{frame}\t{time}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t\n",
+                cpp(512.0 + 100.0 * x),
+                cpp(384.0 - 100.0 * y),
+                cpp(x),
+                cpp(y),
+                cpp(40.0),
+                cpp(a),
+                cpp(0.75)
+            );
+        }
+    }
+    out
+}
+
+#[test]
+fn the_labs_per_track_files_of_one_recording_are_one_run_on_a_common_clock() {
+    let dir = tempfile::tempdir().unwrap();
+    // Robot 3 from frame 1000, robot 7 from frame 1020 (2 s later at
+    // 10 Hz); robot 7's first five rows have no valid timestamp.
+    let t0 = 1_263_562_512_345i64; // 2010-01-15, ms since 1970
+    let stamp = |f: u64| t0 + 100 * (f as i64 - 1000);
+    let (a, b) = (truth(3, 1000..1100), truth(7, 1020..1100));
+    std::fs::write(
+        dir.path().join("run12_00000003.txt"),
+        write_track_2010(&a, stamp),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.path().join("run12_00000007.txt"),
+        write_track_2010(&b, |f| if f < 1025 { -1 } else { stamp(f) }),
+    )
+    .unwrap();
+    let options = SwisTrackOptions {
+        frame_rate_hz: 10.0,
+        heading: HeadingSource::ImageAngle,
+        ..Default::default()
+    };
+    let reports = import_swistrack_files(&[dir.path().to_path_buf()], &options).unwrap();
+    assert_eq!(reports.len(), 1);
+    let r = &reports[0];
+    assert_eq!(r.format, "swistrack-tracks-2010");
+    assert_eq!(r.run.metadata.run_id, "run12");
+    assert_eq!(r.run.metadata.robots, vec![3, 7]);
+    assert_eq!(r.run.metadata.start_time.timestamp_millis(), t0);
+    assert_eq!(r.particles, 180);
+    for (robot, rows) in [(3, &a), (7, &b)] {
+        let poses: Vec<_> = r.run.poses.iter().filter(|p| p.robot == robot).collect();
+        assert_eq!(poses.len(), rows.len());
+        for (p, &(frame, x, y, angle)) in poses.iter().zip(rows.iter()) {
+            assert!(
+                (p.t - (frame - 1000) as f64 * 0.1).abs() < 1e-9,
+                "robot {robot} frame {frame}: t {}",
+                p.t
+            );
+            // Six significant digits: 1e-5 relative.
+            assert!(
+                (p.x - x).abs() <= 1e-5 * x.abs() && (p.y - y).abs() <= 1e-5 * y.abs().max(1.0)
+            );
+            assert!((p.heading - angle).abs() <= 1e-5 * angle.abs().max(1e-3));
+        }
+    }
+    // --run-per-file keeps one run per file.
+    let per_file = SwisTrackOptions {
+        run_per_file: true,
+        ..options.clone()
+    };
+    let reports = import_swistrack_files(&[dir.path().to_path_buf()], &per_file).unwrap();
+    assert_eq!(reports.len(), 2);
+    assert_eq!(reports[1].run.metadata.robots, vec![7]);
+}
+
+#[test]
+fn the_2022_particles_file_gets_its_robots_by_assignment() {
+    let dir = tempfile::tempdir().unwrap();
+    // Two robots 0.5 m apart across the tunnel, listed in a shuffled order
+    // in each frame; from frame 30 a third appears.
+    let mut frames = Vec::new();
+    for f in 0..60u64 {
+        let s = f as f64 * 0.1;
+        let mut p = vec![
+            (14.0 - 0.15 * s, 1.5, 3.1),
+            (13.0 - 0.1 * s, 2.0 + 0.05 * s, 3.0),
+        ];
+        if f % 3 == 1 {
+            p.reverse();
+        }
+        if f >= 30 {
+            p.push((5.0, 3.0, 0.0));
+        }
+        frames.push((f, p));
+    }
+    let file = dir.path().join("particles.csv");
+    std::fs::write(&file, write_particles_2022(&frames)).unwrap();
+    let options = SwisTrackOptions {
+        frame_rate_hz: 10.0,
+        ..Default::default()
+    };
+    let r = &import_swistrack_files(std::slice::from_ref(&file), &options).unwrap()[0];
+    assert_eq!(r.format, "swistrack-particles-2022");
+    assert_eq!(r.run.metadata.robots, vec![0, 1, 2]);
+    // Each robot keeps its identity: robot 0 is the one at y = 1.5.
+    for p in &r.run.poses {
+        let expected = if (p.y - 1.5).abs() < 1e-6 {
+            0
+        } else if p.x == 5.0 {
+            2
+        } else {
+            1
+        };
+        assert_eq!(p.robot, expected, "{p:?}");
+    }
+    let first = r
+        .run
+        .poses
+        .iter()
+        .find(|p| p.robot == 1 && p.t > 0.95)
+        .unwrap();
+    assert!((first.t - 1.0).abs() < 1e-9 && (first.x - 12.9).abs() < 1e-5);
+    // Headings from the world track: robot 0 drives towards -x.
+    let h = r.run.poses.iter().find(|p| p.robot == 0).unwrap().heading;
+    assert!((h.abs() - std::f64::consts::PI).abs() < 1e-6, "{h}");
+    assert!(r.run.metadata.notes.contains("local time"));
+    // One particle per frame: one robot, whatever the distances.
+    let single: Vec<(u64, Vec<(f64, f64, f64)>)> = (0..20)
+        .map(|f| (f, vec![(10.0 + if f == 10 { 2.0 } else { 0.0 }, 2.0, 0.0)]))
+        .collect();
+    std::fs::write(&file, write_particles_2022(&single)).unwrap();
+    let r = &import_swistrack_files(std::slice::from_ref(&file), &options).unwrap()[0];
+    assert_eq!(r.run.metadata.robots, vec![0]);
+}
+
+#[test]
+fn a_file_of_no_layout_names_the_line_and_what_was_expected() {
+    let options = SwisTrackOptions::default();
+    let err =
+        parse_swistrack(b"frame\ttime\tx\n1\t2\t3\n", Path::new("odd.txt"), &options).unwrap_err();
+    let text = err.to_string();
+    assert!(
+        text.starts_with("odd.txt:1: 'frame\ttime\tx' matches no SwisTrack layout"),
+        "{text}"
+    );
+    assert!(
+        text.contains("TimeStamp (ms)")
+            && text.contains("% Frame number")
+            && text.contains("--layout")
+    );
+    // Forced, a header-less file is read as that layout, line by line.
+    let forced = SwisTrackOptions {
+        file_layout: FileLayout::Tracks2010,
+        ..Default::default()
+    };
+    let r = parse_swistrack(
+        b"5\t1\t2\t3.5\t2\t40\t0.1\t0.9\t-1\n6\t1\t2\t3.4\t2\t40\t0.1\t0.9\t-1\n",
+        Path::new("x_00000002.txt"),
+        &forced,
+    )
+    .unwrap();
+    assert_eq!(r.run.metadata.robots, vec![2]);
+    assert!((r.run.poses[1].t - 1.0 / 15.0).abs() < 1e-12);
+    let err = parse_swistrack(b"5\t1\t2\t3.5\n", Path::new("x.txt"), &forced).unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("x.txt:1: expected 9 tab-separated columns"),
+        "{err}"
+    );
 }

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use anyhow::{bail, Context};
 use clap::{Args, Subcommand, ValueEnum};
 use datasets::dataset::LoadedRun;
-use datasets::import::{NmeaLayout, SwisTrackOptions};
+use datasets::import::{FileLayout, HeadingSource, NmeaLayout, SwisTrackOptions};
 use datasets::inspect::{self, Limits};
 use datasets::runlog::{self, ReadMode, WriterOptions};
 use datasets::tables::{self, TableFormat};
@@ -85,18 +85,33 @@ pub struct ExportArgs {
 
 #[derive(Debug, Subcommand)]
 pub enum ImportCommand {
-    /// SwisTrack NMEA logs ($FRAMENUMBER / $PARTICLE) or tab-separated particle files, one run per file.
+    /// SwisTrack's NMEA logs, the lab's per-track files (2010) and particles files (2022).
     Swistrack(SwisTrackArgs),
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum LayoutArg {
-    /// Decide from the first $PARTICLE sentence (8 or 4 fields).
+    /// Decide from each file's first line (and an NMEA log's first $PARTICLE).
     Auto,
-    /// $PARTICLE,id,x_img,y_img,x_world,y_world,area,orientation,compactness
-    Current,
-    /// $PARTICLE,id,x,y,alpha
-    Old,
+    /// NMEA log with $PARTICLE,id,x_img,y_img,x_world,y_world,area,orientation,compactness
+    Nmea,
+    /// NMEA log with $PARTICLE,id,x,y,alpha (older SwisTrack)
+    NmeaOld,
+    /// The lab's per-track files (2009-2010, ComponentOutputFile): PREFIX_%08d.txt,
+    /// frame, x/y image, x/y world, area, orientation, compactness, timestamp (ms)
+    Tracks2010,
+    /// One particles.csv (2022, ComponentOutputParticlesToFile): frame, ISO 8601
+    /// time, x/y image, x/y world, area, orientation, compactness; no ids
+    Particles2022,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum HeadingArg {
+    /// The direction of travel of the world track (SwisTrack's orientation is
+    /// an image angle, not a world heading).
+    FromTrack,
+    /// SwisTrack's orientation field as recorded (an image-frame angle).
+    ImageAngle,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -119,18 +134,34 @@ pub enum OutcomeArg {
     Aborted,
 }
 
+/// The layout of each file is told by its first line (--layout forces one).
+/// The per-track files of one recording (PREFIX_00000003.txt,
+/// PREFIX_00000007.txt, ... or their folder) become one run with robots 3,
+/// 7, ... on a common clock; a particles file without ids gets its robots
+/// by optimal assignment frame to frame; an NMEA log is one run.
 #[derive(Debug, Args)]
 pub struct SwisTrackArgs {
-    /// SwisTrack files; each becomes one run named after the file.
+    /// SwisTrack files, or folders of them.
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
     /// Output folder for the run files.
     #[arg(long)]
     pub out: PathBuf,
-    /// $PARTICLE field order of NMEA logs.
+    /// The files' layout.
     #[arg(long, value_enum, default_value = "auto")]
     pub layout: LayoutArg,
-    /// Camera frame rate of NMEA logs, Hz (they carry frame numbers, not times).
+    /// One run per file, also for the per-track files of one recording.
+    #[arg(long)]
+    pub run_per_file: bool,
+    /// Where the poses' headings come from.
+    #[arg(long, value_enum, default_value = "from-track")]
+    pub heading: HeadingArg,
+    /// Particles files without ids: a particle farther than this (metres)
+    /// from every robot's predicted position is a new robot.
+    #[arg(long, default_value_t = 0.3)]
+    pub match_distance_m: f64,
+    /// Camera frame rate, Hz: the clock of NMEA logs (frame numbers only) and of
+    /// per-track rows whose timestamp is -1.
     #[arg(long, default_value_t = 15.0)]
     pub frame_rate: f64,
     /// Unit of the world coordinates in the files.
@@ -142,7 +173,7 @@ pub struct SwisTrackArgs {
     /// Skip malformed lines (they are listed) instead of stopping at the first.
     #[arg(long)]
     pub skip_bad_lines: bool,
-    /// Robot id for particle files whose name has no number.
+    /// Robot id for a single-track file whose name has no number.
     #[arg(long)]
     pub robot: Option<u32>,
     #[arg(long, default_value = "swistrack-import")]
@@ -386,24 +417,34 @@ fn run_file_path(dir: &Path, run_id: &str) -> anyhow::Result<PathBuf> {
 
 #[derive(Serialize)]
 struct ImportedFile {
-    input: PathBuf,
+    inputs: Vec<PathBuf>,
     output: PathBuf,
     format: &'static str,
     robots: Vec<u32>,
     frames: usize,
     particles: usize,
     duration_s: f64,
-    skipped_lines: Vec<(usize, String)>,
+    skipped_lines: Vec<(PathBuf, usize, String)>,
     ignored_sentences: std::collections::BTreeMap<String, usize>,
 }
 
 fn import_swistrack(args: SwisTrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    let (file_layout, layout) = match args.layout {
+        LayoutArg::Auto => (FileLayout::Auto, NmeaLayout::Auto),
+        LayoutArg::Nmea => (FileLayout::Nmea, NmeaLayout::Current),
+        LayoutArg::NmeaOld => (FileLayout::Nmea, NmeaLayout::Old),
+        LayoutArg::Tracks2010 => (FileLayout::Tracks2010, NmeaLayout::Auto),
+        LayoutArg::Particles2022 => (FileLayout::Particles2022, NmeaLayout::Auto),
+    };
     let options = SwisTrackOptions {
-        layout: match args.layout {
-            LayoutArg::Auto => NmeaLayout::Auto,
-            LayoutArg::Current => NmeaLayout::Current,
-            LayoutArg::Old => NmeaLayout::Old,
+        file_layout,
+        layout,
+        heading: match args.heading {
+            HeadingArg::FromTrack => HeadingSource::FromTrack,
+            HeadingArg::ImageAngle => HeadingSource::ImageAngle,
         },
+        match_distance_m: args.match_distance_m,
+        run_per_file: args.run_per_file,
         frame_rate_hz: args.frame_rate,
         world_unit_m: match args.world_unit {
             WorldUnit::M => 1.0,
@@ -427,15 +468,14 @@ fn import_swistrack(args: SwisTrackArgs, out: &Output) -> anyhow::Result<ExitCod
     };
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
-    let bar = out.progress(Some(args.files.len() as u64), "importing");
+    let bar = out.progress(None, "importing");
+    let reports = datasets::import::import_swistrack_files(&args.files, &options)?;
     let mut imported = vec![];
-    for file in &args.files {
-        bar.inc(1);
-        let report = datasets::import::import_swistrack(file, &options)?;
+    for report in reports {
         let output = run_file_path(&args.out, &report.run.metadata.run_id)?;
         runlog::write_run(&output, &report.run, WriterOptions::default())?;
         imported.push(ImportedFile {
-            input: file.clone(),
+            inputs: report.inputs.clone(),
             output,
             format: report.format,
             robots: report.run.metadata.robots.clone(),
@@ -451,7 +491,11 @@ fn import_swistrack(args: SwisTrackArgs, out: &Output) -> anyhow::Result<ExitCod
         for i in &imported {
             eprintln!(
                 "{} -> {}: {} ({} frames, {} particles, robots {:?}, {:.1} s)",
-                i.input.display(),
+                i.inputs
+                    .iter()
+                    .map(|p| p.display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(", "),
                 i.output.display(),
                 i.format,
                 i.frames,
@@ -459,8 +503,8 @@ fn import_swistrack(args: SwisTrackArgs, out: &Output) -> anyhow::Result<ExitCod
                 i.robots,
                 i.duration_s
             );
-            for (line, reason) in &i.skipped_lines {
-                eprintln!("  skipped line {line}: {reason}");
+            for (file, line, reason) in &i.skipped_lines {
+                eprintln!("  skipped {}:{line}: {reason}", file.display());
             }
             for (name, n) in &i.ignored_sentences {
                 eprintln!("  ignored {n} ${name} sentences");
