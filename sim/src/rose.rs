@@ -435,10 +435,14 @@ pub fn write_rose(
             let _ = writeln!(text, "{:.4},{:.3},{:.3}", s.t, s.x_image, s.y_image);
         }
         write(&format!("{}.csv", cam.name), text)?;
+        // What a lab states: the lens's nominal focal length (to 0.1 mm)
+        // and the height measured with a tape (to 1 cm).
         let s = cam.camera.sensor;
+        let focal = (cam.camera.params.f * 10.0).round() / 10.0;
+        let height = (cam.camera.params.lens_height() * 100.0).round() / 100.0;
         let _ = write!(
             manifest,
-            "\n[[camera]]\nname = \"{}\"\ntrack = \"{}.csv\"\nimage_size = [{}, {}]\npixel_size_mm = {}\nfocal_mm = 1.8\ncamera_height_m = 1.6\n",
+            "\n[[camera]]\nname = \"{}\"\ntrack = \"{}.csv\"\nimage_size = [{}, {}]\npixel_size_mm = {}\nfocal_mm = {focal}\ncamera_height_m = {height}\n",
             cam.name, cam.name, s.width_px, s.height_px, s.dx_mm
         );
     }
