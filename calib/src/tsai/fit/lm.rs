@@ -39,6 +39,13 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Adapter<'_, '_> {
 /// Minimises the sum of squared world-plane residuals from `start`;
 /// returns the free parameters at the optimum.
 pub fn refine(problem: &WorldPlaneProblem, start: &[f64]) -> Vec<f64> {
+    refine_within(problem, start, 200)
+}
+
+/// [`refine`] with at most `patience` x (parameters + 1) evaluations: for
+/// the warm-started steps of an outer iteration, which need no full
+/// convergence each.
+pub fn refine_within(problem: &WorldPlaneProblem, start: &[f64], patience: usize) -> Vec<f64> {
     let adapter = Adapter {
         problem,
         x: DVector::from_column_slice(start),
@@ -47,7 +54,7 @@ pub fn refine(problem: &WorldPlaneProblem, start: &[f64]) -> Vec<f64> {
         .with_ftol(1e-15)
         .with_xtol(1e-15)
         .with_gtol(1e-15)
-        .with_patience(200)
+        .with_patience(patience)
         .minimize(adapter);
     adapter.x.as_slice().to_vec()
 }

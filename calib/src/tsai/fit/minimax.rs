@@ -23,9 +23,13 @@ use super::pso::ObjectiveCost;
 use super::Objective;
 
 /// Iterations of Lawson's algorithm.
-const LAWSON_ITERATIONS: usize = 60;
+const LAWSON_ITERATIONS: usize = 40;
 /// Reweighting rounds per exponent of the continuation.
-const ROUNDS_PER_EXPONENT: usize = 3;
+const ROUNDS_PER_EXPONENT: usize = 2;
+/// Each weighted solve is warm-started and followed by a reweighting, so a
+/// few Levenberg-Marquardt steps do: full convergence of every one made a
+/// 3 500-point fit take minutes.
+const PATIENCE: usize = 4;
 
 fn max_error(problem: &WorldPlaneProblem, x: &[f64]) -> f64 {
     problem.errors(x).into_iter().fold(0.0, f64::max)
@@ -59,7 +63,7 @@ pub fn minimise_max_error(problem: &WorldPlaneProblem, start: &[f64]) -> Vec<f64
                 weights: Some(weights.clone()),
                 ..problem.clone()
             };
-            x = lm::refine(&weighted, &x);
+            x = lm::refine_within(&weighted, &x, PATIENCE);
             keep(&x, &mut best);
         }
     }
@@ -79,7 +83,7 @@ pub fn minimise_max_error(problem: &WorldPlaneProblem, start: &[f64]) -> Vec<f64
             weights: Some(weights.clone()),
             ..problem.clone()
         };
-        x = lm::refine(&weighted, &x);
+        x = lm::refine_within(&weighted, &x, PATIENCE);
         keep(&x, &mut best);
     }
     let polished = nelder_mead_polish(&unweighted, &best.1);
