@@ -23,11 +23,14 @@
 //!   configuration) and CSV, and reading exported Parquet back.
 //! - [`dataset`]: a folder of runs, whichever format it is in.
 //! - [`inspect`]: `info` (what is in a dataset) and `validate` (is it sane).
-//! - [`import`]: legacy formats (SwisTrack logs and particle files).
+//! - [`import`]: legacy formats (SwisTrack's NMEA logs, per-track and particles files).
+//! - [`assignment`]: the optimal one-to-one matching with a gate that every
+//!   pairing of the suite uses (SwisTrack identities, the tracker).
 //!
 //! The wind-tunnel simulator, which writes runs in this format, is its own
 //! crate (`sim`).
 
+pub mod assignment;
 pub mod dataset;
 pub mod float;
 pub mod import;

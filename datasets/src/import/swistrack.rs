@@ -777,7 +777,8 @@ fn assign_identities(samples: &mut [Sample], gate: f64) {
             let s = &samples[members[i]];
             (s.x - predicted[k].0).hypot(s.y - predicted[k].1)
         };
-        let matched = optimal_assignment(members.len(), tracks.len(), &distance, gate);
+        let matched =
+            crate::assignment::optimal_assignment(members.len(), tracks.len(), &distance, gate);
         for (i, &sample) in members.iter().enumerate() {
             let (x, y) = (samples[sample].x, samples[sample].y);
             let id = match matched[i] {
@@ -803,51 +804,6 @@ fn assign_identities(samples: &mut [Sample], gate: f64) {
             samples[sample].robot = id;
         }
     }
-}
-
-/// For each of `rows` detections, the column (track) it is assigned to:
-/// least total cost (Kuhn-Munkres, through the pathfinding crate, on costs
-/// in micrometres), no pair above `gate`.
-fn optimal_assignment(
-    rows: usize,
-    columns: usize,
-    cost: &dyn Fn(usize, usize) -> f64,
-    gate: f64,
-) -> Vec<Option<usize>> {
-    use pathfinding::kuhn_munkres::kuhn_munkres_min;
-    use pathfinding::matrix::Matrix;
-    if rows == 0 || columns == 0 {
-        return vec![None; rows];
-    }
-    // Pairs beyond the gate cost more than any set of allowed ones.
-    let forbidden = (gate * 1e6) as i64 * (rows.max(columns) as i64 + 1);
-    let weight = |r: usize, c: usize| {
-        let d = cost(r, c);
-        if d.is_finite() && d <= gate {
-            (d * 1e6) as i64
-        } else {
-            forbidden
-        }
-    };
-    let mut out = vec![None; rows];
-    if rows <= columns {
-        let m = Matrix::from_fn(rows, columns, |(r, c)| weight(r, c));
-        let (_, assignment) = kuhn_munkres_min(&m);
-        for (r, c) in assignment.into_iter().enumerate() {
-            if weight(r, c) < forbidden {
-                out[r] = Some(c);
-            }
-        }
-    } else {
-        let m = Matrix::from_fn(columns, rows, |(c, r)| weight(r, c));
-        let (_, assignment) = kuhn_munkres_min(&m);
-        for (c, r) in assignment.into_iter().enumerate() {
-            if weight(r, c) < forbidden {
-                out[r] = Some(c);
-            }
-        }
-    }
-    out
 }
 
 /// Times on one clock, headings, metadata: the run of `parts`.
