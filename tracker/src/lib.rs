@@ -1,5 +1,6 @@
 //! Frames to robots for plumelab: red and green LED blobs found in each
-//! camera frame and paired into robot markers.
+//! camera frame, paired into robot markers, mapped to the world, merged
+//! across cameras and given identities.
 //!
 //! ```
 //! use tracker::{detect_blobs, pair_leds, BgrImage, DetectorConfig};
@@ -27,16 +28,29 @@
 //!   differences, run-length connected components, area and compactness
 //!   limits, intensity-weighted centroids.
 //! - [`pair_leds`]: [`LedPair`]s by least-total-distance assignment.
+//! - [`particles_in_world`]: a camera's pairs as world [`Particle`]s
+//!   through its Tsai model (both LEDs mapped), with the accuracy expected
+//!   where they were seen.
+//! - [`merge_cameras`]: one [`Detection`] per robot from overlapping
+//!   cameras (closest first, within 13 cm, never two of one camera).
+//! - [`IdentityTracker`]: robot ids across frames (constant velocity,
+//!   optimal assignment, births and ends with limits).
 //!
 //! Still to come (the tracker issue): camera input through OpenCV's
-//! videoio, image-to-world through `calib`, the multi-camera merge,
-//! identities, live NMEA/UDP output and the `plumelab track` command.
+//! videoio, live NMEA/UDP output, annotation and the `plumelab track`
+//! command.
 #![deny(missing_docs)]
 
 mod detect;
+mod identity;
 mod image;
+mod merge;
 mod pair;
+mod world;
 
 pub use detect::{detect_blobs, Blob, DetectorConfig, LedColour};
+pub use identity::{IdentityConfig, IdentityTracker, TrackedRobot};
 pub use image::{BgrImage, ImageSizeError, Mask, Roi};
+pub use merge::{merge_cameras, Detection};
 pub use pair::{pair_leds, LedPair};
+pub use world::{particles_in_world, Particle, CENTRE_SD_M, CORNER_SD_M};

@@ -1,0 +1,74 @@
+//! Camera markers to the world: both LEDs through the camera's Tsai model
+//! onto the marker plane (`calib`'s projection, the only one), the robot
+//! at their midpoint heading from red to green, with the accuracy expected
+//! where in the image it was seen.
+
+use calib::tsai::TsaiCamera;
+
+use crate::pair::LedPair;
+
+/// One robot marker seen by one camera, in world coordinates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Particle {
+    /// Index of the camera that saw it.
+    pub camera: usize,
+    /// World position, metres (the midpoint of the two LEDs).
+    pub x: f64,
+    /// World position, metres.
+    pub y: f64,
+    /// World heading from the red LED to the green one, radians
+    /// counter-clockwise from +x.
+    pub heading: f64,
+    /// The marker's image position, pixels.
+    pub image: (f64, f64),
+    /// The image angle from red to green (SwisTrack's orientation), radians.
+    pub image_angle: f64,
+    /// Expected position standard deviation, metres.
+    pub sd_m: f64,
+    /// Pixels of both LEDs.
+    pub area: u32,
+    /// The less compact of the two LEDs.
+    pub compactness: f64,
+}
+
+/// Expected accuracy at the image centre and the image corner, metres (the
+/// thesis: 2 cm to 8 cm); between them it grows with the square of the
+/// distance from the centre, as the lens distortion does.
+pub const CENTRE_SD_M: f64 = 0.02;
+/// See [`CENTRE_SD_M`].
+pub const CORNER_SD_M: f64 = 0.08;
+
+/// The world particles of one camera's LED pairs (pairs whose LEDs do not
+/// map onto the plane are left out).
+pub fn particles_in_world(
+    camera_index: usize,
+    camera: &TsaiCamera,
+    marker_height_m: f64,
+    pairs: &[LedPair],
+) -> Vec<Particle> {
+    let (w, h) = (
+        camera.sensor.width_px as f64,
+        camera.sensor.height_px as f64,
+    );
+    let corner2 = (w / 2.0).powi(2) + (h / 2.0).powi(2);
+    pairs
+        .iter()
+        .filter_map(|p| {
+            let red = camera.image_to_world(p.red.x, p.red.y, marker_height_m)?;
+            let green = camera.image_to_world(p.green.x, p.green.y, marker_height_m)?;
+            let image = p.image_position();
+            let r2 = ((image.0 - w / 2.0).powi(2) + (image.1 - h / 2.0).powi(2)) / corner2;
+            Some(Particle {
+                camera: camera_index,
+                x: (red.0 + green.0) / 2.0,
+                y: (red.1 + green.1) / 2.0,
+                heading: (green.1 - red.1).atan2(green.0 - red.0),
+                image,
+                image_angle: p.image_angle(),
+                sd_m: CENTRE_SD_M + (CORNER_SD_M - CENTRE_SD_M) * r2.min(1.0),
+                area: p.red.area + p.green.area,
+                compactness: p.red.compactness.min(p.green.compactness),
+            })
+        })
+        .collect()
+}
