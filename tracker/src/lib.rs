@@ -23,6 +23,8 @@
 //! assert!(pairs[0].image_angle().abs() < 1e-12); // red to green along +u
 //! ```
 //!
+//! - [`FrameSource`]: a camera's frames through OpenCV's videoio (files,
+//!   image sequences, V4L2, GStreamer).
 //! - [`BgrImage`], [`Roi`], [`Mask`]: the frames the detector reads.
 //! - [`detect_blobs`] with [`DetectorConfig`]: [`Blob`]s by channel
 //!   differences, run-length connected components, area and compactness
@@ -36,14 +38,14 @@
 //! - [`IdentityTracker`]: robot ids across frames (constant velocity,
 //!   optimal assignment, births and ends with limits).
 //!
-//! Still to come (the tracker issue): camera input through OpenCV's
-//! videoio, live NMEA/UDP output, annotation and the `plumelab track`
-//! command.
+//! Still to come (the tracker issue): live NMEA/UDP output, annotation
+//! and the `plumelab track` command.
 #![deny(missing_docs)]
 
 mod detect;
 mod identity;
 mod image;
+mod input;
 mod merge;
 mod pair;
 mod world;
@@ -51,6 +53,7 @@ mod world;
 pub use detect::{detect_blobs, Blob, DetectorConfig, LedColour};
 pub use identity::{IdentityConfig, IdentityTracker, TrackedRobot};
 pub use image::{BgrImage, ImageSizeError, Mask, Roi};
+pub use input::{FrameSource, InputError};
 pub use merge::{merge_cameras, Detection};
 pub use pair::{pair_leds, LedPair};
 pub use world::{particles_in_world, Particle, CENTRE_SD_M, CORNER_SD_M};

@@ -12,7 +12,14 @@ use tracker::{
 const MARKER: f64 = 0.1;
 
 fn blob(colour: LedColour, (x, y): (f64, f64)) -> Blob {
-    Blob { colour, x, y, area: 9, compactness: 0.9, intensity: 100.0 }
+    Blob {
+        colour,
+        x,
+        y,
+        area: 9,
+        compactness: 0.9,
+        intensity: 100.0,
+    }
 }
 
 #[test]
@@ -23,7 +30,10 @@ fn a_pair_maps_to_the_midpoint_of_its_leds_heading_red_to_green() {
     let (dx, dy) = (0.025 * heading.cos(), 0.025 * heading.sin());
     let red = camera.world_to_image(x - dx, y - dy, MARKER).unwrap();
     let green = camera.world_to_image(x + dx, y + dy, MARKER).unwrap();
-    let pair = LedPair { red: blob(LedColour::Red, red), green: blob(LedColour::Green, green) };
+    let pair = LedPair {
+        red: blob(LedColour::Red, red),
+        green: blob(LedColour::Green, green),
+    };
     let p = particles_in_world(4, &camera, MARKER, &[pair])[0];
     assert_eq!(p.camera, 4);
     assert!((p.x - x).abs() < 1e-9 && (p.y - y).abs() < 1e-9, "{p:?}");
@@ -31,7 +41,10 @@ fn a_pair_maps_to_the_midpoint_of_its_leds_heading_red_to_green() {
     assert!(p.sd_m > CENTRE_SD_M && p.sd_m < CORNER_SD_M);
     // At the image centre and the corner: the stated accuracies.
     let at = |u: f64, v: f64| {
-        let pair = LedPair { red: blob(LedColour::Red, (u - 3.0, v)), green: blob(LedColour::Green, (u + 3.0, v)) };
+        let pair = LedPair {
+            red: blob(LedColour::Red, (u - 3.0, v)),
+            green: blob(LedColour::Green, (u + 3.0, v)),
+        };
         particles_in_world(0, &camera, MARKER, &[pair])[0].sd_m
     };
     assert!((at(512.0, 384.0) - CENTRE_SD_M).abs() < 1e-12);
@@ -39,7 +52,17 @@ fn a_pair_maps_to_the_midpoint_of_its_leds_heading_red_to_green() {
 }
 
 fn particle(camera: usize, x: f64, y: f64, sd_m: f64) -> Particle {
-    Particle { camera, x, y, heading: 0.5, image: (0.0, 0.0), image_angle: 0.0, sd_m, area: 18, compactness: 0.9 }
+    Particle {
+        camera,
+        x,
+        y,
+        heading: 0.5,
+        image: (0.0, 0.0),
+        image_angle: 0.0,
+        sd_m,
+        area: 18,
+        compactness: 0.9,
+    }
 }
 
 #[test]
@@ -85,13 +108,16 @@ fn passing(seed: u64) -> Vec<Vec<(usize, Detection)>> {
             frame
                 .into_iter()
                 .map(|(truth, x, y, h)| {
-                    (truth, Detection {
-                        x: x + noise.sample(&mut rng),
-                        y: y + noise.sample(&mut rng),
-                        heading: h,
-                        sd_m: 0.02,
-                        particles: vec![],
-                    })
+                    (
+                        truth,
+                        Detection {
+                            x: x + noise.sample(&mut rng),
+                            y: y + noise.sample(&mut rng),
+                            heading: h,
+                            sd_m: 0.02,
+                            particles: vec![],
+                        },
+                    )
                 })
                 .collect()
         })
@@ -110,9 +136,17 @@ fn identities_survive_a_pass_at_one_body_apart_and_reflections_make_no_robot() {
             let detections: Vec<Detection> = frame.iter().map(|(_, d)| d.clone()).collect();
             for r in tracker.update(f as f64 * 0.1, &detections) {
                 let truth = frame[r.detection].0;
-                assert_ne!(truth, 99, "seed {seed}: the reflection became robot {}", r.robot);
+                assert_ne!(
+                    truth, 99,
+                    "seed {seed}: the reflection became robot {}",
+                    r.robot
+                );
                 let id = *identity.entry(truth).or_insert(r.robot);
-                assert_eq!(id, r.robot, "seed {seed} frame {f}: robot {truth} switched from {id} to {}", r.robot);
+                assert_eq!(
+                    id, r.robot,
+                    "seed {seed} frame {f}: robot {truth} switched from {id} to {}",
+                    r.robot
+                );
             }
         }
         // Ids in order of first appearance, as given.
