@@ -131,7 +131,7 @@ impl FrameSource {
         }
         self.frames_read += 1;
         let (w, h) = (self.frame.cols() as usize, self.frame.rows() as usize);
-        let stride = self.frame.mat_step().get(0).copied().unwrap_or(3 * w);
+        let stride = self.frame.mat_step().first().copied().unwrap_or(3 * w);
         if !self.frame.is_continuous() {
             // videoio delivers whole frames; a view into a larger buffer
             // would not be a frame read from a camera.

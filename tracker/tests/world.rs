@@ -81,7 +81,7 @@ fn overlapping_cameras_merge_one_robot_and_never_two_of_one_camera() {
     // Weighted by 1 / sd^2: 2500 and 156.25.
     let w = (2500.0, 156.25);
     assert!((a.x - (5.0 * w.0 + 5.012 * w.1) / (w.0 + w.1)).abs() < 1e-12);
-    assert!((a.sd_m - (w.0 + w.1 as f64).sqrt().recip()).abs() < 1e-12);
+    assert!((a.sd_m - (w.0 + w.1).sqrt().recip()).abs() < 1e-12);
     assert_eq!(merged[1].particles, vec![2]);
     assert!((merged[1].heading - 0.5).abs() < 1e-12);
 }
