@@ -54,6 +54,7 @@ mod robot;
 mod rose;
 mod sweep;
 mod synthetic;
+mod video;
 mod wind;
 mod wind_board;
 
@@ -80,6 +81,7 @@ pub use sweep::{
     SweepSummary,
 };
 pub use synthetic::{synthetic_run, SyntheticCampaign, SyntheticConfiguration};
+pub use video::{random_walks, render_frame, write_videos, RobotPath, VideoPlan};
 pub use wind::{wrap_angle, WindField, WindMeasurement, WindSensor};
 pub use wind_board::{
     record_wind_board, write_wind_recording, BoardMotion, BoardSample, WindBoardRecording,

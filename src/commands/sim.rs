@@ -7,9 +7,9 @@ use anyhow::{bail, Context};
 use clap::{Args, Subcommand};
 use serde::Serialize;
 use sim::{
-    lab_cameras, plume_profile, read_camera_session, record_wind_board, run_sweep, simulate_rose,
-    write_rose, write_wind_recording, BoardMotion, RosePlan, Shard, Sweep, SweepOptions,
-    WindBoardRecording, LAB_MARKER_HEIGHT_M,
+    lab_cameras, plume_profile, random_walks, read_camera_session, record_wind_board, run_sweep,
+    simulate_rose, write_rose, write_videos, write_wind_recording, BoardMotion, RobotPath,
+    RosePlan, Shard, Sweep, SweepOptions, VideoPlan, WindBoardRecording, LAB_MARKER_HEIGHT_M,
 };
 
 use analysis::figures::{BarChart, LineChart, Series};
@@ -27,6 +27,42 @@ pub enum SimCommand {
     /// Drive a synthetic rose pattern under the cameras: odometry, camera
     /// tracks, references and rose.toml for `calib rose`, with the truth.
     Rose(RoseArgs),
+    /// Render camera video of robots (a run file's, or random walks):
+    /// lossless FFV1 MKV per camera, calibrations, session.toml, truth.csv.
+    Video(VideoArgs),
+}
+
+/// Each camera's frames through its true Tsai model: a dark floor with
+/// sensor noise, red and green LEDs (5 cm apart, 10 cm up) with saturated
+/// cores and bloom, reflections of LEDs near the metal walls as false
+/// blobs, neighbouring cameras overlapping. Written as FFV1 in MKV (what
+/// OpenCV reads losslessly), with each camera's calibration, a camera
+/// session manifest (plumelab.session/1) and truth.csv
+/// (frame,t,robot,x,y,heading).
+#[derive(Debug, Args)]
+pub struct VideoArgs {
+    /// The cameras: a camera session manifest whose calibrations are the
+    /// truth. Default: the lab's six cameras.
+    #[arg(long)]
+    pub cameras: Option<PathBuf>,
+    /// Robots from a run file's poses (for example a simulated run).
+    #[arg(long, conflicts_with = "robots")]
+    pub run: Option<PathBuf>,
+    /// Or this many robots on random walks that cross each other.
+    #[arg(long, default_value_t = 5)]
+    pub robots: u32,
+    /// Seconds of video (default: the run's duration, or 20 s).
+    #[arg(long)]
+    pub seconds: Option<f64>,
+    /// Frames per second.
+    #[arg(long, default_value_t = 10.0)]
+    pub fps: f64,
+    /// Seed of the noise (and of the random walks).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output folder (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
 }
 
 /// A Khepera III (8.84 cm wheel base) drives 49 overlapping circles of
@@ -164,6 +200,7 @@ pub fn run(cmd: SimCommand, out: &Output) -> anyhow::Result<ExitCode> {
         SimCommand::Plume(args) => plume(args, out),
         SimCommand::Wind(args) => wind(args, out),
         SimCommand::Rose(args) => rose(args, out),
+        SimCommand::Video(args) => video(args, out),
     }
 }
 
@@ -378,6 +415,77 @@ fn plume(args: PlumeArgs, out: &Output) -> anyhow::Result<ExitCode> {
                 println!("  {:+.2} m  {:5.1} % in plume", o, 100.0 * f);
             }
         }
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn video(args: VideoArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    if !(args.fps > 0.0 && args.fps <= 200.0) {
+        bail!("--fps must be within 0..200, got {}", args.fps);
+    }
+    if !(1..=50).contains(&args.robots) {
+        bail!("--robots must be within 1..50, got {}", args.robots);
+    }
+    let cameras = match &args.cameras {
+        Some(path) => read_camera_session(path)?.0,
+        None => lab_cameras(),
+    };
+    let (robots, duration) = match &args.run {
+        Some(path) => {
+            let run = datasets::runlog::read_run(path, datasets::runlog::ReadMode::Strict)
+                .with_context(|| format!("cannot read {}", path.display()))?
+                .run;
+            let mut paths: std::collections::BTreeMap<u32, Vec<(f64, f64, f64, f64)>> =
+                Default::default();
+            for p in &run.poses {
+                paths
+                    .entry(p.robot)
+                    .or_default()
+                    .push((p.t, p.x, p.y, p.heading));
+            }
+            let robots: Vec<RobotPath> = paths
+                .into_iter()
+                .map(|(robot, poses)| RobotPath { robot, poses })
+                .collect();
+            (robots, run.metadata.duration_s)
+        }
+        None => {
+            let seconds = args.seconds.unwrap_or(20.0);
+            (
+                random_walks(args.robots, seconds, args.seed, sim::LAB_FLOOR_M),
+                seconds,
+            )
+        }
+    };
+    let seconds = args.seconds.unwrap_or(duration);
+    if !(seconds > 0.0 && seconds <= 3600.0) {
+        bail!("--seconds must be within 0..3600, got {seconds}");
+    }
+    let mut plan = VideoPlan::lab(seconds, args.seed);
+    plan.fps = args.fps;
+    let frames = (seconds * args.fps).round() as u64 * cameras.len() as u64;
+    let bar = out.progress(Some(frames), "rendering camera frames");
+    let files = write_videos(&args.out, &cameras, &robots, &plan, |done, _| {
+        bar.set_position(done as u64)
+    })?;
+    bar.finish_and_clear();
+    let summary = serde_json::json!({
+        "out": args.out,
+        "session": args.out.join("session.toml"),
+        "truth": args.out.join("truth.csv"),
+        "cameras": cameras.len(),
+        "robots": robots.len(),
+        "frames_per_camera": (seconds * args.fps).round() as u64,
+        "files": files,
+    });
+    out.result(&summary, || {
+        println!(
+            "{} cameras x {} frames of {} robots -> {}",
+            cameras.len(),
+            (seconds * args.fps).round(),
+            robots.len(),
+            args.out.join("session.toml").display()
+        );
     })?;
     Ok(ExitCode::SUCCESS)
 }
