@@ -51,6 +51,8 @@ enum Command {
     /// Simulate wind-tunnel experiments (plume, robots, algorithms) into run files.
     #[command(subcommand)]
     Sim(commands::sim::SimCommand),
+    /// Track the robots in the cameras of a session: LEDs to world poses with identities, live NMEA/UDP.
+    Track(commands::track::TrackArgs),
     /// Drive the camera trigger box and the odor-source pump; emulate them for dry runs.
     #[command(subcommand)]
     Devices(commands::devices::DevicesCommand),
@@ -67,6 +69,7 @@ fn main() -> ExitCode {
         Command::Sim(cmd) => commands::sim::run(cmd, &out),
         Command::Calib(cmd) => commands::calib::run(cmd, &out),
         Command::Analyze(args) => commands::analyze::run(args, &out),
+        Command::Track(args) => commands::track::run(args, &out),
     };
     match result {
         Ok(code) => code,

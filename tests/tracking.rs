@@ -14,7 +14,7 @@ use tracker::{
 };
 
 mod common;
-use common::{ok_json, s};
+use common::{fails, ok_json, s};
 
 fn truth(path: &Path) -> BTreeMap<(u64, u32), (f64, f64, f64)> {
     std::fs::read_to_string(path)
@@ -121,4 +121,219 @@ fn five_robots_under_six_cameras_are_tracked_to_centimetres_without_switches() {
     let mut robots: Vec<u32> = assigned.values().copied().collect();
     robots.sort_unstable();
     assert_eq!(robots, vec![0, 1, 2, 3, 4]);
+
+    // The same video through `plumelab track`: the run file's poses against
+    // the truth, the image-only files, and the NMEA stream a plain TCP
+    // client receives, read back by the SwisTrack import.
+    let run = tmp.path().join("tracked.mcap");
+    let image_only = tmp.path().join("image-only");
+    let port = 41000 + (std::process::id() % 2000) as u16;
+    let port_text = port.to_string();
+    let args = [
+        "track",
+        "--session",
+        s(&session_path),
+        "--out",
+        s(&run),
+        "--robots",
+        "3,7,12,21,30",
+        "--image-only",
+        s(&image_only),
+        "--nmea-tcp",
+        &port_text,
+        "--nmea-wait-s",
+        "30",
+        "--json",
+    ];
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_plumelab"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stream = None;
+    for _ in 0..300 {
+        if let Ok(s) = std::net::TcpStream::connect(("127.0.0.1", port)) {
+            stream = Some(s);
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let mut stream = stream.expect("the NMEA server accepts a client");
+    let mut received = String::new();
+    std::io::Read::read_to_string(&mut stream, &mut received).unwrap_or_default();
+    let output = child.wait_with_output().unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    for key in [
+        "frames",
+        "cameras",
+        "robots",
+        "seconds",
+        "frames_per_second",
+        "detect_ms_per_frame",
+        "decode_ms_per_frame",
+        "dropped_cameras",
+    ] {
+        assert!(!summary[key].is_null(), "{key}: {summary}");
+    }
+    assert_eq!(summary["frames"], 60);
+    assert_eq!(summary["robots"], serde_json::json!([3, 7, 12, 21, 30]));
+    assert!(
+        summary["live_latency"]["max_ms"].as_f64().unwrap() < 100.0,
+        "{summary}"
+    );
+    let tracked = datasets::runlog::read_run(&run, datasets::runlog::ReadMode::Strict)
+        .unwrap()
+        .run;
+    let (mut sq, mut n) = (0.0, 0);
+    for p in &tracked.poses {
+        let frame = (p.t * 10.0).round() as u64;
+        let nearest = (0..5u32)
+            .filter_map(|r| truth.get(&(frame, r)))
+            .map(|t| (t.0 - p.x).hypot(t.1 - p.y))
+            .fold(f64::INFINITY, f64::min);
+        assert!(nearest < 0.1, "{p:?}: a false robot");
+        sq += nearest * nearest;
+        n += 1;
+    }
+    assert!((sq / n as f64).sqrt() <= 0.02);
+    let mut rows = 0;
+    for k in 1..=6 {
+        let csv = std::fs::read_to_string(image_only.join(format!("cam{k}.csv"))).unwrap();
+        assert!(csv.starts_with("t,frame,camera,particle,x_image,y_image,heading_image\n"));
+        rows += csv.lines().count() - 1;
+    }
+    assert!(rows >= 290, "{rows} image-only rows");
+    // The stream parses as NMEA, frame by frame...
+    let mut decoder = nmea::Decoder::new(nmea::ChecksumPolicy::Required);
+    decoder.push(received.as_bytes());
+    let mut sentences = Vec::new();
+    while let Some(frame) = decoder.next_frame() {
+        match frame {
+            nmea::Frame::Sentence(s) => sentences.push(s),
+            other => panic!("not a valid sentence: {other:?}"),
+        }
+    }
+    let frames = sentences.iter().filter(|s| s.name == "FRAMENUMBER").count();
+    assert_eq!(frames, 60);
+    assert!(sentences.iter().filter(|s| s.name == "PARTICLE").count() >= 250);
+    // ...and SwisTrack's import reads the saved stream to the same positions.
+    let saved = tmp.path().join("stream.nmea");
+    std::fs::write(&saved, &received).unwrap();
+    let imported = tmp.path().join("imported");
+    ok_json(&[
+        "datasets",
+        "import",
+        "swistrack",
+        s(&saved),
+        "--frame-rate",
+        "10",
+        "--out",
+        s(&imported),
+        "--json",
+    ]);
+    let back = datasets::runlog::read_run(
+        imported.join("stream.mcap"),
+        datasets::runlog::ReadMode::Strict,
+    )
+    .unwrap()
+    .run;
+    assert_eq!(back.poses.len(), tracked.poses.len());
+    for (a, b) in back.poses.iter().zip(&tracked.poses) {
+        assert_eq!(a.robot, b.robot);
+        assert!((a.t - b.t).abs() < 1e-9 && (a.x - b.x).abs() < 1e-6 && (a.y - b.y).abs() < 1e-6);
+    }
+}
+
+#[test]
+fn bad_camera_inputs_are_named_and_a_camera_that_ends_is_dropped() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("video");
+    // Two cameras for a short video: cam2 and cam3 of the lab.
+    let lab = tmp.path().join("lab");
+    ok_json(&[
+        "sim",
+        "video",
+        "--robots",
+        "2",
+        "--seconds",
+        "0.5",
+        "--out",
+        s(&lab),
+        "--json",
+    ]);
+    let two = tmp.path().join("two.toml");
+    std::fs::write(
+        &two,
+        format!(
+            "format = \"plumelab.session/1\"\nframe_rate_hz = 10\nmarker_height_m = 0.1\n[[camera]]\nname = \"cam2\"\ncalibration = \"{0}/cam2.toml\"\ninput = \"{0}/cam2.mkv\"\n[[camera]]\nname = \"cam3\"\ncalibration = \"{0}/cam3.toml\"\ninput = \"{0}/cam3.mkv\"\n",
+            lab.display()
+        ),
+    )
+    .unwrap();
+    ok_json(&[
+        "sim",
+        "video",
+        "--cameras",
+        s(&two),
+        "--robots",
+        "2",
+        "--seconds",
+        "2",
+        "--out",
+        s(&dir),
+        "--json",
+    ]);
+    let session = dir.join("session.toml");
+    let text = std::fs::read_to_string(&session).unwrap();
+    let out = tmp.path().join("run.mcap");
+    // cam3's input a shorter recording: dropped when it ends, cam2 goes on.
+    std::fs::copy(lab.join("cam3.mkv"), dir.join("short.mkv")).unwrap();
+    std::fs::write(
+        &session,
+        text.replace("input = \"cam3.mkv\"", "input = \"short.mkv\""),
+    )
+    .unwrap();
+    let summary = ok_json(&[
+        "track",
+        "--session",
+        s(&session),
+        "--out",
+        s(&out),
+        "--json",
+    ]);
+    assert_eq!(summary["frames"], 20);
+    assert_eq!(summary["dropped_cameras"][0]["camera"], "cam3");
+    assert_eq!(summary["dropped_cameras"][0]["frame"], 5);
+    // A missing video names the camera and the file.
+    std::fs::write(
+        &session,
+        text.replace("input = \"cam3.mkv\"", "input = \"gone.mkv\""),
+    )
+    .unwrap();
+    let e = fails(&["track", "--session", s(&session), "--out", s(&out)]);
+    assert!(e.contains("camera cam3") && e.contains("gone.mkv"), "{e}");
+    // A calibration of another image size.
+    let calibration = std::fs::read_to_string(dir.join("cam2.toml")).unwrap();
+    std::fs::write(
+        dir.join("cam2.toml"),
+        calibration.replace("width_px = 1024", "width_px = 1280"),
+    )
+    .unwrap();
+    std::fs::write(&session, &text).unwrap();
+    let e = fails(&["track", "--session", s(&session), "--out", s(&out)]);
+    assert!(
+        e.contains("camera cam2") && e.contains("(1280, 768)") && e.contains("(1024, 768)"),
+        "{e}"
+    );
+    // A corrupt video.
+    std::fs::write(dir.join("cam2.toml"), &calibration).unwrap();
+    std::fs::write(dir.join("cam3.mkv"), b"not a video").unwrap();
+    let e = fails(&["track", "--session", s(&session), "--out", s(&out)]);
+    assert!(e.contains("camera cam3") && e.contains("cam3.mkv"), "{e}");
 }

@@ -5,4 +5,5 @@ pub mod demo;
 pub mod devices;
 pub mod rose;
 pub mod sim;
+pub mod track;
 pub mod wind;

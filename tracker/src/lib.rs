@@ -37,23 +37,35 @@
 //!   cameras (closest first, within 13 cm, never two of one camera).
 //! - [`IdentityTracker`]: robot ids across frames (constant velocity,
 //!   optimal assignment, births and ends with limits).
+//! - [`TrackingSession`]: a camera session manifest's cameras frame by
+//!   frame (decoded and detected in parallel), dropping a camera whose
+//!   stream ends or fails.
 //!
-//! Still to come (the tracker issue): live NMEA/UDP output, annotation
-//! and the `plumelab track` command.
+//! - [`nmea_frame`], [`NmeaServer`]: SwisTrack's NMEA stream over TCP;
+//!   [`udp_datagram`], [`UdpSender`]: positions to the robots
+//!   (`tracker/PROTOCOL.md`).
+//!
+//! Still to come (the tracker issue): annotated video.
 #![deny(missing_docs)]
 
 mod detect;
 mod identity;
 mod image;
 mod input;
+mod live;
 mod merge;
 mod pair;
+mod session;
 mod world;
 
 pub use detect::{detect_blobs, Blob, DetectorConfig, LedColour};
 pub use identity::{IdentityConfig, IdentityTracker, TrackedRobot};
 pub use image::{BgrImage, ImageSizeError, Mask, Roi};
 pub use input::{FrameSource, InputError};
+pub use live::{nmea_frame, udp_datagram, NmeaServer, UdpSender};
 pub use merge::{merge_cameras, Detection};
 pub use pair::{pair_leds, LedPair};
+pub use session::{
+    CameraFrame, CameraState, FrameOutput, TrackError, TrackingOptions, TrackingSession,
+};
 pub use world::{particles_in_world, Particle, CENTRE_SD_M, CORNER_SD_M};

@@ -1,0 +1,331 @@
+//! `plumelab track`: the cameras of a session to a run file of robots.
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Context};
+use clap::Args;
+use datasets::runlog::RunWriter;
+use datasets::{
+    Arena, Outcome, OutcomeKind, Pose, PoseOrigin, Provenance, RunMetadata, Source, Wind,
+};
+use serde::Serialize;
+use tracker::{
+    nmea_frame, udp_datagram, IdentityConfig, NmeaServer, TrackingOptions, TrackingSession,
+    UdpSender,
+};
+
+use crate::output::Output;
+
+/// Reads every camera of a camera session manifest (plumelab.session/1:
+/// frame rate, marker height, per camera its calibration and input: a
+/// video file, an image sequence, v4l2:/dev/videoN or gst:<pipeline>),
+/// finds the robots' red and green LEDs, pairs them, maps them to the
+/// floor through each camera's calibration, merges cameras and keeps the
+/// robots' identities; writes the run file (poses from the cameras) and
+/// can stream SwisTrack's NMEA over TCP and positions to the robots over
+/// UDP while it runs (tracker/PROTOCOL.md).
+#[derive(Debug, Args)]
+pub struct TrackArgs {
+    /// The camera session manifest.
+    #[arg(long)]
+    pub session: PathBuf,
+    /// The run file to write (MCAP).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Robot ids in order of first appearance (comma separated); others are numbered on.
+    #[arg(long, value_delimiter = ',')]
+    pub robots: Vec<u32>,
+    /// Also write, per camera, each particle's image position before any
+    /// calibration (DIR/CAMERA.csv: t,frame,camera,particle,x_image,y_image,heading_image),
+    /// what `calib rose` reads.
+    #[arg(long)]
+    pub image_only: Option<PathBuf>,
+    /// Serve SwisTrack's NMEA stream on this TCP port.
+    #[arg(long)]
+    pub nmea_tcp: Option<u16>,
+    /// With --nmea-tcp: wait up to this many seconds for the first client before starting.
+    #[arg(long, requires = "nmea_tcp")]
+    pub nmea_wait_s: Option<f64>,
+    /// Send each frame's positions to the robots (HOST:PORT, UDP).
+    #[arg(long)]
+    pub udp: Option<String>,
+    /// The arena, LENGTHxWIDTH metres: particles off it (wall reflections) are
+    /// not robots, and it is the run's arena.
+    #[arg(long, default_value = "18x4")]
+    pub arena: String,
+    #[arg(long)]
+    pub run_id: Option<String>,
+    #[arg(long, default_value = "tracking")]
+    pub campaign: String,
+    #[arg(long, default_value = "tracked")]
+    pub configuration: String,
+    #[arg(long, default_value = "unknown")]
+    pub algorithm: String,
+}
+
+#[derive(Serialize)]
+struct Dropped {
+    camera: String,
+    reason: String,
+    frame: u64,
+}
+
+#[derive(Serialize)]
+struct Latency {
+    mean_ms: f64,
+    max_ms: f64,
+}
+
+#[derive(Serialize)]
+struct TrackSummary {
+    out: PathBuf,
+    frames: u64,
+    cameras: usize,
+    robots: Vec<u32>,
+    poses: usize,
+    seconds: f64,
+    frames_per_second: f64,
+    detect_ms_per_frame: f64,
+    decode_ms_per_frame: f64,
+    dropped_cameras: Vec<Dropped>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    live_latency: Option<Latency>,
+    files: Vec<PathBuf>,
+}
+
+fn parse_arena(s: &str) -> anyhow::Result<(f64, f64)> {
+    let (l, w) = s
+        .split_once(['x', 'X'])
+        .with_context(|| format!("--arena '{s}' is not LENGTHxWIDTH"))?;
+    match (l.trim().parse::<f64>(), w.trim().parse::<f64>()) {
+        (Ok(l), Ok(w)) if l > 0.0 && w > 0.0 && l.is_finite() && w.is_finite() => Ok((l, w)),
+        _ => bail!("--arena '{s}' is not LENGTHxWIDTH in positive metres"),
+    }
+}
+
+pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    let started = Instant::now();
+    let arena = parse_arena(&args.arena)?;
+    let options = TrackingOptions {
+        identity: IdentityConfig {
+            robot_ids: args.robots.clone(),
+            ..Default::default()
+        },
+        floor_m: Some(arena),
+        ..Default::default()
+    };
+    let mut session = TrackingSession::open(&args.session, options)
+        .with_context(|| format!("{}: cannot start tracking", args.session.display()))?;
+    let names: Vec<String> = session.cameras.iter().map(|c| c.name.clone()).collect();
+    let mut image_only = match &args.image_only {
+        Some(dir) => {
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("cannot create {}", dir.display()))?;
+            let mut files = Vec::new();
+            for name in &names {
+                let path = dir.join(format!("{name}.csv"));
+                let mut f = std::io::BufWriter::new(
+                    std::fs::File::create(&path)
+                        .with_context(|| format!("cannot create {}", path.display()))?,
+                );
+                writeln!(f, "t,frame,camera,particle,x_image,y_image,heading_image")?;
+                files.push((path, f));
+            }
+            Some(files)
+        }
+        None => None,
+    };
+    let nmea = match args.nmea_tcp {
+        Some(port) => {
+            let server = NmeaServer::bind(port)
+                .with_context(|| format!("cannot listen on TCP port {port}"))?;
+            eprintln!("NMEA stream on TCP port {}", server.port());
+            if let Some(wait) = args.nmea_wait_s {
+                if !server.wait_for_client(Duration::from_secs_f64(wait.max(0.0))) {
+                    eprintln!("warning: no NMEA client after {wait} s; tracking anyway");
+                }
+            }
+            Some(server)
+        }
+        None => None,
+    };
+    let udp = match &args.udp {
+        Some(address) => Some(
+            UdpSender::connect(address.as_str())
+                .with_context(|| format!("cannot send UDP to {address}"))?,
+        ),
+        None => None,
+    };
+    let run_id = args.run_id.clone().unwrap_or_else(|| {
+        args.out
+            .file_stem()
+            .map_or_else(|| "tracked".into(), |s| s.to_string_lossy().into_owned())
+    });
+    let metadata = RunMetadata {
+        run_id,
+        campaign: args.campaign.clone(),
+        configuration: args.configuration.clone(),
+        algorithm: args.algorithm.clone(),
+        parameters: Default::default(),
+        arena: Arena {
+            length_m: arena.0,
+            width_m: arena.1,
+        },
+        source: Source {
+            x: 1.0,
+            y: arena.1 / 2.0,
+            radius_m: 0.12,
+        },
+        wind: Wind {
+            speed_m_s: 1.0,
+            direction_rad: 0.0,
+        },
+        robots: args.robots.clone(),
+        start_time: chrono::Utc::now(),
+        duration_s: 0.0,
+        outcome: Outcome {
+            kind: OutcomeKind::Aborted,
+            reason: "recording".into(),
+            time_s: None,
+        },
+        provenance: Provenance {
+            seed: None,
+            hardware: Some(format!("plumelab track, {} cameras", names.len())),
+        },
+        notes: format!("tracked from {}", args.session.display()),
+    };
+    let mut writer = RunWriter::create(&args.out, metadata)?;
+    let bar = out.progress(None, "tracking");
+    let (mut frames, mut poses, mut decode, mut detect, mut camera_frames) =
+        (0u64, 0usize, Duration::ZERO, Duration::ZERO, 0u32);
+    let (mut latency_sum, mut latency_max, mut live_frames) = (0.0f64, 0.0f64, 0u64);
+    let mut robots = std::collections::BTreeSet::new();
+    let mut dropped = Vec::new();
+    let mut last_t = 0.0;
+    while let Some(frame) = session.next_frame() {
+        frames += 1;
+        last_t = frame.t;
+        if nmea.is_some() || udp.is_some() {
+            if let Some(server) = &nmea {
+                server.broadcast(&nmea_frame(&frame));
+            }
+            if let Some(sender) = &udp {
+                let _ = sender.send(&udp_datagram(&frame));
+            }
+            let ms = frame.arrived.elapsed().as_secs_f64() * 1e3;
+            latency_sum += ms;
+            latency_max = latency_max.max(ms);
+            live_frames += 1;
+        }
+        for (name, reason) in &frame.dropped {
+            eprintln!(
+                "warning: camera {name} dropped at frame {}: {reason}",
+                frame.frame
+            );
+            dropped.push(Dropped {
+                camera: name.clone(),
+                reason: reason.clone(),
+                frame: frame.frame,
+            });
+        }
+        for c in &frame.cameras {
+            if !c.decode.is_zero() {
+                decode += c.decode;
+                detect += c.detect;
+                camera_frames += 1;
+            }
+        }
+        for r in &frame.robots {
+            robots.insert(r.robot);
+            writer.write_pose(&Pose {
+                t: frame.t,
+                robot: r.robot,
+                x: r.x,
+                y: r.y,
+                heading: r.heading,
+                origin: PoseOrigin::Camera,
+                quality: None,
+            })?;
+            poses += 1;
+        }
+        if let Some(files) = image_only.as_mut() {
+            for (k, c) in frame.cameras.iter().enumerate() {
+                let f = &mut files[k].1;
+                for (i, p) in c.pairs.iter().enumerate() {
+                    let (u, v) = p.image_position();
+                    let mut line = String::new();
+                    let _ = writeln!(
+                        line,
+                        "{},{},{},{i},{u:.3},{v:.3},{:.6}",
+                        frame.t,
+                        frame.frame,
+                        names[k],
+                        p.image_angle()
+                    );
+                    f.write_all(line.as_bytes())?;
+                }
+            }
+        }
+        bar.set_message(format!("frame {}", frame.frame));
+        bar.tick();
+    }
+    bar.finish_and_clear();
+    let outcome = Outcome {
+        kind: OutcomeKind::Aborted,
+        reason: "tracked camera recording (no outcome known to the tracker)".into(),
+        time_s: None,
+    };
+    writer.finish(outcome, last_t)?;
+    let mut files = vec![args.out.clone()];
+    if let Some(list) = image_only {
+        for (path, mut f) in list {
+            f.flush()
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            files.push(path);
+        }
+    }
+    let seconds = started.elapsed().as_secs_f64();
+    let per = |d: Duration| {
+        if camera_frames > 0 {
+            d.as_secs_f64() * 1e3 / camera_frames as f64
+        } else {
+            0.0
+        }
+    };
+    let summary = TrackSummary {
+        out: args.out.clone(),
+        frames,
+        cameras: names.len(),
+        robots: robots.into_iter().collect(),
+        poses,
+        seconds,
+        frames_per_second: frames as f64 / seconds.max(1e-9),
+        detect_ms_per_frame: per(detect),
+        decode_ms_per_frame: per(decode),
+        dropped_cameras: dropped,
+        live_latency: (live_frames > 0).then(|| Latency {
+            mean_ms: latency_sum / live_frames as f64,
+            max_ms: latency_max,
+        }),
+        files,
+    };
+    out.result(&summary, || {
+        println!(
+            "{} frames of {} cameras, robots {:?}, {} poses in {:.1} s ({:.1} frames/s; decode {:.1} ms, detection {:.2} ms per camera frame) -> {}",
+            summary.frames,
+            summary.cameras,
+            summary.robots,
+            summary.poses,
+            summary.seconds,
+            summary.frames_per_second,
+            summary.decode_ms_per_frame,
+            summary.detect_ms_per_frame,
+            summary.out.display()
+        );
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
