@@ -14,7 +14,7 @@ use calib::tsai::TsaiCamera;
 
 use crate::detect::{detect_blobs, DetectorConfig};
 use crate::identity::{IdentityConfig, IdentityTracker, TrackedRobot};
-use crate::image::{Mask, Roi};
+use crate::image::{BgrImage, Mask, Roi};
 use crate::input::{FrameSource, InputError};
 use crate::merge::{merge_cameras, Detection};
 use crate::pair::{pair_leds, LedPair};
@@ -136,6 +136,35 @@ pub struct TrackingSession {
     frame: u64,
 }
 
+/// Detection, pairing and mapping of one camera's frame.
+fn camera_frame(
+    k: usize,
+    camera: &TsaiCamera,
+    detector: &DetectorConfig,
+    max_separation_px: f64,
+    marker_height_m: f64,
+    floor: Option<(f64, f64)>,
+    image: &BgrImage,
+) -> CameraFrame {
+    let started = Instant::now();
+    let blobs = detect_blobs(image, detector);
+    let (pairs, _) = pair_leds(&blobs, max_separation_px);
+    let particles = particles_in_world(k, camera, marker_height_m, &pairs);
+    let (pairs, particles): (Vec<LedPair>, Vec<Particle>) = pairs
+        .into_iter()
+        .zip(particles)
+        .filter(|(_, p)| {
+            floor.is_none_or(|(l, w)| (0.0..=l).contains(&p.x) && (0.0..=w).contains(&p.y))
+        })
+        .unzip();
+    CameraFrame {
+        pairs,
+        particles,
+        decode: Duration::ZERO,
+        detect: started.elapsed(),
+    }
+}
+
 fn load_mask(camera: &str, path: &Path, size: (u32, u32)) -> Result<Mask, TrackError> {
     use opencv::prelude::*;
     let bad = |reason: String| TrackError::Mask {
@@ -254,25 +283,17 @@ impl TrackingSession {
                             Err(e) => return Some(Err(e.to_string())),
                         };
                         let decode = started.elapsed();
-                        let started = Instant::now();
-                        let blobs = detect_blobs(&image, &cam.detector);
-                        let (pairs, _) = pair_leds(&blobs, cam.max_separation_px);
-                        let particles = particles_in_world(k, &cam.camera, marker, &pairs);
-                        let (pairs, particles): (Vec<LedPair>, Vec<Particle>) = pairs
-                            .into_iter()
-                            .zip(particles)
-                            .filter(|(_, p)| {
-                                floor.is_none_or(|(l, w)| {
-                                    (0.0..=l).contains(&p.x) && (0.0..=w).contains(&p.y)
-                                })
-                            })
-                            .unzip();
-                        Some(Ok(CameraFrame {
-                            pairs,
-                            particles,
-                            decode,
-                            detect: started.elapsed(),
-                        }))
+                        let mut frame = camera_frame(
+                            k,
+                            &cam.camera,
+                            &cam.detector,
+                            cam.max_separation_px,
+                            marker,
+                            floor,
+                            &image,
+                        );
+                        frame.decode = decode;
+                        Some(Ok(frame))
                     })
                 })
                 .collect();
@@ -281,12 +302,65 @@ impl TrackingSession {
                 .map(|h| h.join().expect("a camera thread does not panic"))
                 .collect()
         });
+        self.combine(results)
+    }
+
+    /// One frame from images already in memory (as a live camera delivers
+    /// them), one per camera in the session's order; `None` for a camera
+    /// without a frame. Detection runs in parallel, one thread per camera.
+    pub fn process_images(&mut self, images: &[Option<BgrImage<'_>>]) -> FrameOutput {
+        let marker = self.manifest.marker_height_m;
+        let floor = self.options.floor_m;
+        // Only what detection needs crosses into the threads (an OpenCV
+        // capture is not to be shared).
+        let setups: Vec<(&TsaiCamera, &DetectorConfig, f64)> = self
+            .cameras
+            .iter()
+            .map(|c| (&c.camera, &c.detector, c.max_separation_px))
+            .collect();
+        let results: Vec<Option<Result<CameraFrame, String>>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = setups
+                .iter()
+                .zip(images)
+                .enumerate()
+                .map(|(k, (&(camera, detector, max_separation_px), image))| {
+                    scope.spawn(move || {
+                        let image = image.as_ref()?;
+                        Some(Ok(camera_frame(
+                            k,
+                            camera,
+                            detector,
+                            max_separation_px,
+                            marker,
+                            floor,
+                            image,
+                        )))
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("a camera thread does not panic"))
+                .collect()
+        });
+        self.combine(results).expect("images given")
+    }
+
+    /// Merges the cameras' particles of one frame and identifies the robots.
+    fn combine(
+        &mut self,
+        results: Vec<Option<Result<CameraFrame, String>>>,
+    ) -> Option<FrameOutput> {
         let arrived = Instant::now();
         let mut dropped = Vec::new();
         let mut cameras = Vec::new();
+        let mut any_frame = false;
         for (k, r) in results.into_iter().enumerate() {
             match r {
-                Some(Ok(frame)) => cameras.push(frame),
+                Some(Ok(frame)) => {
+                    any_frame = true;
+                    cameras.push(frame)
+                }
                 Some(Err(why)) => {
                     let cam = &mut self.cameras[k];
                     cam.source = None;
@@ -297,7 +371,7 @@ impl TrackingSession {
                 None => cameras.push(CameraFrame::default()),
             }
         }
-        if self.cameras.iter().all(|c| c.source.is_none()) {
+        if self.cameras.iter().all(|c| c.source.is_none()) && !any_frame {
             return None;
         }
         let particles: Vec<Particle> = cameras
