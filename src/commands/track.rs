@@ -14,8 +14,8 @@ use datasets::{
 };
 use serde::Serialize;
 use tracker::{
-    nmea_frame, udp_datagram, IdentityConfig, NmeaServer, TrackingOptions, TrackingSession,
-    UdpSender,
+    nmea_frame, udp_datagram, Annotator, IdentityConfig, NmeaServer, TrackingOptions,
+    TrackingSession, UdpSender,
 };
 
 use crate::output::Output;
@@ -50,6 +50,10 @@ pub struct TrackArgs {
     /// With --nmea-tcp: wait up to this many seconds for the first client before starting.
     #[arg(long, requires = "nmea_tcp")]
     pub nmea_wait_s: Option<f64>,
+    /// Also write, per camera, video with the LEDs, pairs, robot ids and
+    /// tracks drawn (DIR/CAMERA.annotated.mkv), for checking by eye.
+    #[arg(long)]
+    pub annotate: Option<PathBuf>,
     /// Send each frame's positions to the robots (HOST:PORT, UDP).
     #[arg(long)]
     pub udp: Option<String>,
@@ -116,11 +120,33 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
             ..Default::default()
         },
         floor_m: Some(arena),
+        keep_images: args.annotate.is_some(),
         ..Default::default()
     };
     let mut session = TrackingSession::open(&args.session, options)
         .with_context(|| format!("{}: cannot start tracking", args.session.display()))?;
     let names: Vec<String> = session.cameras.iter().map(|c| c.name.clone()).collect();
+    let mut annotator = match &args.annotate {
+        Some(dir) => {
+            let cameras: Vec<(String, u32, u32)> = session
+                .cameras
+                .iter()
+                .map(|c| {
+                    (
+                        c.name.clone(),
+                        c.camera.sensor.width_px,
+                        c.camera.sensor.height_px,
+                    )
+                })
+                .collect();
+            Some(
+                Annotator::create(dir, &cameras, session.manifest.frame_rate_hz).with_context(
+                    || format!("cannot write annotated video into {}", dir.display()),
+                )?,
+            )
+        }
+        None => None,
+    };
     let mut image_only = match &args.image_only {
         Some(dir) => {
             std::fs::create_dir_all(dir)
@@ -270,6 +296,9 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
                 }
             }
         }
+        if let Some(a) = annotator.as_mut() {
+            a.write(&frame).context("cannot write annotated video")?;
+        }
         bar.set_message(format!("frame {}", frame.frame));
         bar.tick();
     }
@@ -281,6 +310,9 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
     };
     writer.finish(outcome, last_t)?;
     let mut files = vec![args.out.clone()];
+    if let Some(a) = annotator {
+        files.extend(a.finish().context("cannot finish annotated video")?);
+    }
     if let Some(list) = image_only {
         for (path, mut f) in list {
             f.flush()

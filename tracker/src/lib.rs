@@ -44,10 +44,11 @@
 //! - [`nmea_frame`], [`NmeaServer`]: SwisTrack's NMEA stream over TCP;
 //!   [`udp_datagram`], [`UdpSender`]: positions to the robots
 //!   (`tracker/PROTOCOL.md`).
-//!
-//! Still to come (the tracker issue): annotated video.
+//! - [`Annotator`]: annotated video (LEDs, pairs, ids, tracks) for checking
+//!   by eye.
 #![deny(missing_docs)]
 
+mod annotate;
 mod detect;
 mod identity;
 mod image;
@@ -58,6 +59,7 @@ mod pair;
 mod session;
 mod world;
 
+pub use annotate::Annotator;
 pub use detect::{detect_blobs, Blob, DetectorConfig, LedColour};
 pub use identity::{IdentityConfig, IdentityTracker, TrackedRobot};
 pub use image::{BgrImage, ImageSizeError, Mask, Roi};

@@ -65,6 +65,8 @@ pub struct TrackingOptions {
     pub floor_m: Option<(f64, f64)>,
     /// The LED spacing when the manifest states none, metres.
     pub default_led_spacing_m: f64,
+    /// Keep each frame's pixels in the output (for annotated video).
+    pub keep_images: bool,
 }
 
 impl Default for TrackingOptions {
@@ -74,6 +76,7 @@ impl Default for TrackingOptions {
             merge_distance_m: 0.13,
             floor_m: None,
             default_led_spacing_m: 0.05,
+            keep_images: false,
         }
     }
 }
@@ -104,6 +107,9 @@ pub struct CameraFrame {
     pub decode: Duration,
     /// Time to detect, pair and map.
     pub detect: Duration,
+    /// The frame itself (packed BGR), kept when the session keeps images
+    /// (for annotated video).
+    pub image: Option<Vec<u8>>,
 }
 
 /// Everything one frame gave.
@@ -162,6 +168,7 @@ fn camera_frame(
         particles,
         decode: Duration::ZERO,
         detect: started.elapsed(),
+        image: None,
     }
 }
 
@@ -263,6 +270,7 @@ impl TrackingSession {
     pub fn next_frame(&mut self) -> Option<FrameOutput> {
         let marker = self.manifest.marker_height_m;
         let floor = self.options.floor_m;
+        let keep = self.options.keep_images;
         let results: Vec<Option<Result<CameraFrame, String>>> = std::thread::scope(|scope| {
             let handles: Vec<_> = self
                 .cameras
@@ -293,6 +301,13 @@ impl TrackingSession {
                             &image,
                         );
                         frame.decode = decode;
+                        if keep {
+                            frame.image = Some(
+                                (0..image.height)
+                                    .flat_map(|y| image.row(y).iter().copied())
+                                    .collect(),
+                            );
+                        }
                         Some(Ok(frame))
                     })
                 })
