@@ -1,8 +1,10 @@
 //! The tracker's chain on synthetic camera video: `sim video` renders five
-//! robots crossing under the lab's six cameras (with reflections on the
-//! walls); the frames are read back through OpenCV, detected, paired,
-//! mapped, merged and given identities; the result is compared with
-//! truth.csv by a plain computation here.
+//! robots of a run file written here (two passing each other one body
+//! apart, two handed over from one camera to the next, one along a wall
+//! that reflects its LEDs) under the lab's six cameras; the frames are read
+//! back through OpenCV, detected, paired, mapped, merged and given
+//! identities; the result is compared with truth.csv by a plain
+//! computation here.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -28,17 +30,81 @@ fn truth(path: &Path) -> BTreeMap<(u64, u32), (f64, f64, f64)> {
         .collect()
 }
 
+/// Five robots for 8 s at 20 cm/s: 0 and 1 pass each other 13 cm apart;
+/// 2 crosses from camera 1 to camera 2 (x = 3 m), 4 from camera 5 to 6
+/// (x = 15 m); 3 drives 25 cm from the wall at y = 0.
+fn scripted_run(path: &Path) {
+    use datasets::*;
+    let lines: [(f64, f64, f64, f64); 5] = [
+        (4.2, 2.0, 5.8, 2.0),
+        (5.8, 2.13, 4.2, 2.13),
+        (2.2, 1.0, 3.8, 1.0),
+        (10.0, 0.25, 11.6, 0.25),
+        (14.3, 3.0, 15.7, 2.2),
+    ];
+    let metadata = RunMetadata {
+        run_id: "scripted".into(),
+        campaign: "test".into(),
+        configuration: "scripted".into(),
+        algorithm: "none".into(),
+        parameters: Default::default(),
+        arena: Arena {
+            length_m: 18.0,
+            width_m: 4.0,
+        },
+        source: Source {
+            x: 1.0,
+            y: 2.0,
+            radius_m: 0.12,
+        },
+        wind: Wind {
+            speed_m_s: 1.0,
+            direction_rad: 0.0,
+        },
+        robots: (0..5).collect(),
+        start_time: chrono::DateTime::UNIX_EPOCH,
+        duration_s: 8.0,
+        outcome: Outcome {
+            kind: OutcomeKind::Aborted,
+            reason: "test".into(),
+            time_s: None,
+        },
+        provenance: Provenance {
+            seed: None,
+            hardware: None,
+        },
+        notes: String::new(),
+    };
+    let mut run = Run::new(metadata);
+    for k in 0..=400 {
+        let t = k as f64 * 0.02;
+        for (robot, &(x0, y0, x1, y1)) in lines.iter().enumerate() {
+            let w = t / 8.0;
+            run.poses.push(Pose {
+                t,
+                robot: robot as u32,
+                x: x0 + w * (x1 - x0),
+                y: y0 + w * (y1 - y0),
+                heading: (y1 - y0).atan2(x1 - x0),
+                origin: PoseOrigin::Simulation,
+                quality: None,
+            });
+        }
+    }
+    datasets::runlog::write_run(path, &run, datasets::runlog::WriterOptions::default()).unwrap();
+}
+
 #[test]
 fn five_robots_under_six_cameras_are_tracked_to_centimetres_without_switches() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("video");
+    let script = tmp.path().join("scripted.mcap");
+    scripted_run(&script);
     ok_json(&[
         "sim",
         "video",
-        "--robots",
-        "5",
-        "--seconds",
-        "6",
+        "--run",
+        s(&script),
         "--seed",
         "4",
         "--out",
@@ -61,6 +127,7 @@ fn five_robots_under_six_cameras_are_tracked_to_centimetres_without_switches() {
     let mut identities = IdentityTracker::new(IdentityConfig::default());
     let truth = truth(&dir.join("truth.csv"));
     let mut assigned: BTreeMap<u32, u32> = BTreeMap::new(); // tracker id -> true robot
+    let mut seen_by: BTreeMap<u32, std::collections::BTreeSet<usize>> = BTreeMap::new(); // true robot -> cameras
     let (mut sq, mut n, mut heading_sq) = (0.0, 0usize, 0.0);
     let mut frame = 0u64;
     'frames: loop {
@@ -81,7 +148,17 @@ fn five_robots_under_six_cameras_are_tracked_to_centimetres_without_switches() {
         // Only the floor: wall reflections map beyond it.
         particles.retain(|p| (0.0..=18.0).contains(&p.x) && (0.0..=4.0).contains(&p.y));
         let detections = merge_cameras(&particles, 0.13);
-        for r in identities.update(frame as f64 / session.frame_rate_hz, &detections) {
+        let robots_now = identities.update(frame as f64 / session.frame_rate_hz, &detections);
+        for r in &robots_now {
+            let cams = detections[r.detection]
+                .particles
+                .iter()
+                .map(|&i| particles[i].camera);
+            if let Some(&truth_robot) = assigned.get(&r.robot) {
+                seen_by.entry(truth_robot).or_default().extend(cams);
+            }
+        }
+        for r in robots_now {
             // The true robot nearest to the tracked one.
             let (robot, (x, y, h)) = (0..5u32)
                 .filter_map(|robot| truth.get(&(frame, robot)).map(|t| (robot, *t)))
@@ -110,7 +187,10 @@ fn five_robots_under_six_cameras_are_tracked_to_centimetres_without_switches() {
         }
         frame += 1;
     }
-    assert_eq!(frame, 60);
+    assert_eq!(frame, 80);
+    // Handed over: robot 2 from cam1 to cam2, robot 4 from cam5 to cam6.
+    assert_eq!(seen_by[&2], [0, 1].into_iter().collect());
+    assert_eq!(seen_by[&4], [4, 5].into_iter().collect());
     let rmse = (sq / n as f64).sqrt();
     let heading_rmse = (heading_sq / n as f64).sqrt().to_degrees();
     eprintln!("{n} robot positions: RMSE {:.2} cm, heading RMSE {heading_rmse:.2} degrees, {} tracked robots", rmse * 100.0, assigned.len());
@@ -181,7 +261,7 @@ fn five_robots_under_six_cameras_are_tracked_to_centimetres_without_switches() {
     ] {
         assert!(!summary[key].is_null(), "{key}: {summary}");
     }
-    assert_eq!(summary["frames"], 60);
+    assert_eq!(summary["frames"], 80);
     assert_eq!(summary["robots"], serde_json::json!([3, 7, 12, 21, 30]));
     assert!(
         summary["live_latency"]["max_ms"].as_f64().unwrap() < 100.0,
@@ -208,7 +288,7 @@ fn five_robots_under_six_cameras_are_tracked_to_centimetres_without_switches() {
         assert!(csv.starts_with("t,frame,camera,particle,x_image,y_image,heading_image\n"));
         rows += csv.lines().count() - 1;
     }
-    assert!(rows >= 290, "{rows} image-only rows");
+    assert!(rows >= 380, "{rows} image-only rows");
     // The stream parses as NMEA, frame by frame...
     let mut decoder = nmea::Decoder::new(nmea::ChecksumPolicy::Required);
     decoder.push(received.as_bytes());
@@ -220,8 +300,8 @@ fn five_robots_under_six_cameras_are_tracked_to_centimetres_without_switches() {
         }
     }
     let frames = sentences.iter().filter(|s| s.name == "FRAMENUMBER").count();
-    assert_eq!(frames, 60);
-    assert!(sentences.iter().filter(|s| s.name == "PARTICLE").count() >= 250);
+    assert_eq!(frames, 80);
+    assert!(sentences.iter().filter(|s| s.name == "PARTICLE").count() >= 380);
     // ...and SwisTrack's import reads the saved stream to the same positions.
     let saved = tmp.path().join("stream.nmea");
     std::fs::write(&saved, &received).unwrap();

@@ -108,6 +108,27 @@ pub fn lab_cameras() -> Vec<NamedCamera> {
         .collect()
 }
 
+/// The same camera with an image of `width x height` pixels over the same
+/// sensor (pixels and principal point scaled): the same view, sampled more
+/// or less finely.
+pub fn resampled(camera: &TsaiCamera, width: u32, height: u32) -> TsaiCamera {
+    let s = camera.sensor;
+    let (kx, ky) = (
+        s.width_px as f64 / width as f64,
+        s.height_px as f64 / height as f64,
+    );
+    let mut sensor = SensorConstants::square(s.dx_mm * kx, width, height);
+    sensor.dy_mm = s.dy_mm * ky;
+    TsaiCamera {
+        sensor,
+        params: TsaiParameters {
+            cx: camera.params.cx / kx,
+            cy: camera.params.cy / ky,
+            ..camera.params
+        },
+    }
+}
+
 /// Writes each camera's calibration (`DIR/NAME.toml`) and a session
 /// manifest `DIR/session.toml` naming them, with `input(name)` as each
 /// camera's input; returns the files written.

@@ -63,7 +63,7 @@ pub use algorithms::{
     SurgeSpiral,
 };
 pub use cameras::{
-    camera_above, lab_cameras, read_camera_session, write_camera_session, NamedCamera,
+    camera_above, lab_cameras, read_camera_session, resampled, write_camera_session, NamedCamera,
     LAB_CAMERA_HEIGHT_M, LAB_FLOOR_M, LAB_MARKER_HEIGHT_M,
 };
 pub use config::{

@@ -57,6 +57,10 @@ pub struct VideoArgs {
     /// Frames per second.
     #[arg(long, default_value_t = 10.0)]
     pub fps: f64,
+    /// Render at WIDTHxHEIGHT pixels instead of the cameras' own size (the
+    /// same view over the same sensor, sampled more or less finely).
+    #[arg(long, value_parser = super::calib::parse_size)]
+    pub size: Option<(u32, u32)>,
     /// Seed of the noise (and of the random walks).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -426,10 +430,15 @@ fn video(args: VideoArgs, out: &Output) -> anyhow::Result<ExitCode> {
     if !(1..=50).contains(&args.robots) {
         bail!("--robots must be within 1..50, got {}", args.robots);
     }
-    let cameras = match &args.cameras {
+    let mut cameras = match &args.cameras {
         Some(path) => read_camera_session(path)?.0,
         None => lab_cameras(),
     };
+    if let Some((w, h)) = args.size {
+        for c in &mut cameras {
+            c.camera = sim::resampled(&c.camera, w, h);
+        }
+    }
     let (robots, duration) = match &args.run {
         Some(path) => {
             let run = datasets::runlog::read_run(path, datasets::runlog::ReadMode::Strict)
