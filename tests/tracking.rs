@@ -356,13 +356,16 @@ fn bad_camera_inputs_are_named_and_a_camera_that_ends_is_dropped() {
         ),
     )
     .unwrap();
+    // The scripted robots: three of them under cam2.
+    let script = tmp.path().join("scripted.mcap");
+    scripted_run(&script);
     ok_json(&[
         "sim",
         "video",
         "--cameras",
         s(&two),
-        "--robots",
-        "2",
+        "--run",
+        s(&script),
         "--seconds",
         "2",
         "--out",
@@ -390,6 +393,36 @@ fn bad_camera_inputs_are_named_and_a_camera_that_ends_is_dropped() {
     assert_eq!(summary["frames"], 20);
     assert_eq!(summary["dropped_cameras"][0]["camera"], "cam3");
     assert_eq!(summary["dropped_cameras"][0]["frame"], 5);
+    // Image positions only, without calibrations (what the rose pattern
+    // needs before the cameras are calibrated), read by calib's track reader.
+    std::fs::write(&session, &text).unwrap();
+    let calibration2 = std::fs::read_to_string(dir.join("cam2.toml")).unwrap();
+    std::fs::remove_file(dir.join("cam2.toml")).unwrap();
+    let image_only = tmp.path().join("image-only");
+    let summary = ok_json(&[
+        "track",
+        "--session",
+        s(&session),
+        "--image-only",
+        s(&image_only),
+        "--json",
+    ]);
+    assert!(summary["out"].is_null());
+    let csv = std::fs::read_to_string(image_only.join("cam2.csv")).unwrap();
+    let rose_camera = calib::rose::RoseCamera {
+        name: "cam2".into(),
+        track: "cam2.csv".into(),
+        image_size: [1024, 768],
+        pixel_size_mm: 0.0046,
+        focal_mm: Some(1.8),
+        camera_height_m: Some(1.6),
+        camera_height_range_m: None,
+        particle: Some(0),
+    };
+    let samples =
+        calib::rose::parse_track(&csv, &image_only.join("cam2.csv"), &rose_camera).unwrap();
+    assert!(samples.len() >= 15, "{} samples", samples.len());
+    std::fs::write(dir.join("cam2.toml"), calibration2).unwrap();
     // A missing video names the camera and the file.
     std::fs::write(
         &session,

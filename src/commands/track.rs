@@ -33,15 +33,16 @@ pub struct TrackArgs {
     /// The camera session manifest.
     #[arg(long)]
     pub session: PathBuf,
-    /// The run file to write (MCAP).
-    #[arg(long)]
-    pub out: PathBuf,
+    /// The run file to write (MCAP); optional with --image-only.
+    #[arg(long, required_unless_present = "image_only")]
+    pub out: Option<PathBuf>,
     /// Robot ids in order of first appearance (comma separated); others are numbered on.
     #[arg(long, value_delimiter = ',')]
     pub robots: Vec<u32>,
-    /// Also write, per camera, each particle's image position before any
+    /// Write, per camera, each particle's image position before any
     /// calibration (DIR/CAMERA.csv: t,frame,camera,particle,x_image,y_image,heading_image),
-    /// what `calib rose` reads.
+    /// what `calib rose` reads. Cameras need no calibration file then (a
+    /// missing one gives image positions only).
     #[arg(long)]
     pub image_only: Option<PathBuf>,
     /// Serve SwisTrack's NMEA stream on this TCP port.
@@ -86,7 +87,7 @@ struct Latency {
 
 #[derive(Serialize)]
 struct TrackSummary {
-    out: PathBuf,
+    out: Option<PathBuf>,
     frames: u64,
     cameras: usize,
     robots: Vec<u32>,
@@ -121,6 +122,7 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
         },
         floor_m: Some(arena),
         keep_images: args.annotate.is_some(),
+        calibrations_optional: args.image_only.is_some(),
         ..Default::default()
     };
     let mut session = TrackingSession::open(&args.session, options)
@@ -131,13 +133,7 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
             let cameras: Vec<(String, u32, u32)> = session
                 .cameras
                 .iter()
-                .map(|c| {
-                    (
-                        c.name.clone(),
-                        c.camera.sensor.width_px,
-                        c.camera.sensor.height_px,
-                    )
-                })
+                .map(|c| (c.name.clone(), c.size.0, c.size.1))
                 .collect();
             Some(
                 Annotator::create(dir, &cameras, session.manifest.frame_rate_hz).with_context(
@@ -186,9 +182,16 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
         ),
         None => None,
     };
+    for c in session.cameras.iter().filter(|c| c.camera.is_none()) {
+        eprintln!(
+            "note: camera {} has no calibration: image positions only",
+            c.name
+        );
+    }
     let run_id = args.run_id.clone().unwrap_or_else(|| {
         args.out
-            .file_stem()
+            .as_ref()
+            .and_then(|p| p.file_stem())
             .map_or_else(|| "tracked".into(), |s| s.to_string_lossy().into_owned())
     });
     let metadata = RunMetadata {
@@ -224,7 +227,10 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
         },
         notes: format!("tracked from {}", args.session.display()),
     };
-    let mut writer = RunWriter::create(&args.out, metadata)?;
+    let mut writer = match &args.out {
+        Some(path) => Some(RunWriter::create(path, metadata)?),
+        None => None,
+    };
     let bar = out.progress(None, "tracking");
     let (mut frames, mut poses, mut decode, mut detect, mut camera_frames) =
         (0u64, 0usize, Duration::ZERO, Duration::ZERO, 0u32);
@@ -267,6 +273,9 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
         }
         for r in &frame.robots {
             robots.insert(r.robot);
+            let Some(writer) = writer.as_mut() else {
+                continue;
+            };
             writer.write_pose(&Pose {
                 t: frame.t,
                 robot: r.robot,
@@ -281,7 +290,7 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
         if let Some(files) = image_only.as_mut() {
             for (k, c) in frame.cameras.iter().enumerate() {
                 let f = &mut files[k].1;
-                for (i, p) in c.pairs.iter().enumerate() {
+                for (i, p) in c.image_pairs.iter().enumerate() {
                     let (u, v) = p.image_position();
                     let mut line = String::new();
                     let _ = writeln!(
@@ -308,8 +317,11 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
         reason: "tracked camera recording (no outcome known to the tracker)".into(),
         time_s: None,
     };
-    writer.finish(outcome, last_t)?;
-    let mut files = vec![args.out.clone()];
+    let mut files = Vec::new();
+    if let (Some(writer), Some(path)) = (writer, &args.out) {
+        writer.finish(outcome, last_t)?;
+        files.push(path.clone());
+    }
     if let Some(a) = annotator {
         files.extend(a.finish().context("cannot finish annotated video")?);
     }
@@ -356,7 +368,7 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
             summary.frames_per_second,
             summary.decode_ms_per_frame,
             summary.detect_ms_per_frame,
-            summary.out.display()
+            summary.out.as_ref().map_or_else(|| "image positions only".into(), |p| p.display().to_string())
         );
     })?;
     Ok(ExitCode::SUCCESS)

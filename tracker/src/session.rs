@@ -67,6 +67,10 @@ pub struct TrackingOptions {
     pub default_led_spacing_m: f64,
     /// Keep each frame's pixels in the output (for annotated video).
     pub keep_images: bool,
+    /// Cameras without a calibration file still give image positions (for
+    /// the rose pattern, which calibrates them); they give no world
+    /// particles.
+    pub calibrations_optional: bool,
 }
 
 impl Default for TrackingOptions {
@@ -77,6 +81,7 @@ impl Default for TrackingOptions {
             floor_m: None,
             default_led_spacing_m: 0.05,
             keep_images: false,
+            calibrations_optional: false,
         }
     }
 }
@@ -87,8 +92,10 @@ pub struct CameraState {
     pub name: String,
     /// Its input as given.
     pub input: String,
-    /// Its calibration.
-    pub camera: TsaiCamera,
+    /// Its calibration (`None` in an image-only session without one).
+    pub camera: Option<TsaiCamera>,
+    /// Its image size, pixels.
+    pub size: (u32, u32),
     source: Option<FrameSource>,
     detector: DetectorConfig,
     max_separation_px: f64,
@@ -99,8 +106,11 @@ pub struct CameraState {
 /// One camera's part of a frame.
 #[derive(Debug, Clone, Default)]
 pub struct CameraFrame {
-    /// Its LED pairs (image coordinates).
+    /// Its LED pairs on the floor (image coordinates), in the order of
+    /// `particles`.
     pub pairs: Vec<LedPair>,
+    /// Every LED pair, before any calibration (what `--image-only` writes).
+    pub image_pairs: Vec<LedPair>,
     /// Their world particles, in the same order.
     pub particles: Vec<Particle>,
     /// Time to decode the frame.
@@ -142,10 +152,14 @@ pub struct TrackingSession {
     frame: u64,
 }
 
+/// The red-green pairing limit of a camera without a calibration, pixels:
+/// twice the LEDs' distance in the lab's cameras.
+const UNCALIBRATED_MAX_SEPARATION_PX: f64 = 26.0;
+
 /// Detection, pairing and mapping of one camera's frame.
 fn camera_frame(
     k: usize,
-    camera: &TsaiCamera,
+    camera: Option<&TsaiCamera>,
     detector: &DetectorConfig,
     max_separation_px: f64,
     marker_height_m: f64,
@@ -154,17 +168,26 @@ fn camera_frame(
 ) -> CameraFrame {
     let started = Instant::now();
     let blobs = detect_blobs(image, detector);
-    let (pairs, _) = pair_leds(&blobs, max_separation_px);
-    let particles = particles_in_world(k, camera, marker_height_m, &pairs);
-    let (pairs, particles): (Vec<LedPair>, Vec<Particle>) = pairs
-        .into_iter()
-        .zip(particles)
-        .filter(|(_, p)| {
-            floor.is_none_or(|(l, w)| (0.0..=l).contains(&p.x) && (0.0..=w).contains(&p.y))
-        })
-        .unzip();
+    let (image_pairs, _) = pair_leds(&blobs, max_separation_px);
+    let mut pairs = Vec::new();
+    let mut particles = Vec::new();
+    if let Some(camera) = camera {
+        // Mapped one by one, so that a pair and its particle stay together
+        // (a pair that does not map onto the plane has none).
+        for pair in &image_pairs {
+            if let Some(p) =
+                particles_in_world(k, camera, marker_height_m, std::slice::from_ref(pair)).pop()
+            {
+                if floor.is_none_or(|(l, w)| (0.0..=l).contains(&p.x) && (0.0..=w).contains(&p.y)) {
+                    pairs.push(*pair);
+                    particles.push(p);
+                }
+            }
+        }
+    }
     CameraFrame {
         pairs,
+        image_pairs,
         particles,
         decode: Duration::ZERO,
         detect: started.elapsed(),
@@ -218,16 +241,27 @@ impl TrackingSession {
         for c in &manifest.camera {
             let source = FrameSource::open(&c.name, &c.input, base)?;
             let video_size = source.size();
-            let camera = manifest.load_calibration(manifest_path, c, Some(video_size))?;
-            let calibration_size = (camera.sensor.width_px, camera.sensor.height_px);
-            if video_size != (0, 0) && video_size != calibration_size {
-                return Err(TrackError::ImageSize {
-                    camera: c.name.clone(),
-                    input: c.input.clone(),
-                    calibration_size,
-                    video_size,
-                });
-            }
+            let calibration_missing = !base.join(&c.calibration).exists();
+            let camera = if options.calibrations_optional && calibration_missing {
+                None
+            } else {
+                Some(manifest.load_calibration(manifest_path, c, Some(video_size))?)
+            };
+            let size = match camera {
+                Some(camera) => {
+                    let calibration_size = (camera.sensor.width_px, camera.sensor.height_px);
+                    if video_size != (0, 0) && video_size != calibration_size {
+                        return Err(TrackError::ImageSize {
+                            camera: c.name.clone(),
+                            input: c.input.clone(),
+                            calibration_size,
+                            video_size,
+                        });
+                    }
+                    calibration_size
+                }
+                None => video_size,
+            };
             let mut detector = DetectorConfig::default();
             if let Some(t) = c.threshold {
                 detector.threshold = t.clamp(1.0, 254.0) as u8;
@@ -239,20 +273,27 @@ impl TrackingSession {
                 height: height as usize,
             });
             if let Some(mask) = &c.mask {
-                detector.mask = Some(load_mask(&c.name, &base.join(mask), calibration_size)?);
+                detector.mask = Some(load_mask(&c.name, &base.join(mask), size)?);
             }
             // The LEDs' image distance at the image centre, from the lens's
-            // scale there; pairs up to twice that (tilt, distortion) are taken.
-            let p = camera.params;
-            let distance = (p.lens_height() - manifest.marker_height_m).max(0.1);
-            let px_per_m = p.f / (camera.sensor.dpx() * distance);
+            // scale there; pairs up to twice that (tilt, distortion) are
+            // taken. Uncalibrated: the lab's cameras' (about 13 px).
+            let max_separation_px = match camera {
+                Some(camera) => {
+                    let p = camera.params;
+                    let distance = (p.lens_height() - manifest.marker_height_m).max(0.1);
+                    2.0 * spacing * p.f / (camera.sensor.dpx() * distance)
+                }
+                None => UNCALIBRATED_MAX_SEPARATION_PX,
+            };
             cameras.push(CameraState {
                 name: c.name.clone(),
                 input: c.input.clone(),
                 camera,
+                size,
                 source: Some(source),
                 detector,
-                max_separation_px: (2.0 * spacing * px_per_m).max(4.0),
+                max_separation_px: max_separation_px.max(4.0),
                 dropped: None,
             });
         }
@@ -293,7 +334,7 @@ impl TrackingSession {
                         let decode = started.elapsed();
                         let mut frame = camera_frame(
                             k,
-                            &cam.camera,
+                            cam.camera.as_ref(),
                             &cam.detector,
                             cam.max_separation_px,
                             marker,
@@ -328,10 +369,10 @@ impl TrackingSession {
         let floor = self.options.floor_m;
         // Only what detection needs crosses into the threads (an OpenCV
         // capture is not to be shared).
-        let setups: Vec<(&TsaiCamera, &DetectorConfig, f64)> = self
+        let setups: Vec<(Option<&TsaiCamera>, &DetectorConfig, f64)> = self
             .cameras
             .iter()
-            .map(|c| (&c.camera, &c.detector, c.max_separation_px))
+            .map(|c| (c.camera.as_ref(), &c.detector, c.max_separation_px))
             .collect();
         let results: Vec<Option<Result<CameraFrame, String>>> = std::thread::scope(|scope| {
             let handles: Vec<_> = setups
