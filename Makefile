@@ -4,7 +4,7 @@
 # Both install what is missing (as root; otherwise they print the command).
 
 CARGO ?= cargo
-SYSTEM_PACKAGES := libopencv-dev clang libclang-dev libudev-dev pkg-config
+SYSTEM_PACKAGES := libopencv-dev clang libclang-dev libudev-dev pkg-config gstreamer1.0-plugins-base
 DEMO_OUT ?= demo-out
 
 .PHONY: demo test system-deps test-deps bench fuzz fmt check-tools

@@ -99,3 +99,17 @@ fn a_missing_or_unreadable_input_names_the_camera_and_the_file() {
         "{e}"
     );
 }
+
+#[test]
+fn a_gstreamer_pipeline_is_an_input() {
+    // The route to GigE cameras; here GStreamer's test source (the
+    // gstreamer1.0-plugins-base package, installed by the Makefile).
+    let pipeline = "gst:videotestsrc num-buffers=4 ! video/x-raw,width=64,height=48 ! videoconvert ! video/x-raw,format=BGR ! appsink";
+    let mut source = FrameSource::open("gige1", pipeline, std::path::Path::new("")).unwrap();
+    let mut frames = 0;
+    while let Some(image) = source.next_frame().unwrap() {
+        assert_eq!((image.width, image.height), (64, 48));
+        frames += 1;
+    }
+    assert_eq!(frames, 4);
+}
