@@ -788,6 +788,42 @@ algorithm = { kind = "casting", beta_deg = 30.0, d_lost_m = 0.614 }
     }
     let runs_csv = std::fs::read_to_string(out.join("runs.csv")).unwrap();
     assert_eq!(runs_csv.lines().count(), 1 + 18);
+    // The Parquet tables hold what the CSVs hold, typed.
+    use polars::prelude::*;
+    let read = |name: &str| {
+        ParquetReader::new(std::fs::File::open(out.join(name)).unwrap())
+            .finish()
+            .unwrap()
+    };
+    let runs_pq = read("runs.parquet");
+    assert_eq!(runs_pq.height(), 18);
+    let ids = runs_pq.column("run_id").unwrap().str().unwrap().clone();
+    let d_o = runs_pq
+        .column("distance_overhead")
+        .unwrap()
+        .f64()
+        .unwrap()
+        .clone();
+    for (k, line) in runs_csv.lines().skip(1).enumerate() {
+        let fields: Vec<&str> = line.split(',').collect();
+        assert_eq!(Some(fields[0]), ids.get(k));
+        assert_eq!(fields[7].parse::<f64>().ok(), d_o.get(k), "{line}");
+    }
+    assert_eq!(
+        runs_pq.column("success").unwrap().dtype(),
+        &DataType::Boolean
+    );
+    let configurations_pq = read("configurations.parquet");
+    let csv_rows = std::fs::read_to_string(out.join("configurations.csv"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert_eq!(configurations_pq.height(), csv_rows);
+    assert_eq!(
+        configurations_pq.column("runs").unwrap().dtype(),
+        &DataType::UInt64
+    );
     // Bad options are refused.
     let bad = plumelab(&[
         "analyze",

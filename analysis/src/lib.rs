@@ -23,6 +23,7 @@ pub mod metrics;
 pub mod report;
 pub mod stats;
 pub mod summary;
+mod table;
 pub mod teams;
 
 use std::collections::BTreeMap;

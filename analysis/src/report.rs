@@ -6,6 +6,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::figures::{BarChart, BoxPlot, LineChart, Series, TrajectoryChart};
+use crate::table::{Cell, Table};
 use crate::{Analysis, AnalysisError};
 
 fn write(path: &Path, text: &str) -> Result<(), AnalysisError> {
@@ -27,8 +28,9 @@ fn csv_field(s: &str) -> String {
     }
 }
 
-/// Writes `OUT/{runs.csv, configurations.csv, comparisons.csv, teams.csv,
-/// analysis.json, figures/*, report.html}`; returns the files.
+/// Writes `OUT/{runs.csv, runs.parquet, configurations.csv,
+/// configurations.parquet, comparisons.csv, teams.csv, analysis.json,
+/// figures/*, report.html}`; returns the files.
 pub fn write_report(analysis: &Analysis, out: &Path) -> Result<Vec<PathBuf>, AnalysisError> {
     let figures_dir = out.join("figures");
     std::fs::create_dir_all(&figures_dir).map_err(|source| AnalysisError::Write {
@@ -37,31 +39,62 @@ pub fn write_report(analysis: &Analysis, out: &Path) -> Result<Vec<PathBuf>, Ana
     })?;
     let mut files = Vec::new();
 
-    let mut runs = String::from("run_id,configuration,group,success,robot,travelled_distance_m,upwind_distance_m,distance_overhead,time_to_target_s,ratio_in_plume,upwind_speed_m_s,mean_speed_m_s,problems\n");
+    let mut runs = Table::new(&[
+        "run_id",
+        "configuration",
+        "group",
+        "success",
+        "robot",
+        "travelled_distance_m",
+        "upwind_distance_m",
+        "distance_overhead",
+        "time_to_target_s",
+        "ratio_in_plume",
+        "upwind_speed_m_s",
+        "mean_speed_m_s",
+        "problems",
+    ]);
     for r in &analysis.run_metrics {
-        let _ = writeln!(
-            runs,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            csv_field(&r.run_id),
-            csv_field(&r.configuration),
-            csv_field(&r.group),
-            r.success,
-            r.robot.map(|x| x.to_string()).unwrap_or_default(),
-            opt(r.travelled_distance_m),
-            opt(r.upwind_distance_m),
-            opt(r.distance_overhead),
-            opt(r.time_to_target_s),
-            opt(r.ratio_in_plume),
-            opt(r.upwind_speed_m_s),
-            opt(r.mean_speed_m_s),
-            csv_field(&r.problems.join("; "))
-        );
+        runs.push(vec![
+            Cell::Text(r.run_id.clone()),
+            Cell::Text(r.configuration.clone()),
+            Cell::Text(r.group.clone()),
+            Cell::Flag(r.success),
+            Cell::Count(r.robot.map(u64::from)),
+            Cell::Number(r.travelled_distance_m),
+            Cell::Number(r.upwind_distance_m),
+            Cell::Number(r.distance_overhead),
+            Cell::Number(r.time_to_target_s),
+            Cell::Number(r.ratio_in_plume),
+            Cell::Number(r.upwind_speed_m_s),
+            Cell::Number(r.mean_speed_m_s),
+            Cell::Text(r.problems.join("; ")),
+        ]);
     }
-    let path = out.join("runs.csv");
-    write(&path, &runs)?;
-    files.push(path);
+    files.extend(runs.write(out, "runs")?);
 
-    let mut table = String::from("configuration,runs,successes,success_rate,success_wilson_lower,success_wilson_upper,success_cp_lower,success_cp_upper,distance_overhead_n,distance_overhead_mean,distance_overhead_sd,ci_method,ci_lower,ci_upper,travelled_distance_mean_m,time_to_target_mean_s,ratio_in_plume_mean,upwind_speed_mean_m_s,mean_speed_m_s,ci_unavailable\n");
+    let mut table = Table::new(&[
+        "configuration",
+        "runs",
+        "successes",
+        "success_rate",
+        "success_wilson_lower",
+        "success_wilson_upper",
+        "success_cp_lower",
+        "success_cp_upper",
+        "distance_overhead_n",
+        "distance_overhead_mean",
+        "distance_overhead_sd",
+        "ci_method",
+        "ci_lower",
+        "ci_upper",
+        "travelled_distance_mean_m",
+        "time_to_target_mean_s",
+        "ratio_in_plume_mean",
+        "upwind_speed_mean_m_s",
+        "mean_speed_m_s",
+        "ci_unavailable",
+    ]);
     for c in &analysis.configurations {
         // One row per interval, and one per requested interval that could
         // not be computed (with why).
@@ -79,35 +112,31 @@ pub fn write_report(analysis: &Analysis, out: &Path) -> Result<Vec<PathBuf>, Ana
             intervals.push(("", None, None, ""));
         }
         for (method, lower, upper, why) in intervals {
-            let _ = writeln!(
-                table,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                csv_field(&c.configuration),
-                c.runs,
-                c.successes,
-                c.success_rate,
-                opt(c.success_rate_ci.as_ref().map(|i| i.lower)),
-                opt(c.success_rate_ci.as_ref().map(|i| i.upper)),
-                opt(c.success_rate_ci_clopper_pearson.as_ref().map(|i| i.lower)),
-                opt(c.success_rate_ci_clopper_pearson.as_ref().map(|i| i.upper)),
-                c.distance_overhead_n,
-                opt(c.distance_overhead_mean),
-                opt(c.distance_overhead_sd),
-                method,
-                opt(lower),
-                opt(upper),
-                opt(c.travelled_distance_mean_m),
-                opt(c.time_to_target_mean_s),
-                opt(c.ratio_in_plume_mean),
-                opt(c.upwind_speed_mean_m_s),
-                opt(c.mean_speed_m_s),
-                csv_field(why)
-            );
+            table.push(vec![
+                Cell::Text(c.configuration.clone()),
+                Cell::Count(Some(c.runs as u64)),
+                Cell::Count(Some(c.successes as u64)),
+                Cell::Number(Some(c.success_rate)),
+                Cell::Number(c.success_rate_ci.as_ref().map(|i| i.lower)),
+                Cell::Number(c.success_rate_ci.as_ref().map(|i| i.upper)),
+                Cell::Number(c.success_rate_ci_clopper_pearson.as_ref().map(|i| i.lower)),
+                Cell::Number(c.success_rate_ci_clopper_pearson.as_ref().map(|i| i.upper)),
+                Cell::Count(Some(c.distance_overhead_n as u64)),
+                Cell::Number(c.distance_overhead_mean),
+                Cell::Number(c.distance_overhead_sd),
+                Cell::Text(method.into()),
+                Cell::Number(lower),
+                Cell::Number(upper),
+                Cell::Number(c.travelled_distance_mean_m),
+                Cell::Number(c.time_to_target_mean_s),
+                Cell::Number(c.ratio_in_plume_mean),
+                Cell::Number(c.upwind_speed_mean_m_s),
+                Cell::Number(c.mean_speed_m_s),
+                Cell::Text(why.into()),
+            ]);
         }
     }
-    let path = out.join("configurations.csv");
-    write(&path, &table)?;
-    files.push(path);
+    files.extend(table.write(out, "configurations")?);
 
     let mut comparisons = String::from("a,b,mean_difference,ci_lower,ci_upper,differs\n");
     for c in &analysis.comparisons {
