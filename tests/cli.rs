@@ -25,7 +25,7 @@ fn demo(dir: &Path) -> Value {
 fn help_lists_every_subcommand() {
     let out = plumelab(&["help"]);
     let text = String::from_utf8_lossy(&out.stdout);
-    for cmd in ["demo", "datasets", "devices", "sim", "calib", "analyze"] {
+    for cmd in ["demo", "datasets", "devices", "sim", "calib", "analyze", "track"] {
         assert!(text.contains(cmd), "{text}");
     }
     let out = plumelab(&["datasets", "--help"]);
@@ -40,6 +40,10 @@ fn help_lists_every_subcommand() {
         &["datasets", "info", "--help"][..],
         &["datasets", "import", "swistrack", "--help"],
         &["demo", "--help"],
+        &["track", "--help"],
+        &["calib", "rose", "--help"],
+        &["sim", "video", "--help"],
+        &["sim", "rose", "--help"],
     ] {
         assert!(plumelab(args).status.success(), "{args:?}");
     }

@@ -270,6 +270,8 @@ fn five_robots_under_six_cameras_are_tracked_to_centimetres_without_switches() {
     let tracked = datasets::runlog::read_run(&run, datasets::runlog::ReadMode::Strict)
         .unwrap()
         .run;
+    assert_eq!(tracked.metadata.robots, vec![3, 7, 12, 21, 30]);
+    ok_json(&["datasets", "validate", s(&run), "--json"]);
     let (mut sq, mut n) = (0.0, 0);
     for p in &tracked.poses {
         let frame = (p.t * 10.0).round() as u64;

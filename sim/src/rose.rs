@@ -247,7 +247,14 @@ pub fn simulate_rose(cameras: &[NamedCamera], plan: &RosePlan) -> RoseRecording 
             }
         }
         let mut first_sample = true;
+        // A leg longer than this many steps is a plan that cannot be driven
+        // (a degenerate radius or target); end it rather than hang.
+        let mut budget: u64 = 2_000_000;
         loop {
+            budget -= 1;
+            if budget == 0 {
+                break;
+            }
             // The controller, on the true pose.
             let (v, omega, done) = match *leg {
                 Leg::Circle { centre, .. } => {

@@ -318,7 +318,8 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
         time_s: None,
     };
     let mut files = Vec::new();
-    if let (Some(writer), Some(path)) = (writer, &args.out) {
+    if let (Some(mut writer), Some(path)) = (writer, &args.out) {
+        writer.set_robots(robots.iter().copied().collect());
         writer.finish(outcome, last_t)?;
         files.push(path.clone());
     }

@@ -279,6 +279,12 @@ impl<W: Write + Seek> RunWriter<W> {
 
     /// Writes the final metadata (with the run's outcome and duration), the
     /// summary and the footer, and returns the underlying writer, flushed.
+    /// The robots the run turned out to have (a tracker learns them while
+    /// recording); written with the final metadata by [`RunWriter::finish`].
+    pub fn set_robots(&mut self, robots: Vec<u32>) {
+        self.metadata.robots = robots;
+    }
+
     pub fn finish(mut self, outcome: Outcome, duration_s: f64) -> Result<W, RunWriteError> {
         self.metadata.outcome = outcome;
         self.metadata.duration_s = duration_s;
