@@ -25,7 +25,9 @@ fn demo(dir: &Path) -> Value {
 fn help_lists_every_subcommand() {
     let out = plumelab(&["help"]);
     let text = String::from_utf8_lossy(&out.stdout);
-    for cmd in ["demo", "datasets", "devices", "sim", "calib", "analyze", "track"] {
+    for cmd in [
+        "demo", "datasets", "devices", "sim", "calib", "analyze", "track",
+    ] {
         assert!(text.contains(cmd), "{text}");
     }
     let out = plumelab(&["datasets", "--help"]);
@@ -827,6 +829,90 @@ algorithm = { kind = "casting", beta_deg = 30.0, d_lost_m = 0.614 }
     assert_eq!(
         configurations_pq.column("runs").unwrap().dtype(),
         &DataType::UInt64
+    );
+    // A subset of runs by any run column (polars SQL), from run files and
+    // from the exported Parquet tables alike.
+    let parquet = dir.path().join("parquet");
+    ok_json(&[
+        "datasets",
+        "export",
+        s(&runs),
+        "--format",
+        "parquet",
+        "--out",
+        s(&parquet),
+        "--json",
+    ]);
+    for source in [&runs, &parquet] {
+        let subset = ok_json(&[
+            "analyze",
+            s(source),
+            "--out",
+            s(&dir.path().join("subset")),
+            "--where",
+            "algorithm = 'casting' OR configuration = 'pair'",
+            "--resamples",
+            "999",
+            "--team-samples",
+            "5000",
+            "--seed",
+            "2",
+            "--json",
+        ]);
+        let names: Vec<&str> = subset["configurations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["configuration"].as_str().unwrap())
+            .collect();
+        assert_eq!(names, ["casting", "pair"], "{source:?}");
+        assert_eq!(subset["runs"], 12);
+        let full = configurations
+            .iter()
+            .find(|c| c["configuration"] == "casting")
+            .unwrap();
+        let part = subset["configurations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["configuration"] == "casting")
+            .unwrap();
+        assert_eq!(
+            full["distance_overhead_mean"],
+            part["distance_overhead_mean"]
+        );
+    }
+    let numeric = ok_json(&[
+        "analyze",
+        s(&runs),
+        "--out",
+        s(&dir.path().join("subset")),
+        "--where",
+        "param_d_lost > 0.6 AND success",
+        "--json",
+    ]);
+    assert!(numeric["runs"].as_u64().unwrap() > 0);
+    // A condition that cannot be evaluated names itself and why.
+    let e = fails(&[
+        "analyze",
+        s(&runs),
+        "--out",
+        s(&out),
+        "--where",
+        "algorithm = = 'x'",
+    ]);
+    assert!(e.contains("--where 'algorithm = = 'x''"), "{e}");
+    let e = fails(&[
+        "analyze",
+        s(&runs),
+        "--out",
+        s(&out),
+        "--where",
+        "no_such_column > 1",
+    ]);
+    assert!(
+        e.contains("no_such_column") && e.contains("param_NAME"),
+        "{e}"
     );
     // Bad options are refused.
     let bad = plumelab(&[

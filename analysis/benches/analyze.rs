@@ -126,7 +126,7 @@ fn main() {
     drop(frames);
     // The stages alone, then the whole (which is what is compared).
     let t = Instant::now();
-    let input = analysis::input::load(&root, None).expect("load");
+    let input = analysis::input::load(&root, None, None).expect("load");
     let load_s = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let metrics = analysis::metrics::compute_metrics(&input, &Default::default());

@@ -15,6 +15,8 @@ use crate::AnalysisError;
 #[derive(Debug, Clone)]
 pub struct RunRecord {
     pub run_id: String,
+    pub campaign: String,
+    pub algorithm: String,
     pub configuration: String,
     /// The value of the `--group-by` field (the configuration by default).
     pub group: String,
@@ -67,6 +69,8 @@ fn record(m: &RunMetadata, group_by: Option<&str>) -> RunRecord {
     };
     RunRecord {
         run_id: m.run_id.clone(),
+        campaign: m.campaign.clone(),
+        algorithm: m.algorithm.clone(),
         configuration: m.configuration.clone(),
         group,
         outcome: m.outcome.kind,
@@ -78,11 +82,125 @@ fn record(m: &RunMetadata, group_by: Option<&str>) -> RunRecord {
     }
 }
 
-/// Loads a dataset (run files or exported Parquet).
-pub fn load(path: &Path, group_by: Option<&str>) -> Result<AnalysisInput, AnalysisError> {
+/// The runs table a `--where` condition is evaluated on: one row per run
+/// with `run_id`, `campaign`, `configuration`, `algorithm`, `outcome`,
+/// `success`, `duration_s` and `param_NAME` for every algorithm parameter
+/// (a number, a flag or text; null where a run does not have it).
+pub fn runs_frame(runs: &[RunRecord]) -> PolarsResult<DataFrame> {
+    let text = |f: fn(&RunRecord) -> &str| runs.iter().map(f).collect::<Vec<&str>>();
+    let mut columns = vec![
+        Column::new("run_id".into(), text(|r| r.run_id.as_str())),
+        Column::new("campaign".into(), text(|r| r.campaign.as_str())),
+        Column::new("configuration".into(), text(|r| r.configuration.as_str())),
+        Column::new("algorithm".into(), text(|r| r.algorithm.as_str())),
+        Column::new(
+            "outcome".into(),
+            runs.iter().map(|r| r.outcome.as_str()).collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "success".into(),
+            runs.iter()
+                .map(|r| r.outcome == OutcomeKind::Success)
+                .collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "duration_s".into(),
+            runs.iter().map(|r| r.duration_s).collect::<Vec<_>>(),
+        ),
+    ];
+    let names: std::collections::BTreeSet<&String> =
+        runs.iter().flat_map(|r| r.parameters.keys()).collect();
+    for name in names {
+        let values: Vec<Option<&ParameterValue>> =
+            runs.iter().map(|r| r.parameters.get(name)).collect();
+        let column = format!("param_{name}");
+        let column = if values
+            .iter()
+            .flatten()
+            .all(|v| matches!(v, ParameterValue::Number(_)))
+        {
+            Column::new(
+                column.into(),
+                values
+                    .iter()
+                    .map(|v| match v {
+                        Some(ParameterValue::Number(x)) => Some(*x),
+                        _ => None,
+                    })
+                    .collect::<Vec<Option<f64>>>(),
+            )
+        } else if values
+            .iter()
+            .flatten()
+            .all(|v| matches!(v, ParameterValue::Flag(_)))
+        {
+            Column::new(
+                column.into(),
+                values
+                    .iter()
+                    .map(|v| match v {
+                        Some(ParameterValue::Flag(b)) => Some(*b),
+                        _ => None,
+                    })
+                    .collect::<Vec<Option<bool>>>(),
+            )
+        } else {
+            Column::new(
+                column.into(),
+                values
+                    .iter()
+                    .map(|v| v.map(parameter_text))
+                    .collect::<Vec<Option<String>>>(),
+            )
+        };
+        columns.push(column);
+    }
+    DataFrame::new(runs.len(), columns)
+}
+
+/// Which runs a SQL condition (polars SQL, `algorithm = 'casting' AND
+/// param_beta_deg > 20`) selects, by index.
+pub fn select_runs(runs: &[RunRecord], condition: &str) -> Result<Vec<bool>, AnalysisError> {
+    let bad = |e: PolarsError| {
+        // polars appends its query plan; the user needs the first part.
+        let text = e.to_string();
+        let reason = text
+            .split("\n\nResolved plan")
+            .next()
+            .unwrap_or(&text)
+            .trim()
+            .replace("\n\n", " ");
+        AnalysisError::Selection {
+            condition: condition.into(),
+            reason,
+        }
+    };
+    let frame = runs_frame(runs).map_err(bad)?;
+    let mut context = polars::sql::SQLContext::new();
+    context.register("runs", frame.lazy());
+    let chosen = context
+        .execute(&format!("SELECT run_id FROM runs WHERE {condition}"))
+        .and_then(|q| q.collect())
+        .map_err(bad)?;
+    let ids = chosen.column("run_id").map_err(bad)?.str().map_err(bad)?;
+    let set: std::collections::HashSet<&str> = ids.iter().flatten().collect();
+    Ok(runs
+        .iter()
+        .map(|r| set.contains(r.run_id.as_str()))
+        .collect())
+}
+
+/// Loads a dataset (run files or exported Parquet), only the runs the
+/// `selection` condition chooses (for Parquet, partitions of no chosen run
+/// are not read).
+pub fn load(
+    path: &Path,
+    group_by: Option<&str>,
+    selection: Option<&str>,
+) -> Result<AnalysisInput, AnalysisError> {
     let dataset = Dataset::open(path)?;
     match &dataset.kind {
-        DatasetKind::Tables(root) => load_tables(root, group_by),
+        DatasetKind::Tables(root) => load_tables(root, group_by, selection),
         _ => {
             let mut input = AnalysisInput::default();
             for loaded in dataset.load(ReadMode::Strict) {
@@ -96,8 +214,41 @@ pub fn load(path: &Path, group_by: Option<&str>) -> Result<AnalysisInput, Analys
                     push(&mut input.odor, i, o.robot, o.t, o.value, 0.0);
                 }
             }
-            Ok(input)
+            match selection {
+                Some(condition) => {
+                    let keep = select_runs(&input.runs, condition)?;
+                    Ok(retain(input, &keep))
+                }
+                None => Ok(input),
+            }
         }
+    }
+}
+
+/// The input with only the runs `keep` marks (columns renumbered).
+fn retain(input: AnalysisInput, keep: &[bool]) -> AnalysisInput {
+    let mut index = vec![u32::MAX; keep.len()];
+    let mut runs = Vec::new();
+    for (i, r) in input.runs.into_iter().enumerate() {
+        if keep[i] {
+            index[i] = runs.len() as u32;
+            runs.push(r);
+        }
+    }
+    let filter = |c: Columns| {
+        let mut out = Columns::default();
+        for k in 0..c.run.len() {
+            let i = index[c.run[k] as usize];
+            if i != u32::MAX {
+                push(&mut out, i, c.robot[k], c.t[k], c.a[k], c.b[k]);
+            }
+        }
+        out
+    };
+    AnalysisInput {
+        runs,
+        poses: filter(input.poses),
+        odor: filter(input.odor),
     }
 }
 
@@ -109,8 +260,29 @@ fn push(c: &mut Columns, run: u32, robot: u32, t: f64, a: f64, b: f64) {
     c.b.push(b);
 }
 
-fn load_tables(root: &Path, group_by: Option<&str>) -> Result<AnalysisInput, AnalysisError> {
-    let metadata = datasets::tables::read_run_metadata(root)?;
+fn load_tables(
+    root: &Path,
+    group_by: Option<&str>,
+    selection: Option<&str>,
+) -> Result<AnalysisInput, AnalysisError> {
+    let mut metadata = datasets::tables::read_run_metadata(root)?;
+    if let Some(condition) = selection {
+        let records: Vec<RunRecord> = metadata.iter().map(|m| record(m, group_by)).collect();
+        let keep = select_runs(&records, condition)?;
+        let mut k = keep.iter();
+        metadata.retain(|_| *k.next().expect("one flag per run"));
+    }
+    // Partitions (one per configuration) of no chosen run are not read.
+    let partitions: std::collections::HashSet<String> = metadata
+        .iter()
+        .map(|m| {
+            format!(
+                "{}={}",
+                datasets::tables::PARTITION_COLUMN,
+                datasets::tables::escape_partition_value(&m.configuration)
+            )
+        })
+        .collect();
     let by_id: HashMap<&str, u32> = metadata
         .iter()
         .enumerate()
@@ -124,8 +296,15 @@ fn load_tables(root: &Path, group_by: Option<&str>) -> Result<AnalysisInput, Ana
         // Partition by partition, each frame dropped before the next is
         // read: the decoder reuses memory instead of faulting in fresh pages.
         for path in datasets::tables::stream_partition_files(root, stream)? {
+            let partition = path
+                .parent()
+                .and_then(|p| p.file_name())
+                .map(|n| n.to_string_lossy().into_owned());
+            if selection.is_some() && partition.is_some_and(|p| !partitions.contains(&p)) {
+                continue;
+            }
             let df = datasets::tables::read_partition_columns(&path, columns)?;
-            append_frame(&df, stream, columns, &by_id, out)?;
+            append_frame(&df, stream, columns, &by_id, selection.is_some(), out)?;
         }
         Ok(())
     };
@@ -148,8 +327,24 @@ fn append_frame(
     stream: Stream,
     columns: &[&str],
     by_id: &HashMap<&str, u32>,
+    selected: bool,
     out: &mut Columns,
 ) -> Result<(), AnalysisError> {
+    if selected {
+        // Rows of runs left out by the selection are dropped here.
+        let ids = df
+            .column("run_id")
+            .and_then(|c| c.str().cloned())
+            .map_err(|e| AnalysisError::Table(format!("{stream}: run_id: {e}")))?;
+        let mask: BooleanChunked = ids
+            .iter()
+            .map(|id| Some(id.is_some_and(|id| by_id.contains_key(id))))
+            .collect();
+        let kept = df
+            .filter(&mask)
+            .map_err(|e| AnalysisError::Table(format!("{stream}: {e}")))?;
+        return append_frame(&kept, stream, columns, by_id, false, out);
+    }
     let err = |name: &str, e: PolarsError| AnalysisError::Table(format!("{stream}: {name}: {e}"));
     let col = |name: &str| df.column(name).map_err(|e| err(name, e));
     let floats = |name: &str, out: &mut Vec<f64>| -> Result<(), AnalysisError> {

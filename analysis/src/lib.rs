@@ -42,6 +42,9 @@ pub enum AnalysisError {
     Tables(#[from] datasets::tables::TablesError),
     #[error("table: {0}")]
     Table(String),
+    /// A `--where` condition that cannot be evaluated on the runs table.
+    #[error("--where '{condition}': {reason} (the runs table has run_id, campaign, configuration, algorithm, outcome, success, duration_s and param_NAME per algorithm parameter)")]
+    Selection { condition: String, reason: String },
     #[error(transparent)]
     Figure(#[from] figures::FigureError),
     #[error("cannot write {path}: {source}")]
@@ -57,6 +60,9 @@ pub enum AnalysisError {
 #[derive(Debug, Clone, Default)]
 pub struct AnalysisOptions {
     pub group_by: Option<String>,
+    /// Only the runs this SQL condition selects (polars SQL over the runs
+    /// table, see [`input::runs_frame`]).
+    pub selection: Option<String>,
     pub metrics: MetricOptions,
     pub summary: SummaryOptions,
 }
@@ -90,7 +96,11 @@ pub fn analyze(dataset: &Path, options: &AnalysisOptions) -> Result<Analysis, An
             "the confidence level must be between 0 and 1, got {level}"
         )));
     }
-    let input = input::load(dataset, options.group_by.as_deref())?;
+    let input = input::load(
+        dataset,
+        options.group_by.as_deref(),
+        options.selection.as_deref(),
+    )?;
     if input.runs.is_empty() {
         return Err(AnalysisError::Empty(format!(
             "{}: no runs",

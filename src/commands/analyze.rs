@@ -45,6 +45,12 @@ pub struct AnalyzeArgs {
     /// campaign, or an algorithm parameter's name (for sweeps).
     #[arg(long)]
     pub group_by: Option<String>,
+    /// Only the runs this condition selects, in SQL over the runs table:
+    /// run_id, campaign, configuration, algorithm, outcome, success,
+    /// duration_s and param_NAME per algorithm parameter, for example
+    /// "algorithm = 'casting' AND param_beta_deg > 20".
+    #[arg(long = "where", value_name = "CONDITION")]
+    pub selection: Option<String>,
     #[arg(long, value_enum, default_value_t = CiArg::All)]
     pub ci: CiArg,
     /// Confidence level of every interval.
@@ -96,6 +102,7 @@ pub fn run(args: AnalyzeArgs, out: &Output) -> anyhow::Result<ExitCode> {
     }
     let mut options = AnalysisOptions {
         group_by: args.group_by.clone(),
+        selection: args.selection.clone(),
         ..Default::default()
     };
     options.metrics.smoothing = args.smoothing;
