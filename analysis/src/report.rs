@@ -16,18 +16,6 @@ fn write(path: &Path, text: &str) -> Result<(), AnalysisError> {
     })
 }
 
-fn opt(v: Option<f64>) -> String {
-    v.map(|x| format!("{x}")).unwrap_or_default()
-}
-
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
 /// Writes `OUT/{runs.csv, runs.parquet, configurations.csv,
 /// configurations.parquet, comparisons.csv, teams.csv, analysis.json,
 /// figures/*, report.html}`; returns the files.
@@ -138,41 +126,47 @@ pub fn write_report(analysis: &Analysis, out: &Path) -> Result<Vec<PathBuf>, Ana
     }
     files.extend(table.write(out, "configurations")?);
 
-    let mut comparisons = String::from("a,b,mean_difference,ci_lower,ci_upper,differs\n");
+    let mut comparisons = Table::new(&[
+        "a",
+        "b",
+        "mean_difference",
+        "ci_lower",
+        "ci_upper",
+        "differs",
+    ]);
     for c in &analysis.comparisons {
-        let _ = writeln!(
-            comparisons,
-            "{},{},{},{},{},{}",
-            csv_field(&c.a),
-            csv_field(&c.b),
-            c.mean_difference,
-            c.difference_ci.lower,
-            c.difference_ci.upper,
-            c.differs
-        );
+        comparisons.push(vec![
+            Cell::Text(c.a.clone()),
+            Cell::Text(c.b.clone()),
+            Cell::Number(Some(c.mean_difference)),
+            Cell::Number(Some(c.difference_ci.lower)),
+            Cell::Number(Some(c.difference_ci.upper)),
+            Cell::Flag(c.differs),
+        ]);
     }
-    let path = out.join("comparisons.csv");
-    write(&path, &comparisons)?;
-    files.push(path);
+    files.push(comparisons.write_csv(out, "comparisons")?);
 
-    let mut teams = String::from("configuration,team_size,expected_success,monte_carlo_success,mean_distance_overhead,samples\n");
+    let mut teams = Table::new(&[
+        "configuration",
+        "team_size",
+        "expected_success",
+        "monte_carlo_success",
+        "mean_distance_overhead",
+        "samples",
+    ]);
     for c in &analysis.configurations {
         for t in &c.teams {
-            let _ = writeln!(
-                teams,
-                "{},{},{},{},{},{}",
-                csv_field(&c.configuration),
-                t.team_size,
-                t.expected_success,
-                t.monte_carlo_success,
-                opt(t.mean),
-                t.samples
-            );
+            teams.push(vec![
+                Cell::Text(c.configuration.clone()),
+                Cell::Count(Some(u64::from(t.team_size))),
+                Cell::Number(Some(t.expected_success)),
+                Cell::Number(Some(t.monte_carlo_success)),
+                Cell::Number(t.mean),
+                Cell::Count(Some(t.samples as u64)),
+            ]);
         }
     }
-    let path = out.join("teams.csv");
-    write(&path, &teams)?;
-    files.push(path);
+    files.push(teams.write_csv(out, "teams")?);
 
     let path = out.join("analysis.json");
     write(

@@ -111,13 +111,19 @@ impl Table {
         DataFrame::new(self.rows.len(), columns)
     }
 
-    /// Writes `STEM.csv` and `STEM.parquet`; returns both paths.
-    pub fn write(&self, dir: &Path, stem: &str) -> Result<Vec<std::path::PathBuf>, AnalysisError> {
+    /// Writes `STEM.csv`; returns its path.
+    pub fn write_csv(&self, dir: &Path, stem: &str) -> Result<std::path::PathBuf, AnalysisError> {
         let csv = dir.join(format!("{stem}.csv"));
         std::fs::write(&csv, self.csv()).map_err(|source| AnalysisError::Write {
             path: csv.clone(),
             source,
         })?;
+        Ok(csv)
+    }
+
+    /// Writes `STEM.csv` and `STEM.parquet`; returns both paths.
+    pub fn write(&self, dir: &Path, stem: &str) -> Result<Vec<std::path::PathBuf>, AnalysisError> {
+        let csv = self.write_csv(dir, stem)?;
         let parquet = dir.join(format!("{stem}.parquet"));
         let failed = |e: PolarsError| AnalysisError::Write {
             path: parquet.clone(),

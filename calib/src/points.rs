@@ -50,6 +50,34 @@ pub fn principal_spread(points: impl Iterator<Item = (f64, f64)> + Clone) -> (f6
     (tr / 2.0 + disc, tr / 2.0 - disc)
 }
 
+/// The text points format `read_points` reads: `comment` as `#` lines, the
+/// header `x_image y_image x_world y_world`, one pair per line with every
+/// digit Rust needs to read the same number back.
+pub fn points_text(comment: &str, points: &[PointPair]) -> String {
+    use std::fmt::Write as _;
+    let mut text = String::new();
+    for line in comment.lines() {
+        let _ = writeln!(text, "# {line}");
+    }
+    text += "x_image y_image x_world y_world\n";
+    for p in points {
+        let _ = writeln!(
+            text,
+            "{} {} {} {}",
+            p.image.0, p.image.1, p.world.0, p.world.1
+        );
+    }
+    text
+}
+
+/// Writes a points file in the text format ([`points_text`]).
+pub fn write_points(path: &Path, comment: &str, points: &[PointPair]) -> Result<(), PointsError> {
+    std::fs::write(path, points_text(comment, points)).map_err(|source| PointsError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
 /// Reads a points file, text or XML (by content: XML starts with `<`).
 pub fn read_points(path: &Path) -> Result<Vec<PointPair>, PointsError> {
     let text = std::fs::read_to_string(path).map_err(|source| PointsError::Io {

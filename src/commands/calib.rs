@@ -7,8 +7,8 @@ use std::process::ExitCode;
 use analysis::figures::{BarChart, ScatterChart};
 use analysis::stats::Histogram;
 use anyhow::{bail, Context};
-use calib::points::read_points;
-use calib::tsai::files::{to_swistrack_xml, CalibrationFile, FitRecord, FORMAT};
+use calib::points::{read_points, write_points};
+use calib::tsai::files::{to_swistrack_xml, CalibrationFile, FORMAT};
 use calib::tsai::fit::{
     fit_tsai, single_term_approximation, Distortion, FitOptions, Height, Objective,
     ParameterEstimate,
@@ -246,14 +246,11 @@ fn synthetic_points(args: SyntheticArgs, out: &Output) -> anyhow::Result<ExitCod
         args.noise_px,
         args.seed,
     );
-    let mut text = String::from(
-        "# synthetic lab camera (calib::synthetic::lab_camera)\nx_image y_image x_world y_world\n",
-    );
-    for p in &points {
-        text += &format!("{} {} {} {}\n", p.image.0, p.image.1, p.world.0, p.world.1);
-    }
-    std::fs::write(&args.out, text)
-        .with_context(|| format!("cannot write {}", args.out.display()))?;
+    write_points(
+        &args.out,
+        "synthetic lab camera (calib::synthetic::lab_camera)",
+        &points,
+    )?;
     out.result(
         &serde_json::json!({"points": points.len(), "out": args.out, "parameters": camera.params}),
         || {
@@ -294,22 +291,8 @@ fn tsai(args: TsaiArgs, out: &Output) -> anyhow::Result<ExitCode> {
         .with_context(|| format!("{}: cannot calibrate", args.points.display()))?;
     bar.finish_and_clear();
     let r = &fit.report;
-    let file = CalibrationFile {
-        format: FORMAT.into(),
-        marker_height_m: args.marker_height_m,
-        sensor: fit.camera.sensor,
-        parameters: fit.camera.params,
-        fit: Some(FitRecord {
-            points: r.points,
-            points_used: r.points_used,
-            rms_world_error_m: r.rms_world_error_m,
-            max_world_error_m: r.max_world_error_m,
-            rms_reprojection_px: r.rms_reprojection_px,
-            seed: args.seed,
-            created_by: concat!("plumelab ", env!("CARGO_PKG_VERSION")).into(),
-        }),
-    };
-    file.write(&args.out)?;
+    let created_by = concat!("plumelab ", env!("CARGO_PKG_VERSION"));
+    CalibrationFile::of_fit(&fit, args.marker_height_m, args.seed, created_by).write(&args.out)?;
     let mut files = vec![args.out.clone()];
     let mut warnings = r.warnings.clone();
     let mut swistrack_approximation_max_m = None;

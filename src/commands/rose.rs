@@ -6,12 +6,13 @@ use std::process::ExitCode;
 
 use analysis::figures::FloorPlan;
 use anyhow::Context;
+use calib::points::write_points;
 use calib::rose::{
     calibrate_cameras, cameras_against_truth, compare_with_truth, read_truth, reconstruct,
     refine_jointly, CameraCalibration, CameraTruth, JointReport, Reconstruction, RoseOptions,
     RoseSession, TruthComparison,
 };
-use calib::tsai::files::{to_swistrack_xml, CalibrationFile, FitRecord, FORMAT};
+use calib::tsai::files::{to_swistrack_xml, CalibrationFile};
 use clap::Args;
 use serde::Serialize;
 
@@ -253,35 +254,14 @@ fn write_camera(
     seed: u64,
 ) -> anyhow::Result<(Vec<PathBuf>, Option<String>)> {
     let points = dir.join(format!("{}.points", cal.name));
-    let mut text = String::from(
-        "# rose-pattern reconstruction (plumelab calib rose)\nx_image y_image x_world y_world\n",
-    );
-    for p in &cal.points {
-        let _ = writeln!(
-            text,
-            "{} {} {} {}",
-            p.image.0, p.image.1, p.world.0, p.world.1
-        );
-    }
-    std::fs::write(&points, text).with_context(|| format!("cannot write {}", points.display()))?;
+    write_points(
+        &points,
+        "rose-pattern reconstruction (plumelab calib rose)",
+        &cal.points,
+    )?;
     let toml = dir.join(format!("{}.toml", cal.name));
-    let r = &cal.fit.report;
-    CalibrationFile {
-        format: FORMAT.into(),
-        marker_height_m,
-        sensor: cal.fit.camera.sensor,
-        parameters: cal.fit.camera.params,
-        fit: Some(FitRecord {
-            points: r.points,
-            points_used: r.points_used,
-            rms_world_error_m: r.rms_world_error_m,
-            max_world_error_m: r.max_world_error_m,
-            rms_reprojection_px: r.rms_reprojection_px,
-            seed,
-            created_by: concat!("plumelab ", env!("CARGO_PKG_VERSION"), " calib rose").into(),
-        }),
-    }
-    .write(&toml)?;
+    let created_by = concat!("plumelab ", env!("CARGO_PKG_VERSION"), " calib rose");
+    CalibrationFile::of_fit(&cal.fit, marker_height_m, seed, created_by).write(&toml)?;
     let xml = dir.join(format!("{}.xml", cal.name));
     match to_swistrack_xml(&cal.fit.camera) {
         Ok(text) => {

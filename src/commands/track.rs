@@ -1,6 +1,5 @@
 //! `plumelab track`: the cameras of a session to a run file of robots.
 
-use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -14,8 +13,8 @@ use datasets::{
 };
 use serde::Serialize;
 use tracker::{
-    nmea_frame, udp_datagram, Annotator, IdentityConfig, NmeaServer, TrackingOptions,
-    TrackingSession, UdpSender,
+    image_only_rows, nmea_frame, udp_datagram, Annotator, IdentityConfig, NmeaServer,
+    TrackingOptions, TrackingSession, UdpSender, IMAGE_ONLY_HEADER,
 };
 
 use crate::output::Output;
@@ -154,7 +153,7 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
                     std::fs::File::create(&path)
                         .with_context(|| format!("cannot create {}", path.display()))?,
                 );
-                writeln!(f, "t,frame,camera,particle,x_image,y_image,heading_image")?;
+                writeln!(f, "{IMAGE_ONLY_HEADER}")?;
                 files.push((path, f));
             }
             Some(files)
@@ -288,21 +287,8 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
             poses += 1;
         }
         if let Some(files) = image_only.as_mut() {
-            for (k, c) in frame.cameras.iter().enumerate() {
-                let f = &mut files[k].1;
-                for (i, p) in c.image_pairs.iter().enumerate() {
-                    let (u, v) = p.image_position();
-                    let mut line = String::new();
-                    let _ = writeln!(
-                        line,
-                        "{},{},{},{i},{u:.3},{v:.3},{:.6}",
-                        frame.t,
-                        frame.frame,
-                        names[k],
-                        p.image_angle()
-                    );
-                    f.write_all(line.as_bytes())?;
-                }
+            for (k, (_, f)) in files.iter_mut().enumerate() {
+                f.write_all(image_only_rows(&frame, k, &names[k]).as_bytes())?;
             }
         }
         if let Some(a) = annotator.as_mut() {

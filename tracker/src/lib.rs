@@ -64,7 +64,9 @@ pub use detect::{detect_blobs, Blob, DetectorConfig, LedColour};
 pub use identity::{IdentityConfig, IdentityTracker, TrackedRobot};
 pub use image::{BgrImage, ImageSizeError, Mask, Roi};
 pub use input::{FrameSource, InputError};
-pub use live::{nmea_frame, udp_datagram, NmeaServer, UdpSender};
+pub use live::{
+    image_only_rows, nmea_frame, udp_datagram, NmeaServer, UdpSender, IMAGE_ONLY_HEADER,
+};
 pub use merge::{merge_cameras, Detection};
 pub use pair::{pair_leds, LedPair};
 pub use session::{

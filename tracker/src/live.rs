@@ -1,6 +1,7 @@
-//! Live output: SwisTrack's NMEA stream over TCP, so that SwisTrack-era
-//! clients keep working, and the robots' positions over UDP (the sentence
-//! is in `tracker/PROTOCOL.md`).
+//! What the tracker sends out: SwisTrack's NMEA stream over TCP, so that
+//! SwisTrack-era clients keep working, the robots' positions over UDP (the
+//! sentence is in `tracker/PROTOCOL.md`), and the image-only rows the rose
+//! pattern reads.
 
 use std::io::Write;
 use std::net::{TcpListener, TcpStream, ToSocketAddrs, UdpSocket};
@@ -73,6 +74,27 @@ pub fn udp_datagram(out: &FrameOutput) -> String {
             .encode()
         })
         .collect()
+}
+
+/// The header of an image-only track file (one per camera), what
+/// `calib rose` reads.
+pub const IMAGE_ONLY_HEADER: &str = "t,frame,camera,particle,x_image,y_image,heading_image";
+
+/// Camera `camera`'s image-only rows of one frame: every LED pair before
+/// any calibration (`particle` is the pair's index in the frame), each
+/// line ended.
+pub fn image_only_rows(out: &FrameOutput, camera: usize, name: &str) -> String {
+    let mut text = String::new();
+    for (i, p) in out.cameras[camera].image_pairs.iter().enumerate() {
+        let (u, v) = p.image_position();
+        text += &format!(
+            "{},{},{name},{i},{u:.3},{v:.3},{:.6}\n",
+            out.t,
+            out.frame,
+            p.image_angle()
+        );
+    }
+    text
 }
 
 /// A TCP server sending every client the NMEA stream.

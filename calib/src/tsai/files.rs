@@ -55,6 +55,31 @@ pub enum CalibrationFileError {
 }
 
 impl CalibrationFile {
+    /// The file of a fit: its camera, and its figures for the record.
+    pub fn of_fit(
+        fit: &super::fit::TsaiFit,
+        marker_height_m: f64,
+        seed: u64,
+        created_by: &str,
+    ) -> Self {
+        let r = &fit.report;
+        CalibrationFile {
+            format: FORMAT.into(),
+            marker_height_m,
+            sensor: fit.camera.sensor,
+            parameters: fit.camera.params,
+            fit: Some(FitRecord {
+                points: r.points,
+                points_used: r.points_used,
+                rms_world_error_m: r.rms_world_error_m,
+                max_world_error_m: r.max_world_error_m,
+                rms_reprojection_px: r.rms_reprojection_px,
+                seed,
+                created_by: created_by.into(),
+            }),
+        }
+    }
+
     pub fn camera(&self) -> TsaiCamera {
         TsaiCamera {
             sensor: self.sensor,

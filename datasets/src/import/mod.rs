@@ -3,6 +3,6 @@
 pub mod swistrack;
 
 pub use swistrack::{
-    import_swistrack, import_swistrack_files, parse_swistrack, FileLayout, HeadingSource,
-    ImportError, ImportReport, NmeaLayout, SwisTrackOptions,
+    import_swistrack_files, parse_swistrack, FileLayout, HeadingSource, ImportError, ImportReport,
+    NmeaLayout, SwisTrackOptions,
 };

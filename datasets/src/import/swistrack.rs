@@ -243,14 +243,6 @@ fn read(path: &Path) -> Result<Vec<u8>, ImportError> {
     })
 }
 
-/// Reads one SwisTrack file as one run.
-pub fn import_swistrack(
-    path: &Path,
-    options: &SwisTrackOptions,
-) -> Result<ImportReport, ImportError> {
-    parse_swistrack(&read(path)?, path, options)
-}
-
 /// Parses a SwisTrack file's bytes as one run; `path` names it in errors
 /// and gives the run id.
 pub fn parse_swistrack(
@@ -581,14 +573,16 @@ impl<'a> Parser<'a> {
         f
     }
 
-    fn tracks_2010(&mut self, text: &str) -> Result<(), ImportError> {
-        self.format = "swistrack-tracks-2010";
-        const COLUMNS: &str = "frame number, x (image), y (image), x (world), y (world), area, orientation, compactness, timestamp (ms)";
-        let robot = self
-            .options
-            .robot
-            .or_else(|| track_number(self.path))
-            .unwrap_or(0);
+    /// The tab-separated data lines of a file (`%` lines are headers and
+    /// comments) with one of the `widths` of columns, counted; other widths
+    /// are bad lines naming the expected `columns`.
+    fn tab_rows<'t>(
+        &mut self,
+        text: &'t str,
+        widths: &[usize],
+        columns: &str,
+    ) -> Result<Vec<(usize, Vec<&'t str>)>, ImportError> {
+        let mut rows = Vec::new();
         for (n, raw) in text.lines().enumerate() {
             let line_no = n + 1;
             let line = raw.trim_end_matches(['\r', '\n']);
@@ -597,16 +591,31 @@ impl<'a> Parser<'a> {
             }
             self.lines += 1;
             let cols = Self::fields(line);
-            if cols.len() != 9 && cols.len() != 8 {
+            if !widths.contains(&cols.len()) {
                 self.bad_line(
                     line_no,
                     format!(
-                        "expected 9 tab-separated columns ({COLUMNS}), found {}",
+                        "expected {} tab-separated columns ({columns}), found {}",
+                        widths[0],
                         cols.len()
                     ),
                 )?;
                 continue;
             }
+            rows.push((line_no, cols));
+        }
+        Ok(rows)
+    }
+
+    fn tracks_2010(&mut self, text: &str) -> Result<(), ImportError> {
+        self.format = "swistrack-tracks-2010";
+        const COLUMNS: &str = "frame number, x (image), y (image), x (world), y (world), area, orientation, compactness, timestamp (ms)";
+        let robot = self
+            .options
+            .robot
+            .or_else(|| track_number(self.path))
+            .unwrap_or(0);
+        for (line_no, cols) in self.tab_rows(text, &[9, 8], COLUMNS)? {
             let parsed: Result<Vec<f64>, usize> = cols
                 .iter()
                 .enumerate()
@@ -665,24 +674,7 @@ impl<'a> Parser<'a> {
         const COLUMNS: &str = "frame number, time (ISO 8601), x (image), y (image), x (world), y (world), area, orientation, compactness";
         // Robots are assigned after reading (no ids in the file).
         let mut last_frame: Option<u64> = None;
-        for (n, raw) in text.lines().enumerate() {
-            let line_no = n + 1;
-            let line = raw.trim_end_matches(['\r', '\n']);
-            if line.trim().is_empty() || line.trim_start().starts_with('%') {
-                continue;
-            }
-            self.lines += 1;
-            let cols = Self::fields(line);
-            if cols.len() != 9 {
-                self.bad_line(
-                    line_no,
-                    format!(
-                        "expected 9 tab-separated columns ({COLUMNS}), found {}",
-                        cols.len()
-                    ),
-                )?;
-                continue;
-            }
+        for (line_no, cols) in self.tab_rows(text, &[9], COLUMNS)? {
             let Ok(frame) = cols[0].parse::<u64>() else {
                 self.bad_line(
                     line_no,
