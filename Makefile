@@ -5,12 +5,15 @@
 
 CARGO ?= cargo
 SYSTEM_PACKAGES := libopencv-dev clang libclang-dev libudev-dev pkg-config gstreamer1.0-plugins-base
+# What the tests need beyond the build: headless Chromium opens the demo's report.
+TEST_PACKAGES := chromium
 DEMO_OUT ?= demo-out
 
 .PHONY: demo test system-deps test-deps bench fuzz fmt check-tools
 
 demo: system-deps check-tools
-	$(CARGO) run --quiet -- demo --out $(DEMO_OUT)
+	@echo "plumelab demo: the first build compiles polars and OpenCV's bindings and takes about 15 minutes (cargo's progress below); later runs start at once." >&2
+	$(CARGO) run -- demo --out $(DEMO_OUT)
 
 test: system-deps test-deps check-tools
 	$(CARGO) test --workspace --no-fail-fast
@@ -19,6 +22,7 @@ system-deps:
 	@scripts/ensure-system-packages.sh $(SYSTEM_PACKAGES)
 
 test-deps: system-deps
+	@scripts/ensure-system-packages.sh $(TEST_PACKAGES)
 	@scripts/ensure-python-packages.sh tests/interop/requirements.txt
 
 check-tools:
@@ -29,20 +33,23 @@ bench: system-deps check-tools
 	@scripts/ensure-python-packages.sh analysis/benches/requirements.txt "pandas numpy scipy pyarrow"
 	$(CARGO) bench --workspace
 
-# Short fuzzing session of every target, the run reader seeded with demo runs,
+# Short fuzzing session of every target, the run reader seeded with simulated runs,
 # the sweep parser with the shipped sweeps, the wind files with a board,
-# the rose files with a small synthetic pattern
+# the rose files with a small synthetic pattern, the experiment input with
+# the shipped example and two telemetry sentences
 # (needs `cargo install cargo-fuzz`; stable toolchain via RUSTC_BOOTSTRAP).
 FUZZ_SECONDS ?= 60
 fuzz: check-tools
-	$(CARGO) run --quiet -- demo --out fuzz/seed-demo --runs-per-configuration 1 >/dev/null
-	mkdir -p fuzz/corpus/mcap_run_reader && cp fuzz/seed-demo/runs/*.mcap fuzz/corpus/mcap_run_reader/
+	$(CARGO) run --quiet -- sim runs --config sim/sweeps/casting-ideal.toml --only casting-beta-45-001,casting-beta-05-001 --out fuzz/seed-runs >/dev/null
+	mkdir -p fuzz/corpus/mcap_run_reader && cp fuzz/seed-runs/*/*.mcap fuzz/corpus/mcap_run_reader/
 	mkdir -p fuzz/corpus/sim_sweep && cp sim/sweeps/*.toml fuzz/corpus/sim_sweep/
 	mkdir -p fuzz/corpus/wind_files && $(CARGO) run --quiet -- sim wind --turns 1 --out fuzz/corpus/wind_files/board.csv >/dev/null
 	$(CARGO) run --quiet -- sim rose --circles 4 --out fuzz/seed-rose >/dev/null
 	mkdir -p fuzz/corpus/rose_files && cp fuzz/seed-rose/*.toml fuzz/seed-rose/truth/session.toml fuzz/corpus/rose_files/
 	head -300 fuzz/seed-rose/odometry.csv > fuzz/corpus/rose_files/odometry.csv
 	head -200 fuzz/seed-rose/cam2.csv > fuzz/corpus/rose_files/cam2.csv
+	mkdir -p fuzz/corpus/experiment_input && cp experiment/EXPERIMENT.example.toml fuzz/corpus/experiment_input/
+	printf '$$ODOR,3,41,812.5*2C\r\n$$BEHAVIOUR,3,42,cast,plume lost*2C\r\n' > fuzz/corpus/experiment_input/telemetry.txt
 	cd fuzz && for t in $$(RUSTC_BOOTSTRAP=1 cargo fuzz list); do \
 	  RUSTC_BOOTSTRAP=1 cargo fuzz run $$t -- -max_total_time=$(FUZZ_SECONDS) || exit 1; done
 

@@ -56,6 +56,9 @@ enum Command {
     /// Drive the camera trigger box and the odor-source pump; emulate them for dry runs.
     #[command(subcommand)]
     Devices(commands::devices::DevicesCommand),
+    /// Run an experiment session in the tunnel (or rehearse it with --simulate).
+    #[command(subcommand)]
+    Experiment(commands::experiment::ExperimentCommand),
 }
 
 fn main() -> ExitCode {
@@ -70,6 +73,7 @@ fn main() -> ExitCode {
         Command::Calib(cmd) => commands::calib::run(cmd, &out),
         Command::Analyze(args) => commands::analyze::run(args, &out),
         Command::Track(args) => commands::track::run(args, &out),
+        Command::Experiment(cmd) => commands::experiment::run(cmd, &out),
     };
     match result {
         Ok(code) => code,

@@ -1,6 +1,8 @@
 //! `analyze --json` on the shipped Table 3.1 and ideal-casting sweeps,
-//! against its output as it was before the analysis moves to a polars
-//! pipeline (issue 15): every figure must stay within 1e-12. A regression
+//! against its output as it was before the analysis moved to a polars
+//! pipeline (issue 15): every figure must stay within 1e-12, from the run
+//! files and from their Parquet export in two shards analysed in one call;
+//! and the README's DuckDB query of the per-run metrics agrees to 1e-9. A regression
 //! guard, not a check of correctness (that is `analysis/tests`' job, against
 //! closed forms and published tables). Regenerate only when a change of
 //! figures is intended and explained: `PLUMELAB_BLESS=1 cargo test --test analysis_golden`.
@@ -86,6 +88,117 @@ fn check(sweep: &str) {
         differences.len(),
         differences.join("\n")
     );
+
+    // The same figures from the sweep exported to Parquet in two shards
+    // (half the configurations each), analysed in one call.
+    let (a, b) = (tmp.path().join("shard-a"), tmp.path().join("shard-b"));
+    let mut configurations: Vec<_> = std::fs::read_dir(&runs)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .collect();
+    configurations.sort();
+    for (i, dir) in configurations.iter().enumerate() {
+        let to = tmp
+            .path()
+            .join(if i % 2 == 0 { "runs-a" } else { "runs-b" });
+        std::fs::create_dir_all(&to).unwrap();
+        std::fs::rename(dir, to.join(dir.file_name().unwrap())).unwrap();
+    }
+    for side in ["a", "b"] {
+        ok_json(&[
+            "datasets",
+            "export",
+            s(&tmp.path().join(format!("runs-{side}"))),
+            "--format",
+            "parquet",
+            "--out",
+            s(&tmp.path().join(format!("shard-{side}"))),
+            "--json",
+        ]);
+    }
+    let analysis = tmp.path().join("analysis-shards");
+    let from_shards = ok_json(&[
+        "analyze",
+        s(&a),
+        s(&b),
+        "--out",
+        s(&analysis),
+        "--seed",
+        "3",
+        "--json",
+    ]);
+    let mut differences = Vec::new();
+    compare(
+        &from_shards,
+        &want,
+        &format!("{sweep} (Parquet shards)"),
+        &mut differences,
+    );
+    assert!(
+        differences.is_empty(),
+        "{} differences:\n{}",
+        differences.len(),
+        differences.join("\n")
+    );
+    duckdb_agrees(&[&a, &b], &analysis.join("runs.csv"));
+}
+
+/// The README's DuckDB query of the per-run metrics gives `analyze`'s
+/// runs.csv to 1e-9, run by run.
+fn duckdb_agrees(exports: &[&Path], runs_csv: &Path) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(runs_csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let ours: std::collections::BTreeMap<String, Vec<String>> = lines
+        .map(|l| {
+            let fields: Vec<String> = l.split(',').map(str::to_string).collect();
+            (fields[0].clone(), fields)
+        })
+        .collect();
+    let mut checked = 0;
+    for export in exports {
+        let out = std::process::Command::new("python3")
+            .arg(root.join("tests/interop/duckdb_run_metrics.py"))
+            .arg(root.join("analysis/queries/run-metrics.duckdb.sql"))
+            .arg(export)
+            .output()
+            .expect("python3 runs");
+        assert!(
+            out.status.success(),
+            "DuckDB query failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let rows: Vec<Value> = serde_json::from_slice(&out.stdout).unwrap();
+        assert!(!rows.is_empty());
+        for row in rows {
+            let id = row["run_id"].as_str().unwrap();
+            let mine = &ours[id];
+            for name in [
+                "travelled_distance_m",
+                "upwind_distance_m",
+                "distance_overhead",
+                "time_to_target_s",
+                "ratio_in_plume",
+                "upwind_speed_m_s",
+                "mean_speed_m_s",
+            ] {
+                let k = header.iter().position(|h| *h == name).unwrap();
+                let want: Option<f64> = mine[k].parse().ok();
+                let got = row[name].as_f64();
+                match (got, want) {
+                    (Some(g), Some(w)) => assert!(
+                        (g - w).abs() <= 1e-9 * w.abs().max(1.0),
+                        "{id} {name}: DuckDB {g}, analyze {w}"
+                    ),
+                    (g, w) => assert_eq!(g, w, "{id} {name}"),
+                }
+            }
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, ours.len(), "DuckDB saw every run");
 }
 
 #[test]

@@ -9,16 +9,51 @@ use serde_json::Value;
 mod common;
 use common::{fails, ok_json, plumelab, s};
 
+/// Twelve synthetic runs (three configurations) as run files, exported
+/// to Parquet with `datasets export`: what the file-format tests read.
 fn demo(dir: &Path) -> Value {
-    let out = dir.join("demo");
+    use sim::SyntheticCampaign;
+    let runs_dir = dir.join("demo/runs");
+    std::fs::create_dir_all(&runs_dir).unwrap();
+    let campaign = SyntheticCampaign {
+        runs_per_configuration: 4,
+        ..SyntheticCampaign::demo()
+    };
+    let mut poses = 0;
+    let mut runs = Vec::new();
+    for run in campaign.runs() {
+        let path = runs_dir.join(format!(
+            "{}.{}",
+            run.metadata.run_id,
+            datasets::runlog::EXTENSION
+        ));
+        datasets::runlog::write_run(&path, &run, Default::default()).unwrap();
+        poses += run.poses.len();
+        runs.push(run);
+    }
+    let parquet = dir.join("demo/parquet");
     ok_json(&[
-        "demo",
+        "datasets",
+        "export",
+        s(&runs_dir),
+        "--format",
+        "parquet",
         "--out",
-        out.to_str().unwrap(),
-        "--runs-per-configuration",
-        "4",
+        s(&parquet),
         "--json",
-    ])
+    ]);
+    // The export reads back as the runs, partition by partition.
+    let mut back = datasets::tables::read_parquet_tables(&parquet).unwrap();
+    let key = |r: &datasets::Run| (r.metadata.configuration.clone(), r.metadata.run_id.clone());
+    back.sort_by_key(key);
+    runs.sort_by_key(key);
+    serde_json::json!({
+        "runs": runs.len(),
+        "run_files": runs_dir,
+        "parquet": parquet,
+        "samples": { "poses": poses },
+        "parquet_round_trip_exact": back == runs,
+    })
 }
 
 #[test]
@@ -26,7 +61,14 @@ fn help_lists_every_subcommand() {
     let out = plumelab(&["help"]);
     let text = String::from_utf8_lossy(&out.stdout);
     for cmd in [
-        "demo", "datasets", "devices", "sim", "calib", "analyze", "track",
+        "demo",
+        "datasets",
+        "devices",
+        "sim",
+        "calib",
+        "analyze",
+        "track",
+        "experiment",
     ] {
         assert!(text.contains(cmd), "{text}");
     }

@@ -3,7 +3,9 @@ in pandas (+ numpy, scipy): per-run metrics from the Parquet export, then per
 configuration the success rate with Wilson and Clopper-Pearson intervals,
 mean distance overhead with t, exponential, bootstrap percentile and BCa
 intervals (9 999 resamples) and team expectations (100 000 Monte Carlo
-samples for N = 1, 2, 5). Prints the seconds it took as its last line."""
+samples for N = 1, 2, 5). Prints the seconds it took and its peak resident
+memory in MiB (ru_maxrss) as its last line."""
+import resource
 import sys
 import time
 
@@ -58,4 +60,5 @@ for cfg, grp in per.groupby("configuration"):
 table = pd.DataFrame(rows)
 elapsed = time.perf_counter() - start
 print(table.iloc[:, :10].to_string())
-print(f"{elapsed:.3f}")
+peak_mib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+print(f"{elapsed:.3f} {peak_mib:.1f}")

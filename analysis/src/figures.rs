@@ -416,6 +416,9 @@ pub struct BoxPlot {
     pub title: String,
     pub y_label: String,
     pub groups: Vec<(String, Vec<f64>)>,
+    /// The axis starts here unless a value is lower (1 for distance
+    /// overheads, whose scale starts at the straight path).
+    pub y_floor: Option<f64>,
 }
 
 /// The five numbers and outliers of one box.
@@ -482,13 +485,17 @@ impl Figure for BoxPlot {
         let (lo, hi) = finite_range(self.groups.iter().flat_map(|g| g.1.iter().copied()))
             .ok_or("no finite values")?;
         let pad = (hi - lo) * 0.05;
+        let bottom = match self.y_floor {
+            Some(floor) if floor <= lo => floor,
+            _ => lo - pad,
+        };
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let mut chart = ChartBuilder::on(root)
             .caption(&self.title, ("sans-serif", 24))
             .margin(12)
             .x_label_area_size(90)
             .y_label_area_size(70)
-            .build_cartesian_2d(0f64..n as f64, (lo - pad)..(hi + pad))
+            .build_cartesian_2d(0f64..n as f64, bottom..(hi + pad))
             .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
@@ -552,6 +559,8 @@ impl Figure for BoxPlot {
 #[derive(Debug, Clone)]
 pub struct TrajectoryChart {
     pub title: String,
+    /// The whole arena, length (x) and width (y), metres: drawn in equal
+    /// aspect with its walls.
     pub arena: (f64, f64),
     pub source: (f64, f64, f64),
     pub paths: Vec<Vec<(f64, f64, f64)>>,
@@ -561,6 +570,17 @@ impl TrajectoryChart {
     pub fn write(&self, stem: &Path) -> Result<Vec<PathBuf>, FigureError> {
         write_both(self, stem)
     }
+}
+
+/// A figure `width` pixels wide whose plot area shows `extent` (metres) at
+/// the same scale both ways, given its label areas and caption.
+fn equal_aspect_size(width: u32, extent: (f64, f64), y_label: u32, x_label: u32) -> (u32, u32) {
+    let margins = 2 * 12;
+    let plot_w = (width - y_label - margins) as f64;
+    (
+        width,
+        (plot_w * extent.1 / extent.0) as u32 + x_label + margins + 40,
+    )
 }
 
 impl Figure for TrajectoryChart {
@@ -574,20 +594,38 @@ impl Figure for TrajectoryChart {
         Ok(())
     }
 
+    fn size(&self) -> (u32, u32) {
+        let m = FLOOR_MARGIN_M;
+        equal_aspect_size(
+            1600,
+            (self.arena.0 + 2.0 * m, self.arena.1 + 2.0 * m),
+            60,
+            44,
+        )
+    }
+
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let m = FLOOR_MARGIN_M;
+        let (w, h) = self.arena;
         let mut chart = ChartBuilder::on(root)
-            .caption(&self.title, ("sans-serif", 22))
+            .caption(&self.title, ("sans-serif", 24))
             .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(50)
-            .build_cartesian_2d(0f64..self.arena.0, 0f64..self.arena.1)
+            .x_label_area_size(44)
+            .y_label_area_size(60)
+            .build_cartesian_2d(-m..w + m, -m..h + m)
             .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
-            .x_desc("x [m] (wind towards +x)")
+            .x_desc("x [m] (the wind blows towards x = 0)")
             .y_desc("y [m]")
             .draw()
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series([PathElement::new(
+                vec![(0.0, 0.0), (w, 0.0), (w, h), (0.0, h), (0.0, 0.0)],
+                BLACK.stroke_width(2),
+            )])
             .map_err(|e| e.to_string())?;
         for path in &self.paths {
             chart
@@ -610,14 +648,103 @@ impl Figure for TrajectoryChart {
         let (sx, sy, r) = self.source;
         chart
             .draw_series([PathElement::new(
-                (0..=40)
+                (0..=72)
                     .map(|k| {
-                        let a = k as f64 / 40.0 * std::f64::consts::TAU;
+                        let a = k as f64 / 72.0 * std::f64::consts::TAU;
                         (sx + r * a.cos(), sy + r * a.sin())
                     })
                     .collect::<Vec<_>>(),
                 BLACK.stroke_width(2),
             )])
+            .map_err(|e| e.to_string())?;
+        Ok(())
+    }
+}
+
+/// Densities as histograms, overlaid: each series a stepped outline over
+/// a light fill, bins (lower, upper, density).
+#[derive(Debug, Clone)]
+pub struct HistogramChart {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub series: Vec<(String, Vec<(f64, f64, f64)>)>,
+    /// The x axis starts here unless a bin is lower (1 for distance
+    /// overheads).
+    pub x_floor: Option<f64>,
+}
+
+impl HistogramChart {
+    pub fn write(&self, stem: &Path) -> Result<Vec<PathBuf>, FigureError> {
+        write_both(self, stem)
+    }
+}
+
+impl Figure for HistogramChart {
+    fn check(&self, stem: &Path) -> Result<(), FigureError> {
+        if self.series.iter().all(|s| s.1.is_empty()) {
+            return Err(FigureError::Empty {
+                path: stem.to_path_buf(),
+                reason: "no bins".into(),
+            });
+        }
+        Ok(())
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let bins = || self.series.iter().flat_map(|s| s.1.iter());
+        let (lo, hi) = finite_range(bins().flat_map(|b| [b.0, b.1])).ok_or("no finite bins")?;
+        let top = bins()
+            .map(|b| b.2)
+            .filter(|d| d.is_finite())
+            .fold(0.0f64, f64::max);
+        let left = match self.x_floor {
+            Some(floor) if floor <= lo => floor,
+            _ => lo,
+        };
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, ("sans-serif", 22))
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(60)
+            .build_cartesian_2d(left..hi.max(left + 1e-9), 0.0..(top * 1.08).max(1e-9))
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .x_label_formatter(&|v| axis_number(*v))
+            .y_label_formatter(&|v| axis_number(*v))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for (k, (name, bins)) in self.series.iter().enumerate() {
+            let color = PALETTE[k % PALETTE.len()];
+            chart
+                .draw_series(
+                    bins.iter().map(|&(a, b, d)| {
+                        Rectangle::new([(a, 0.0), (b, d)], color.mix(0.18).filled())
+                    }),
+                )
+                .map_err(|e| e.to_string())?;
+            // The outline as steps: up, across and down each bin.
+            let mut outline = Vec::with_capacity(3 * bins.len() + 1);
+            for &(a, b, d) in bins {
+                outline.extend([(a, 0.0), (a, d), (b, d), (b, 0.0)]);
+            }
+            chart
+                .draw_series([PathElement::new(outline, color.stroke_width(2))])
+                .map_err(|e| e.to_string())?
+                .label(name)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
             .map_err(|e| e.to_string())?;
         Ok(())
     }
@@ -658,15 +785,13 @@ impl Figure for FloorPlan {
     }
 
     fn size(&self) -> (u32, u32) {
-        // Equal aspect: the plot area's pixels per metre are the same both
-        // ways (label areas and caption added).
-        let width = 1600u32;
-        let plot_w = (width - 60 - 24) as f64;
-        let (w, h) = (
-            self.floor.0 + 2.0 * FLOOR_MARGIN_M,
-            self.floor.1 + 2.0 * FLOOR_MARGIN_M,
-        );
-        (width, (plot_w * h / w) as u32 + 44 + 24 + 40)
+        let m = FLOOR_MARGIN_M;
+        equal_aspect_size(
+            1600,
+            (self.floor.0 + 2.0 * m, self.floor.1 + 2.0 * m),
+            60,
+            44,
+        )
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {

@@ -1,15 +1,26 @@
-//! What the analysis reads: run metadata and the pose and odor columns,
-//! from run files or an exported Parquet folder (only the needed columns).
+//! What the analysis reads: the runs table (one row per run, a DataFrame a
+//! `--where` condition is evaluated on) and the pose and odor samples as
+//! DataFrames of whole runs, batch by batch, from run files or exported
+//! Parquet folders: only the columns the metrics need, only the partitions
+//! of selected runs, and never more than one batch in memory.
 
-use std::collections::{BTreeMap, HashMap};
-use std::path::Path;
+use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
+use std::path::{Path, PathBuf};
 
 use datasets::dataset::{Dataset, DatasetKind};
 use datasets::runlog::ReadMode;
-use datasets::{OutcomeKind, ParameterValue, RunMetadata, Stream};
+use datasets::{OutcomeKind, ParameterValue, Run, RunMetadata, Stream};
 use polars::prelude::*;
 
 use crate::AnalysisError;
+
+/// The pose columns the metrics read.
+pub const POSE_COLUMNS: [&str; 5] = ["run_id", "robot", "t", "x", "y"];
+/// The odor columns the metrics read.
+pub const ODOR_COLUMNS: [&str; 4] = ["run_id", "robot", "t", "value"];
+
+/// Rows per batch of a Parquet stream: about 200 MB of pose columns.
+pub const BATCH_ROWS: usize = 1 << 22;
 
 /// One run's facts the metrics need.
 #[derive(Debug, Clone)]
@@ -24,28 +35,33 @@ pub struct RunRecord {
     pub outcome_time_s: Option<f64>,
     pub duration_s: f64,
     pub source: (f64, f64, f64),
+    /// The arena's length and width, metres.
+    pub arena: (f64, f64),
     pub robots: Vec<u32>,
     pub parameters: BTreeMap<String, ParameterValue>,
+    /// Where the run's samples are (to read a few runs again for figures).
+    pub location: RunLocation,
+    /// How the run was made, in words (its provenance).
+    pub made_by: String,
 }
 
-/// Samples of one stream as columns; `run` indexes [`AnalysisInput::runs`].
-/// Rows of a run are contiguous and in time order per robot.
-#[derive(Debug, Clone, Default)]
-pub struct Columns {
-    pub run: Vec<u32>,
-    pub robot: Vec<u32>,
-    pub t: Vec<f64>,
-    pub a: Vec<f64>,
-    pub b: Vec<f64>,
+/// Where a run's samples are stored.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunLocation {
+    /// A run file.
+    RunFile(PathBuf),
+    /// An exported Parquet folder.
+    Tables(PathBuf),
 }
 
-#[derive(Debug, Clone, Default)]
-pub struct AnalysisInput {
-    pub runs: Vec<RunRecord>,
-    /// a = x, b = y.
-    pub poses: Columns,
-    /// a = value (b unused).
-    pub odor: Columns,
+impl RunRecord {
+    /// The odor threshold the run states (its `threshold` parameter).
+    pub fn threshold(&self) -> Option<f64> {
+        match self.parameters.get("threshold") {
+            Some(ParameterValue::Number(t)) => Some(*t),
+            _ => None,
+        }
+    }
 }
 
 fn parameter_text(v: &ParameterValue) -> String {
@@ -56,7 +72,7 @@ fn parameter_text(v: &ParameterValue) -> String {
     }
 }
 
-fn record(m: &RunMetadata, group_by: Option<&str>) -> RunRecord {
+fn record(m: &RunMetadata, group_by: Option<&str>, location: RunLocation) -> RunRecord {
     let group = match group_by {
         None | Some("configuration") => m.configuration.clone(),
         Some("algorithm") => m.algorithm.clone(),
@@ -77,26 +93,39 @@ fn record(m: &RunMetadata, group_by: Option<&str>) -> RunRecord {
         outcome_time_s: m.outcome.time_s,
         duration_s: m.duration_s,
         source: (m.source.x, m.source.y, m.source.radius_m),
+        arena: (m.arena.length_m, m.arena.width_m),
         robots: m.robots.clone(),
         parameters: m.parameters.clone(),
+        location,
+        made_by: match (&m.provenance.hardware, m.provenance.seed) {
+            (Some(hardware), _) => hardware.clone(),
+            (None, Some(_)) => "simulated (seeded: each run reproducible from its seed)".into(),
+            (None, None) => "recorded (no provenance stated)".into(),
+        },
     }
 }
 
-/// The runs table a `--where` condition is evaluated on: one row per run
-/// with `run_id`, `campaign`, `configuration`, `algorithm`, `outcome`,
-/// `success`, `duration_s` and `param_NAME` for every algorithm parameter
-/// (a number, a flag or text; null where a run does not have it).
+/// The runs table: one row per run, in the order the runs were read, with
+/// `run_index` (that order), `run_id`, `campaign`, `configuration`,
+/// `algorithm`, `group` (the `--group-by` value), `outcome`, `success`,
+/// `outcome_time_s`, `duration_s`, `source_x`, `source_y`,
+/// `source_radius`, `team_size`, `odor_threshold` (the run's `threshold`
+/// parameter, null if it has none) and `param_NAME` for every algorithm
+/// parameter (a number, a flag or text; null where a run does not have it).
 pub fn runs_frame(runs: &[RunRecord]) -> PolarsResult<DataFrame> {
     let text = |f: fn(&RunRecord) -> &str| runs.iter().map(f).collect::<Vec<&str>>();
+    let numbers = |f: fn(&RunRecord) -> f64| runs.iter().map(f).collect::<Vec<f64>>();
     let mut columns = vec![
+        Column::new(
+            "run_index".into(),
+            (0..runs.len() as u32).collect::<Vec<u32>>(),
+        ),
         Column::new("run_id".into(), text(|r| r.run_id.as_str())),
         Column::new("campaign".into(), text(|r| r.campaign.as_str())),
         Column::new("configuration".into(), text(|r| r.configuration.as_str())),
         Column::new("algorithm".into(), text(|r| r.algorithm.as_str())),
-        Column::new(
-            "outcome".into(),
-            runs.iter().map(|r| r.outcome.as_str()).collect::<Vec<_>>(),
-        ),
+        Column::new("group".into(), text(|r| r.group.as_str())),
+        Column::new("outcome".into(), text(|r| r.outcome.as_str())),
         Column::new(
             "success".into(),
             runs.iter()
@@ -104,62 +133,59 @@ pub fn runs_frame(runs: &[RunRecord]) -> PolarsResult<DataFrame> {
                 .collect::<Vec<_>>(),
         ),
         Column::new(
-            "duration_s".into(),
-            runs.iter().map(|r| r.duration_s).collect::<Vec<_>>(),
+            "outcome_time_s".into(),
+            runs.iter().map(|r| r.outcome_time_s).collect::<Vec<_>>(),
+        ),
+        Column::new("duration_s".into(), numbers(|r| r.duration_s)),
+        Column::new("source_x".into(), numbers(|r| r.source.0)),
+        Column::new("source_y".into(), numbers(|r| r.source.1)),
+        Column::new("source_radius".into(), numbers(|r| r.source.2)),
+        Column::new(
+            "team_size".into(),
+            runs.iter()
+                .map(|r| r.robots.len() as u32)
+                .collect::<Vec<u32>>(),
+        ),
+        Column::new(
+            "odor_threshold".into(),
+            runs.iter().map(RunRecord::threshold).collect::<Vec<_>>(),
         ),
     ];
-    let names: std::collections::BTreeSet<&String> =
-        runs.iter().flat_map(|r| r.parameters.keys()).collect();
+    let names: BTreeSet<&String> = runs.iter().flat_map(|r| r.parameters.keys()).collect();
     for name in names {
         let values: Vec<Option<&ParameterValue>> =
             runs.iter().map(|r| r.parameters.get(name)).collect();
-        let column = format!("param_{name}");
-        let column = if values
-            .iter()
-            .flatten()
-            .all(|v| matches!(v, ParameterValue::Number(_)))
-        {
-            Column::new(
-                column.into(),
-                values
-                    .iter()
-                    .map(|v| match v {
-                        Some(ParameterValue::Number(x)) => Some(*x),
-                        _ => None,
-                    })
-                    .collect::<Vec<Option<f64>>>(),
-            )
-        } else if values
-            .iter()
-            .flatten()
-            .all(|v| matches!(v, ParameterValue::Flag(_)))
-        {
-            Column::new(
-                column.into(),
-                values
-                    .iter()
-                    .map(|v| match v {
-                        Some(ParameterValue::Flag(b)) => Some(*b),
-                        _ => None,
-                    })
-                    .collect::<Vec<Option<bool>>>(),
-            )
+        let column = PlSmallStr::from(format!("param_{name}"));
+        let all = |f: fn(&ParameterValue) -> bool| values.iter().flatten().all(|v| f(v));
+        let column = if all(|v| matches!(v, ParameterValue::Number(_))) {
+            let v: Vec<Option<f64>> = values
+                .iter()
+                .map(|v| match v {
+                    Some(ParameterValue::Number(x)) => Some(*x),
+                    _ => None,
+                })
+                .collect();
+            Column::new(column, v)
+        } else if all(|v| matches!(v, ParameterValue::Flag(_))) {
+            let v: Vec<Option<bool>> = values
+                .iter()
+                .map(|v| match v {
+                    Some(ParameterValue::Flag(b)) => Some(*b),
+                    _ => None,
+                })
+                .collect();
+            Column::new(column, v)
         } else {
-            Column::new(
-                column.into(),
-                values
-                    .iter()
-                    .map(|v| v.map(parameter_text))
-                    .collect::<Vec<Option<String>>>(),
-            )
+            let v: Vec<Option<String>> = values.iter().map(|v| v.map(parameter_text)).collect();
+            Column::new(column, v)
         };
         columns.push(column);
     }
     DataFrame::new(runs.len(), columns)
 }
 
-/// Which runs a SQL condition (polars SQL, `algorithm = 'casting' AND
-/// param_beta_deg > 20`) selects, by index.
+/// Which runs a SQL condition (polars SQL over [`runs_frame`], e.g.
+/// `algorithm = 'casting' AND param_beta_deg > 20`) selects, by index.
 pub fn select_runs(runs: &[RunRecord], condition: &str) -> Result<Vec<bool>, AnalysisError> {
     let bad = |e: PolarsError| {
         // polars appends its query plan; the user needs the first part.
@@ -179,218 +205,423 @@ pub fn select_runs(runs: &[RunRecord], condition: &str) -> Result<Vec<bool>, Ana
     let mut context = polars::sql::SQLContext::new();
     context.register("runs", frame.lazy());
     let chosen = context
-        .execute(&format!("SELECT run_id FROM runs WHERE {condition}"))
+        .execute(&format!("SELECT run_index FROM runs WHERE {condition}"))
         .and_then(|q| q.collect())
         .map_err(bad)?;
-    let ids = chosen.column("run_id").map_err(bad)?.str().map_err(bad)?;
-    let set: std::collections::HashSet<&str> = ids.iter().flatten().collect();
-    Ok(runs
+    let mut keep = vec![false; runs.len()];
+    for i in chosen
+        .column("run_index")
+        .map_err(bad)?
+        .u32()
+        .map_err(bad)?
         .iter()
-        .map(|r| set.contains(r.run_id.as_str()))
-        .collect())
+        .flatten()
+    {
+        keep[i as usize] = true;
+    }
+    Ok(keep)
 }
 
-/// Loads a dataset (run files or exported Parquet), only the runs the
-/// `selection` condition chooses (for Parquet, partitions of no chosen run
-/// are not read).
-pub fn load(
-    path: &Path,
+/// A batch of whole runs' samples: `poses` with [`POSE_COLUMNS`], `odor`
+/// with [`ODOR_COLUMNS`], and `thresholds` (`run_id`, `odor_threshold`) of
+/// at least the batch's runs.
+#[derive(Debug, Clone)]
+pub struct Batch {
+    pub poses: DataFrame,
+    pub odor: DataFrame,
+    pub thresholds: DataFrame,
+}
+
+fn thresholds_frame<'a>(runs: impl Iterator<Item = &'a RunRecord>) -> DataFrame {
+    let (ids, values): (Vec<&str>, Vec<Option<f64>>) =
+        runs.map(|r| (r.run_id.as_str(), r.threshold())).unzip();
+    DataFrame::new(
+        ids.len(),
+        vec![
+            Column::new("run_id".into(), ids),
+            Column::new("odor_threshold".into(), values),
+        ],
+    )
+    .expect("columns of one length")
+}
+
+/// How far reading has come: `done` of `total` units (`unit` says which).
+#[derive(Debug, Clone, Copy)]
+pub struct Progress {
+    pub done: u64,
+    pub total: u64,
+    pub unit: &'static str,
+}
+
+/// Reads the runs of `datasets` (folders of run files or exported Parquet
+/// folders) and hands their samples to `on_batch`, batch by batch; returns
+/// every run's record in reading order. Runs the `selection` leaves out may
+/// still be in the batches of run files (their metadata is only known once
+/// read); for Parquet folders the partitions of no selected run are not read
+/// and their rows are dropped. A run id read twice is an error.
+pub fn read_batches(
+    datasets: &[PathBuf],
     group_by: Option<&str>,
     selection: Option<&str>,
-) -> Result<AnalysisInput, AnalysisError> {
-    let dataset = Dataset::open(path)?;
-    match &dataset.kind {
-        DatasetKind::Tables(root) => load_tables(root, group_by, selection),
-        _ => {
-            let mut input = AnalysisInput::default();
-            for loaded in dataset.load(ReadMode::Strict) {
-                let run = loaded?.run;
-                let i = input.runs.len() as u32;
-                input.runs.push(record(&run.metadata, group_by));
-                for p in &run.poses {
-                    push(&mut input.poses, i, p.robot, p.t, p.x, p.y);
-                }
-                for o in &run.odor {
-                    push(&mut input.odor, i, o.robot, o.t, o.value, 0.0);
-                }
-            }
-            match selection {
-                Some(condition) => {
-                    let keep = select_runs(&input.runs, condition)?;
-                    Ok(retain(input, &keep))
-                }
-                None => Ok(input),
-            }
-        }
-    }
-}
-
-/// The input with only the runs `keep` marks (columns renumbered).
-fn retain(input: AnalysisInput, keep: &[bool]) -> AnalysisInput {
-    let mut index = vec![u32::MAX; keep.len()];
-    let mut runs = Vec::new();
-    for (i, r) in input.runs.into_iter().enumerate() {
-        if keep[i] {
-            index[i] = runs.len() as u32;
-            runs.push(r);
-        }
-    }
-    let filter = |c: Columns| {
-        let mut out = Columns::default();
-        for k in 0..c.run.len() {
-            let i = index[c.run[k] as usize];
-            if i != u32::MAX {
-                push(&mut out, i, c.robot[k], c.t[k], c.a[k], c.b[k]);
-            }
-        }
-        out
-    };
-    AnalysisInput {
-        runs,
-        poses: filter(input.poses),
-        odor: filter(input.odor),
-    }
-}
-
-fn push(c: &mut Columns, run: u32, robot: u32, t: f64, a: f64, b: f64) {
-    c.run.push(run);
-    c.robot.push(robot);
-    c.t.push(t);
-    c.a.push(a);
-    c.b.push(b);
-}
-
-fn load_tables(
-    root: &Path,
-    group_by: Option<&str>,
-    selection: Option<&str>,
-) -> Result<AnalysisInput, AnalysisError> {
-    let mut metadata = datasets::tables::read_run_metadata(root)?;
-    if let Some(condition) = selection {
-        let records: Vec<RunRecord> = metadata.iter().map(|m| record(m, group_by)).collect();
-        let keep = select_runs(&records, condition)?;
-        let mut k = keep.iter();
-        metadata.retain(|_| *k.next().expect("one flag per run"));
-    }
-    // Partitions (one per configuration) of no chosen run are not read.
-    let partitions: std::collections::HashSet<String> = metadata
+    batch_rows: usize,
+    on_batch: &mut dyn FnMut(Batch) -> Result<(), AnalysisError>,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<(Vec<RunRecord>, Vec<bool>), AnalysisError> {
+    let opened: Vec<Dataset> = datasets
         .iter()
-        .map(|m| {
-            format!(
-                "{}={}",
-                datasets::tables::PARTITION_COLUMN,
-                datasets::tables::escape_partition_value(&m.configuration)
-            )
-        })
-        .collect();
-    let by_id: HashMap<&str, u32> = metadata
-        .iter()
-        .enumerate()
-        .map(|(i, m)| (m.run_id.as_str(), i as u32))
-        .collect();
-    let mut input = AnalysisInput {
-        runs: metadata.iter().map(|m| record(m, group_by)).collect(),
-        ..Default::default()
-    };
-    let read = |stream: Stream, columns: &[&str], out: &mut Columns| -> Result<(), AnalysisError> {
-        // Partition by partition, each frame dropped before the next is
-        // read: the decoder reuses memory instead of faulting in fresh pages.
-        for path in datasets::tables::stream_partition_files(root, stream)? {
-            let partition = path
-                .parent()
-                .and_then(|p| p.file_name())
-                .map(|n| n.to_string_lossy().into_owned());
-            if selection.is_some() && partition.is_some_and(|p| !partitions.contains(&p)) {
-                continue;
+        .map(Dataset::open)
+        .collect::<Result<_, _>>()?;
+    let mut runs: Vec<RunRecord> = Vec::new();
+    // Parquet folders: the metadata first, so that the selection can skip
+    // partitions; run files: the metadata arrives with the samples.
+    let mut tables: Vec<(PathBuf, usize)> = Vec::new();
+    for dataset in &opened {
+        if let DatasetKind::Tables(root) = &dataset.kind {
+            tables.push((root.clone(), runs.len()));
+            for m in datasets::tables::read_run_metadata(root)? {
+                runs.push(record(&m, group_by, RunLocation::Tables(root.clone())));
             }
-            let df = datasets::tables::read_partition_columns(&path, columns)?;
-            append_frame(&df, stream, columns, &by_id, selection.is_some(), out)?;
         }
-        Ok(())
+    }
+    // With run files too, the selection waits for their metadata (a
+    // parameter only they have is a column of the runs table).
+    let run_files = opened
+        .iter()
+        .any(|d| !matches!(d.kind, DatasetKind::Tables(_)));
+    let table_keep = match selection {
+        Some(condition) if !run_files => select_runs(&runs, condition)?,
+        _ => vec![true; runs.len()],
     };
-    read(
-        Stream::Poses,
-        &["run_id", "robot", "t", "x", "y"],
-        &mut input.poses,
-    )?;
-    read(
-        Stream::Odor,
-        &["run_id", "robot", "t", "value"],
-        &mut input.odor,
-    )?;
-    Ok(input)
-}
-
-/// Appends one partition's frame to `out`; run ids mapped to run indices.
-fn append_frame(
-    df: &DataFrame,
-    stream: Stream,
-    columns: &[&str],
-    by_id: &HashMap<&str, u32>,
-    selected: bool,
-    out: &mut Columns,
-) -> Result<(), AnalysisError> {
-    if selected {
-        // Rows of runs left out by the selection are dropped here.
-        let ids = df
-            .column("run_id")
-            .and_then(|c| c.str().cloned())
-            .map_err(|e| AnalysisError::Table(format!("{stream}: run_id: {e}")))?;
-        let mask: BooleanChunked = ids
+    let mut total: u64 = 0;
+    let mut files: Vec<(PathBuf, Stream, usize)> = Vec::new();
+    for (root, _) in &tables {
+        let chosen: HashSet<String> = runs
             .iter()
-            .map(|id| Some(id.is_some_and(|id| by_id.contains_key(id))))
+            .zip(&table_keep)
+            .filter(|(r, k)| **k && r.location == RunLocation::Tables(root.clone()))
+            .map(|(r, _)| partition_name(&r.configuration))
             .collect();
-        let kept = df
-            .filter(&mask)
-            .map_err(|e| AnalysisError::Table(format!("{stream}: {e}")))?;
-        return append_frame(&kept, stream, columns, by_id, false, out);
-    }
-    let err = |name: &str, e: PolarsError| AnalysisError::Table(format!("{stream}: {name}: {e}"));
-    let col = |name: &str| df.column(name).map_err(|e| err(name, e));
-    let floats = |name: &str, out: &mut Vec<f64>| -> Result<(), AnalysisError> {
-        let c = col(name)?.f64().map_err(|e| err(name, e))?;
-        // Whole chunks at a time; nulls (none in our exports) become NaN.
-        if c.null_count() == 0 {
-            for arr in c.downcast_iter() {
-                out.extend_from_slice(arr.values().as_slice());
+        for stream in [Stream::Poses, Stream::Odor] {
+            for path in datasets::tables::stream_partition_files(root, stream)? {
+                let partition = path
+                    .parent()
+                    .and_then(|p| p.file_name())
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                if !chosen.contains(&partition) {
+                    continue;
+                }
+                let rows = datasets::tables::partition_rows(&path)?;
+                total += rows as u64;
+                files.push((path, stream, rows));
             }
-        } else {
-            out.extend(c.iter().map(|v| v.unwrap_or(f64::NAN)));
         }
-        Ok(())
+    }
+    let run_file_count: usize = opened
+        .iter()
+        .map(|d| match &d.kind {
+            DatasetKind::Tables(_) => 0,
+            _ => d.file_count().unwrap_or(0),
+        })
+        .sum();
+    let unit = if run_file_count > 0 && files.is_empty() {
+        "run files"
+    } else {
+        "samples"
     };
-    let ids = col("run_id")?.str().map_err(|e| err("run_id", e))?;
-    let robots = col("robot")?.u32().map_err(|e| err("robot", e))?;
-    // Rows of a run are contiguous: look the id up only when it changes.
-    let mut last: Option<(&str, u32)> = None;
-    for id in ids.iter() {
-        let id = id.unwrap_or("");
-        let index = match last {
-            Some((l, i)) if l == id => i,
-            _ => {
-                let i = *by_id.get(id).ok_or_else(|| {
-                    AnalysisError::Table(format!("{stream}: run '{id}' is not in the runs table"))
-                })?;
-                last = Some((id, i));
-                i
+    if unit == "run files" {
+        total = run_file_count as u64;
+    }
+    let mut done = 0u64;
+    progress(Progress { done, total, unit });
+
+    if !files.is_empty() {
+        let selected: HashSet<&str> = runs
+            .iter()
+            .zip(&table_keep)
+            .filter(|(_, k)| **k)
+            .map(|(r, _)| r.run_id.as_str())
+            .collect();
+        let filter_all = table_keep.iter().any(|k| !k);
+        let empty_odor = empty_frame(&ODOR_COLUMNS);
+        let empty_poses = empty_frame(&POSE_COLUMNS);
+        let thresholds = thresholds_frame(runs.iter());
+        for (path, stream, rows) in &files {
+            let columns: &[&str] = match stream {
+                Stream::Poses => &POSE_COLUMNS,
+                _ => &ODOR_COLUMNS,
+            };
+            let mut carry: Option<DataFrame> = None;
+            let mut offset = 0;
+            while offset < *rows || carry.is_some() {
+                let mut frame = if offset < *rows {
+                    let len = batch_rows.max(1).min(rows - offset);
+                    let slice = datasets::tables::read_partition_slice(path, columns, offset, len)?;
+                    offset += len;
+                    done += len as u64;
+                    match carry.take() {
+                        Some(mut c) => {
+                            c.vstack_mut_owned(slice)
+                                .map_err(|e| table_error(path, e))?;
+                            c
+                        }
+                        None => slice,
+                    }
+                } else {
+                    carry.take().expect("checked")
+                };
+                if offset < *rows {
+                    // The last run of the slice may go on in the next one.
+                    let keep = complete_runs(&frame).map_err(|e| table_error(path, e))?;
+                    carry = Some(frame.slice(keep as i64, frame.height() - keep));
+                    frame = frame.slice(0, keep);
+                }
+                if filter_all {
+                    frame = only_runs(&frame, &selected).map_err(|e| table_error(path, e))?;
+                }
+                if frame.height() > 0 {
+                    let batch = match stream {
+                        Stream::Poses => Batch {
+                            poses: frame,
+                            odor: empty_odor.clone(),
+                            thresholds: thresholds.clone(),
+                        },
+                        _ => Batch {
+                            poses: empty_poses.clone(),
+                            odor: frame,
+                            thresholds: thresholds.clone(),
+                        },
+                    };
+                    on_batch(batch)?;
+                }
+                progress(Progress { done, total, unit });
             }
-        };
-        out.run.push(index);
-    }
-    if robots.null_count() == 0 {
-        for arr in robots.downcast_iter() {
-            out.robot.extend_from_slice(arr.values().as_slice());
         }
-    } else {
-        out.robot
-            .extend(robots.iter().map(|r| r.unwrap_or(u32::MAX)));
     }
-    floats("t", &mut out.t)?;
-    floats(columns[3], &mut out.a)?;
-    if columns.len() > 4 {
-        floats(columns[4], &mut out.b)?;
-    } else {
-        out.b.resize(out.t.len(), 0.0);
+
+    // Run files, a batch of whole runs at a time.
+    let mut builder = BatchBuilder::default();
+    for dataset in &opened {
+        if matches!(dataset.kind, DatasetKind::Tables(_)) {
+            continue;
+        }
+        for loaded in dataset.load(ReadMode::Strict) {
+            let loaded = loaded?;
+            let run = record(
+                &loaded.run.metadata,
+                group_by,
+                RunLocation::RunFile(loaded.source.clone()),
+            );
+            builder.add(&loaded.run, run.threshold());
+            runs.push(run);
+            if builder.poses.run.len() >= batch_rows {
+                on_batch(builder.take())?;
+            }
+            if unit == "run files" {
+                done += 1;
+                progress(Progress { done, total, unit });
+            }
+        }
     }
-    Ok(())
+    if !builder.poses.run.is_empty() || !builder.odor.run.is_empty() {
+        on_batch(builder.take())?;
+    }
+    let mut seen: HashMap<&str, usize> = HashMap::new();
+    for (i, r) in runs.iter().enumerate() {
+        if let Some(first) = seen.insert(r.run_id.as_str(), i) {
+            return Err(AnalysisError::Table(format!(
+                "run '{}' is read twice ({} and {}): analyse each run once",
+                r.run_id,
+                location_text(&runs[first].location),
+                location_text(&r.location)
+            )));
+        }
+    }
+    let keep = match selection {
+        Some(condition) if run_files => select_runs(&runs, condition)?,
+        Some(_) => table_keep,
+        None => vec![true; runs.len()],
+    };
+    Ok((runs, keep))
+}
+
+fn location_text(l: &RunLocation) -> String {
+    match l {
+        RunLocation::RunFile(p) | RunLocation::Tables(p) => p.display().to_string(),
+    }
+}
+
+fn partition_name(configuration: &str) -> String {
+    format!(
+        "{}={}",
+        datasets::tables::PARTITION_COLUMN,
+        datasets::tables::escape_partition_value(configuration)
+    )
+}
+
+fn table_error(path: &Path, e: PolarsError) -> AnalysisError {
+    AnalysisError::Table(format!("{}: {e}", path.display()))
+}
+
+/// A frame of no rows with the sample columns `columns` (of [`POSE_COLUMNS`]
+/// or [`ODOR_COLUMNS`]).
+pub(crate) fn empty_frame(columns: &[&str]) -> DataFrame {
+    let column = |name: &str| -> Column {
+        match name {
+            "run_id" => Column::new(name.into(), Vec::<&str>::new()),
+            "robot" => Column::new(name.into(), Vec::<u32>::new()),
+            _ => Column::new(name.into(), Vec::<f64>::new()),
+        }
+    };
+    DataFrame::new(0, columns.iter().map(|c| column(c)).collect()).expect("columns of one length")
+}
+
+/// The number of leading rows that are not the frame's last run (rows of a
+/// run are contiguous, so only the last one may go on in the next slice).
+fn complete_runs(frame: &DataFrame) -> PolarsResult<usize> {
+    let ids = frame.column("run_id")?.str()?;
+    let n = frame.height();
+    let Some(last) = ids.get(n.saturating_sub(1)) else {
+        return Ok(0);
+    };
+    let mut k = n;
+    while k > 0 && ids.get(k - 1) == Some(last) {
+        k -= 1;
+    }
+    Ok(k)
+}
+
+fn only_runs(frame: &DataFrame, runs: &HashSet<&str>) -> PolarsResult<DataFrame> {
+    let ids = frame.column("run_id")?.str()?;
+    let mask: BooleanChunked = ids
+        .iter()
+        .map(|id| Some(id.is_some_and(|id| runs.contains(id))))
+        .collect();
+    frame.filter(&mask)
+}
+
+/// Samples of one stream as columns, filled run by run.
+#[derive(Debug, Default)]
+struct SampleColumns {
+    run: Vec<u32>,
+    robot: Vec<u32>,
+    t: Vec<f64>,
+    a: Vec<f64>,
+    b: Vec<f64>,
+}
+
+/// Whole runs' samples collected into a [`Batch`].
+#[derive(Debug, Default)]
+struct BatchBuilder {
+    run_ids: Vec<String>,
+    thresholds: Vec<Option<f64>>,
+    poses: SampleColumns,
+    odor: SampleColumns,
+}
+
+impl BatchBuilder {
+    fn add(&mut self, run: &Run, threshold: Option<f64>) {
+        let i = self.run_ids.len() as u32;
+        self.run_ids.push(run.metadata.run_id.clone());
+        self.thresholds.push(threshold);
+        for p in &run.poses {
+            let c = &mut self.poses;
+            c.run.push(i);
+            c.robot.push(p.robot);
+            c.t.push(p.t);
+            c.a.push(p.x);
+            c.b.push(p.y);
+        }
+        for o in &run.odor {
+            let c = &mut self.odor;
+            c.run.push(i);
+            c.robot.push(o.robot);
+            c.t.push(o.t);
+            c.a.push(o.value);
+        }
+    }
+
+    fn take(&mut self) -> Batch {
+        let taken = std::mem::take(self);
+        let ids = &taken.run_ids;
+        let frame = |c: SampleColumns, names: &[&str]| -> DataFrame {
+            let n = c.run.len();
+            let mut columns = vec![
+                Column::new(
+                    names[0].into(),
+                    c.run
+                        .iter()
+                        .map(|&i| ids[i as usize].as_str())
+                        .collect::<Vec<_>>(),
+                ),
+                Column::new(names[1].into(), c.robot),
+                Column::new(names[2].into(), c.t),
+                Column::new(names[3].into(), c.a),
+            ];
+            if names.len() > 4 {
+                columns.push(Column::new(names[4].into(), c.b));
+            }
+            DataFrame::new(n, columns).expect("columns of one length")
+        };
+        let thresholds = DataFrame::new(
+            ids.len(),
+            vec![
+                Column::new(
+                    "run_id".into(),
+                    ids.iter().map(String::as_str).collect::<Vec<_>>(),
+                ),
+                Column::new("odor_threshold".into(), taken.thresholds.clone()),
+            ],
+        )
+        .expect("columns of one length");
+        Batch {
+            poses: frame(taken.poses, &POSE_COLUMNS),
+            odor: frame(taken.odor, &ODOR_COLUMNS),
+            thresholds,
+        }
+    }
+}
+
+/// The samples of a few runs (for the trajectory figure), read again from
+/// where they are stored.
+pub fn read_runs_samples(runs: &[&RunRecord]) -> Result<Batch, AnalysisError> {
+    let mut builder = BatchBuilder::default();
+    let mut by_export: BTreeMap<&Path, Vec<&RunRecord>> = BTreeMap::new();
+    for r in runs {
+        match &r.location {
+            RunLocation::RunFile(path) => {
+                let file = datasets::runlog::read_run(path, ReadMode::Strict)
+                    .map_err(datasets::dataset::DatasetError::from)?;
+                builder.add(&file.run, r.threshold());
+            }
+            RunLocation::Tables(root) => by_export.entry(root.as_path()).or_default().push(r),
+        }
+    }
+    let mut batch = builder.take();
+    for (root, wanted) in by_export {
+        let ids: HashSet<&str> = wanted.iter().map(|r| r.run_id.as_str()).collect();
+        let partitions: HashSet<String> = wanted
+            .iter()
+            .map(|r| partition_name(&r.configuration))
+            .collect();
+        for (stream, columns, out) in [
+            (Stream::Poses, &POSE_COLUMNS[..], &mut batch.poses),
+            (Stream::Odor, &ODOR_COLUMNS[..], &mut batch.odor),
+        ] {
+            for path in datasets::tables::stream_partition_files(root, stream)? {
+                let in_partition = path
+                    .parent()
+                    .and_then(|p| p.file_name())
+                    .is_some_and(|n| partitions.contains(n.to_string_lossy().as_ref()));
+                if !in_partition {
+                    continue;
+                }
+                let frame = datasets::tables::read_partition_columns(&path, columns)?;
+                let frame = only_runs(&frame, &ids).map_err(|e| table_error(&path, e))?;
+                out.vstack_mut_owned(frame)
+                    .map_err(|e| table_error(&path, e))?;
+            }
+        }
+    }
+    Ok(batch)
 }

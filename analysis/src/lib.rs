@@ -1,25 +1,48 @@
-//! Recorded runs to the numbers and figures of a paper.
+//! Recorded runs to the numbers and figures of a paper, as polars queries.
 //!
-//! ```no_run
-//! use analysis::{analyze, AnalysisOptions};
-//! let result = analyze("runs/".as_ref(), &AnalysisOptions::default()).unwrap();
-//! for c in &result.configurations {
-//!     println!("{}: {}/{} successes, d_o {:?}", c.configuration, c.successes, c.runs, c.distance_overhead_mean);
-//! }
+//! The principal pieces:
+//! - [`metrics`]: the per-run metrics as `LazyFrame` to `LazyFrame`
+//!   functions ([`metrics::robot_paths`], [`metrics::robot_odor`],
+//!   [`metrics::run_metrics`]): d_t raw or smoothed, d_u, d_o, time, ratio
+//!   in plume, speeds and the problems that stopped a metric;
+//! - [`pipeline`]: their executor over run files or Parquet exports, batch
+//!   by batch (data larger than memory), with a `--where` selection;
+//! - [`summary`]: the per-configuration table (grouping and means in polars,
+//!   intervals in [`stats`], team Monte Carlo in [`teams`]);
+//! - [`analyze`] / [`analyze_datasets`]: all of it, returning an
+//!   [`Analysis`] with the per-run frame (`metrics`) and the table;
+//! - [`report`] and [`figures`]: CSV, Parquet, JSON, SVG/PNG and HTML.
+//!
+//! A metric of one's own is one more expression. Here the path table of
+//! two robots gets each robot's largest y beside the path length:
+//!
+//! ```
+//! use analysis::metrics::{robot_paths, Smoothing};
+//! use polars::prelude::*;
+//!
+//! let poses = df!(
+//!     "run_id" => ["a", "a", "a", "a"],
+//!     "robot" => [0u32, 1, 0, 1],
+//!     "t" => [0.0, 0.0, 1.0, 1.0],
+//!     "x" => [0.0, 5.0, 3.0, 5.0],
+//!     "y" => [0.0, 1.0, 4.0, 2.5],
+//! )?;
+//! let paths = robot_paths(poses.lazy(), Smoothing::None, &[col("y").max().alias("y_max")])
+//!     .sort(["robot"], Default::default())
+//!     .collect()?;
+//! let length = paths.column("path_length_m")?.f64()?;
+//! assert_eq!((length.get(0), length.get(1)), (Some(5.0), Some(1.5)));
+//! assert_eq!(paths.column("y_max")?.f64()?.get(1), Some(2.5));
+//! # Ok::<(), PolarsError>(())
 //! ```
 //!
-//! - [`input`]: run metadata and pose/odor columns from run files or Parquet.
-//! - [`metrics`]: per-run metrics (d_t, d_u, d_o, time, ratio in plume, speeds).
-//! - [`stats`]: intervals (t, exponential, bootstrap percentile and BCa,
-//!   Wilson, Clopper-Pearson, bootstrap difference); statrs underneath.
-//! - [`teams`]: expected team performance Q_N and success 1 - (1 - s)^N.
-//! - [`summary`]: the per-configuration table and comparisons.
-//! - [`report`]: CSV, JSON, figures and the HTML report.
-//! - [`figures`]: the charts (SVG and PNG from one description).
+//! and a per-run one goes on the per-run frame of an analysis
+//! (`analysis.metrics.lazy().with_column(...)`).
 
 pub mod figures;
 pub mod input;
 pub mod metrics;
+pub mod pipeline;
 pub mod report;
 pub mod stats;
 pub mod summary;
@@ -27,8 +50,9 @@ mod table;
 pub mod teams;
 
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
+use polars::prelude::DataFrame;
 use serde::Serialize;
 
 pub use metrics::{MetricOptions, RunMetrics, Smoothing, UpwindDistance};
@@ -43,7 +67,7 @@ pub enum AnalysisError {
     #[error("table: {0}")]
     Table(String),
     /// A `--where` condition that cannot be evaluated on the runs table.
-    #[error("--where '{condition}': {reason} (the runs table has run_id, campaign, configuration, algorithm, outcome, success, duration_s and param_NAME per algorithm parameter)")]
+    #[error("--where '{condition}': {reason} (the runs table has run_id, campaign, configuration, algorithm, group, outcome, success, outcome_time_s, duration_s, source_x, source_y, source_radius, team_size, odor_threshold and param_NAME per algorithm parameter)")]
     Selection { condition: String, reason: String },
     #[error(transparent)]
     Figure(#[from] figures::FigureError),
@@ -65,6 +89,12 @@ pub struct AnalysisOptions {
     pub selection: Option<String>,
     pub metrics: MetricOptions,
     pub summary: SummaryOptions,
+    /// More aggregations per run and robot over the poses, carried into
+    /// the per-run frame ([`pipeline::MetricQuery::path_aggregates`]).
+    pub path_aggregates: Vec<polars::prelude::Expr>,
+    /// Samples read per batch (0: [`input::BATCH_ROWS`]); the results do
+    /// not depend on it.
+    pub batch_rows: usize,
 }
 
 /// Everything an analysis found.
@@ -80,15 +110,49 @@ pub struct Analysis {
     /// Measured team configurations set against the expectation from the
     /// matching single-robot configuration (same parameters but team size).
     pub team_checks: Vec<TeamCheck>,
+    /// The per-run metrics frame ([`metrics::run_metrics`]): one row per
+    /// run with [`metrics::RUN_METRIC_COLUMNS`] and the runs table's columns.
+    #[serde(skip)]
+    pub metrics: DataFrame,
+    /// Its rows as structs.
     #[serde(skip)]
     pub run_metrics: Vec<RunMetrics>,
+    /// The analysed runs' records, in the frame's order.
     #[serde(skip)]
-    pub input: input::AnalysisInput,
+    pub records: Vec<input::RunRecord>,
+    /// The datasets read.
+    #[serde(skip)]
+    pub sources: Vec<String>,
+    /// HTML placed at the top of the report (for example what made the
+    /// data, by the demo); empty by default.
+    #[serde(skip)]
+    pub preamble: String,
     pub seconds: f64,
+}
+
+impl Analysis {
+    /// The per-configuration table as `configurations.csv` has it: one row
+    /// per configuration and interval.
+    pub fn configurations_frame(&self) -> Result<DataFrame, AnalysisError> {
+        report::configurations_table(self)
+            .frame()
+            .map_err(|e| AnalysisError::Table(format!("configurations: {e}")))
+    }
 }
 
 /// Loads a dataset and computes metrics, the table and comparisons.
 pub fn analyze(dataset: &Path, options: &AnalysisOptions) -> Result<Analysis, AnalysisError> {
+    analyze_datasets(&[dataset.to_path_buf()], options, &mut |_| {})
+}
+
+/// [`analyze`] over several datasets at once (the shards of a cluster
+/// sweep, say: a run id must not be in two), telling `progress` how far
+/// reading has come.
+pub fn analyze_datasets(
+    datasets: &[PathBuf],
+    options: &AnalysisOptions,
+    progress: &mut dyn FnMut(input::Progress),
+) -> Result<Analysis, AnalysisError> {
     let started = std::time::Instant::now();
     let level = options.summary.level;
     if !(level > 0.0 && level < 1.0) {
@@ -96,36 +160,44 @@ pub fn analyze(dataset: &Path, options: &AnalysisOptions) -> Result<Analysis, An
             "the confidence level must be between 0 and 1, got {level}"
         )));
     }
-    let input = input::load(
-        dataset,
-        options.group_by.as_deref(),
-        options.selection.as_deref(),
-    )?;
-    if input.runs.is_empty() {
+    let query = pipeline::MetricQuery {
+        options: options.metrics,
+        group_by: options.group_by.clone(),
+        selection: options.selection.clone(),
+        path_aggregates: options.path_aggregates.clone(),
+        batch_rows: options.batch_rows,
+    };
+    let computed = pipeline::run_metrics(datasets, &query, progress)?;
+    if computed.runs.is_empty() {
+        let names: Vec<String> = datasets.iter().map(|d| d.display().to_string()).collect();
         return Err(AnalysisError::Empty(format!(
-            "{}: no runs",
-            dataset.display()
+            "{}: no runs{}",
+            names.join(", "),
+            if options.selection.is_some() {
+                " selected"
+            } else {
+                ""
+            }
         )));
     }
-    let run_metrics = metrics::compute_metrics(&input, &options.metrics);
-    let mut team_sizes: BTreeMap<String, usize> = BTreeMap::new();
-    for r in &input.runs {
-        let e = team_sizes.entry(r.group.clone()).or_default();
-        *e = (*e).max(r.robots.len());
-    }
-    let configurations = summary::summarise(&run_metrics, &team_sizes, &options.summary);
+    let run_metrics = metrics::run_metrics_rows(&computed.frame)
+        .map_err(|e| AnalysisError::Table(format!("metrics: {e}")))?;
+    let configurations = summary::summarise(&computed.frame, &options.summary)?;
     let comparisons = summary::compare_all(&configurations, &options.summary);
-    let team_checks = team_checks(&input, &configurations, &options.summary);
+    let team_checks = team_checks(&computed.runs, &configurations, &options.summary);
     Ok(Analysis {
-        runs: input.runs.len(),
+        runs: computed.runs.len(),
         smoothing: options.metrics.smoothing.describe(),
         upwind_distance: options.metrics.upwind_distance.describe(),
         level: options.summary.level,
         configurations,
         comparisons,
         team_checks,
+        metrics: computed.frame,
         run_metrics,
-        input,
+        records: computed.runs,
+        sources: datasets.iter().map(|d| d.display().to_string()).collect(),
+        preamble: String::new(),
         seconds: started.elapsed().as_secs_f64(),
     })
 }
@@ -145,12 +217,12 @@ pub struct TeamCheck {
 /// Pairs each configuration run with teams with the single-robot
 /// configuration whose parameters are the same apart from `team_size`.
 fn team_checks(
-    input: &input::AnalysisInput,
+    runs: &[input::RunRecord],
     configurations: &[ConfigurationSummary],
     options: &SummaryOptions,
 ) -> Vec<TeamCheck> {
     let mut signature: BTreeMap<&str, (String, usize)> = BTreeMap::new();
-    for r in &input.runs {
+    for r in runs {
         let mut p = r.parameters.clone();
         p.remove("team_size");
         let sig = serde_json::to_string(&p).unwrap_or_default();

@@ -1,17 +1,24 @@
-//! Per-run metrics (thesis 1.11, 3.2.1): travelled distance d_t, upwind
-//! distance d_u = |start - source| - |end - source| (the second term 0 for a
-//! run that reached the source), distance overhead d_o = d_t / d_u, time to
-//! target, ratio in plume, upwind and mean speed. Teams: the robot that
-//! reached the source (or got closest) is the team's result.
+//! Per-run metrics (thesis 1.11, 3.2.1) as polars queries: travelled
+//! distance d_t, upwind distance d_u = |start - source| - |end - source|
+//! (the second term 0 for a run that reached the source), distance overhead
+//! d_o = d_t / d_u, time to target, ratio in plume, upwind and mean speed.
+//! Teams: the robot that reached the source (or got closest) is the team's
+//! result.
+//!
+//! Three queries, each a `LazyFrame` to `LazyFrame` function so that a user
+//! can add a metric as one more expression:
+//! - [`robot_paths`]: poses to one row per (run, robot): samples, first and
+//!   last pose, path length (raw or smoothed), plus any extra aggregation;
+//! - [`robot_odor`]: odor readings to one row per (run, robot): readings and
+//!   the share above the run's threshold;
+//! - [`run_metrics`]: the runs table with those to one row per run.
+//!
+//! The first two only aggregate, so they run batch by batch over data
+//! larger than memory ([`crate::pipeline`]) and their outputs are
+//! concatenated before the third.
 
-use std::collections::BTreeMap;
-use std::ops::Range;
-
-use datasets::{OutcomeKind, ParameterValue};
-use rayon::prelude::*;
+use polars::prelude::*;
 use serde::Serialize;
-
-use crate::input::{AnalysisInput, Columns, RunRecord};
 
 /// How poses are cleaned before the path length is measured.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -80,6 +87,8 @@ impl Default for MetricOptions {
     }
 }
 
+/// One row of the per-run metrics frame ([`run_metrics`]), for code that
+/// wants structs (the report, the JSON output).
 #[derive(Debug, Clone, Serialize)]
 pub struct RunMetrics {
     pub run_id: String,
@@ -99,41 +108,145 @@ pub struct RunMetrics {
     pub problems: Vec<String>,
 }
 
-/// Row ranges of each run in a column set (rows of a run are contiguous).
-pub fn run_ranges(c: &Columns, runs: usize) -> Vec<Range<usize>> {
-    let mut out = vec![0..0; runs];
-    let mut start = 0;
-    for i in 1..=c.run.len() {
-        if i == c.run.len() || c.run[i] != c.run[start] {
-            out[c.run[start] as usize] = start..i;
-            start = i;
+/// The per-run metrics frame's columns, in order.
+pub const RUN_METRIC_COLUMNS: [&str; 13] = [
+    "run_id",
+    "configuration",
+    "group",
+    "success",
+    "robot",
+    "travelled_distance_m",
+    "upwind_distance_m",
+    "distance_overhead",
+    "time_to_target_s",
+    "ratio_in_plume",
+    "upwind_speed_m_s",
+    "mean_speed_m_s",
+    "problems",
+];
+
+/// Poses (`run_id`, `robot`, `t`, `x`, `y`; rows of a robot in time order)
+/// to one row per run and robot: `samples` (finite poses), `non_finite`
+/// (a pose with a NaN or infinite value), `t_first`, `x_first`, `y_first`,
+/// `t_last`, `x_last`, `y_last`, `path_length_m` (over the finite poses,
+/// after `smoothing`), and one column per `extra` aggregation (for example
+/// `col("x").min().alias("x_min")`).
+pub fn robot_paths(poses: LazyFrame, smoothing: Smoothing, extra: &[Expr]) -> LazyFrame {
+    let finite = col("t")
+        .is_finite()
+        .and(col("x").is_finite())
+        .and(col("y").is_finite());
+    let ok = |c: &str| col(c).filter(col("finite"));
+    let (x, y) = match smoothing {
+        Smoothing::None => (ok("x"), ok("y")),
+        Smoothing::MovingAverage(k) => {
+            let window = |e: Expr| {
+                e.rolling_mean(RollingOptionsFixedWindow {
+                    window_size: k,
+                    min_periods: k,
+                    ..Default::default()
+                })
+            };
+            (window(ok("x")), window(ok("y")))
         }
-    }
-    out
+    };
+    let step = |e: Expr| e.diff(lit(1), Default::default());
+    let length = (step(x.clone()).pow(2) + step(y.clone()).pow(2))
+        .sqrt()
+        .sum()
+        .alias("path_length_m");
+    let mut aggregations = vec![
+        col("finite").sum().cast(DataType::UInt32).alias("samples"),
+        col("finite").not().any(true).alias("non_finite"),
+        ok("t").first().alias("t_first"),
+        ok("x").first().alias("x_first"),
+        ok("y").first().alias("y_first"),
+        ok("t").last().alias("t_last"),
+        ok("x").last().alias("x_last"),
+        ok("y").last().alias("y_last"),
+        length,
+    ];
+    aggregations.extend_from_slice(extra);
+    poses
+        .with_column(finite.alias("finite"))
+        .group_by([col("run_id"), col("robot")])
+        .agg(aggregations)
 }
 
-#[derive(Default, Clone)]
-struct Path {
+/// [`robot_paths`] of a frame in memory. Without `extra` aggregations it
+/// runs as one pass over the columns instead of a polars group-by: the
+/// path length is a difference of consecutive poses within a group, which
+/// polars evaluates group by group, and the pass is several times faster
+/// (figures in analysis/README.md). The two agree to rounding (a test
+/// checks it). Rows of a run must be contiguous, as in our files.
+pub fn robot_paths_frame(
+    poses: &DataFrame,
+    smoothing: Smoothing,
+    extra: &[Expr],
+) -> PolarsResult<DataFrame> {
+    if !extra.is_empty() {
+        return robot_paths(poses.clone().lazy(), smoothing, extra).collect();
+    }
+    let ids = poses.column("run_id")?.str()?;
+    let robots = poses.column("robot")?.u32()?;
+    let floats = |name: &str| -> PolarsResult<Vec<f64>> {
+        let c = poses.column(name)?.f64()?;
+        Ok(c.iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+    };
+    let (t, x, y) = (floats("t")?, floats("x")?, floats("y")?);
+    let mut out = PathColumns::default();
+    // The current run's robots, in order of appearance.
+    let mut open: Vec<(u32, PathState)> = Vec::new();
+    let mut current: Option<&str> = None;
+    for (i, id) in ids.iter().enumerate() {
+        let id = id.unwrap_or("");
+        if current != Some(id) {
+            if let Some(run) = current {
+                for (robot, state) in open.drain(..) {
+                    out.push(run, robot, state);
+                }
+            }
+            current = Some(id);
+        }
+        let robot = robots.get(i).unwrap_or(u32::MAX);
+        let k = match open.iter().position(|(r, _)| *r == robot) {
+            Some(k) => k,
+            None => {
+                open.push((robot, PathState::default()));
+                open.len() - 1
+            }
+        };
+        open[k].1.add(t[i], x[i], y[i], smoothing);
+    }
+    if let Some(run) = current {
+        for (robot, state) in open.drain(..) {
+            out.push(run, robot, state);
+        }
+    }
+    out.frame()
+}
+
+/// One robot's path so far, for [`robot_paths_frame`].
+#[derive(Default)]
+struct PathState {
+    samples: u32,
+    non_finite: bool,
     first: Option<(f64, f64, f64)>,
     last: Option<(f64, f64, f64)>,
     length: f64,
-    samples: usize,
-    non_finite: bool,
     window: std::collections::VecDeque<(f64, f64)>,
     sum: (f64, f64),
-    smoothed_last: Option<(f64, f64)>,
+    previous: Option<(f64, f64)>,
 }
 
-impl Path {
+impl PathState {
     fn add(&mut self, t: f64, x: f64, y: f64, smoothing: Smoothing) {
         if !(t.is_finite() && x.is_finite() && y.is_finite()) {
             self.non_finite = true;
             return;
         }
         self.samples += 1;
-        if self.first.is_none() {
-            self.first = Some((t, x, y));
-        }
+        self.first.get_or_insert((t, x, y));
         self.last = Some((t, x, y));
         let point = match smoothing {
             Smoothing::None => Some((x, y)),
@@ -150,170 +263,341 @@ impl Path {
             }
         };
         if let Some(p) = point {
-            if let Some(q) = self.smoothed_last {
-                self.length += (p.0 - q.0).hypot(p.1 - q.1);
+            if let Some(q) = self.previous {
+                let (dx, dy) = (p.0 - q.0, p.1 - q.1);
+                self.length += (dx * dx + dy * dy).sqrt();
             }
-            self.smoothed_last = Some(p);
+            self.previous = Some(p);
         }
     }
 }
 
-fn threshold_of(run: &RunRecord) -> Option<f64> {
-    match run.parameters.get("threshold") {
-        Some(ParameterValue::Number(t)) => Some(*t),
-        _ => None,
+/// [`robot_paths`]'s output columns, filled row by row.
+#[derive(Default)]
+struct PathColumns {
+    run_id: Vec<String>,
+    robot: Vec<u32>,
+    samples: Vec<u32>,
+    non_finite: Vec<bool>,
+    first: [Vec<Option<f64>>; 3],
+    last: [Vec<Option<f64>>; 3],
+    length: Vec<f64>,
+}
+
+impl PathColumns {
+    fn push(&mut self, run: &str, robot: u32, s: PathState) {
+        self.run_id.push(run.to_string());
+        self.robot.push(robot);
+        self.samples.push(s.samples);
+        self.non_finite.push(s.non_finite);
+        for k in 0..3 {
+            let pick = |p: Option<(f64, f64, f64)>| p.map(|p| [p.0, p.1, p.2][k]);
+            self.first[k].push(pick(s.first));
+            self.last[k].push(pick(s.last));
+        }
+        self.length.push(s.length);
+    }
+
+    fn frame(self) -> PolarsResult<DataFrame> {
+        let n = self.run_id.len();
+        let [tf, xf, yf] = self.first;
+        let [tl, xl, yl] = self.last;
+        DataFrame::new(
+            n,
+            vec![
+                Column::new("run_id".into(), self.run_id),
+                Column::new("robot".into(), self.robot),
+                Column::new("samples".into(), self.samples),
+                Column::new("non_finite".into(), self.non_finite),
+                Column::new("t_first".into(), tf),
+                Column::new("x_first".into(), xf),
+                Column::new("y_first".into(), yf),
+                Column::new("t_last".into(), tl),
+                Column::new("x_last".into(), xl),
+                Column::new("y_last".into(), yl),
+                Column::new("path_length_m".into(), self.length),
+            ],
+        )
     }
 }
 
-/// Metrics of every run (in parallel over runs).
-pub fn compute_metrics(input: &AnalysisInput, options: &MetricOptions) -> Vec<RunMetrics> {
-    let pose_ranges = run_ranges(&input.poses, input.runs.len());
-    let odor_ranges = run_ranges(&input.odor, input.runs.len());
-    input
-        .runs
-        .par_iter()
-        .enumerate()
-        .map(|(i, run)| {
-            run_metrics(
-                run,
-                &input.poses,
-                pose_ranges[i].clone(),
-                &input.odor,
-                odor_ranges[i].clone(),
-                options,
-            )
-        })
-        .collect()
+/// Odor readings (`run_id`, `robot`, `t`, `value`; rows of a robot in time
+/// order) with the runs' thresholds (`run_id`, `odor_threshold`: the runs
+/// table or [`crate::input::Batch::thresholds`]) to one row per run and
+/// robot: `odor_readings`, `odor_non_finite` and `ratio_in_plume`, the share
+/// of readings above the run's threshold, or above the mean of its first
+/// `baseline_s` seconds plus `plume_delta` where it states none.
+pub fn robot_odor(odor: LazyFrame, thresholds: LazyFrame, options: &MetricOptions) -> LazyFrame {
+    let early = col("value").filter((col("t") - col("t").first()).lt_eq(lit(options.baseline_s)));
+    let threshold = coalesce(&[
+        col("odor_threshold").first(),
+        early.mean() + lit(options.plume_delta),
+    ]);
+    odor.join(
+        thresholds.select([col("run_id"), col("odor_threshold")]),
+        [col("run_id")],
+        [col("run_id")],
+        JoinArgs::new(JoinType::Left),
+    )
+    .group_by([col("run_id"), col("robot")])
+    .agg([
+        len().cast(DataType::UInt32).alias("odor_readings"),
+        col("value")
+            .is_finite()
+            .not()
+            .any(true)
+            .alias("odor_non_finite"),
+        (col("value").gt(threshold).sum().cast(DataType::Float64) / len().cast(DataType::Float64))
+            .alias("ratio_in_plume"),
+    ])
 }
 
-fn run_metrics(
-    run: &RunRecord,
-    poses: &Columns,
-    rows: Range<usize>,
-    odor: &Columns,
-    odor_rows: Range<usize>,
+/// The runs table ([`crate::input::runs_frame`]) with the outputs of
+/// [`robot_paths`] and [`robot_odor`] to one row per run, in the runs
+/// table's order: [`RUN_METRIC_COLUMNS`], the runs table's columns, the
+/// result robot's path and odor columns (with any extra aggregation) and
+/// the intermediate `start_distance`, `end_distance`, `upwind` and `time`. The result robot is the one that ended
+/// closest to the source (the lowest id on a tie); a metric that cannot be
+/// computed is null and `problems` says why ("; " between two).
+pub fn run_metrics(
+    runs: LazyFrame,
+    paths: LazyFrame,
+    odor: LazyFrame,
     options: &MetricOptions,
-) -> RunMetrics {
-    let success = run.outcome == OutcomeKind::Success;
-    let mut m = RunMetrics {
-        run_id: run.run_id.clone(),
-        configuration: run.configuration.clone(),
-        group: run.group.clone(),
-        success,
-        robot: None,
-        travelled_distance_m: None,
-        upwind_distance_m: None,
-        distance_overhead: None,
-        time_to_target_s: None,
-        ratio_in_plume: None,
-        upwind_speed_m_s: None,
-        mean_speed_m_s: None,
-        problems: vec![],
-    };
-    let mut paths: BTreeMap<u32, Path> = BTreeMap::new();
-    for r in rows {
-        paths.entry(poses.robot[r]).or_default().add(
-            poses.t[r],
-            poses.a[r],
-            poses.b[r],
-            options.smoothing,
-        );
-    }
-    if paths.is_empty() {
-        m.problems.push("no poses".into());
-        return m;
-    }
-    let (sx, sy, sr) = run.source;
-    let dist = |p: (f64, f64, f64)| (p.1 - sx).hypot(p.2 - sy);
-    // The team's result: the robot that ended closest to the source.
-    let (robot, path) = paths
-        .iter()
-        .filter(|(_, p)| p.last.is_some())
-        .min_by(|a, b| dist(a.1.last.unwrap()).total_cmp(&dist(b.1.last.unwrap())))
-        .map(|(r, p)| (*r, p.clone()))
-        .unwrap_or_else(|| {
-            let (r, p) = paths.iter().next().expect("non-empty");
-            (*r, p.clone())
-        });
-    m.robot = Some(robot);
-    if path.non_finite {
-        m.problems
-            .push(format!("robot {robot}: non-finite pose values"));
-        return m;
-    }
-    if path.samples < 2 {
-        m.problems
-            .push(format!("robot {robot}: {} pose sample(s)", path.samples));
-        return m;
-    }
-    if let Smoothing::MovingAverage(k) = options.smoothing {
-        if path.samples < k + 1 {
-            m.problems.push(format!(
-                "robot {robot}: {} poses, fewer than the smoothing window {k} + 1",
-                path.samples
-            ));
-            return m;
-        }
-    }
-    let (first, last) = (path.first.expect("samples"), path.last.expect("samples"));
-    let start_distance = dist(first);
+) -> LazyFrame {
+    let sources = runs
+        .clone()
+        .select([col("run_id"), col("source_x"), col("source_y")]);
+    let end_distance = hypot(
+        col("x_last") - col("source_x"),
+        col("y_last") - col("source_y"),
+    );
+    // The team's result: the robot that ended closest to the source; a
+    // robot with no finite pose only if no robot has one.
+    let result_robot = paths
+        .join(
+            sources,
+            [col("run_id")],
+            [col("run_id")],
+            JoinArgs::new(JoinType::Inner),
+        )
+        .with_column(end_distance.alias("end_distance"))
+        .sort_by_exprs(
+            [col("run_id"), col("end_distance"), col("robot")],
+            SortMultipleOptions::new().with_nulls_last(true),
+        )
+        .group_by([col("run_id")])
+        .agg([all().exclude_cols(["run_id"]).as_expr().first()])
+        .drop(by_name(["source_x", "source_y"], true, false));
     let reach = match options.upwind_distance {
-        UpwindDistance::ToSource => 0.0,
-        UpwindDistance::ToTargetEdge { robot_radius_m } => sr + robot_radius_m,
-    };
-    let end_distance = if success {
-        0.0
-    } else {
-        (dist(last) - reach).max(0.0)
-    };
-    let upwind = (start_distance - reach) - end_distance;
-    m.travelled_distance_m = Some(path.length);
-    m.upwind_distance_m = Some(upwind);
-    let time = if success {
-        run.outcome_time_s.unwrap_or(last.0 - first.0)
-    } else {
-        last.0 - first.0
-    };
-    if success {
-        m.time_to_target_s = Some(time);
-    }
-    if start_distance <= sr {
-        m.problems
-            .push("the robot started inside the source area".into());
-    } else if upwind <= 1e-9 {
-        m.problems
-            .push(format!("no upwind progress (d_u = {upwind:.3} m)"));
-    } else {
-        m.distance_overhead = Some(path.length / upwind);
-        if time > 0.0 {
-            m.upwind_speed_m_s = Some(upwind / time);
+        UpwindDistance::ToSource => lit(0.0),
+        UpwindDistance::ToTargetEdge { robot_radius_m } => {
+            col("source_radius") + lit(robot_radius_m)
         }
-    }
-    if time > 0.0 {
-        m.mean_speed_m_s = Some(path.length / time);
-    }
-    // Ratio in plume: the result robot's odor samples above the threshold.
-    let values: Vec<(f64, f64)> = odor_rows
-        .filter(|&r| odor.robot[r] == robot)
-        .map(|r| (odor.t[r], odor.a[r]))
+    };
+    let success = col("success");
+    let start_distance = hypot(
+        col("x_first") - col("source_x"),
+        col("y_first") - col("source_y"),
+    );
+    let end = when(success.clone()).then(lit(0.0)).otherwise({
+        let beyond = col("end_distance") - reach.clone();
+        when(beyond.clone().gt(lit(0.0)))
+            .then(beyond)
+            .otherwise(lit(0.0))
+    });
+    let robot_text = || col("robot").cast(DataType::String);
+    let path_problem = {
+        let mut p = when(col("robot").is_null())
+            .then(lit("no poses"))
+            .when(col("non_finite"))
+            .then(concat_str(
+                [lit("robot "), robot_text(), lit(": non-finite pose values")],
+                "",
+                false,
+            ))
+            .when(col("samples").lt(lit(2u32)))
+            .then(concat_str(
+                [
+                    lit("robot "),
+                    robot_text(),
+                    lit(": "),
+                    col("samples").cast(DataType::String),
+                    lit(" pose sample(s)"),
+                ],
+                "",
+                false,
+            ));
+        if let Smoothing::MovingAverage(k) = options.smoothing {
+            p = p
+                .when(col("samples").lt(lit(k as u32 + 1)))
+                .then(concat_str(
+                    [
+                        lit("robot "),
+                        robot_text(),
+                        lit(": "),
+                        col("samples").cast(DataType::String),
+                        lit(format!(" poses, fewer than the smoothing window {k} + 1")),
+                    ],
+                    "",
+                    false,
+                ));
+        }
+        p.otherwise(lit(NULL).cast(DataType::String))
+    };
+    let valid_path = col("path_problem").is_null();
+    let time = when(success.clone())
+        .then(coalesce(&[
+            col("outcome_time_s"),
+            col("t_last") - col("t_first"),
+        ]))
+        .otherwise(col("t_last") - col("t_first"));
+    let progress_problem = when(col("start_distance").lt_eq(col("source_radius")))
+        .then(lit("the robot started inside the source area"))
+        .when(col("upwind").lt_eq(lit(1e-9)))
+        .then(concat_str(
+            [
+                lit("no upwind progress (d_u = "),
+                col("upwind")
+                    .round(3, RoundMode::HalfAwayFromZero)
+                    .cast(DataType::String),
+                lit(" m)"),
+            ],
+            "",
+            false,
+        ))
+        .otherwise(lit(NULL).cast(DataType::String));
+    let odor_problem = when(col("odor_readings").fill_null(lit(0u32)).eq(lit(0u32)))
+        .then(concat_str(
+            [lit("robot "), robot_text(), lit(": no odor readings")],
+            "",
+            false,
+        ))
+        .when(col("odor_non_finite"))
+        .then(concat_str(
+            [lit("robot "), robot_text(), lit(": non-finite odor values")],
+            "",
+            false,
+        ))
+        .otherwise(lit(NULL).cast(DataType::String));
+    let only = |condition: Expr, value: Expr| when(condition).then(value).otherwise(lit(NULL));
+    let has_overhead = valid_path.clone().and(col("progress_problem").is_null());
+    let positive_time = col("time").gt(lit(0.0));
+    runs.join(
+        result_robot,
+        [col("run_id")],
+        [col("run_id")],
+        JoinArgs::new(JoinType::Left),
+    )
+    .join(
+        odor,
+        [col("run_id"), col("robot")],
+        [col("run_id"), col("robot")],
+        JoinArgs::new(JoinType::Left),
+    )
+    .with_columns([
+        path_problem.alias("path_problem"),
+        start_distance.alias("start_distance"),
+        time.alias("time"),
+    ])
+    .with_column(((col("start_distance") - reach) - end).alias("upwind"))
+    .with_columns([
+        only(valid_path.clone(), progress_problem).alias("progress_problem"),
+        only(valid_path.clone(), odor_problem).alias("odor_problem"),
+    ])
+    .with_columns([
+        only(valid_path.clone(), col("path_length_m")).alias("travelled_distance_m"),
+        only(valid_path.clone(), col("upwind")).alias("upwind_distance_m"),
+        only(has_overhead.clone(), col("path_length_m") / col("upwind")).alias("distance_overhead"),
+        only(valid_path.clone().and(success), col("time")).alias("time_to_target_s"),
+        only(
+            valid_path.clone().and(col("odor_problem").is_null()),
+            col("ratio_in_plume"),
+        )
+        .alias("ratio_in_plume"),
+        only(
+            has_overhead.and(positive_time.clone()),
+            col("upwind") / col("time"),
+        )
+        .alias("upwind_speed_m_s"),
+        only(
+            valid_path.and(positive_time),
+            col("path_length_m") / col("time"),
+        )
+        .alias("mean_speed_m_s"),
+        concat_str(
+            [
+                col("path_problem"),
+                col("progress_problem"),
+                col("odor_problem"),
+            ],
+            "; ",
+            true,
+        )
+        .alias("problems"),
+    ])
+    .sort(["run_index"], Default::default())
+}
+
+/// sqrt(a^2 + b^2) (polars has no hypot).
+fn hypot(a: Expr, b: Expr) -> Expr {
+    (a.pow(2) + b.pow(2)).sqrt()
+}
+
+/// The per-run metrics frame's rows as structs.
+pub fn run_metrics_rows(frame: &DataFrame) -> PolarsResult<Vec<RunMetrics>> {
+    let text = |name: &str| -> PolarsResult<Vec<String>> {
+        Ok(frame
+            .column(name)?
+            .str()?
+            .iter()
+            .map(|v| v.unwrap_or("").to_string())
+            .collect())
+    };
+    let number = |name: &str| -> PolarsResult<Vec<Option<f64>>> {
+        Ok(frame
+            .column(name)?
+            .cast(&DataType::Float64)?
+            .f64()?
+            .iter()
+            .collect())
+    };
+    let (run_id, configuration, group, problems) = (
+        text("run_id")?,
+        text("configuration")?,
+        text("group")?,
+        text("problems")?,
+    );
+    let success: Vec<bool> = frame
+        .column("success")?
+        .bool()?
+        .iter()
+        .map(|v| v.unwrap_or(false))
         .collect();
-    if values.is_empty() {
-        m.problems.push(format!("robot {robot}: no odor readings"));
-    } else if values.iter().any(|v| !v.1.is_finite()) {
-        m.problems
-            .push(format!("robot {robot}: non-finite odor values"));
-    } else {
-        let threshold = threshold_of(run).unwrap_or_else(|| {
-            let t0 = values[0].0;
-            let early: Vec<f64> = values
-                .iter()
-                .filter(|v| v.0 - t0 <= options.baseline_s)
-                .map(|v| v.1)
-                .collect();
-            early.iter().sum::<f64>() / early.len() as f64 + options.plume_delta
-        });
-        let above = values.iter().filter(|v| v.1 > threshold).count();
-        m.ratio_in_plume = Some(above as f64 / values.len() as f64);
-    }
-    m
+    let robot: Vec<Option<u32>> = frame.column("robot")?.u32()?.iter().collect();
+    let columns: Vec<Vec<Option<f64>>> = RUN_METRIC_COLUMNS[5..12]
+        .iter()
+        .map(|c| number(c))
+        .collect::<PolarsResult<_>>()?;
+    Ok((0..frame.height())
+        .map(|i| RunMetrics {
+            run_id: run_id[i].clone(),
+            configuration: configuration[i].clone(),
+            group: group[i].clone(),
+            success: success[i],
+            robot: robot[i],
+            travelled_distance_m: columns[0][i],
+            upwind_distance_m: columns[1][i],
+            distance_overhead: columns[2][i],
+            time_to_target_s: columns[3][i],
+            ratio_in_plume: columns[4][i],
+            upwind_speed_m_s: columns[5][i],
+            mean_speed_m_s: columns[6][i],
+            problems: problems[i]
+                .split("; ")
+                .filter(|p| !p.is_empty())
+                .map(str::to_string)
+                .collect(),
+        })
+        .collect())
 }

@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::figures::{BarChart, BoxPlot, LineChart, Series, TrajectoryChart};
+use crate::figures::{BarChart, BoxPlot, HistogramChart, TrajectoryChart};
 use crate::table::{Cell, Table};
 use crate::{Analysis, AnalysisError};
 
@@ -27,104 +27,9 @@ pub fn write_report(analysis: &Analysis, out: &Path) -> Result<Vec<PathBuf>, Ana
     })?;
     let mut files = Vec::new();
 
-    let mut runs = Table::new(&[
-        "run_id",
-        "configuration",
-        "group",
-        "success",
-        "robot",
-        "travelled_distance_m",
-        "upwind_distance_m",
-        "distance_overhead",
-        "time_to_target_s",
-        "ratio_in_plume",
-        "upwind_speed_m_s",
-        "mean_speed_m_s",
-        "problems",
-    ]);
-    for r in &analysis.run_metrics {
-        runs.push(vec![
-            Cell::Text(r.run_id.clone()),
-            Cell::Text(r.configuration.clone()),
-            Cell::Text(r.group.clone()),
-            Cell::Flag(r.success),
-            Cell::Count(r.robot.map(u64::from)),
-            Cell::Number(r.travelled_distance_m),
-            Cell::Number(r.upwind_distance_m),
-            Cell::Number(r.distance_overhead),
-            Cell::Number(r.time_to_target_s),
-            Cell::Number(r.ratio_in_plume),
-            Cell::Number(r.upwind_speed_m_s),
-            Cell::Number(r.mean_speed_m_s),
-            Cell::Text(r.problems.join("; ")),
-        ]);
-    }
-    files.extend(runs.write(out, "runs")?);
+    files.extend(runs_table(analysis).write(out, "runs")?);
 
-    let mut table = Table::new(&[
-        "configuration",
-        "runs",
-        "successes",
-        "success_rate",
-        "success_wilson_lower",
-        "success_wilson_upper",
-        "success_cp_lower",
-        "success_cp_upper",
-        "distance_overhead_n",
-        "distance_overhead_mean",
-        "distance_overhead_sd",
-        "ci_method",
-        "ci_lower",
-        "ci_upper",
-        "travelled_distance_mean_m",
-        "time_to_target_mean_s",
-        "ratio_in_plume_mean",
-        "upwind_speed_mean_m_s",
-        "mean_speed_m_s",
-        "ci_unavailable",
-    ]);
-    for c in &analysis.configurations {
-        // One row per interval, and one per requested interval that could
-        // not be computed (with why).
-        let mut intervals: Vec<(&str, Option<f64>, Option<f64>, &str)> = c
-            .distance_overhead_ci
-            .iter()
-            .map(|i| (i.method, Some(i.lower), Some(i.upper), ""))
-            .collect();
-        intervals.extend(
-            c.distance_overhead_ci_unavailable
-                .iter()
-                .map(|u| (u.method, None, None, u.unavailable.as_str())),
-        );
-        if intervals.is_empty() {
-            intervals.push(("", None, None, ""));
-        }
-        for (method, lower, upper, why) in intervals {
-            table.push(vec![
-                Cell::Text(c.configuration.clone()),
-                Cell::Count(Some(c.runs as u64)),
-                Cell::Count(Some(c.successes as u64)),
-                Cell::Number(Some(c.success_rate)),
-                Cell::Number(c.success_rate_ci.as_ref().map(|i| i.lower)),
-                Cell::Number(c.success_rate_ci.as_ref().map(|i| i.upper)),
-                Cell::Number(c.success_rate_ci_clopper_pearson.as_ref().map(|i| i.lower)),
-                Cell::Number(c.success_rate_ci_clopper_pearson.as_ref().map(|i| i.upper)),
-                Cell::Count(Some(c.distance_overhead_n as u64)),
-                Cell::Number(c.distance_overhead_mean),
-                Cell::Number(c.distance_overhead_sd),
-                Cell::Text(method.into()),
-                Cell::Number(lower),
-                Cell::Number(upper),
-                Cell::Number(c.travelled_distance_mean_m),
-                Cell::Number(c.time_to_target_mean_s),
-                Cell::Number(c.ratio_in_plume_mean),
-                Cell::Number(c.upwind_speed_mean_m_s),
-                Cell::Number(c.mean_speed_m_s),
-                Cell::Text(why.into()),
-            ]);
-        }
-    }
-    files.extend(table.write(out, "configurations")?);
+    files.extend(configurations_table(analysis).write(out, "configurations")?);
 
     let mut comparisons = Table::new(&[
         "a",
@@ -188,6 +93,116 @@ pub fn write_report(analysis: &Analysis, out: &Path) -> Result<Vec<PathBuf>, Ana
     Ok(files)
 }
 
+/// `runs.csv`: one row per run, the metrics frame's columns.
+pub(crate) fn runs_table(analysis: &Analysis) -> Table {
+    let mut runs = Table::new(&crate::metrics::RUN_METRIC_COLUMNS);
+    for r in &analysis.run_metrics {
+        runs.push(vec![
+            Cell::Text(r.run_id.clone()),
+            Cell::Text(r.configuration.clone()),
+            Cell::Text(r.group.clone()),
+            Cell::Flag(r.success),
+            Cell::Count(r.robot.map(u64::from)),
+            Cell::Number(r.travelled_distance_m),
+            Cell::Number(r.upwind_distance_m),
+            Cell::Number(r.distance_overhead),
+            Cell::Number(r.time_to_target_s),
+            Cell::Number(r.ratio_in_plume),
+            Cell::Number(r.upwind_speed_m_s),
+            Cell::Number(r.mean_speed_m_s),
+            Cell::Text(r.problems.join("; ")),
+        ]);
+    }
+    runs
+}
+
+/// `configurations.csv`: one row per configuration and interval (and per
+/// requested interval that could not be computed, with why).
+pub(crate) fn configurations_table(analysis: &Analysis) -> Table {
+    let mut table = Table::new(&[
+        "configuration",
+        "runs",
+        "successes",
+        "success_rate",
+        "success_wilson_lower",
+        "success_wilson_upper",
+        "success_cp_lower",
+        "success_cp_upper",
+        "distance_overhead_n",
+        "distance_overhead_mean",
+        "distance_overhead_sd",
+        "ci_method",
+        "ci_lower",
+        "ci_upper",
+        "travelled_distance_mean_m",
+        "time_to_target_mean_s",
+        "ratio_in_plume_mean",
+        "upwind_speed_mean_m_s",
+        "mean_speed_m_s",
+        "ci_unavailable",
+    ]);
+    for c in &analysis.configurations {
+        // One row per interval, and one per requested interval that could
+        // not be computed (with why).
+        let mut intervals: Vec<(&str, Option<f64>, Option<f64>, &str)> = c
+            .distance_overhead_ci
+            .iter()
+            .map(|i| (i.method, Some(i.lower), Some(i.upper), ""))
+            .collect();
+        intervals.extend(
+            c.distance_overhead_ci_unavailable
+                .iter()
+                .map(|u| (u.method, None, None, u.unavailable.as_str())),
+        );
+        if intervals.is_empty() {
+            intervals.push(("", None, None, ""));
+        }
+        for (method, lower, upper, why) in intervals {
+            table.push(vec![
+                Cell::Text(c.configuration.clone()),
+                Cell::Count(Some(c.runs as u64)),
+                Cell::Count(Some(c.successes as u64)),
+                Cell::Number(Some(c.success_rate)),
+                Cell::Number(c.success_rate_ci.as_ref().map(|i| i.lower)),
+                Cell::Number(c.success_rate_ci.as_ref().map(|i| i.upper)),
+                Cell::Number(c.success_rate_ci_clopper_pearson.as_ref().map(|i| i.lower)),
+                Cell::Number(c.success_rate_ci_clopper_pearson.as_ref().map(|i| i.upper)),
+                Cell::Count(Some(c.distance_overhead_n as u64)),
+                Cell::Number(c.distance_overhead_mean),
+                Cell::Number(c.distance_overhead_sd),
+                Cell::Text(method.into()),
+                Cell::Number(lower),
+                Cell::Number(upper),
+                Cell::Number(c.travelled_distance_mean_m),
+                Cell::Number(c.time_to_target_mean_s),
+                Cell::Number(c.ratio_in_plume_mean),
+                Cell::Number(c.upwind_speed_mean_m_s),
+                Cell::Number(c.mean_speed_m_s),
+                Cell::Text(why.into()),
+            ]);
+        }
+    }
+    table
+}
+
+/// A distance-overhead axis from 1 (or below, if a value is) to a little
+/// above the largest mean or interval end.
+fn overhead_axis(values: impl Iterator<Item = (f64, f64, f64)>) -> (f64, f64) {
+    let (lo, hi) = values
+        .flat_map(|(m, a, b)| [m, a, b])
+        .filter(|v| v.is_finite())
+        .fold((1.0f64, 1.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    let top = hi + 0.1 * (hi - lo).max(0.05);
+    (
+        if lo < 1.0 {
+            lo - 0.05 * (top - lo)
+        } else {
+            1.0
+        },
+        top,
+    )
+}
+
 fn numeric_order(names: &mut [String]) {
     if names.iter().all(|n| n.parse::<f64>().is_ok()) {
         names.sort_by(|a, b| {
@@ -238,7 +253,12 @@ fn draw_figures(analysis: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, Analysi
                     .map(|n| ((*n).clone(), by_name(n).distance_overhead_mean.unwrap()))
                     .collect(),
                 whiskers: with_do.iter().map(|n| t_of(by_name(n))).collect(),
-                y_range: None,
+                // d_o = 1 is the straight path: the scale starts there.
+                y_range: Some(overhead_axis(with_do.iter().map(|n| {
+                    let c = by_name(n);
+                    let (lo, hi) = t_of(c);
+                    (c.distance_overhead_mean.unwrap_or(1.0), lo, hi)
+                }))),
             }
             .write(&dir.join("distance-overhead"))?,
         );
@@ -288,6 +308,7 @@ fn draw_figures(analysis: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, Analysi
                 title: "distance overhead of successful runs (Tukey box plots)".into(),
                 y_label: "distance overhead".into(),
                 groups,
+                y_floor: Some(1.0),
             }
             .write(&dir.join("distance-overhead-boxes"))?,
         );
@@ -298,84 +319,126 @@ fn draw_figures(analysis: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, Analysi
         .iter()
         .find(|c| c.teams.iter().any(|t| !t.values.is_empty()))
     {
-        let series: Vec<Series> = c
-            .teams
+        // One set of bins for every team size, so that the densities compare.
+        let shown: Vec<&crate::teams::TeamExpectation> =
+            c.teams.iter().filter(|t| !t.values.is_empty()).collect();
+        let lo = shown
             .iter()
-            .filter(|t| !t.values.is_empty())
+            .map(|t| t.values[0])
+            .fold(f64::INFINITY, f64::min);
+        let hi = shown
+            .iter()
+            .map(|t| t.values[t.values.len() - 1])
+            .fold(f64::NEG_INFINITY, f64::max)
+            .max(lo + 1e-9);
+        let series: Vec<(String, Vec<(f64, f64, f64)>)> = shown
+            .iter()
             .map(|t| {
-                let (lo, hi) = (t.values[0], t.values[t.values.len() - 1]);
-                let h = crate::stats::Histogram::new(&t.values, lo, hi.max(lo + 1e-9), 40);
-                Series {
-                    name: format!("Q_{} (mean {:.3})", t.team_size, t.mean.unwrap_or(f64::NAN)),
-                    points: h
-                        .bins()
-                        .map(|(a, b, n)| ((a + b) / 2.0, n as f64 / (t.samples as f64 * h.width)))
+                let h = crate::stats::Histogram::new(&t.values, lo, hi, 24);
+                (
+                    format!("Q_{} (mean {:.3})", t.team_size, t.mean.unwrap_or(f64::NAN)),
+                    h.bins()
+                        .map(|(a, b, n)| (a, b, n as f64 / (t.samples as f64 * h.width)))
                         .collect(),
-                }
+                )
             })
             .collect();
         files.extend(
-            LineChart {
+            HistogramChart {
                 title: format!("{}: expected team distance overhead Q_N", c.configuration),
                 x_label: "distance overhead of the first robot to arrive".into(),
-                y_label: "density".into(),
+                y_label: "density (failures left out)".into(),
                 series,
-                horizontal_line: None,
-                log_y: false,
+                x_floor: Some(1.0),
             }
             .write(&dir.join("teams"))?,
         );
     }
-    // Trajectories of up to 5 runs of the first configuration, shaded by odor.
+    // Trajectories of up to 5 runs of the first configuration, shaded by
+    // odor (their samples read again: the pipeline keeps none).
     if let Some(first) = order.first() {
-        let input = &analysis.input;
-        let pose_ranges = crate::metrics::run_ranges(&input.poses, input.runs.len());
-        let odor_ranges = crate::metrics::run_ranges(&input.odor, input.runs.len());
-        let picked: Vec<usize> = (0..input.runs.len())
-            .filter(|&i| &input.runs[i].group == first)
+        let picked: Vec<&crate::input::RunRecord> = analysis
+            .records
+            .iter()
+            .filter(|r| &r.group == first)
             .take(5)
             .collect();
-        if let Some(&i0) = picked.first() {
-            let max_odor = picked
+        if let Some(r0) = picked.first() {
+            let samples = crate::input::read_runs_samples(&picked)?;
+            let failed = |e: polars::prelude::PolarsError| {
+                AnalysisError::Table(format!("trajectories: {e}"))
+            };
+            let columns = |frame: &polars::prelude::DataFrame,
+                           names: [&str; 3]|
+             -> Result<Vec<(String, f64, f64)>, AnalysisError> {
+                let ids = frame
+                    .column("run_id")
+                    .and_then(|c| Ok(c.str()?.clone()))
+                    .map_err(failed)?;
+                let a = frame
+                    .column(names[1])
+                    .and_then(|c| Ok(c.f64()?.clone()))
+                    .map_err(failed)?;
+                let b = frame
+                    .column(names[2])
+                    .and_then(|c| Ok(c.f64()?.clone()))
+                    .map_err(failed)?;
+                Ok(ids
+                    .iter()
+                    .zip(a.iter())
+                    .zip(b.iter())
+                    .map(|((id, a), b)| {
+                        (
+                            id.unwrap_or("").to_string(),
+                            a.unwrap_or(f64::NAN),
+                            b.unwrap_or(f64::NAN),
+                        )
+                    })
+                    .collect())
+            };
+            let odor = columns(&samples.odor, ["run_id", "t", "value"])?;
+            let t = samples
+                .poses
+                .column("t")
+                .and_then(|c| Ok(c.f64()?.clone()))
+                .map_err(failed)?;
+            let poses = columns(&samples.poses, ["run_id", "x", "y"])?;
+            let max_odor = odor
                 .iter()
-                .flat_map(|&i| odor_ranges[i].clone())
-                .map(|r| input.odor.a[r])
+                .map(|o| o.2)
                 .filter(|v| v.is_finite())
                 .fold(0.0f64, f64::max)
                 .max(1e-300);
             let paths = picked
                 .iter()
-                .map(|&i| {
-                    let odor: Vec<(f64, f64)> = odor_ranges[i]
-                        .clone()
-                        .map(|r| (input.odor.t[r], input.odor.a[r]))
+                .map(|r| {
+                    let readings: Vec<(f64, f64)> = odor
+                        .iter()
+                        .filter(|o| o.0 == r.run_id)
+                        .map(|o| (o.1, o.2))
                         .collect();
-                    pose_ranges[i]
-                        .clone()
-                        .map(|r| {
-                            let t = input.poses.t[r];
-                            let k = odor.partition_point(|o| o.0 < t);
-                            let c = odor.get(k).or(odor.last()).map(|o| o.1).unwrap_or(0.0);
-                            (input.poses.a[r], input.poses.b[r], (c / max_odor).sqrt())
+                    poses
+                        .iter()
+                        .zip(t.iter())
+                        .filter(|(p, _)| p.0 == r.run_id)
+                        .map(|(p, t)| {
+                            let t = t.unwrap_or(f64::NAN);
+                            let k = readings.partition_point(|o| o.0 < t);
+                            let c = readings
+                                .get(k)
+                                .or(readings.last())
+                                .map(|o| o.1)
+                                .unwrap_or(0.0);
+                            (p.1, p.2, (c / max_odor).sqrt())
                         })
                         .collect()
                 })
                 .collect();
-            let (sx, sy, sr) = input.runs[i0].source;
-            let xs = picked
-                .iter()
-                .flat_map(|&i| pose_ranges[i].clone())
-                .map(|r| input.poses.a[r]);
-            let ys = picked
-                .iter()
-                .flat_map(|&i| pose_ranges[i].clone())
-                .map(|r| input.poses.b[r]);
-            let ax = xs.filter(|v| v.is_finite()).fold(sx + sr, f64::max) + 0.5;
-            let ay = ys.filter(|v| v.is_finite()).fold(sy + sr, f64::max) + 0.5;
+            let (sx, sy, sr) = r0.source;
             files.extend(
                 TrajectoryChart {
                     title: format!("{first}: trajectories shaded by odor (grey none, red most)"),
-                    arena: (ax, ay),
+                    arena: r0.arena,
                     source: (sx, sy, sr),
                     paths,
                 }
@@ -384,6 +447,99 @@ fn draw_figures(analysis: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, Analysi
         }
     }
     Ok(files)
+}
+
+/// Table 3.1 of the thesis (real Khepera III robots in the wind tunnel,
+/// 20 runs per configuration): configuration, success ratio, distance
+/// overhead, travelled distance [m], time to target [s], ratio in plume,
+/// upwind speed [m/s], mean robot speed [m/s].
+pub const THESIS_TABLE_3_1: [(&str, f64, f64, f64, f64, f64, f64, f64); 7] = [
+    ("A", 0.90, 1.1638, 17.08, 179.9, 0.788, 0.083, 0.096),
+    ("B", 1.00, 1.4323, 21.08, 231.2, 0.633, 0.064, 0.091),
+    ("C", 0.85, 1.6256, 23.90, 263.3, 0.581, 0.056, 0.091),
+    ("D", 1.00, 1.1429, 16.65, 161.2, 0.820, 0.091, 0.103),
+    ("E", 0.864, 1.1211, 16.36, 165.4, 0.834, 0.089, 0.099),
+    ("F", 0.90, 1.102, 16.08, 162.1, 0.847, 0.090, 0.099),
+    ("G", 0.40, 1.0585, 15.33, 152.0, 0.869, 0.096, 0.101),
+];
+
+/// The simulated Table 3.1 beside the thesis's real-robot values, when the
+/// analysed runs are the shipped `table-3-1` sweep's.
+fn thesis_comparison(analysis: &Analysis) -> Option<String> {
+    let is_sweep =
+        !analysis.records.is_empty() && analysis.records.iter().all(|r| r.campaign == "table-3-1");
+    if !is_sweep {
+        return None;
+    }
+    let f = |v: Option<f64>, d: usize| v.map(|x| format!("{x:.d$}")).unwrap_or_else(|| "-".into());
+    let mut h = String::from("<h2>Beside the thesis's real robots (Table 3.1)</h2>\n<p>The same configurations in the wind tunnel with Khepera III robots (Lochmatter 2010, Table 3.1, 20 runs each) and here in simulation.</p>\n<table><tr><th>configuration</th><th>success: simulated</th><th>success: real robots</th><th>distance overhead: simulated</th><th>distance overhead: real robots</th><th>time to target [s]: simulated</th><th>real robots</th><th>ratio in plume: simulated</th><th>real robots</th></tr>\n");
+    for (name, success, d_o, _, time, plume, _, _) in THESIS_TABLE_3_1 {
+        let Some(c) = analysis
+            .configurations
+            .iter()
+            .find(|c| c.configuration == name)
+        else {
+            continue;
+        };
+        let _ = writeln!(
+            h,
+            "<tr><td>{name}</td><td>{:.1} %</td><td>{:.1} %</td><td>{}</td><td>{d_o:.4}</td><td>{}</td><td>{time:.1}</td><td>{}</td><td>{:.1} %</td></tr>",
+            c.success_rate * 100.0,
+            success * 100.0,
+            f(c.distance_overhead_mean, 4),
+            f(c.time_to_target_mean_s, 1),
+            f(c.ratio_in_plume_mean.map(|r| r * 100.0), 1).to_string() + " %",
+            plume * 100.0
+        );
+    }
+    h += "</table>\n";
+    Some(h)
+}
+
+/// Where the report's numbers come from: the runs by campaign with how
+/// they were made, and the options of the analysis.
+fn provenance(analysis: &Analysis) -> String {
+    let mut by_campaign: std::collections::BTreeMap<
+        &str,
+        (usize, std::collections::BTreeSet<&str>),
+    > = Default::default();
+    for r in &analysis.records {
+        let e = by_campaign.entry(r.campaign.as_str()).or_default();
+        e.0 += 1;
+        e.1.insert(r.made_by.as_str());
+    }
+    let mut h = String::from("<h2>Where the numbers come from</h2>\n<ul>\n");
+    for (campaign, (n, made)) in &by_campaign {
+        let made: Vec<String> = made.iter().map(|m| html_escape(m)).collect();
+        let _ = writeln!(
+            h,
+            "<li>campaign <b>{}</b>: {n} run(s); {}</li>",
+            html_escape(campaign),
+            made.join("; ")
+        );
+    }
+    let _ = writeln!(
+        h,
+        "<li>read from: {}</li>",
+        analysis
+            .sources
+            .iter()
+            .map(|s| html_escape(s))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let _ = writeln!(
+        h,
+        "<li>per-run metrics: {}; {}; the tables <code>runs.csv</code> / <code>runs.parquet</code> hold every run's values, <code>configurations.csv</code> / <code>.parquet</code> every interval</li>",
+        html_escape(&analysis.smoothing),
+        html_escape(&analysis.upwind_distance)
+    );
+    let _ = writeln!(
+        h,
+        "<li>intervals at {:.0} %, bootstrap and Monte Carlo seeded (the same command gives the same numbers)</li>\n</ul>",
+        analysis.level * 100.0
+    );
+    h
 }
 
 fn html_escape(s: &str) -> String {
@@ -396,6 +552,7 @@ fn html_report(analysis: &Analysis, figures: &[PathBuf]) -> Result<String, Analy
     let f = |v: Option<f64>, d: usize| v.map(|x| format!("{x:.d$}")).unwrap_or_else(|| "-".into());
     let mut h = String::from("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>plumelab analysis</title><style>body{font-family:sans-serif;max-width:1100px;margin:2em auto}table{border-collapse:collapse}td,th{border:1px solid #999;padding:3px 6px;text-align:right}th{background:#eee}td:first-child{text-align:left}</style></head><body>\n");
     let _ = writeln!(h, "<h1>Analysis of {} runs</h1>", analysis.runs);
+    h += &analysis.preamble;
     let _ = writeln!(h, "<p>Path length: {}. Means other than the success rate are over successful runs only, as in the thesis's Table 3.1. Interval level {:.0} %.</p>", html_escape(&analysis.smoothing), analysis.level * 100.0);
     let _ = writeln!(
         h,
@@ -434,7 +591,12 @@ fn html_report(analysis: &Analysis, figures: &[PathBuf]) -> Result<String, Analy
             f(c.mean_speed_m_s, 3)
         );
     }
-    h += "</table>\n<h2>Methods</h2><ul>\
+    h += "</table>\n";
+    if let Some(thesis) = thesis_comparison(analysis) {
+        h += &thesis;
+    }
+    h += &provenance(analysis);
+    h += "<h2>Methods</h2><ul>\
 <li><b>t</b>: mean +- t(1 - a/2, n - 1) s / sqrt(n), for normal data.</li>\
 <li><b>exponential</b>: d_o - 1 taken as exponential: [1 + 2n m / chi2(1 - a/2, 2n), 1 + 2n m / chi2(a/2, 2n)], m the mean of d_o - 1.</li>\
 <li><b>bootstrap-percentile</b> and <b>bootstrap-bca</b> (bias-corrected and accelerated, jackknife acceleration): seeded resampling of the runs.</li>\
@@ -489,7 +651,7 @@ fn html_report(analysis: &Analysis, figures: &[PathBuf]) -> Result<String, Analy
             source,
         })?;
         let body = text.find("<svg").map(|i| &text[i..]).unwrap_or(&text);
-        let _ = writeln!(h, "<div>{body}</div>");
+        let _ = writeln!(h, "<div class=\"figure\">{body}</div>");
     }
     let problems: Vec<&String> = analysis
         .configurations
@@ -503,6 +665,9 @@ fn html_report(analysis: &Analysis, figures: &[PathBuf]) -> Result<String, Analy
         }
         h += "</ul>\n";
     }
+    // A check any browser runs: every figure has drawn something (what the
+    // headless-browser test reads back), and a console error if not.
+    h += "<script>window.addEventListener('load',function(){var f=document.querySelectorAll('div.figure > svg'),n=0;f.forEach(function(s,i){var b=s.getBBox();if(b.width>0&&b.height>0){n++}else{console.error('figure '+(i+1)+' did not render')}});document.body.setAttribute('data-figures-rendered',n+' of '+f.length)});</script>\n";
     h += "</body></html>\n";
     Ok(h)
 }

@@ -19,6 +19,23 @@ pub fn mean(x: &[f64]) -> f64 {
     x.iter().sum::<f64>() / x.len() as f64
 }
 
+/// The mean by Neumaier's compensated sum: for the 100 000 samples of a
+/// team Monte Carlo, whose plain sum carries about n * 1e-16 of rounding
+/// that the last bits of the inputs move around.
+pub fn compensated_mean(x: &[f64]) -> f64 {
+    let (mut sum, mut carry) = (0.0f64, 0.0f64);
+    for &v in x {
+        let t = sum + v;
+        carry += if sum.abs() >= v.abs() {
+            (sum - t) + v
+        } else {
+            (v - t) + sum
+        };
+        sum = t;
+    }
+    (sum + carry) / x.len() as f64
+}
+
 /// Sample standard deviation (n - 1).
 pub fn sd(x: &[f64]) -> f64 {
     let m = mean(x);

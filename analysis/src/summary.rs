@@ -1,12 +1,12 @@
 //! Per-configuration statistics (the thesis's Table 3.1) with intervals,
-//! pairwise comparisons and team expectations.
+//! pairwise comparisons and team expectations: the grouping and the means
+//! in polars ([`group_table`]), the intervals and the team Monte Carlo in
+//! [`crate::stats`] and [`crate::teams`], fed from its columns.
 
-use std::collections::BTreeMap;
-
+use polars::prelude::*;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::metrics::RunMetrics;
 use crate::stats::{self, Interval};
 use crate::teams::{self, TeamExpectation};
 
@@ -105,37 +105,133 @@ pub struct Comparison {
     pub differs: bool,
 }
 
-fn mean_of(runs: &[&RunMetrics], get: impl Fn(&RunMetrics) -> Option<f64>) -> Option<f64> {
-    let v: Vec<f64> = runs
-        .iter()
-        .filter(|r| r.success)
-        .filter_map(|r| get(r))
-        .collect();
-    (!v.is_empty()).then(|| stats::mean(&v))
+/// Per group of the per-run metrics frame ([`crate::metrics::run_metrics`]),
+/// sorted by group: the counts, the lists the intervals need, and the means
+/// over the successful runs, as one polars query.
+pub fn group_table(metrics: LazyFrame) -> LazyFrame {
+    let success = col("success");
+    let d_o = col("distance_overhead");
+    let of_successes =
+        |name: &str, alias: &str| col(name).filter(success.clone()).mean().alias(alias);
+    metrics
+        .group_by([col("group")])
+        .agg([
+            len().cast(DataType::UInt64).alias("runs"),
+            success
+                .clone()
+                .sum()
+                .cast(DataType::UInt64)
+                .alias("successes"),
+            d_o.clone()
+                .filter(success.clone().and(d_o.clone().is_not_null()))
+                .alias("distance_overheads"),
+            // Failures are infinite (null); a success without a distance
+            // overhead (a run with problems) is left out rather than
+            // counted as one.
+            when(success.clone())
+                .then(d_o.clone())
+                .otherwise(lit(NULL))
+                .filter(success.clone().not().or(d_o.is_not_null()))
+                .alias("team_results"),
+            of_successes("travelled_distance_m", "travelled_distance_mean_m"),
+            of_successes("time_to_target_s", "time_to_target_mean_s"),
+            of_successes("ratio_in_plume", "ratio_in_plume_mean"),
+            of_successes("upwind_speed_m_s", "upwind_speed_mean_m_s"),
+            of_successes("mean_speed_m_s", "mean_speed_m_s"),
+            col("run_id")
+                .filter(col("problems").neq(lit("")))
+                .alias("problem_runs"),
+            col("problems")
+                .filter(col("problems").neq(lit("")))
+                .alias("problem_texts"),
+            col("team_size").max().alias("team_size"),
+        ])
+        .sort(["group"], Default::default())
 }
 
-/// Groups runs by their group label (sorted) and summarises each.
+/// The per-configuration table (the thesis's Table 3.1) from the per-run
+/// metrics frame: [`group_table`], then per group the intervals, team
+/// expectations and problems (in parallel over groups).
 pub fn summarise(
-    metrics: &[RunMetrics],
-    team_sizes_of_runs: &BTreeMap<String, usize>,
+    metrics: &DataFrame,
     options: &SummaryOptions,
-) -> Vec<ConfigurationSummary> {
-    let mut groups: BTreeMap<&str, Vec<&RunMetrics>> = BTreeMap::new();
-    for m in metrics {
-        groups.entry(m.group.as_str()).or_default().push(m);
-    }
-    let groups: Vec<(&str, Vec<&RunMetrics>)> = groups.into_iter().collect();
-    groups
+) -> Result<Vec<ConfigurationSummary>, crate::AnalysisError> {
+    let failed = |e: PolarsError| crate::AnalysisError::Table(format!("configurations: {e}"));
+    let groups = group_table(metrics.clone().lazy())
+        .collect()
+        .map_err(failed)?;
+    let text = |name: &str| -> PolarsResult<Vec<String>> {
+        Ok(groups
+            .column(name)?
+            .str()?
+            .iter()
+            .map(|v| v.unwrap_or("").to_string())
+            .collect())
+    };
+    let count = |name: &str| -> PolarsResult<Vec<usize>> {
+        Ok(groups
+            .column(name)?
+            .u64()?
+            .iter()
+            .map(|v| v.unwrap_or(0) as usize)
+            .collect())
+    };
+    let mean = |name: &str| -> PolarsResult<Vec<Option<f64>>> {
+        Ok(groups.column(name)?.f64()?.iter().collect())
+    };
+    let list = |name: &str| -> PolarsResult<Vec<Series>> {
+        let lists = groups.column(name)?.list()?;
+        Ok((0..lists.len())
+            .map(|i| lists.get_as_series(i).unwrap_or_default())
+            .collect())
+    };
+    let floats = |s: &Series| -> PolarsResult<Vec<Option<f64>>> { Ok(s.f64()?.iter().collect()) };
+    let strings = |s: &Series| -> PolarsResult<Vec<String>> {
+        Ok(s.str()?
+            .iter()
+            .map(|v| v.unwrap_or("").to_string())
+            .collect())
+    };
+    let names = text("group").map_err(failed)?;
+    let runs = count("runs").map_err(failed)?;
+    let successes = count("successes").map_err(failed)?;
+    let means: Vec<Vec<Option<f64>>> = [
+        "travelled_distance_mean_m",
+        "time_to_target_mean_s",
+        "ratio_in_plume_mean",
+        "upwind_speed_mean_m_s",
+        "mean_speed_m_s",
+    ]
+    .iter()
+    .map(|c| mean(c))
+    .collect::<PolarsResult<_>>()
+    .map_err(failed)?;
+    let overheads: Vec<Vec<f64>> = list("distance_overheads")
+        .and_then(|l| {
+            l.iter()
+                .map(|s| Ok(floats(s)?.into_iter().flatten().collect()))
+                .collect()
+        })
+        .map_err(failed)?;
+    let results: Vec<Vec<Option<f64>>> = list("team_results")
+        .and_then(|l| l.iter().map(floats).collect())
+        .map_err(failed)?;
+    let problem_runs: Vec<Vec<String>> = list("problem_runs")
+        .and_then(|l| l.iter().map(strings).collect())
+        .map_err(failed)?;
+    let problem_texts: Vec<Vec<String>> = list("problem_texts")
+        .and_then(|l| l.iter().map(strings).collect())
+        .map_err(failed)?;
+    let team_size: Vec<Option<u32>> = groups
+        .column("team_size")
+        .and_then(|c| Ok(c.u32()?.iter().collect()))
+        .map_err(failed)?;
+    Ok((0..names.len())
         .into_par_iter()
-        .enumerate()
-        .map(|(gi, (name, runs))| {
-            let n = runs.len();
-            let successes = runs.iter().filter(|r| r.success).count();
-            let d_o: Vec<f64> = runs
-                .iter()
-                .filter(|r| r.success)
-                .filter_map(|r| r.distance_overhead)
-                .collect();
+        .map(|gi| {
+            let n = runs[gi];
+            let successes = successes[gi];
+            let d_o = overheads[gi].clone();
             let seed = options.seed.wrapping_add(gi as u64 * 7919);
             let mut ci = Vec::new();
             let mut unavailable = Vec::new();
@@ -178,24 +274,18 @@ pub fn summarise(
                     None => unavailable.push(too_few("bootstrap-bca", &d_o, 3)),
                 }
             }
-            // Failures are infinite; a success without a distance overhead
-            // (a run with problems) is left out rather than counted as one.
-            let results: Vec<Option<f64>> = runs
-                .iter()
-                .filter(|r| !r.success || r.distance_overhead.is_some())
-                .map(|r| if r.success { r.distance_overhead } else { None })
-                .collect();
             let teams = options
                 .team_sizes
                 .iter()
-                .filter_map(|&k| teams::expected_team(&results, k, options.team_samples, seed))
+                .filter_map(|&k| teams::expected_team(&results[gi], k, options.team_samples, seed))
                 .collect();
-            let problems = runs
+            let problems = problem_runs[gi]
                 .iter()
-                .flat_map(|r| r.problems.iter().map(move |p| format!("{}: {p}", r.run_id)))
+                .zip(&problem_texts[gi])
+                .flat_map(|(run, texts)| texts.split("; ").map(move |p| format!("{run}: {p}")))
                 .collect();
             ConfigurationSummary {
-                configuration: name.to_string(),
+                configuration: names[gi].clone(),
                 runs: n,
                 successes,
                 success_rate: successes as f64 / n as f64,
@@ -210,19 +300,19 @@ pub fn summarise(
                 distance_overhead_sd: (d_o.len() >= 2).then(|| stats::sd(&d_o)),
                 distance_overhead_ci: ci,
                 distance_overhead_ci_unavailable: unavailable,
-                travelled_distance_mean_m: mean_of(&runs, |r| r.travelled_distance_m),
-                time_to_target_mean_s: mean_of(&runs, |r| r.time_to_target_s),
-                ratio_in_plume_mean: mean_of(&runs, |r| r.ratio_in_plume),
-                upwind_speed_mean_m_s: mean_of(&runs, |r| r.upwind_speed_m_s),
-                mean_speed_m_s: mean_of(&runs, |r| r.mean_speed_m_s),
+                travelled_distance_mean_m: means[0][gi],
+                time_to_target_mean_s: means[1][gi],
+                ratio_in_plume_mean: means[2][gi],
+                upwind_speed_mean_m_s: means[3][gi],
+                mean_speed_m_s: means[4][gi],
                 problems,
                 teams,
-                measured_team_size: team_sizes_of_runs.get(name).copied().filter(|s| *s > 1),
+                measured_team_size: team_size[gi].map(|s| s as usize).filter(|s| *s > 1),
                 distance_overheads: d_o,
                 bootstrap_means,
             }
         })
-        .collect()
+        .collect())
 }
 
 /// Bootstrap intervals of the difference of mean distance overheads for

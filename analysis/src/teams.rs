@@ -53,7 +53,7 @@ pub fn expected_team(
         samples,
         expected_success: expected_team_success(single, n),
         monte_carlo_success: values.len() as f64 / samples as f64,
-        mean: (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64),
+        mean: (!values.is_empty()).then(|| crate::stats::compensated_mean(&values)),
         values,
     })
 }

@@ -80,8 +80,39 @@ fn tukey_whiskers_stop_at_the_data() {
         title: "boxes".into(),
         y_label: "d_o".into(),
         groups: vec![("A".into(), v), ("B".into(), vec![1.0, 1.1, 1.2])],
+        y_floor: Some(1.0),
     }
     .write(&dir.path().join("boxes"))
     .unwrap();
     assert_eq!(files.len(), 2);
+}
+
+#[test]
+fn an_arena_is_drawn_in_equal_aspect_and_histograms_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let chart = analysis::figures::TrajectoryChart {
+        title: "arena".into(),
+        arena: (16.0, 4.0),
+        source: (1.0, 2.0, 0.12),
+        paths: vec![vec![(15.0, 2.0, 0.0), (8.0, 2.5, 0.5), (1.1, 2.0, 1.0)]],
+    };
+    let files = chart.write(&dir.path().join("arena")).unwrap();
+    // The SVG's size: 1600 wide, the plot area
+    // one scale (17 x 5 m with the margins), plus the label areas and caption.
+    let svg = std::fs::read_to_string(&files[0]).unwrap();
+    let plot_w = 1600.0 - 60.0 - 24.0;
+    let height = (plot_w * 5.0 / 17.0) as u32 + 44 + 24 + 40;
+    assert!(
+        svg.contains(&format!("height=\"{height}\"")),
+        "{}",
+        &svg[..200]
+    );
+    let hist = analysis::figures::HistogramChart {
+        title: "Q_N".into(),
+        x_label: "d_o".into(),
+        y_label: "density".into(),
+        series: vec![("Q_1".into(), vec![(1.0, 1.1, 2.0), (1.1, 1.2, 8.0)])],
+        x_floor: Some(1.0),
+    };
+    assert_eq!(hist.write(&dir.path().join("q")).unwrap().len(), 2);
 }

@@ -202,6 +202,55 @@ fn metrics_match_a_simple_implementation_on_known_runs() {
         assert_eq!(a.distance_overhead, b.distance_overhead, "{id}");
         assert_eq!(a.ratio_in_plume, b.ratio_in_plume, "{id}");
     }
+    // Cut into batches of 7 rows (runs split across slices of a file, and
+    // across batches of run files), the figures are the same.
+    let small = AnalysisOptions {
+        batch_rows: 7,
+        ..Default::default()
+    };
+    for dataset in [&parquet, &runs_dir] {
+        let batched = analyze(dataset, &small).unwrap();
+        for (id, ..) in cases {
+            let (a, b) = (
+                find(&result.run_metrics, id),
+                find(&batched.run_metrics, id),
+            );
+            assert_eq!(a.robot, b.robot, "{id}");
+            for (x, y) in [
+                (a.travelled_distance_m, b.travelled_distance_m),
+                (a.distance_overhead, b.distance_overhead),
+                (a.ratio_in_plume, b.ratio_in_plume),
+                (a.mean_speed_m_s, b.mean_speed_m_s),
+            ] {
+                assert!((x.unwrap() - y.unwrap()).abs() < 1e-12, "{id}");
+            }
+        }
+    }
+    // The same dataset twice is refused (a run id read twice).
+    let twice = analysis::analyze_datasets(
+        &[parquet.clone(), runs_dir.clone()],
+        &AnalysisOptions::default(),
+        &mut |_| {},
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(twice.contains("is read twice"), "{twice}");
+    // A metric of one's own: an extra aggregation over the poses lands in
+    // the per-run frame, for the result robot.
+    let extra = AnalysisOptions {
+        path_aggregates: vec![polars::prelude::col("x").min().alias("x_min")],
+        ..Default::default()
+    };
+    let with_extra = analyze(&parquet, &extra).unwrap();
+    let frame = &with_extra.metrics;
+    let ids = frame.column("run_id").unwrap().str().unwrap().clone();
+    let x_min = frame.column("x_min").unwrap().f64().unwrap().clone();
+    for (id, x) in ids.iter().zip(x_min.iter()) {
+        let pts = cases.iter().find(|c| Some(c.0) == id).unwrap().3;
+        let want = pts.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
+        assert!((x.unwrap() - want).abs() < 1e-12, "{id:?}");
+    }
+
     // Smoothing shortens the jittery zigzag and says so.
     let mut o = AnalysisOptions::default();
     o.metrics.smoothing = Smoothing::MovingAverage(2);
@@ -363,4 +412,65 @@ fn an_interval_that_cannot_be_computed_is_reported_with_why_and_d_u_can_end_at_t
     );
     assert_eq!(a.distance_overhead_ci.len(), 4);
     assert!(edge.upwind_distance.contains("target's edge"));
+}
+
+mod paths {
+    use analysis::metrics::{robot_paths, robot_paths_frame, Smoothing};
+    use polars::prelude::*;
+    use proptest::prelude::*;
+
+    /// Poses of up to 3 runs of up to 3 robots, interleaved within a run
+    /// (as a team's are), some values not finite.
+    fn poses() -> impl Strategy<Value = DataFrame> {
+        proptest::collection::vec(
+            (0u32..3, 0u32..3, -5.0f64..5.0, -5.0f64..5.0, 0u8..20),
+            1..120,
+        )
+        .prop_map(|rows| {
+            let mut rows = rows;
+            // Runs contiguous, in time order within a robot.
+            rows.sort_by_key(|r| r.0);
+            let ids: Vec<String> = rows.iter().map(|r| format!("run-{}", r.0)).collect();
+            let robots: Vec<u32> = rows.iter().map(|r| r.1).collect();
+            let t: Vec<f64> = (0..rows.len()).map(|i| i as f64 * 0.1).collect();
+            let nan = |v: f64, flag: u8| if flag == 0 { f64::NAN } else { v };
+            let x: Vec<f64> = rows.iter().map(|r| nan(r.2, r.4)).collect();
+            let y: Vec<f64> = rows.iter().map(|r| r.3).collect();
+            df!("run_id" => ids, "robot" => robots, "t" => t, "x" => x, "y" => y).unwrap()
+        })
+    }
+
+    fn sorted(frame: DataFrame) -> DataFrame {
+        frame
+            .lazy()
+            .sort(["run_id", "robot"], Default::default())
+            .collect()
+            .unwrap()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+        /// The one-pass loop gives what the polars expression gives.
+        #[test]
+        fn the_loop_and_the_expression_agree(frame in poses(), k in 2usize..5, smooth in any::<bool>()) {
+            let smoothing = if smooth { Smoothing::MovingAverage(k) } else { Smoothing::None };
+            let by_loop = sorted(robot_paths_frame(&frame, smoothing, &[]).unwrap());
+            let by_expression = sorted(robot_paths(frame.lazy(), smoothing, &[]).collect().unwrap());
+            prop_assert_eq!(by_loop.get_column_names(), by_expression.get_column_names());
+            prop_assert_eq!(by_loop.height(), by_expression.height());
+            for name in by_loop.get_column_names() {
+                let (a, b) = (by_loop.column(name).unwrap(), by_expression.column(name).unwrap());
+                if let (Ok(a), Ok(b)) = (a.f64(), b.f64()) {
+                    for (u, v) in a.iter().zip(b.iter()) {
+                        match (u, v) {
+                            (Some(u), Some(v)) => prop_assert!((u - v).abs() <= 1e-9 * v.abs().max(1.0), "{name}: {u} vs {v}"),
+                            (u, v) => prop_assert_eq!(u, v, "{}", name),
+                        }
+                    }
+                } else {
+                    prop_assert!(a.equals_missing(b), "{name}: {a:?} vs {b:?}");
+                }
+            }
+        }
+    }
 }

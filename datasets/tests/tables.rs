@@ -36,6 +36,53 @@ fn parquet_round_trip_is_exact_for_a_campaign() {
     assert_eq!(back, sorted(runs));
 }
 
+#[test]
+fn an_export_written_in_parts_reads_back_as_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let runs: Vec<Run> = common::fixture::campaign();
+    let mut exporter = tables::TableExporter::new(TableFormat::Parquet);
+    for (i, run) in runs.iter().enumerate() {
+        exporter.add(run);
+        if i % 7 == 6 {
+            exporter.write_part(dir.path(), i / 7).unwrap();
+        }
+    }
+    let summary = exporter.write(dir.path()).unwrap();
+    assert_eq!(summary.runs, runs.len());
+    assert_eq!(
+        summary.rows["poses"],
+        runs.iter().map(|r| r.poses.len()).sum::<usize>()
+    );
+    let parts: std::collections::BTreeSet<String> = summary
+        .files
+        .iter()
+        .filter_map(|f| Some(f.file_name()?.to_str()?.to_string()))
+        .filter(|n| n.starts_with("part-"))
+        .collect();
+    assert_eq!(parts.len(), 5, "{parts:?}");
+    // Part by part, then row order: each configuration's runs in the order added.
+    let mut back = tables::read_parquet_tables(dir.path()).unwrap();
+    let mut expected = runs.clone();
+    let key = |r: &Run| (r.metadata.configuration.clone(), r.metadata.run_id.clone());
+    back.sort_by_key(key);
+    expected.sort_by_key(key);
+    assert_eq!(back, expected);
+    // A parameter that changes its kind between parts is refused.
+    let mut exporter = tables::TableExporter::new(TableFormat::Parquet);
+    exporter.add(&runs[0]);
+    exporter.write_part(&dir.path().join("other"), 0).unwrap();
+    let mut changed = runs[1].clone();
+    changed
+        .metadata
+        .parameters
+        .insert("new_knob".into(), ParameterValue::Flag(true));
+    exporter.add(&changed);
+    let err = exporter
+        .write_part(&dir.path().join("other"), 1)
+        .unwrap_err();
+    assert!(err.to_string().contains("'new_knob'"), "{err}");
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(24))]
     #[test]

@@ -82,6 +82,19 @@ impl RobotIo for Io<'_> {
     }
 }
 
+/// The wind and the plume of `config`, stepped until the plume fills the
+/// arena (the robots start then).
+pub(crate) fn warmed_up(config: &SimConfig, rng: &mut ChaCha8Rng) -> (WindField, Plume) {
+    let dt = config.dt_s;
+    let mut wind = WindField::new(&config.wind, rng);
+    let mut plume = Plume::from_config(config);
+    for _ in 0..(config.warm_up_s() / dt).ceil() as u64 {
+        wind.step(dt, rng);
+        plume.step(&wind, rng);
+    }
+    (wind, plume)
+}
+
 /// Simulates one run of `config` with `ctx.seed`. The same configuration
 /// and seed give the same run, bit for bit.
 pub fn simulate_run(config: &SimConfig, ctx: &RunContext) -> Result<Run, SimError> {
@@ -89,13 +102,7 @@ pub fn simulate_run(config: &SimConfig, ctx: &RunContext) -> Result<Run, SimErro
     let mut rng = ChaCha8Rng::seed_from_u64(ctx.seed);
     let dt = config.dt_s;
     let source = config.source_disc();
-    let mut wind = WindField::new(&config.wind, &mut rng);
-    let mut plume = Plume::from_config(config);
-    // Let the plume fill the arena before the robots start.
-    for _ in 0..(config.warm_up_s() / dt).ceil() as u64 {
-        wind.step(dt, &mut rng);
-        plume.step(&wind, &mut rng);
-    }
+    let (mut wind, mut plume) = warmed_up(config, &mut rng);
     let threshold = plume.threshold(config.odor_sensor.threshold);
     let sensor = WindSensor::new(&config.wind_sensor);
     let mut run = Run::new(metadata(config, ctx, threshold));

@@ -39,6 +39,9 @@
 //! - [`plume_profile`]: the filament plume's cross-wind profile.
 //! - [`record_wind_board`]: recordings of a synthetic wind-direction board
 //!   (turning, or held at fixed angles), for `calib wind`.
+//! - [`LiveWorld`]: the tunnel stepped on demand for a rehearsed
+//!   experiment session (robots' telemetry out, tracked headings in), and
+//!   [`render_live_frame`]: its cameras' frames.
 //! - [`SyntheticCampaign`]: stand-in runs of a plausible shape for the demo
 //!   and for tests of the file formats (not a simulation of the plume).
 #![deny(missing_docs)]
@@ -48,6 +51,7 @@ mod cameras;
 mod config;
 mod engine;
 mod error;
+mod live;
 mod plume;
 mod profile;
 mod robot;
@@ -72,6 +76,7 @@ pub use config::{
 };
 pub use engine::{simulate_run, RunContext};
 pub use error::SimError;
+pub use live::{render_live_frame, LiveWorld, Telemetry};
 pub use plume::{FilamentPlume, Plume, StraightPlume};
 pub use profile::{plume_profile, PlumeProfile};
 pub use robot::{Body, KHEPERA3_RADIUS_M, KHEPERA3_WHEEL_BASE_M};

@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use analysis::{analyze, AnalysisOptions, IntervalMethods, Smoothing, UpwindDistance};
-use anyhow::bail;
+use analysis::{analyze_datasets, AnalysisOptions, IntervalMethods, Smoothing, UpwindDistance};
+use anyhow::{bail, Context};
 use clap::{Args, ValueEnum};
 
 use crate::output::Output;
@@ -34,10 +34,13 @@ pub enum CiArg {
 /// Per-run metrics (travelled and upwind distance, distance overhead, time
 /// to target, ratio in plume, speeds), the per-configuration table with
 /// intervals, comparisons, team expectations, figures and an HTML report.
-/// DATASET is a folder of run files or an exported Parquet folder.
+/// DATASET is a folder of run files or an exported Parquet folder; give
+/// several (the shards of a cluster sweep) to analyse them as one. Samples
+/// are read a batch at a time, so a dataset larger than memory is fine.
 #[derive(Debug, Args)]
 pub struct AnalyzeArgs {
-    pub dataset: PathBuf,
+    #[arg(required = true, num_args = 1..)]
+    pub dataset: Vec<PathBuf>,
     /// Output folder: report.html, CSV and JSON tables, figures/.
     #[arg(long)]
     pub out: PathBuf,
@@ -46,8 +49,10 @@ pub struct AnalyzeArgs {
     #[arg(long)]
     pub group_by: Option<String>,
     /// Only the runs this condition selects, in SQL over the runs table:
-    /// run_id, campaign, configuration, algorithm, outcome, success,
-    /// duration_s and param_NAME per algorithm parameter, for example
+    /// run_id, campaign, configuration, algorithm, group, outcome, success,
+    /// outcome_time_s, duration_s, source_x, source_y, source_radius,
+    /// team_size, odor_threshold and param_NAME per algorithm parameter
+    /// (Parquet partitions of no selected run are not read), for example
     /// "algorithm = 'casting' AND param_beta_deg > 20".
     #[arg(long = "where", value_name = "CONDITION")]
     pub selection: Option<String>,
@@ -78,6 +83,10 @@ pub struct AnalyzeArgs {
     /// Seed of the bootstrap and the Monte Carlo.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// An HTML fragment to put at the top of report.html (what made the
+    /// data, for example).
+    #[arg(long, value_name = "FILE")]
+    pub preamble: Option<PathBuf>,
 }
 
 fn parse_smoothing(s: &str) -> Result<Smoothing, String> {
@@ -129,8 +138,20 @@ pub fn run(args: AnalyzeArgs, out: &Output) -> anyhow::Result<ExitCode> {
     options.summary.seed = args.seed;
     options.summary.team_sizes = args.teams.clone();
     options.summary.team_samples = args.team_samples;
-    let bar = out.progress(None, "analysing");
-    let result = analyze(&args.dataset, &options)?;
+    let bar = out.progress(None, "reading");
+    let result = analyze_datasets(&args.dataset, &options, &mut |p| {
+        if bar.length() != Some(p.total) {
+            bar.set_length(p.total);
+            bar.set_message(format!("reading {}", p.unit));
+        }
+        bar.set_position(p.done);
+    })?;
+    let mut result = result;
+    if let Some(path) = &args.preamble {
+        result.preamble = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read the preamble {}", path.display()))?;
+    }
+    bar.set_message("writing the report");
     std::fs::create_dir_all(&args.out)?;
     let files = analysis::report::write_report(&result, &args.out)?;
     bar.finish_and_clear();

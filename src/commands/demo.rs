@@ -1,160 +1,530 @@
-//! `plumelab demo`: the end-to-end path on built-in synthetic data.
-//! It grows as the suite does; today: generate a campaign of runs, record
-//! each as an MCAP run file, validate the dataset, export it to Parquet and
-//! CSV, and read the Parquet back to check the round trip.
+//! `plumelab demo`: the whole suite on built-in deterministic data, without
+//! hardware. Each step is the command a user would type, run as its own
+//! process (printed before it runs), so the demo is also a tour:
+//!
+//! 1. a synthetic rose pattern under the six cameras, reconstructed and
+//!    used to calibrate them, with the accuracy against the truth;
+//! 2. a wind board calibrated from a turning recording, judged on another;
+//! 3. a small campaign simulated (casting, surge-spiral, surge-cast with two
+//!    parameters each, and one team);
+//! 4. two of its runs rendered as camera video through the true cameras and
+//!    tracked back through the calibrated ones, with the tracking error;
+//! 5. one experiment session rehearsed (`experiment run --simulate`);
+//! 6. everything analysed into report.html, which says where each number
+//!    came from; and the shipped Table 3.1 sweep beside the thesis's real
+//!    robots.
 
-use std::path::PathBuf;
-use std::process::ExitCode;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode, Stdio};
+use std::time::Instant;
 
 use anyhow::{bail, Context};
+use calib::session::SessionManifest;
 use clap::Args;
-use datasets::inspect::{self, Limits};
-use datasets::runlog::{self, ReadMode, WriterOptions};
-use datasets::tables::{self, TableFormat};
-use datasets::Dataset;
+use datasets::runlog::{self, ReadMode};
 use serde::Serialize;
-use sim::SyntheticCampaign;
+use serde_json::Value;
 
 use crate::output::Output;
 
 #[derive(Debug, Args)]
 pub struct DemoArgs {
-    /// Output folder (replaced if it holds an earlier demo).
+    /// Output folder (replaced if it holds an earlier demo; refused if it
+    /// holds anything else).
     #[arg(long, default_value = "demo-out")]
     pub out: PathBuf,
-    /// Runs per configuration (three configurations).
-    #[arg(long, default_value_t = 10)]
-    pub runs_per_configuration: usize,
-    /// Seed of the synthetic campaign.
+    /// Seed of every synthetic recording and simulation.
     #[arg(long, default_value_t = 2010)]
     pub seed: u64,
+}
+
+/// Marks a folder as the demo's (so that it may be replaced).
+const MARKER: &str = ".plumelab-demo";
+
+/// The demo's campaign: the three algorithms with two parameters each and
+/// one team, on the filament plume.
+const CAMPAIGN: &str = r#"# The demo's campaign (written by `plumelab demo`).
+name = "demo"
+seed = SEED
+runs_per_configuration = 20
+
+[defaults]
+plume = { model = "filament" }
+robot = { kind = "khepera3", speed_m_s = 0.106 }
+wind_sensor = { sigma_a_m_s = 0.1 }
+team = { size = 1, start_x_m = [9.0, 9.0] }
+
+[[configuration]]
+label = "casting-10"
+algorithm = { kind = "casting", beta_deg = 10.0, d_lost_m = 0.40 }
+
+[[configuration]]
+label = "casting-30"
+algorithm = { kind = "casting", beta_deg = 30.0, d_lost_m = 0.40 }
+
+[[configuration]]
+label = "surge-spiral-0.30"
+algorithm = { kind = "surge-spiral", d_gap_m = 0.30, d_lost_m = 0.40 }
+
+[[configuration]]
+label = "surge-spiral-0.58"
+algorithm = { kind = "surge-spiral", d_gap_m = 0.58, d_lost_m = 0.40 }
+
+[[configuration]]
+label = "surge-cast-0.43"
+algorithm = { kind = "surge-cast", d_cast_m = 0.43, d_lost_m = 0.40 }
+
+[[configuration]]
+label = "surge-cast-0.72"
+algorithm = { kind = "surge-cast", d_cast_m = 0.72, d_lost_m = 0.40 }
+
+[[configuration]]
+label = "casting-10-team-3"
+algorithm = { kind = "casting", beta_deg = 10.0, d_lost_m = 0.40 }
+team = { size = 3, start_x_m = [9.0, 9.6] }
+"#;
+
+/// The shipped sweep of the thesis's Table 3.1.
+const TABLE_3_1: &str = include_str!("../../sim/sweeps/table-3-1.toml");
+
+/// The rehearsed session: the shipped example configuration with the
+/// cameras calibrated in step 1, the demo's campaign label and seed.
+fn experiment_config(seed: u64) -> anyhow::Result<String> {
+    let table: toml::Table = toml::from_str(experiment::EXAMPLE_CONFIG)?;
+    let mut config = toml::Value::Table(table);
+    config["cameras"] = "../calibration/session.toml".into();
+    config["run"]["campaign"] = "demo-rehearsal".into();
+    config["run"]["configuration"] = "rehearsal-casting-20".into();
+    config["telemetry"]["listen"] = "127.0.0.1:0".into();
+    config["robot"][0]["address"] = "127.0.0.1:9".into();
+    config["simulate"]["seed"] = toml::Value::Integer(seed as i64);
+    Ok(toml::to_string(&config)?)
 }
 
 #[derive(Serialize)]
 struct DemoSummary {
     out_dir: PathBuf,
-    runs: usize,
-    run_files: PathBuf,
-    parquet: PathBuf,
-    csv: PathBuf,
-    validation_errors: usize,
-    validation_warnings: usize,
-    samples: std::collections::BTreeMap<datasets::Stream, usize>,
-    successes_by_configuration: std::collections::BTreeMap<String, (usize, usize)>,
-    parquet_round_trip_exact: bool,
+    report: PathBuf,
+    table_3_1_report: PathBuf,
+    seconds: f64,
+    steps: Vec<Step>,
+}
+
+#[derive(Serialize)]
+struct Step {
+    what: String,
+    commands: Vec<String>,
+    results: Vec<(String, String)>,
+}
+
+/// Runs the demo's steps as the user's commands would.
+struct Runner {
+    exe: PathBuf,
+    out: PathBuf,
+    steps: Vec<Step>,
+}
+
+impl Runner {
+    fn step(&mut self, what: &str) {
+        eprintln!("\n== {}/6 {what}", self.steps.len() + 1);
+        self.steps.push(Step {
+            what: what.into(),
+            commands: vec![],
+            results: vec![],
+        });
+    }
+
+    fn note(&mut self, name: &str, value: String) {
+        eprintln!("   {name}: {value}");
+        if let Some(s) = self.steps.last_mut() {
+            s.results.push((name.into(), value));
+        }
+    }
+
+    /// `plumelab ARGS --json` in the demo folder; its JSON. Its progress
+    /// and messages go to the terminal.
+    fn run(&mut self, args: &[&str]) -> anyhow::Result<Value> {
+        let shown = format!("plumelab {}", args.join(" "));
+        eprintln!("$ {shown}");
+        if let Some(s) = self.steps.last_mut() {
+            s.commands.push(shown.clone());
+        }
+        let output = Command::new(&self.exe)
+            .args(args)
+            .arg("--json")
+            .current_dir(&self.out)
+            .stdin(Stdio::null())
+            .stderr(Stdio::inherit())
+            .output()
+            .with_context(|| format!("cannot run {shown}"))?;
+        if !output.status.success() {
+            bail!("the demo's step failed: {shown}");
+        }
+        serde_json::from_slice(&output.stdout).with_context(|| format!("{shown}: no JSON result"))
+    }
+}
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap_or(f64::NAN)
+}
+
+/// Prepares the output folder: created, or emptied if it is an earlier
+/// demo's.
+fn prepare(out: &Path) -> anyhow::Result<()> {
+    if out.exists() {
+        let empty = std::fs::read_dir(out)?.next().is_none();
+        if !empty && !out.join(MARKER).exists() {
+            bail!(
+                "{} exists and is not an earlier demo's output; give another --out",
+                out.display()
+            );
+        }
+        std::fs::remove_dir_all(out).with_context(|| format!("cannot clear {}", out.display()))?;
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    std::fs::write(out.join(MARKER), "written by plumelab demo\n")?;
+    Ok(())
+}
+
+/// A copy of the camera session manifest `from` with every camera's
+/// calibration replaced by `calibrations/CAMERA.toml`, written to `to`.
+fn with_calibrations(from: &Path, calibrations: &Path, to: &Path) -> anyhow::Result<()> {
+    let mut manifest = SessionManifest::read(from)?;
+    let base = from.parent().unwrap_or(Path::new(""));
+    for c in &mut manifest.camera {
+        c.calibration = std::path::absolute(calibrations.join(format!("{}.toml", c.name)))?;
+        c.input = std::path::absolute(base.join(&c.input))?
+            .to_string_lossy()
+            .into_owned();
+    }
+    std::fs::write(to, toml::to_string(&manifest)?)?;
+    Ok(())
+}
+
+/// Tracked poses against the rendered truth (`frame,t,robot,x,y,...`):
+/// each true robot at each frame to the nearest tracked pose of that
+/// frame. Returns (mean error m, max error m, share of truth rows found).
+fn tracking_error(tracked: &Path, truth: &Path) -> anyhow::Result<(f64, f64, f64)> {
+    let run = runlog::read_run(tracked, ReadMode::Strict)?.run;
+    let text = std::fs::read_to_string(truth)?;
+    let mut errors = Vec::new();
+    let mut rows = 0usize;
+    for line in text.lines().skip(1) {
+        let v: Vec<f64> = line.split(',').filter_map(|x| x.parse().ok()).collect();
+        if v.len() < 5 {
+            continue;
+        }
+        rows += 1;
+        let (t, x, y) = (v[1], v[3], v[4]);
+        let nearest = run
+            .poses
+            .iter()
+            .filter(|p| (p.t - t).abs() < 1e-6)
+            .map(|p| (p.x - x).hypot(p.y - y))
+            .fold(f64::INFINITY, f64::min);
+        if nearest < 0.2 {
+            errors.push(nearest);
+        }
+    }
+    if errors.is_empty() {
+        bail!("{}: no tracked pose near the truth", tracked.display());
+    }
+    let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+    let max = errors.iter().copied().fold(0.0, f64::max);
+    Ok((mean, max, errors.len() as f64 / rows.max(1) as f64))
 }
 
 pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
-    let campaign = SyntheticCampaign {
-        runs_per_configuration: args.runs_per_configuration,
-        seed: args.seed,
-        ..SyntheticCampaign::demo()
+    let started = Instant::now();
+    prepare(&args.out)?;
+    let dir = std::path::absolute(&args.out)?;
+    let seed = args.seed.to_string();
+    let mut r = Runner {
+        exe: std::env::current_exe().context("cannot find the plumelab program")?,
+        out: dir.clone(),
+        steps: vec![],
     };
-    let runs_dir = args.out.join("runs");
-    if runs_dir.exists() {
-        std::fs::remove_dir_all(&runs_dir)
-            .with_context(|| format!("cannot clear {}", runs_dir.display()))?;
-    }
-    std::fs::create_dir_all(&runs_dir)
-        .with_context(|| format!("cannot create {}", runs_dir.display()))?;
 
-    eprintln!(
-        "1/4 recording {} synthetic runs into {}",
-        campaign.run_count(),
-        runs_dir.display()
+    r.step("the six cameras calibrated from one robot's rose pattern");
+    r.run(&["sim", "rose", "--out", "rose", "--seed", &seed])?;
+    let rose = r.run(&[
+        "calib",
+        "rose",
+        "--session",
+        "rose/rose.toml",
+        "--out",
+        "calibration",
+        "--truth",
+        "rose/truth.csv",
+    ])?;
+    r.note(
+        "pattern",
+        format!(
+            "{} circles, {} crossings, {} camera samples",
+            rose["circles"], rose["crossings"], rose["samples"]
+        ),
     );
-    let bar = out.progress(Some(campaign.run_count() as u64), "recording");
-    let mut runs = vec![];
-    for run in campaign.runs() {
-        bar.inc(1);
-        let path = runs_dir.join(format!("{}.{}", run.metadata.run_id, runlog::EXTENSION));
-        runlog::write_run(&path, &run, WriterOptions::default())?;
-        runs.push(run);
-    }
-    bar.finish_and_clear();
+    r.note(
+        "reconstruction against the truth",
+        format!(
+            "global mean {:.1} mm, max {:.1} mm; local mean {:.1} mm",
+            1e3 * f(&rose["global_error_mean_m"]),
+            1e3 * f(&rose["global_error_max_m"]),
+            1e3 * f(&rose["local_error_mean_m"])
+        ),
+    );
+    let cameras: Vec<String> = rose["cameras"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .map(|c| {
+                    format!(
+                        "{} {:.1} mm",
+                        c["name"].as_str().unwrap_or("?"),
+                        1e3 * f(&c["against_truth"]["max_world_error_m"])
+                    )
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    r.note(
+        "each camera's largest error against the truth",
+        cameras.join(", "),
+    );
+    with_calibrations(
+        &dir.join("rose/truth/session.toml"),
+        &dir.join("calibration"),
+        &dir.join("calibration/session.toml"),
+    )?;
 
-    eprintln!("2/4 validating");
-    let loaded: Vec<_> = Dataset::open(&runs_dir)?
-        .load(ReadMode::Strict)
-        .collect::<Result<_, _>>()?;
-    let report =
-        inspect::validate_dataset(loaded.iter().cloned().map(Ok), Limits::default(), || {});
-    for f in &report.findings {
-        eprintln!("  {f}");
-    }
-    let infos: Vec<_> = loaded.iter().map(inspect::run_info).collect();
-    let info = inspect::dataset_info(runs_dir.clone(), infos);
+    r.step("a wind-direction board calibrated and judged on another recording");
+    std::fs::create_dir_all(dir.join("wind"))?;
+    r.run(&["sim", "wind", "--out", "wind/turning.csv", "--seed", &seed])?;
+    r.run(&[
+        "sim",
+        "wind",
+        "--out",
+        "wind/fixed.csv",
+        "--fixed-angles",
+        "0,45,90,135,180,225,270,315",
+        "--seed",
+        &(args.seed + 1).to_string(),
+    ])?;
+    r.run(&[
+        "calib",
+        "wind",
+        "fit",
+        "--recording",
+        "wind/turning.csv",
+        "--out",
+        "wind/board.toml",
+    ])?;
+    let wind = r.run(&[
+        "calib",
+        "wind",
+        "eval",
+        "--calibration",
+        "wind/board.toml",
+        "--recording",
+        "wind/fixed.csv",
+        "--plot",
+        "wind",
+    ])?;
+    r.note(
+        "estimated wind angle on the independent recording",
+        format!(
+            "standard error {:.2} deg, {:.0} % within 8 deg ({} samples)",
+            f(&wind["standard_error_deg"]),
+            100.0 * f(&wind["within_8_deg"]),
+            wind["samples"]
+        ),
+    );
 
-    eprintln!("3/4 exporting Parquet and CSV");
-    let parquet = args.out.join("parquet");
-    let csv = args.out.join("csv");
-    for dir in [&parquet, &csv] {
-        if dir.exists() {
-            std::fs::remove_dir_all(dir)
-                .with_context(|| format!("cannot clear {}", dir.display()))?;
+    r.step("a small campaign simulated");
+    std::fs::write(dir.join("campaign.toml"), CAMPAIGN.replace("SEED", &seed))?;
+    let campaign = r.run(&["sim", "runs", "--config", "campaign.toml", "--out", "runs"])?;
+    r.note(
+        "runs",
+        format!(
+            "{} in {} configurations",
+            campaign["runs"],
+            campaign["configurations"].as_array().map_or(0, Vec::len)
+        ),
+    );
+
+    r.step("two runs rendered as camera video and tracked back");
+    let mut picked: Vec<PathBuf> = Vec::new();
+    for configuration in ["casting-10", "surge-cast-0.43"] {
+        let mut files: Vec<PathBuf> = std::fs::read_dir(dir.join("runs").join(configuration))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|e| e == runlog::EXTENSION))
+            .collect();
+        files.sort();
+        if let Some(first) = files.into_iter().next() {
+            picked.push(first);
         }
     }
-    tables::export_runs(&runs, TableFormat::Parquet, &parquet)?;
-    tables::export_runs(&runs, TableFormat::Csv, &csv)?;
+    for run_file in &picked {
+        let name = run_file
+            .file_stem()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .into_owned();
+        let video = format!("video/{name}");
+        let run_arg = run_file
+            .strip_prefix(&dir)
+            .unwrap_or(run_file)
+            .display()
+            .to_string();
+        r.run(&[
+            "sim",
+            "video",
+            "--run",
+            &run_arg,
+            "--cameras",
+            "rose/truth/session.toml",
+            "--seconds",
+            "12",
+            "--seed",
+            &seed,
+            "--out",
+            &video,
+        ])?;
+        with_calibrations(
+            &dir.join(&video).join("session.toml"),
+            &dir.join("calibration"),
+            &dir.join(&video).join("calibrated-session.toml"),
+        )?;
+        r.run(&[
+            "track",
+            "--session",
+            &format!("{video}/calibrated-session.toml"),
+            "--out",
+            &format!("{video}/tracked.mcap"),
+            "--arena",
+            "18x4",
+        ])?;
+        let (mean, max, found) = tracking_error(
+            &dir.join(&video).join("tracked.mcap"),
+            &dir.join(&video).join("truth.csv"),
+        )?;
+        r.note(
+            &format!("{name}: tracking error through the calibrated cameras"),
+            format!(
+                "mean {:.1} mm, max {:.1} mm, {:.0} % of the true poses tracked",
+                1e3 * mean,
+                1e3 * max,
+                100.0 * found
+            ),
+        );
+    }
 
-    eprintln!("4/4 reading the Parquet tables back");
-    let back = tables::read_parquet_tables(&parquet)?;
-    let mut sorted = runs.clone();
-    sorted.sort_by(|a, b| {
-        (&a.metadata.configuration, &a.metadata.run_id)
-            .cmp(&(&b.metadata.configuration, &b.metadata.run_id))
-    });
-    let exact = back == sorted;
+    r.step("an experiment session rehearsed against emulated devices and simulated robots");
+    std::fs::create_dir_all(dir.join("experiment"))?;
+    std::fs::write(
+        dir.join("experiment/pump.toml"),
+        "# speed [%] to flow [l/min], as measured\npoints = [[0.0, 0.0], [50.0, 1.0], [100.0, 2.1]]\n",
+    )?;
+    std::fs::write(
+        dir.join("experiment/EXPERIMENT.toml"),
+        experiment_config(args.seed)?,
+    )?;
+    let session = r.run(&[
+        "experiment",
+        "run",
+        "--config",
+        "experiment/EXPERIMENT.toml",
+        "--simulate",
+    ])?;
+    r.note(
+        "session",
+        format!(
+            "{} ({}), {:.1} s, d_o {}, {} frames, trigger box after: {}, pump after: {}",
+            session["outcome"].as_str().unwrap_or("?"),
+            session["reason"].as_str().unwrap_or("?"),
+            f(&session["duration_s"]),
+            session["distance_overhead"]
+                .as_f64()
+                .map_or("-".into(), |d| format!("{d:.3}")),
+            session["frames"],
+            session["trigger_after"]["state"].as_str().unwrap_or("?"),
+            session["pump_after"]["state"].as_str().unwrap_or("?"),
+        ),
+    );
 
+    r.step("everything analysed into the report");
+    let preamble = preamble(&r.steps);
+    std::fs::write(dir.join("preamble.html"), preamble)?;
+    r.run(&[
+        "analyze",
+        "runs",
+        "experiment/runs",
+        "--out",
+        "analysis",
+        "--preamble",
+        "preamble.html",
+        "--upwind-distance",
+        "to-target-edge",
+        "--seed",
+        &seed,
+    ])?;
+    std::fs::write(dir.join("table-3-1.toml"), TABLE_3_1)?;
+    r.run(&[
+        "sim",
+        "runs",
+        "--config",
+        "table-3-1.toml",
+        "--out",
+        "runs-table-3-1",
+    ])?;
+    r.run(&[
+        "analyze",
+        "runs-table-3-1",
+        "--out",
+        "analysis-table-3-1",
+        "--seed",
+        &seed,
+    ])?;
+    let report = dir.join("analysis/report.html");
     let summary = DemoSummary {
-        out_dir: args.out.clone(),
-        runs: runs.len(),
-        run_files: runs_dir,
-        parquet,
-        csv,
-        validation_errors: report.errors,
-        validation_warnings: report.warnings,
-        successes_by_configuration: info
-            .configurations
-            .iter()
-            .map(|(c, &n)| (c.clone(), (info.successes.get(c).copied().unwrap_or(0), n)))
-            .collect(),
-        samples: info.samples,
-        parquet_round_trip_exact: exact,
+        out_dir: dir.clone(),
+        table_3_1_report: dir.join("analysis-table-3-1/report.html"),
+        report: report.clone(),
+        seconds: started.elapsed().as_secs_f64(),
+        steps: r.steps,
     };
     out.result(&summary, || {
-        println!("demo written to {}", summary.out_dir.display());
+        println!("demo finished in {:.0} s", summary.seconds);
         println!(
-            "  {} runs as MCAP files in {}",
-            summary.runs,
-            summary.run_files.display()
+            "the Table 3.1 sweep beside the thesis: {}",
+            summary.table_3_1_report.display()
         );
-        println!(
-            "  Parquet tables (Hive-partitioned by configuration) in {}",
-            summary.parquet.display()
-        );
-        println!("  CSV tables in {}", summary.csv.display());
-        for (s, n) in &summary.samples {
-            println!("  {s}: {n} samples");
-        }
-        for (c, (ok, n)) in &summary.successes_by_configuration {
-            println!("  configuration {c}: {ok} of {n} runs reached the source");
-        }
-        println!(
-            "  validation: {} errors, {} warnings",
-            summary.validation_errors, summary.validation_warnings
-        );
-        println!(
-            "  Parquet round trip exact: {}",
-            summary.parquet_round_trip_exact
-        );
-        println!(
-            "next: plumelab datasets info {} --runs",
-            summary.run_files.display()
-        );
+        println!("{}", summary.report.display());
     })?;
-    if !exact || report.errors > 0 {
-        bail!("the demo's own data failed its checks (round trip exact: {exact}, validation errors: {})", report.errors);
-    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The report's opening: what made the data, step by step, with the
+/// commands (so every number can be traced and remade).
+fn preamble(steps: &[Step]) -> String {
+    let escape = |s: &str| {
+        s.replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;")
+    };
+    let mut h = String::from("<h2>How this data was made (plumelab demo)</h2>\n<p>Every step below is a plumelab command run by <code>plumelab demo</code> on built-in, seeded data; run the same commands to get the same numbers.</p>\n<ol>\n");
+    for s in steps {
+        let _ = write!(h, "<li><b>{}</b><pre>", escape(&s.what));
+        for c in &s.commands {
+            let _ = writeln!(h, "{}", escape(c));
+        }
+        h += "</pre><ul>";
+        for (name, value) in &s.results {
+            let _ = write!(h, "<li>{}: {}</li>", escape(name), escape(value));
+        }
+        h += "</ul></li>\n";
+    }
+    h += "<li><b>the analysis below</b>: <code>plumelab analyze runs experiment/runs --out analysis --upwind-distance to-target-edge</code> (the campaign and the rehearsed session; d_u to the target's edge, so that a straight run has d_o = 1)</li>\n</ol>\n";
+    h
 }

@@ -3,6 +3,7 @@ pub mod calib;
 pub mod datasets;
 pub mod demo;
 pub mod devices;
+pub mod experiment;
 pub mod rose;
 pub mod sim;
 pub mod track;

@@ -232,6 +232,29 @@ fn load_mask(camera: &str, path: &Path, size: (u32, u32)) -> Result<Mask, TrackE
 impl TrackingSession {
     /// Opens every camera of the manifest at `manifest_path`.
     pub fn open(manifest_path: &Path, options: TrackingOptions) -> Result<Self, TrackError> {
+        Self::open_with(manifest_path, options, true)
+    }
+
+    /// The manifest's cameras without opening their inputs, for frames that
+    /// arrive in memory ([`TrackingSession::process_images`]): a live
+    /// capture of one's own, or rendered frames. Every camera needs its
+    /// calibration (its image size comes from it).
+    pub fn for_images(manifest_path: &Path, options: TrackingOptions) -> Result<Self, TrackError> {
+        Self::open_with(
+            manifest_path,
+            TrackingOptions {
+                calibrations_optional: false,
+                ..options
+            },
+            false,
+        )
+    }
+
+    fn open_with(
+        manifest_path: &Path,
+        options: TrackingOptions,
+        open_inputs: bool,
+    ) -> Result<Self, TrackError> {
         let manifest = SessionManifest::read(manifest_path)?;
         let base = manifest_path.parent().unwrap_or(Path::new(""));
         let spacing = manifest
@@ -239,13 +262,21 @@ impl TrackingSession {
             .unwrap_or(options.default_led_spacing_m);
         let mut cameras = Vec::new();
         for c in &manifest.camera {
-            let source = FrameSource::open(&c.name, &c.input, base)?;
-            let video_size = source.size();
+            let source = if open_inputs {
+                Some(FrameSource::open(&c.name, &c.input, base)?)
+            } else {
+                None
+            };
+            let video_size = source.as_ref().map_or((0, 0), FrameSource::size);
             let calibration_missing = !base.join(&c.calibration).exists();
             let camera = if options.calibrations_optional && calibration_missing {
                 None
             } else {
-                Some(manifest.load_calibration(manifest_path, c, Some(video_size))?)
+                Some(manifest.load_calibration(
+                    manifest_path,
+                    c,
+                    (video_size != (0, 0)).then_some(video_size),
+                )?)
             };
             let size = match camera {
                 Some(camera) => {
@@ -291,7 +322,7 @@ impl TrackingSession {
                 input: c.input.clone(),
                 camera,
                 size,
-                source: Some(source),
+                source,
                 detector,
                 max_separation_px: max_separation_px.max(4.0),
                 dropped: None,

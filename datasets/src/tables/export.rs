@@ -11,7 +11,7 @@ use super::{
 use crate::model::{ParameterValue, Run, RunMetadata};
 
 /// What an export wrote.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, Default, serde::Serialize)]
 pub struct ExportSummary {
     pub out_dir: PathBuf,
     pub runs: usize,
@@ -65,6 +65,11 @@ pub struct TableExporter {
     format: TableFormat,
     partitions: BTreeMap<String, Partition>,
     run_count: usize,
+    /// The `param_*` columns, fixed by the first part written, so that
+    /// every part of a multi-part export has the same schema.
+    params: Option<ParameterColumns>,
+    /// Files and rows of the parts written so far.
+    written: ExportSummary,
 }
 
 impl TableExporter {
@@ -73,6 +78,8 @@ impl TableExporter {
             format,
             partitions: BTreeMap::new(),
             run_count: 0,
+            params: None,
+            written: ExportSummary::default(),
         }
     }
 
@@ -126,75 +133,78 @@ impl TableExporter {
         self.run_count += 1;
     }
 
-    /// Writes every table into `out_dir` (created if missing).
-    pub fn write(self, out_dir: &Path) -> Result<ExportSummary, TablesError> {
+    /// Writes the runs added since the last part as part `part` of a Parquet
+    /// export (`TABLE/configuration=C/part-PART.parquet`) and forgets their
+    /// samples: an export of more runs than fit in memory is written part by
+    /// part, then [`TableExporter::write`] writes the last part and the
+    /// manifest. A parameter must keep its kind (number, flag, text) across
+    /// parts.
+    pub fn write_part(&mut self, out_dir: &Path, part: usize) -> Result<(), TablesError> {
+        if self.format != TableFormat::Parquet {
+            return Err(TablesError::NotAnExport {
+                path: out_dir.into(),
+                reason: "only Parquet exports are written in parts".into(),
+            });
+        }
         let write_err = |path: &Path| {
             let path = path.to_path_buf();
             move |source| TablesError::Write { path, source }
         };
         fs::create_dir_all(out_dir).map_err(write_err(out_dir))?;
-        let params = ParameterColumns::of(self.partitions.values().flat_map(|p| p.runs.iter()));
-        let mut summary = ExportSummary {
-            out_dir: out_dir.to_path_buf(),
-            runs: self.run_count,
-            rows: BTreeMap::new(),
-            files: vec![],
-        };
-        let mut csv_frames: BTreeMap<&'static str, Vec<DataFrame>> = BTreeMap::new();
-        for (configuration, part) in &self.partitions {
-            let frames = part.frames(&params).map_err(|e| polars_err(out_dir, e))?;
-            for (table, mut df) in table_names().into_iter().zip(frames) {
-                *summary.rows.entry(table.to_string()).or_default() += df.height();
-                match self.format {
-                    TableFormat::Parquet => {
-                        let dir = out_dir.join(table).join(format!(
-                            "{PARTITION_COLUMN}={}",
-                            escape_partition_value(configuration)
-                        ));
-                        fs::create_dir_all(&dir).map_err(write_err(&dir))?;
-                        let path = dir.join("part-0.parquet");
-                        let file = File::create(&path).map_err(write_err(&path))?;
-                        ParquetWriter::new(file)
-                            .with_compression(ParquetCompression::Zstd(None))
-                            .finish(&mut df)
-                            .map_err(|e| polars_err(&path, e))?;
-                        tracing::debug!(path = %path.display(), rows = df.height(), "wrote table partition");
-                        summary.files.push(path);
-                    }
-                    TableFormat::Csv => {
-                        let config_col = Column::new(
-                            PARTITION_COLUMN.into(),
-                            vec![configuration.as_str(); df.height()],
-                        );
-                        df.insert_column(1, config_col)
-                            .map_err(|e| polars_err(out_dir, e))?;
-                        csv_frames.entry(table).or_default().push(df);
-                    }
+        let found = ParameterColumns::of(self.partitions.values().flat_map(|p| p.runs.iter()));
+        let params = match &self.params {
+            None => self.params.insert(found),
+            Some(fixed) => {
+                if let Some((name, _)) = found.0.iter().find(|(n, k)| fixed.0.get(*n) != Some(k)) {
+                    return Err(TablesError::NotAnExport {
+                        path: out_dir.into(),
+                        reason: format!("parameter '{name}' is new or changes its kind in part {part}; every part of an export must have the parameters of the first"),
+                    });
                 }
+                fixed
             }
-        }
-        if self.format == TableFormat::Csv {
-            for table in table_names() {
-                let path = out_dir.join(format!("{table}.csv"));
-                let mut frames = csv_frames.remove(table).unwrap_or_default().into_iter();
-                let mut df = match frames.next() {
-                    Some(first) => {
-                        let mut df = first;
-                        for f in frames {
-                            df.vstack_mut_owned(f).map_err(|e| polars_err(&path, e))?;
-                        }
-                        df
-                    }
-                    None => continue,
-                };
+        };
+        for (configuration, partition) in std::mem::take(&mut self.partitions) {
+            let frames = partition
+                .frames(params)
+                .map_err(|e| polars_err(out_dir, e))?;
+            for (table, mut df) in table_names().into_iter().zip(frames) {
+                *self.written.rows.entry(table.to_string()).or_default() += df.height();
+                let dir = out_dir.join(table).join(format!(
+                    "{PARTITION_COLUMN}={}",
+                    escape_partition_value(&configuration)
+                ));
+                fs::create_dir_all(&dir).map_err(write_err(&dir))?;
+                let path = dir.join(format!("part-{part}.parquet"));
                 let file = File::create(&path).map_err(write_err(&path))?;
-                CsvWriter::new(file)
-                    .include_header(true)
+                ParquetWriter::new(file)
+                    .with_compression(ParquetCompression::Zstd(None))
                     .finish(&mut df)
                     .map_err(|e| polars_err(&path, e))?;
-                summary.files.push(path);
+                tracing::debug!(path = %path.display(), rows = df.height(), "wrote table partition");
+                self.written.files.push(path);
             }
         }
+        Ok(())
+    }
+
+    /// Writes every table into `out_dir` (created if missing), after the
+    /// parts written with [`TableExporter::write_part`] if any.
+    pub fn write(mut self, out_dir: &Path) -> Result<ExportSummary, TablesError> {
+        let write_err = |path: &Path| {
+            let path = path.to_path_buf();
+            move |source| TablesError::Write { path, source }
+        };
+        fs::create_dir_all(out_dir).map_err(write_err(out_dir))?;
+        if self.format == TableFormat::Parquet {
+            let next = self.parts_written();
+            self.write_part(out_dir, next)?;
+        } else {
+            self.write_csv(out_dir)?;
+        }
+        let mut summary = std::mem::take(&mut self.written);
+        summary.out_dir = out_dir.to_path_buf();
+        summary.runs = self.run_count;
         let manifest = serde_json::json!({
             "format": FORMAT,
             "layout": match self.format { TableFormat::Parquet => "parquet-hive", TableFormat::Csv => "csv" },
@@ -211,6 +221,62 @@ impl TableExporter {
         .map_err(write_err(&path))?;
         summary.files.push(path);
         Ok(summary)
+    }
+
+    /// How many parts [`TableExporter::write_part`] has written.
+    fn parts_written(&self) -> usize {
+        self.written
+            .files
+            .iter()
+            .filter_map(|f| {
+                f.file_stem()?
+                    .to_str()?
+                    .strip_prefix("part-")?
+                    .parse::<usize>()
+                    .ok()
+            })
+            .max()
+            .map_or(0, |p| p + 1)
+    }
+
+    /// The CSV layout: one file per table with the configuration as a column.
+    fn write_csv(&mut self, out_dir: &Path) -> Result<(), TablesError> {
+        let write_err = |path: &Path| {
+            let path = path.to_path_buf();
+            move |source| TablesError::Write { path, source }
+        };
+        let params = ParameterColumns::of(self.partitions.values().flat_map(|p| p.runs.iter()));
+        let mut csv_frames: BTreeMap<&'static str, Vec<DataFrame>> = BTreeMap::new();
+        for (configuration, part) in &self.partitions {
+            let frames = part.frames(&params).map_err(|e| polars_err(out_dir, e))?;
+            for (table, mut df) in table_names().into_iter().zip(frames) {
+                *self.written.rows.entry(table.to_string()).or_default() += df.height();
+                let config_col = Column::new(
+                    PARTITION_COLUMN.into(),
+                    vec![configuration.as_str(); df.height()],
+                );
+                df.insert_column(1, config_col)
+                    .map_err(|e| polars_err(out_dir, e))?;
+                csv_frames.entry(table).or_default().push(df);
+            }
+        }
+        for table in table_names() {
+            let path = out_dir.join(format!("{table}.csv"));
+            let mut frames = csv_frames.remove(table).unwrap_or_default().into_iter();
+            let Some(mut df) = frames.next() else {
+                continue;
+            };
+            for f in frames {
+                df.vstack_mut_owned(f).map_err(|e| polars_err(&path, e))?;
+            }
+            let file = File::create(&path).map_err(write_err(&path))?;
+            CsvWriter::new(file)
+                .include_header(true)
+                .finish(&mut df)
+                .map_err(|e| polars_err(&path, e))?;
+            self.written.files.push(path);
+        }
+        Ok(())
     }
 }
 

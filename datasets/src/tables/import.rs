@@ -178,12 +178,44 @@ pub fn stream_partition_files(root: &Path, stream: Stream) -> Result<Vec<PathBuf
 /// One partition file with only `columns` read (for analyses of large
 /// exports that need a few columns); a missing column is an error naming it.
 pub fn read_partition_columns(path: &Path, columns: &[&str]) -> Result<DataFrame, TablesError> {
+    read_columns(path, columns, None)
+}
+
+/// The number of rows of one partition file (from its footer, no data read).
+pub fn partition_rows(path: &Path) -> Result<usize, TablesError> {
+    let file = File::open(path).map_err(|source| TablesError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    ParquetReader::new(file)
+        .num_rows()
+        .map_err(|e| polars_err(path, e))
+}
+
+/// Rows `offset..offset + len` of one partition file with only `columns`
+/// read: the row groups outside the slice are not decoded, so a large file
+/// is read in bounded memory.
+pub fn read_partition_slice(
+    path: &Path,
+    columns: &[&str],
+    offset: usize,
+    len: usize,
+) -> Result<DataFrame, TablesError> {
+    read_columns(path, columns, Some((offset, len)))
+}
+
+fn read_columns(
+    path: &Path,
+    columns: &[&str],
+    slice: Option<(usize, usize)>,
+) -> Result<DataFrame, TablesError> {
     let file = File::open(path).map_err(|source| TablesError::Read {
         path: path.to_path_buf(),
         source,
     })?;
     let df = ParquetReader::new(file)
         .with_columns(Some(columns.iter().map(|c| c.to_string()).collect()))
+        .with_slice(slice)
         .finish()
         .map_err(|e| polars_err(path, e))?;
     for c in columns {
@@ -195,18 +227,6 @@ pub fn read_partition_columns(path: &Path, columns: &[&str]) -> Result<DataFrame
         }
     }
     Ok(df)
-}
-
-/// One stream's table, every partition, with only `columns` read.
-pub fn read_stream_columns(
-    root: &Path,
-    stream: Stream,
-    columns: &[&str],
-) -> Result<Vec<DataFrame>, TablesError> {
-    stream_partition_files(root, stream)?
-        .iter()
-        .map(|p| read_partition_columns(p, columns))
-        .collect()
 }
 
 type RunsById = HashMap<String, usize>;

@@ -30,8 +30,8 @@ use std::path::PathBuf;
 
 pub use export::{export_runs, ExportSummary, TableExporter};
 pub use import::{
-    looks_like_tables, read_parquet_tables, read_partition_columns, read_run_metadata,
-    read_stream_columns, stream_partition_files,
+    looks_like_tables, partition_rows, read_parquet_tables, read_partition_columns,
+    read_partition_slice, read_run_metadata, stream_partition_files,
 };
 
 use crate::model::Stream;

@@ -1,0 +1,270 @@
+//! `EXPERIMENT.toml`: what a session needs to know, in the lab's words.
+
+use std::collections::BTreeMap;
+use std::net::SocketAddr;
+use std::path::{Path, PathBuf};
+
+use datasets::ParameterValue;
+use serde::Deserialize;
+
+use crate::error::ExperimentError;
+
+/// The run's labels: what the run is a run of.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSection {
+    /// The campaign the run belongs to.
+    pub campaign: String,
+    /// The configuration label (runs are grouped by it).
+    pub configuration: String,
+    /// The plume-tracking algorithm the robots run.
+    pub algorithm: String,
+    /// Its parameters, recorded with the run (`param_NAME` in the tables).
+    #[serde(default)]
+    pub parameters: BTreeMap<String, ParameterValue>,
+    /// Folder of the run files (relative to the configuration file).
+    pub out: PathBuf,
+    /// The run ends as a failure after this long, seconds.
+    pub time_limit_s: f64,
+    /// Free text kept with the run.
+    #[serde(default)]
+    pub notes: String,
+}
+
+/// The floor, metres (the wind blows from x = length towards x = 0).
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArenaSection {
+    /// Along the wind.
+    pub length_m: f64,
+    /// Across the wind.
+    pub width_m: f64,
+}
+
+/// The odor source; its disc is the target area.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SourceSection {
+    /// Its centre, metres.
+    pub x_m: f64,
+    /// Its centre, metres.
+    pub y_m: f64,
+    /// The target area's radius, metres: a run succeeds when a robot's body
+    /// touches it.
+    pub radius_m: f64,
+}
+
+/// The tunnel's wind, as set (recorded with the run).
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WindSection {
+    /// Metres per second.
+    pub speed_m_s: f64,
+    /// Direction the wind blows towards, radians (pi: towards x = 0).
+    pub direction_rad: f64,
+}
+
+/// The camera trigger box.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TriggerSection {
+    /// Its serial port (`/dev/ttyACM0`).
+    pub port: String,
+    /// The exposure interval, milliseconds (66: 15 Hz).
+    pub interval_ms: u32,
+    /// How long every camera may take to deliver its first frame, seconds.
+    #[serde(default = "defaults::camera_start_s")]
+    pub camera_start_s: f64,
+}
+
+/// What the pump does when the run has ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PumpAfter {
+    /// Stopped (the safe state).
+    Off,
+    /// Left running for the next run (the plume stays developed).
+    Keep,
+}
+
+/// The odor-source pump.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PumpSection {
+    /// Its serial port.
+    pub port: String,
+    /// The flow, litres per minute.
+    pub flow_l_min: f64,
+    /// The speed-to-flow table (`devices pump` calibration TOML; relative
+    /// to the configuration file).
+    pub calibration: PathBuf,
+    /// How long the plume develops before the robots start, seconds.
+    pub settle_s: f64,
+    /// The pump after the run (`off` by default).
+    #[serde(default = "defaults::pump_after")]
+    pub after: PumpAfter,
+}
+
+/// One robot.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSection {
+    /// Its id (the tracker gives it to the first robot it sees, in order).
+    pub id: u32,
+    /// Where it listens for positions (`$POSITION` datagrams).
+    pub address: SocketAddr,
+    /// Its body's radius, metres (Khepera III: 0.06).
+    #[serde(default = "defaults::robot_radius_m")]
+    pub radius_m: f64,
+}
+
+/// The robots' telemetry.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TelemetrySection {
+    /// Where the session listens for the robots' sentences.
+    pub listen: SocketAddr,
+}
+
+/// What `--simulate` rehearses with: the simulator's configuration of the
+/// tunnel and robots (a sweep's configuration table: plume, wind, robot,
+/// algorithm; the arena and source are the experiment's).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulateSection {
+    /// Seed of the simulated plume, robots and camera noise.
+    #[serde(default)]
+    pub seed: u64,
+    /// The simulated world.
+    pub world: sim::SimConfig,
+}
+
+/// A whole `EXPERIMENT.toml`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentConfig {
+    /// Format marker: `plumelab.experiment/1`.
+    pub format: String,
+    /// The run's labels and limits.
+    pub run: RunSection,
+    /// The floor.
+    pub arena: ArenaSection,
+    /// The odor source and target area.
+    pub source: SourceSection,
+    /// The wind.
+    pub wind: WindSection,
+    /// The camera session manifest (`plumelab.session/1`; relative to the
+    /// configuration file).
+    pub cameras: PathBuf,
+    /// The trigger box.
+    pub trigger: TriggerSection,
+    /// The pump.
+    pub pump: PumpSection,
+    /// The robots' telemetry.
+    pub telemetry: TelemetrySection,
+    /// The robots.
+    #[serde(rename = "robot")]
+    pub robots: Vec<RobotSection>,
+    /// The rehearsal's world (`--simulate`).
+    #[serde(default)]
+    pub simulate: Option<SimulateSection>,
+    /// The folder of the configuration file (paths are relative to it).
+    #[serde(skip)]
+    pub base: PathBuf,
+}
+
+/// The format marker an experiment configuration starts with.
+pub const EXPERIMENT_FORMAT: &str = "plumelab.experiment/1";
+
+mod defaults {
+    pub fn camera_start_s() -> f64 {
+        10.0
+    }
+    pub fn pump_after() -> super::PumpAfter {
+        super::PumpAfter::Off
+    }
+    pub fn robot_radius_m() -> f64 {
+        0.06
+    }
+}
+
+impl ExperimentConfig {
+    /// Reads and checks `path`.
+    pub fn load(path: &Path) -> Result<Self, ExperimentError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ExperimentError::Read {
+            path: path.into(),
+            source,
+        })?;
+        Self::parse(&text, path)
+    }
+
+    /// Parses and checks the text of `path`.
+    pub fn parse(text: &str, path: &Path) -> Result<Self, ExperimentError> {
+        let invalid = |reason: String| ExperimentError::Config {
+            path: path.into(),
+            reason,
+        };
+        let mut config: ExperimentConfig =
+            toml::from_str(text).map_err(|e| invalid(e.to_string()))?;
+        config.base = path.parent().unwrap_or(Path::new("")).to_path_buf();
+        if config.format != EXPERIMENT_FORMAT {
+            return Err(invalid(format!(
+                "format is '{}', expected '{EXPERIMENT_FORMAT}'",
+                config.format
+            )));
+        }
+        let positive = |what: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(invalid(format!(
+                    "{what} must be a positive number, got {v}"
+                )))
+            }
+        };
+        positive("run.time_limit_s", config.run.time_limit_s)?;
+        positive("arena.length_m", config.arena.length_m)?;
+        positive("arena.width_m", config.arena.width_m)?;
+        positive("source.radius_m", config.source.radius_m)?;
+        positive("pump.flow_l_min", config.pump.flow_l_min)?;
+        positive("trigger.camera_start_s", config.trigger.camera_start_s)?;
+        if !(config.pump.settle_s.is_finite() && config.pump.settle_s >= 0.0) {
+            return Err(invalid(format!(
+                "pump.settle_s must be zero or positive, got {}",
+                config.pump.settle_s
+            )));
+        }
+        if config.trigger.interval_ms == 0 {
+            return Err(invalid("trigger.interval_ms must be at least 1".into()));
+        }
+        let (sx, sy) = (config.source.x_m, config.source.y_m);
+        if !(sx > 0.0 && sx < config.arena.length_m && sy > 0.0 && sy < config.arena.width_m) {
+            return Err(invalid(format!(
+                "the source ({sx}, {sy}) is not on the {} x {} m arena",
+                config.arena.length_m, config.arena.width_m
+            )));
+        }
+        if config.robots.is_empty() {
+            return Err(invalid("no [[robot]]: a session needs at least one".into()));
+        }
+        let mut ids: Vec<u32> = config.robots.iter().map(|r| r.id).collect();
+        ids.sort_unstable();
+        if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
+            return Err(invalid(format!("robot id {} is listed twice", w[0])));
+        }
+        for r in &config.robots {
+            positive(&format!("robot {} radius_m", r.id), r.radius_m)?;
+        }
+        Ok(config)
+    }
+
+    /// A path of the configuration, relative to its file.
+    pub fn resolve(&self, path: &Path) -> PathBuf {
+        self.base.join(path)
+    }
+
+    /// The robots' ids, in the configuration's order.
+    pub fn robot_ids(&self) -> Vec<u32> {
+        self.robots.iter().map(|r| r.id).collect()
+    }
+}

@@ -1,0 +1,62 @@
+//! What can stop a session before or while it runs, in the operator's words.
+
+use std::path::PathBuf;
+
+/// Why a session could not run (a run that ends early for a reason of the
+/// lab, a fault included, is not an error: its run file says why).
+#[derive(Debug, thiserror::Error)]
+pub enum ExperimentError {
+    /// A file could not be read.
+    #[error("cannot read {path}: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// A file or folder could not be written.
+    #[error("cannot write {path}: {source}")]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The experiment configuration is wrong.
+    #[error("{path}: {reason}")]
+    Config {
+        /// The configuration file.
+        path: PathBuf,
+        /// What is wrong, naming the field.
+        reason: String,
+    },
+    /// A device could not be opened or did not answer.
+    #[error("{device} on {port}: {reason}")]
+    Device {
+        /// `trigger box` or `pump`.
+        device: String,
+        /// Its serial port.
+        port: String,
+        /// What went wrong.
+        reason: String,
+    },
+    /// A socket could not be opened.
+    #[error("{what}: {source}")]
+    Network {
+        /// Which socket.
+        what: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The run file could not be written.
+    #[error("recording {path}: {reason}")]
+    Recording {
+        /// The run file.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
+    /// The rehearsal could not be set up.
+    #[error("--simulate: {0}")]
+    Simulate(String),
+}

@@ -1,0 +1,55 @@
+//! Experiment sessions in the wind tunnel, and their rehearsal.
+//!
+//! A session is the lab's workflow in one call ([`run_session`]): the run
+//! file opened, the pump on and the plume settled, the trigger box
+//! synchronised with the cameras, the robots tracked (their poses into the
+//! run, `$POSITION` to them over UDP), their telemetry and the devices'
+//! sentences into the run, until success, abort or fault; then the safe
+//! state and a [`SessionSummary`]. The recording is flushed at least every
+//! second, so a crash loses at most the last second (`datasets recover`
+//! restores the rest).
+//!
+//! The principal types:
+//! - [`ExperimentConfig`]: `EXPERIMENT.toml` (`plumelab.experiment/1`);
+//! - [`Rig`]: where the devices, cameras ([`CameraRig`]: the lab's
+//!   [`LabCameras`], or rendered ones) and robots are;
+//! - [`Rehearsal`]: `--simulate`'s stand-ins: the device emulators on
+//!   pseudo-terminals, simulated robots over UDP on localhost, rendered
+//!   camera frames;
+//! - [`RobotSentence`], [`TelemetryListener`]: the robots' protocol
+//!   (`experiment/PROTOCOL.md`).
+//!
+//! ```
+//! use experiment::{ExperimentConfig, EXAMPLE_CONFIG};
+//! // The shipped example (experiment/EXPERIMENT.example.toml), every field explained.
+//! let config = ExperimentConfig::parse(EXAMPLE_CONFIG, "lab/EXPERIMENT.toml".as_ref()).unwrap();
+//! assert_eq!(config.robot_ids(), [1]);
+//! assert_eq!(config.resolve(&config.cameras), std::path::Path::new("lab/cameras/session.toml"));
+//! // A mistake is named with its file and field.
+//! let wrong = EXAMPLE_CONFIG.replace("settle_s = 2.0", "settle_s = -1.0");
+//! let err = ExperimentConfig::parse(&wrong, "lab/EXPERIMENT.toml".as_ref()).unwrap_err();
+//! assert!(err.to_string().contains("lab/EXPERIMENT.toml: pump.settle_s"), "{err}");
+//! ```
+#![deny(missing_docs)]
+
+mod cameras;
+mod config;
+mod error;
+mod session;
+mod simulate;
+mod telemetry;
+
+pub use cameras::{CameraRig, LabCameras};
+pub use config::{
+    ArenaSection, ExperimentConfig, PumpAfter, PumpSection, RobotSection, RunSection,
+    SimulateSection, SourceSection, TelemetrySection, TriggerSection, WindSection,
+    EXPERIMENT_FORMAT,
+};
+pub use error::ExperimentError;
+
+/// A complete, commented `EXPERIMENT.toml` (`experiment/EXPERIMENT.example.toml`),
+/// with a `[simulate]` section, to start from.
+pub const EXAMPLE_CONFIG: &str = include_str!("../EXPERIMENT.example.toml");
+pub use session::{run_session, DeviceAfter, Rig, SessionEvent, SessionSummary};
+pub use simulate::{Rehearsal, RehearsalFaults, RehearsalReport};
+pub use telemetry::{stop_sentence, RobotSentence, TelemetryError, TelemetryListener};

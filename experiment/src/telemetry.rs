@@ -1,0 +1,292 @@
+//! The robots' side of a session over UDP (`experiment/PROTOCOL.md`): the
+//! sentences a robot sends (odor, wind, behaviour, stopped) and the ones it
+//! receives besides the tracker's `$POSITION` (`$STOP`).
+
+use std::net::{SocketAddr, UdpSocket};
+use std::time::Duration;
+
+use nmea::{ChecksumPolicy, NmeaError, Sentence};
+
+/// A sentence a robot sends to the session.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RobotSentence {
+    /// `$ODOR,<robot>,<seq>,<value>`: an odor sensor reading.
+    Odor {
+        /// The robot's id.
+        robot: u32,
+        /// The robot's sentence counter (gaps are lost datagrams).
+        seq: u64,
+        /// The reading, in the sensor's units.
+        value: f64,
+    },
+    /// `$WIND,<robot>,<seq>,<angle>,<confidence>`: the direction the wind
+    /// comes from in the robot's frame (radians, counter-clockwise from its
+    /// heading) and the estimator's confidence (0 to 1).
+    Wind {
+        /// The robot's id.
+        robot: u32,
+        /// The robot's sentence counter.
+        seq: u64,
+        /// Radians.
+        angle: f64,
+        /// 0 to 1.
+        confidence: f64,
+    },
+    /// `$BEHAVIOUR,<robot>,<seq>,<behaviour>,<reason>`: the algorithm
+    /// switched behaviour.
+    Behaviour {
+        /// The robot's id.
+        robot: u32,
+        /// The robot's sentence counter.
+        seq: u64,
+        /// The new behaviour (`surge`, `cast`, ...).
+        behaviour: String,
+        /// Why, in a few words.
+        reason: String,
+    },
+    /// `$STOPPED,<robot>,<seq>,<reason>`: the robot stopped by itself.
+    Stopped {
+        /// The robot's id.
+        robot: u32,
+        /// The robot's sentence counter.
+        seq: u64,
+        /// Why.
+        reason: String,
+    },
+}
+
+/// A telemetry sentence that could not be read.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TelemetryError {
+    /// Not a sentence, or a field that does not parse.
+    #[error(transparent)]
+    Nmea(#[from] NmeaError),
+    /// A sentence name the protocol does not have.
+    #[error("unknown robot sentence '{0}' (ODOR, WIND, BEHAVIOUR, STOPPED)")]
+    Unknown(String),
+}
+
+/// Field text: commas and `*` would cut the sentence, `$` start another.
+fn clean(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if matches!(c, ',' | '*' | '$') || !c.is_ascii_graphic() && c != ' ' {
+                '_'
+            } else {
+                c
+            }
+        })
+        .collect()
+}
+
+impl RobotSentence {
+    /// The robot that sent it.
+    pub fn robot(&self) -> u32 {
+        match self {
+            RobotSentence::Odor { robot, .. }
+            | RobotSentence::Wind { robot, .. }
+            | RobotSentence::Behaviour { robot, .. }
+            | RobotSentence::Stopped { robot, .. } => *robot,
+        }
+    }
+
+    /// The sentence on the wire (`$...*HH`, no line end).
+    pub fn encode(&self) -> String {
+        let s = match self {
+            RobotSentence::Odor { robot, seq, value } => Sentence::new(
+                "ODOR",
+                [robot.to_string(), seq.to_string(), format!("{value}")],
+            ),
+            RobotSentence::Wind {
+                robot,
+                seq,
+                angle,
+                confidence,
+            } => Sentence::new(
+                "WIND",
+                [
+                    robot.to_string(),
+                    seq.to_string(),
+                    format!("{angle}"),
+                    format!("{confidence}"),
+                ],
+            ),
+            RobotSentence::Behaviour {
+                robot,
+                seq,
+                behaviour,
+                reason,
+            } => Sentence::new(
+                "BEHAVIOUR",
+                [
+                    robot.to_string(),
+                    seq.to_string(),
+                    clean(behaviour),
+                    clean(reason),
+                ],
+            ),
+            RobotSentence::Stopped { robot, seq, reason } => Sentence::new(
+                "STOPPED",
+                [robot.to_string(), seq.to_string(), clean(reason)],
+            ),
+        };
+        s.encode()
+    }
+
+    /// Reads one sentence (checksum required).
+    pub fn parse(line: &str) -> Result<Self, TelemetryError> {
+        let s = Sentence::parse(line.trim_end(), ChecksumPolicy::Required)?;
+        let robot = s.field::<u32>(0, "robot")?;
+        let seq = s.field::<u64>(1, "sequence number")?;
+        let text = |i: usize, what: &str| -> Result<String, NmeaError> {
+            s.fields
+                .get(i)
+                .cloned()
+                .ok_or_else(|| NmeaError::MissingField {
+                    name: s.name.clone(),
+                    index: i,
+                    what: what.into(),
+                })
+        };
+        Ok(match s.name.as_str() {
+            "ODOR" => RobotSentence::Odor {
+                robot,
+                seq,
+                value: s.field(2, "value")?,
+            },
+            "WIND" => RobotSentence::Wind {
+                robot,
+                seq,
+                angle: s.field(2, "angle")?,
+                confidence: s.field(3, "confidence")?,
+            },
+            "BEHAVIOUR" => RobotSentence::Behaviour {
+                robot,
+                seq,
+                behaviour: text(2, "behaviour")?,
+                reason: text(3, "reason").unwrap_or_default(),
+            },
+            "STOPPED" => RobotSentence::Stopped {
+                robot,
+                seq,
+                reason: text(2, "reason").unwrap_or_default(),
+            },
+            other => return Err(TelemetryError::Unknown(other.into())),
+        })
+    }
+}
+
+/// `$STOP,<robot>`: the session tells a robot that the run is over.
+pub fn stop_sentence(robot: u32) -> String {
+    Sentence::new("STOP", [robot.to_string()]).encode()
+}
+
+/// The session's end of the telemetry: a UDP socket the robots send to.
+#[derive(Debug)]
+pub struct TelemetryListener {
+    socket: UdpSocket,
+    /// Sentences that could not be read, with the first few errors.
+    pub rejected: u64,
+    /// The first errors, for the summary.
+    pub first_errors: Vec<String>,
+}
+
+impl TelemetryListener {
+    /// Listens on `address` (port 0: any free port).
+    pub fn bind(address: SocketAddr) -> std::io::Result<Self> {
+        let socket = UdpSocket::bind(address)?;
+        socket.set_read_timeout(Some(Duration::from_millis(1)))?;
+        socket.set_nonblocking(true)?;
+        Ok(TelemetryListener {
+            socket,
+            rejected: 0,
+            first_errors: Vec::new(),
+        })
+    }
+
+    /// Where it listens.
+    pub fn address(&self) -> std::io::Result<SocketAddr> {
+        self.socket.local_addr()
+    }
+
+    /// Every sentence that has arrived since the last call.
+    pub fn drain(&mut self) -> Vec<RobotSentence> {
+        let mut out = Vec::new();
+        let mut buf = [0u8; 2048];
+        while let Ok((n, from)) = self.socket.recv_from(&mut buf) {
+            let text = String::from_utf8_lossy(&buf[..n]);
+            for line in text.split(['\r', '\n']).filter(|l| !l.trim().is_empty()) {
+                match RobotSentence::parse(line) {
+                    Ok(s) => out.push(s),
+                    Err(e) => {
+                        self.rejected += 1;
+                        if self.first_errors.len() < 5 {
+                            self.first_errors
+                                .push(format!("from {from}: '{line}': {e}"));
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sentences_round_trip_and_bad_ones_say_why() {
+        let all = [
+            RobotSentence::Odor {
+                robot: 3,
+                seq: 1,
+                value: 812.5,
+            },
+            RobotSentence::Wind {
+                robot: 3,
+                seq: 2,
+                angle: -0.25,
+                confidence: 0.9,
+            },
+            RobotSentence::Behaviour {
+                robot: 3,
+                seq: 3,
+                behaviour: "cast".into(),
+                reason: "plume lost".into(),
+            },
+            RobotSentence::Stopped {
+                robot: 3,
+                seq: 4,
+                reason: "gave up".into(),
+            },
+        ];
+        for s in &all {
+            assert_eq!(&RobotSentence::parse(&s.encode()).unwrap(), s);
+        }
+        // A comma in a reason cannot cut the sentence.
+        let odd = RobotSentence::Behaviour {
+            robot: 1,
+            seq: 9,
+            behaviour: "surge".into(),
+            reason: "in plume, again".into(),
+        };
+        assert!(matches!(RobotSentence::parse(&odd.encode()).unwrap(),
+            RobotSentence::Behaviour { reason, .. } if reason == "in plume_ again"));
+        assert!(RobotSentence::parse("$ODOR,3,1,812.5")
+            .unwrap_err()
+            .to_string()
+            .contains("checksum"));
+        let bad = Sentence::new("ODOR", ["3", "1", "lots"]).encode();
+        assert!(RobotSentence::parse(&bad)
+            .unwrap_err()
+            .to_string()
+            .contains("value"));
+        let unknown = Sentence::new("HELLO", ["3", "1"]).encode();
+        assert!(RobotSentence::parse(&unknown)
+            .unwrap_err()
+            .to_string()
+            .contains("HELLO"));
+    }
+}

@@ -1,0 +1,144 @@
+//! `plumelab experiment run --config EXPERIMENT.toml [--simulate]`
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use anyhow::Context;
+use clap::{Args, Subcommand};
+use devices::emulator::Faults;
+use experiment::{
+    run_session, ExperimentConfig, LabCameras, Rehearsal, RehearsalFaults, Rig, SessionEvent,
+    TelemetryListener,
+};
+use tracker::{IdentityConfig, TrackingOptions};
+
+use crate::output::Output;
+
+#[derive(Debug, Subcommand)]
+pub enum ExperimentCommand {
+    /// Run one session: pump on and settle, trigger box synchronised with
+    /// the cameras, the robots tracked and told their positions, their
+    /// telemetry and the devices' sentences recorded, until a robot reaches
+    /// the target area, the time limit, a wall, Ctrl-C or a fault; then the
+    /// devices left safe (trigger disabled, pump as configured) and a
+    /// summary. The run file is flushed every second: after a crash,
+    /// `plumelab datasets recover` restores all but the last second.
+    Run(RunArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The session's configuration (`plumelab.experiment/1`; see
+    /// experiment/README.md).
+    #[arg(long)]
+    pub config: PathBuf,
+    /// Rehearse on this machine: the trigger box and pump emulated on
+    /// pseudo-terminals, the robots simulated ([simulate] of the
+    /// configuration) closed loop over UDP on localhost, the cameras'
+    /// frames rendered and tracked.
+    #[arg(long)]
+    pub simulate: bool,
+    /// --simulate: faults of the emulated trigger box (e.g. unplug-after=30).
+    #[arg(long, value_name = "FAULTS", requires = "simulate")]
+    pub trigger_faults: Option<Faults>,
+    /// --simulate: faults of the emulated pump (e.g. unplug-after=12).
+    #[arg(long, value_name = "FAULTS", requires = "simulate")]
+    pub pump_faults: Option<Faults>,
+}
+
+pub fn run(cmd: ExperimentCommand, out: &Output) -> anyhow::Result<ExitCode> {
+    match cmd {
+        ExperimentCommand::Run(args) => run_one(args, out),
+    }
+}
+
+fn run_one(args: RunArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    let config = ExperimentConfig::load(&args.config)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst))
+            .context("cannot catch Ctrl-C")?;
+    }
+    let (rehearsal, rig) = if args.simulate {
+        let faults = RehearsalFaults {
+            trigger: args.trigger_faults.unwrap_or_default(),
+            pump: args.pump_faults.unwrap_or_default(),
+        };
+        let (rehearsal, rig) = Rehearsal::start(&config, faults)?;
+        (Some(rehearsal), rig)
+    } else {
+        let ids = config.robot_ids();
+        let options = TrackingOptions {
+            identity: IdentityConfig {
+                robot_ids: ids,
+                ..IdentityConfig::default()
+            },
+            floor_m: Some((config.arena.length_m, config.arena.width_m)),
+            ..TrackingOptions::default()
+        };
+        let telemetry = TelemetryListener::bind(config.telemetry.listen).with_context(|| {
+            format!("cannot listen for telemetry on {}", config.telemetry.listen)
+        })?;
+        let rig = Rig {
+            trigger_port: config.trigger.port.clone(),
+            pump_port: config.pump.port.clone(),
+            cameras: Box::new(LabCameras::new(config.resolve(&config.cameras), options)),
+            robots: config.robots.iter().map(|r| (r.id, r.address)).collect(),
+            telemetry,
+            hardware: format!(
+                "wind tunnel: trigger box {}, pump {}, cameras of {}",
+                config.trigger.port,
+                config.pump.port,
+                config.cameras.display()
+            ),
+        };
+        (None, rig)
+    };
+    // On a terminal the recording's progress is one line, rewritten; in a
+    // log, a line per flush (what a supervisor or a test reads).
+    let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let summary = run_session(&config, rig, &stop, &mut |event| match event {
+        SessionEvent::Step(what) => eprintln!("{what}"),
+        SessionEvent::Flushed { t, poses } if terminal => {
+            eprint!("\rrecorded up to t = {t:.1} s ({poses} poses)   ")
+        }
+        SessionEvent::Flushed { t, poses } => {
+            eprintln!("recorded up to t = {t:.1} s ({poses} poses)")
+        }
+    });
+    if terminal {
+        eprintln!();
+    }
+    if let Some(r) = rehearsal {
+        r.finish();
+    }
+    let summary = summary?;
+    out.result(&summary, || {
+        println!(
+            "{}: {} ({})",
+            summary.run_file.display(),
+            summary.outcome,
+            summary.reason
+        );
+        println!(
+            "duration {:.1} s, {} frames, d_o {}",
+            summary.duration_s,
+            summary.frames,
+            summary
+                .distance_overhead
+                .map_or("-".into(), |d| format!("{d:.3}"))
+        );
+        for (stream, n) in &summary.samples {
+            println!("  {stream}: {n}");
+        }
+        for (camera, why) in &summary.dropped_cameras {
+            println!("  camera {camera} dropped: {why}");
+        }
+        println!("trigger box after: {}", summary.trigger_after.state);
+        println!("pump after: {}", summary.pump_after.state);
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
