@@ -161,6 +161,14 @@ fn a_rehearsed_run_reaches_the_source_with_everything_recorded() {
     let d_o = summary["distance_overhead"].as_f64().unwrap();
     assert!((0.8..4.0).contains(&d_o), "{d_o}");
     assert!(summary["frames"].as_u64().unwrap() > 20);
+    // On localhost nothing is lost or garbled.
+    assert_eq!(
+        (
+            summary["telemetry_lost"].as_u64(),
+            summary["telemetry_rejected"].as_u64()
+        ),
+        (Some(0), Some(0))
+    );
 }
 
 #[test]
@@ -260,4 +268,23 @@ fn nix_kill(child: &Child, signal: &str) {
         .status()
         .unwrap();
     assert!(status.success());
+}
+
+#[test]
+fn a_missing_device_is_named_and_leaves_no_run_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = fixture(dir.path(), 2.0, 30.0);
+    // Not rehearsed: the configured ports (/dev/ttyACM0 ...) do not exist here.
+    let out = Command::new(env!("CARGO_BIN_EXE_plumelab"))
+        .args(["experiment", "run", "--config", s(&config)])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("trigger box on /dev/ttyACM0"), "{stderr}");
+    let runs = dir.path().join("runs");
+    let left: Vec<_> = std::fs::read_dir(&runs)
+        .map(|d| d.filter_map(Result::ok).collect())
+        .unwrap_or_default();
+    assert!(left.is_empty(), "{left:?}");
 }

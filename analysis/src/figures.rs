@@ -343,11 +343,17 @@ impl Figure for BarChart {
             }
         };
         let n = self.bars.len();
+        let longest = self
+            .bars
+            .iter()
+            .map(|b| b.0.chars().count())
+            .max()
+            .unwrap_or(1);
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let mut chart = ChartBuilder::on(root)
             .caption(&self.title, ("sans-serif", 24))
             .margin(12)
-            .x_label_area_size(90)
+            .x_label_area_size(16 + 8 * longest as u32)
             .y_label_area_size(70)
             .build_cartesian_2d((0..n - 1).into_segmented(), y0..y1)
             .map_err(|e| e.to_string())?;
@@ -355,20 +361,9 @@ impl Figure for BarChart {
             .configure_mesh()
             .disable_x_mesh()
             .x_labels(n)
-            .x_label_formatter(&|x| match x {
-                // plotters centres rotated tick labels on the tick whatever
-                // the anchor: padding by the label's length puts the
-                // visible text below the axis.
-                SegmentValue::CenterOf(i) => self
-                    .bars
-                    .get(*i)
-                    .map(|b| format!("{}{}", " ".repeat(b.0.chars().count() + 1), b.0))
-                    .unwrap_or_default(),
-                _ => String::new(),
-            })
-            .x_label_style(
-                TextStyle::from(("sans-serif", 13).into_font()).transform(FontTransform::Rotate90),
-            )
+            // The bar names are drawn below, reading downwards from the
+            // axis (plotters centres rotated tick labels on the tick).
+            .x_label_formatter(&|_| String::new())
             .y_desc(&self.y_label)
             .draw()
             .map_err(|e| e.to_string())?;
@@ -402,6 +397,16 @@ impl Figure for BarChart {
                     .draw_series([Circle::new((mid.clone(), y), 3, BLACK.filled())])
                     .map_err(|e| e.to_string())?;
             }
+        }
+        let style = TextStyle::from(("sans-serif", 13).into_font())
+            .transform(FontTransform::Rotate90)
+            .color(&BLACK);
+        for (i, (name, _)) in self.bars.iter().enumerate() {
+            let (x, y) = chart.backend_coord(&(SegmentValue::CenterOf(i), y0));
+            // Rotated a quarter turn clockwise, the text runs down from its
+            // anchor, its height to the left of it.
+            root.draw(&Text::new(name.clone(), (x + 6, y + 6), style.clone()))
+                .map_err(|e| e.to_string())?;
         }
         Ok(())
     }

@@ -228,11 +228,12 @@ fn draw_figures(analysis: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, Analysi
             .find(|c| c.configuration == n)
             .expect("listed")
     };
+    // The thesis's Figure 3.4: mean with the t interval ("for normal
+    // data"); a configuration without one (a single run) has no whisker.
     let t_of = |c: &crate::ConfigurationSummary| {
         c.distance_overhead_ci
             .iter()
             .find(|i| i.method == "t")
-            .or(c.distance_overhead_ci.first())
             .map(|i| (i.lower, i.upper))
             .unwrap_or((f64::NAN, f64::NAN))
     };
@@ -244,7 +245,7 @@ fn draw_figures(analysis: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, Analysi
         files.extend(
             BarChart {
                 title: format!(
-                    "distance overhead (mean, {:.0} % interval; successful runs)",
+                    "distance overhead (mean, {:.0} % t interval; successful runs)",
                     analysis.level * 100.0
                 ),
                 y_label: "distance overhead d_t / d_u".into(),

@@ -1,6 +1,7 @@
 //! One experiment session, start to safe state: the lab's workflow.
 //!
-//! 1. The run file is created (flushed at least every second from here on).
+//! 1. The devices are opened, then the run file is created (flushed at
+//!    least every second from here on).
 //! 2. The pump is set to the configured flow; the plume settles.
 //! 3. The trigger box is synchronised with the cameras: disable, start the
 //!    cameras, wait until each is ready, set the interval, enable.
@@ -96,6 +97,8 @@ pub struct SessionSummary {
     pub dropped_cameras: Vec<(String, String)>,
     /// Telemetry sentences that could not be read.
     pub telemetry_rejected: u64,
+    /// Telemetry sentences lost on the way (gaps in the robots' counters).
+    pub telemetry_lost: u64,
     /// The devices after the safe state.
     pub trigger_after: DeviceAfter,
     /// The pump after the safe state.
@@ -305,26 +308,6 @@ pub fn run_session(
         },
         notes: config.run.notes.clone(),
     };
-    let writer = RunWriter::create_with(
-        &path,
-        metadata,
-        WriterOptions {
-            flush_interval: Duration::from_millis(500),
-            ..WriterOptions::default()
-        },
-    )
-    .map_err(|e| ExperimentError::Recording {
-        path: path.clone(),
-        reason: e.to_string(),
-    })?;
-    let mut rec = Recording {
-        writer,
-        path: path.clone(),
-        started,
-        samples: BTreeMap::new(),
-        paths: BTreeMap::new(),
-        last_flush: Instant::now(),
-    };
     let queue: SentenceQueue = Arc::default();
     let device = |what: &str, port: &str| {
         let what = what.to_string();
@@ -362,6 +345,28 @@ pub fn run_session(
         FlowCalibration::from_toml(&calibration_text, &calibration_path.display().to_string())
             .map_err(device("pump", &rig.pump_port))?;
 
+    // The run file once the devices answer: a session that cannot start
+    // leaves no unfinished run behind.
+    let writer = RunWriter::create_with(
+        &path,
+        metadata,
+        WriterOptions {
+            flush_interval: Duration::from_millis(500),
+            ..WriterOptions::default()
+        },
+    )
+    .map_err(|e| ExperimentError::Recording {
+        path: path.clone(),
+        reason: e.to_string(),
+    })?;
+    let mut rec = Recording {
+        writer,
+        path: path.clone(),
+        started,
+        samples: BTreeMap::new(),
+        paths: BTreeMap::new(),
+        last_flush: Instant::now(),
+    };
     let mut frames = 0u64;
     let mut robots_started: Option<Instant> = None;
     let mut dropped_cameras: Vec<(String, String)> = Vec::new();
@@ -594,6 +599,7 @@ pub fn run_session(
         frames,
         dropped_cameras,
         telemetry_rejected: rig.telemetry.rejected,
+        telemetry_lost: rig.telemetry.lost,
         trigger_after,
         pump_after,
     })

@@ -90,6 +90,16 @@ impl RobotSentence {
         }
     }
 
+    /// The robot's sentence counter.
+    pub fn seq(&self) -> u64 {
+        match self {
+            RobotSentence::Odor { seq, .. }
+            | RobotSentence::Wind { seq, .. }
+            | RobotSentence::Behaviour { seq, .. }
+            | RobotSentence::Stopped { seq, .. } => *seq,
+        }
+    }
+
     /// The sentence on the wire (`$...*HH`, no line end).
     pub fn encode(&self) -> String {
         let s = match self {
@@ -185,6 +195,10 @@ pub fn stop_sentence(robot: u32) -> String {
 #[derive(Debug)]
 pub struct TelemetryListener {
     socket: UdpSocket,
+    /// Each robot's last sentence counter.
+    last_seq: std::collections::BTreeMap<u32, u64>,
+    /// Sentences lost on the way (gaps in the robots' counters).
+    pub lost: u64,
     /// Sentences that could not be read, with the first few errors.
     pub rejected: u64,
     /// The first errors, for the summary.
@@ -199,6 +213,8 @@ impl TelemetryListener {
         socket.set_nonblocking(true)?;
         Ok(TelemetryListener {
             socket,
+            last_seq: Default::default(),
+            lost: 0,
             rejected: 0,
             first_errors: Vec::new(),
         })
@@ -217,7 +233,13 @@ impl TelemetryListener {
             let text = String::from_utf8_lossy(&buf[..n]);
             for line in text.split(['\r', '\n']).filter(|l| !l.trim().is_empty()) {
                 match RobotSentence::parse(line) {
-                    Ok(s) => out.push(s),
+                    Ok(s) => {
+                        let last = self.last_seq.insert(s.robot(), s.seq());
+                        if let Some(last) = last {
+                            self.lost += s.seq().saturating_sub(last + 1);
+                        }
+                        out.push(s)
+                    }
                     Err(e) => {
                         self.rejected += 1;
                         if self.first_errors.len() < 5 {
@@ -288,5 +310,30 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("HELLO"));
+    }
+
+    #[test]
+    fn the_listener_counts_lost_and_garbled_sentences() {
+        let mut listener = TelemetryListener::bind("127.0.0.1:0".parse().unwrap()).unwrap();
+        let to = listener.address().unwrap();
+        let robot = UdpSocket::bind("127.0.0.1:0").unwrap();
+        for seq in [1, 2, 5] {
+            let s = RobotSentence::Odor {
+                robot: 2,
+                seq,
+                value: 1.0,
+            };
+            robot.send_to(s.encode().as_bytes(), to).unwrap();
+        }
+        robot.send_to(b"$ODOR,2,6,1.0*00\r\n", to).unwrap();
+        std::thread::sleep(Duration::from_millis(100));
+        let got = listener.drain();
+        assert_eq!(got.len(), 3);
+        assert_eq!((listener.lost, listener.rejected), (2, 1));
+        assert!(
+            listener.first_errors[0].contains("checksum"),
+            "{:?}",
+            listener.first_errors
+        );
     }
 }
