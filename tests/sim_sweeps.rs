@@ -32,14 +32,25 @@ fn files(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
     out
 }
 
+/// Run files below `dir` while a sweep may still be writing there: names
+/// only, and an entry that vanishes meanwhile (a temporary file renamed
+/// into place) is skipped.
 fn count_runs(dir: &Path) -> usize {
-    if !dir.exists() {
-        return 0;
+    let mut count = 0;
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(&d) else {
+            continue;
+        };
+        for p in entries.filter_map(Result::ok).map(|e| e.path()) {
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|e| e == "mcap") {
+                count += 1;
+            }
+        }
     }
-    files(dir)
-        .keys()
-        .filter(|p| p.extension().is_some_and(|e| e == "mcap"))
-        .count()
+    count
 }
 
 const SWEEP: &str = r#"
