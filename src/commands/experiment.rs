@@ -30,8 +30,8 @@ pub enum ExperimentCommand {
 
 #[derive(Debug, Args)]
 pub struct RunArgs {
-    /// The session's configuration (`plumelab.experiment/1`; see
-    /// experiment/README.md).
+    /// The session's configuration (`plumelab.experiment/1`; start from
+    /// experiment/EXPERIMENT.example.toml, every field explained).
     #[arg(long)]
     pub config: PathBuf,
     /// Rehearse on this machine: the trigger box and pump emulated on
