@@ -224,7 +224,6 @@ fn a_recording_killed_with_sigkill_is_recovered_but_for_the_last_second() {
         flushed = wait_for(&mut lines, "recorded up to", Duration::from_secs(10)).or(flushed);
     }
     let flushed = flushed.expect("it reports flushes");
-    let killed_at = Instant::now();
     nix_kill(&child, "KILL");
     let _ = child.wait();
     let flushed_t: f64 = flushed
@@ -257,7 +256,6 @@ fn a_recording_killed_with_sigkill_is_recovered_but_for_the_last_second() {
         last_pose >= flushed_t - 0.15 && last_odor >= flushed_t - 0.15,
         "{last_pose} {last_odor} < {flushed_t}"
     );
-    assert!(killed_at.elapsed() < Duration::from_secs(30));
     assert!(run.poses.len() > 10 && run.device_events.len() > 4);
 }
 

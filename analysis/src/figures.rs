@@ -577,8 +577,30 @@ impl TrajectoryChart {
     }
 }
 
-/// A figure `width` pixels wide whose plot area shows `extent` (metres) at
-/// the same scale both ways, given its label areas and caption.
+/// A figure `width` pixels wide whose plot area shows about `extent`
+/// (metres) at the same scale both ways, given its label areas and caption
+/// (the ranges are then fitted exactly by [`equal_aspect_ranges`]).
+/// The label areas of the equal-aspect figures, pixels: y labels, x labels.
+const FLOOR_LABELS: (u32, u32) = (60, 44);
+
+/// `x` and `y` widened (about their centres) so that the plot area of a
+/// chart on an `area` of this many pixels (12 px margins, [`FLOOR_LABELS`])
+/// has the same metres per pixel both ways.
+fn equal_aspect_ranges(
+    area: (u32, u32),
+    x: (f64, f64),
+    y: (f64, f64),
+) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
+    let plot_w = area.0.saturating_sub(24 + FLOOR_LABELS.0).max(1) as f64;
+    let plot_h = area.1.saturating_sub(24 + FLOOR_LABELS.1).max(1) as f64;
+    let per_px = ((x.1 - x.0) / plot_w).max((y.1 - y.0) / plot_h);
+    let widen = |(a, b): (f64, f64), px: f64| {
+        let half = (per_px * px - (b - a)) / 2.0;
+        (a - half)..(b + half)
+    };
+    (widen(x, plot_w), widen(y, plot_h))
+}
+
 fn equal_aspect_size(width: u32, extent: (f64, f64), y_label: u32, x_label: u32) -> (u32, u32) {
     let margins = 2 * 12;
     let plot_w = (width - y_label - margins) as f64;
@@ -613,12 +635,15 @@ impl Figure for TrajectoryChart {
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let m = FLOOR_MARGIN_M;
         let (w, h) = self.arena;
-        let mut chart = ChartBuilder::on(root)
-            .caption(&self.title, ("sans-serif", 24))
+        let area = root
+            .titled(&self.title, ("sans-serif", 24))
+            .map_err(|e| e.to_string())?;
+        let (xr, yr) = equal_aspect_ranges(area.dim_in_pixel(), (-m, w + m), (-m, h + m));
+        let mut chart = ChartBuilder::on(&area)
             .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(60)
-            .build_cartesian_2d(-m..w + m, -m..h + m)
+            .x_label_area_size(FLOOR_LABELS.1)
+            .y_label_area_size(FLOOR_LABELS.0)
+            .build_cartesian_2d(xr, yr)
             .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
@@ -802,12 +827,19 @@ impl Figure for FloorPlan {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let m = FLOOR_MARGIN_M;
-        let mut chart = ChartBuilder::on(root)
-            .caption(&self.title, ("sans-serif", 24))
+        let area = root
+            .titled(&self.title, ("sans-serif", 24))
+            .map_err(|e| e.to_string())?;
+        let (xr, yr) = equal_aspect_ranges(
+            area.dim_in_pixel(),
+            (-m, self.floor.0 + m),
+            (-m, self.floor.1 + m),
+        );
+        let mut chart = ChartBuilder::on(&area)
             .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(60)
-            .build_cartesian_2d(-m..self.floor.0 + m, -m..self.floor.1 + m)
+            .x_label_area_size(FLOOR_LABELS.1)
+            .y_label_area_size(FLOOR_LABELS.0)
+            .build_cartesian_2d(xr, yr)
             .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()

@@ -472,7 +472,7 @@ fn thesis_comparison(analysis: &Analysis) -> Option<String> {
     if !is_sweep {
         return None;
     }
-    let f = |v: Option<f64>, d: usize| v.map(|x| format!("{x:.d$}")).unwrap_or_else(|| "-".into());
+    let f = fixed;
     let mut h = String::from("<h2>Beside the thesis's real robots (Table 3.1)</h2>\n<p>The same configurations in the wind tunnel with Khepera III robots (Lochmatter 2010, Table 3.1, 20 runs each) and here in simulation.</p>\n<table><tr><th>configuration</th><th>success: simulated</th><th>success: real robots</th><th>distance overhead: simulated</th><th>distance overhead: real robots</th><th>time to target [s]: simulated</th><th>real robots</th><th>ratio in plume: simulated</th><th>real robots</th></tr>\n");
     for (name, success, d_o, _, time, plume, _, _) in THESIS_TABLE_3_1 {
         let Some(c) = analysis
@@ -543,14 +543,20 @@ fn provenance(analysis: &Analysis) -> String {
     h
 }
 
-fn html_escape(s: &str) -> String {
+/// `v` with `d` decimals, `-` when missing (the report's tables).
+fn fixed(v: Option<f64>, d: usize) -> String {
+    v.map(|x| format!("{x:.d$}")).unwrap_or_else(|| "-".into())
+}
+
+/// Text safe inside HTML (for fragments such as `Analysis::preamble`).
+pub fn html_escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
 }
 
 fn html_report(analysis: &Analysis, figures: &[PathBuf]) -> Result<String, AnalysisError> {
-    let f = |v: Option<f64>, d: usize| v.map(|x| format!("{x:.d$}")).unwrap_or_else(|| "-".into());
+    let f = fixed;
     let mut h = String::from("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>plumelab analysis</title><style>body{font-family:sans-serif;max-width:1100px;margin:2em auto}table{border-collapse:collapse}td,th{border:1px solid #999;padding:3px 6px;text-align:right}th{background:#eee}td:first-child{text-align:left}</style></head><body>\n");
     let _ = writeln!(h, "<h1>Analysis of {} runs</h1>", analysis.runs);
     h += &analysis.preamble;

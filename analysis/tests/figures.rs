@@ -97,16 +97,24 @@ fn an_arena_is_drawn_in_equal_aspect_and_histograms_step() {
         paths: vec![vec![(15.0, 2.0, 0.0), (8.0, 2.5, 0.5), (1.1, 2.0, 1.0)]],
     };
     let files = chart.write(&dir.path().join("arena")).unwrap();
-    // The SVG's size: 1600 wide, the plot area
-    // one scale (17 x 5 m with the margins), plus the label areas and caption.
+    // Measured in the drawing, not from the figure's own size formula: the
+    // floor's outline (the first polyline of five corners) in equal aspect
+    // has the floor's proportions in pixels.
     let svg = std::fs::read_to_string(&files[0]).unwrap();
-    let plot_w = 1600.0 - 60.0 - 24.0;
-    let height = (plot_w * 5.0 / 17.0) as u32 + 44 + 24 + 40;
-    assert!(
-        svg.contains(&format!("height=\"{height}\"")),
-        "{}",
-        &svg[..200]
-    );
+    assert!((outline_aspect(&svg) - 16.0 / 4.0).abs() < 0.02);
+    let plan = analysis::figures::FloorPlan {
+        title: "floor".into(),
+        floor: (18.0, 4.0),
+        paths: vec![vec![(1.0, 1.0), (2.0, 2.0)]],
+        outlines: vec![(
+            "cam1".into(),
+            vec![(0.5, 0.5), (3.0, 0.5), (3.0, 3.5), (0.5, 3.5), (0.5, 0.5)],
+        )],
+        marks: vec![(1.0, 1.0)],
+    };
+    let files = plan.write(&dir.path().join("plan")).unwrap();
+    let svg = std::fs::read_to_string(&files[0]).unwrap();
+    assert!((outline_aspect(&svg) - 18.0 / 4.0).abs() < 0.02);
     let hist = analysis::figures::HistogramChart {
         title: "Q_N".into(),
         x_label: "d_o".into(),
@@ -115,4 +123,28 @@ fn an_arena_is_drawn_in_equal_aspect_and_histograms_step() {
         x_floor: Some(1.0),
     };
     assert_eq!(hist.write(&dir.path().join("q")).unwrap().len(), 2);
+}
+
+/// Width over height, in pixels, of the first closed five-point polyline
+/// of an SVG (a floor's outline).
+fn outline_aspect(svg: &str) -> f64 {
+    let outline: Vec<(f64, f64)> = svg
+        .split("<polyline")
+        .filter_map(|p| p.split("points=\"").nth(1)?.split('"').next())
+        .map(|pts| {
+            pts.split_whitespace()
+                .filter_map(|xy| {
+                    let (x, y) = xy.split_once(',')?;
+                    Some((x.parse().ok()?, y.parse().ok()?))
+                })
+                .collect::<Vec<(f64, f64)>>()
+        })
+        .find(|p| p.len() == 5 && p[0] == p[4])
+        .expect("an outline");
+    let span = |v: Vec<f64>| {
+        v.iter().copied().fold(f64::MIN, f64::max) - v.iter().copied().fold(f64::MAX, f64::min)
+    };
+    let width = span(outline.iter().map(|p| p.0).collect());
+    let height = span(outline.iter().map(|p| p.1).collect());
+    width / height
 }

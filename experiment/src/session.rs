@@ -445,16 +445,9 @@ pub fn run_session(
             }
             let t = rec.t(frame.arrived);
             for r in &frame.robots {
-                let pose = Pose {
-                    t,
-                    robot: r.robot,
-                    x: r.x,
-                    y: r.y,
-                    heading: r.heading,
-                    origin: PoseOrigin::Camera,
-                    quality: None,
-                };
-                rec.writer.write_pose(&pose).map_err(|e| rec.failed(e))?;
+                rec.writer
+                    .write_pose(&r.pose(t))
+                    .map_err(|e| rec.failed(e))?;
                 rec.count(Stream::Poses);
                 rec.paths.entry(r.robot).or_default().push((t, r.x, r.y));
             }

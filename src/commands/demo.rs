@@ -22,7 +22,7 @@ use std::time::Instant;
 use anyhow::{bail, Context};
 use calib::session::SessionManifest;
 use clap::Args;
-use datasets::runlog::{self, ReadMode};
+use datasets::runlog;
 use serde::Serialize;
 use serde_json::Value;
 
@@ -202,39 +202,6 @@ fn with_calibrations(from: &Path, calibrations: &Path, to: &Path) -> anyhow::Res
     Ok(())
 }
 
-/// Tracked poses against the rendered truth (`frame,t,robot,x,y,...`):
-/// each true robot at each frame to the nearest tracked pose of that
-/// frame. Returns (mean error m, max error m, share of truth rows found).
-fn tracking_error(tracked: &Path, truth: &Path) -> anyhow::Result<(f64, f64, f64)> {
-    let run = runlog::read_run(tracked, ReadMode::Strict)?.run;
-    let text = std::fs::read_to_string(truth)?;
-    let mut errors = Vec::new();
-    let mut rows = 0usize;
-    for line in text.lines().skip(1) {
-        let v: Vec<f64> = line.split(',').filter_map(|x| x.parse().ok()).collect();
-        if v.len() < 5 {
-            continue;
-        }
-        rows += 1;
-        let (t, x, y) = (v[1], v[3], v[4]);
-        let nearest = run
-            .poses
-            .iter()
-            .filter(|p| (p.t - t).abs() < 1e-6)
-            .map(|p| (p.x - x).hypot(p.y - y))
-            .fold(f64::INFINITY, f64::min);
-        if nearest < 0.2 {
-            errors.push(nearest);
-        }
-    }
-    if errors.is_empty() {
-        bail!("{}: no tracked pose near the truth", tracked.display());
-    }
-    let mean = errors.iter().sum::<f64>() / errors.len() as f64;
-    let max = errors.iter().copied().fold(0.0, f64::max);
-    Ok((mean, max, errors.len() as f64 / rows.max(1) as f64))
-}
-
 pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
     let started = Instant::now();
     prepare(&args.out)?;
@@ -396,7 +363,7 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
             &dir.join("calibration"),
             &dir.join(&video).join("calibrated-session.toml"),
         )?;
-        r.run(&[
+        let tracked = r.run(&[
             "track",
             "--session",
             &format!("{video}/calibrated-session.toml"),
@@ -404,18 +371,17 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
             &format!("{video}/tracked.mcap"),
             "--arena",
             "18x4",
+            "--truth",
+            &format!("{video}/truth.csv"),
         ])?;
-        let (mean, max, found) = tracking_error(
-            &dir.join(&video).join("tracked.mcap"),
-            &dir.join(&video).join("truth.csv"),
-        )?;
+        let a = &tracked["accuracy"];
         r.note(
             &format!("{name}: tracking error through the calibrated cameras"),
             format!(
                 "mean {:.1} mm, max {:.1} mm, {:.0} % of the true poses tracked",
-                1e3 * mean,
-                1e3 * max,
-                100.0 * found
+                1e3 * f(&a["mean_error_m"]),
+                1e3 * f(&a["max_error_m"]),
+                100.0 * f(&a["tracked"]) / f(&a["true_poses"])
             ),
         );
     }
@@ -508,11 +474,7 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
 /// The report's opening: what made the data, step by step, with the
 /// commands (so every number can be traced and remade).
 fn preamble(steps: &[Step]) -> String {
-    let escape = |s: &str| {
-        s.replace('&', "&amp;")
-            .replace('<', "&lt;")
-            .replace('>', "&gt;")
-    };
+    let escape = analysis::report::html_escape;
     let mut h = String::from("<h2>How this data was made (plumelab demo)</h2>\n<p>Every step below is a plumelab command run by <code>plumelab demo</code> on built-in, seeded data; run the same commands to get the same numbers.</p>\n<ol>\n");
     for s in steps {
         let _ = write!(h, "<li><b>{}</b><pre>", escape(&s.what));

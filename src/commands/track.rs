@@ -8,13 +8,11 @@ use std::time::{Duration, Instant};
 use anyhow::{bail, Context};
 use clap::Args;
 use datasets::runlog::RunWriter;
-use datasets::{
-    Arena, Outcome, OutcomeKind, Pose, PoseOrigin, Provenance, RunMetadata, Source, Wind,
-};
+use datasets::{Arena, Outcome, OutcomeKind, Provenance, RunMetadata, Source, Wind};
 use serde::Serialize;
 use tracker::{
-    image_only_rows, nmea_frame, udp_datagram, Annotator, IdentityConfig, NmeaServer,
-    TrackingOptions, TrackingSession, UdpSender, IMAGE_ONLY_HEADER,
+    image_only_rows, nmea_frame, read_video_truth, tracking_accuracy, udp_datagram, Annotator,
+    IdentityConfig, NmeaServer, TrackingOptions, TrackingSession, UdpSender, IMAGE_ONLY_HEADER,
 };
 
 use crate::output::Output;
@@ -69,6 +67,10 @@ pub struct TrackArgs {
     pub configuration: String,
     #[arg(long, default_value = "unknown")]
     pub algorithm: String,
+    /// The truth of a rendered video (`truth.csv` of `plumelab sim video`):
+    /// adds how far each true robot was tracked, frame by frame.
+    #[arg(long)]
+    pub truth: Option<PathBuf>,
 }
 
 #[derive(Serialize)]
@@ -98,6 +100,9 @@ struct TrackSummary {
     dropped_cameras: Vec<Dropped>,
     #[serde(skip_serializing_if = "Option::is_none")]
     live_latency: Option<Latency>,
+    /// With --truth: the tracked poses against it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    accuracy: Option<tracker::TrackingAccuracy>,
     files: Vec<PathBuf>,
 }
 
@@ -235,6 +240,9 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
         (0u64, 0usize, Duration::ZERO, Duration::ZERO, 0u32);
     let (mut latency_sum, mut latency_max, mut live_frames) = (0.0f64, 0.0f64, 0u64);
     let mut robots = std::collections::BTreeSet::new();
+    // Read before tracking: a bad truth file should not cost a whole run.
+    let truth = args.truth.as_deref().map(read_video_truth).transpose()?;
+    let mut tracked: Vec<(f64, f64, f64)> = Vec::new();
     let mut dropped = Vec::new();
     let mut last_t = 0.0;
     while let Some(frame) = session.next_frame() {
@@ -272,18 +280,13 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
         }
         for r in &frame.robots {
             robots.insert(r.robot);
+            if truth.is_some() {
+                tracked.push((frame.t, r.x, r.y));
+            }
             let Some(writer) = writer.as_mut() else {
                 continue;
             };
-            writer.write_pose(&Pose {
-                t: frame.t,
-                robot: r.robot,
-                x: r.x,
-                y: r.y,
-                heading: r.heading,
-                origin: PoseOrigin::Camera,
-                quality: None,
-            })?;
+            writer.write_pose(&r.pose(frame.t))?;
             poses += 1;
         }
         if let Some(files) = image_only.as_mut() {
@@ -342,6 +345,13 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
             mean_ms: latency_sum / live_frames as f64,
             max_ms: latency_max,
         }),
+        accuracy: match &truth {
+            // A robot 20 cm from its true place is another robot, not an error.
+            Some(truth) => Some(tracking_accuracy(&tracked, truth, 0.2).with_context(|| {
+                "no tracked pose is near the truth (--truth of another video?)"
+            })?),
+            None => None,
+        },
         files,
     };
     out.result(&summary, || {
@@ -357,6 +367,15 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
             summary.detect_ms_per_frame,
             summary.out.as_ref().map_or_else(|| "image positions only".into(), |p| p.display().to_string())
         );
+        if let Some(a) = &summary.accuracy {
+            println!(
+                "against the truth: {} of {} true poses tracked, mean error {:.1} mm, max {:.1} mm",
+                a.tracked,
+                a.true_poses,
+                1e3 * a.mean_error_m,
+                1e3 * a.max_error_m
+            );
+        }
     })?;
     Ok(ExitCode::SUCCESS)
 }

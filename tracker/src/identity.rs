@@ -50,6 +50,21 @@ pub struct TrackedRobot {
     pub detection: usize,
 }
 
+impl TrackedRobot {
+    /// The run file's pose of this robot seen by the cameras at `t`.
+    pub fn pose(&self, t: f64) -> datasets::Pose {
+        datasets::Pose {
+            t,
+            robot: self.robot,
+            x: self.x,
+            y: self.y,
+            heading: self.heading,
+            origin: datasets::PoseOrigin::Camera,
+            quality: None,
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 struct Track {
     robot: Option<u32>,

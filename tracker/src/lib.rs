@@ -44,10 +44,13 @@
 //! - [`nmea_frame`], [`NmeaServer`]: SwisTrack's NMEA stream over TCP;
 //!   [`udp_datagram`], [`UdpSender`]: positions to the robots
 //!   (`tracker/PROTOCOL.md`).
+//! - [`tracking_accuracy`], [`read_video_truth`]: tracked poses against a
+//!   rendered video's truth.
 //! - [`Annotator`]: annotated video (LEDs, pairs, ids, tracks) for checking
 //!   by eye.
 #![deny(missing_docs)]
 
+mod accuracy;
 mod annotate;
 mod detect;
 mod identity;
@@ -59,6 +62,7 @@ mod pair;
 mod session;
 mod world;
 
+pub use accuracy::{read_video_truth, tracking_accuracy, TrackingAccuracy, TruePose, TruthError};
 pub use annotate::Annotator;
 pub use detect::{detect_blobs, Blob, DetectorConfig, LedColour};
 pub use identity::{IdentityConfig, IdentityTracker, TrackedRobot};

@@ -426,6 +426,36 @@ impl<'a> Parser<'a> {
     }
 
     /// A malformed line: fatal, or noted and skipped.
+    /// Columns `from..` of a row as numbers; a column that is not one is a
+    /// bad line (named by its place in `columns`), and `None`.
+    fn numbers(
+        &mut self,
+        line: usize,
+        cols: &[&str],
+        from: usize,
+        columns: &str,
+    ) -> Result<Option<Vec<f64>>, ImportError> {
+        let parsed: Result<Vec<f64>, usize> = cols[from..]
+            .iter()
+            .enumerate()
+            .map(|(i, c)| c.parse::<f64>().map_err(|_| from + i))
+            .collect();
+        match parsed {
+            Ok(v) => Ok(Some(v)),
+            Err(i) => {
+                self.bad_line(
+                    line,
+                    format!(
+                        "column {} ('{}') is not a number; columns are {columns}",
+                        i + 1,
+                        cols[i]
+                    ),
+                )?;
+                Ok(None)
+            }
+        }
+    }
+
     fn bad_line(&mut self, line: usize, reason: String) -> Result<(), ImportError> {
         if self.options.skip_bad_lines {
             self.skipped.push((self.path.into(), line, reason));
@@ -616,24 +646,8 @@ impl<'a> Parser<'a> {
             .or_else(|| track_number(self.path))
             .unwrap_or(0);
         for (line_no, cols) in self.tab_rows(text, &[9, 8], COLUMNS)? {
-            let parsed: Result<Vec<f64>, usize> = cols
-                .iter()
-                .enumerate()
-                .map(|(i, c)| c.parse::<f64>().map_err(|_| i))
-                .collect();
-            let v = match parsed {
-                Ok(v) => v,
-                Err(i) => {
-                    self.bad_line(
-                        line_no,
-                        format!(
-                            "column {} ('{}') is not a number; columns are {COLUMNS}",
-                            i + 1,
-                            cols[i]
-                        ),
-                    )?;
-                    continue;
-                }
+            let Some(v) = self.numbers(line_no, &cols, 0, COLUMNS)? else {
+                continue;
             };
             if !(v[0] >= 0.0 && v[0].fract() == 0.0 && v[0] < 1e15) {
                 self.bad_line(
@@ -692,28 +706,9 @@ impl<'a> Parser<'a> {
                 )?;
                 continue;
             };
-            let mut v = [0.0; 7];
-            let mut bad = None;
-            for (i, c) in cols[2..].iter().enumerate() {
-                match c.parse::<f64>() {
-                    Ok(x) => v[i] = x,
-                    Err(_) => {
-                        bad = Some(i + 2);
-                        break;
-                    }
-                }
-            }
-            if let Some(i) = bad {
-                self.bad_line(
-                    line_no,
-                    format!(
-                        "column {} ('{}') is not a number; columns are {COLUMNS}",
-                        i + 1,
-                        cols[i]
-                    ),
-                )?;
+            let Some(v) = self.numbers(line_no, &cols, 2, COLUMNS)? else {
                 continue;
-            }
+            };
             if last_frame != Some(frame) {
                 self.frames += 1;
                 last_frame = Some(frame);
