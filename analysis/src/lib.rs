@@ -76,9 +76,17 @@ pub enum AnalysisError {
         path: std::path::PathBuf,
         source: std::io::Error,
     },
-    /// Nothing to analyse, or an option out of range.
+    /// Nothing to analyse.
     #[error("{0}")]
     Empty(String),
+    /// An option out of its range (named as the command line names it).
+    #[error("{option} {reason}")]
+    Option {
+        /// The option, e.g. `--level`.
+        option: &'static str,
+        /// What is wrong with its value.
+        reason: String,
+    },
 }
 
 #[derive(Debug, Clone, Default)]
@@ -95,6 +103,38 @@ pub struct AnalysisOptions {
     /// Samples read per batch (0: [`input::BATCH_ROWS`]); the results do
     /// not depend on it.
     pub batch_rows: usize,
+}
+
+impl AnalysisOptions {
+    /// Checks every option's range, so that a bad value is refused before
+    /// any data is read.
+    pub fn validate(&self) -> Result<(), AnalysisError> {
+        let bad = |option, reason: String| Err(AnalysisError::Option { option, reason });
+        let level = self.summary.level;
+        if !(level > 0.0 && level < 1.0) {
+            return bad("--level", format!("must be between 0 and 1, got {level}"));
+        }
+        if self.summary.resamples < 100 {
+            return bad(
+                "--resamples",
+                format!("must be at least 100, got {}", self.summary.resamples),
+            );
+        }
+        if self.summary.team_sizes.contains(&0) {
+            return bad("--teams", "team sizes must be at least 1".into());
+        }
+        if let metrics::UpwindDistance::ToTargetEdge { robot_radius_m } =
+            self.metrics.upwind_distance
+        {
+            if !(robot_radius_m.is_finite() && robot_radius_m >= 0.0) {
+                return bad(
+                    "--robot-radius-m",
+                    format!("must be zero or positive, got {robot_radius_m}"),
+                );
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Everything an analysis found.
@@ -154,12 +194,7 @@ pub fn analyze_datasets(
     progress: &mut dyn FnMut(input::Progress),
 ) -> Result<Analysis, AnalysisError> {
     let started = std::time::Instant::now();
-    let level = options.summary.level;
-    if !(level > 0.0 && level < 1.0) {
-        return Err(AnalysisError::Empty(format!(
-            "the confidence level must be between 0 and 1, got {level}"
-        )));
-    }
+    options.validate()?;
     let query = pipeline::MetricQuery {
         options: options.metrics,
         group_by: options.group_by.clone(),

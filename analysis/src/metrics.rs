@@ -30,7 +30,26 @@ pub enum Smoothing {
     MovingAverage(usize),
 }
 
+/// `none` or `moving-average:K` (K at least 2), as `analyze --smoothing` takes it.
+impl std::str::FromStr for Smoothing {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s == "none" {
+            return Ok(Smoothing::None);
+        }
+        match s
+            .strip_prefix("moving-average:")
+            .map(|k| k.parse::<usize>())
+        {
+            Some(Ok(k)) if k >= 2 => Ok(Smoothing::MovingAverage(k)),
+            _ => Err(format!("'{s}': use none or moving-average:K with K >= 2")),
+        }
+    }
+}
+
 impl Smoothing {
+    /// The smoothing in words, for reports.
     pub fn describe(&self) -> String {
         match self {
             Smoothing::None => "raw recorded path (no smoothing)".into(),

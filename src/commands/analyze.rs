@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use analysis::{analyze_datasets, AnalysisOptions, IntervalMethods, Smoothing, UpwindDistance};
-use anyhow::{bail, Context};
+use anyhow::Context;
 use clap::{Args, ValueEnum};
 
 use crate::output::Output;
@@ -72,7 +72,7 @@ pub struct AnalyzeArgs {
     #[arg(long, default_value_t = 0.06)]
     pub robot_radius_m: f64,
     /// `none` (the raw recorded path) or `moving-average:K` (K poses).
-    #[arg(long, default_value = "none", value_parser = parse_smoothing)]
+    #[arg(long, default_value = "none", value_parser = str::parse::<Smoothing>)]
     pub smoothing: Smoothing,
     /// Bootstrap resamples.
     #[arg(long, default_value_t = 9999)]
@@ -89,38 +89,13 @@ pub struct AnalyzeArgs {
     pub preamble: Option<PathBuf>,
 }
 
-fn parse_smoothing(s: &str) -> Result<Smoothing, String> {
-    if s == "none" {
-        return Ok(Smoothing::None);
-    }
-    match s
-        .strip_prefix("moving-average:")
-        .map(|k| k.parse::<usize>())
-    {
-        Some(Ok(k)) if k >= 2 => Ok(Smoothing::MovingAverage(k)),
-        _ => Err(format!("'{s}': use none or moving-average:K with K >= 2")),
-    }
-}
-
 pub fn run(args: AnalyzeArgs, out: &Output) -> anyhow::Result<ExitCode> {
-    if !(args.level > 0.0 && args.level < 1.0) {
-        bail!("--level must be between 0 and 1, got {}", args.level);
-    }
-    if args.resamples < 100 || args.teams.contains(&0) {
-        bail!("--resamples must be at least 100 and team sizes at least 1");
-    }
     let mut options = AnalysisOptions {
         group_by: args.group_by.clone(),
         selection: args.selection.clone(),
         ..Default::default()
     };
     options.metrics.smoothing = args.smoothing;
-    if !(args.robot_radius_m.is_finite() && args.robot_radius_m >= 0.0) {
-        bail!(
-            "--robot-radius-m must be zero or positive, got {}",
-            args.robot_radius_m
-        );
-    }
     options.metrics.upwind_distance = match args.upwind_distance {
         UpwindArg::ToSource => UpwindDistance::ToSource,
         UpwindArg::ToTargetEdge => UpwindDistance::ToTargetEdge {
@@ -138,6 +113,7 @@ pub fn run(args: AnalyzeArgs, out: &Output) -> anyhow::Result<ExitCode> {
     options.summary.seed = args.seed;
     options.summary.team_sizes = args.teams.clone();
     options.summary.team_samples = args.team_samples;
+    options.validate()?;
     let bar = out.progress(None, "reading");
     let result = analyze_datasets(&args.dataset, &options, &mut |p| {
         if bar.length() != Some(p.total) {

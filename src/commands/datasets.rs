@@ -530,20 +530,7 @@ struct Recovered {
 }
 
 fn recover(args: RecoverArgs, out: &Output) -> anyhow::Result<ExitCode> {
-    if args.input == args.output {
-        bail!("OUT must differ from IN: recover never overwrites the damaged original");
-    }
-    let mut file = runlog::read_run(&args.input, ReadMode::Salvage)?;
-    if !file.finished {
-        let m = &mut file.run.metadata;
-        if m.outcome == Outcome::unfinished() {
-            m.outcome.reason = format!(
-                "recording cut at t = {:.3} s; recovered by plumelab datasets recover",
-                m.duration_s
-            );
-        }
-    }
-    runlog::write_run(&args.output, &file.run, WriterOptions::default())?;
+    let file = runlog::recover_run(&args.input, &args.output)?;
     let samples = file.run.sample_counts().iter().map(|(_, n)| n).sum();
     let report = Recovered {
         input: args.input,

@@ -17,10 +17,12 @@
 //! [`RunMetadata`]: crate::model::RunMetadata
 
 pub mod read;
+mod recover;
 pub mod schema;
 pub mod write;
 
 pub use read::{read_run, read_run_bytes, Damage, DamageKind, ReadMode, RunFile, RunReadError};
+pub use recover::{recover_run, RecoverError};
 pub use write::{write_run, RunWriteError, RunWriter, WriterOptions};
 
 /// Name of the metadata record that holds a run's metadata.
