@@ -5,6 +5,8 @@ use crate::error::DeviceError;
 use crate::link::{Link, Received};
 use crate::protocol::{ErrorCode, Protocol, Reply};
 
+/// Sends one board's commands over a [`Link`] and waits for their replies:
+/// a new id per command, the same id on every retry, stale replies skipped.
 pub struct Client<P: Protocol> {
     pub(crate) link: Link,
     next_id: u16,
@@ -12,6 +14,7 @@ pub struct Client<P: Protocol> {
 }
 
 impl<P: Protocol> Client<P> {
+    /// A client on an open link; ids start from a clock-derived value.
     pub fn new(link: Link) -> Self {
         // Start from a clock-derived id so a restarted host does not repeat
         // the board's remembered id by chance.
@@ -36,6 +39,8 @@ impl<P: Protocol> Client<P> {
         self.request_with_attempts(command, self.link.options.attempts)
     }
 
+    /// As [`Client::request`], with `attempts` instead of the link's
+    /// [`LinkOptions::attempts`](crate::LinkOptions::attempts) (at least one).
     pub fn request_with_attempts(
         &mut self,
         command: &P::Command,

@@ -7,23 +7,34 @@ use crate::error::DeviceError;
 /// A serial port and, for USB adapters, who made it.
 #[derive(Debug, Clone, Serialize)]
 pub struct PortInfo {
+    /// The device path to open, e.g. `/dev/ttyACM0`.
     pub path: String,
+    /// `usb`, `pci`, `bluetooth` or `other`.
     pub kind: &'static str,
+    /// USB vendor id; `None` for ports that are not USB.
     pub vid: Option<u16>,
+    /// USB product id; `None` for ports that are not USB.
     pub pid: Option<u16>,
+    /// The USB adapter's serial number, which tells two identical boards apart.
     pub serial_number: Option<String>,
+    /// The USB manufacturer string, if the adapter reports one.
     pub manufacturer: Option<String>,
+    /// The USB product string, if the adapter reports one.
     pub product: Option<String>,
 }
 
 /// Which ports to keep: `None` matches anything.
 #[derive(Debug, Clone, Default)]
 pub struct PortFilter {
+    /// Keep only USB ports with this vendor id.
     pub vid: Option<u16>,
+    /// Keep only USB ports with this product id.
     pub pid: Option<u16>,
+    /// Keep only USB ports with this serial number.
     pub serial_number: Option<String>,
 }
 
+/// The machine's serial ports that pass `filter`, as the operating system lists them.
 pub fn list_ports(filter: &PortFilter) -> Result<Vec<PortInfo>, DeviceError> {
     let mut out = vec![];
     for p in serialport::available_ports()? {

@@ -13,6 +13,7 @@ use crate::protocol::MAX_SENTENCE_LEN;
 /// Settings of a serial link.
 #[derive(Debug, Clone)]
 pub struct LinkOptions {
+    /// Serial speed in baud (8N1); the boards' default is 115 200.
     pub baud_rate: u32,
     /// Longest a write may block.
     pub write_timeout: Duration,
@@ -26,6 +27,7 @@ pub struct LinkOptions {
     pub attempts: u32,
     /// Pause before the first retry; doubled for each further retry.
     pub backoff_initial: Duration,
+    /// Longest pause between two retries.
     pub backoff_max: Duration,
 }
 
@@ -47,6 +49,8 @@ impl Default for LinkOptions {
 /// Receives every sentence a driver sends or receives (for the run file's
 /// device-events stream). `outbound` is true for sentences sent to the device.
 pub trait SentenceLog: Send {
+    /// Called once per sentence, `text` without its line ending; `device` is
+    /// `trigger-box` or `pump`.
     fn sentence(&mut self, device: &'static str, outbound: bool, text: &str);
 }
 
@@ -64,6 +68,8 @@ pub(crate) enum Received {
     TimedOut,
 }
 
+/// One open serial port to one board: sends sentences, waits for replies
+/// with the [`LinkOptions`] timeouts, reports an unplugged board.
 pub struct Link {
     port: Box<dyn SerialPort>,
     pub(crate) name: String,
@@ -74,6 +80,8 @@ pub struct Link {
 }
 
 impl Link {
+    /// Opens `path` (e.g. `/dev/ttyACM0`) for `device` (its name in logs and
+    /// errors), clears what the board sent before, and waits the settle delay.
     pub fn open(
         path: &str,
         device: &'static str,
@@ -104,6 +112,7 @@ impl Link {
         })
     }
 
+    /// Logs every sentence sent and received from now on.
     pub fn set_log(&mut self, log: Box<dyn SentenceLog>) {
         self.log = Some(log);
     }

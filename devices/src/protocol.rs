@@ -10,13 +10,19 @@ pub const MAX_SENTENCE_LEN: usize = 82;
 /// Why a board refused a command.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ErrorCode {
+    /// `CHECKSUM`: the board could not verify the command's checksum (the
+    /// reply's id is then 0); the host retries.
     Checksum,
+    /// `SYNTAX`: a missing or malformed field.
     Syntax,
+    /// `RANGE`: a value outside its allowed range.
     Range,
+    /// `UNKNOWN`: a command this board does not have.
     Unknown,
 }
 
 impl ErrorCode {
+    /// The code as written on the wire, e.g. `RANGE`.
     pub fn as_str(&self) -> &'static str {
         match self {
             ErrorCode::Checksum => "CHECKSUM",
@@ -26,6 +32,7 @@ impl ErrorCode {
         }
     }
 
+    /// The code of its wire text; `None` for a code the protocol does not define.
     pub fn parse(text: &str) -> Option<Self> {
         Some(match text {
             "CHECKSUM" => ErrorCode::Checksum,
@@ -40,23 +47,40 @@ impl ErrorCode {
 /// A board's answer to one command.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Reply<S> {
-    Ack { command: String, state: S },
-    Error { code: ErrorCode, text: String },
+    /// `ACK`: the command was executed (or was a repeat of the last one).
+    Ack {
+        /// The command's name, e.g. `ENABLE`.
+        command: String,
+        /// The board's full state after the command.
+        state: S,
+    },
+    /// `ERR`: the command was refused and changed nothing.
+    Error {
+        /// Why it was refused.
+        code: ErrorCode,
+        /// A short explanation for logs.
+        text: String,
+    },
 }
 
 /// A reply that does not follow the protocol.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("malformed reply '{sentence}': {reason}")]
 pub struct MalformedReply {
+    /// The sentence as received.
     pub sentence: String,
+    /// What does not follow the protocol: wrong talker, no id, unknown code, ...
     pub reason: String,
 }
 
 /// A command the firmware could not accept, with the reply it sends.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Refusal {
+    /// The command's id, or 0 when it could not be read.
     pub id: u16,
+    /// The error code of the reply.
     pub code: ErrorCode,
+    /// The explanation sent with it.
     pub text: String,
 }
 
@@ -66,7 +90,9 @@ pub trait Protocol {
     const TALKER: &'static str;
     /// Device name in logs and run files.
     const DEVICE: &'static str;
+    /// The commands the board accepts.
     type Command: Clone + std::fmt::Debug + PartialEq;
+    /// The board's full state, carried by every `ACK`.
     type State: Clone + Copy + std::fmt::Debug + PartialEq;
     /// The status query.
     const STATUS: Self::Command;
@@ -74,19 +100,27 @@ pub trait Protocol {
     const SAFE: Self::Command;
     /// The safe state in words, and whether `state` is it.
     const SAFE_STATE: &'static str;
+    /// Whether `state` is the safe state.
     fn is_safe(state: &Self::State) -> bool;
 
+    /// The command's fields after the id: its name, then its arguments.
     fn command_fields(command: &Self::Command) -> Vec<String>;
+    /// Firmware side: a command from its name and arguments, or the refusal to send.
     fn parse_command(name: &str, args: &[String]) -> Result<Self::Command, (ErrorCode, String)>;
+    /// The state's fields in an `ACK`.
     fn state_fields(state: &Self::State) -> Vec<String>;
+    /// The state from an `ACK`'s fields after the command name; `None` if malformed.
     fn parse_state(fields: &[String]) -> Option<Self::State>;
 
+    /// Host side: the sentence that sends `command` with id `id`.
     fn command_sentence(id: u16, command: &Self::Command) -> Sentence {
         let mut fields = vec![id.to_string()];
         fields.extend(Self::command_fields(command));
         Sentence::new(Self::TALKER, fields)
     }
 
+    /// Firmware side: the sentence that answers command `id` with `reply`
+    /// (framing characters in an error text become spaces).
     fn reply_sentence(id: u16, reply: &Reply<Self::State>) -> Sentence {
         let mut fields = vec![id.to_string()];
         match reply {
@@ -194,18 +228,25 @@ fn flag(b: bool) -> String {
 /// The camera trigger box.
 pub struct Trigger;
 
+/// A command to the trigger box (PROTOCOL.md, "Trigger box").
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum TriggerCommand {
+    /// `ENABLE`: start the pulses; the frame counter restarts if it was disabled.
     Enable,
+    /// `DISABLE`: stop the pulses.
     Disable,
     /// Interval between pulses, ms.
     Interval(u32),
+    /// `STATUS`: change nothing, report the state.
     Status,
 }
 
+/// The trigger box's state, as every `ACK` reports it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub struct TriggerState {
+    /// Whether pulses are being sent.
     pub enabled: bool,
+    /// Time between pulses, ms (10..=60000; 100 at power-on).
     pub interval_ms: u32,
     /// Pulses since the last enable.
     pub frames: u32,
@@ -286,22 +327,28 @@ impl Protocol for Trigger {
 /// The odor-source pump board.
 pub struct Pump;
 
+/// A command to the pump (PROTOCOL.md, "Pump").
 #[derive(Debug, Clone, PartialEq)]
 pub enum PumpCommand {
     /// Speed in tenths of a percent (0..=1000): the protocol's one decimal.
     Speed(u16),
+    /// `STOP`: stop the pump.
     Stop,
+    /// `STATUS`: change nothing, report the state.
     Status,
 }
 
+/// The pump's state, as every `ACK` reports it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub struct PumpState {
+    /// Whether the pump turns (speed above zero).
     pub running: bool,
     /// Tenths of a percent of full speed.
     pub speed_permille: u16,
 }
 
 impl PumpState {
+    /// The speed in percent of full speed.
     pub fn speed_percent(&self) -> f64 {
         self.speed_permille as f64 / 10.0
     }

@@ -12,10 +12,13 @@ use crate::protocol::{speed_to_permille, Protocol, Pump as PumpProtocol, PumpCom
 /// (speed in percent, flow in l/min).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 pub struct FlowCalibration {
+    /// `[speed_percent, flow_l_min]` pairs, increasing in both.
     pub points: Vec<[f64; 2]>,
 }
 
 impl FlowCalibration {
+    /// Reads and checks a calibration (at least two points, increasing in
+    /// speed and flow, speeds in 0..100 %); `path` names the file in errors.
     pub fn from_toml(text: &str, path: &str) -> Result<Self, DeviceError> {
         let bad = |reason: String| DeviceError::Calibration {
             path: path.to_string(),
@@ -71,6 +74,7 @@ pub struct Pump {
 }
 
 impl Pump {
+    /// Opens the pump on serial port `port` (e.g. `/dev/ttyACM1`); sends nothing yet.
     pub fn open(port: &str, options: LinkOptions) -> Result<Self, DeviceError> {
         let link = Link::open(port, PumpProtocol::DEVICE, options)?;
         Ok(Pump {
@@ -78,14 +82,18 @@ impl Pump {
         })
     }
 
+    /// Logs every sentence sent and received.
     pub fn set_log(&mut self, log: Box<dyn SentenceLog>) {
         self.board.client.link.set_log(log);
     }
 
+    /// The board's state: running, speed.
     pub fn status(&mut self) -> Result<PumpState, DeviceError> {
         self.board.status()
     }
 
+    /// Runs the pump at `percent` of full speed (0..=100, one decimal; 0
+    /// stops it), verified with a status query.
     pub fn set_speed(&mut self, percent: f64) -> Result<PumpState, DeviceError> {
         let permille = speed_to_permille(percent).ok_or_else(|| {
             DeviceError::Invalid(format!("pump speed {percent} % is outside 0..100 %"))
@@ -97,6 +105,8 @@ impl Pump {
             })
     }
 
+    /// Runs the pump at the speed that `calibration` gives for `flow_l_min`
+    /// (litres per minute), verified with a status query.
     pub fn set_flow(
         &mut self,
         flow_l_min: f64,
@@ -105,6 +115,7 @@ impl Pump {
         self.set_speed(calibration.speed_for_flow(flow_l_min)?)
     }
 
+    /// Stops the pump, verified with a status query.
     pub fn stop(&mut self) -> Result<PumpState, DeviceError> {
         self.board
             .set_verified(&PumpCommand::Stop, "stopped", |s| !s.running)

@@ -13,6 +13,8 @@ pub struct TriggerBox {
 }
 
 impl TriggerBox {
+    /// Opens the trigger box on serial port `port` (e.g. `/dev/ttyACM0`);
+    /// sends nothing yet.
     pub fn open(port: &str, options: LinkOptions) -> Result<Self, DeviceError> {
         let link = Link::open(port, Trigger::DEVICE, options)?;
         Ok(TriggerBox {
@@ -25,20 +27,26 @@ impl TriggerBox {
         self.board.client.link.set_log(log);
     }
 
+    /// The board's state: enabled, interval, pulses since enabled.
     pub fn status(&mut self) -> Result<TriggerState, DeviceError> {
         self.board.status()
     }
 
+    /// Starts the pulses, verified with a status query.
     pub fn enable(&mut self) -> Result<TriggerState, DeviceError> {
         self.board
             .set_verified(&TriggerCommand::Enable, "enabled", |s| s.enabled)
     }
 
+    /// Stops the pulses, verified with a status query.
     pub fn disable(&mut self) -> Result<TriggerState, DeviceError> {
         self.board
             .set_verified(&TriggerCommand::Disable, "disabled", |s| !s.enabled)
     }
 
+    /// Sets the time between pulses in milliseconds
+    /// ([`TRIGGER_INTERVAL_MS`](crate::protocol::TRIGGER_INTERVAL_MS), 10..=60000),
+    /// verified with a status query.
     pub fn set_interval(&mut self, interval_ms: u32) -> Result<TriggerState, DeviceError> {
         if !TRIGGER_INTERVAL_MS.contains(&interval_ms) {
             return Err(DeviceError::Invalid(format!(

@@ -18,34 +18,71 @@ pub enum ChecksumPolicy {
 /// What was wrong with a sentence.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum NmeaError {
+    /// The line's first byte is not `$`: not a sentence, or its start was lost.
     #[error("sentence does not start with '$'")]
     MissingStart,
+    /// The line is longer than the accepted limit (a runaway line or two
+    /// sentences whose line ending was lost).
     #[error("sentence is {len} bytes long, more than the limit of {limit}")]
-    TooLong { len: usize, limit: usize },
+    TooLong {
+        /// Length of the line in bytes, without its line ending.
+        len: usize,
+        /// The limit in force ([`DEFAULT_MAX_LEN`] unless set otherwise).
+        limit: usize,
+    },
+    /// Nothing between `$` and the first `,` or `*`.
     #[error("sentence has no name after '$'")]
     EmptyName,
+    /// A control or non-ASCII byte inside the line, typically line noise.
     #[error("byte {byte:#04x} at position {position} is not printable ASCII")]
-    InvalidByte { position: usize, byte: u8 },
+    InvalidByte {
+        /// Offset of the byte in the line, the `$` being 0.
+        position: usize,
+        /// The offending byte.
+        byte: u8,
+    },
+    /// No `*HH` at the end, and the policy is [`ChecksumPolicy::Required`].
     #[error("sentence has no '*HH' checksum, and this input requires one")]
     MissingChecksum,
+    /// What follows the last `*` is not exactly two hex digits.
     #[error("checksum '{text}' is not two hex digits")]
-    MalformedChecksum { text: String },
+    MalformedChecksum {
+        /// The text after the `*`.
+        text: String,
+    },
+    /// The sentence's stated checksum differs from the XOR of its bytes: the
+    /// line was corrupted on the way.
     #[error("checksum mismatch: the sentence says {stated:02X}, its bytes give {computed:02X}")]
-    ChecksumMismatch { stated: u8, computed: u8 },
+    ChecksumMismatch {
+        /// The checksum written after `*`.
+        stated: u8,
+        /// The XOR of the bytes between `$` and `*`.
+        computed: u8,
+    },
+    /// [`Sentence::field`] asked for a field past the sentence's last one.
     #[error("{name} sentence has no field {index} ({what})")]
     MissingField {
+        /// The sentence's name, e.g. `PARTICLE`.
         name: String,
+        /// The field's index, 0 being the first field after the name.
         index: usize,
+        /// What the caller called the field, e.g. `id`.
         what: String,
     },
+    /// [`Sentence::field`] could not parse a field as the type asked for.
     #[error(
         "{name} sentence field {index} ({what}) is '{value}', which is not a valid {expected}"
     )]
     BadField {
+        /// The sentence's name, e.g. `PARTICLE`.
         name: String,
+        /// The field's index, 0 being the first field after the name.
         index: usize,
+        /// What the caller called the field, e.g. `id`.
         what: String,
+        /// The field's text as received.
         value: String,
+        /// What it should have been: "number", "integer", ...
         expected: &'static str,
     },
 }
@@ -53,7 +90,9 @@ pub enum NmeaError {
 /// One sentence: its name (the first comma-separated word after `$`) and its fields.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Sentence {
+    /// The word after `$`, e.g. `PUMP` or `PARTICLE`.
     pub name: String,
+    /// The comma-separated fields after the name, as text, without the checksum.
     pub fields: Vec<String>,
 }
 
@@ -63,6 +102,7 @@ pub fn checksum(body: &[u8]) -> u8 {
 }
 
 impl Sentence {
+    /// A sentence from its name and fields, e.g. `Sentence::new("PUMP", ["SET", "1.20"])`.
     pub fn new<N, I, F>(name: N, fields: I) -> Self
     where
         N: Into<String>,

@@ -6,10 +6,19 @@ pub enum Frame {
     /// A complete, valid sentence.
     Sentence(Sentence),
     /// A complete line that is not a valid sentence; `line` is its text (lossy UTF-8).
-    Invalid { line: String, error: NmeaError },
+    Invalid {
+        /// The line as received, lossy UTF-8, without its line ending
+        /// (the first 40 bytes and `...` for an over-long line).
+        line: String,
+        /// Why it was rejected.
+        error: NmeaError,
+    },
     /// Bytes that were skipped while looking for the next `$` (line noise, a
     /// sentence cut short by a new `$`, or the rest of an over-long line).
-    Skipped { bytes: usize },
+    Skipped {
+        /// How many bytes were skipped.
+        bytes: usize,
+    },
 }
 
 /// Cuts a byte stream (a serial port, a log file) into sentences.
@@ -29,10 +38,12 @@ pub struct Decoder {
 }
 
 impl Decoder {
+    /// A decoder with the default line length limit, [`DEFAULT_MAX_LEN`].
     pub fn new(policy: ChecksumPolicy) -> Self {
         Self::with_max_len(policy, DEFAULT_MAX_LEN)
     }
 
+    /// A decoder that drops lines longer than `max_len` bytes (line ending not counted).
     pub fn with_max_len(policy: ChecksumPolicy, max_len: usize) -> Self {
         Decoder {
             policy,
@@ -43,6 +54,7 @@ impl Decoder {
         }
     }
 
+    /// Appends bytes as they arrived; they need not end on a sentence boundary.
     pub fn push(&mut self, bytes: &[u8]) {
         self.buf.extend_from_slice(bytes);
     }
@@ -52,6 +64,8 @@ impl Decoder {
         &self.buf[self.pos..]
     }
 
+    /// The next complete frame in what was pushed, or `None` when only a
+    /// partial sentence (or nothing) is left.
     pub fn next_frame(&mut self) -> Option<Frame> {
         let frame = self.scan();
         if self.pos > 0 && (self.pos == self.buf.len() || self.pos > 4096) {

@@ -12,19 +12,31 @@ use crate::protocol::*;
 pub enum Applied {
     /// A new command was executed; `changed` says whether the state changed.
     Executed {
+        /// The command's id.
         id: u16,
+        /// The command's name, e.g. `INTERVAL`.
         command: String,
+        /// Whether the board's state differs from before.
         changed: bool,
     },
     /// A retry of the last command: the remembered reply was sent again.
-    Repeated { id: u16 },
+    Repeated {
+        /// The repeated id.
+        id: u16,
+    },
     /// Refused with an error reply.
-    Refused { id: u16, code: ErrorCode },
+    Refused {
+        /// The command's id, 0 when it could not be read.
+        id: u16,
+        /// The error code sent.
+        code: ErrorCode,
+    },
 }
 
 /// Common part of both boards: checksum handling and the id/reply memory.
 pub struct Board<P: Protocol, F> {
     last: Option<(u16, Sentence)>,
+    /// The board-specific state machine, public so tests can read its state.
     pub firmware: F,
     _protocol: std::marker::PhantomData<P>,
 }
@@ -36,6 +48,7 @@ pub trait Firmware<P: Protocol> {
 }
 
 impl<P: Protocol, F: Firmware<P>> Board<P, F> {
+    /// A freshly powered-on board: no remembered command.
     pub fn new(firmware: F) -> Self {
         Board {
             last: None,
@@ -121,6 +134,7 @@ pub struct TriggerFirmware {
 }
 
 impl TriggerFirmware {
+    /// The power-on state at `now`: disabled, 100 ms, no pulses.
     pub fn new(now: Instant) -> Self {
         TriggerFirmware {
             enabled: false,
@@ -130,6 +144,7 @@ impl TriggerFirmware {
         }
     }
 
+    /// The state at `now`: the pulse count follows the clock while enabled.
     pub fn state(&self, now: Instant) -> TriggerState {
         let running = if self.enabled {
             (now.saturating_duration_since(self.since).as_millis() / self.interval_ms as u128)
@@ -189,6 +204,7 @@ impl Default for PumpState {
 }
 
 impl PumpFirmware {
+    /// The current state.
     pub fn state(&self) -> PumpState {
         self.state
     }

@@ -1,12 +1,19 @@
 //! Device emulators on pseudo-terminals: the firmware of PROTOCOL.md behind
 //! a real tty, with injectable faults, for tests and dry runs.
 //!
-//! ```no_run
-//! use devices::emulator::{Emulator, EmulatedDevice, Faults};
-//! let emulator = Emulator::spawn(EmulatedDevice::TriggerBox, Faults::default()).unwrap();
-//! println!("trigger box emulated on {}", emulator.path().display());
-//! // ... open emulator.path() with devices::TriggerBox::open ...
+//! ```
+//! use devices::emulator::{EmulatedDevice, Emulator, Faults};
+//! use devices::{LinkOptions, Pump, SafeState};
+//!
+//! // Every second reply dropped: the driver retries with the same id.
+//! let faults: Faults = "drop=0.5,seed=3".parse().unwrap();
+//! let emulator = Emulator::spawn(EmulatedDevice::Pump, faults).unwrap();
+//! let mut pump = Pump::open(emulator.path().to_str().unwrap(), LinkOptions::default()).unwrap();
+//! assert_eq!(pump.set_speed(40.0).unwrap().speed_percent(), 40.0);
+//! pump.keep_state();
+//! drop(pump);
 //! let log = emulator.stop();
+//! assert!(log.commands >= 2); // SPEED, then the STATUS that verifies it
 //! ```
 
 pub mod firmware;
@@ -26,9 +33,12 @@ use rand_chacha::ChaCha8Rng;
 use crate::protocol::{Protocol, Pump, Trigger, MAX_SENTENCE_LEN};
 use firmware::{Applied, Board, Firmware, PumpFirmware, TriggerFirmware};
 
+/// Which board an [`Emulator`] plays.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum EmulatedDevice {
+    /// The camera trigger box (`PLTRG`).
     TriggerBox,
+    /// The odor-source pump (`PLPMP`).
     Pump,
 }
 
@@ -103,16 +113,23 @@ impl std::str::FromStr for Faults {
 /// What the emulator saw and did.
 #[derive(Debug, Clone, Default)]
 pub struct EmulatorLog {
+    /// Lines received and handled (valid commands, repeats and refusals).
     pub commands: u64,
+    /// Replies written to the tty (corrupted ones included).
     pub replies_sent: u64,
+    /// Replies withheld by the `drop` fault.
     pub dropped: u64,
+    /// Replies with one byte changed by the `corrupt` fault.
     pub corrupted: u64,
+    /// Replies preceded by random bytes by the `garbage` fault.
     pub garbage: u64,
     /// Every command line handled, in order.
     pub applied: Vec<Applied>,
+    /// Whether the emulator closed its side after `unplug_after` commands.
     pub unplugged: bool,
 }
 
+/// The emulator could not set up its pseudo-terminal or thread.
 #[derive(Debug, thiserror::Error)]
 #[error("cannot create a pseudo-terminal: {0}")]
 pub struct EmulatorError(String);
@@ -126,6 +143,8 @@ pub struct Emulator {
 }
 
 impl Emulator {
+    /// Starts emulating `device` with `faults` on a new pseudo-terminal, in
+    /// its own thread.
     pub fn spawn(device: EmulatedDevice, faults: Faults) -> Result<Self, EmulatorError> {
         let err = |e: nix::Error| EmulatorError(e.to_string());
         let pty = nix::pty::openpty(None, None).map_err(err)?;
