@@ -9,6 +9,7 @@ use crate::runlog::{self, Damage, ReadMode, RunReadError};
 #[cfg(feature = "tables")]
 use crate::tables::{self, TablesError};
 
+/// What a dataset's path turned out to hold.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum DatasetKind {
     /// MCAP run files, sorted by path.
@@ -18,28 +19,45 @@ pub enum DatasetKind {
     Tables(PathBuf),
 }
 
+/// A dataset found on disk; its runs are read by [`Dataset::load`].
 #[derive(Debug, Clone)]
 pub struct Dataset {
+    /// The path it was opened with.
     pub root: PathBuf,
+    /// Run files or an export folder.
     pub kind: DatasetKind,
 }
 
+/// A dataset could not be opened, or one of its runs not read.
 #[derive(Debug, thiserror::Error)]
 pub enum DatasetError {
+    /// The path given does not exist.
     #[error("{path} does not exist")]
-    NotFound { path: PathBuf },
+    NotFound {
+        /// The path given.
+        path: PathBuf,
+    },
+    /// A folder with no run file anywhere below it and no table export.
     #[error(
         "{path} holds no run files (*.{}) and no exported tables",
         runlog::EXTENSION
     )]
-    Empty { path: PathBuf },
+    Empty {
+        /// The folder.
+        path: PathBuf,
+    },
+    /// A folder could not be listed (permissions, a vanished mount).
     #[error("cannot list {path}: {source}")]
     List {
+        /// The folder.
         path: PathBuf,
+        /// What the operating system said.
         source: std::io::Error,
     },
+    /// A run file could not be read.
     #[error(transparent)]
     Run(#[from] RunReadError),
+    /// The table export could not be read.
     #[cfg(feature = "tables")]
     #[error(transparent)]
     Tables(#[from] TablesError),
@@ -48,13 +66,20 @@ pub enum DatasetError {
 /// A run with where it came from and what could not be read.
 #[derive(Debug, Clone)]
 pub struct LoadedRun {
+    /// The run file, or the export folder for runs read from tables.
     pub source: PathBuf,
+    /// The run as read.
     pub run: Run,
+    /// Where a damaged run file stopped being readable; always `None` for tables.
     pub damage: Option<Damage>,
+    /// Whether the recording was finished (see [`RunFile::finished`](crate::runlog::RunFile::finished)).
     pub finished: bool,
 }
 
 impl Dataset {
+    /// Finds out what `path` holds: one run file, an export folder (its
+    /// manifest or a `runs` table), or a folder searched recursively for
+    /// `*.mcap` files (sorted by path). Reads no run yet.
     pub fn open(path: impl AsRef<Path>) -> Result<Self, DatasetError> {
         let path = path.as_ref();
         if !path.exists() {

@@ -56,9 +56,11 @@ impl<'de> Visitor<'de> for F64Visitor {
     }
 }
 
+/// `#[serde(with = "float::finite_or_tagged")]` for an `f64`.
 pub mod finite_or_tagged {
     use super::*;
 
+    /// A finite number as a JSON number, a non-finite one as its tag string.
     pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
         if v.is_finite() {
             s.serialize_f64(*v)
@@ -67,14 +69,17 @@ pub mod finite_or_tagged {
         }
     }
 
+    /// A number, a tag string, or `null` (NaN).
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
         d.deserialize_any(F64Visitor)
     }
 }
 
+/// `#[serde(with = "float::option_finite_or_tagged")]` for an `Option<f64>`: `None` is `null`.
 pub mod option_finite_or_tagged {
     use super::*;
 
+    /// `None` as `null`, a value as in [`finite_or_tagged`](super::finite_or_tagged).
     pub fn serialize<S: Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
         match v {
             Some(v) => finite_or_tagged::serialize(v, s),
@@ -82,6 +87,7 @@ pub mod option_finite_or_tagged {
         }
     }
 
+    /// `null` (or an absent field, with `#[serde(default)]`) as `None`.
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
         #[derive(Deserialize)]
         struct Wrap(#[serde(with = "finite_or_tagged")] f64);
@@ -90,9 +96,11 @@ pub mod option_finite_or_tagged {
     }
 }
 
+/// `#[serde(with = "float::option_array6")]` for the six thermistor values of a wind reading.
 pub mod option_array6 {
     use super::*;
 
+    /// `None` as `null`, six values as an array of tagged numbers.
     pub fn serialize<S: Serializer>(v: &Option<[f64; 6]>, s: S) -> Result<S::Ok, S::Error> {
         match v {
             None => s.serialize_none(),
@@ -112,6 +120,7 @@ pub mod option_array6 {
         }
     }
 
+    /// `null` as `None`, otherwise exactly six tagged numbers.
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 6]>, D::Error> {
         #[derive(Deserialize)]
         struct Item(#[serde(with = "finite_or_tagged")] f64);

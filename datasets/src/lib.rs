@@ -1,34 +1,80 @@
 //! The run-log data model of plumelab and its files.
 //!
-//! ```no_run
-//! use datasets::{runlog, Dataset};
+//! - [`Run`]: one experiment trial, its [`RunMetadata`] (arena, source, wind,
+//!   algorithm, [`Outcome`], ...) and its streams: [`Pose`]s,
+//!   [`OdorReading`]s, [`WindReading`]s, [`DeviceEvent`]s and
+//!   [`BehaviourChange`]s. SI units, arena frame (see [`model`]).
+//! - [`runlog::RunWriter`] records a run into one MCAP file while it
+//!   happens; [`runlog::read_run`] reads one back, with a [`runlog::Damage`]
+//!   report for a file cut short by a crash.
+//! - [`Dataset`]: a folder of run files, one run file or an exported table
+//!   folder, loaded run by run.
 //!
-//! // Every run of a folder (or a single .mcap file, or an exported Parquet folder).
-//! let dataset = Dataset::open("runs/").unwrap();
-//! for run in dataset.runs().unwrap() {
-//!     let run = run.unwrap();
-//!     println!("{}: {} poses", run.metadata.run_id, run.poses.len());
+//! ```
+//! use datasets::runlog::{self, ReadMode, RunWriter};
+//! use datasets::{Arena, Dataset, Outcome, OutcomeKind, Pose, PoseOrigin, Provenance};
+//! use datasets::{RunMetadata, Source, Wind};
+//!
+//! let metadata = RunMetadata {
+//!     run_id: "run-0001".into(),
+//!     campaign: "docs".into(),
+//!     configuration: "A".into(),
+//!     algorithm: "casting".into(),
+//!     parameters: Default::default(),
+//!     arena: Arena::THESIS,
+//!     source: Source { x: 1.0, y: 2.0, radius_m: 0.12 },
+//!     wind: Wind { speed_m_s: 1.0, direction_rad: 0.0 },
+//!     robots: vec![1],
+//!     start_time: chrono::DateTime::UNIX_EPOCH,
+//!     duration_s: 0.0,
+//!     outcome: Outcome::unfinished(),
+//!     provenance: Provenance::default(),
+//!     notes: String::new(),
+//! };
+//! let dir = tempfile::tempdir()?;
+//! let path = dir.path().join(format!("run-0001.{}", runlog::EXTENSION));
+//!
+//! // Record while the run happens: samples as they arrive, the outcome at the end.
+//! let mut writer = RunWriter::create(&path, metadata)?;
+//! for i in 0..3 {
+//!     let t = 0.1 * i as f64;
+//!     let x = 14.5 - 0.106 * t; // driving upwind (towards -x) at 10.6 cm/s
+//!     writer.write_pose(&Pose {
+//!         t, robot: 1, x, y: 2.0, heading: std::f64::consts::PI,
+//!         origin: PoseOrigin::Camera, quality: None,
+//!     })?;
 //! }
-//! // One run file, tolerating a file cut short by a crash.
-//! let file = runlog::read_run("runs/run-0001.mcap", runlog::ReadMode::Strict).unwrap();
-//! if let Some(damage) = &file.damage {
-//!     eprintln!("{damage}");
-//! }
+//! let outcome = Outcome { kind: OutcomeKind::Failure, reason: "time limit".into(), time_s: Some(0.2) };
+//! writer.finish(outcome, 0.2)?;
+//!
+//! // Read the folder back.
+//! let dataset = Dataset::open(dir.path())?;
+//! let runs: Vec<_> = dataset.load(ReadMode::Strict).collect::<Result<_, _>>()?;
+//! assert_eq!(runs.len(), 1);
+//! assert!(runs[0].finished && runs[0].damage.is_none());
+//! assert_eq!(runs[0].run.poses.len(), 3);
+//! assert_eq!(runs[0].run.metadata.outcome.kind, OutcomeKind::Failure);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
-//! - [`model`]: the types of a run (metadata, poses, odor, wind, device events).
+//! Modules:
+//! - [`model`]: the types of a run (metadata, poses, odor, wind, device events, behaviour).
 //! - [`runlog`]: one run as one MCAP file: writing while recording, reading,
 //!   reading what survives of a damaged file.
 //! - [`tables`]: export to long-format Parquet (Hive-partitioned by
-//!   configuration) and CSV, and reading exported Parquet back.
+//!   configuration) and CSV, and reading exported Parquet back (feature
+//!   `tables`, on by default: polars).
 //! - [`dataset`]: a folder of runs, whichever format it is in.
 //! - [`inspect`]: `info` (what is in a dataset) and `validate` (is it sane).
 //! - [`import`]: legacy formats (SwisTrack's NMEA logs, per-track and particles files).
 //! - [`assignment`]: the optimal one-to-one matching with a gate that every
 //!   pairing of the suite uses (SwisTrack identities, the tracker).
+//! - [`float`]: how non-finite numbers are written in JSON (`"NaN"`, `"Infinity"`).
 //!
 //! The wind-tunnel simulator, which writes runs in this format, is its own
 //! crate (`sim`).
+
+#![deny(missing_docs)]
 
 pub mod assignment;
 pub mod dataset;
@@ -40,7 +86,7 @@ pub mod runlog;
 #[cfg(feature = "tables")]
 pub mod tables;
 
-pub use dataset::{Dataset, DatasetError};
+pub use dataset::{Dataset, DatasetError, DatasetKind, LoadedRun};
 pub use model::{
     Arena, BehaviourChange, DeviceEvent, Direction, OdorReading, Outcome, OutcomeKind,
     ParameterValue, Pose, PoseOrigin, Provenance, Run, RunMetadata, Source, Stream, Wind,

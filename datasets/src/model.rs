@@ -29,8 +29,11 @@ pub struct RunMetadata {
     /// radians, a `d_lost` distance in metres) unless the name says otherwise.
     #[serde(default)]
     pub parameters: BTreeMap<String, ParameterValue>,
+    /// The floor the robots drove on.
     pub arena: Arena,
+    /// Where the odor came from.
     pub source: Source,
+    /// The tunnel's mean wind during the run.
     pub wind: Wind,
     /// The robots that took part, by id (the `robot` field of every sample).
     pub robots: Vec<u32>,
@@ -39,9 +42,11 @@ pub struct RunMetadata {
     /// Length of the run in seconds from `start_time` to the end of recording.
     #[serde(with = "float::finite_or_tagged")]
     pub duration_s: f64,
+    /// How the run ended.
     pub outcome: Outcome,
     /// What produced the run: a simulation seed or the hardware used.
     pub provenance: Provenance,
+    /// Free text from the experimenter (conditions, incidents); may be empty.
     #[serde(default)]
     pub notes: String,
 }
@@ -50,16 +55,21 @@ pub struct RunMetadata {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum ParameterValue {
+    /// A number, SI unless the parameter's name says otherwise.
     Number(#[serde(with = "float::finite_or_tagged")] f64),
+    /// An on/off switch.
     Flag(bool),
+    /// A label, such as a variant's name.
     Text(String),
 }
 
 /// Usable floor of the arena, in metres: x in `[0, length_m]`, y in `[0, width_m]`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Arena {
+    /// Extent along the tunnel (x, the wind's direction), metres.
     #[serde(with = "float::finite_or_tagged")]
     pub length_m: f64,
+    /// Extent across the tunnel (y), metres.
     #[serde(with = "float::finite_or_tagged")]
     pub width_m: f64,
 }
@@ -71,6 +81,8 @@ impl Arena {
         width_m: 4.0,
     };
 
+    /// Whether the point `(x, y)` (metres, arena frame) lies on the floor,
+    /// allowing `margin_m` beyond each edge.
     pub fn contains(&self, x: f64, y: f64, margin_m: f64) -> bool {
         x >= -margin_m
             && x <= self.length_m + margin_m
@@ -82,10 +94,13 @@ impl Arena {
 /// The odor source: a disc on the floor. Reaching it ends a run as a success.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Source {
+    /// Centre along the tunnel, metres, arena frame (1 m from the upwind end in the thesis).
     #[serde(with = "float::finite_or_tagged")]
     pub x: f64,
+    /// Centre across the tunnel, metres, arena frame.
     #[serde(with = "float::finite_or_tagged")]
     pub y: f64,
+    /// Radius of the source area, metres (0.12 in the thesis).
     #[serde(with = "float::finite_or_tagged")]
     pub radius_m: f64,
 }
@@ -93,6 +108,7 @@ pub struct Source {
 /// The tunnel's mean wind.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Wind {
+    /// Mean wind speed, m/s (about 1 in the lab's experiments).
     #[serde(with = "float::finite_or_tagged")]
     pub speed_m_s: f64,
     /// Direction the air moves towards, radians counter-clockwise from +x
@@ -104,6 +120,7 @@ pub struct Wind {
 /// How the run ended.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Outcome {
+    /// Success, failure, or aborted.
     pub kind: OutcomeKind,
     /// Why, in words (`reached source`, `touched wall`, `gave up`, `time limit`, ...).
     #[serde(default)]
@@ -113,6 +130,7 @@ pub struct Outcome {
     pub time_s: Option<f64>,
 }
 
+/// The class of a run's end; stored as `success`, `failure`, `aborted`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum OutcomeKind {
@@ -125,6 +143,7 @@ pub enum OutcomeKind {
 }
 
 impl OutcomeKind {
+    /// The stored name: `success`, `failure` or `aborted`.
     pub fn as_str(&self) -> &'static str {
         match self {
             OutcomeKind::Success => "success",
@@ -133,6 +152,7 @@ impl OutcomeKind {
         }
     }
 
+    /// The kind of a stored name; `None` for any other text.
     pub fn parse(text: &str) -> Option<Self> {
         match text {
             "success" => Some(OutcomeKind::Success),
@@ -170,12 +190,16 @@ pub struct Provenance {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PoseOrigin {
+    /// The overhead cameras (tracker or SwisTrack).
     Camera,
+    /// The robot's own wheel odometry.
     Odometry,
+    /// The simulator.
     Simulation,
 }
 
 impl PoseOrigin {
+    /// The stored name: `camera`, `odometry` or `simulation`.
     pub fn as_str(&self) -> &'static str {
         match self {
             PoseOrigin::Camera => "camera",
@@ -184,6 +208,7 @@ impl PoseOrigin {
         }
     }
 
+    /// The origin of a stored name; `None` for any other text.
     pub fn parse(text: &str) -> Option<Self> {
         match text {
             "camera" => Some(PoseOrigin::Camera),
@@ -200,15 +225,18 @@ pub struct Pose {
     /// Seconds since the run's start.
     #[serde(with = "float::finite_or_tagged")]
     pub t: f64,
+    /// The robot's id, one of [`RunMetadata::robots`].
     pub robot: u32,
     /// Metres, arena frame.
     #[serde(with = "float::finite_or_tagged")]
     pub x: f64,
+    /// Metres, arena frame.
     #[serde(with = "float::finite_or_tagged")]
     pub y: f64,
     /// Radians counter-clockwise from +x.
     #[serde(with = "float::finite_or_tagged")]
     pub heading: f64,
+    /// What measured the pose.
     pub origin: PoseOrigin,
     /// Tracker quality in [0, 1] (blob match score), when known.
     #[serde(
@@ -222,9 +250,12 @@ pub struct Pose {
 /// A raw odor-sensor reading (sensor units, for example the MiCS-5521's ADC value).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct OdorReading {
+    /// Seconds since the run's start.
     #[serde(with = "float::finite_or_tagged")]
     pub t: f64,
+    /// The robot whose sensor it is.
     pub robot: u32,
+    /// The reading, in the sensor's own units (a concentration in simulation).
     #[serde(with = "float::finite_or_tagged")]
     pub value: f64,
 }
@@ -232,8 +263,10 @@ pub struct OdorReading {
 /// A wind-direction estimate from a robot's wind sensor.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct WindReading {
+    /// Seconds since the run's start.
     #[serde(with = "float::finite_or_tagged")]
     pub t: f64,
+    /// The robot whose sensor it is.
     pub robot: u32,
     /// Direction the wind comes from, radians counter-clockwise from the
     /// robot's forward axis (robot frame).
@@ -262,6 +295,7 @@ pub enum Direction {
 }
 
 impl Direction {
+    /// The stored name: `in` or `out`.
     pub fn as_str(&self) -> &'static str {
         match self {
             Direction::In => "in",
@@ -269,6 +303,7 @@ impl Direction {
         }
     }
 
+    /// The direction of a stored name; `None` for any other text.
     pub fn parse(text: &str) -> Option<Self> {
         match text {
             "in" => Some(Direction::In),
@@ -281,10 +316,12 @@ impl Direction {
 /// One sentence exchanged with a lab device (trigger box, pump).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DeviceEvent {
+    /// Seconds since the run's start.
     #[serde(with = "float::finite_or_tagged")]
     pub t: f64,
     /// Device name (`trigger-box`, `pump`, ...).
     pub device: String,
+    /// Sent or received.
     pub direction: Direction,
     /// The sentence text as on the wire, without line ending.
     pub sentence: String,
@@ -297,6 +334,7 @@ pub struct BehaviourChange {
     /// Seconds since the run's start.
     #[serde(with = "float::finite_or_tagged")]
     pub t: f64,
+    /// The robot whose algorithm switched.
     pub robot: u32,
     /// The behaviour entered (`surge`, `cast`, `spiral`, `upwind`, `crosswind`, `gave-up`, ...).
     pub behaviour: String,
@@ -307,15 +345,22 @@ pub struct BehaviourChange {
 /// A whole run: metadata and every time series, each sorted by time as recorded.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Run {
+    /// Everything about the run but its samples.
     pub metadata: RunMetadata,
+    /// Every robot's positions (`/poses`).
     pub poses: Vec<Pose>,
+    /// Every robot's odor-sensor readings (`/odor`).
     pub odor: Vec<OdorReading>,
+    /// Every robot's wind-direction estimates (`/wind`).
     pub wind: Vec<WindReading>,
+    /// Sentences exchanged with the trigger box and the pump (`/device_events`).
     pub device_events: Vec<DeviceEvent>,
+    /// The algorithms' behaviour switches (`/behaviour`).
     pub behaviour: Vec<BehaviourChange>,
 }
 
 impl Run {
+    /// A run with `metadata` and no samples yet.
     pub fn new(metadata: RunMetadata) -> Self {
         Run {
             metadata,
@@ -344,14 +389,20 @@ impl Run {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Stream {
+    /// [`Pose`]s: `poses`, `/poses`.
     Poses,
+    /// [`OdorReading`]s: `odor`, `/odor`.
     Odor,
+    /// [`WindReading`]s: `wind`, `/wind`.
     Wind,
+    /// [`DeviceEvent`]s: `device_events`, `/device_events`.
     DeviceEvents,
+    /// [`BehaviourChange`]s: `behaviour`, `/behaviour`.
     Behaviour,
 }
 
 impl Stream {
+    /// Every stream, in the order of the file's channels and the export's tables.
     pub const ALL: [Stream; 5] = [
         Stream::Poses,
         Stream::Odor,
@@ -360,6 +411,7 @@ impl Stream {
         Stream::Behaviour,
     ];
 
+    /// The table name, e.g. `device_events`.
     pub fn name(&self) -> &'static str {
         match self {
             Stream::Poses => "poses",
@@ -370,6 +422,7 @@ impl Stream {
         }
     }
 
+    /// The MCAP topic, e.g. `/device_events`.
     pub fn topic(&self) -> &'static str {
         match self {
             Stream::Poses => "/poses",
@@ -380,6 +433,7 @@ impl Stream {
         }
     }
 
+    /// The stream of an MCAP topic; `None` for a topic that is not a run stream.
     pub fn from_topic(topic: &str) -> Option<Self> {
         Stream::ALL.into_iter().find(|s| s.topic() == topic)
     }

@@ -1,5 +1,6 @@
 //! Importers of legacy formats into runs.
 
+/// SwisTrack's NMEA logs, per-track files (2009-2010) and particles files (2022).
 pub mod swistrack;
 
 pub use swistrack::{

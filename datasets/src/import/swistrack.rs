@@ -75,7 +75,9 @@ pub enum HeadingSource {
 /// How to turn SwisTrack files into runs.
 #[derive(Debug, Clone)]
 pub struct SwisTrackOptions {
+    /// Which file layout; [`FileLayout::Auto`] tells it from the first line.
     pub file_layout: FileLayout,
+    /// Which `$PARTICLE` field order, for NMEA logs.
     pub layout: NmeaLayout,
     /// Camera frame rate, Hz: the clock of NMEA logs (which carry frame
     /// numbers only) and of per-track rows without a valid timestamp.
@@ -84,6 +86,7 @@ pub struct SwisTrackOptions {
     pub world_unit_m: f64,
     /// Whether orientations are in degrees (SwisTrack's default is radians).
     pub orientation_in_degrees: bool,
+    /// Where the poses' headings come from.
     pub heading: HeadingSource,
     /// Particles files without ids: a particle farther than this from every
     /// track's predicted position starts a new robot (world units after
@@ -95,11 +98,17 @@ pub struct SwisTrackOptions {
     pub robot: Option<u32>,
     /// One run per file, even for per-track files of one recording.
     pub run_per_file: bool,
+    /// The imported runs' campaign (SwisTrack files do not say).
     pub campaign: String,
+    /// The imported runs' configuration label.
     pub configuration: String,
+    /// The algorithm the robots ran.
     pub algorithm: String,
+    /// The arena of the recording; the default is the lab's 18 m x 4 m floor.
     pub arena: Arena,
+    /// The odor source of the recording.
     pub source: Source,
+    /// The tunnel's wind during the recording.
     pub wind: Wind,
     /// The start time when the files carry none (NMEA logs).
     pub start_time: DateTime<Utc>,
@@ -144,21 +153,38 @@ impl Default for SwisTrackOptions {
     }
 }
 
+/// A SwisTrack file could not be imported.
 #[derive(Debug, thiserror::Error)]
 pub enum ImportError {
+    /// A file or folder could not be read from disk.
     #[error("cannot read {path}: {source}")]
     Io {
+        /// The file or folder.
         path: PathBuf,
+        /// What the operating system said.
         source: std::io::Error,
     },
+    /// A line is malformed (a bad number, a missing field, an unknown header)
+    /// and `skip_bad_lines` is off.
     #[error("{path}:{line}: {reason}")]
     Line {
+        /// The file.
         path: PathBuf,
+        /// Line number, 1-based.
         line: usize,
+        /// What is wrong with it.
         reason: String,
     },
+    /// The file parsed but holds no particle (empty, or only other sentences).
     #[error("{path}: no particles found ({reason})")]
-    NoParticles { path: PathBuf, reason: String },
+    NoParticles {
+        /// The file.
+        path: PathBuf,
+        /// Why nothing was found.
+        reason: String,
+    },
+    /// The options make no sense (a frame rate, world unit or match distance
+    /// that is not positive).
     #[error("invalid import options: {0}")]
     Options(String),
 }
@@ -167,12 +193,17 @@ pub enum ImportError {
 /// what was skipped on the way.
 #[derive(Debug, Clone)]
 pub struct ImportReport {
+    /// The run built: poses only, metadata from the options.
     pub run: Run,
+    /// The layout read: `swistrack-nmea`, `swistrack-tracks-2010` or `swistrack-particles-2022`.
     pub format: &'static str,
     /// The files the run was made from.
     pub inputs: Vec<PathBuf>,
+    /// Non-blank lines read, over all inputs.
     pub lines: usize,
+    /// Camera frames read, over all inputs.
     pub frames: usize,
+    /// Particles read, which became the run's poses.
     pub particles: usize,
     /// Malformed lines skipped (only with `skip_bad_lines`): file, line
     /// number and reason.

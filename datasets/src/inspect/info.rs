@@ -6,42 +6,63 @@ use serde::Serialize;
 use crate::dataset::LoadedRun;
 use crate::model::{Run, Stream};
 
+/// One stream of one run, summarised.
 #[derive(Debug, Clone, Serialize)]
 pub struct StreamInfo {
+    /// Which stream.
     pub stream: Stream,
+    /// Number of samples, all robots together.
     pub samples: usize,
     /// Mean sample rate per robot (samples per second), when there are at
     /// least two samples spanning a positive time.
     pub rate_hz: Option<f64>,
 }
 
+/// One run, summarised (what `plumelab datasets info` lists per run).
 #[derive(Debug, Clone, Serialize)]
 pub struct RunInfo {
+    /// The run file, or the export folder.
     pub source: PathBuf,
+    /// [`RunMetadata::run_id`](crate::RunMetadata::run_id).
     pub run_id: String,
+    /// [`RunMetadata::campaign`](crate::RunMetadata::campaign).
     pub campaign: String,
+    /// [`RunMetadata::configuration`](crate::RunMetadata::configuration).
     pub configuration: String,
+    /// [`RunMetadata::algorithm`](crate::RunMetadata::algorithm).
     pub algorithm: String,
+    /// `success`, `failure` or `aborted`.
     pub outcome: String,
+    /// The robot ids of the metadata.
     pub robots: Vec<u32>,
+    /// Length of the run, seconds.
     pub duration_s: f64,
+    /// Every stream, in [`Stream::ALL`] order.
     pub streams: Vec<StreamInfo>,
     /// Set when the file was damaged or unfinished.
     pub damage: Option<String>,
 }
 
+/// A whole dataset, summarised (`plumelab datasets info`).
 #[derive(Debug, Clone, Serialize)]
 pub struct DatasetInfo {
+    /// The dataset's path.
     pub root: PathBuf,
+    /// Number of runs.
     pub runs: usize,
+    /// Every robot id that appears in any run, sorted.
     pub robots: Vec<u32>,
     /// Runs per configuration.
     pub configurations: BTreeMap<String, usize>,
     /// Runs that reached the source, per configuration.
     pub successes: BTreeMap<String, usize>,
+    /// Sum of the runs' finite durations, seconds.
     pub total_duration_s: f64,
+    /// Samples per stream over all runs.
     pub samples: BTreeMap<Stream, usize>,
+    /// Runs whose file was damaged or unfinished.
     pub damaged_runs: usize,
+    /// Every run's summary, in load order.
     pub run_info: Vec<RunInfo>,
 }
 
@@ -70,6 +91,7 @@ fn rate_per_robot(run: &Run, stream: Stream) -> Option<f64> {
     (!rates.is_empty()).then(|| rates.iter().sum::<f64>() / rates.len() as f64)
 }
 
+/// Summarises one loaded run: its metadata, sample counts and rates, damage.
 pub fn run_info(loaded: &LoadedRun) -> RunInfo {
     let run = &loaded.run;
     let m = &run.metadata;
@@ -99,6 +121,7 @@ pub fn run_info(loaded: &LoadedRun) -> RunInfo {
     }
 }
 
+/// Adds up run summaries into the dataset's; `root` is the dataset's path.
 pub fn dataset_info(root: PathBuf, runs: impl IntoIterator<Item = RunInfo>) -> DatasetInfo {
     let run_info: Vec<RunInfo> = runs.into_iter().collect();
     let mut robots = BTreeSet::new();

@@ -1,7 +1,9 @@
 //! Looking at a dataset: [`info`] (what is in it) and [`validate`] (is it
 //! physically sane).
 
+/// What a dataset holds: runs, robots, configurations, samples and rates.
 pub mod info;
+/// Physical sanity checks of runs, each finding located by file, run, stream and sample.
 pub mod validate;
 
 pub use info::{dataset_info, run_info, DatasetInfo, RunInfo, StreamInfo};

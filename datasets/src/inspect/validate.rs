@@ -6,24 +6,33 @@ use serde::Serialize;
 use crate::dataset::LoadedRun;
 use crate::model::{Run, Stream};
 
+/// How bad a finding is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Severity {
+    /// The data is wrong or unusable for analysis (time going backwards, a
+    /// run without poses, a damaged file); `validate` fails.
     Error,
+    /// Suspicious or incomplete but usable (no odor or wind stream).
     Warning,
 }
 
 /// One problem found, located as precisely as possible.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Finding {
+    /// Error or warning.
     pub severity: Severity,
+    /// The run file (or export folder) the finding is in.
     pub file: PathBuf,
+    /// The run, when the finding is about one.
     pub run_id: Option<String>,
+    /// The stream, when the finding is about one.
     pub stream: Option<Stream>,
     /// Index of the sample within its stream (file order).
     pub index: Option<usize>,
     /// Short machine-readable name of the check (`non_monotonic_time`, ...).
     pub check: &'static str,
+    /// What is wrong, in words, with the values involved.
     pub message: String,
 }
 
@@ -76,15 +85,22 @@ impl Default for Limits {
     }
 }
 
+/// The checks of a whole dataset.
 #[derive(Debug, Clone, Serialize)]
 pub struct ValidationReport {
+    /// Runs checked.
     pub runs: usize,
+    /// Number of `findings` of severity error.
     pub errors: usize,
+    /// Number of `findings` of severity warning.
     pub warnings: usize,
+    /// Every finding: per run, check and stream at most
+    /// [`Limits::max_findings_per_check`], then one that counts the rest.
     pub findings: Vec<Finding>,
 }
 
 impl ValidationReport {
+    /// Whether the dataset passed: no errors (warnings allowed).
     pub fn ok(&self) -> bool {
         self.errors == 0
     }

@@ -30,7 +30,9 @@ pub enum ReadMode {
 /// A run read from a file, and what (if anything) could not be read.
 #[derive(Debug, Clone)]
 pub struct RunFile {
+    /// The file read (as named to the reader).
     pub path: PathBuf,
+    /// Everything that could be read: the last metadata record and every sample before any damage.
     pub run: Run,
     /// Where reading stopped before the end of the data, and why.
     pub damage: Option<Damage>,
@@ -41,6 +43,7 @@ pub struct RunFile {
     pub finished: bool,
 }
 
+/// The kind of damage a run file has.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DamageKind {
@@ -54,9 +57,11 @@ pub enum DamageKind {
 /// What was lost, in words a user can act on.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Damage {
+    /// Cut short or corrupt.
     pub kind: DamageKind,
     /// Byte offset of the first record that could not be read.
     pub offset: u64,
+    /// Size of the file in bytes.
     pub file_len: u64,
     /// What was found at `offset`.
     pub detail: String,
@@ -67,6 +72,7 @@ pub struct Damage {
 }
 
 impl Damage {
+    /// Bytes from the damage to the end of the file: what was lost.
     pub fn bytes_unread(&self) -> u64 {
         self.file_len.saturating_sub(self.offset)
     }
@@ -92,30 +98,57 @@ impl fmt::Display for Damage {
     }
 }
 
+/// A run file that cannot be read at all, or (in [`ReadMode::Strict`]) has corrupt content.
 #[derive(Debug, thiserror::Error)]
 pub enum RunReadError {
+    /// The file could not be read from disk.
     #[error("cannot read run file {path}: {source}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// What the operating system said.
         source: std::io::Error,
     },
+    /// The file has zero bytes: the recorder died before writing anything.
     #[error("run file {path} is empty (zero bytes)")]
-    Empty { path: PathBuf },
+    Empty {
+        /// The file.
+        path: PathBuf,
+    },
+    /// The file does not start with the MCAP magic bytes: not a run file.
     #[error("{path} is not an MCAP file: it does not start with the MCAP magic bytes")]
-    NotMcap { path: PathBuf },
+    NotMcap {
+        /// The file.
+        path: PathBuf,
+    },
+    /// A valid MCAP file without the `plumelab.run` metadata record (another
+    /// program's recording, or a run cut before its first metadata).
     #[error("{path} is an MCAP file but not a plumelab run: it has no '{METADATA_NAME}' metadata record{}", damage_suffix(.damage))]
     NoRunMetadata {
+        /// The file.
         path: PathBuf,
+        /// The damage that may have cut the metadata off.
         damage: Option<Damage>,
     },
+    /// The run metadata record is there but its JSON is not a [`RunMetadata`].
     #[error("run file {path}: the run metadata at byte {offset} is invalid: {reason}")]
     BadMetadata {
+        /// The file.
         path: PathBuf,
+        /// Byte offset of the metadata record.
         offset: u64,
+        /// What the JSON decoder said.
         reason: String,
     },
+    /// Corrupt content (checksum, compression, an undecodable sample) in
+    /// [`ReadMode::Strict`]; [`ReadMode::Salvage`] would keep what precedes it.
     #[error("run file {path}: {damage} (plumelab datasets recover keeps what is readable)")]
-    Corrupt { path: PathBuf, damage: Damage },
+    Corrupt {
+        /// The file.
+        path: PathBuf,
+        /// Where and what.
+        damage: Damage,
+    },
 }
 
 fn damage_suffix(damage: &Option<Damage>) -> String {

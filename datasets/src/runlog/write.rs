@@ -14,27 +14,41 @@ use crate::model::{
     BehaviourChange, DeviceEvent, OdorReading, Outcome, Pose, Run, RunMetadata, Stream, WindReading,
 };
 
+/// A run file could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum RunWriteError {
+    /// The file could not be created (missing folder, permissions).
     #[error("cannot create run file {path}: {source}")]
     Create {
+        /// The file.
         path: PathBuf,
+        /// What the operating system said.
         source: std::io::Error,
     },
+    /// The MCAP writer failed, usually on a write to disk (disk full).
     #[error("writing run file {path}: {source}")]
     Mcap {
+        /// The file.
         path: PathBuf,
+        /// What the mcap crate said.
         source: mcap::McapError,
     },
+    /// A sample or the metadata could not be encoded as JSON.
     #[error("writing run file {path}: cannot encode {what} as JSON: {source}")]
     Encode {
+        /// The file.
         path: PathBuf,
+        /// The stream of the sample, or `run metadata`.
         what: &'static str,
+        /// What serde_json said.
         source: serde_json::Error,
     },
+    /// Flushing the file to disk failed.
     #[error("writing run file {path}: {source}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// What the operating system said.
         source: std::io::Error,
     },
 }
@@ -90,6 +104,7 @@ impl RunWriter<BufWriter<File>> {
         Self::create_with(path, metadata, WriterOptions::default())
     }
 
+    /// As [`RunWriter::create`], with other chunking and compression settings.
     pub fn create_with(
         path: impl AsRef<Path>,
         metadata: RunMetadata,
@@ -161,26 +176,32 @@ impl<W: Write + Seek> RunWriter<W> {
         Ok(writer)
     }
 
+    /// The metadata as given to the writer (robots updated by [`RunWriter::set_robots`]).
     pub fn metadata(&self) -> &RunMetadata {
         &self.metadata
     }
 
+    /// Appends a pose to `/poses`; its log time is the run's start plus `t`.
     pub fn write_pose(&mut self, pose: &Pose) -> Result<(), RunWriteError> {
         self.write_sample(Stream::Poses, pose.t, pose)
     }
 
+    /// Appends an odor reading to `/odor`.
     pub fn write_odor(&mut self, reading: &OdorReading) -> Result<(), RunWriteError> {
         self.write_sample(Stream::Odor, reading.t, reading)
     }
 
+    /// Appends a wind reading to `/wind`.
     pub fn write_wind(&mut self, reading: &WindReading) -> Result<(), RunWriteError> {
         self.write_sample(Stream::Wind, reading.t, reading)
     }
 
+    /// Appends a device sentence to `/device_events`.
     pub fn write_device_event(&mut self, event: &DeviceEvent) -> Result<(), RunWriteError> {
         self.write_sample(Stream::DeviceEvents, event.t, event)
     }
 
+    /// Appends a behaviour switch to `/behaviour`.
     pub fn write_behaviour(&mut self, change: &BehaviourChange) -> Result<(), RunWriteError> {
         self.write_sample(Stream::Behaviour, change.t, change)
     }
@@ -277,14 +298,14 @@ impl<W: Write + Seek> RunWriter<W> {
             })
     }
 
-    /// Writes the final metadata (with the run's outcome and duration), the
-    /// summary and the footer, and returns the underlying writer, flushed.
     /// The robots the run turned out to have (a tracker learns them while
     /// recording); written with the final metadata by [`RunWriter::finish`].
     pub fn set_robots(&mut self, robots: Vec<u32>) {
         self.metadata.robots = robots;
     }
 
+    /// Writes the final metadata (with the run's outcome and duration), the
+    /// summary and the footer, and returns the underlying writer, flushed.
     pub fn finish(mut self, outcome: Outcome, duration_s: f64) -> Result<W, RunWriteError> {
         self.metadata.outcome = outcome;
         self.metadata.duration_s = duration_s;

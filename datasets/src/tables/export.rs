@@ -13,10 +13,13 @@ use crate::model::{ParameterValue, Run, RunMetadata};
 /// What an export wrote.
 #[derive(Debug, Clone, Default, serde::Serialize)]
 pub struct ExportSummary {
+    /// The export folder.
     pub out_dir: PathBuf,
+    /// Runs exported.
     pub runs: usize,
     /// Rows per table.
     pub rows: BTreeMap<String, usize>,
+    /// Every file written, the manifest included.
     pub files: Vec<PathBuf>,
 }
 
@@ -73,6 +76,7 @@ pub struct TableExporter {
 }
 
 impl TableExporter {
+    /// An exporter with no runs yet.
     pub fn new(format: TableFormat) -> Self {
         TableExporter {
             format,
@@ -83,6 +87,7 @@ impl TableExporter {
         }
     }
 
+    /// Adds a run's metadata and samples to its configuration's partition (in memory).
     pub fn add(&mut self, run: &Run) {
         let part = self
             .partitions

@@ -57,48 +57,93 @@ pub fn table_names() -> [&'static str; 6] {
     ]
 }
 
+/// The file format of an export.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TableFormat {
+    /// `TABLE/configuration=VALUE/part-N.parquet`, zstd; the only format read back.
     Parquet,
+    /// `TABLE.csv`, with the configuration as a column.
     Csv,
 }
 
+/// A table export could not be written or read back.
 #[derive(Debug, thiserror::Error)]
 pub enum TablesError {
+    /// A folder or file of the export could not be created or written.
     #[error("cannot write {path}: {source}")]
     Write {
+        /// The folder or file.
         path: PathBuf,
+        /// What the operating system said.
         source: std::io::Error,
     },
+    /// A folder or file of the export could not be opened or listed.
     #[error("cannot read {path}: {source}")]
     Read {
+        /// The folder or file.
         path: PathBuf,
+        /// What the operating system said.
         source: std::io::Error,
     },
+    /// polars failed to build, write or read a table (a damaged Parquet file, a full disk).
     #[error("{path}: {message}")]
-    Polars { path: PathBuf, message: String },
-    #[error("{path} is not a plumelab table export: {reason}")]
-    NotAnExport { path: PathBuf, reason: String },
-    #[error("{path}: column '{column}' is missing")]
-    MissingColumn { path: PathBuf, column: String },
-    #[error("{path}: column '{column}' has type {found}, expected {expected}")]
-    ColumnType {
+    Polars {
+        /// The file.
         path: PathBuf,
-        column: String,
-        found: String,
-        expected: &'static str,
+        /// What polars said.
+        message: String,
     },
-    #[error("{path}: row {row}, column '{column}': {reason}")]
-    BadValue {
+    /// The folder is not laid out as an export (no `runs` table, a malformed
+    /// partition folder name); or, when writing, a part of a CSV export was
+    /// asked for or a parameter changed its kind between parts.
+    #[error("{path} is not a plumelab table export: {reason}")]
+    NotAnExport {
+        /// The folder.
         path: PathBuf,
-        row: usize,
-        column: String,
+        /// What is missing or wrong.
         reason: String,
     },
+    /// A table file lacks a column the format requires.
+    #[error("{path}: column '{column}' is missing")]
+    MissingColumn {
+        /// The file.
+        path: PathBuf,
+        /// The column's name.
+        column: String,
+    },
+    /// A column has another type than the format's (say, written by another tool).
+    #[error("{path}: column '{column}' has type {found}, expected {expected}")]
+    ColumnType {
+        /// The file.
+        path: PathBuf,
+        /// The column's name.
+        column: String,
+        /// Its type in the file.
+        found: String,
+        /// The format's type.
+        expected: &'static str,
+    },
+    /// A value is missing or invalid where a run needs one (a null id, an
+    /// unknown outcome, unparsable parameters JSON).
+    #[error("{path}: row {row}, column '{column}': {reason}")]
+    BadValue {
+        /// The file.
+        path: PathBuf,
+        /// Row index in the file, 0-based.
+        row: usize,
+        /// The column's name.
+        column: String,
+        /// What is wrong with the value.
+        reason: String,
+    },
+    /// A sample row names a run that the `runs` table does not have.
     #[error("{path}: row {row} belongs to run '{run_id}', which is not in the runs table")]
     UnknownRun {
+        /// The file.
         path: PathBuf,
+        /// Row index in the file, 0-based.
         row: usize,
+        /// The run id the row gives.
         run_id: String,
     },
 }
