@@ -14,7 +14,7 @@ pub enum DeviceError {
         /// What the operating system said.
         source: serialport::Error,
     },
-    /// A read returned zero bytes or an I/O error: the board went away,
+    /// A read or write failed or moved zero bytes: the board went away,
     /// typically its USB cable was pulled.
     #[error("{device} on {port} is gone (unplugged?): {detail}")]
     Unplugged {

@@ -81,7 +81,7 @@ pub struct Link {
 
 impl Link {
     /// Opens `path` (e.g. `/dev/ttyACM0`) for `device` (its name in logs and
-    /// errors), clears what the board sent before, and waits the settle delay.
+    /// errors), waits the settle delay, and discards what the board sent before.
     pub fn open(
         path: &str,
         device: &'static str,

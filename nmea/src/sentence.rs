@@ -21,8 +21,8 @@ pub enum NmeaError {
     /// The line's first byte is not `$`: not a sentence, or its start was lost.
     #[error("sentence does not start with '$'")]
     MissingStart,
-    /// The line is longer than the accepted limit (a runaway line or two
-    /// sentences whose line ending was lost).
+    /// The line is longer than the accepted limit: noise without a line
+    /// ending, or a sender that does not follow the format.
     #[error("sentence is {len} bytes long, more than the limit of {limit}")]
     TooLong {
         /// Length of the line in bytes, without its line ending.

@@ -193,7 +193,8 @@ pub enum ImportError {
 /// what was skipped on the way.
 #[derive(Debug, Clone)]
 pub struct ImportReport {
-    /// The run built: poses only, metadata from the options.
+    /// The run built: poses only; robots and times from the files, the rest
+    /// of its metadata from the options.
     pub run: Run,
     /// The layout read: `swistrack-nmea`, `swistrack-tracks-2010` or `swistrack-particles-2022`.
     pub format: &'static str,
@@ -201,7 +202,7 @@ pub struct ImportReport {
     pub inputs: Vec<PathBuf>,
     /// Non-blank lines read, over all inputs.
     pub lines: usize,
-    /// Camera frames read, over all inputs.
+    /// Camera frames read (for one recording's per-track files, the most of any file).
     pub frames: usize,
     /// Particles read, which became the run's poses.
     pub particles: usize,
