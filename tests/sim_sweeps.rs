@@ -226,25 +226,41 @@ fn shards_together_are_the_whole_sweep() {
     }
 }
 
+/// CRC-32 and length of each run file `sim runs --only RUNS` writes for
+/// the sweep file `sweep`, by path below the output folder.
+fn pinned_files(sweep: &Path, runs: &str) -> Vec<(String, u32, usize)> {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("runs");
+    sim_runs(sweep, &out, &["--only", runs]);
+    files(&out)
+        .into_iter()
+        .map(|(p, b)| (p.display().to_string(), crc32fast::hash(&b), b.len()))
+        .collect()
+}
+
+fn shipped(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("sim/sweeps")
+        .join(name)
+}
+
+fn owned(pinned: &[(&str, u32, usize)]) -> Vec<(String, u32, usize)> {
+    pinned
+        .iter()
+        .map(|(p, c, n)| (p.to_string(), *c, *n))
+        .collect()
+}
+
 /// The run files of a shipped sweep as the simulator wrote them inside
 /// `datasets` (commit 45bdc1c, before it moved into `sim/`): CRC-32 and
 /// length of each file. A change of behaviour that is meant must update
 /// these knowingly and say so; any other change is a regression.
 #[test]
 fn shipped_sweep_files_are_unchanged_since_the_move() {
-    let dir = tempfile::tempdir().unwrap();
-    let sweep = Path::new(env!("CARGO_MANIFEST_DIR")).join("sim/sweeps/table-3-1.toml");
-    let out = dir.path().join("t31");
-    sim_runs(&sweep, &out, &["--only", PINNED_RUNS]);
-    let got: Vec<(String, u32, usize)> = files(&out)
-        .into_iter()
-        .map(|(p, b)| (p.display().to_string(), crc32fast::hash(&b), b.len()))
-        .collect();
-    let expected: Vec<(String, u32, usize)> = PINNED
-        .iter()
-        .map(|(p, c, n)| (p.to_string(), *c, *n))
-        .collect();
-    assert_eq!(got, expected);
+    assert_eq!(
+        pinned_files(&shipped("table-3-1.toml"), PINNED_RUNS),
+        owned(PINNED)
+    );
 }
 
 const PINNED_RUNS: &str = "A-001,B-007,C-020,D-001,E-013,F-005,G-020";
@@ -256,6 +272,94 @@ const PINNED: &[(&str, u32, usize)] = &[
     ("E/E-013.mcap", 0x9b1efe66, 156705),
     ("F/F-005.mcap", 0x989c7324, 138828),
     ("G/G-020.mcap", 0x1b2435cb, 136616),
+];
+
+/// One run of every other shipped sweep, as the simulator wrote it before
+/// the batch simulator and the rehearsal shared one step (commit a6f64f3).
+#[test]
+fn every_shipped_sweep_is_unchanged_since_the_shared_step() {
+    for (sweep, run, pinned) in OTHER_SHIPPED {
+        assert_eq!(
+            pinned_files(&shipped(sweep), run),
+            owned(&[*pinned]),
+            "{sweep}"
+        );
+    }
+}
+
+const OTHER_SHIPPED: &[(&str, &str, (&str, u32, usize))] = &[
+    (
+        "casting-ideal.toml",
+        "casting-beta-25-007",
+        ("casting-beta-25/casting-beta-25-007.mcap", 0x4aef1487, 141779),
+    ),
+    (
+        "figure-3-7.toml",
+        "B-sigma-0.40-013",
+        ("B-sigma-0.40/B-sigma-0.40-013.mcap", 0x6703ce4b, 133767),
+    ),
+    (
+        "figure-3-8.toml",
+        "E-dlost-0.80-021",
+        ("E-dlost-0.80/E-dlost-0.80-021.mcap", 0x5e4a4b90, 148260),
+    ),
+    // A surge-cast that gives up.
+    (
+        "figure-3-9.toml",
+        "G-dcast-0.02-001",
+        ("G-dcast-0.02/G-dcast-0.02-001.mcap", 0x7d5545a7, 27338),
+    ),
+];
+
+/// What no shipped sweep uses, pinned likewise: teams steering around each
+/// other, odor-sensor noise, lag and offset, a drifting, fluctuating wind,
+/// a sparse log, a reach margin; runs that end with every robot at a wall
+/// or given up.
+const EVERY_PART: &str = r#"
+name = "every-part"
+seed = 77
+runs_per_configuration = 3
+[[configuration]]
+label = "team"
+algorithm = { kind = "surge-spiral", d_gap_m = 0.3, d_lost_m = 0.4 }
+team = { size = 3, start_x_m = [14.8, 15.4] }
+[[configuration]]
+label = "sensors"
+algorithm = { kind = "casting", beta_deg = 30.0, d_lost_m = 0.4 }
+odor_sensor = { noise_sd = 1e12, lag_s = 0.1, forward_offset_m = 0.07 }
+wind = { direction_sd_deg = 5.0, drift_per_m = 0.05 }
+log_interval_s = 0.2
+team = { size = 2 }
+[[configuration]]
+label = "give-up"
+algorithm = { kind = "surge-cast", d_cast_m = 0.02, d_lost_m = 0.3 }
+team = { size = 2 }
+source = { reach_margin_m = 0.02 }
+"#;
+
+#[test]
+fn every_part_of_the_model_is_unchanged_since_the_shared_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = dir.path().join("every-part.toml");
+    std::fs::write(&sweep, EVERY_PART).unwrap();
+    let runs = EVERY_PART_PINNED
+        .iter()
+        .map(|(p, _, _)| p.rsplit('/').next().unwrap().trim_end_matches(".mcap"))
+        .collect::<Vec<_>>()
+        .join(",");
+    assert_eq!(pinned_files(&sweep, &runs), owned(EVERY_PART_PINNED));
+}
+
+const EVERY_PART_PINNED: &[(&str, u32, usize)] = &[
+    ("give-up/give-up-001.mcap", 0x14c9dbf0, 44699),
+    ("give-up/give-up-002.mcap", 0x04f9954d, 146812),
+    ("give-up/give-up-003.mcap", 0x08a08546, 50827),
+    ("sensors/sensors-001.mcap", 0x446d195b, 66576),
+    ("sensors/sensors-002.mcap", 0x19ad4303, 25684),
+    ("sensors/sensors-003.mcap", 0x5d7c7a57, 107322),
+    ("team/team-001.mcap", 0x574d0574, 351249),
+    ("team/team-002.mcap", 0x1f876332, 351835),
+    ("team/team-003.mcap", 0xecdc9f70, 349686),
 ];
 
 /// The run-log format stands below the simulator: nothing of `sim` in the

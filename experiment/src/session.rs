@@ -274,7 +274,7 @@ pub fn run_session(
         config.run.configuration,
         now.format("%Y%m%dT%H%M%S%.3f")
     );
-    let path = out_dir.join(format!("{run_id}.{}", datasets::runlog::EXTENSION));
+    let path = out_dir.join(datasets::runlog::run_file_name(&run_id));
     let metadata = RunMetadata {
         run_id: run_id.clone(),
         campaign: config.run.campaign.clone(),

@@ -389,7 +389,7 @@ impl AlgorithmConfig {
 impl SimConfig {
     /// The source's y coordinate (the arena's centre line unless stated).
     pub fn source_y(&self) -> f64 {
-        self.source.y_m.unwrap_or(self.arena.width_m / 2.0)
+        self.source.y(&self.arena)
     }
 
     /// How long the plume runs before the robots start, so that it fills
@@ -418,134 +418,181 @@ impl SimConfig {
 
     /// Checks every value a run depends on; the error names the field.
     pub fn validate(&self) -> Result<(), SimError> {
-        let bad = |field: &str, reason: String| {
-            Err(SimError::Config {
-                configuration: self.label.clone(),
-                field: field.to_string(),
-                reason,
-            })
-        };
-        let positive = [
-            ("arena.length_m", self.arena.length_m),
-            ("arena.width_m", self.arena.width_m),
-            ("source.radius_m", self.source.radius_m),
-            ("wind.speed_m_s", self.wind.speed_m_s),
-            ("wind.direction_tau_s", self.wind.direction_tau_s),
-            ("robot.speed_m_s", self.robot.speed_m_s),
-            ("time_limit_s", self.time_limit_s),
-            ("dt_s", self.dt_s),
-            ("log_interval_s", self.log_interval_s),
-            ("algorithm.d_lost_m", self.algorithm.d_lost_m()),
-        ];
-        for (field, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return bad(field, format!("must be a positive number, got {v}"));
-            }
-        }
-        let non_negative = [
-            ("odor_sensor.noise_sd", self.odor_sensor.noise_sd),
-            ("odor_sensor.lag_s", self.odor_sensor.lag_s),
-            ("wind_sensor.sigma_a_m_s", self.wind_sensor.sigma_a_m_s),
-            ("wind.direction_sd_deg", self.wind.direction_sd_deg),
-        ];
-        for (field, v) in non_negative {
-            if !(v.is_finite() && v >= 0.0) {
-                return bad(field, format!("must be zero or positive, got {v}"));
-            }
-        }
+        self.check().map_err(|Invalid { field, reason }| SimError::Config {
+            configuration: self.label.clone(),
+            field,
+            reason,
+        })
+    }
+
+    /// The configuration's own fields first, then each part's, in the
+    /// order a sweep file lists them.
+    fn check(&self) -> Result<(), Invalid> {
         if self.label.is_empty() {
-            return bad("label", "must not be empty".into());
+            return Err(Invalid::new("label", "must not be empty".into()));
         }
         if self.label.contains(['/', '\\']) {
-            return bad(
+            return Err(Invalid::new(
                 "label",
                 format!("'{}' must not contain a path separator", self.label),
-            );
-        }
-        if !self.wind.drift_per_m.is_finite() || self.wind.drift_per_m.abs() > 0.5 {
-            return bad(
-                "wind.drift_per_m",
-                format!(
-                    "must be within -0.5..0.5 m per m, got {}",
-                    self.wind.drift_per_m
-                ),
-            );
-        }
-        // The filament index relies on the wind always blowing downwind
-        // (see plume.rs); a fluctuation this large would also not be a tunnel.
-        if self.wind.direction_sd_deg > 20.0 {
-            return bad(
-                "wind.direction_sd_deg",
-                format!(
-                    "at most 20 degrees is supported, got {}",
-                    self.wind.direction_sd_deg
-                ),
-            );
-        }
-        // Bounds that keep one run's work and memory finite (a typo of a
-        // few zeros should be an error, not a run that never ends).
-        let bounded = [
-            ("dt_s", self.dt_s, 1e-3, 0.5),
-            ("time_limit_s", self.time_limit_s, 0.0, 86_400.0),
-            ("wind.speed_m_s", self.wind.speed_m_s, 0.05, 20.0),
-            ("arena.length_m", self.arena.length_m, 0.0, 1_000.0),
-            ("arena.width_m", self.arena.width_m, 0.0, 1_000.0),
-            ("robot.speed_m_s", self.robot.speed_m_s, 0.0, 5.0),
-            (
-                "source.reach_margin_m",
-                self.source.reach_margin_m,
-                0.0,
-                10.0,
-            ),
-            (
-                "odor_sensor.forward_offset_m",
-                self.odor_sensor.forward_offset_m,
-                0.0,
-                1.0,
-            ),
-        ];
-        for (field, v, lo, hi) in bounded {
-            if !(v >= lo && v <= hi) {
-                return bad(field, format!("must be within {lo}..{hi}, got {v}"));
-            }
+            ));
         }
         if let Some(runs) = self.runs {
             if runs > MAX_RUNS_PER_CONFIGURATION {
-                return bad(
+                return Err(Invalid::new(
                     "runs",
                     format!("at most {MAX_RUNS_PER_CONFIGURATION} runs, got {runs}"),
-                );
+                ));
             }
         }
-        let (sx, sy) = (self.source.x_m, self.source_y());
-        if !(sx > 0.0 && sx < self.arena.length_m && sy > 0.0 && sy < self.arena.width_m) {
-            return bad("source", format!("({sx}, {sy}) is not inside the arena"));
+        // Bounds that keep one run's work and memory finite (a typo of a
+        // few zeros should be an error, not a run that never ends).
+        positive("time_limit_s", self.time_limit_s)?;
+        within("time_limit_s", self.time_limit_s, 0.0, 86_400.0)?;
+        positive("dt_s", self.dt_s)?;
+        within("dt_s", self.dt_s, 1e-3, 0.5)?;
+        positive("log_interval_s", self.log_interval_s)?;
+        self.arena.check().map_err(|e| e.under("arena"))?;
+        self.source
+            .check(&self.arena)
+            .map_err(|e| e.under("source"))?;
+        self.wind.check().map_err(|e| e.under("wind"))?;
+        self.plume.check().map_err(|e| e.under("plume"))?;
+        self.odor_sensor
+            .check()
+            .map_err(|e| e.under("odor_sensor"))?;
+        self.wind_sensor
+            .check()
+            .map_err(|e| e.under("wind_sensor"))?;
+        self.robot.check().map_err(|e| e.under("robot"))?;
+        self.team.check(&self.arena).map_err(|e| e.under("team"))?;
+        self.algorithm.check().map_err(|e| e.under("algorithm"))
+    }
+}
+
+/// A value a run cannot use: its field, named from the part that checked
+/// it (`d_gap_m`) until the configuration names the part (`algorithm.d_gap_m`).
+#[derive(Debug)]
+struct Invalid {
+    field: String,
+    reason: String,
+}
+
+impl Invalid {
+    fn new(field: &str, reason: String) -> Self {
+        Invalid {
+            field: field.into(),
+            reason,
         }
-        if self.team.size == 0 || self.team.size > 50 {
-            return bad(
-                "team.size",
-                format!("must be 1 to 50 robots, got {}", self.team.size),
-            );
+    }
+
+    /// The same value, named from the configuration that holds `part`
+    /// (a whole part is named by its own name).
+    fn under(self, part: &str) -> Self {
+        let field = if self.field.is_empty() {
+            part.to_string()
+        } else {
+            format!("{part}.{}", self.field)
+        };
+        Invalid { field, ..self }
+    }
+}
+
+fn positive(field: &str, v: f64) -> Result<(), Invalid> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(Invalid::new(
+            field,
+            format!("must be a positive number, got {v}"),
+        ))
+    }
+}
+
+fn non_negative(field: &str, v: f64) -> Result<(), Invalid> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(Invalid::new(
+            field,
+            format!("must be zero or positive, got {v}"),
+        ))
+    }
+}
+
+fn within(field: &str, v: f64, lo: f64, hi: f64) -> Result<(), Invalid> {
+    if v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(Invalid::new(
+            field,
+            format!("must be within {lo}..{hi}, got {v}"),
+        ))
+    }
+}
+
+impl ArenaConfig {
+    fn check(&self) -> Result<(), Invalid> {
+        positive("length_m", self.length_m)?;
+        within("length_m", self.length_m, 0.0, 1_000.0)?;
+        positive("width_m", self.width_m)?;
+        within("width_m", self.width_m, 0.0, 1_000.0)
+    }
+}
+
+impl SourceConfig {
+    /// Its cross-wind position in `arena` (the centre line unless stated).
+    fn y(&self, arena: &ArenaConfig) -> f64 {
+        self.y_m.unwrap_or(arena.width_m / 2.0)
+    }
+
+    fn check(&self, arena: &ArenaConfig) -> Result<(), Invalid> {
+        positive("radius_m", self.radius_m)?;
+        within("reach_margin_m", self.reach_margin_m, 0.0, 10.0)?;
+        let (sx, sy) = (self.x_m, self.y(arena));
+        if !(sx > 0.0 && sx < arena.length_m && sy > 0.0 && sy < arena.width_m) {
+            return Err(Invalid::new(
+                "",
+                format!("({sx}, {sy}) is not inside the arena"),
+            ));
         }
-        let [a, b] = self.team.start_x_m;
-        if !(a.is_finite() && b.is_finite() && a <= b && a > 0.0 && b <= self.arena.length_m) {
-            return bad(
-                "team.start_x_m",
+        Ok(())
+    }
+}
+
+impl WindConfig {
+    fn check(&self) -> Result<(), Invalid> {
+        positive("speed_m_s", self.speed_m_s)?;
+        within("speed_m_s", self.speed_m_s, 0.05, 20.0)?;
+        positive("direction_tau_s", self.direction_tau_s)?;
+        non_negative("direction_sd_deg", self.direction_sd_deg)?;
+        // The filament index relies on the wind always blowing downwind
+        // (see plume.rs); a fluctuation this large would also not be a tunnel.
+        if self.direction_sd_deg > 20.0 {
+            return Err(Invalid::new(
+                "direction_sd_deg",
                 format!(
-                    "[{a}, {b}] must be an interval inside the arena's length {}",
-                    self.arena.length_m
+                    "at most 20 degrees is supported, got {}",
+                    self.direction_sd_deg
                 ),
-            );
+            ));
         }
-        if let Some(t) = self.odor_sensor.threshold {
-            if !t.is_finite() {
-                return bad(
-                    "odor_sensor.threshold",
-                    format!("must be a number, got {t}"),
-                );
-            }
+        if !self.drift_per_m.is_finite() || self.drift_per_m.abs() > 0.5 {
+            return Err(Invalid::new(
+                "drift_per_m",
+                format!(
+                    "must be within -0.5..0.5 m per m, got {}",
+                    self.drift_per_m
+                ),
+            ));
         }
-        match self.plume {
+        Ok(())
+    }
+}
+
+impl PlumeConfig {
+    fn check(&self) -> Result<(), Invalid> {
+        match *self {
             PlumeConfig::Filament {
                 rate_hz,
                 initial_width_m,
@@ -553,55 +600,92 @@ impl SimConfig {
                 gamma_m2_s,
                 particles,
             } => {
-                for (field, v) in [
-                    ("plume.rate_hz", rate_hz),
-                    ("plume.initial_width_m", initial_width_m),
-                    ("plume.particles", particles),
-                ] {
-                    if !(v.is_finite() && v > 0.0) {
-                        return bad(field, format!("must be a positive number, got {v}"));
-                    }
-                }
-                for (field, v) in [
-                    ("plume.sigma_p_m_s", sigma_p_m_s),
-                    ("plume.gamma_m2_s", gamma_m2_s),
-                ] {
-                    if !(v.is_finite() && v >= 0.0) {
-                        return bad(field, format!("must be zero or positive, got {v}"));
-                    }
-                }
+                positive("rate_hz", rate_hz)?;
+                positive("initial_width_m", initial_width_m)?;
+                positive("particles", particles)?;
+                non_negative("sigma_p_m_s", sigma_p_m_s)?;
+                non_negative("gamma_m2_s", gamma_m2_s)?;
                 if rate_hz > 1_000.0 {
-                    return bad(
-                        "plume.rate_hz",
+                    return Err(Invalid::new(
+                        "rate_hz",
                         format!("at most 1000 filaments per second, got {rate_hz}"),
-                    );
+                    ));
                 }
+                Ok(())
             }
-            PlumeConfig::Straight { width_m } => {
-                if !(width_m.is_finite() && width_m > 0.0) {
-                    return bad(
-                        "plume.width_m",
-                        format!("must be a positive number, got {width_m}"),
-                    );
-                }
-            }
+            PlumeConfig::Straight { width_m } => positive("width_m", width_m),
         }
-        let (name, v) = match self.algorithm {
-            AlgorithmConfig::Casting { beta_deg, .. } => ("algorithm.beta_deg", beta_deg),
-            AlgorithmConfig::SurgeSpiral { d_gap_m, .. } => ("algorithm.d_gap_m", d_gap_m),
-            AlgorithmConfig::SurgeCast { d_cast_m, .. } => ("algorithm.d_cast_m", d_cast_m),
-        };
-        if !(v.is_finite() && v > 0.0) {
-            return bad(name, format!("must be a positive number, got {v}"));
-        }
-        if let AlgorithmConfig::Casting { beta_deg, .. } = self.algorithm {
-            if beta_deg >= 90.0 {
-                return bad(
-                    "algorithm.beta_deg",
-                    format!("must be below 90 degrees (upwind), got {beta_deg}"),
-                );
+    }
+}
+
+impl OdorSensorConfig {
+    fn check(&self) -> Result<(), Invalid> {
+        non_negative("noise_sd", self.noise_sd)?;
+        non_negative("lag_s", self.lag_s)?;
+        within("forward_offset_m", self.forward_offset_m, 0.0, 1.0)?;
+        if let Some(t) = self.threshold {
+            if !t.is_finite() {
+                return Err(Invalid::new(
+                    "threshold",
+                    format!("must be a number, got {t}"),
+                ));
             }
         }
         Ok(())
+    }
+}
+
+impl WindSensorConfig {
+    fn check(&self) -> Result<(), Invalid> {
+        non_negative("sigma_a_m_s", self.sigma_a_m_s)
+    }
+}
+
+impl RobotConfig {
+    fn check(&self) -> Result<(), Invalid> {
+        positive("speed_m_s", self.speed_m_s)?;
+        within("speed_m_s", self.speed_m_s, 0.0, 5.0)
+    }
+}
+
+impl TeamConfig {
+    fn check(&self, arena: &ArenaConfig) -> Result<(), Invalid> {
+        if self.size == 0 || self.size > 50 {
+            return Err(Invalid::new(
+                "size",
+                format!("must be 1 to 50 robots, got {}", self.size),
+            ));
+        }
+        let [a, b] = self.start_x_m;
+        if !(a.is_finite() && b.is_finite() && a <= b && a > 0.0 && b <= arena.length_m) {
+            return Err(Invalid::new(
+                "start_x_m",
+                format!(
+                    "[{a}, {b}] must be an interval inside the arena's length {}",
+                    arena.length_m
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl AlgorithmConfig {
+    fn check(&self) -> Result<(), Invalid> {
+        positive("d_lost_m", self.d_lost_m())?;
+        match *self {
+            AlgorithmConfig::Casting { beta_deg, .. } => {
+                positive("beta_deg", beta_deg)?;
+                if beta_deg >= 90.0 {
+                    return Err(Invalid::new(
+                        "beta_deg",
+                        format!("must be below 90 degrees (upwind), got {beta_deg}"),
+                    ));
+                }
+                Ok(())
+            }
+            AlgorithmConfig::SurgeSpiral { d_gap_m, .. } => positive("d_gap_m", d_gap_m),
+            AlgorithmConfig::SurgeCast { d_cast_m, .. } => positive("d_cast_m", d_cast_m),
+        }
     }
 }

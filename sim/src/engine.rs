@@ -1,23 +1,14 @@
-//! One simulated run: plume, wind, robots and their algorithms stepped
-//! together, recorded as a [`Run`].
+//! One simulated run: the tunnel ([`crate::world`]) stepped from the
+//! robots' release to its outcome, recorded as a [`Run`].
 
 use std::collections::BTreeMap;
 
 use chrono::{DateTime, Utc};
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, StandardNormal};
 
-use crate::algorithms::{Algorithm, Decision, Observation, RobotIo};
 use crate::config::{AlgorithmConfig, SimConfig};
 use crate::error::SimError;
-use crate::plume::Plume;
-use crate::robot::Body;
-use crate::wind::{WindField, WindSensor};
+use crate::world::{Tunnel, TunnelEvent, TunnelRobot, TOUCHED_WALL};
 use datasets::model::*;
-
-/// Robots closer than this (centre to centre, beyond their bodies) steer apart.
-const AVOIDANCE_GAP_M: f64 = 0.1;
 
 /// Where and when a run sits in its sweep.
 #[derive(Debug, Clone)]
@@ -33,236 +24,28 @@ pub struct RunContext {
     pub start_time: DateTime<Utc>,
 }
 
-struct RobotSim {
-    id: u32,
-    body: Body,
-    algorithm: Algorithm,
-    heading_command: f64,
-    sensed: f64,
-    travelled: f64,
-    /// Why the robot stopped, if it did.
-    stopped: Option<String>,
-}
-
-/// The services a robot's algorithm uses during one step.
-struct Io<'a> {
-    t: f64,
-    robot: u32,
-    heading: f64,
-    wind: &'a WindField,
-    sensor: &'a WindSensor,
-    rng: &'a mut ChaCha8Rng,
-    run: &'a mut Run,
-}
-
-impl RobotIo for Io<'_> {
-    fn measure_upwind(&mut self) -> f64 {
-        let m = self.sensor.measure(self.wind, self.heading, self.rng);
-        self.run.wind.push(WindReading {
-            t: self.t,
-            robot: self.robot,
-            angle: m.from_robot_frame,
-            confidence: 1.0,
-            raw: None,
-        });
-        m.upwind_world
-    }
-
-    fn behaviour(&mut self, behaviour: &'static str, reason: &'static str) {
-        self.run.behaviour.push(BehaviourChange {
-            t: self.t,
-            robot: self.robot,
-            behaviour: behaviour.into(),
-            reason: reason.into(),
-        });
-    }
-
-    fn rng(&mut self) -> &mut ChaCha8Rng {
-        self.rng
-    }
-}
-
-/// The wind and the plume of `config`, stepped until the plume fills the
-/// arena (the robots start then).
-pub(crate) fn warmed_up(config: &SimConfig, rng: &mut ChaCha8Rng) -> (WindField, Plume) {
-    let dt = config.dt_s;
-    let mut wind = WindField::new(&config.wind, rng);
-    let mut plume = Plume::from_config(config);
-    for _ in 0..(config.warm_up_s() / dt).ceil() as u64 {
-        wind.step(dt, rng);
-        plume.step(&wind, rng);
-    }
-    (wind, plume)
-}
-
 /// Simulates one run of `config` with `ctx.seed`. The same configuration
 /// and seed give the same run, bit for bit.
 pub fn simulate_run(config: &SimConfig, ctx: &RunContext) -> Result<Run, SimError> {
-    config.validate()?;
-    let mut rng = ChaCha8Rng::seed_from_u64(ctx.seed);
-    let dt = config.dt_s;
-    let source = config.source_disc();
-    let (mut wind, mut plume) = warmed_up(config, &mut rng);
-    let threshold = plume.threshold(config.odor_sensor.threshold);
-    let sensor = WindSensor::new(&config.wind_sensor);
-    let mut run = Run::new(metadata(config, ctx, threshold));
-
-    // Robots start on the plume's centre line, facing upwind.
-    let upwind = wind.mean_direction() + std::f64::consts::PI;
-    let mut robots = Vec::new();
-    for i in 0..config.team.size {
-        let x = config.team.start_x(i);
-        let y = source.y + (x - source.x) * config.wind.drift_per_m;
-        let body = Body::new(&config.robot, x, y, upwind);
-        let mut io = Io {
-            t: 0.0,
-            robot: i,
-            heading: body.heading,
-            wind: &wind,
-            sensor: &sensor,
-            rng: &mut rng,
-            run: &mut run,
-        };
-        let (algorithm, heading_command) = Algorithm::start(&config.algorithm, &mut io);
-        robots.push(RobotSim {
-            id: i,
-            body,
-            algorithm,
-            heading_command,
-            sensed: 0.0,
-            travelled: 0.0,
-            stopped: None,
-        });
-    }
-
-    let log_every = ((config.log_interval_s / dt).round() as u64).max(1);
-    let max_steps = (config.time_limit_s / dt).ceil() as u64;
-    let lag =
-        (config.odor_sensor.lag_s > 0.0).then(|| 1.0 - (-dt / config.odor_sensor.lag_s).exp());
-    // Success is the robot's body touching the source area ("physical
-    // vicinity of the source", 3.1), as the thesis's supervisor judged it; a
-    // point robot must be on the disc.
-    let reach_m = source.radius_m + config.source.reach_margin_m;
-    let reach = |b: &Body| (b.x - source.x).hypot(b.y - source.y) <= reach_m + b.radius();
-    let sensor_ahead = config.odor_sensor.forward_offset_m;
-    let mut outcome = None;
-    let mut step = 0u64;
-    while outcome.is_none() {
-        let t = step as f64 * dt;
-        // Sense and decide.
-        for r in robots.iter_mut().filter(|r| r.stopped.is_none()) {
-            let (sx, sy) = (
-                r.body.x + sensor_ahead * r.body.heading.cos(),
-                r.body.y + sensor_ahead * r.body.heading.sin(),
-            );
-            let c = plume.concentration(sx, sy, &wind, &mut rng);
-            r.sensed = match lag {
-                Some(k) => r.sensed + k * (c - r.sensed),
-                None => c,
-            };
-            let mut reading = r.sensed;
-            if config.odor_sensor.noise_sd > 0.0 {
-                let n: f64 = StandardNormal.sample(&mut rng);
-                reading += config.odor_sensor.noise_sd * n;
-            }
-            if step % log_every == 0 {
-                log_pose(&mut run, t, r);
-                run.odor.push(OdorReading {
-                    t,
-                    robot: r.id,
-                    value: reading,
-                });
-            }
-            let obs = Observation {
-                in_plume: reading > threshold,
-                travelled_m: r.travelled,
-                heading: r.body.heading,
-            };
-            let mut io = Io {
-                t,
-                robot: r.id,
-                heading: r.body.heading,
-                wind: &wind,
-                sensor: &sensor,
-                rng: &mut rng,
-                run: &mut run,
-            };
-            match r.algorithm.step(&obs, &mut io) {
-                Decision::Steer(h) => r.heading_command = h,
-                Decision::GiveUp(why) => {
-                    r.stopped = Some(why.to_string());
-                    log_pose(&mut run, t, r);
-                }
-            }
+    let mut events = Vec::new();
+    let mut tunnel = Tunnel::new(config, None, ctx.seed, &mut events)?;
+    let mut run = Run::new(metadata(config, ctx, tunnel.threshold()));
+    // What the algorithms measured as they started.
+    record(&mut run, &tunnel, &events, false);
+    let log_every = ((config.log_interval_s / config.dt_s).round() as u64).max(1);
+    let outcome = loop {
+        let logged = tunnel.steps() % log_every == 0;
+        if logged {
+            log_running(&mut run, &tunnel);
         }
-        // Move, steering around each other.
-        let positions: Vec<(f64, f64, f64, bool)> = robots
-            .iter()
-            .map(|r| (r.body.x, r.body.y, r.body.radius(), r.stopped.is_none()))
-            .collect();
-        for (i, r) in robots.iter_mut().enumerate() {
-            if r.stopped.is_some() {
-                continue;
-            }
-            let heading = avoid(i, r.heading_command, &positions);
-            r.travelled = r.body.drive(heading, dt);
+        events.clear();
+        let outcome = tunnel.step(&[], &mut events);
+        record(&mut run, &tunnel, &events, logged);
+        if let Some(outcome) = outcome {
+            log_running(&mut run, &tunnel);
+            break outcome;
         }
-        step += 1;
-        let t = step as f64 * dt;
-        for r in robots.iter_mut().filter(|r| r.stopped.is_none()) {
-            let b = &r.body;
-            if !config.arena_contains(b.x, b.y, b.radius()) {
-                r.stopped = Some("touched wall".into());
-                log_pose(&mut run, t, r);
-                run.behaviour.push(BehaviourChange {
-                    t,
-                    robot: r.id,
-                    behaviour: "stopped".into(),
-                    reason: "touched wall".into(),
-                });
-            }
-        }
-        if let Some(r) = robots
-            .iter()
-            .find(|r| r.stopped.is_none() && reach(&r.body))
-        {
-            outcome = Some(Outcome {
-                kind: OutcomeKind::Success,
-                reason: format!("robot {} reached the source", r.id),
-                time_s: Some(t),
-            });
-        } else if robots.iter().all(|r| r.stopped.is_some()) {
-            let reasons: Vec<String> = robots
-                .iter()
-                .map(|r| r.stopped.clone().unwrap_or_default())
-                .collect();
-            let reason = if robots.len() == 1 {
-                reasons[0].clone()
-            } else {
-                format!("every robot stopped: {}", reasons.join("; "))
-            };
-            outcome = Some(Outcome {
-                kind: OutcomeKind::Failure,
-                reason,
-                time_s: Some(t),
-            });
-        } else if step >= max_steps {
-            outcome = Some(Outcome {
-                kind: OutcomeKind::Failure,
-                reason: "time limit".into(),
-                time_s: Some(t),
-            });
-        }
-        if outcome.is_some() {
-            for r in robots.iter().filter(|r| r.stopped.is_none()) {
-                log_pose(&mut run, t, r);
-            }
-            break;
-        }
-        wind.step(dt, &mut rng);
-        plume.step(&wind, &mut rng);
-    }
-    let outcome = outcome.expect("loop ends with an outcome");
+    };
     run.metadata.duration_s = outcome.time_s.unwrap_or(0.0);
     run.metadata.outcome = outcome;
     // Samples were pushed robot by robot within a step; keep each stream in time order.
@@ -271,14 +54,73 @@ pub fn simulate_run(config: &SimConfig, ctx: &RunContext) -> Result<Run, SimErro
     Ok(run)
 }
 
-fn log_pose(run: &mut Run, t: f64, r: &RobotSim) {
-    if run
-        .poses
-        .last()
-        .is_some_and(|p| p.robot == r.id && p.t == t)
-    {
-        return;
+/// Records one step's `events` into `run`: odor readings only on the steps
+/// whose poses are `logged`, a robot's pose where it stopped, and a wall
+/// touch also as the behaviour "stopped".
+fn record(run: &mut Run, tunnel: &Tunnel, events: &[TunnelEvent], logged: bool) {
+    let log_stopped = |run: &mut Run, t: f64, id: u32| {
+        if let Some(r) = tunnel.robots().iter().find(|r| r.id == id) {
+            log_pose(run, t, r);
+        }
+    };
+    for event in events {
+        match *event {
+            TunnelEvent::Odor { t, robot, value } => {
+                if logged {
+                    run.odor.push(OdorReading { t, robot, value });
+                }
+            }
+            TunnelEvent::Wind {
+                t,
+                robot,
+                angle,
+                confidence,
+            } => run.wind.push(WindReading {
+                t,
+                robot,
+                angle,
+                confidence,
+                raw: None,
+            }),
+            TunnelEvent::Behaviour {
+                t,
+                robot,
+                behaviour,
+                reason,
+            } => run.behaviour.push(BehaviourChange {
+                t,
+                robot,
+                behaviour: behaviour.into(),
+                reason: reason.into(),
+            }),
+            TunnelEvent::GaveUp { t, robot: id, .. } => {
+                // A logged step has its pose already.
+                if !logged {
+                    log_stopped(run, t, id);
+                }
+            }
+            TunnelEvent::TouchedWall { t, robot: id } => {
+                log_stopped(run, t, id);
+                run.behaviour.push(BehaviourChange {
+                    t,
+                    robot: id,
+                    behaviour: "stopped".into(),
+                    reason: TOUCHED_WALL.into(),
+                });
+            }
+        }
     }
+}
+
+/// The pose of every running robot, at the tunnel's time.
+fn log_running(run: &mut Run, tunnel: &Tunnel) {
+    let t = tunnel.t();
+    for r in tunnel.robots().iter().filter(|r| r.running()) {
+        log_pose(run, t, r);
+    }
+}
+
+fn log_pose(run: &mut Run, t: f64, r: &TunnelRobot) {
     run.poses.push(Pose {
         t,
         robot: r.id,
@@ -288,32 +130,6 @@ fn log_pose(run: &mut Run, t: f64, r: &RobotSim) {
         origin: PoseOrigin::Simulation,
         quality: None,
     });
-}
-
-/// The commanded heading bent away from robots that are too close.
-fn avoid(i: usize, heading: f64, robots: &[(f64, f64, f64, bool)]) -> f64 {
-    let (x, y, radius, _) = robots[i];
-    let (mut vx, mut vy) = (heading.cos(), heading.sin());
-    let mut near = false;
-    for (j, &(ox, oy, oradius, active)) in robots.iter().enumerate() {
-        if j == i || !active {
-            continue;
-        }
-        let range = radius + oradius + AVOIDANCE_GAP_M;
-        let (dx, dy) = (x - ox, y - oy);
-        let d = dx.hypot(dy);
-        if d < range && d > 1e-9 {
-            let push = 2.0 * (1.0 - d / range);
-            vx += push * dx / d;
-            vy += push * dy / d;
-            near = true;
-        }
-    }
-    if near {
-        vy.atan2(vx)
-    } else {
-        heading
-    }
 }
 
 fn metadata(config: &SimConfig, ctx: &RunContext, threshold: f64) -> RunMetadata {

@@ -33,14 +33,16 @@
 //!   [`WindSensor`], [`Body`]: the models, each built from its configuration.
 //! - [`Algorithm`]: casting, surge-spiral and surge-cast, behind the
 //!   [`RobotIo`] services of a robot.
-//! - [`simulate_run`]: one run; [`Sweep`] and [`run_sweep`]: many, in
+//! - [`simulate_run`]: one run, the tunnel stepped to its outcome;
+//!   [`Sweep`] and [`run_sweep`]: many, in
 //!   parallel, to run files, resumable ([`SweepOptions::resume`]) and
 //!   splittable across machines ([`Shard`]).
 //! - [`plume_profile`]: the filament plume's cross-wind profile.
 //! - [`record_wind_board`]: recordings of a synthetic wind-direction board
 //!   (turning, or held at fixed angles), for `calib wind`.
-//! - [`LiveWorld`]: the tunnel stepped on demand for a rehearsed
-//!   experiment session (robots' telemetry out, tracked headings in), and
+//! - [`LiveWorld`]: the same tunnel, the same step, driven on demand for a
+//!   rehearsed experiment session (robots' telemetry out, tracked headings
+//!   in), and
 //!   [`render_live_frame`]: its cameras' frames.
 //! - [`SyntheticCampaign`]: stand-in runs of a plausible shape for the demo
 //!   and for tests of the file formats (not a simulation of the plume).
@@ -61,6 +63,7 @@ mod synthetic;
 mod video;
 mod wind;
 mod wind_board;
+mod world;
 
 pub use algorithms::{
     plume_side, Algorithm, Casting, Decision, Observation, PlumeLostFilter, RobotIo, SurgeCast,

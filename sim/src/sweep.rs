@@ -383,7 +383,7 @@ pub struct ConfigurationSummary {
 pub fn run_path(sweep: &Sweep, run: &PlannedRun, out_dir: &Path) -> PathBuf {
     out_dir
         .join(&sweep.configurations[run.configuration].label)
-        .join(format!("{}.mcap", run.run_id))
+        .join(runlog::run_file_name(&run.run_id))
 }
 
 /// What one planned run contributed: its outcome and how it got there.
@@ -466,7 +466,7 @@ fn one_run(
 ) -> Result<Done, SimError> {
     let config = &sweep.configurations[planned.configuration];
     let path = run_path(sweep, planned, out_dir);
-    let partial = path.with_extension("mcap.partial");
+    let partial = path.with_extension(format!("{}.partial", runlog::EXTENSION));
     let mut how = How::Simulated;
     if options.resume {
         if partial.exists() {

@@ -412,7 +412,7 @@ fn run_file_path(dir: &Path, run_id: &str) -> anyhow::Result<PathBuf> {
     if run_id.is_empty() || run_id.contains(['/', '\\']) || run_id == "." || run_id == ".." {
         bail!("run id '{run_id}' cannot be used as a file name");
     }
-    Ok(dir.join(format!("{run_id}.{}", runlog::EXTENSION)))
+    Ok(dir.join(runlog::run_file_name(run_id)))
 }
 
 #[derive(Serialize)]

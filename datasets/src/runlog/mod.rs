@@ -29,3 +29,13 @@ pub const METADATA_NAME: &str = "plumelab.run";
 pub const FORMAT: &str = "plumelab.run/1";
 /// File extension of run files.
 pub const EXTENSION: &str = "mcap";
+
+/// The name of run `run_id`'s file (`RUN_ID.mcap`): every run file is
+/// named by its run's id, whoever writes it.
+///
+/// ```
+/// assert_eq!(datasets::runlog::run_file_name("A-001"), "A-001.mcap");
+/// ```
+pub fn run_file_name(run_id: &str) -> String {
+    format!("{run_id}.{EXTENSION}")
+}

@@ -1,0 +1,422 @@
+//! The simulated wind tunnel, one step at a time: the plume and the wind,
+//! the robots' bodies, their odor sensors (lag and noise) and wind sensors,
+//! their algorithms, how they steer around each other, the walls, and
+//! whether the run has succeeded or failed.
+//!
+//! This is the one step that both drivers share: [`crate::simulate_run`]
+//! steps a [`Tunnel`] to its outcome and records what happened into a run;
+//! [`crate::LiveWorld`] steps it in real time for a rehearsed session and
+//! sends what happened as the robots' telemetry, its algorithms steering by
+//! the heading the tracker sent back. What happens comes out as
+//! [`TunnelEvent`]s, in the order it happened.
+//!
+//! Runs are pure functions of their configuration and seed, and the shipped
+//! sweeps' files are pinned byte for byte (`tests/sim_sweeps.rs`), so the
+//! order of the random draws is part of this module's contract: the wind's
+//! start and the plume's warm-up; each robot's algorithm started, in team
+//! order; then every step, robot by robot, its odor reading (the plume,
+//! then the sensor's noise) and its algorithm's decision (wind readings, a
+//! random side); the moves, walls and outcome draw nothing; then the wind
+//! and the plume move on, at the start of the next step.
+
+use datasets::{Outcome, OutcomeKind};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+use crate::algorithms::{Algorithm, Decision, Observation, RobotIo};
+use crate::config::{SimConfig, TeamConfig};
+use crate::error::SimError;
+use crate::plume::Plume;
+use crate::robot::Body;
+use crate::wind::{WindField, WindSensor};
+
+/// Robots closer than this (centre to centre, beyond their bodies) steer apart.
+const AVOIDANCE_GAP_M: f64 = 0.1;
+
+/// Why a robot whose body left the arena stopped.
+pub(crate) const TOUCHED_WALL: &str = "touched wall";
+
+/// The confidence a simulated wind reading claims: the sensor model's
+/// error is all in its angle (eq. 2.14).
+const WIND_CONFIDENCE: f64 = 1.0;
+
+/// Something that happened in the tunnel, at simulated time `t` (seconds
+/// since the robots were released).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum TunnelEvent {
+    /// A robot's odor sensor read `value` (lag and noise applied: what its
+    /// algorithm judged "in plume" by).
+    Odor { t: f64, robot: u32, value: f64 },
+    /// A robot measured the wind: where it comes from in the robot's frame.
+    Wind {
+        t: f64,
+        robot: u32,
+        angle: f64,
+        confidence: f64,
+    },
+    /// A robot's algorithm changed behaviour.
+    Behaviour {
+        t: f64,
+        robot: u32,
+        behaviour: &'static str,
+        reason: &'static str,
+    },
+    /// A robot's algorithm gave up; the robot stopped where it was.
+    GaveUp {
+        t: f64,
+        robot: u32,
+        reason: &'static str,
+    },
+    /// A robot's body left the arena during the step ending at `t`; it stopped.
+    TouchedWall { t: f64, robot: u32 },
+}
+
+/// One robot in the tunnel.
+#[derive(Debug)]
+pub(crate) struct TunnelRobot {
+    /// Its id (the team index in a sweep, the lab's id in a rehearsal).
+    pub(crate) id: u32,
+    /// Where it truly is.
+    pub(crate) body: Body,
+    algorithm: Algorithm,
+    heading_command: f64,
+    /// The odor sensor's state behind its lag, before noise.
+    sensed: f64,
+    travelled: f64,
+    /// Why the robot stopped, if it did.
+    stopped: Option<String>,
+}
+
+impl TunnelRobot {
+    /// True while the robot senses, decides and drives.
+    pub(crate) fn running(&self) -> bool {
+        self.stopped.is_none()
+    }
+}
+
+/// The tunnel of one configuration and seed: plume, wind and robots.
+#[derive(Debug)]
+pub(crate) struct Tunnel {
+    config: SimConfig,
+    rng: ChaCha8Rng,
+    wind: WindField,
+    plume: Plume,
+    sensor: WindSensor,
+    threshold: f64,
+    /// The odor sensor's first-order lag as a gain per step (`None`: no lag).
+    lag: Option<f64>,
+    robots: Vec<TunnelRobot>,
+    /// Steps completed since the robots were released.
+    steps: u64,
+}
+
+/// A robot's services to its algorithm during one step, reporting into `events`.
+struct Io<'a> {
+    t: f64,
+    robot: u32,
+    heading: f64,
+    wind: &'a WindField,
+    sensor: &'a WindSensor,
+    rng: &'a mut ChaCha8Rng,
+    events: &'a mut Vec<TunnelEvent>,
+}
+
+impl RobotIo for Io<'_> {
+    fn measure_upwind(&mut self) -> f64 {
+        let m = self.sensor.measure(self.wind, self.heading, self.rng);
+        self.events.push(TunnelEvent::Wind {
+            t: self.t,
+            robot: self.robot,
+            angle: m.from_robot_frame,
+            confidence: WIND_CONFIDENCE,
+        });
+        m.upwind_world
+    }
+
+    fn behaviour(&mut self, behaviour: &'static str, reason: &'static str) {
+        self.events.push(TunnelEvent::Behaviour {
+            t: self.t,
+            robot: self.robot,
+            behaviour,
+            reason,
+        });
+    }
+
+    fn rng(&mut self) -> &mut ChaCha8Rng {
+        self.rng
+    }
+}
+
+impl Tunnel {
+    /// The tunnel of `config` seeded with `seed`, its plume warmed up, and
+    /// its robots released on the plume's centre line facing upwind, their
+    /// algorithms started (what they measured doing so goes to `events`).
+    /// The robots are the configuration's team (ids 0 to size - 1), or
+    /// `ids`, spread over the team's start interval as a team of that many.
+    pub(crate) fn new(
+        config: &SimConfig,
+        ids: Option<&[u32]>,
+        seed: u64,
+        events: &mut Vec<TunnelEvent>,
+    ) -> Result<Self, SimError> {
+        // Before the team is counted out: its size is bounded only then.
+        config.validate()?;
+        let team: Vec<u32> = match ids {
+            Some(ids) => ids.to_vec(),
+            None => (0..config.team.size).collect(),
+        };
+        let spread = TeamConfig {
+            size: team.len().max(1) as u32,
+            ..config.team
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let dt = config.dt_s;
+        let mut wind = WindField::new(&config.wind, &mut rng);
+        let mut plume = Plume::from_config(config);
+        // The robots start once the plume fills the arena.
+        for _ in 0..(config.warm_up_s() / dt).ceil() as u64 {
+            wind.step(dt, &mut rng);
+            plume.step(&wind, &mut rng);
+        }
+        let threshold = plume.threshold(config.odor_sensor.threshold);
+        let sensor = WindSensor::new(&config.wind_sensor);
+        let source = config.source_disc();
+        let upwind = wind.mean_direction() + std::f64::consts::PI;
+        let mut robots = Vec::with_capacity(team.len());
+        for (i, &id) in team.iter().enumerate() {
+            let x = spread.start_x(i as u32);
+            let y = source.y + (x - source.x) * config.wind.drift_per_m;
+            let body = Body::new(&config.robot, x, y, upwind);
+            let mut io = Io {
+                t: 0.0,
+                robot: id,
+                heading: body.heading,
+                wind: &wind,
+                sensor: &sensor,
+                rng: &mut rng,
+                events: &mut *events,
+            };
+            let (algorithm, heading_command) = Algorithm::start(&config.algorithm, &mut io);
+            robots.push(TunnelRobot {
+                id,
+                body,
+                algorithm,
+                heading_command,
+                sensed: 0.0,
+                travelled: 0.0,
+                stopped: None,
+            });
+        }
+        let lag =
+            (config.odor_sensor.lag_s > 0.0).then(|| 1.0 - (-dt / config.odor_sensor.lag_s).exp());
+        Ok(Tunnel {
+            config: config.clone(),
+            rng,
+            wind,
+            plume,
+            sensor,
+            threshold,
+            lag,
+            robots,
+            steps: 0,
+        })
+    }
+
+    /// The configuration the tunnel runs.
+    pub(crate) fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    /// Steps completed since the robots were released.
+    pub(crate) fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Simulated seconds since the robots were released.
+    pub(crate) fn t(&self) -> f64 {
+        self.steps as f64 * self.config.dt_s
+    }
+
+    /// The odor level above which a reading is "in the plume".
+    pub(crate) fn threshold(&self) -> f64 {
+        self.threshold
+    }
+
+    /// The robots, in team order.
+    pub(crate) fn robots(&self) -> &[TunnelRobot] {
+        &self.robots
+    }
+
+    /// Stops a robot from outside (a rehearsed session ended or told it to).
+    pub(crate) fn stop(&mut self, robot: u32, reason: &str) {
+        if let Some(r) = self.robots.iter_mut().find(|r| r.id == robot) {
+            r.stopped.get_or_insert_with(|| reason.to_string());
+        }
+    }
+
+    /// One step of `config.dt_s`: every running robot senses and decides
+    /// (its algorithm steering by the heading `steering_headings` gives
+    /// for it, its true heading otherwise, as perfect odometry would), then
+    /// they all drive, steering around each other, and those whose bodies
+    /// left the arena stop. What happened goes to `events`. Returns the
+    /// run's outcome once it has one: a robot at the source, every robot
+    /// stopped, or the time limit.
+    pub(crate) fn step(
+        &mut self,
+        steering_headings: &[(u32, f64)],
+        events: &mut Vec<TunnelEvent>,
+    ) -> Option<Outcome> {
+        let dt = self.config.dt_s;
+        if self.steps > 0 {
+            // The air of the previous step moves on only now, so that a
+            // driver that stops at an outcome draws nothing after it.
+            self.wind.step(dt, &mut self.rng);
+            self.plume.step(&self.wind, &mut self.rng);
+        }
+        let t = self.t();
+        let odor = self.config.odor_sensor;
+        for r in self.robots.iter_mut().filter(|r| r.running()) {
+            let (sx, sy) = (
+                r.body.x + odor.forward_offset_m * r.body.heading.cos(),
+                r.body.y + odor.forward_offset_m * r.body.heading.sin(),
+            );
+            let c = self.plume.concentration(sx, sy, &self.wind, &mut self.rng);
+            r.sensed = match self.lag {
+                Some(k) => r.sensed + k * (c - r.sensed),
+                None => c,
+            };
+            let mut reading = r.sensed;
+            if odor.noise_sd > 0.0 {
+                let n: f64 = StandardNormal.sample(&mut self.rng);
+                reading += odor.noise_sd * n;
+            }
+            events.push(TunnelEvent::Odor {
+                t,
+                robot: r.id,
+                value: reading,
+            });
+            let heading = steering_headings
+                .iter()
+                .find(|(id, _)| *id == r.id)
+                .map_or(r.body.heading, |&(_, h)| h);
+            let obs = Observation {
+                in_plume: reading > self.threshold,
+                travelled_m: r.travelled,
+                heading,
+            };
+            let mut io = Io {
+                t,
+                robot: r.id,
+                heading: r.body.heading,
+                wind: &self.wind,
+                sensor: &self.sensor,
+                rng: &mut self.rng,
+                events: &mut *events,
+            };
+            match r.algorithm.step(&obs, &mut io) {
+                Decision::Steer(h) => r.heading_command = h,
+                Decision::GiveUp(why) => {
+                    r.stopped = Some(why.to_string());
+                    events.push(TunnelEvent::GaveUp {
+                        t,
+                        robot: r.id,
+                        reason: why,
+                    });
+                }
+            }
+        }
+        // Every robot steers around where the others were before anyone moved.
+        let positions: Vec<(f64, f64, f64, bool)> = self
+            .robots
+            .iter()
+            .map(|r| (r.body.x, r.body.y, r.body.radius(), r.running()))
+            .collect();
+        for (i, r) in self.robots.iter_mut().enumerate() {
+            if r.running() {
+                let heading = avoid(i, r.heading_command, &positions);
+                r.travelled = r.body.drive(heading, dt);
+            }
+        }
+        self.steps += 1;
+        let t = self.t();
+        for r in self.robots.iter_mut().filter(|r| r.running()) {
+            if !self
+                .config
+                .arena_contains(r.body.x, r.body.y, r.body.radius())
+            {
+                r.stopped = Some(TOUCHED_WALL.into());
+                events.push(TunnelEvent::TouchedWall { t, robot: r.id });
+            }
+        }
+        self.outcome(t)
+    }
+
+    /// The run's outcome at `t`, if it has one.
+    fn outcome(&self, t: f64) -> Option<Outcome> {
+        let source = self.config.source_disc();
+        // Success is the robot's body touching the source area ("physical
+        // vicinity of the source", 3.1), as the thesis's supervisor judged
+        // it; a point robot must be on the disc.
+        let reach_m = source.radius_m + self.config.source.reach_margin_m;
+        let reach =
+            |b: &Body| (b.x - source.x).hypot(b.y - source.y) <= reach_m + b.radius();
+        let (kind, reason) = if let Some(r) = self
+            .robots
+            .iter()
+            .find(|r| r.running() && reach(&r.body))
+        {
+            (
+                OutcomeKind::Success,
+                format!("robot {} reached the source", r.id),
+            )
+        } else if self.robots.iter().all(|r| !r.running()) {
+            let reasons: Vec<String> = self
+                .robots
+                .iter()
+                .map(|r| r.stopped.clone().unwrap_or_default())
+                .collect();
+            let reason = if self.robots.len() == 1 {
+                reasons[0].clone()
+            } else {
+                format!("every robot stopped: {}", reasons.join("; "))
+            };
+            (OutcomeKind::Failure, reason)
+        } else if self.steps >= (self.config.time_limit_s / self.config.dt_s).ceil() as u64 {
+            (OutcomeKind::Failure, "time limit".into())
+        } else {
+            return None;
+        };
+        Some(Outcome {
+            kind,
+            reason,
+            time_s: Some(t),
+        })
+    }
+}
+
+/// The commanded heading bent away from robots that are too close.
+fn avoid(i: usize, heading: f64, robots: &[(f64, f64, f64, bool)]) -> f64 {
+    let (x, y, radius, _) = robots[i];
+    let (mut vx, mut vy) = (heading.cos(), heading.sin());
+    let mut near = false;
+    for (j, &(ox, oy, oradius, active)) in robots.iter().enumerate() {
+        if j == i || !active {
+            continue;
+        }
+        let range = radius + oradius + AVOIDANCE_GAP_M;
+        let (dx, dy) = (x - ox, y - oy);
+        let d = dx.hypot(dy);
+        if d < range && d > 1e-9 {
+            let push = 2.0 * (1.0 - d / range);
+            vx += push * dx / d;
+            vy += push * dy / d;
+            near = true;
+        }
+    }
+    if near {
+        vy.atan2(vx)
+    } else {
+        heading
+    }
+}
