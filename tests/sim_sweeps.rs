@@ -291,7 +291,11 @@ const OTHER_SHIPPED: &[(&str, &str, (&str, u32, usize))] = &[
     (
         "casting-ideal.toml",
         "casting-beta-25-007",
-        ("casting-beta-25/casting-beta-25-007.mcap", 0x4aef1487, 141779),
+        (
+            "casting-beta-25/casting-beta-25-007.mcap",
+            0x4aef1487,
+            141779,
+        ),
     ),
     (
         "figure-3-7.toml",

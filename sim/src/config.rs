@@ -418,32 +418,27 @@ impl SimConfig {
 
     /// Checks every value a run depends on; the error names the field.
     pub fn validate(&self) -> Result<(), SimError> {
-        self.check().map_err(|Invalid { field, reason }| SimError::Config {
-            configuration: self.label.clone(),
-            field,
-            reason,
-        })
+        self.check()
+            .map_err(|Invalid { field, reason }| SimError::Config {
+                configuration: self.label.clone(),
+                field,
+                reason,
+            })
     }
 
     /// The configuration's own fields first, then each part's, in the
     /// order a sweep file lists them.
     fn check(&self) -> Result<(), Invalid> {
-        if self.label.is_empty() {
-            return Err(Invalid::new("label", "must not be empty".into()));
-        }
-        if self.label.contains(['/', '\\']) {
-            return Err(Invalid::new(
-                "label",
-                format!("'{}' must not contain a path separator", self.label),
-            ));
-        }
+        refuse(self.label.is_empty(), "label", || {
+            "must not be empty".into()
+        })?;
+        refuse(self.label.contains(['/', '\\']), "label", || {
+            format!("'{}' must not contain a path separator", self.label)
+        })?;
         if let Some(runs) = self.runs {
-            if runs > MAX_RUNS_PER_CONFIGURATION {
-                return Err(Invalid::new(
-                    "runs",
-                    format!("at most {MAX_RUNS_PER_CONFIGURATION} runs, got {runs}"),
-                ));
-            }
+            refuse(runs > MAX_RUNS_PER_CONFIGURATION, "runs", || {
+                format!("at most {MAX_RUNS_PER_CONFIGURATION} runs, got {runs}")
+            })?;
         }
         // Bounds that keep one run's work and memory finite (a typo of a
         // few zeros should be an error, not a run that never ends).
@@ -498,37 +493,31 @@ impl Invalid {
     }
 }
 
-fn positive(field: &str, v: f64) -> Result<(), Invalid> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
+/// `field` refused for `reason` if `bad`.
+fn refuse(bad: bool, field: &str, reason: impl FnOnce() -> String) -> Result<(), Invalid> {
+    if bad {
+        Err(Invalid::new(field, reason()))
     } else {
-        Err(Invalid::new(
-            field,
-            format!("must be a positive number, got {v}"),
-        ))
+        Ok(())
     }
+}
+
+fn positive(field: &str, v: f64) -> Result<(), Invalid> {
+    refuse(!(v.is_finite() && v > 0.0), field, || {
+        format!("must be a positive number, got {v}")
+    })
 }
 
 fn non_negative(field: &str, v: f64) -> Result<(), Invalid> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(Invalid::new(
-            field,
-            format!("must be zero or positive, got {v}"),
-        ))
-    }
+    refuse(!(v.is_finite() && v >= 0.0), field, || {
+        format!("must be zero or positive, got {v}")
+    })
 }
 
 fn within(field: &str, v: f64, lo: f64, hi: f64) -> Result<(), Invalid> {
-    if v >= lo && v <= hi {
-        Ok(())
-    } else {
-        Err(Invalid::new(
-            field,
-            format!("must be within {lo}..{hi}, got {v}"),
-        ))
-    }
+    refuse(!(v >= lo && v <= hi), field, || {
+        format!("must be within {lo}..{hi}, got {v}")
+    })
 }
 
 impl ArenaConfig {
@@ -550,12 +539,11 @@ impl SourceConfig {
         positive("radius_m", self.radius_m)?;
         within("reach_margin_m", self.reach_margin_m, 0.0, 10.0)?;
         let (sx, sy) = (self.x_m, self.y(arena));
-        if !(sx > 0.0 && sx < arena.length_m && sy > 0.0 && sy < arena.width_m) {
-            return Err(Invalid::new(
-                "",
-                format!("({sx}, {sy}) is not inside the arena"),
-            ));
-        }
+        refuse(
+            !(sx > 0.0 && sx < arena.length_m && sy > 0.0 && sy < arena.width_m),
+            "",
+            || format!("({sx}, {sy}) is not inside the arena"),
+        )?;
         Ok(())
     }
 }
@@ -568,24 +556,17 @@ impl WindConfig {
         non_negative("direction_sd_deg", self.direction_sd_deg)?;
         // The filament index relies on the wind always blowing downwind
         // (see plume.rs); a fluctuation this large would also not be a tunnel.
-        if self.direction_sd_deg > 20.0 {
-            return Err(Invalid::new(
-                "direction_sd_deg",
-                format!(
-                    "at most 20 degrees is supported, got {}",
-                    self.direction_sd_deg
-                ),
-            ));
-        }
-        if !self.drift_per_m.is_finite() || self.drift_per_m.abs() > 0.5 {
-            return Err(Invalid::new(
-                "drift_per_m",
-                format!(
-                    "must be within -0.5..0.5 m per m, got {}",
-                    self.drift_per_m
-                ),
-            ));
-        }
+        refuse(self.direction_sd_deg > 20.0, "direction_sd_deg", || {
+            format!(
+                "at most 20 degrees is supported, got {}",
+                self.direction_sd_deg
+            )
+        })?;
+        refuse(
+            !self.drift_per_m.is_finite() || self.drift_per_m.abs() > 0.5,
+            "drift_per_m",
+            || format!("must be within -0.5..0.5 m per m, got {}", self.drift_per_m),
+        )?;
         Ok(())
     }
 }
@@ -605,12 +586,9 @@ impl PlumeConfig {
                 positive("particles", particles)?;
                 non_negative("sigma_p_m_s", sigma_p_m_s)?;
                 non_negative("gamma_m2_s", gamma_m2_s)?;
-                if rate_hz > 1_000.0 {
-                    return Err(Invalid::new(
-                        "rate_hz",
-                        format!("at most 1000 filaments per second, got {rate_hz}"),
-                    ));
-                }
+                refuse(rate_hz > 1_000.0, "rate_hz", || {
+                    format!("at most 1000 filaments per second, got {rate_hz}")
+                })?;
                 Ok(())
             }
             PlumeConfig::Straight { width_m } => positive("width_m", width_m),
@@ -624,12 +602,9 @@ impl OdorSensorConfig {
         non_negative("lag_s", self.lag_s)?;
         within("forward_offset_m", self.forward_offset_m, 0.0, 1.0)?;
         if let Some(t) = self.threshold {
-            if !t.is_finite() {
-                return Err(Invalid::new(
-                    "threshold",
-                    format!("must be a number, got {t}"),
-                ));
-            }
+            refuse(!t.is_finite(), "threshold", || {
+                format!("must be a number, got {t}")
+            })?;
         }
         Ok(())
     }
@@ -650,22 +625,20 @@ impl RobotConfig {
 
 impl TeamConfig {
     fn check(&self, arena: &ArenaConfig) -> Result<(), Invalid> {
-        if self.size == 0 || self.size > 50 {
-            return Err(Invalid::new(
-                "size",
-                format!("must be 1 to 50 robots, got {}", self.size),
-            ));
-        }
+        refuse(self.size == 0 || self.size > 50, "size", || {
+            format!("must be 1 to 50 robots, got {}", self.size)
+        })?;
         let [a, b] = self.start_x_m;
-        if !(a.is_finite() && b.is_finite() && a <= b && a > 0.0 && b <= arena.length_m) {
-            return Err(Invalid::new(
-                "start_x_m",
+        refuse(
+            !(a.is_finite() && b.is_finite() && a <= b && a > 0.0 && b <= arena.length_m),
+            "start_x_m",
+            || {
                 format!(
                     "[{a}, {b}] must be an interval inside the arena's length {}",
                     arena.length_m
-                ),
-            ));
-        }
+                )
+            },
+        )?;
         Ok(())
     }
 }
@@ -676,12 +649,9 @@ impl AlgorithmConfig {
         match *self {
             AlgorithmConfig::Casting { beta_deg, .. } => {
                 positive("beta_deg", beta_deg)?;
-                if beta_deg >= 90.0 {
-                    return Err(Invalid::new(
-                        "beta_deg",
-                        format!("must be below 90 degrees (upwind), got {beta_deg}"),
-                    ));
-                }
+                refuse(beta_deg >= 90.0, "beta_deg", || {
+                    format!("must be below 90 degrees (upwind), got {beta_deg}")
+                })?;
                 Ok(())
             }
             AlgorithmConfig::SurgeSpiral { d_gap_m, .. } => positive("d_gap_m", d_gap_m),

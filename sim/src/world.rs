@@ -359,34 +359,30 @@ impl Tunnel {
         // vicinity of the source", 3.1), as the thesis's supervisor judged
         // it; a point robot must be on the disc.
         let reach_m = source.radius_m + self.config.source.reach_margin_m;
-        let reach =
-            |b: &Body| (b.x - source.x).hypot(b.y - source.y) <= reach_m + b.radius();
-        let (kind, reason) = if let Some(r) = self
-            .robots
-            .iter()
-            .find(|r| r.running() && reach(&r.body))
-        {
-            (
-                OutcomeKind::Success,
-                format!("robot {} reached the source", r.id),
-            )
-        } else if self.robots.iter().all(|r| !r.running()) {
-            let reasons: Vec<String> = self
-                .robots
-                .iter()
-                .map(|r| r.stopped.clone().unwrap_or_default())
-                .collect();
-            let reason = if self.robots.len() == 1 {
-                reasons[0].clone()
+        let reach = |b: &Body| (b.x - source.x).hypot(b.y - source.y) <= reach_m + b.radius();
+        let (kind, reason) =
+            if let Some(r) = self.robots.iter().find(|r| r.running() && reach(&r.body)) {
+                (
+                    OutcomeKind::Success,
+                    format!("robot {} reached the source", r.id),
+                )
+            } else if self.robots.iter().all(|r| !r.running()) {
+                let reasons: Vec<String> = self
+                    .robots
+                    .iter()
+                    .map(|r| r.stopped.clone().unwrap_or_default())
+                    .collect();
+                let reason = if self.robots.len() == 1 {
+                    reasons[0].clone()
+                } else {
+                    format!("every robot stopped: {}", reasons.join("; "))
+                };
+                (OutcomeKind::Failure, reason)
+            } else if self.steps >= (self.config.time_limit_s / self.config.dt_s).ceil() as u64 {
+                (OutcomeKind::Failure, "time limit".into())
             } else {
-                format!("every robot stopped: {}", reasons.join("; "))
+                return None;
             };
-            (OutcomeKind::Failure, reason)
-        } else if self.steps >= (self.config.time_limit_s / self.config.dt_s).ceil() as u64 {
-            (OutcomeKind::Failure, "time limit".into())
-        } else {
-            return None;
-        };
         Some(Outcome {
             kind,
             reason,

@@ -72,7 +72,11 @@ fn recorded(run: &Run) -> Streams {
 fn rehearsed(
     run: &Run,
     tracker_error: f64,
-) -> (Streams, BTreeMap<(u64, u32), (f64, f64, f64)>, Vec<(u64, u32)>) {
+) -> (
+    Streams,
+    BTreeMap<(u64, u32), (f64, f64, f64)>,
+    Vec<(u64, u32)>,
+) {
     let config = config();
     let dt = config.dt_s;
     let steps = (run.metadata.duration_s / dt).round() as u64;
