@@ -11,7 +11,8 @@
 //!   intervals in [`stats`], team Monte Carlo in [`teams`]);
 //! - [`analyze`] / [`analyze_datasets`]: all of it, returning an
 //!   [`Analysis`] with the per-run frame (`metrics`) and the table;
-//! - [`report`] and [`figures`]: CSV, Parquet, JSON, SVG/PNG and HTML.
+//! - [`report`]: CSV, Parquet, JSON, the figures (SVG/PNG, drawn by
+//!   `charts`) and HTML.
 //!
 //! A metric of one's own is one more expression. Here the path table of
 //! two robots gets each robot's largest y beside the path length:
@@ -39,7 +40,6 @@
 //! and a per-run one goes on the per-run frame of an analysis
 //! (`analysis.metrics.lazy().with_column(...)`).
 
-pub mod figures;
 pub mod input;
 pub mod metrics;
 pub mod pipeline;
@@ -70,7 +70,7 @@ pub enum AnalysisError {
     #[error("--where '{condition}': {reason} (the runs table has run_id, campaign, configuration, algorithm, group, outcome, success, outcome_time_s, duration_s, source_x, source_y, source_radius, team_size, odor_threshold and param_NAME per algorithm parameter)")]
     Selection { condition: String, reason: String },
     #[error(transparent)]
-    Figure(#[from] figures::FigureError),
+    Figure(#[from] charts::FigureError),
     #[error("cannot write {path}: {source}")]
     Write {
         path: std::path::PathBuf,

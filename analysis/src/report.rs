@@ -5,7 +5,8 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::figures::{BarChart, BoxPlot, HistogramChart, TrajectoryChart};
+use charts::{BarChart, BoxPlot, Figure, Histogram, HistogramChart, TrajectoryChart};
+
 use crate::table::{Cell, Table};
 use crate::{Analysis, AnalysisError};
 
@@ -289,21 +290,19 @@ fn draw_figures(analysis: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, Analysi
         }
         .write(&dir.join("success-rate"))?,
     );
-    let groups: Vec<(String, Vec<f64>)> = order
+    let groups: Vec<(String, Option<charts::BoxSummary>)> = order
         .iter()
         .map(|n| {
-            (
-                n.clone(),
-                analysis
-                    .run_metrics
-                    .iter()
-                    .filter(|r| &r.group == n && r.success)
-                    .filter_map(|r| r.distance_overhead)
-                    .collect(),
-            )
+            let overheads: Vec<f64> = analysis
+                .run_metrics
+                .iter()
+                .filter(|r| &r.group == n && r.success)
+                .filter_map(|r| r.distance_overhead)
+                .collect();
+            (n.clone(), crate::stats::tukey_box(&overheads))
         })
         .collect();
-    if groups.iter().any(|g| !g.1.is_empty()) {
+    if groups.iter().any(|g| g.1.is_some()) {
         files.extend(
             BoxPlot {
                 title: "distance overhead of successful runs (Tukey box plots)".into(),
@@ -335,7 +334,7 @@ fn draw_figures(analysis: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, Analysi
         let series: Vec<(String, Vec<(f64, f64, f64)>)> = shown
             .iter()
             .map(|t| {
-                let h = crate::stats::Histogram::new(&t.values, lo, hi, 24);
+                let h = Histogram::new(&t.values, lo, hi, 24);
                 (
                     format!("Q_{} (mean {:.3})", t.team_size, t.mean.unwrap_or(f64::NAN)),
                     h.bins()

@@ -260,32 +260,29 @@ pub fn clopper_pearson(successes: usize, n: usize, level: f64) -> Option<Interva
     })
 }
 
-/// Equal-width histogram of the finite `values` over [lo, hi] (the last
-/// bin includes hi; values outside are clamped into the end bins).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Histogram {
-    pub lo: f64,
-    pub width: f64,
-    pub counts: Vec<usize>,
-}
-
-impl Histogram {
-    pub fn new(values: &[f64], lo: f64, hi: f64, bins: usize) -> Histogram {
-        let bins = bins.max(1);
-        let width = ((hi - lo) / bins as f64).max(f64::MIN_POSITIVE);
-        let mut counts = vec![0usize; bins];
-        for v in values.iter().filter(|v| v.is_finite()) {
-            let k = ((v - lo) / width).max(0.0) as usize;
-            counts[k.min(bins - 1)] += 1;
-        }
-        Histogram { lo, width, counts }
+/// The Tukey box of the finite `values`: the quartiles (type 7), whiskers
+/// at the most extreme data within 1.5 IQR of the box, the values beyond
+/// as outliers; `None` without a finite value.
+pub fn tukey_box(values: &[f64]) -> Option<charts::BoxSummary> {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return None;
     }
-
-    /// (lower edge, upper edge, count) of each bin.
-    pub fn bins(&self) -> impl Iterator<Item = (f64, f64, usize)> + '_ {
-        self.counts.iter().enumerate().map(|(k, &c)| {
-            let a = self.lo + k as f64 * self.width;
-            (a, a + self.width, c)
-        })
-    }
+    v.sort_by(f64::total_cmp);
+    let q = |p: f64| quantile_sorted(&v, p);
+    let (q1, median, q3) = (q(0.25), q(0.5), q(0.75));
+    let iqr = q3 - q1;
+    let (lo_fence, hi_fence) = (q1 - 1.5 * iqr, q3 + 1.5 * iqr);
+    let (inside, outliers): (Vec<f64>, Vec<f64>) = v
+        .iter()
+        .copied()
+        .partition(|x| *x >= lo_fence && *x <= hi_fence);
+    Some(charts::BoxSummary {
+        q1,
+        median,
+        q3,
+        whisker_low: inside.first().copied().unwrap_or(q1),
+        whisker_high: inside.last().copied().unwrap_or(q3),
+        outliers,
+    })
 }

@@ -93,10 +93,15 @@ fn team_success_matches_table_3_3() {
 }
 
 #[test]
-fn histogram_bins_by_hand() {
-    // [0, 1) [1, 2) [2, 3]: 3.0 falls in the last bin, NaN nowhere.
-    let h = Histogram::new(&[0.0, 0.5, 1.0, 2.9, 3.0, f64::NAN], 0.0, 3.0, 3);
-    assert_eq!(h.counts, vec![2, 1, 2]);
-    let bins: Vec<(f64, f64, usize)> = h.bins().collect();
-    assert_eq!(bins[1], (1.0, 2.0, 1));
+fn tukey_whiskers_stop_at_the_data() {
+    // By hand (quartiles of type 7): 1..9 and 100: q1 3.25, median 5.5,
+    // q3 7.75, IQR 4.5, fences -3.5 and 14.5: whiskers at the data 1 and 9
+    // (not at the fences), 100 an outlier.
+    let mut v: Vec<f64> = (1..=9).map(f64::from).collect();
+    v.push(100.0);
+    let b = tukey_box(&v).unwrap();
+    assert_eq!((b.q1, b.median, b.q3), (3.25, 5.5, 7.75));
+    assert_eq!((b.whisker_low, b.whisker_high), (1.0, 9.0));
+    assert_eq!(b.outliers, vec![100.0]);
+    assert_eq!(tukey_box(&[f64::NAN]), None);
 }

@@ -66,6 +66,18 @@ fn looking_straight_down_maps_like_a_pinhole_by_hand() {
     let scale = 0.0046 * 1.6 / 1.8; // metres per pixel on the floor
     assert!((x - (2.0 + 100.0 * scale)).abs() < 1e-12, "{x}");
     assert!((y - (1.0 + 50.0 * scale)).abs() < 1e-12, "{y}");
+    // Its field of view: the image's rectangle at that scale, about (2, 1).
+    let footprint = camera.footprint(0.0);
+    assert_eq!(footprint.len(), 140);
+    let (half_x, half_y) = (512.0 * scale, 384.0 * scale);
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+    assert!(close(footprint[0].0, 2.0 - half_x) && close(footprint[0].1, 1.0 - half_y));
+    assert!(close(footprint[40].0, 2.0 + half_x) && close(footprint[40].1, 1.0 - half_y));
+    for (x, y) in footprint {
+        let on_side = close((x - 2.0).abs(), half_x) || close((y - 1.0).abs(), half_y);
+        let inside = (x - 2.0).abs() <= half_x + 1e-12 && (y - 1.0).abs() <= half_y + 1e-12;
+        assert!(on_side && inside, "({x}, {y})");
+    }
 }
 
 fn relative_error(a: f64, b: f64) -> f64 {

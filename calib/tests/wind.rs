@@ -322,3 +322,15 @@ fn board_shares_from_adc_counts() {
     assert_eq!(q[0], (1u32 << 24) / 8);
     assert_eq!(q[5], (1u32 << 24) / 4);
 }
+
+#[test]
+fn a_share_curve_closes_the_circle() {
+    let table = exact_table(0.01);
+    let curve = table.share_curve(2, 1.0);
+    assert_eq!(curve.len(), TABLE_ANGLES + 1);
+    let share = |a: f64| reading(2, a) / (0..6).map(|j| reading(j, a)).sum::<f64>();
+    for (k, &(angle, q)) in curve.iter().enumerate() {
+        assert!((angle - k as f64 * TABLE_STEP_DEG).abs() < 1e-12, "{angle}");
+        assert!((q - (share(angle) + 0.01)).abs() < 1e-12, "{k}: {q}");
+    }
+}

@@ -78,7 +78,7 @@ pub use engine::{simulate_run, RunContext};
 pub use error::SimError;
 pub use live::{render_live_frame, LiveWorld, Telemetry};
 pub use plume::{FilamentPlume, Plume, StraightPlume};
-pub use profile::{plume_profile, PlumeProfile};
+pub use profile::{concentration_trace, plume_profile, ConcentrationTrace, PlumeProfile};
 pub use robot::{Body, KHEPERA3_RADIUS_M, KHEPERA3_WHEEL_BASE_M};
 pub use rose::{simulate_rose, write_rose, RosePlan, RoseRecording};
 pub use sweep::{

@@ -1,13 +1,16 @@
 //! The filament plume's cross-wind profile: how wide the simulated plume is
 //! and how often a point beside its centre line is in it (to check the
-//! model against the thesis's Table 3.2).
+//! model against the thesis's Table 3.2); and the concentration a robot
+//! meets in it over a run.
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::config::SimConfig;
+use crate::engine::simulate_run;
 use crate::error::SimError;
 use crate::plume::Plume;
+use crate::sweep::Sweep;
 use crate::wind::WindField;
 
 const PROFILE_SPACING_M: f64 = 0.02;
@@ -106,5 +109,55 @@ pub fn plume_profile(
             .iter()
             .map(|&h| h as f64 / queries.max(1) as f64)
             .collect(),
+    })
+}
+
+/// One robot's odor concentration over a simulated run (the thesis's
+/// Figure 1.1: how intermittent the plume is where a robot goes).
+#[derive(Debug, Clone)]
+pub struct ConcentrationTrace {
+    /// The run it was simulated as.
+    pub metadata: datasets::RunMetadata,
+    /// The robot's readings, (t [s], concentration).
+    pub readings: Vec<(f64, f64)>,
+    /// The algorithm's `threshold` parameter, where it has one.
+    pub threshold: Option<f64>,
+}
+
+/// Simulates the first run of the sweep's configuration `label` again
+/// (the same run `sim runs` writes first) and keeps robot `robot`'s odor
+/// readings.
+pub fn concentration_trace(
+    sweep: &Sweep,
+    label: &str,
+    robot: u32,
+) -> Result<ConcentrationTrace, SimError> {
+    let no_runs = || SimError::Config {
+        configuration: label.into(),
+        field: "runs".into(),
+        reason: "the configuration has no runs".into(),
+    };
+    let first = sweep
+        .plan()
+        .into_iter()
+        .find(|p| sweep.configurations[p.configuration].label == label)
+        .ok_or_else(no_runs)?;
+    let run = simulate_run(
+        &sweep.configurations[first.configuration],
+        &sweep.context(&first),
+    )?;
+    let threshold = match run.metadata.parameters.get("threshold") {
+        Some(datasets::ParameterValue::Number(x)) => Some(*x),
+        _ => None,
+    };
+    Ok(ConcentrationTrace {
+        readings: run
+            .odor
+            .iter()
+            .filter(|o| o.robot == robot)
+            .map(|o| (o.t, o.value))
+            .collect(),
+        threshold,
+        metadata: run.metadata,
     })
 }

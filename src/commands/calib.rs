@@ -4,8 +4,6 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use analysis::figures::{BarChart, ScatterChart};
-use analysis::stats::Histogram;
 use anyhow::{bail, Context};
 use calib::points::{read_points, write_points};
 use calib::tsai::files::{to_swistrack_xml, CalibrationFile, FORMAT};
@@ -14,6 +12,7 @@ use calib::tsai::fit::{
     ParameterEstimate,
 };
 use calib::tsai::SensorConstants;
+use charts::{BarChart, Figure, Histogram, ScatterChart};
 use clap::{Args, Subcommand, ValueEnum};
 use serde::Serialize;
 

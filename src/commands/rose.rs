@@ -4,7 +4,6 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use analysis::figures::FloorPlan;
 use anyhow::Context;
 use calib::points::write_points;
 use calib::rose::{
@@ -13,6 +12,7 @@ use calib::rose::{
     RoseSession, TruthComparison,
 };
 use calib::tsai::files::{to_swistrack_xml, CalibrationFile};
+use charts::{Figure, FloorPlan};
 use clap::Args;
 use serde::Serialize;
 
@@ -310,20 +310,7 @@ fn plot(
         .collect();
     let outlines = calibrations
         .iter()
-        .map(|cal| {
-            let (w, hh) = (
-                cal.fit.camera.sensor.width_px as f64,
-                cal.fit.camera.sensor.height_px as f64,
-            );
-            let border: Vec<(f64, f64)> = (0..40)
-                .map(|i| (w * i as f64 / 40.0, 0.0))
-                .chain((0..30).map(|i| (w, hh * i as f64 / 30.0)))
-                .chain((0..40).map(|i| (w - w * i as f64 / 40.0, hh)))
-                .chain((0..30).map(|i| (0.0, hh - hh * i as f64 / 30.0)))
-                .filter_map(|(u, v)| cal.fit.camera.image_to_world(u, v, h))
-                .collect();
-            (cal.name.clone(), border)
-        })
+        .map(|cal| (cal.name.clone(), cal.fit.camera.footprint(h)))
         .collect();
     let (mut x1, mut y1) = (0.0f64, 0.0f64);
     for p in paths.iter().flatten() {

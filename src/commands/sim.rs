@@ -12,7 +12,7 @@ use sim::{
     RosePlan, Shard, Sweep, SweepOptions, VideoPlan, WindBoardRecording, LAB_MARKER_HEIGHT_M,
 };
 
-use analysis::figures::{BarChart, LineChart, Series};
+use charts::{BarChart, Figure, LineChart, Series};
 
 use crate::output::Output;
 
@@ -362,41 +362,28 @@ fn plume(args: PlumeArgs, out: &Output) -> anyhow::Result<ExitCode> {
             log_y: false,
         };
         let mut files = profile_chart.write(&dir.join("plume-profile"))?;
-        // One robot's concentration over a run (the thesis's Figure 1.1).
-        let first = sweep
-            .plan()
-            .into_iter()
-            .find(|p| sweep.configurations[p.configuration].label == config.label)
-            .context("the configuration has no runs")?;
-        let run = sim::simulate_run(config, &sweep.context(&first))?;
-        let threshold = run
-            .metadata
-            .parameters
-            .get("threshold")
-            .and_then(|v| match v {
-                datasets::ParameterValue::Number(x) => Some(*x),
-                _ => None,
-            });
-        let trace = LineChart {
+        let trace = sim::concentration_trace(&sweep, &config.label, 0)?;
+        let run = &trace.metadata;
+        let trace_chart = LineChart {
             title: format!(
                 "{}: concentration at robot 0 ({}, {})",
-                run.metadata.run_id, run.metadata.algorithm, run.metadata.outcome.reason
+                run.run_id, run.algorithm, run.outcome.reason
             ),
             x_label: "time [s]".into(),
             y_label: "concentration (log)".into(),
             series: vec![Series {
                 name: "robot 0".into(),
-                points: run
-                    .odor
+                // A log axis has no 0: no odor is drawn at 1.
+                points: trace
+                    .readings
                     .iter()
-                    .filter(|o| o.robot == 0)
-                    .map(|o| (o.t, o.value.max(1.0)))
+                    .map(|&(t, c)| (t, c.max(1.0)))
                     .collect(),
             }],
-            horizontal_line: threshold.map(|t| ("threshold".to_string(), t)),
+            horizontal_line: trace.threshold.map(|t| ("threshold".to_string(), t)),
             log_y: true,
         };
-        files.extend(trace.write(&dir.join("concentration"))?);
+        files.extend(trace_chart.write(&dir.join("concentration"))?);
         for f in files {
             eprintln!("wrote {}", f.display());
         }

@@ -5,13 +5,13 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-use analysis::figures::ScatterChart;
 use anyhow::{bail, Context};
 use calib::wind::{
     estimate_recording, evaluate, fit_wind_table, normalise, sample_angles, to_binary, to_c_header,
     AngleSource, Arithmetic, FixedTable, WindEvaluation, WindRecording, WindTable, BINARY_LEN,
     TABLE_ANGLES,
 };
+use charts::{Figure, ScatterChart};
 use clap::{Args, Subcommand};
 use serde::Serialize;
 
@@ -205,16 +205,8 @@ fn plot_table(
             .map(|(raw, a)| (a.rem_euclid(360.0), normalise(raw)[i]))
             .collect();
         let mut segments = Vec::new();
-        for offset in [-1.0, 0.0, 1.0] {
-            let line: Vec<(f64, f64)> = (0..=TABLE_ANGLES)
-                .map(|k| {
-                    let j = k % TABLE_ANGLES;
-                    (
-                        table.angles_deg[j] + if k == TABLE_ANGLES { 360.0 } else { 0.0 },
-                        table.mu[j][i] + offset * table.sigma[j][i],
-                    )
-                })
-                .collect();
+        for sds in [-1.0, 0.0, 1.0] {
+            let line = table.share_curve(i, sds);
             segments.extend(line.windows(2).map(|w| (w[0], w[1])));
         }
         files.extend(

@@ -271,6 +271,22 @@ impl TsaiCamera {
         self.ray_to_plane(&self.params.rotation(), xu, yu, plane_z_m)
     }
 
+    /// The camera's field of view on the plane z = `plane_z_m`: its image
+    /// border, 40 points along each long side and 30 along each short one
+    /// (enough to follow the distortion's curve), mapped onto the plane
+    /// clockwise from the image's top left corner. Border points whose rays
+    /// miss the plane are left out.
+    pub fn footprint(&self, plane_z_m: f64) -> Vec<(f64, f64)> {
+        let (w, h) = (self.sensor.width_px as f64, self.sensor.height_px as f64);
+        (0..40)
+            .map(|i| (w * i as f64 / 40.0, 0.0))
+            .chain((0..30).map(|i| (w, h * i as f64 / 30.0)))
+            .chain((0..40).map(|i| (w - w * i as f64 / 40.0, h)))
+            .chain((0..30).map(|i| (0.0, h - h * i as f64 / 30.0)))
+            .filter_map(|(u, v)| self.image_to_world(u, v, plane_z_m))
+            .collect()
+    }
+
     /// Intersects the ray through undistorted sensor point (xu, yu) with
     /// the plane z = h: p_w = R^T (s d - T), d = (xu, yu, f).
     pub(crate) fn ray_to_plane(

@@ -69,6 +69,23 @@ impl WindTable {
         )
     }
 
+    /// Sensor `sensor`'s (0-based) mean share plus `sds` standard
+    /// deviations at every table angle, (angle_deg, share), once round the
+    /// circle: the first angle is repeated at +360 so that a line through
+    /// the points closes.
+    pub fn share_curve(&self, sensor: usize, sds: f64) -> Vec<(f64, f64)> {
+        (0..=TABLE_ANGLES)
+            .map(|k| {
+                let j = k % TABLE_ANGLES;
+                let turn = if k == TABLE_ANGLES { 360.0 } else { 0.0 };
+                (
+                    self.angles_deg[j] + turn,
+                    self.mu[j][sensor] + sds * self.sigma[j][sensor],
+                )
+            })
+            .collect()
+    }
+
     /// Checks the table's shape and values; `path` names it in errors.
     pub fn validate(&self, path: &Path) -> Result<(), TableError> {
         let bad = |reason: String| {

@@ -1,4 +1,10 @@
-use analysis::figures::{BarChart, FigureError, LineChart, Series};
+//! Each chart written as SVG and PNG; the equal-aspect floor measured in
+//! the drawing.
+
+use charts::{
+    BarChart, BoxPlot, BoxSummary, Figure, FigureError, FloorPlan, Histogram, HistogramChart,
+    LineChart, Series, TrajectoryChart,
+};
 
 #[test]
 fn charts_are_written_as_svg_and_png() {
@@ -64,33 +70,54 @@ fn nothing_to_draw_is_an_error_naming_the_file() {
 }
 
 #[test]
-fn tukey_whiskers_stop_at_the_data() {
-    use analysis::figures::TukeyBox;
-    // By hand (quartiles of type 7): 1..9 and 100: q1 3.25, median 5.5,
-    // q3 7.75, IQR 4.5, fences -3.5 and 14.5: whiskers at the data 1 and 9
-    // (not at the fences), 100 an outlier.
-    let mut v: Vec<f64> = (1..=9).map(f64::from).collect();
-    v.push(100.0);
-    let b = TukeyBox::of(&v).unwrap();
-    assert_eq!((b.q1, b.median, b.q3), (3.25, 5.5, 7.75));
-    assert_eq!((b.whisker_low, b.whisker_high), (1.0, 9.0));
-    assert_eq!(b.outliers, vec![100.0]);
+fn box_plots_draw_the_given_numbers() {
     let dir = tempfile::tempdir().unwrap();
-    let files = analysis::figures::BoxPlot {
+    let a = BoxSummary {
+        q1: 3.25,
+        median: 5.5,
+        q3: 7.75,
+        whisker_low: 1.0,
+        whisker_high: 9.0,
+        outliers: vec![100.0],
+    };
+    let files = BoxPlot {
         title: "boxes".into(),
         y_label: "d_o".into(),
-        groups: vec![("A".into(), v), ("B".into(), vec![1.0, 1.1, 1.2])],
+        groups: vec![("A".into(), Some(a)), ("none".into(), None)],
         y_floor: Some(1.0),
     }
     .write(&dir.path().join("boxes"))
     .unwrap();
     assert_eq!(files.len(), 2);
+    let svg = std::fs::read_to_string(&files[0]).unwrap();
+    // The names are text lines of their own; an empty group's is not drawn.
+    let text = |name: &str| svg.lines().any(|l| l.trim() == name);
+    assert!(text("A") && !text("none"), "{svg}");
+    let empty = BoxPlot {
+        title: "boxes".into(),
+        y_label: "d_o".into(),
+        groups: vec![("none".into(), None)],
+        y_floor: None,
+    };
+    assert!(matches!(
+        empty.write(&dir.path().join("empty")),
+        Err(FigureError::Empty { .. })
+    ));
+}
+
+#[test]
+fn histogram_bins_by_hand() {
+    // [0, 1) [1, 2) [2, 3]: 3.0 falls in the last bin, NaN nowhere.
+    let h = Histogram::new(&[0.0, 0.5, 1.0, 2.9, 3.0, f64::NAN], 0.0, 3.0, 3);
+    assert_eq!(h.counts, vec![2, 1, 2]);
+    let bins: Vec<(f64, f64, usize)> = h.bins().collect();
+    assert_eq!(bins[1], (1.0, 2.0, 1));
 }
 
 #[test]
 fn an_arena_is_drawn_in_equal_aspect_and_histograms_step() {
     let dir = tempfile::tempdir().unwrap();
-    let chart = analysis::figures::TrajectoryChart {
+    let chart = TrajectoryChart {
         title: "arena".into(),
         arena: (16.0, 4.0),
         source: (1.0, 2.0, 0.12),
@@ -102,7 +129,7 @@ fn an_arena_is_drawn_in_equal_aspect_and_histograms_step() {
     // has the floor's proportions in pixels.
     let svg = std::fs::read_to_string(&files[0]).unwrap();
     assert!((outline_aspect(&svg) - 16.0 / 4.0).abs() < 0.02);
-    let plan = analysis::figures::FloorPlan {
+    let plan = FloorPlan {
         title: "floor".into(),
         floor: (18.0, 4.0),
         paths: vec![vec![(1.0, 1.0), (2.0, 2.0)]],
@@ -115,7 +142,7 @@ fn an_arena_is_drawn_in_equal_aspect_and_histograms_step() {
     let files = plan.write(&dir.path().join("plan")).unwrap();
     let svg = std::fs::read_to_string(&files[0]).unwrap();
     assert!((outline_aspect(&svg) - 18.0 / 4.0).abs() < 0.02);
-    let hist = analysis::figures::HistogramChart {
+    let hist = HistogramChart {
         title: "Q_N".into(),
         x_label: "d_o".into(),
         y_label: "density".into(),
