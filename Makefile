@@ -51,7 +51,8 @@ fuzz: check-tools
 	mkdir -p fuzz/corpus/experiment_input && cp experiment/EXPERIMENT.example.toml fuzz/corpus/experiment_input/
 	printf '$$ODOR,3,41,812.5*2C\r\n$$BEHAVIOUR,3,42,cast,plume lost*2C\r\n' > fuzz/corpus/experiment_input/telemetry.txt
 	cd fuzz && for t in $$(RUSTC_BOOTSTRAP=1 cargo fuzz list); do \
-	  RUSTC_BOOTSTRAP=1 cargo fuzz run $$t -- -max_total_time=$(FUZZ_SECONDS) || exit 1; done
+	  features=$$([ $$t = experiment_input ] && echo --features=experiment); \
+	  RUSTC_BOOTSTRAP=1 cargo fuzz run $$t $$features -- -max_total_time=$(FUZZ_SECONDS) || exit 1; done
 
 fmt:
 	$(CARGO) fmt --all

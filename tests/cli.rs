@@ -9,19 +9,21 @@ use serde_json::Value;
 mod common;
 use common::{fails, ok_json, plumelab, s};
 
-/// Twelve synthetic runs (three configurations) as run files, exported
+/// The runs of the file-format tests: one fixture, shared with the
+/// `datasets` crate's own tests.
+#[path = "../datasets/tests/common/fixture.rs"]
+mod fixture;
+
+/// Twelve fixture runs (three configurations) as run files, exported
 /// to Parquet with `datasets export`: what the file-format tests read.
 fn demo(dir: &Path) -> Value {
-    use sim::SyntheticCampaign;
     let runs_dir = dir.join("demo/runs");
     std::fs::create_dir_all(&runs_dir).unwrap();
-    let campaign = SyntheticCampaign {
-        runs_per_configuration: 4,
-        ..SyntheticCampaign::demo()
-    };
     let mut poses = 0;
     let mut runs = Vec::new();
-    for run in campaign.runs() {
+    let campaign =
+        (0..fixture::CONFIGURATIONS.len()).flat_map(|c| (0..4).map(move |i| fixture::run(c, i)));
+    for run in campaign {
         let path = runs_dir.join(format!(
             "{}.{}",
             run.metadata.run_id,
@@ -188,9 +190,8 @@ fn parquet_back_to_mcap_gives_the_same_runs() {
 
 #[test]
 fn validate_exits_1_and_locates_each_error() {
-    use sim::{synthetic_run, SyntheticCampaign};
     let dir = tempfile::tempdir().unwrap();
-    let mut run = synthetic_run(&SyntheticCampaign::demo(), 0, 1);
+    let mut run = fixture::run(0, 1);
     run.poses[17].x = f64::NAN;
     run.odor[30].t = -1.0;
     let path = dir.path().join("bad.mcap");
@@ -230,9 +231,8 @@ fn validate_exits_1_and_locates_each_error() {
 
 #[test]
 fn a_cut_recording_is_reported_and_recovered() {
-    use sim::{synthetic_run, SyntheticCampaign};
     let dir = tempfile::tempdir().unwrap();
-    let run = synthetic_run(&SyntheticCampaign::demo(), 2, 0);
+    let run = fixture::run(2, 0);
     let full = dir.path().join("full.mcap");
     // Small chunks, as a live recording closes one every second.
     let options = datasets::runlog::WriterOptions {

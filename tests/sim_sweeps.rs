@@ -257,31 +257,3 @@ const PINNED: &[(&str, u32, usize)] = &[
     ("F/F-005.mcap", 0x989c7324, 138828),
     ("G/G-020.mcap", 0x1b2435cb, 136616),
 ];
-
-/// The run-log format stands below the simulator: nothing of `sim` in the
-/// dependency tree of `datasets`, normal, build or dev.
-#[test]
-fn datasets_does_not_depend_on_sim() {
-    let out = std::process::Command::new(env!("CARGO"))
-        .args([
-            "tree",
-            "-p",
-            "datasets",
-            "-e",
-            "normal,build,dev",
-            "--prefix",
-            "none",
-            "--offline",
-        ])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("cargo tree runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let tree = String::from_utf8_lossy(&out.stdout);
-    assert!(tree.lines().any(|l| l.starts_with("nmea v")), "{tree}");
-    assert!(!tree.lines().any(|l| l.starts_with("sim v")), "{tree}");
-}

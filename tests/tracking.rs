@@ -9,7 +9,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use calib::session::SessionManifest;
+use lab::SessionManifest;
 use tracker::{
     detect_blobs, merge_cameras, pair_leds, particles_in_world, DetectorConfig, FrameSource,
     IdentityConfig, IdentityTracker,
@@ -48,19 +48,9 @@ fn scripted_run(path: &Path) {
         configuration: "scripted".into(),
         algorithm: "none".into(),
         parameters: Default::default(),
-        arena: Arena {
-            length_m: 18.0,
-            width_m: 4.0,
-        },
-        source: Source {
-            x: 1.0,
-            y: 2.0,
-            radius_m: 0.12,
-        },
-        wind: Wind {
-            speed_m_s: 1.0,
-            direction_rad: 0.0,
-        },
+        arena: Arena::LAB,
+        source: Source::THESIS,
+        wind: Wind::TUNNEL,
         robots: (0..5).collect(),
         start_time: chrono::DateTime::UNIX_EPOCH,
         duration_s: 8.0,
@@ -146,7 +136,7 @@ fn five_robots_under_six_cameras_are_tracked_to_centimetres_without_switches() {
             ));
         }
         // Only the floor: wall reflections map beyond it.
-        particles.retain(|p| (0.0..=18.0).contains(&p.x) && (0.0..=4.0).contains(&p.y));
+        particles.retain(|p| datasets::Arena::LAB.contains(p.x, p.y, 0.0));
         let detections = merge_cameras(&particles, 0.13);
         let robots_now = identities.update(frame as f64 / session.frame_rate_hz, &detections);
         for r in &robots_now {

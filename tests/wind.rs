@@ -277,11 +277,11 @@ fn bad_recordings_are_refused_naming_file_and_reason() {
 #[test]
 fn fixed_point_agrees_with_floating_point_on_many_boards() {
     use calib::wind::*;
-    use sim::{record_wind_board, BoardMotion, WindBoardRecording};
+    use synth::{record_wind_board, BoardMotion, WindBoardRecording, BOARD_COMMENT};
     let dir = tempfile::tempdir().unwrap();
-    let to_recording = |samples: &[sim::BoardSample], name: &str| {
+    let to_recording = |samples: &[BoardSample], name: &str| {
         let path = dir.path().join(name);
-        sim::write_wind_recording(&path, samples).unwrap();
+        write_wind_recording(&path, BOARD_COMMENT, samples).unwrap();
         WindRecording::read(&path).unwrap()
     };
     let (mut estimates, mut beyond) = (0usize, 0usize);

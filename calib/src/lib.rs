@@ -22,8 +22,6 @@
 //!   standard deviations, cross-validation, outliers), [`tsai::files`]
 //!   (TOML calibration, SwisTrack XML).
 //! - [`points`]: point-pair files (text, SwisTrack point lists).
-//! - [`session`]: the camera session manifest (`plumelab.session/1`): the
-//!   cameras, their calibrations and inputs.
 //! - [`synthetic`]: point pairs from known parameters, for tests and benchmarks.
 //! - [`rose`]: the rose pattern: circles placed from their crossings and
 //!   three references, the odometry calibrated on the way, every camera
@@ -34,8 +32,6 @@
 pub mod points;
 #[deny(missing_docs)]
 pub mod rose;
-#[deny(missing_docs)]
-pub mod session;
 pub mod synthetic;
 pub mod tsai;
 pub mod wind;

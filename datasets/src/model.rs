@@ -71,6 +71,12 @@ impl Arena {
         width_m: 4.0,
     };
 
+    /// The lab tunnel's usable floor: 18 m x 4 m (the cameras' floor).
+    pub const LAB: Arena = Arena {
+        length_m: 18.0,
+        width_m: 4.0,
+    };
+
     pub fn contains(&self, x: f64, y: f64, margin_m: f64) -> bool {
         x >= -margin_m
             && x <= self.length_m + margin_m
@@ -90,6 +96,16 @@ pub struct Source {
     pub radius_m: f64,
 }
 
+impl Source {
+    /// The thesis's source, in the lab as in the simulation: a disc of
+    /// 12 cm radius on the centre line, 1 m from the upwind end.
+    pub const THESIS: Source = Source {
+        x: 1.0,
+        y: 2.0,
+        radius_m: 0.12,
+    };
+}
+
 /// The tunnel's mean wind.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Wind {
@@ -99,6 +115,15 @@ pub struct Wind {
     /// (0 for the lab's tunnel).
     #[serde(with = "float::finite_or_tagged")]
     pub direction_rad: f64,
+}
+
+impl Wind {
+    /// The tunnel's laminar wind: 1 m/s along +x (downwind, away from the
+    /// source's end).
+    pub const TUNNEL: Wind = Wind {
+        speed_m_s: 1.0,
+        direction_rad: 0.0,
+    };
 }
 
 /// How the run ended.

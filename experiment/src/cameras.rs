@@ -60,7 +60,7 @@ impl CameraRig for LabCameras {
     fn names(&self) -> Vec<String> {
         match &self.session {
             Some(s) => s.cameras.iter().map(|c| c.name.clone()).collect(),
-            None => calib::session::SessionManifest::read(&self.manifest)
+            None => lab::SessionManifest::read(&self.manifest)
                 .map(|m| m.camera.iter().map(|c| c.name.clone()).collect())
                 .unwrap_or_default(),
         }

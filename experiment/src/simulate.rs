@@ -16,7 +16,8 @@ use calib::tsai::TsaiCamera;
 use devices::emulator::{EmulatedDevice, Emulator, EmulatorLog, Faults};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use sim::{render_live_frame, LiveWorld, Telemetry, VideoPlan};
+use sim::{LiveWorld, Telemetry};
+use synth::{render_live_frame, VideoPlan};
 use tracker::{BgrImage, FrameOutput, IdentityConfig, TrackingOptions, TrackingSession};
 
 use crate::cameras::CameraRig;

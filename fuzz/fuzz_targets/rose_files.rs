@@ -9,7 +9,7 @@ use calib::rose::{
     circles_of, parse_manifest, parse_odometry, parse_references, parse_track, reconstruct,
     CameraInput, OdometryFactors, Reference, RoseCamera, RoseManifest, RoseOptions, RoseSession,
 };
-use calib::session::SessionManifest;
+use lab::SessionManifest;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {

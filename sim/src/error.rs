@@ -34,12 +34,6 @@ pub enum SimError {
         /// The operating system's error.
         source: std::io::Error,
     },
-    /// A camera session manifest cannot be used.
-    #[error(transparent)]
-    Session(#[from] calib::session::SessionError),
-    /// A calibration file cannot be written.
-    #[error(transparent)]
-    Calibration(#[from] calib::tsai::files::CalibrationFileError),
     /// Writing a run file failed.
     #[error(transparent)]
     Write(#[from] RunWriteError),

@@ -1,4 +1,4 @@
-//! The wind-tunnel simulator of plumelab and its synthetic lab data.
+//! The wind-tunnel simulator of plumelab.
 //!
 //! The simulator steps a filament (or straight) odor plume in a uniform
 //! wind, Khepera III (or point) robots and the thesis's plume-tracking
@@ -37,17 +37,14 @@
 //!   parallel, to run files, resumable ([`SweepOptions::resume`]) and
 //!   splittable across machines ([`Shard`]).
 //! - [`plume_profile`]: the filament plume's cross-wind profile.
-//! - [`record_wind_board`]: recordings of a synthetic wind-direction board
-//!   (turning, or held at fixed angles), for `calib wind`.
 //! - [`LiveWorld`]: the tunnel stepped on demand for a rehearsed
-//!   experiment session (robots' telemetry out, tracked headings in), and
-//!   [`render_live_frame`]: its cameras' frames.
-//! - [`SyntheticCampaign`]: stand-in runs of a plausible shape for the demo
-//!   and for tests of the file formats (not a simulation of the plume).
+//!   experiment session (robots' telemetry out, tracked headings in).
+//!
+//! It depends on `datasets` only: the synthetic lab (cameras, video, rose
+//! patterns, wind boards) is the `synth` crate.
 #![deny(missing_docs)]
 
 mod algorithms;
-mod cameras;
 mod config;
 mod engine;
 mod error;
@@ -55,20 +52,12 @@ mod live;
 mod plume;
 mod profile;
 mod robot;
-mod rose;
 mod sweep;
-mod synthetic;
-mod video;
 mod wind;
-mod wind_board;
 
 pub use algorithms::{
     plume_side, Algorithm, Casting, Decision, Observation, PlumeLostFilter, RobotIo, SurgeCast,
     SurgeSpiral,
-};
-pub use cameras::{
-    camera_above, lab_cameras, read_camera_session, resampled, write_camera_session, NamedCamera,
-    LAB_CAMERA_HEIGHT_M, LAB_FLOOR_M, LAB_MARKER_HEIGHT_M,
 };
 pub use config::{
     AlgorithmConfig, ArenaConfig, OdorSensorConfig, PlumeConfig, RobotConfig, RobotKind, SimConfig,
@@ -76,18 +65,12 @@ pub use config::{
 };
 pub use engine::{simulate_run, RunContext};
 pub use error::SimError;
-pub use live::{render_live_frame, LiveWorld, Telemetry};
+pub use live::{LiveWorld, Telemetry};
 pub use plume::{FilamentPlume, Plume, StraightPlume};
 pub use profile::{plume_profile, PlumeProfile};
 pub use robot::{Body, KHEPERA3_RADIUS_M, KHEPERA3_WHEEL_BASE_M};
-pub use rose::{simulate_rose, write_rose, RosePlan, RoseRecording};
 pub use sweep::{
     run_path, run_seed, run_sweep, ConfigurationSummary, PlannedRun, Shard, Sweep, SweepOptions,
     SweepSummary,
 };
-pub use synthetic::{synthetic_run, SyntheticCampaign, SyntheticConfiguration};
-pub use video::{random_walks, render_frame, write_videos, RobotPath, VideoPlan};
 pub use wind::{wrap_angle, WindField, WindMeasurement, WindSensor};
-pub use wind_board::{
-    record_wind_board, write_wind_recording, BoardMotion, BoardSample, WindBoardRecording,
-};

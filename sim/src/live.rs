@@ -17,9 +17,7 @@ use crate::config::SimConfig;
 use crate::error::SimError;
 use crate::plume::Plume;
 use crate::robot::Body;
-use crate::video::{render_frame, RobotPath, VideoPlan};
 use crate::wind::{WindField, WindSensor};
-use calib::tsai::TsaiCamera;
 
 /// What a robot reports during a step.
 #[derive(Debug, Clone, PartialEq)]
@@ -273,36 +271,4 @@ impl LiveWorld {
             r.stopped = true;
         }
     }
-}
-
-/// A camera's frame of the robots at `poses` (id, x, y, heading), rendered
-/// as [`render_frame`] does; a camera that sees none of their LEDs gets the
-/// plain dark floor without noise (nothing to find there, and rendering the
-/// noise of six cameras would cost more than the tracking).
-pub fn render_live_frame(
-    camera: &TsaiCamera,
-    poses: &[(u32, f64, f64, f64)],
-    plan: &VideoPlan,
-    rng: &mut ChaCha8Rng,
-) -> Vec<u8> {
-    let (w, h) = (
-        camera.sensor.width_px as f64,
-        camera.sensor.height_px as f64,
-    );
-    let seen = poses.iter().any(|&(_, x, y, _)| {
-        camera
-            .world_to_image(x, y, plan.marker_height_m)
-            .is_some_and(|(u, v)| u > -20.0 && v > -20.0 && u < w + 20.0 && v < h + 20.0)
-    });
-    if !seen {
-        return vec![8; 3 * w as usize * h as usize];
-    }
-    let paths: Vec<RobotPath> = poses
-        .iter()
-        .map(|&(robot, x, y, heading)| RobotPath {
-            robot,
-            poses: vec![(0.0, x, y, heading)],
-        })
-        .collect();
-    render_frame(camera, &paths, 0.0, plan, rng)
 }

@@ -20,9 +20,9 @@ use std::process::{Command, ExitCode, Stdio};
 use std::time::Instant;
 
 use anyhow::{bail, Context};
-use calib::session::SessionManifest;
 use clap::Args;
 use datasets::runlog;
+use lab::SessionManifest;
 use serde::Serialize;
 use serde_json::Value;
 
@@ -198,7 +198,7 @@ fn with_calibrations(from: &Path, calibrations: &Path, to: &Path) -> anyhow::Res
             .to_string_lossy()
             .into_owned();
     }
-    std::fs::write(to, toml::to_string(&manifest)?)?;
+    manifest.write(to)?;
     Ok(())
 }
 

@@ -6,13 +6,11 @@ use std::process::ExitCode;
 
 use analysis::figures::FloorPlan;
 use anyhow::Context;
-use calib::points::write_points;
 use calib::rose::{
     calibrate_cameras, cameras_against_truth, compare_with_truth, read_truth, reconstruct,
-    refine_jointly, CameraCalibration, CameraTruth, JointReport, Reconstruction, RoseOptions,
-    RoseSession, TruthComparison,
+    refine_jointly, write_camera_calibration, write_reconstruction, CameraCalibration, CameraTruth,
+    JointReport, Reconstruction, RoseOptions, RoseSession, TruthComparison,
 };
-use calib::tsai::files::{to_swistrack_xml, CalibrationFile};
 use clap::Args;
 use serde::Serialize;
 
@@ -141,7 +139,9 @@ pub fn run(args: RoseArgs, out: &Output) -> anyhow::Result<ExitCode> {
     };
     let mut cameras = Vec::new();
     for (cal, against_truth) in calibrations.iter().zip(against) {
-        let (files, skipped) = write_camera(&args.out, cal, marker, args.seed)?;
+        let created_by = concat!("plumelab ", env!("CARGO_PKG_VERSION"), " calib rose");
+        let (files, skipped) =
+            write_camera_calibration(&args.out, cal, marker, args.seed, created_by)?;
         let r = &cal.fit.report;
         let mut warnings = r.warnings.clone();
         warnings.extend(skipped);
@@ -157,7 +157,9 @@ pub fn run(args: RoseArgs, out: &Output) -> anyhow::Result<ExitCode> {
             files,
         });
     }
-    let mut files = vec![write_reconstruction(&args.out, &rec)?];
+    let reconstruction = args.out.join("reconstruction.csv");
+    write_reconstruction(&reconstruction, &rec)?;
+    let mut files = vec![reconstruction];
     files.extend(plot(&args.out, &session, &rec, &calibrations)?);
     let truth = truth
         .map(|(path, t)| compare_with_truth(&rec, &t, path))
@@ -243,47 +245,6 @@ fn print_summary(s: &RoseSummary, dir: &Path) {
         println!("{line}");
     }
     println!("-> {}", dir.display());
-}
-
-/// CAMERA.points, CAMERA.toml and CAMERA.xml (not for a two-term lens:
-/// then why, as the second value).
-fn write_camera(
-    dir: &Path,
-    cal: &CameraCalibration,
-    marker_height_m: f64,
-    seed: u64,
-) -> anyhow::Result<(Vec<PathBuf>, Option<String>)> {
-    let points = dir.join(format!("{}.points", cal.name));
-    write_points(
-        &points,
-        "rose-pattern reconstruction (plumelab calib rose)",
-        &cal.points,
-    )?;
-    let toml = dir.join(format!("{}.toml", cal.name));
-    let created_by = concat!("plumelab ", env!("CARGO_PKG_VERSION"), " calib rose");
-    CalibrationFile::of_fit(&cal.fit, marker_height_m, seed, created_by).write(&toml)?;
-    let xml = dir.join(format!("{}.xml", cal.name));
-    match to_swistrack_xml(&cal.fit.camera) {
-        Ok(text) => {
-            std::fs::write(&xml, text)
-                .with_context(|| format!("cannot write {}", xml.display()))?;
-            Ok((vec![points, toml, xml], None))
-        }
-        Err(e) => Ok((
-            vec![points, toml],
-            Some(format!("{} not written: {e}", xml.display())),
-        )),
-    }
-}
-
-fn write_reconstruction(dir: &Path, rec: &Reconstruction) -> anyhow::Result<PathBuf> {
-    let path = dir.join("reconstruction.csv");
-    let mut text = String::from("t,circle,x,y\n");
-    for (t, circle, x, y) in rec.odometry_world() {
-        let _ = writeln!(text, "{t},{circle},{x:.6},{y:.6}");
-    }
-    std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(path)
 }
 
 /// The reconstructed circles over the floor with each camera's field of

@@ -5,11 +5,12 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context};
 use clap::{Args, Subcommand};
+use datasets::Arena;
 use serde::Serialize;
-use sim::{
-    lab_cameras, plume_profile, random_walks, read_camera_session, record_wind_board, run_sweep,
-    simulate_rose, write_rose, write_videos, write_wind_recording, BoardMotion, RobotPath,
-    RosePlan, Shard, Sweep, SweepOptions, VideoPlan, WindBoardRecording, LAB_MARKER_HEIGHT_M,
+use sim::{plume_profile, run_sweep, Shard, Sweep, SweepOptions};
+use synth::{
+    lab_cameras, random_walks, read_camera_session, record_wind_board, simulate_rose, write_rose,
+    write_videos, BoardMotion, RobotPath, RosePlan, VideoPlan, WindBoardRecording, BOARD_COMMENT,
 };
 
 use analysis::figures::{BarChart, LineChart, Series};
@@ -107,7 +108,7 @@ pub struct RoseArgs {
 
 /// The board turns at a constant rate in a laminar 1 m/s wind (or is held
 /// at fixed angles); its six sensors have their own gain, offset, noise and
-/// slow drift (see sim/README.md). The board's identity is --board; the
+/// slow drift (see synth/README.md). The board's identity is --board; the
 /// recording's noise is --seed: record a board twice with two seeds for a
 /// calibration and an evaluation.
 #[derive(Debug, Args)]
@@ -436,7 +437,7 @@ fn video(args: VideoArgs, out: &Output) -> anyhow::Result<ExitCode> {
     };
     if let Some((w, h)) = args.size {
         for c in &mut cameras {
-            c.camera = sim::resampled(&c.camera, w, h);
+            c.camera = synth::resampled(&c.camera, w, h);
         }
     }
     let (robots, duration) = match &args.run {
@@ -461,7 +462,12 @@ fn video(args: VideoArgs, out: &Output) -> anyhow::Result<ExitCode> {
         None => {
             let seconds = args.seconds.unwrap_or(20.0);
             (
-                random_walks(args.robots, seconds, args.seed, sim::LAB_FLOOR_M),
+                random_walks(
+                    args.robots,
+                    seconds,
+                    args.seed,
+                    (Arena::LAB.length_m, Arena::LAB.width_m),
+                ),
                 seconds,
             )
         }
@@ -517,7 +523,7 @@ fn rose(args: RoseArgs, out: &Output) -> anyhow::Result<ExitCode> {
     }
     let (cameras, marker_height_m) = match &args.cameras {
         Some(path) => read_camera_session(path)?,
-        None => (lab_cameras(), LAB_MARKER_HEIGHT_M),
+        None => (lab_cameras(), lab::LAB_CAMERAS.marker_height_m),
     };
     let mut plan = RosePlan::lab(args.seed);
     plan.diameter_mismatch_mm = args.wheel_mismatch_mm;
@@ -599,7 +605,7 @@ fn wind(args: WindArgs, out: &Output) -> anyhow::Result<ExitCode> {
         start_angle_deg: args.start_angle_deg,
     };
     let samples = record_wind_board(&recording);
-    write_wind_recording(&args.out, &samples)?;
+    calib::wind::write_wind_recording(&args.out, BOARD_COMMENT, &samples)?;
     let seconds = samples.last().map_or(0.0, |s| s.t);
     out.result(
         &serde_json::json!({"out": args.out, "samples": samples.len(), "seconds": seconds, "board": args.board, "seed": args.seed}),

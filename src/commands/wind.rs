@@ -9,8 +9,8 @@ use analysis::figures::ScatterChart;
 use anyhow::{bail, Context};
 use calib::wind::{
     estimate_recording, evaluate, fit_wind_table, normalise, sample_angles, to_binary, to_c_header,
-    AngleSource, Arithmetic, FixedTable, WindEvaluation, WindRecording, WindTable, BINARY_LEN,
-    TABLE_ANGLES,
+    write_estimates, AngleSource, Arithmetic, FixedTable, WindEvaluation, WindRecording, WindTable,
+    BINARY_LEN, TABLE_ANGLES,
 };
 use clap::{Args, Subcommand};
 use serde::Serialize;
@@ -255,12 +255,7 @@ fn estimate(args: EstimateArgs, out: &Output) -> anyhow::Result<ExitCode> {
     let started = Instant::now();
     let estimates = estimate_recording(&table, &rec, arithmetic);
     let seconds = started.elapsed().as_secs_f64();
-    let mut text = String::from("t,angle_deg,confidence\n");
-    for e in &estimates {
-        text.push_str(&format!("{},{:.4},{:.6}\n", e.t, e.angle_deg, e.confidence));
-    }
-    std::fs::write(&args.out, text)
-        .with_context(|| format!("cannot write {}", args.out.display()))?;
+    write_estimates(&args.out, &estimates)?;
     let summary = EstimateSummary {
         out: args.out,
         samples: estimates.len(),

@@ -1,6 +1,6 @@
 //! The whole tracking pipeline after decoding, on the lab's six 1024x768
-//! cameras with 5 robots (frames rendered by `sim video`'s renderer and held
-//! in memory, as live cameras deliver them): detection, pairing,
+//! cameras with 5 robots (frames rendered by `synth`, as `sim video` does,
+//! and held in memory, as live cameras deliver them): detection, pairing,
 //! projection, merge, identities and the live outputs' sentences. The
 //! budget: six cameras at 20 Hz (120 camera frames per second) on 2 cores,
 //! and under 10 ms from a frame's arrival to its output. Decoding a
@@ -19,11 +19,12 @@ fn main() {
         .find_map(|a| a.parse().ok())
         .unwrap_or(100);
     let dir = tempfile::tempdir().expect("temporary folder");
-    let cameras = sim::lab_cameras();
-    let robots = sim::random_walks(5, 30.0, 2, sim::LAB_FLOOR_M);
+    let cameras = synth::lab_cameras();
+    let floor_m = (datasets::Arena::LAB.length_m, datasets::Arena::LAB.width_m);
+    let robots = synth::random_walks(5, 30.0, 2, floor_m);
     // A short video for a real session on disk (and the decoding figure).
-    let plan = sim::VideoPlan::lab(2.0, 1);
-    sim::write_videos(dir.path(), &cameras, &robots, &plan, |_, _| {}).expect("video");
+    let plan = synth::VideoPlan::lab(2.0, 1);
+    synth::write_videos(dir.path(), &cameras, &robots, &plan, |_, _| {}).expect("video");
     let session_path = dir.path().join("session.toml");
 
     let mut source = FrameSource::open("cam3", "cam3.mkv", dir.path()).expect("video");
@@ -40,14 +41,14 @@ fn main() {
         .map(|n| {
             cameras
                 .iter()
-                .map(|c| sim::render_frame(&c.camera, &robots, n as f64 * 0.05, &plan, &mut rng))
+                .map(|c| synth::render_frame(&c.camera, &robots, n as f64 * 0.05, &plan, &mut rng))
                 .collect()
         })
         .collect();
     let mut session = TrackingSession::open(
         &session_path,
         TrackingOptions {
-            floor_m: Some(sim::LAB_FLOOR_M),
+            floor_m: Some(floor_m),
             ..Default::default()
         },
     )

@@ -9,8 +9,8 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use calib::session::{SessionError, SessionManifest};
 use calib::tsai::TsaiCamera;
+use lab::{SessionError, SessionManifest};
 
 use crate::detect::{detect_blobs, DetectorConfig};
 use crate::identity::{IdentityConfig, IdentityTracker, TrackedRobot};

@@ -15,6 +15,20 @@ pub enum RoseError {
         /// The operating system's error.
         source: std::io::Error,
     },
+    /// A file cannot be written.
+    #[error("cannot write {path}: {source}")]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
+    /// A camera's point pairs cannot be written.
+    #[error(transparent)]
+    Points(#[from] crate::points::PointsError),
+    /// A camera's calibration file cannot be written.
+    #[error(transparent)]
+    Calibration(#[from] crate::tsai::files::CalibrationFileError),
     /// A line of a CSV file is not what its format says.
     #[error("{path}:{line}: {reason}")]
     Line {
@@ -92,6 +106,13 @@ fn list_circles(circles: &[(i64, usize)]) -> String {
 }
 
 impl RoseError {
+    pub(crate) fn write(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> RoseError + '_ {
+        move |source| RoseError::Write {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+
     pub(crate) fn read(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> RoseError + '_ {
         move |source| RoseError::Read {
             path: path.to_path_buf(),

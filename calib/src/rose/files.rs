@@ -1,14 +1,22 @@
-//! The rose pattern's files: the manifest `plumelab.rose/1`, the odometry
-//! (`t,circle,x,y,heading`), one image track per camera (`t,x_image,y_image`,
-//! extra columns ignored, so the tracker's `--image-only` files are read
-//! directly), the references (TOML `[[reference]]`) and, for checking, the
-//! true positions (`t,x,y`).
+//! The rose pattern's files, read and written here only: the manifest
+//! `plumelab.rose/1`, the odometry (`t,circle,x,y,heading`), one image
+//! track per camera (`t,x_image,y_image`, extra columns ignored, so the
+//! tracker's `--image-only` files are read directly), the references (TOML
+//! `[[reference]]`), for checking the true positions (`t,x,y`); and what a
+//! calibration from the pattern writes: the reconstruction
+//! (`t,circle,x,y`) and each camera's point pairs, calibration and
+//! SwisTrack XML.
 
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
+use super::calibrate::CameraCalibration;
 use super::error::RoseError;
+use super::reconstruct::Reconstruction;
+use crate::points::write_points;
+use crate::tsai::files::{to_swistrack_xml, CalibrationFile};
 
 /// Format tag of the manifest.
 pub const ROSE_FORMAT: &str = "plumelab.rose/1";
@@ -558,4 +566,144 @@ pub fn read_truth(path: &Path) -> Result<Vec<(f64, f64, f64)>, RoseError> {
         out.push((v[0], v[1], v[2]));
     }
     Ok(out)
+}
+
+fn write_text(path: &Path, text: String) -> Result<(), RoseError> {
+    std::fs::write(path, text).map_err(RoseError::write(path))
+}
+
+/// A TOML basic string.
+fn quoted(text: &str) -> String {
+    format!("\"{}\"", text.replace('\\', "\\\\").replace('"', "\\\""))
+}
+
+impl RoseManifest {
+    /// Writes the manifest to `path`: the fields in the order above, a
+    /// camera's optional fields only where given.
+    pub fn write(&self, path: &Path) -> Result<(), RoseError> {
+        let mut text = format!(
+            "format = {}\nodometry = {}\nreferences = {}\nmarker_height_m = {}\n",
+            quoted(&self.format),
+            quoted(&self.odometry.to_string_lossy()),
+            quoted(&self.references.to_string_lossy()),
+            self.marker_height_m
+        );
+        if let Some(b) = self.wheel_base_m {
+            let _ = writeln!(text, "wheel_base_m = {b}");
+        }
+        for c in &self.camera {
+            let _ = write!(
+                text,
+                "\n[[camera]]\nname = {}\ntrack = {}\nimage_size = [{}, {}]\npixel_size_mm = {}\n",
+                quoted(&c.name),
+                quoted(&c.track.to_string_lossy()),
+                c.image_size[0],
+                c.image_size[1],
+                c.pixel_size_mm
+            );
+            if let Some(f) = c.focal_mm {
+                let _ = writeln!(text, "focal_mm = {f}");
+            }
+            if let Some(h) = c.camera_height_m {
+                let _ = writeln!(text, "camera_height_m = {h}");
+            }
+            if let Some([a, b]) = c.camera_height_range_m {
+                let _ = writeln!(text, "camera_height_range_m = [{a}, {b}]");
+            }
+            if let Some(p) = c.particle {
+                let _ = writeln!(text, "particle = {p}");
+            }
+        }
+        write_text(path, text)
+    }
+}
+
+/// Writes the odometry CSV (`t,circle,x,y,heading`; milliseconds and
+/// micrometres).
+pub fn write_odometry(path: &Path, samples: &[OdometrySample]) -> Result<(), RoseError> {
+    let mut text = String::from("t,circle,x,y,heading\n");
+    for s in samples {
+        let _ = writeln!(
+            text,
+            "{:.3},{},{:.6},{:.6},{:.6}",
+            s.t, s.circle, s.x, s.y, s.heading
+        );
+    }
+    write_text(path, text)
+}
+
+/// Writes the references TOML (`[[reference]]` circle, x, y; their times
+/// are the circles' first samples).
+pub fn write_references(path: &Path, references: &[Reference]) -> Result<(), RoseError> {
+    let mut text = String::from(
+        "# The robot stood on these marked points when each reference circle started.\n",
+    );
+    for r in references {
+        let _ = writeln!(
+            text,
+            "[[reference]]\ncircle = {}\nx = {}\ny = {}\n",
+            r.circle, r.x, r.y
+        );
+    }
+    write_text(path, text)
+}
+
+/// Writes a camera's image track CSV (`t,x_image,y_image`).
+pub fn write_track(path: &Path, samples: &[TrackSample]) -> Result<(), RoseError> {
+    let mut text = String::from("t,x_image,y_image\n");
+    for s in samples {
+        let _ = writeln!(text, "{:.4},{:.3},{:.3}", s.t, s.x_image, s.y_image);
+    }
+    write_text(path, text)
+}
+
+/// Writes true positions (`t,x,y`), as [`read_truth`] reads them.
+pub fn write_truth(path: &Path, truth: &[(f64, f64, f64)]) -> Result<(), RoseError> {
+    let mut text = String::from("t,x,y\n");
+    for (t, x, y) in truth {
+        let _ = writeln!(text, "{t:.3},{x:.6},{y:.6}");
+    }
+    write_text(path, text)
+}
+
+/// Writes the reconstruction: every odometry sample's world position
+/// (`t,circle,x,y`).
+pub fn write_reconstruction(path: &Path, rec: &Reconstruction) -> Result<(), RoseError> {
+    let mut text = String::from("t,circle,x,y\n");
+    for (t, circle, x, y) in rec.odometry_world() {
+        let _ = writeln!(text, "{t},{circle},{x:.6},{y:.6}");
+    }
+    write_text(path, text)
+}
+
+/// Writes one camera's calibration from the pattern into `dir`:
+/// `CAMERA.points` (its point pairs), `CAMERA.toml` (`plumelab.tsai/1`) and
+/// `CAMERA.xml` (SwisTrack), the last not for a two-term lens, which
+/// SwisTrack cannot read: then why, as the second value.
+pub fn write_camera_calibration(
+    dir: &Path,
+    cal: &CameraCalibration,
+    marker_height_m: f64,
+    seed: u64,
+    created_by: &str,
+) -> Result<(Vec<PathBuf>, Option<String>), RoseError> {
+    let points = dir.join(format!("{}.points", cal.name));
+    write_points(
+        &points,
+        "rose-pattern reconstruction (plumelab calib rose)",
+        &cal.points,
+    )?;
+    let toml = dir.join(format!("{}.toml", cal.name));
+    CalibrationFile::of_fit(&cal.fit, marker_height_m, seed, created_by).write(&toml)?;
+    let xml = dir.join(format!("{}.xml", cal.name));
+    match to_swistrack_xml(&cal.fit.camera) {
+        Ok(text) => {
+            write_text(&xml, text)?;
+            Ok((vec![points, toml, xml], None))
+        }
+        Err(e) => Ok((
+            vec![points, toml],
+            Some(format!("{} not written: {e}", xml.display())),
+        )),
+    }
 }

@@ -30,7 +30,10 @@
 //! ```
 //!
 //! - [`RoseSession`]: the manifest (`plumelab.rose/1`) and the files it
-//!   names (odometry, camera tracks, references), checked line by line.
+//!   names (odometry, camera tracks, references), checked line by line;
+//!   their writers ([`RoseManifest::write`], [`write_odometry`], ...) and
+//!   those of a calibration's results ([`write_reconstruction`],
+//!   [`write_camera_calibration`]) beside the readers.
 //! - [`reconstruct`] with [`RoseOptions`]: crossings ([`Crossing`]), the
 //!   linear start, the sparse Levenberg-Marquardt solve ([`solver`]);
 //!   a [`Reconstruction`] with each circle's [`Placement`], the
@@ -62,8 +65,9 @@ pub use crossings::{
 pub use error::RoseError;
 pub use files::{
     parse_manifest, parse_odometry, parse_references, parse_track, read_odometry, read_truth,
-    CameraInput, OdometrySample, Reference, RoseCamera, RoseManifest, RoseSession, TrackSample,
-    KHEPERA_III_WHEEL_BASE_M, MAX_COORDINATE_M, ROSE_FORMAT,
+    write_camera_calibration, write_odometry, write_reconstruction, write_references, write_track,
+    write_truth, CameraInput, OdometrySample, Reference, RoseCamera, RoseManifest, RoseSession,
+    TrackSample, KHEPERA_III_WHEEL_BASE_M, MAX_COORDINATE_M, ROSE_FORMAT,
 };
 pub use joint::{refine_jointly, JointReport};
 pub use odometry::{circles_of, Circle, LocalPoint, LocalTrack, OdometryFactors};

@@ -24,7 +24,9 @@
 //! assert!((estimate.angle_deg - 100.0).abs() < 1.0);
 //! ```
 //!
-//! - [`WindRecording`]: the recording file (`t,s1..s6[,angle_deg]`).
+//! - [`WindRecording`]: the recording file (`t,s1..s6[,angle_deg]`), and
+//!   [`write_wind_recording`] of [`BoardSample`]s; [`write_estimates`]: a
+//!   recording's estimates (`t,angle_deg,confidence`).
 //! - [`fit_wind_table`]: the table (64 angles, kernel-weighted mean and
 //!   standard deviation per sensor), refusing recordings that cannot make
 //!   one; [`WindTable`]: the versioned TOML file.
@@ -56,5 +58,8 @@ pub use fixed::{
     normalise_fixed, quantise_shares, FixedEstimate, FixedEstimator, FixedTable, BAM_PER_DEG,
     Q24_ONE, Q28_ONE,
 };
-pub use recording::{normalise, wrap_deg, RecordingError, WindRecording};
+pub use recording::{
+    normalise, wrap_deg, write_estimates, write_wind_recording, BoardSample, RecordingError,
+    WindRecording,
+};
 pub use table::{TableError, WindTable, FORMAT, TABLE_ANGLES, TABLE_STEP_DEG};

@@ -1,4 +1,7 @@
-//! Wind-board recordings: CSV `t,s1,s2,s3,s4,s5,s6[,angle_deg]`.
+//! Wind-board recordings: CSV `t,s1,s2,s3,s4,s5,s6[,angle_deg]`, read
+//! ([`WindRecording`]) and written ([`write_wind_recording`]) here only;
+//! and a recording's estimates, CSV `t,angle_deg,confidence`
+//! ([`write_estimates`]).
 //!
 //! Time in seconds, the six raw sensor values (any positive unit), and the
 //! wind angle relative to the robot where it is known (degrees, the
@@ -6,7 +9,10 @@
 //! forward axis, any range). Lines starting with `#` are comments; blank
 //! lines are skipped; the header names the columns in this order.
 
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
+
+use super::eval::EstimatedSample;
 
 /// A recording as read from its file.
 #[derive(Debug, Clone, PartialEq)]
@@ -23,12 +29,73 @@ pub struct WindRecording {
     pub lines: Vec<usize>,
 }
 
-/// A recording that cannot be read, located in its file.
+/// One sample of a recording with its known wind angle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoardSample {
+    /// Seconds from the start.
+    pub t: f64,
+    /// The six raw readings (any positive unit).
+    pub raw: [f64; 6],
+    /// The wind angle relative to the robot, degrees.
+    pub angle_deg: f64,
+}
+
+/// Writes samples as a recording with its angles (`t,s1..s6,angle_deg`;
+/// milliseconds, three decimals of the readings, four of the angle),
+/// `comment` as its first line (after `# `).
+pub fn write_wind_recording(
+    path: &Path,
+    comment: &str,
+    samples: &[BoardSample],
+) -> Result<(), RecordingError> {
+    let failed = |source| RecordingError::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = std::fs::File::create(path).map_err(failed)?;
+    let mut w = std::io::BufWriter::new(file);
+    let mut write = || -> std::io::Result<()> {
+        writeln!(w, "# {comment}")?;
+        writeln!(w, "t,s1,s2,s3,s4,s5,s6,angle_deg")?;
+        for s in samples {
+            write!(w, "{:.3}", s.t)?;
+            for v in s.raw {
+                write!(w, ",{v:.3}")?;
+            }
+            writeln!(w, ",{:.4}", s.angle_deg)?;
+        }
+        w.flush()
+    };
+    write().map_err(failed)
+}
+
+/// Writes a recording's estimates (`t,angle_deg,confidence`; the time as
+/// recorded, four decimals of the angle, six of the confidence).
+pub fn write_estimates(path: &Path, estimates: &[EstimatedSample]) -> Result<(), RecordingError> {
+    let mut text = String::from("t,angle_deg,confidence\n");
+    for e in estimates {
+        text.push_str(&format!("{},{:.4},{:.6}\n", e.t, e.angle_deg, e.confidence));
+    }
+    std::fs::write(path, text).map_err(|source| RecordingError::Write {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// A recording that cannot be read or written, located in its file.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordingError {
     /// The file cannot be read.
     #[error("cannot read {path}: {source}")]
     Read {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
+    /// The file cannot be written.
+    #[error("cannot write {path}: {source}")]
+    Write {
         /// The file.
         path: PathBuf,
         /// The operating system's error.

@@ -125,19 +125,9 @@ impl Default for SwisTrackOptions {
             algorithm: "unknown".into(),
             // The lab's usable tunnel floor and a source near the inlet
             // (reference notes); callers should pass the real values.
-            arena: Arena {
-                length_m: 18.0,
-                width_m: 4.0,
-            },
-            source: Source {
-                x: 1.0,
-                y: 2.0,
-                radius_m: 0.12,
-            },
-            wind: Wind {
-                speed_m_s: 1.0,
-                direction_rad: 0.0,
-            },
+            arena: Arena::LAB,
+            source: Source::THESIS,
+            wind: Wind::TUNNEL,
             start_time: DateTime::UNIX_EPOCH,
             outcome: None,
         }

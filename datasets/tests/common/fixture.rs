@@ -1,9 +1,13 @@
-//! Plain, deterministic runs for the file-format tests: a robot driving
-//! upwind to the source with a gentle sideways wobble, sampled at 10 Hz,
-//! with odor, wind and pump traffic. Closed forms only (no random numbers),
-//! so a test's expectations do not hang on a generator; the simulator's
-//! runs and the demo's synthetic campaign live in the `sim` crate, which
-//! this crate must not depend on.
+//! The one fixture of the file-format tests: plain, deterministic runs of
+//! a robot driving upwind to the source with a gentle sideways wobble,
+//! sampled at 10 Hz, with odor, wind and pump traffic. Closed forms only
+//! (no random numbers), so a test's expectations do not hang on a
+//! generator.
+//!
+//! Dev-only, and one file: `datasets`' tests and benchmarks and the
+//! binary's tests (`tests/cli.rs`) include it by path, so that no crate
+//! depends on it and `datasets` depends on nothing above it, not even
+//! for its tests.
 #![allow(dead_code)]
 
 use std::collections::BTreeMap;
@@ -30,11 +34,7 @@ pub fn run(configuration: usize, index: usize) -> Run {
     let amplitude_m = 0.02 * (configuration + 1) as f64;
     let speed_m_s = 0.1;
     let dt = 0.1;
-    let source = Source {
-        x: 1.0,
-        y: 2.0,
-        radius_m: 0.12,
-    };
+    let source = Source::THESIS;
     let gives_up = index % 4 == 3;
     let mut parameters = BTreeMap::new();
     parameters.insert("amplitude".into(), ParameterValue::Number(amplitude_m));
@@ -47,10 +47,7 @@ pub fn run(configuration: usize, index: usize) -> Run {
         parameters,
         arena: Arena::THESIS,
         source,
-        wind: Wind {
-            speed_m_s: 1.0,
-            direction_rad: 0.0,
-        },
+        wind: Wind::TUNNEL,
         robots: vec![1],
         start_time: Utc
             .timestamp_opt(

@@ -3,7 +3,9 @@
 //! re-integration), determinism.
 
 use calib::rose::{circles_of, OdometryFactors, RoseSession};
-use sim::{lab_cameras, simulate_rose, write_rose, RosePlan, LAB_FLOOR_M, LAB_MARKER_HEIGHT_M};
+use datasets::Arena;
+use lab::LAB_CAMERAS;
+use synth::{lab_cameras, simulate_rose, write_rose, RosePlan};
 
 #[test]
 fn the_six_cameras_cover_the_floor_with_overlaps() {
@@ -14,12 +16,12 @@ fn the_six_cameras_cover_the_floor_with_overlaps() {
             .iter()
             .filter(|c| {
                 c.camera
-                    .world_to_image(x, y, LAB_MARKER_HEIGHT_M)
+                    .world_to_image(x, y, LAB_CAMERAS.marker_height_m)
                     .is_some_and(|(u, v)| (0.0..1024.0).contains(&u) && (0.0..768.0).contains(&v))
             })
             .count()
     };
-    let (w, h) = LAB_FLOOR_M;
+    let (w, h) = (Arena::LAB.length_m, Arena::LAB.width_m);
     for i in 0..=90 {
         for j in 0..=20 {
             let (x, y) = (
@@ -131,7 +133,7 @@ fn a_pattern_is_written_as_calib_reads_it_and_the_same_seed_gives_the_same_files
     let first = simulate_rose(&cameras, &plan);
     assert_ne!(first.tracks[2][10], other.tracks[2][10]);
     // The true cameras round-trip through the session manifest.
-    let (read, marker) = sim::read_camera_session(&a.path().join("truth/session.toml")).unwrap();
+    let (read, marker) = synth::read_camera_session(&a.path().join("truth/session.toml")).unwrap();
     assert_eq!(marker, plan.marker_height_m);
     assert_eq!(
         read.iter().map(|c| c.camera).collect::<Vec<_>>(),

@@ -1,29 +1,19 @@
-//! The lab's six overhead cameras (thesis 2.1.8) as true Tsai models, and
-//! the camera session that describes them (`plumelab.session/1`).
+//! The lab's six overhead cameras (thesis 2.1.8, [`lab::LAB_CAMERAS`]) as
+//! true Tsai models, and their calibrations with the camera session that
+//! names them written and read.
 //!
-//! Six 1024x768 cameras with 4.6 um pixels and 1.8 mm lenses, 1.6 m above
-//! the 18 m x 4 m floor, one every 3 m along the tunnel, each with its long
-//! image side across the tunnel. At the 10 cm marker plane one camera sees
-//! about 4.6 m across and 3.2 m along the tunnel (barrel distortion widens
-//! the view), so neighbours overlap by about 20 cm. Each camera is
-//! mounted by hand: a few tenths of a degree of tilt, its own lens
-//! (focal length, distortion, principal point) within the spread of one
-//! production batch.
+//! The layout is the lab's; what makes the models true to a real lab here
+//! is that each camera is mounted by hand: a few tenths of a degree of
+//! tilt, its own lens (focal length, distortion, principal point) within
+//! the spread of one production batch, its own height within 1.5 cm.
 
 use std::path::{Path, PathBuf};
 
-use calib::session::{SessionCamera, SessionManifest, SESSION_FORMAT};
 use calib::tsai::files::{CalibrationFile, FORMAT as TSAI_FORMAT};
 use calib::tsai::{SensorConstants, TsaiCamera, TsaiParameters};
+use lab::{SessionCamera, SessionManifest, LAB_CAMERAS, SESSION_FORMAT};
 
-use crate::error::SimError;
-
-/// The lab floor, metres: x along the tunnel (downwind), y across.
-pub const LAB_FLOOR_M: (f64, f64) = (18.0, 4.0);
-/// Lens height above the floor, metres.
-pub const LAB_CAMERA_HEIGHT_M: f64 = 1.6;
-/// The LEDs' height above the floor, metres.
-pub const LAB_MARKER_HEIGHT_M: f64 = 0.1;
+use crate::error::SynthError;
 
 /// A named camera with its true model.
 #[derive(Debug, Clone, PartialEq)]
@@ -61,14 +51,18 @@ pub fn camera_above(
     TsaiCamera { sensor, params }
 }
 
-/// The lab's six cameras, `cam1` at the upwind end (x = 1.5 m) to `cam6`
-/// (x = 16.5 m). Deterministic: the tests' and the demo's cameras.
+/// The lab's six cameras ([`lab::LAB_CAMERAS`]), `cam1` at the upwind end
+/// (x = 1.5 m) to `cam6` (x = 16.5 m), each as mounted by hand.
+/// Deterministic: the tests' and the demo's cameras.
 pub fn lab_cameras() -> Vec<NamedCamera> {
-    let sensor = SensorConstants::square(0.0046, 1024, 768);
-    // Per camera: tilt x, tilt y, yaw offset (rad), focal length (mm),
-    // kappa1 (1/mm^2), principal point offset u, v (px), sx, height offset (m).
+    let layout = LAB_CAMERAS;
+    let (width, height) = layout.image_size_px;
+    let sensor = SensorConstants::square(layout.pixel_size_mm, width, height);
+    // Per camera: tilt x, tilt y, yaw offset (rad), focal length (mm, about
+    // the nominal 1.8), kappa1 (1/mm^2), principal point offset u, v (px),
+    // sx, height offset (m).
     #[rustfmt::skip]
-    let mounting: [[f64; 9]; 6] = [
+    let mounting: [[f64; 9]; LAB_CAMERAS.cameras] = [
         [ 0.004, -0.003,  0.006, 1.812, 0.0305,  6.0, -4.0, 1.0010,  0.012],
         [-0.003,  0.005, -0.004, 1.795, 0.0290, -5.0,  3.0, 0.9995, -0.008],
         [ 0.006,  0.002,  0.003, 1.803, 0.0318,  3.0,  7.0, 1.0004,  0.004],
@@ -81,9 +75,12 @@ pub fn lab_cameras() -> Vec<NamedCamera> {
         .enumerate()
         .map(
             |(k, &[tilt_x, tilt_y, yaw, f, kappa1, du, dv, sx, dz])| NamedCamera {
-                name: format!("cam{}", k + 1),
+                name: layout.name(k),
                 camera: camera_above(
-                    (1.5 + 3.0 * k as f64, 2.0, LAB_CAMERA_HEIGHT_M + dz),
+                    {
+                        let (x, y) = layout.centre(k);
+                        (x, y, layout.height_m + dz)
+                    },
                     std::f64::consts::FRAC_PI_2 + yaw,
                     tilt_x,
                     tilt_y,
@@ -96,8 +93,8 @@ pub fn lab_cameras() -> Vec<NamedCamera> {
                         tz: 0.0,
                         f,
                         kappa1,
-                        cx: 512.0 + du,
-                        cy: 384.0 + dv,
+                        cx: width as f64 / 2.0 + du,
+                        cy: height as f64 / 2.0 + dv,
                         sx,
                         kappa2: 0.0,
                     },
@@ -138,8 +135,8 @@ pub fn write_camera_session(
     frame_rate_hz: f64,
     marker_height_m: f64,
     input: impl Fn(&str) -> String,
-) -> Result<Vec<PathBuf>, SimError> {
-    std::fs::create_dir_all(dir).map_err(SimError::io(dir))?;
+) -> Result<Vec<PathBuf>, SynthError> {
+    std::fs::create_dir_all(dir).map_err(SynthError::io(dir))?;
     let mut files = Vec::new();
     let mut manifest = SessionManifest {
         format: SESSION_FORMAT.into(),
@@ -169,15 +166,14 @@ pub fn write_camera_session(
         });
     }
     let path = dir.join("session.toml");
-    let text = toml::to_string_pretty(&manifest).expect("a session is TOML");
-    std::fs::write(&path, text).map_err(SimError::io(&path))?;
+    manifest.write(&path)?;
     files.push(path);
     Ok(files)
 }
 
 /// The cameras of a session manifest (their calibrations as the truth) and
 /// its marker height.
-pub fn read_camera_session(path: &Path) -> Result<(Vec<NamedCamera>, f64), SimError> {
+pub fn read_camera_session(path: &Path) -> Result<(Vec<NamedCamera>, f64), SynthError> {
     let manifest = SessionManifest::read(path)?;
     let cameras = manifest
         .camera
@@ -188,6 +184,6 @@ pub fn read_camera_session(path: &Path) -> Result<(Vec<NamedCamera>, f64), SimEr
                 camera: manifest.load_calibration(path, c, None)?,
             })
         })
-        .collect::<Result<Vec<_>, SimError>>()?;
+        .collect::<Result<Vec<_>, SynthError>>()?;
     Ok((cameras, manifest.marker_height_m))
 }

@@ -1,6 +1,7 @@
 //! The camera session manifest `plumelab.session/1`: the lab's cameras,
-//! their calibrations and their inputs, as the tracker reads it and the
-//! simulator writes it.
+//! their calibrations and their inputs. Read by the tracker and the
+//! experiment session, written by the synthetic lab and the demo; this
+//! module is the only one that reads or writes the file.
 //!
 //! ```toml
 //! format = "plumelab.session/1"
@@ -19,8 +20,8 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::tsai::files::{from_swistrack_xml, CalibrationFile, CalibrationFileError};
-use crate::tsai::TsaiCamera;
+use calib::tsai::files::{from_swistrack_xml, CalibrationFile, CalibrationFileError};
+use calib::tsai::TsaiCamera;
 
 /// Format tag of the session manifest.
 pub const SESSION_FORMAT: &str = "plumelab.session/1";
@@ -84,6 +85,14 @@ pub enum SessionError {
         /// What is wrong.
         reason: String,
     },
+    /// The manifest cannot be written.
+    #[error("cannot write {path}: {source}")]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
     /// A camera's calibration cannot be loaded.
     #[error("camera {camera}: {source}")]
     Calibration {
@@ -102,6 +111,15 @@ impl SessionManifest {
             source,
         })?;
         Self::parse(&text, path)
+    }
+
+    /// Writes the manifest to `path` (TOML, the fields in the order above).
+    pub fn write(&self, path: &Path) -> Result<(), SessionError> {
+        let text = toml::to_string_pretty(self).expect("a session is TOML");
+        std::fs::write(path, text).map_err(|source| SessionError::Write {
+            path: path.to_path_buf(),
+            source,
+        })
     }
 
     /// Parses and checks manifest text; `path` names it in errors.

@@ -6,14 +6,14 @@
 //! within 30 s on the 2-core machine (the thesis: "a few seconds" for the
 //! reconstruction, minutes of PSO per camera).
 //!
-//! `cargo bench -p sim --bench rose [-- REPEATS]` prints one line per step
+//! `cargo bench -p synth --bench rose [-- REPEATS]` prints one line per step
 //! (median of the repeats).
 
 use std::time::Instant;
 
 use calib::rose::{calibrate_cameras, reconstruct, refine_jointly, RoseOptions, RoseSession};
 use calib::tsai::fit::Distortion;
-use sim::{lab_cameras, simulate_rose, write_rose, RosePlan};
+use synth::{lab_cameras, simulate_rose, write_rose, RosePlan};
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);

@@ -21,15 +21,18 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use calib::tsai::TsaiCamera;
+use datasets::Arena;
+use lab::LAB_CAMERAS;
 use opencv::core::{Mat, Size};
 use opencv::prelude::*;
 use opencv::videoio;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
+use sim::wrap_angle;
 
-use crate::cameras::{write_camera_session, NamedCamera, LAB_FLOOR_M};
-use crate::error::SimError;
+use crate::cameras::{write_camera_session, NamedCamera};
+use crate::error::SynthError;
 
 /// One robot's true path: (t, x, y, heading) in time order.
 #[derive(Debug, Clone, PartialEq)]
@@ -81,17 +84,18 @@ pub struct VideoPlan {
 }
 
 impl VideoPlan {
-    /// The lab's settings: 10 Hz, LEDs 10 cm up and 5 cm apart.
+    /// The lab's settings: 10 Hz, LEDs 10 cm up ([`lab::LAB_CAMERAS`]) and
+    /// 5 cm apart, the lab's floor ([`Arena::LAB`]).
     pub fn lab(seconds: f64, seed: u64) -> Self {
         VideoPlan {
             fps: 10.0,
             seconds,
             seed,
-            marker_height_m: 0.1,
+            marker_height_m: LAB_CAMERAS.marker_height_m,
             led_spacing_m: 0.05,
             noise_sd: 2.5,
             reflections: true,
-            floor_m: LAB_FLOOR_M,
+            floor_m: (Arena::LAB.length_m, Arena::LAB.width_m),
         }
     }
 }
@@ -125,12 +129,12 @@ pub fn random_walks(robots: u32, seconds: f64, seed: u64, floor_m: (f64, f64)) -
                 {
                     // Turn towards the floor's middle.
                     let to_centre = (floor_m.1 / 2.0 - y).atan2(floor_m.0 / 2.0 - x);
-                    heading += 0.2 * crate::wind::wrap_angle(to_centre - heading).signum();
+                    heading += 0.2 * wrap_angle(to_centre - heading).signum();
                 } else {
                     heading += turn;
                     (x, y) = (nx, ny);
                 }
-                heading = crate::wind::wrap_angle(heading);
+                heading = wrap_angle(heading);
             }
             RobotPath { robot, poses }
         })
@@ -244,13 +248,13 @@ pub fn write_videos(
     robots: &[RobotPath],
     plan: &VideoPlan,
     mut progress: impl FnMut(usize, usize),
-) -> Result<Vec<PathBuf>, SimError> {
-    std::fs::create_dir_all(dir).map_err(SimError::io(dir))?;
+) -> Result<Vec<PathBuf>, SynthError> {
+    std::fs::create_dir_all(dir).map_err(SynthError::io(dir))?;
     let frames = (plan.seconds * plan.fps).round() as usize;
     let mut files = write_camera_session(dir, cameras, plan.fps, plan.marker_height_m, |name| {
         format!("{name}.mkv")
     })?;
-    let failed = |path: &Path, e: opencv::Error| SimError::Io {
+    let failed = |path: &Path, e: opencv::Error| SynthError::Io {
         path: path.to_path_buf(),
         source: std::io::Error::other(e.to_string()),
     };
@@ -271,7 +275,7 @@ pub fn write_videos(
         )
         .map_err(|e| failed(&path, e))?;
         if !writer.is_opened().map_err(|e| failed(&path, e))? {
-            return Err(SimError::Io {
+            return Err(SynthError::Io {
                 path,
                 source: std::io::Error::other(
                     "OpenCV cannot write FFV1 video here (no ffmpeg backend?)",
@@ -292,8 +296,8 @@ pub fn write_videos(
     }
     let path = dir.join("truth.csv");
     let mut out =
-        std::io::BufWriter::new(std::fs::File::create(&path).map_err(SimError::io(&path))?);
-    let io = |e| SimError::Io {
+        std::io::BufWriter::new(std::fs::File::create(&path).map_err(SynthError::io(&path))?);
+    let io = |e| SynthError::Io {
         path: path.clone(),
         source: e,
     };
@@ -309,4 +313,36 @@ pub fn write_videos(
     out.flush().map_err(io)?;
     files.push(path);
     Ok(files)
+}
+
+/// A camera's frame of the robots at `poses` (id, x, y, heading), rendered
+/// as [`render_frame`] does; a camera that sees none of their LEDs gets the
+/// plain dark floor without noise (nothing to find there, and rendering the
+/// noise of six cameras would cost more than the tracking).
+pub fn render_live_frame(
+    camera: &TsaiCamera,
+    poses: &[(u32, f64, f64, f64)],
+    plan: &VideoPlan,
+    rng: &mut ChaCha8Rng,
+) -> Vec<u8> {
+    let (w, h) = (
+        camera.sensor.width_px as f64,
+        camera.sensor.height_px as f64,
+    );
+    let seen = poses.iter().any(|&(_, x, y, _)| {
+        camera
+            .world_to_image(x, y, plan.marker_height_m)
+            .is_some_and(|(u, v)| u > -20.0 && v > -20.0 && u < w + 20.0 && v < h + 20.0)
+    });
+    if !seen {
+        return vec![8; 3 * w as usize * h as usize];
+    }
+    let paths: Vec<RobotPath> = poses
+        .iter()
+        .map(|&(robot, x, y, heading)| RobotPath {
+            robot,
+            poses: vec![(0.0, x, y, heading)],
+        })
+        .collect();
+    render_frame(camera, &paths, 0.0, plan, rng)
 }

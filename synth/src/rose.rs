@@ -19,18 +19,21 @@
 //!   images; camera frames and odometry samples are not simultaneous.
 
 use std::f64::consts::{PI, TAU};
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use calib::rose::{OdometrySample, Reference, TrackSample, ROSE_FORMAT};
+use calib::rose::{
+    write_odometry, write_references, write_track, write_truth, OdometrySample, Reference,
+    RoseCamera, RoseManifest, TrackSample, ROSE_FORMAT,
+};
+use datasets::Arena;
+use lab::LAB_CAMERAS;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
+use sim::{wrap_angle, KHEPERA3_WHEEL_BASE_M};
 
-use crate::cameras::{write_camera_session, NamedCamera, LAB_FLOOR_M, LAB_MARKER_HEIGHT_M};
-use crate::error::SimError;
-use crate::robot::KHEPERA3_WHEEL_BASE_M;
-use crate::wind::wrap_angle;
+use crate::cameras::{write_camera_session, NamedCamera};
+use crate::error::SynthError;
 
 /// How a synthetic rose pattern is driven and recorded.
 #[derive(Debug, Clone, PartialEq)]
@@ -76,11 +79,12 @@ pub struct RosePlan {
 
 impl RosePlan {
     /// The lab's pattern: 49 circles of 1.15 m radius in two staggered rows
-    /// over the 18 m x 4 m floor, references at (2, 1), (9, 3), (16, 1).
+    /// over the 18 m x 4 m floor ([`Arena::LAB`]), references at (2, 1),
+    /// (9, 3), (16, 1).
     pub fn lab(seed: u64) -> Self {
         RosePlan {
             seed,
-            floor_m: LAB_FLOOR_M,
+            floor_m: (Arena::LAB.length_m, Arena::LAB.width_m),
             circles: 49,
             radius_m: 1.15,
             references: vec![(2.0, 1.0), (9.0, 3.0), (16.0, 1.0)],
@@ -96,7 +100,7 @@ impl RosePlan {
             camera_phase_s: 0.037,
             pixel_noise_px: 0.5,
             dropout: 0.01,
-            marker_height_m: LAB_MARKER_HEIGHT_M,
+            marker_height_m: LAB_CAMERAS.marker_height_m,
         }
     }
 
@@ -403,62 +407,46 @@ pub fn write_rose(
     cameras: &[NamedCamera],
     plan: &RosePlan,
     rec: &RoseRecording,
-) -> Result<Vec<PathBuf>, SimError> {
-    std::fs::create_dir_all(dir).map_err(SimError::io(dir))?;
-    let mut files = Vec::new();
-    let mut write = |name: &str, text: String| -> Result<(), SimError> {
-        let path = dir.join(name);
-        std::fs::write(&path, text).map_err(SimError::io(&path))?;
-        files.push(path);
-        Ok(())
+) -> Result<Vec<PathBuf>, SynthError> {
+    std::fs::create_dir_all(dir).map_err(SynthError::io(dir))?;
+    let odometry = dir.join("odometry.csv");
+    write_odometry(&odometry, &rec.odometry)?;
+    let references = dir.join("references.toml");
+    write_references(&references, &rec.references)?;
+    let mut files = vec![odometry, references];
+    let mut manifest = RoseManifest {
+        format: ROSE_FORMAT.into(),
+        odometry: "odometry.csv".into(),
+        references: "references.toml".into(),
+        marker_height_m: plan.marker_height_m,
+        wheel_base_m: Some(plan.wheel_base_m),
+        camera: Vec::new(),
     };
-    let mut text = String::from("t,circle,x,y,heading\n");
-    for s in &rec.odometry {
-        let _ = writeln!(
-            text,
-            "{:.3},{},{:.6},{:.6},{:.6}",
-            s.t, s.circle, s.x, s.y, s.heading
-        );
-    }
-    write("odometry.csv", text)?;
-    let mut text = String::from(
-        "# The robot stood on these marked points when each reference circle started.\n",
-    );
-    for r in &rec.references {
-        let _ = writeln!(
-            text,
-            "[[reference]]\ncircle = {}\nx = {}\ny = {}\n",
-            r.circle, r.x, r.y
-        );
-    }
-    write("references.toml", text)?;
-    let mut manifest = format!(
-        "format = \"{ROSE_FORMAT}\"\nodometry = \"odometry.csv\"\nreferences = \"references.toml\"\nmarker_height_m = {}\nwheel_base_m = {}\n",
-        plan.marker_height_m, plan.wheel_base_m
-    );
     for (cam, track) in cameras.iter().zip(&rec.tracks) {
-        let mut text = String::from("t,x_image,y_image\n");
-        for s in track {
-            let _ = writeln!(text, "{:.4},{:.3},{:.3}", s.t, s.x_image, s.y_image);
-        }
-        write(&format!("{}.csv", cam.name), text)?;
+        let name = format!("{}.csv", cam.name);
+        let path = dir.join(&name);
+        write_track(&path, track)?;
+        files.push(path);
         // What a lab states: the lens's nominal focal length (to 0.1 mm)
         // and the height measured with a tape (to 1 cm).
         let s = cam.camera.sensor;
-        let focal = (cam.camera.params.f * 10.0).round() / 10.0;
-        let height = (cam.camera.params.lens_height() * 100.0).round() / 100.0;
-        let _ = write!(
-            manifest,
-            "\n[[camera]]\nname = \"{}\"\ntrack = \"{}.csv\"\nimage_size = [{}, {}]\npixel_size_mm = {}\nfocal_mm = {focal}\ncamera_height_m = {height}\n",
-            cam.name, cam.name, s.width_px, s.height_px, s.dx_mm
-        );
+        manifest.camera.push(RoseCamera {
+            name: cam.name.clone(),
+            track: name.into(),
+            image_size: [s.width_px, s.height_px],
+            pixel_size_mm: s.dx_mm,
+            focal_mm: Some((cam.camera.params.f * 10.0).round() / 10.0),
+            camera_height_m: Some((cam.camera.params.lens_height() * 100.0).round() / 100.0),
+            camera_height_range_m: None,
+            particle: None,
+        });
     }
-    write("rose.toml", manifest)?;
-    let mut text = String::from("t,x,y\n");
-    for (t, x, y) in &rec.truth {
-        let _ = writeln!(text, "{t:.3},{x:.6},{y:.6}");
-    }
-    write("truth.csv", text)?;
+    let path = dir.join("rose.toml");
+    manifest.write(&path)?;
+    files.push(path);
+    let path = dir.join("truth.csv");
+    write_truth(&path, &rec.truth)?;
+    files.push(path);
     files.extend(write_camera_session(
         &dir.join("truth"),
         cameras,

@@ -1,7 +1,8 @@
 //! Synthetic wind-direction boards and their recordings (thesis 2.1.4): six
 //! heated thermistors, each in a tube, tubes in a star 60 degrees apart;
 //! wind through a tube cools its thermistor, which reads higher (an NTC's
-//! resistance rises as it cools). Written as the recording CSV
+//! resistance rises as it cools). Recorded as [`BoardSample`]s, which
+//! [`calib::wind::write_wind_recording`] writes as the CSV
 //! `t,s1,s2,s3,s4,s5,s6,angle_deg` that `calib wind` reads.
 //!
 //! What makes a board of realistic quality here:
@@ -21,14 +22,14 @@
 //! different seeds are a calibration and a held-out evaluation.
 
 use std::f64::consts::TAU;
-use std::io::Write;
-use std::path::Path;
 
+use calib::wind::BoardSample;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal, StandardNormal};
 
-use crate::error::SimError;
+/// The first line of a synthetic board's recording file.
+pub const BOARD_COMMENT: &str = "synthetic wind-direction board (plumelab sim wind)";
 
 /// How a synthetic board is recorded.
 #[derive(Debug, Clone, PartialEq)]
@@ -80,17 +81,6 @@ impl WindBoardRecording {
             start_angle_deg: 0.0,
         }
     }
-}
-
-/// One recorded sample.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BoardSample {
-    /// Seconds from the start.
-    pub t: f64,
-    /// The six raw readings (arbitrary units, around 1000).
-    pub raw: [f64; 6],
-    /// The nominal wind angle relative to the robot, degrees in [0, 360).
-    pub angle_deg: f64,
 }
 
 struct Board {
@@ -180,23 +170,4 @@ pub fn record_wind_board(rec: &WindBoardRecording) -> Vec<BoardSample> {
             }
         })
         .collect()
-}
-
-/// Writes samples as the recording CSV (`t,s1..s6,angle_deg`).
-pub fn write_wind_recording(path: &Path, samples: &[BoardSample]) -> Result<(), SimError> {
-    let file = std::fs::File::create(path).map_err(SimError::io(path))?;
-    let mut w = std::io::BufWriter::new(file);
-    let mut write = || -> std::io::Result<()> {
-        writeln!(w, "# synthetic wind-direction board (plumelab sim wind)")?;
-        writeln!(w, "t,s1,s2,s3,s4,s5,s6,angle_deg")?;
-        for s in samples {
-            write!(w, "{:.3}", s.t)?;
-            for v in s.raw {
-                write!(w, ",{v:.3}")?;
-            }
-            writeln!(w, ",{:.4}", s.angle_deg)?;
-        }
-        w.flush()
-    };
-    write().map_err(SimError::io(path))
 }

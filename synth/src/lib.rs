@@ -1,0 +1,56 @@
+//! The synthetic lab of plumelab: data of a plausible lab, with its truth,
+//! for the tests, the benchmarks and the demo of the other rooms.
+//!
+//! The principal types:
+//! - [`lab_cameras`] ([`NamedCamera`]): the lab's six overhead cameras
+//!   ([`lab::LAB_CAMERAS`]) as true Tsai models, each mounted by hand;
+//!   [`write_camera_session`] and [`read_camera_session`]: their
+//!   calibrations with the camera session manifest that names them.
+//! - [`VideoPlan`], [`RobotPath`], [`write_videos`]: camera video of robots'
+//!   LEDs through those models (noise, bloom, wall reflections), as FFV1
+//!   MKV with the truth; [`render_frame`] one frame, [`render_live_frame`]
+//!   a rehearsed session's frame of the simulated robots.
+//! - [`RosePlan`], [`simulate_rose`], [`write_rose`]: a robot driving the
+//!   rose pattern, its odometry with a calibrated robot's errors, the
+//!   cameras' tracks, written as the files `calib rose` reads.
+//! - [`WindBoardRecording`], [`record_wind_board`]: a wind-direction board
+//!   with its own gains, offsets, noise and drift, recorded turning or held
+//!   at fixed angles, as `calib wind` reads it.
+//!
+//! ```
+//! use synth::{lab_cameras, record_wind_board, WindBoardRecording};
+//!
+//! let cameras = lab_cameras();
+//! assert_eq!(cameras.len(), 6);
+//! // The floor under cam1's lens is near its image centre.
+//! let (u, v) = cameras[0].camera.world_to_image(1.5, 2.0, 0.1).unwrap();
+//! assert!((u - 512.0).abs() < 40.0 && (v - 384.0).abs() < 40.0);
+//!
+//! // One slow turn (6 degrees per second) at 10 Hz: a minute of samples.
+//! let recording = WindBoardRecording::turning(1, 2, 1.0);
+//! let samples = record_wind_board(&recording);
+//! assert_eq!(samples.len(), 600);
+//! assert_eq!(samples, record_wind_board(&recording)); // seeded: the same
+//! ```
+//!
+//! Every generator is a pure function of its plan and seed. The simulator
+//! itself (plumes, wind, robots, algorithms, sweeps) is the `sim` crate,
+//! which knows nothing of cameras or OpenCV; this crate uses its robot
+//! geometry and angle arithmetic.
+#![deny(missing_docs)]
+
+mod cameras;
+mod error;
+mod rose;
+mod video;
+mod wind_board;
+
+pub use cameras::{
+    camera_above, lab_cameras, read_camera_session, resampled, write_camera_session, NamedCamera,
+};
+pub use error::SynthError;
+pub use rose::{simulate_rose, write_rose, RosePlan, RoseRecording};
+pub use video::{
+    random_walks, render_frame, render_live_frame, write_videos, RobotPath, VideoPlan,
+};
+pub use wind_board::{record_wind_board, BoardMotion, WindBoardRecording, BOARD_COMMENT};
