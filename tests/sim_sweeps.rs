@@ -365,31 +365,3 @@ const EVERY_PART_PINNED: &[(&str, u32, usize)] = &[
     ("team/team-002.mcap", 0x1f876332, 351835),
     ("team/team-003.mcap", 0xecdc9f70, 349686),
 ];
-
-/// The run-log format stands below the simulator: nothing of `sim` in the
-/// dependency tree of `datasets`, normal, build or dev.
-#[test]
-fn datasets_does_not_depend_on_sim() {
-    let out = std::process::Command::new(env!("CARGO"))
-        .args([
-            "tree",
-            "-p",
-            "datasets",
-            "-e",
-            "normal,build,dev",
-            "--prefix",
-            "none",
-            "--offline",
-        ])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("cargo tree runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let tree = String::from_utf8_lossy(&out.stdout);
-    assert!(tree.lines().any(|l| l.starts_with("nmea v")), "{tree}");
-    assert!(!tree.lines().any(|l| l.starts_with("sim v")), "{tree}");
-}

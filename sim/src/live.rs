@@ -10,13 +10,10 @@
 //! cameras. Nor does it end the run: the session judges success and
 //! failure from the tracked poses, as the lab's supervisor does.
 
-use rand_chacha::ChaCha8Rng;
 
 use crate::config::SimConfig;
 use crate::error::SimError;
-use crate::video::{render_frame, RobotPath, VideoPlan};
 use crate::world::{Tunnel, TunnelEvent, TOUCHED_WALL};
-use calib::tsai::TsaiCamera;
 
 /// What a robot reports during a step.
 #[derive(Debug, Clone, PartialEq)]
@@ -153,36 +150,4 @@ impl LiveWorld {
     pub fn stop(&mut self, robot: u32) {
         self.tunnel.stop(robot, "told to stop");
     }
-}
-
-/// A camera's frame of the robots at `poses` (id, x, y, heading), rendered
-/// as [`render_frame`] does; a camera that sees none of their LEDs gets the
-/// plain dark floor without noise (nothing to find there, and rendering the
-/// noise of six cameras would cost more than the tracking).
-pub fn render_live_frame(
-    camera: &TsaiCamera,
-    poses: &[(u32, f64, f64, f64)],
-    plan: &VideoPlan,
-    rng: &mut ChaCha8Rng,
-) -> Vec<u8> {
-    let (w, h) = (
-        camera.sensor.width_px as f64,
-        camera.sensor.height_px as f64,
-    );
-    let seen = poses.iter().any(|&(_, x, y, _)| {
-        camera
-            .world_to_image(x, y, plan.marker_height_m)
-            .is_some_and(|(u, v)| u > -20.0 && v > -20.0 && u < w + 20.0 && v < h + 20.0)
-    });
-    if !seen {
-        return vec![8; 3 * w as usize * h as usize];
-    }
-    let paths: Vec<RobotPath> = poses
-        .iter()
-        .map(|&(robot, x, y, heading)| RobotPath {
-            robot,
-            poses: vec![(0.0, x, y, heading)],
-        })
-        .collect();
-    render_frame(camera, &paths, 0.0, plan, rng)
 }
