@@ -71,6 +71,12 @@ impl Arena {
         width_m: 4.0,
     };
 
+    /// The wind tunnel's usable floor: 18 m x 4 m (the reference notes).
+    pub const LAB_FLOOR: Arena = Arena {
+        length_m: 18.0,
+        width_m: 4.0,
+    };
+
     pub fn contains(&self, x: f64, y: f64, margin_m: f64) -> bool {
         x >= -margin_m
             && x <= self.length_m + margin_m
@@ -90,6 +96,18 @@ pub struct Source {
     pub radius_m: f64,
 }
 
+impl Source {
+    /// The thesis's source in `arena`: a disc of radius 12 cm, 1 m from the
+    /// upwind end, across the middle.
+    pub fn thesis(arena: Arena) -> Source {
+        Source {
+            x: 1.0,
+            y: arena.width_m / 2.0,
+            radius_m: 0.12,
+        }
+    }
+}
+
 /// The tunnel's mean wind.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Wind {
@@ -99,6 +117,14 @@ pub struct Wind {
     /// (0 for the lab's tunnel).
     #[serde(with = "float::finite_or_tagged")]
     pub direction_rad: f64,
+}
+
+impl Wind {
+    /// The thesis's wind: 1 m/s along +x.
+    pub const THESIS: Wind = Wind {
+        speed_m_s: 1.0,
+        direction_rad: 0.0,
+    };
 }
 
 /// How the run ended.

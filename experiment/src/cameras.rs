@@ -1,4 +1,4 @@
-//! The cameras of a session, behind one interface: the lab's (the camera
+//! The cameras of an experiment run, behind one interface: the lab's (the camera
 //! session manifest's inputs through OpenCV) or rendered ones
 //! ([`crate::simulate`]). Either way the frames go through the tracker.
 
@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use tracker::{FrameOutput, TrackingOptions, TrackingSession};
 
-/// A session's cameras and tracker.
+/// A run's cameras and tracker.
 pub trait CameraRig: Send {
     /// Starts every camera (the trigger box is disabled meanwhile) and
     /// returns once each is ready to expose on the next pulse, or says why
@@ -27,7 +27,7 @@ pub trait CameraRig: Send {
 pub struct LabCameras {
     manifest: PathBuf,
     options: TrackingOptions,
-    session: Option<TrackingSession>,
+    tracking: Option<TrackingSession>,
 }
 
 impl LabCameras {
@@ -36,7 +36,7 @@ impl LabCameras {
         LabCameras {
             manifest,
             options,
-            session: None,
+            tracking: None,
         }
     }
 }
@@ -45,21 +45,21 @@ impl CameraRig for LabCameras {
     fn start(&mut self, _timeout: Duration) -> Result<(), String> {
         // Opening an input starts its capture; OpenCV's open returns when
         // the device streams (or fails).
-        let session = TrackingSession::open(&self.manifest, self.options.clone())
+        let tracking = TrackingSession::open(&self.manifest, self.options.clone())
             .map_err(|e| e.to_string())?;
-        self.session = Some(session);
+        self.tracking = Some(tracking);
         Ok(())
     }
 
     fn triggered(&mut self, _interval: Duration) {}
 
     fn next_frame(&mut self) -> Option<FrameOutput> {
-        self.session.as_mut()?.next_frame()
+        self.tracking.as_mut()?.next_frame()
     }
 
     fn names(&self) -> Vec<String> {
-        match &self.session {
-            Some(s) => s.cameras.iter().map(|c| c.name.clone()).collect(),
+        match &self.tracking {
+            Some(t) => t.cameras.iter().map(|c| c.name.clone()).collect(),
             None => calib::session::SessionManifest::read(&self.manifest)
                 .map(|m| m.camera.iter().map(|c| c.name.clone()).collect())
                 .unwrap_or_default(),

@@ -41,6 +41,16 @@ pub struct ArenaSection {
     pub width_m: f64,
 }
 
+impl ArenaSection {
+    /// As the run file records it.
+    pub fn arena(&self) -> datasets::Arena {
+        datasets::Arena {
+            length_m: self.length_m,
+            width_m: self.width_m,
+        }
+    }
+}
+
 /// The odor source; its disc is the target area.
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -54,6 +64,17 @@ pub struct SourceSection {
     pub radius_m: f64,
 }
 
+impl SourceSection {
+    /// As the run file records it.
+    pub fn source(&self) -> datasets::Source {
+        datasets::Source {
+            x: self.x_m,
+            y: self.y_m,
+            radius_m: self.radius_m,
+        }
+    }
+}
+
 /// The tunnel's wind, as set (recorded with the run).
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -62,6 +83,16 @@ pub struct WindSection {
     pub speed_m_s: f64,
     /// Direction the wind blows towards, radians (pi: towards x = 0).
     pub direction_rad: f64,
+}
+
+impl WindSection {
+    /// As the run file records it.
+    pub fn wind(&self) -> datasets::Wind {
+        datasets::Wind {
+            speed_m_s: self.speed_m_s,
+            direction_rad: self.direction_rad,
+        }
+    }
 }
 
 /// The camera trigger box.
@@ -266,5 +297,19 @@ impl ExperimentConfig {
     /// The robots' ids, in the configuration's order.
     pub fn robot_ids(&self) -> Vec<u32> {
         self.robots.iter().map(|r| r.id).collect()
+    }
+
+    /// How the tracker sees this run: the robots' ids given in order of
+    /// first appearance, particles off the arena (wall reflections) no
+    /// robots.
+    pub fn tracking_options(&self) -> tracker::TrackingOptions {
+        tracker::TrackingOptions {
+            identity: tracker::IdentityConfig {
+                robot_ids: self.robot_ids(),
+                ..tracker::IdentityConfig::default()
+            },
+            floor_m: Some((self.arena.length_m, self.arena.width_m)),
+            ..tracker::TrackingOptions::default()
+        }
     }
 }

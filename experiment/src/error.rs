@@ -48,14 +48,10 @@ pub enum ExperimentError {
         /// Why.
         source: std::io::Error,
     },
-    /// The run file could not be written.
-    #[error("recording {path}: {reason}")]
-    Recording {
-        /// The run file.
-        path: PathBuf,
-        /// Why.
-        reason: String,
-    },
+    /// The run file (or the positions socket) could not be opened or
+    /// written.
+    #[error(transparent)]
+    Record(#[from] tracker::RecordError),
     /// The rehearsal could not be set up.
     #[error("--simulate: {0}")]
     Simulate(String),

@@ -1,18 +1,20 @@
 //! Experiment sessions in the wind tunnel, and their rehearsal.
 //!
-//! A session is the lab's workflow in one call ([`run_session`]): the run
-//! file opened, the pump on and the plume settled, the trigger box
-//! synchronised with the cameras, the robots tracked (their poses into the
-//! run, `$POSITION` to them over UDP), their telemetry and the devices'
-//! sentences into the run, until success, abort or fault; then the safe
-//! state and a [`SessionSummary`]. The recording is flushed at least every
-//! second, so a crash loses at most the last second (`datasets recover`
-//! restores the rest).
+//! An experiment run is the lab's workflow in one call ([`run_experiment`]):
+//! the run file opened, the pump on and the plume settled, the trigger box
+//! synchronised with the cameras, the robots tracked by the tracker's
+//! recording loop (their poses into the run, `$POSITION` to them over
+//! UDP), their telemetry and the devices' sentences into the run, until
+//! success, abort or fault; then the safe state and an
+//! [`ExperimentSummary`]. The recording is flushed at least every second,
+//! so a crash loses at most the last second (`datasets recover` restores
+//! the rest).
 //!
 //! The principal types:
 //! - [`ExperimentConfig`]: `EXPERIMENT.toml` (`plumelab.experiment/1`);
 //! - [`Rig`]: where the devices, cameras ([`CameraRig`]: the lab's
-//!   [`LabCameras`], or rendered ones) and robots are;
+//!   [`LabCameras`], or rendered ones) and robots are ([`Rig::lab`]: the
+//!   tunnel's, from the configuration);
 //! - [`Rehearsal`]: `--simulate`'s stand-ins: the device emulators on
 //!   pseudo-terminals, simulated robots over UDP on localhost, rendered
 //!   camera frames;
@@ -35,7 +37,7 @@
 mod cameras;
 mod config;
 mod error;
-mod session;
+mod run;
 mod simulate;
 mod telemetry;
 
@@ -50,6 +52,6 @@ pub use error::ExperimentError;
 /// A complete, commented `EXPERIMENT.toml` (`experiment/EXPERIMENT.example.toml`),
 /// with a `[simulate]` section, to start from.
 pub const EXAMPLE_CONFIG: &str = include_str!("../EXPERIMENT.example.toml");
-pub use session::{run_session, DeviceAfter, Rig, SessionEvent, SessionSummary};
+pub use run::{run_experiment, DeviceAfter, ExperimentEvent, ExperimentSummary, Rig};
 pub use simulate::{Rehearsal, RehearsalFaults, RehearsalReport};
 pub use telemetry::{stop_sentence, RobotSentence, TelemetryError, TelemetryListener};

@@ -22,7 +22,7 @@ use tracker::{BgrImage, FrameOutput, IdentityConfig, TrackingOptions, TrackingSe
 use crate::cameras::CameraRig;
 use crate::config::ExperimentConfig;
 use crate::error::ExperimentError;
-use crate::session::Rig;
+use crate::run::Rig;
 use crate::telemetry::{RobotSentence, TelemetryListener};
 
 /// Faults to inject into the emulated devices (the emulators' syntax:

@@ -9,16 +9,14 @@ use anyhow::Context;
 use clap::{Args, Subcommand};
 use devices::emulator::Faults;
 use experiment::{
-    run_session, ExperimentConfig, LabCameras, Rehearsal, RehearsalFaults, Rig, SessionEvent,
-    TelemetryListener,
+    run_experiment, ExperimentConfig, ExperimentEvent, Rehearsal, RehearsalFaults, Rig,
 };
-use tracker::{IdentityConfig, TrackingOptions};
 
 use crate::output::Output;
 
 #[derive(Debug, Subcommand)]
 pub enum ExperimentCommand {
-    /// Run one session: pump on and settle, trigger box synchronised with
+    /// Run one experiment: pump on and settle, trigger box synchronised with
     /// the cameras, the robots tracked and told their positions, their
     /// telemetry and the devices' sentences recorded, until a robot reaches
     /// the target area, the time limit, a wall, Ctrl-C or a fault; then the
@@ -30,7 +28,7 @@ pub enum ExperimentCommand {
 
 #[derive(Debug, Args)]
 pub struct RunArgs {
-    /// The session's configuration (`plumelab.experiment/1`; start from
+    /// The experiment's configuration (`plumelab.experiment/1`; start from
     /// experiment/EXPERIMENT.example.toml, every field explained).
     #[arg(long)]
     pub config: PathBuf,
@@ -70,42 +68,17 @@ fn run_one(args: RunArgs, out: &Output) -> anyhow::Result<ExitCode> {
         let (rehearsal, rig) = Rehearsal::start(&config, faults)?;
         (Some(rehearsal), rig)
     } else {
-        let ids = config.robot_ids();
-        let options = TrackingOptions {
-            identity: IdentityConfig {
-                robot_ids: ids,
-                ..IdentityConfig::default()
-            },
-            floor_m: Some((config.arena.length_m, config.arena.width_m)),
-            ..TrackingOptions::default()
-        };
-        let telemetry = TelemetryListener::bind(config.telemetry.listen).with_context(|| {
-            format!("cannot listen for telemetry on {}", config.telemetry.listen)
-        })?;
-        let rig = Rig {
-            trigger_port: config.trigger.port.clone(),
-            pump_port: config.pump.port.clone(),
-            cameras: Box::new(LabCameras::new(config.resolve(&config.cameras), options)),
-            robots: config.robots.iter().map(|r| (r.id, r.address)).collect(),
-            telemetry,
-            hardware: format!(
-                "wind tunnel: trigger box {}, pump {}, cameras of {}",
-                config.trigger.port,
-                config.pump.port,
-                config.cameras.display()
-            ),
-        };
-        (None, rig)
+        (None, Rig::lab(&config)?)
     };
     // On a terminal the recording's progress is one line, rewritten; in a
     // log, a line per flush (what a supervisor or a test reads).
     let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let summary = run_session(&config, rig, &stop, &mut |event| match event {
-        SessionEvent::Step(what) => eprintln!("{what}"),
-        SessionEvent::Flushed { t, poses } if terminal => {
+    let summary = run_experiment(&config, rig, &stop, &mut |event| match event {
+        ExperimentEvent::Step(what) => eprintln!("{what}"),
+        ExperimentEvent::Flushed { t, poses } if terminal => {
             eprint!("\rrecorded up to t = {t:.1} s ({poses} poses)   ")
         }
-        SessionEvent::Flushed { t, poses } => {
+        ExperimentEvent::Flushed { t, poses } => {
             eprintln!("recorded up to t = {t:.1} s ({poses} poses)")
         }
     });

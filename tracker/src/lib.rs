@@ -41,6 +41,10 @@
 //!   frame (decoded and detected in parallel), dropping a camera whose
 //!   stream ends or fails.
 //!
+//! - [`Recorder`] with [`RecordConfig`], and [`record_tracking`]: the
+//!   recording loop, frames into a run file and out live, per-camera files
+//!   (image-only rows, annotated video), cameras that drop out, statistics
+//!   ([`RecordSummary`]); `plumelab track` and an experiment run both drive it.
 //! - [`nmea_frame`], [`NmeaServer`]: SwisTrack's NMEA stream over TCP;
 //!   [`udp_datagram`], [`UdpSender`]: positions to the robots
 //!   (`tracker/PROTOCOL.md`).
@@ -59,6 +63,7 @@ mod input;
 mod live;
 mod merge;
 mod pair;
+mod record;
 mod session;
 mod world;
 
@@ -73,6 +78,11 @@ pub use live::{
 };
 pub use merge::{merge_cameras, Detection};
 pub use pair::{pair_leds, LedPair};
+pub use record::{
+    record_tracking, CameraFiles, DroppedCamera, LiveLatency, NewRunFile, NmeaOut, OnDroppedCamera,
+    PoseClock, RecordChecks, RecordConfig, RecordEnd, RecordError, RecordEvent, RecordSummary,
+    Recorder, FLUSH_INTERVAL,
+};
 pub use session::{
     CameraFrame, CameraState, FrameOutput, TrackError, TrackingOptions, TrackingSession,
 };
