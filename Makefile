@@ -12,7 +12,7 @@ DEMO_OUT ?= demo-out
 .PHONY: demo test system-deps test-deps bench fuzz fmt check-tools
 
 demo: system-deps check-tools
-	@echo "plumelab demo: the first build compiles polars and OpenCV's bindings and takes about 15 minutes (cargo's progress below); later runs start at once." >&2
+	@echo "plumelab demo: the first build compiles polars and OpenCV's bindings and takes about 8 minutes on two cores (cargo's progress below); later runs start at once." >&2
 	$(CARGO) run -- demo --out $(DEMO_OUT)
 
 test: system-deps test-deps check-tools

@@ -1,6 +1,6 @@
 //! `plumelab`: the one command-line program of the suite. It parses
 //! arguments, calls the library crates and prints; the logic lives in the
-//! crates (see ARCHITECTURE.md).
+//! crates (see the repository's ARCHITECTURE.md).
 
 mod commands;
 mod output;

@@ -74,6 +74,27 @@ pub struct Arena {
     pub width_m: f64,
 }
 
+/// `LENGTHxWIDTH` in positive metres, e.g. `16x4`, as the command line
+/// takes an arena.
+impl std::str::FromStr for Arena {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (l, w) = s
+            .split_once(['x', 'X'])
+            .ok_or_else(|| format!("'{s}' is not LENGTHxWIDTH, for example 16x4"))?;
+        match (l.trim().parse::<f64>(), w.trim().parse::<f64>()) {
+            (Ok(l), Ok(w)) if l > 0.0 && w > 0.0 && l.is_finite() && w.is_finite() => Ok(Arena {
+                length_m: l,
+                width_m: w,
+            }),
+            _ => Err(format!(
+                "'{s}' is not LENGTHxWIDTH in positive metres, for example 16x4"
+            )),
+        }
+    }
+}
+
 impl Arena {
     /// The simulated arena of the thesis: 16 m x 4 m.
     pub const THESIS: Arena = Arena {

@@ -183,7 +183,7 @@ pub struct SwisTrackArgs {
     #[arg(long, default_value = "unknown")]
     pub algorithm: String,
     /// Arena size LENGTHxWIDTH in metres.
-    #[arg(long, default_value = "18x4", value_parser = parse_arena)]
+    #[arg(long, default_value = "18x4", value_parser = str::parse::<Arena>)]
     pub arena: Arena,
     /// Source X,Y,RADIUS in metres, arena frame.
     #[arg(long, default_value = "1,2,0.12", value_parser = parse_source)]
@@ -219,11 +219,6 @@ fn parse_numbers<const N: usize>(
             .map_err(|_| format!("'{part}' is not a number (expected {form})"))?;
     }
     Ok(out)
-}
-
-fn parse_arena(text: &str) -> Result<Arena, String> {
-    let [length_m, width_m] = parse_numbers(text, &['x', 'X'], "LENGTHxWIDTH, for example 16x4")?;
-    Ok(Arena { length_m, width_m })
 }
 
 fn parse_source(text: &str) -> Result<Source, String> {

@@ -1,10 +1,9 @@
 pub mod analyze;
+mod args;
 pub mod calib;
 pub mod datasets;
 pub mod demo;
 pub mod devices;
 pub mod experiment;
-pub mod rose;
 pub mod sim;
 pub mod track;
-pub mod wind;

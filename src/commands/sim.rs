@@ -60,7 +60,7 @@ pub struct VideoArgs {
     pub fps: f64,
     /// Render at WIDTHxHEIGHT pixels instead of the cameras' own size (the
     /// same view over the same sensor, sampled more or less finely).
-    #[arg(long, value_parser = super::calib::parse_size)]
+    #[arg(long, value_parser = super::args::parse_size)]
     pub size: Option<(u32, u32)>,
     /// Seed of the noise (and of the random walks).
     #[arg(long, default_value_t = 1)]

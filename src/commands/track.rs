@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
-use anyhow::{bail, Context};
+use anyhow::Context;
 use clap::Args;
 use datasets::{Arena, Outcome, Provenance, RunMetadata, Source, Wind};
 use tracker::{
@@ -57,7 +57,7 @@ pub struct TrackArgs {
     /// The arena, LENGTHxWIDTH metres: particles off it (wall reflections) are
     /// not robots, and it is the run's arena [default: the tunnel's usable
     /// floor]. The run's source and wind are the thesis's.
-    #[arg(long, value_parser = parse_arena)]
+    #[arg(long, value_parser = str::parse::<Arena>)]
     pub arena: Option<Arena>,
     #[arg(long)]
     pub run_id: Option<String>,
@@ -71,19 +71,6 @@ pub struct TrackArgs {
     /// adds how far each true robot was tracked, frame by frame.
     #[arg(long)]
     pub truth: Option<PathBuf>,
-}
-
-fn parse_arena(s: &str) -> anyhow::Result<Arena> {
-    let (l, w) = s
-        .split_once(['x', 'X'])
-        .with_context(|| format!("--arena '{s}' is not LENGTHxWIDTH"))?;
-    match (l.trim().parse::<f64>(), w.trim().parse::<f64>()) {
-        (Ok(l), Ok(w)) if l > 0.0 && w > 0.0 && l.is_finite() && w.is_finite() => Ok(Arena {
-            length_m: l,
-            width_m: w,
-        }),
-        _ => bail!("--arena '{s}' is not LENGTHxWIDTH in positive metres"),
-    }
 }
 
 pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {

@@ -1,9 +1,12 @@
 //! Every camera's Tsai fit from the reconstructed pattern.
 
+use std::path::{Path, PathBuf};
+
 use super::error::RoseError;
-use super::files::RoseSession;
+use super::files::{write_text, RoseSession};
 use super::reconstruct::Reconstruction;
-use crate::points::PointPair;
+use crate::points::{write_points, PointPair};
+use crate::tsai::files::{to_swistrack_xml, CalibrationFile};
 use crate::tsai::fit::{fit_tsai, Distortion, FitOptions, Height, TsaiFit};
 use crate::tsai::SensorConstants;
 
@@ -72,4 +75,36 @@ pub fn calibrate_cameras(
             .collect()
     });
     results.into_iter().collect()
+}
+
+/// Writes one camera's calibration from the pattern into `dir`:
+/// `CAMERA.points` (its point pairs), `CAMERA.toml` (`plumelab.tsai/1`) and
+/// `CAMERA.xml` (SwisTrack), the last not for a two-term lens, which
+/// SwisTrack cannot read: then why, as the second value.
+pub fn write_camera_calibration(
+    dir: &Path,
+    cal: &CameraCalibration,
+    marker_height_m: f64,
+    seed: u64,
+    created_by: &str,
+) -> Result<(Vec<PathBuf>, Option<String>), RoseError> {
+    let points = dir.join(format!("{}.points", cal.name));
+    write_points(
+        &points,
+        "rose-pattern reconstruction (plumelab calib rose)",
+        &cal.points,
+    )?;
+    let toml = dir.join(format!("{}.toml", cal.name));
+    CalibrationFile::of_fit(&cal.fit, marker_height_m, seed, created_by).write(&toml)?;
+    let xml = dir.join(format!("{}.xml", cal.name));
+    match to_swistrack_xml(&cal.fit.camera) {
+        Ok(text) => {
+            write_text(&xml, text)?;
+            Ok((vec![points, toml, xml], None))
+        }
+        Err(e) => Ok((
+            vec![points, toml],
+            Some(format!("{} not written: {e}", xml.display())),
+        )),
+    }
 }

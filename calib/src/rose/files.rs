@@ -12,11 +12,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use super::calibrate::CameraCalibration;
 use super::error::RoseError;
-use super::reconstruct::Reconstruction;
-use crate::points::write_points;
-use crate::tsai::files::{to_swistrack_xml, CalibrationFile};
 
 /// Format tag of the manifest.
 pub const ROSE_FORMAT: &str = "plumelab.rose/1";
@@ -568,7 +564,7 @@ pub fn read_truth(path: &Path) -> Result<Vec<(f64, f64, f64)>, RoseError> {
     Ok(out)
 }
 
-fn write_text(path: &Path, text: String) -> Result<(), RoseError> {
+pub(super) fn write_text(path: &Path, text: String) -> Result<(), RoseError> {
     std::fs::write(path, text).map_err(RoseError::write(path))
 }
 
@@ -666,44 +662,3 @@ pub fn write_truth(path: &Path, truth: &[(f64, f64, f64)]) -> Result<(), RoseErr
     write_text(path, text)
 }
 
-/// Writes the reconstruction: every odometry sample's world position
-/// (`t,circle,x,y`).
-pub fn write_reconstruction(path: &Path, rec: &Reconstruction) -> Result<(), RoseError> {
-    let mut text = String::from("t,circle,x,y\n");
-    for (t, circle, x, y) in rec.odometry_world() {
-        let _ = writeln!(text, "{t},{circle},{x:.6},{y:.6}");
-    }
-    write_text(path, text)
-}
-
-/// Writes one camera's calibration from the pattern into `dir`:
-/// `CAMERA.points` (its point pairs), `CAMERA.toml` (`plumelab.tsai/1`) and
-/// `CAMERA.xml` (SwisTrack), the last not for a two-term lens, which
-/// SwisTrack cannot read: then why, as the second value.
-pub fn write_camera_calibration(
-    dir: &Path,
-    cal: &CameraCalibration,
-    marker_height_m: f64,
-    seed: u64,
-    created_by: &str,
-) -> Result<(Vec<PathBuf>, Option<String>), RoseError> {
-    let points = dir.join(format!("{}.points", cal.name));
-    write_points(
-        &points,
-        "rose-pattern reconstruction (plumelab calib rose)",
-        &cal.points,
-    )?;
-    let toml = dir.join(format!("{}.toml", cal.name));
-    CalibrationFile::of_fit(&cal.fit, marker_height_m, seed, created_by).write(&toml)?;
-    let xml = dir.join(format!("{}.xml", cal.name));
-    match to_swistrack_xml(&cal.fit.camera) {
-        Ok(text) => {
-            write_text(&xml, text)?;
-            Ok((vec![points, toml, xml], None))
-        }
-        Err(e) => Ok((
-            vec![points, toml],
-            Some(format!("{} not written: {e}", xml.display())),
-        )),
-    }
-}

@@ -58,20 +58,21 @@ pub use accuracy::{
     cameras_against_truth, compare_with_truth, truth_at, CameraTruth, TruthComparison,
     LOCAL_DISTANCE_M,
 };
-pub use calibrate::{calibrate_cameras, camera_fit_options, CameraCalibration};
+pub use calibrate::{
+    calibrate_cameras, camera_fit_options, write_camera_calibration, CameraCalibration,
+};
 pub use crossings::{
     assign_to_circles, find_crossings, CircleSample, Crossing, MIN_CROSSING_ANGLE_RAD,
 };
 pub use error::RoseError;
 pub use files::{
     parse_manifest, parse_odometry, parse_references, parse_track, read_odometry, read_truth,
-    write_camera_calibration, write_odometry, write_reconstruction, write_references, write_track,
-    write_truth, CameraInput, OdometrySample, Reference, RoseCamera, RoseManifest, RoseSession,
+    write_odometry, write_references, write_track, write_truth, CameraInput, OdometrySample, Reference, RoseCamera, RoseManifest, RoseSession,
     TrackSample, KHEPERA_III_WHEEL_BASE_M, MAX_COORDINATE_M, ROSE_FORMAT,
 };
 pub use joint::{refine_jointly, JointReport};
 pub use odometry::{circles_of, Circle, LocalPoint, LocalTrack, OdometryFactors};
 pub use reconstruct::{
-    reconstruct, Placement, Reconstruction, ResolvedReference, RoseOptions, CROSSING_SD_M,
+    reconstruct, write_reconstruction, Placement, Reconstruction, ResolvedReference, RoseOptions, CROSSING_SD_M,
     MAX_CIRCLES, REFERENCE_SD_M,
 };

@@ -10,6 +10,8 @@
 //! Levenberg-Marquardt on placements and factors together, with a Cauchy
 //! loss on the crossings.
 
+use std::fmt::Write as _;
+use std::path::Path;
 use std::time::Instant;
 
 use nalgebra::{DMatrix, DVector};
@@ -17,7 +19,7 @@ use serde::Serialize;
 
 use super::crossings::{assign_to_circles, find_crossings, CircleSample, Crossing};
 use super::error::RoseError;
-use super::files::{Reference, RoseSession};
+use super::files::{write_text, Reference, RoseSession};
 use super::odometry::{circles_of, Circle, LocalTrack, OdometryFactors};
 use super::solver::{self, Block, BlockProblem};
 use crate::points::PointPair;
@@ -608,4 +610,14 @@ impl Reconstruction {
             x,
         )
     }
+}
+
+/// Writes the reconstruction: every odometry sample's world position
+/// (`t,circle,x,y`).
+pub fn write_reconstruction(path: &Path, rec: &Reconstruction) -> Result<(), RoseError> {
+    let mut text = String::from("t,circle,x,y\n");
+    for (t, circle, x, y) in rec.odometry_world() {
+        let _ = writeln!(text, "{t},{circle},{x:.6},{y:.6}");
+    }
+    write_text(path, text)
 }

@@ -1,13 +1,14 @@
 //! Running the estimators over a whole recording, and judging them against
 //! a recording whose angles are known.
 
+use std::path::Path;
 use std::time::Instant;
 
 use serde::Serialize;
 
 use super::estimate::WindEstimator;
 use super::fixed::{quantise_shares, FixedEstimator, FixedTable};
-use super::recording::{normalise, wrap_deg, WindRecording};
+use super::recording::{normalise, wrap_deg, RecordingError, WindRecording};
 use super::table::{WindTable, TABLE_ANGLES, TABLE_STEP_DEG};
 
 /// One estimated sample.
@@ -167,4 +168,17 @@ pub fn evaluate(table: &WindTable, rec: &WindRecording, truth: &[f64]) -> WindEv
             .map(|(&a, e)| wrap_deg(e.angle_deg - a))),
         errors,
     }
+}
+
+/// Writes a recording's estimates (`t,angle_deg,confidence`; the time as
+/// recorded, four decimals of the angle, six of the confidence).
+pub fn write_estimates(path: &Path, estimates: &[EstimatedSample]) -> Result<(), RecordingError> {
+    let mut text = String::from("t,angle_deg,confidence\n");
+    for e in estimates {
+        text.push_str(&format!("{},{:.4},{:.6}\n", e.t, e.angle_deg, e.confidence));
+    }
+    std::fs::write(path, text).map_err(|source| RecordingError::Write {
+        path: path.to_path_buf(),
+        source,
+    })
 }

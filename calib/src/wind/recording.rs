@@ -12,7 +12,6 @@
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::eval::EstimatedSample;
 
 /// A recording as read from its file.
 #[derive(Debug, Clone, PartialEq)]
@@ -69,18 +68,6 @@ pub fn write_wind_recording(
     write().map_err(failed)
 }
 
-/// Writes a recording's estimates (`t,angle_deg,confidence`; the time as
-/// recorded, four decimals of the angle, six of the confidence).
-pub fn write_estimates(path: &Path, estimates: &[EstimatedSample]) -> Result<(), RecordingError> {
-    let mut text = String::from("t,angle_deg,confidence\n");
-    for e in estimates {
-        text.push_str(&format!("{},{:.4},{:.6}\n", e.t, e.angle_deg, e.confidence));
-    }
-    std::fs::write(path, text).map_err(|source| RecordingError::Write {
-        path: path.to_path_buf(),
-        source,
-    })
-}
 
 /// A recording that cannot be read or written, located in its file.
 #[derive(Debug, thiserror::Error)]

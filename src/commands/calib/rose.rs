@@ -53,8 +53,8 @@ pub struct RoseArgs {
     pub rigid: bool,
     /// The cameras' lens model: k1 (Tsai's one radial term, what SwisTrack
     /// reads) or k1k2 (two terms; then no SwisTrack XML is written).
-    #[arg(long, value_enum, default_value_t = super::calib::DistortionArg::K1)]
-    pub distortion: super::calib::DistortionArg,
+    #[arg(long, value_enum, default_value_t = crate::commands::args::DistortionArg::K1)]
+    pub distortion: crate::commands::args::DistortionArg,
     /// Seed of the cameras' particle swarms and cross-validation folds.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,

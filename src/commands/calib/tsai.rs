@@ -1,4 +1,6 @@
-//! `plumelab calib ...`
+//! `plumelab calib tsai`, `calib import-swistrack` and `calib synthetic-points`:
+//! one camera fitted to point pairs, SwisTrack's calibrations converted, and
+//! point pairs of the synthetic lab camera to try the fit on.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -13,27 +15,11 @@ use calib::tsai::fit::{
 };
 use calib::tsai::SensorConstants;
 use charts::{BarChart, Figure, Histogram, ScatterChart};
-use clap::{Args, Subcommand, ValueEnum};
+use clap::{Args, ValueEnum};
 use serde::Serialize;
 
+use crate::commands::args::{parse_size, DistortionArg};
 use crate::output::Output;
-
-#[derive(Debug, Subcommand)]
-pub enum CalibCommand {
-    /// Fit Tsai's camera model to image/world point pairs.
-    Tsai(TsaiArgs),
-    /// Convert a SwisTrack calibration XML (CalibrationFileTSAI) into a calibration file.
-    ImportSwistrack(ImportArgs),
-    /// Write point pairs of the synthetic lab camera (1024x768, 4.6 um pixels,
-    /// 1.8 mm lens 1.6 m up, tilted, barrel distortion) for trying `calib tsai`.
-    SyntheticPoints(SyntheticArgs),
-    /// Calibrate every camera at once from a rose-pattern recording: one
-    /// robot's odometry circles, the cameras' image tracks, three references.
-    Rose(super::rose::RoseArgs),
-    /// The robots' wind-direction board: fit its table, estimate, evaluate, export for the firmware.
-    #[command(subcommand)]
-    Wind(super::wind::WindCommand),
-}
 
 #[derive(Debug, Args)]
 pub struct ImportArgs {
@@ -64,25 +50,6 @@ pub struct SyntheticArgs {
     /// The points file to write (text, x_image y_image x_world y_world).
     #[arg(long)]
     pub out: PathBuf,
-}
-
-/// The lens model.
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum DistortionArg {
-    /// Tsai's single radial term (the thesis's and SwisTrack's model).
-    K1,
-    /// Two radial terms, kappa1 r^2 + kappa2 r^4: for wide-angle lenses that
-    /// one term cannot describe (SwisTrack's XML cannot hold it).
-    K1k2,
-}
-
-impl From<DistortionArg> for Distortion {
-    fn from(d: DistortionArg) -> Self {
-        match d {
-            DistortionArg::K1 => Distortion::K1,
-            DistortionArg::K1k2 => Distortion::K1k2,
-        }
-    }
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -158,17 +125,6 @@ pub struct TsaiArgs {
     pub out: PathBuf,
 }
 
-pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .ok_or_else(|| format!("'{s}' is not WIDTHxHEIGHT"))?;
-    let parse = |v: &str| v.trim().parse::<u32>().ok().filter(|v| *v > 0);
-    match (parse(w), parse(h)) {
-        (Some(w), Some(h)) => Ok((w, h)),
-        _ => Err(format!("'{s}' is not WIDTHxHEIGHT with positive integers")),
-    }
-}
-
 fn parse_range(s: &str) -> Result<(f64, f64), String> {
     let (a, b) = s
         .split_once("..")
@@ -201,17 +157,7 @@ struct TsaiSummary {
     files: Vec<PathBuf>,
 }
 
-pub fn run(cmd: CalibCommand, out: &Output) -> anyhow::Result<ExitCode> {
-    match cmd {
-        CalibCommand::Tsai(args) => tsai(args, out),
-        CalibCommand::SyntheticPoints(args) => synthetic_points(args, out),
-        CalibCommand::ImportSwistrack(args) => import_swistrack(args, out),
-        CalibCommand::Rose(args) => super::rose::run(args, out),
-        CalibCommand::Wind(cmd) => super::wind::run(cmd, out),
-    }
-}
-
-fn import_swistrack(args: ImportArgs, out: &Output) -> anyhow::Result<ExitCode> {
+pub(super) fn import_swistrack(args: ImportArgs, out: &Output) -> anyhow::Result<ExitCode> {
     let text = std::fs::read_to_string(&args.xml)
         .with_context(|| format!("cannot read {}", args.xml.display()))?;
     let (w, h) = args.image_size;
@@ -233,7 +179,7 @@ fn import_swistrack(args: ImportArgs, out: &Output) -> anyhow::Result<ExitCode> 
     Ok(ExitCode::SUCCESS)
 }
 
-fn synthetic_points(args: SyntheticArgs, out: &Output) -> anyhow::Result<ExitCode> {
+pub(super) fn synthetic_points(args: SyntheticArgs, out: &Output) -> anyhow::Result<ExitCode> {
     if !(args.noise_px >= 0.0 && args.noise_px.is_finite()) {
         bail!("--noise-px must be zero or positive");
     }
@@ -259,7 +205,7 @@ fn synthetic_points(args: SyntheticArgs, out: &Output) -> anyhow::Result<ExitCod
     Ok(ExitCode::SUCCESS)
 }
 
-fn tsai(args: TsaiArgs, out: &Output) -> anyhow::Result<ExitCode> {
+pub(super) fn tsai(args: TsaiArgs, out: &Output) -> anyhow::Result<ExitCode> {
     let points = read_points(&args.points)?;
     let (width, height) = args.image_size;
     if !(args.pixel_size_mm > 0.0) {
