@@ -10,7 +10,6 @@
 //! cameras. Nor does it end the run: the session judges success and
 //! failure from the tracked poses, as the lab's supervisor does.
 
-
 use crate::config::SimConfig;
 use crate::error::SimError;
 use crate::world::{Tunnel, TunnelEvent, TOUCHED_WALL};

@@ -32,4 +32,3 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
         _ => Err(format!("'{s}' is not WIDTHxHEIGHT with positive integers")),
     }
 }
-

@@ -107,7 +107,10 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
             algorithm: args.algorithm.clone(),
             parameters: Default::default(),
             arena,
-            source: Source { y: arena.width_m / 2.0, ..Source::THESIS },
+            source: Source {
+                y: arena.width_m / 2.0,
+                ..Source::THESIS
+            },
             wind: Wind::TUNNEL,
             robots: args.robots.clone(),
             start_time: chrono::Utc::now(),

@@ -661,4 +661,3 @@ pub fn write_truth(path: &Path, truth: &[(f64, f64, f64)]) -> Result<(), RoseErr
     }
     write_text(path, text)
 }
-

@@ -67,12 +67,13 @@ pub use crossings::{
 pub use error::RoseError;
 pub use files::{
     parse_manifest, parse_odometry, parse_references, parse_track, read_odometry, read_truth,
-    write_odometry, write_references, write_track, write_truth, CameraInput, OdometrySample, Reference, RoseCamera, RoseManifest, RoseSession,
-    TrackSample, KHEPERA_III_WHEEL_BASE_M, MAX_COORDINATE_M, ROSE_FORMAT,
+    write_odometry, write_references, write_track, write_truth, CameraInput, OdometrySample,
+    Reference, RoseCamera, RoseManifest, RoseSession, TrackSample, KHEPERA_III_WHEEL_BASE_M,
+    MAX_COORDINATE_M, ROSE_FORMAT,
 };
 pub use joint::{refine_jointly, JointReport};
 pub use odometry::{circles_of, Circle, LocalPoint, LocalTrack, OdometryFactors};
 pub use reconstruct::{
-    reconstruct, write_reconstruction, Placement, Reconstruction, ResolvedReference, RoseOptions, CROSSING_SD_M,
-    MAX_CIRCLES, REFERENCE_SD_M,
+    reconstruct, write_reconstruction, Placement, Reconstruction, ResolvedReference, RoseOptions,
+    CROSSING_SD_M, MAX_CIRCLES, REFERENCE_SD_M,
 };

@@ -48,7 +48,8 @@ mod table;
 
 pub use estimate::{Estimate, WindEstimator, FINAL_STEP_DEG, POOR_FIT, SIGMA_A_DEG};
 pub use eval::{
-    estimate_recording, evaluate, write_estimates, Arithmetic, EstimatedSample, EstimatesPerSecond, WindEvaluation,
+    estimate_recording, evaluate, write_estimates, Arithmetic, EstimatedSample, EstimatesPerSecond,
+    WindEvaluation,
 };
 pub use export::{
     from_binary, to_binary, to_c_header, BinaryTableError, BINARY_LEN, MAGIC, VERSION,
@@ -59,7 +60,6 @@ pub use fixed::{
     Q24_ONE, Q28_ONE,
 };
 pub use recording::{
-    normalise, wrap_deg, write_wind_recording, BoardSample, RecordingError,
-    WindRecording,
+    normalise, wrap_deg, write_wind_recording, BoardSample, RecordingError, WindRecording,
 };
 pub use table::{TableError, WindTable, FORMAT, TABLE_ANGLES, TABLE_STEP_DEG};

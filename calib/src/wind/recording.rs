@@ -12,7 +12,6 @@
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-
 /// A recording as read from its file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WindRecording {
@@ -67,7 +66,6 @@ pub fn write_wind_recording(
     };
     write().map_err(failed)
 }
-
 
 /// A recording that cannot be read or written, located in its file.
 #[derive(Debug, thiserror::Error)]

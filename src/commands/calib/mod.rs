@@ -37,4 +37,3 @@ pub fn run(cmd: CalibCommand, out: &Output) -> anyhow::Result<ExitCode> {
         CalibCommand::Wind(cmd) => wind::run(cmd, out),
     }
 }
-
