@@ -122,13 +122,13 @@ fn peak_rss_mib() -> f64 {
 fn child(root: &Path, stages: bool) {
     if stages {
         let t = Instant::now();
-        let query = analysis::pipeline::MetricQuery::default();
-        let computed = analysis::pipeline::run_metrics(&[root.to_path_buf()], &query, &mut |_| {})
+        let query = analysis::MetricQuery::default();
+        let computed = analysis::compute_run_metrics(&[root.to_path_buf()], &query, &mut |_| {})
             .expect("metrics");
         let metrics_s = t.elapsed().as_secs_f64();
         let t = Instant::now();
         let table =
-            analysis::summary::summarise(&computed.frame, &Default::default()).expect("table");
+            analysis::summarise(&computed.frame, &Default::default()).expect("table");
         eprintln!(
             "  stages: read + per-run metrics {metrics_s:.2} s, table with intervals and teams {:.2} s ({} rows)",
             t.elapsed().as_secs_f64(),

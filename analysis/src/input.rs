@@ -25,19 +25,29 @@ pub const BATCH_ROWS: usize = 1 << 22;
 /// One run's facts the metrics need.
 #[derive(Debug, Clone)]
 pub struct RunRecord {
+    /// The run's id, unique across the analysed datasets.
     pub run_id: String,
+    /// The campaign (sweep or session) the run belongs to.
     pub campaign: String,
+    /// The odor-source-localization algorithm the robots ran, e.g. `casting`.
     pub algorithm: String,
+    /// The configuration's name (a row of the paper's table).
     pub configuration: String,
     /// The value of the `--group-by` field (the configuration by default).
     pub group: String,
+    /// How the run ended (success, failure, timeout, ...).
     pub outcome: OutcomeKind,
+    /// When the outcome was decided, seconds from the run's start.
     pub outcome_time_s: Option<f64>,
+    /// The recorded length of the run, seconds.
     pub duration_s: f64,
+    /// The odor source: centre x, y and radius of its target area, metres.
     pub source: (f64, f64, f64),
     /// The arena's length and width, metres.
     pub arena: (f64, f64),
+    /// The ids of the robots in the run (more than one: a team).
     pub robots: Vec<u32>,
+    /// The algorithm's parameters by name (`param_NAME` in the runs table).
     pub parameters: BTreeMap<String, ParameterValue>,
     /// Where the run's samples are (to read a few runs again for figures).
     pub location: RunLocation,
@@ -227,8 +237,12 @@ pub fn select_runs(runs: &[RunRecord], condition: &str) -> Result<Vec<bool>, Ana
 /// at least the batch's runs.
 #[derive(Debug, Clone)]
 pub struct Batch {
+    /// Poses, one row per sample ([`POSE_COLUMNS`]; metres, seconds).
     pub poses: DataFrame,
+    /// Odor readings, one row per sample ([`ODOR_COLUMNS`]).
     pub odor: DataFrame,
+    /// Each run's stated odor threshold (`run_id`, `odor_threshold`; null
+    /// if it states none).
     pub thresholds: DataFrame,
 }
 
@@ -248,8 +262,11 @@ fn thresholds_frame<'a>(runs: impl Iterator<Item = &'a RunRecord>) -> DataFrame 
 /// How far reading has come: `done` of `total` units (`unit` says which).
 #[derive(Debug, Clone, Copy)]
 pub struct Progress {
+    /// Units read so far.
     pub done: u64,
+    /// Units to read in all.
     pub total: u64,
+    /// What is counted: `samples` (Parquet rows) or `run files`.
     pub unit: &'static str,
 }
 

@@ -1,24 +1,29 @@
 //! Recorded runs to the numbers and figures of a paper, as polars queries.
 //!
-//! The principal pieces:
-//! - [`metrics`]: the per-run metrics as `LazyFrame` to `LazyFrame`
-//!   functions ([`metrics::robot_paths`], [`metrics::robot_odor`],
-//!   [`metrics::run_metrics`]): d_t raw or smoothed, d_u, d_o, time, ratio
-//!   in plume, speeds and the problems that stopped a metric;
-//! - [`pipeline`]: their executor over run files or Parquet exports, batch
+//! The principal types:
+//! - [`analyze`] / [`analyze_datasets`] read datasets (folders of run files
+//!   or exported Parquet folders) under [`AnalysisOptions`] and return an
+//!   [`Analysis`]: the per-run frame (`metrics`, rows as [`RunMetrics`]),
+//!   one [`ConfigurationStatistics`] per configuration (the row of the
+//!   thesis's Table 3.1 with its intervals), [`Comparison`]s and
+//!   [`TeamCheck`]s;
+//! - [`write_report`] writes it as CSV, Parquet, JSON, figures (SVG/PNG,
+//!   drawn by `charts`) and `report.html`, which opens with a [`Preamble`]
+//!   and sets a Table 3.1 sweep beside [`THESIS_TABLE_3_1`];
+//! - the per-run metrics are `LazyFrame` to `LazyFrame` functions
+//!   ([`robot_paths`], [`robot_odor`], [`run_metrics`]): d_t raw or
+//!   smoothed, d_u, d_o, time, ratio in plume, speeds and the problems that
+//!   stopped a metric; [`compute_run_metrics`] runs them over datasets batch
 //!   by batch (data larger than memory), with a `--where` selection;
-//! - [`summary`]: the per-configuration table (grouping and means in polars,
-//!   intervals in [`stats`], team Monte Carlo in [`teams`]);
-//! - [`analyze`] / [`analyze_datasets`]: all of it, returning an
-//!   [`Analysis`] with the per-run frame (`metrics`) and the table;
-//! - [`report`]: CSV, Parquet, JSON, the figures (SVG/PNG, drawn by
-//!   `charts`) and HTML.
+//! - the intervals ([`t_interval`], [`exponential_interval`],
+//!   [`bootstrap_bca`], [`wilson`], ...) and the team expectations
+//!   ([`expected_team`]) are plain functions over samples.
 //!
 //! A metric of one's own is one more expression. Here the path table of
 //! two robots gets each robot's largest y beside the path length:
 //!
 //! ```
-//! use analysis::metrics::{robot_paths, Smoothing};
+//! use analysis::{robot_paths, Smoothing};
 //! use polars::prelude::*;
 //!
 //! let poses = df!(
@@ -40,14 +45,17 @@
 //! and a per-run one goes on the per-run frame of an analysis
 //! (`analysis.metrics.lazy().with_column(...)`).
 
-pub mod input;
-pub mod metrics;
-pub mod pipeline;
-pub mod report;
-pub mod stats;
-pub mod summary;
+#![deny(missing_docs)]
+
+mod input;
+mod metrics;
+mod pipeline;
+mod report;
+mod stats;
+mod summary;
 mod table;
-pub mod teams;
+mod teams;
+mod trajectories;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -55,26 +63,77 @@ use std::path::{Path, PathBuf};
 use polars::prelude::DataFrame;
 use serde::Serialize;
 
-pub use metrics::{MetricOptions, RunMetrics, Smoothing, UpwindDistance};
-pub use summary::{Comparison, ConfigurationSummary, IntervalMethods, SummaryOptions, Unavailable};
+pub use input::{
+    read_batches, read_runs_samples, runs_frame, select_runs, Batch, Progress, RunLocation,
+    RunRecord, BATCH_ROWS, ODOR_COLUMNS, POSE_COLUMNS,
+};
+pub use metrics::{
+    robot_odor, robot_paths, robot_paths_frame, run_metrics, run_metrics_rows, MetricOptions,
+    RunMetrics, Smoothing, UpwindDistance, RUN_METRIC_COLUMNS,
+};
+pub use pipeline::{compute_run_metrics, MetricQuery, RunMetricsFrame};
+pub use report::{
+    write_report, Preamble, PreambleStep, PreambleSteps, ThesisRow, PREAMBLE_FORMAT,
+    THESIS_CAMPAIGN, THESIS_TABLE_3_1,
+};
+pub use stats::{
+    bootstrap_bca, bootstrap_difference, bootstrap_percentile, chi_square_quantile,
+    clopper_pearson, exponential_interval, t_interval, t_quantile, tukey_box, wilson, Interval,
+};
+pub use summary::{
+    compare_all, group_table, summarise, Comparison, ConfigurationStatistics, IntervalMethods,
+    SummaryOptions, Unavailable,
+};
+pub use teams::{expected_team, expected_team_success, TeamExpectation};
+pub use trajectories::{Trajectories, TRAJECTORY_RUNS};
 
+/// Why an analysis or its report could not be made.
 #[derive(Debug, thiserror::Error)]
 pub enum AnalysisError {
+    /// A dataset that cannot be opened or a run file that cannot be read.
     #[error(transparent)]
     Dataset(#[from] datasets::dataset::DatasetError),
+    /// An exported Parquet folder that cannot be read.
     #[error(transparent)]
     Tables(#[from] datasets::tables::TablesError),
+    /// A polars query over the samples or the tables failed (what, and
+    /// polars' message).
     #[error("table: {0}")]
     Table(String),
     /// A `--where` condition that cannot be evaluated on the runs table.
     #[error("--where '{condition}': {reason} (the runs table has run_id, campaign, configuration, algorithm, group, outcome, success, outcome_time_s, duration_s, source_x, source_y, source_radius, team_size, odor_threshold and param_NAME per algorithm parameter)")]
-    Selection { condition: String, reason: String },
+    Selection {
+        /// The condition as given.
+        condition: String,
+        /// polars' reason, without its query plan.
+        reason: String,
+    },
+    /// A figure that could not be drawn.
     #[error(transparent)]
     Figure(#[from] charts::FigureError),
+    /// A report file that could not be written.
     #[error("cannot write {path}: {source}")]
     Write {
+        /// The file or folder.
         path: std::path::PathBuf,
+        /// The operating system's error.
         source: std::io::Error,
+    },
+    /// A file that could not be read (a preamble).
+    #[error("cannot read {path}: {source}")]
+    Read {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
+    /// A preamble steps file that is not one.
+    #[error("{path}: not a preamble steps file ({reason})")]
+    Preamble {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What is wrong, e.g. serde's message with line and column.
+        reason: String,
     },
     /// Nothing to analyse.
     #[error("{0}")]
@@ -89,18 +148,23 @@ pub enum AnalysisError {
     },
 }
 
+/// What an analysis computes and on which runs.
 #[derive(Debug, Clone, Default)]
 pub struct AnalysisOptions {
+    /// Group runs by this field: `configuration` (the default when `None`),
+    /// `algorithm`, `campaign` or an algorithm parameter's name.
     pub group_by: Option<String>,
     /// Only the runs this SQL condition selects (polars SQL over the runs
-    /// table, see [`input::runs_frame`]).
+    /// table, see [`runs_frame`]).
     pub selection: Option<String>,
+    /// How the per-run metrics are measured (smoothing, d_u, odor baseline).
     pub metrics: MetricOptions,
+    /// The per-configuration statistics' intervals, level, seed and teams.
     pub summary: SummaryOptions,
     /// More aggregations per run and robot over the poses, carried into
-    /// the per-run frame ([`pipeline::MetricQuery::path_aggregates`]).
+    /// the per-run frame ([`MetricQuery::path_aggregates`]).
     pub path_aggregates: Vec<polars::prelude::Expr>,
-    /// Samples read per batch (0: [`input::BATCH_ROWS`]); the results do
+    /// Samples read per batch (0: [`BATCH_ROWS`]); the results do
     /// not depend on it.
     pub batch_rows: usize,
 }
@@ -140,18 +204,23 @@ impl AnalysisOptions {
 /// Everything an analysis found.
 #[derive(Debug, Clone, Serialize)]
 pub struct Analysis {
+    /// Runs analysed (after the selection).
     pub runs: usize,
+    /// How the path length d_t is measured, in words ([`Smoothing::describe`]).
     pub smoothing: String,
     /// How d_u is measured, in words.
     pub upwind_distance: String,
+    /// The confidence level of every interval, 0 to 1.
     pub level: f64,
-    pub configurations: Vec<ConfigurationSummary>,
+    /// One row per configuration (group), in the group table's order.
+    pub configurations: Vec<ConfigurationStatistics>,
+    /// Every pair of configurations' difference of mean distance overhead.
     pub comparisons: Vec<Comparison>,
     /// Measured team configurations set against the expectation from the
     /// matching single-robot configuration (same parameters but team size).
     pub team_checks: Vec<TeamCheck>,
-    /// The per-run metrics frame ([`metrics::run_metrics`]): one row per
-    /// run with [`metrics::RUN_METRIC_COLUMNS`] and the runs table's columns.
+    /// The per-run metrics frame ([`run_metrics`]): one row per
+    /// run with [`RUN_METRIC_COLUMNS`] and the runs table's columns.
     #[serde(skip)]
     pub metrics: DataFrame,
     /// Its rows as structs.
@@ -159,14 +228,19 @@ pub struct Analysis {
     pub run_metrics: Vec<RunMetrics>,
     /// The analysed runs' records, in the frame's order.
     #[serde(skip)]
-    pub records: Vec<input::RunRecord>,
+    pub records: Vec<RunRecord>,
     /// The datasets read.
     #[serde(skip)]
     pub sources: Vec<String>,
-    /// HTML placed at the top of the report (for example what made the
-    /// data, by the demo); empty by default.
+    /// The first configuration's trajectories for the report's figure
+    /// (their samples read once, when the analysis was made).
     #[serde(skip)]
-    pub preamble: String,
+    pub trajectories: Option<Trajectories>,
+    /// What the report opens with (for example what made the data, by the
+    /// demo); none by default.
+    #[serde(skip)]
+    pub preamble: Preamble,
+    /// Wall-clock time of the analysis, seconds.
     pub seconds: f64,
 }
 
@@ -178,6 +252,29 @@ impl Analysis {
             .frame()
             .map_err(|e| AnalysisError::Table(format!("configurations: {e}")))
     }
+
+    /// The configurations' names in the figures' order: numerically if
+    /// every name is a number (a sweep over a parameter), else as in
+    /// [`Analysis::configurations`].
+    pub(crate) fn figure_order(&self) -> Vec<String> {
+        figure_order(&self.configurations)
+    }
+}
+
+/// See [`Analysis::figure_order`].
+fn figure_order(configurations: &[ConfigurationStatistics]) -> Vec<String> {
+    let mut names: Vec<String> = configurations
+        .iter()
+        .map(|c| c.configuration.clone())
+        .collect();
+    if names.iter().all(|n| n.parse::<f64>().is_ok()) {
+        names.sort_by(|a, b| {
+            a.parse::<f64>()
+                .unwrap()
+                .total_cmp(&b.parse::<f64>().unwrap())
+        });
+    }
+    names
 }
 
 /// Loads a dataset and computes metrics, the table and comparisons.
@@ -191,7 +288,7 @@ pub fn analyze(dataset: &Path, options: &AnalysisOptions) -> Result<Analysis, An
 pub fn analyze_datasets(
     datasets: &[PathBuf],
     options: &AnalysisOptions,
-    progress: &mut dyn FnMut(input::Progress),
+    progress: &mut dyn FnMut(Progress),
 ) -> Result<Analysis, AnalysisError> {
     let started = std::time::Instant::now();
     options.validate()?;
@@ -202,7 +299,7 @@ pub fn analyze_datasets(
         path_aggregates: options.path_aggregates.clone(),
         batch_rows: options.batch_rows,
     };
-    let computed = pipeline::run_metrics(datasets, &query, progress)?;
+    let computed = pipeline::compute_run_metrics(datasets, &query, progress)?;
     if computed.runs.is_empty() {
         let names: Vec<String> = datasets.iter().map(|d| d.display().to_string()).collect();
         return Err(AnalysisError::Empty(format!(
@@ -220,6 +317,10 @@ pub fn analyze_datasets(
     let configurations = summary::summarise(&computed.frame, &options.summary)?;
     let comparisons = summary::compare_all(&configurations, &options.summary);
     let team_checks = team_checks(&computed.runs, &configurations, &options.summary);
+    let trajectories = match figure_order(&configurations).first() {
+        Some(first) => trajectories::read_trajectories(first, &computed.runs)?,
+        None => None,
+    };
     Ok(Analysis {
         runs: computed.runs.len(),
         smoothing: options.metrics.smoothing.describe(),
@@ -232,7 +333,8 @@ pub fn analyze_datasets(
         run_metrics,
         records: computed.runs,
         sources: datasets.iter().map(|d| d.display().to_string()).collect(),
-        preamble: String::new(),
+        trajectories,
+        preamble: Preamble::None,
         seconds: started.elapsed().as_secs_f64(),
     })
 }
@@ -240,20 +342,27 @@ pub fn analyze_datasets(
 /// A measured team configuration against its single-robot expectation.
 #[derive(Debug, Clone, Serialize)]
 pub struct TeamCheck {
+    /// The single-robot configuration the expectation comes from.
     pub single: String,
+    /// The configuration run with teams.
     pub team: String,
+    /// Robots per team in the measured runs.
     pub team_size: u32,
+    /// 1 - (1 - s)^N from the single configuration's success rate s, 0 to 1.
     pub expected_success: f64,
+    /// The team configuration's success rate, 0 to 1.
     pub measured_success: f64,
+    /// Mean Q_N of the Monte Carlo from the single configuration's runs.
     pub expected_mean_distance_overhead: Option<f64>,
+    /// The team configuration's mean distance overhead.
     pub measured_mean_distance_overhead: Option<f64>,
 }
 
 /// Pairs each configuration run with teams with the single-robot
 /// configuration whose parameters are the same apart from `team_size`.
 fn team_checks(
-    runs: &[input::RunRecord],
-    configurations: &[ConfigurationSummary],
+    runs: &[RunRecord],
+    configurations: &[ConfigurationStatistics],
     options: &SummaryOptions,
 ) -> Vec<TeamCheck> {
     let mut signature: BTreeMap<&str, (String, usize)> = BTreeMap::new();
@@ -296,7 +405,7 @@ fn team_checks(
 
 /// A configuration's single-robot results for the team Monte Carlo: the
 /// successful runs' distance overheads, failures as `None`.
-fn single_results(c: &ConfigurationSummary) -> Vec<Option<f64>> {
+fn single_results(c: &ConfigurationStatistics) -> Vec<Option<f64>> {
     let failures = c.runs - c.successes;
     c.distance_overheads
         .iter()

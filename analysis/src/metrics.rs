@@ -76,6 +76,7 @@ pub enum UpwindDistance {
 }
 
 impl UpwindDistance {
+    /// How d_u is measured, in words, for reports.
     pub fn describe(&self) -> String {
         match self {
             UpwindDistance::ToSource => "d_u = |start - source centre| - |end - source centre|, the second term 0 for a successful run (the thesis's definition; a straight success stops at the target's edge, so its d_o is a little below 1)".into(),
@@ -84,8 +85,10 @@ impl UpwindDistance {
     }
 }
 
+/// How the per-run metrics are measured.
 #[derive(Debug, Clone, Copy)]
 pub struct MetricOptions {
+    /// How poses are cleaned before the path length d_t is measured.
     pub smoothing: Smoothing,
     /// Where d_u is measured to.
     pub upwind_distance: UpwindDistance,
@@ -110,18 +113,29 @@ impl Default for MetricOptions {
 /// wants structs (the report, the JSON output).
 #[derive(Debug, Clone, Serialize)]
 pub struct RunMetrics {
+    /// The run's id.
     pub run_id: String,
+    /// The run's configuration.
     pub configuration: String,
+    /// The run's `--group-by` value (its configuration by default).
     pub group: String,
+    /// The run reached the source.
     pub success: bool,
     /// The robot whose path is the run's (team) result.
     pub robot: Option<u32>,
+    /// Path length d_t of the result robot, metres.
     pub travelled_distance_m: Option<f64>,
+    /// Upwind distance d_u (progress towards the source), metres.
     pub upwind_distance_m: Option<f64>,
+    /// d_o = d_t / d_u (dimensionless; 1 is the straight path).
     pub distance_overhead: Option<f64>,
+    /// Time from the start to the source, seconds (successful runs).
     pub time_to_target_s: Option<f64>,
+    /// Share of the odor readings above the in-plume threshold, 0 to 1.
     pub ratio_in_plume: Option<f64>,
+    /// d_u over the run's time, metres per second.
     pub upwind_speed_m_s: Option<f64>,
+    /// d_t over the run's time, metres per second.
     pub mean_speed_m_s: Option<f64>,
     /// Why a metric is missing (reported, never silently averaged).
     pub problems: Vec<String>,

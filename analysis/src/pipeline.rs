@@ -3,7 +3,7 @@
 //! [`metrics::robot_paths`], and [`metrics::robot_odor`]),
 //! whose small outputs are concatenated, then the per-run query
 //! ([`metrics::run_metrics`]) on the runs table. Memory is one batch of
-//! samples (see [`input::BATCH_ROWS`]) whatever the size of the dataset.
+//! samples (see [`crate::BATCH_ROWS`]) whatever the size of the dataset.
 //!
 //! Why batches rather than polars' streaming engine: the path length is a
 //! difference between consecutive poses within a group, which polars'
@@ -22,6 +22,7 @@ use crate::AnalysisError;
 /// What the metric queries compute, and on which runs.
 #[derive(Debug, Clone, Default)]
 pub struct MetricQuery {
+    /// How the metrics are measured.
     pub options: MetricOptions,
     /// Group runs by this field (configuration by default).
     pub group_by: Option<String>,
@@ -30,7 +31,7 @@ pub struct MetricQuery {
     /// More aggregations per run and robot over the poses (`t`, `x`, `y`,
     /// `finite`), carried into the per-run frame for the result robot.
     pub path_aggregates: Vec<Expr>,
-    /// Samples per batch (0: [`input::BATCH_ROWS`]).
+    /// Samples per batch (0: [`crate::BATCH_ROWS`]).
     pub batch_rows: usize,
 }
 
@@ -49,7 +50,7 @@ fn polars_error(what: &str) -> impl Fn(PolarsError) -> AnalysisError + '_ {
 
 /// Reads `datasets` and computes every selected run's metrics;
 /// `progress` is told how far reading has come.
-pub fn run_metrics(
+pub fn compute_run_metrics(
     datasets: &[PathBuf],
     query: &MetricQuery,
     progress: &mut dyn FnMut(Progress),

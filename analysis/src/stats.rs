@@ -9,12 +9,19 @@ use statrs::distribution::{Beta, ChiSquared, ContinuousCDF, Normal, StudentsT};
 /// An interval with the method that produced it.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Interval {
+    /// The method's name as the tables give it: `t`, `exponential`,
+    /// `bootstrap-percentile`, `bootstrap-bca`, `wilson`,
+    /// `clopper-pearson` or `bootstrap-difference`.
     pub method: &'static str,
+    /// The lower end, in the estimate's unit.
     pub lower: f64,
+    /// The upper end, in the estimate's unit.
     pub upper: f64,
+    /// The confidence level, 0 to 1.
     pub level: f64,
 }
 
+/// The arithmetic mean (NaN for no values).
 pub fn mean(x: &[f64]) -> f64 {
     x.iter().sum::<f64>() / x.len() as f64
 }

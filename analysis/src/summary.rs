@@ -13,19 +13,30 @@ use crate::teams::{self, TeamExpectation};
 /// Which intervals of the mean distance overhead to compute.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum IntervalMethods {
+    /// Student t (normal data).
     T,
+    /// d_o - 1 as exponential (chi-square with 2n degrees of freedom).
     Exponential,
+    /// Bootstrap percentile and BCa.
     Bootstrap,
+    /// All of the above.
     All,
 }
 
+/// How the per-configuration statistics are computed.
 #[derive(Debug, Clone)]
 pub struct SummaryOptions {
+    /// The confidence level of every interval, between 0 and 1.
     pub level: f64,
+    /// Which intervals of the mean distance overhead.
     pub methods: IntervalMethods,
+    /// Bootstrap resamples (at least 100).
     pub resamples: usize,
+    /// Seed of the bootstrap and the team Monte Carlo.
     pub seed: u64,
+    /// Team sizes N whose expected performance is computed.
     pub team_sizes: Vec<u32>,
+    /// Monte Carlo teams drawn per team size.
     pub team_samples: usize,
 }
 
@@ -42,30 +53,49 @@ impl Default for SummaryOptions {
     }
 }
 
-/// One row of Table 3.1. Means other than the success rate are over the
-/// successful runs only, as in the thesis.
+/// One configuration's statistics over its runs: its row of the thesis's
+/// Table 3.1 with the intervals, and its team expectations. Means other
+/// than the success rate are over the successful runs only, as in the
+/// thesis. (Not the simulator's per-configuration success tally of a sweep,
+/// `sim::ConfigurationSummary`.)
 #[derive(Debug, Clone, Serialize)]
-pub struct ConfigurationSummary {
+pub struct ConfigurationStatistics {
+    /// The configuration's name (the `--group-by` value).
     pub configuration: String,
+    /// Runs of the configuration.
     pub runs: usize,
+    /// Runs that reached the source.
     pub successes: usize,
+    /// Successes over runs, 0 to 1.
     pub success_rate: f64,
+    /// The success rate's Wilson score interval.
     pub success_rate_ci: Option<Interval>,
+    /// The success rate's Clopper-Pearson (exact binomial) interval.
     pub success_rate_ci_clopper_pearson: Option<Interval>,
     /// Successful runs with a distance overhead (the sample of the intervals).
     pub distance_overhead_n: usize,
+    /// Mean distance overhead d_o of that sample (dimensionless).
     pub distance_overhead_mean: Option<f64>,
+    /// Its sample standard deviation (n - 1).
     pub distance_overhead_sd: Option<f64>,
+    /// The requested intervals of the mean d_o that the sample gives.
     pub distance_overhead_ci: Vec<Interval>,
     /// Requested intervals that could not be computed, with why.
     pub distance_overhead_ci_unavailable: Vec<Unavailable>,
+    /// Mean travelled distance d_t, metres.
     pub travelled_distance_mean_m: Option<f64>,
+    /// Mean time to target, seconds.
     pub time_to_target_mean_s: Option<f64>,
+    /// Mean ratio in plume, 0 to 1.
     pub ratio_in_plume_mean: Option<f64>,
+    /// Mean upwind speed, metres per second.
     pub upwind_speed_mean_m_s: Option<f64>,
+    /// Mean of the runs' mean robot speeds, metres per second.
     pub mean_speed_m_s: Option<f64>,
     /// Runs whose metrics could not all be computed, with why.
     pub problems: Vec<String>,
+    /// The expected performance of teams of this configuration's robots
+    /// without collaboration, one per requested team size.
     pub teams: Vec<TeamExpectation>,
     /// Measured team runs of this configuration (team size > 1), if any.
     pub measured_team_size: Option<usize>,
@@ -73,6 +103,7 @@ pub struct ConfigurationSummary {
     /// bootstrap means (shared by the percentile, BCa and difference intervals).
     #[serde(skip)]
     pub distance_overheads: Vec<f64>,
+    /// The sorted bootstrap means of `distance_overheads`.
     #[serde(skip)]
     pub bootstrap_means: Vec<f64>,
 }
@@ -80,7 +111,9 @@ pub struct ConfigurationSummary {
 /// A requested interval that a configuration's sample cannot give.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Unavailable {
+    /// The interval's method, as [`Interval::method`] names it.
     pub method: &'static str,
+    /// Why the sample cannot give it.
     pub unavailable: String,
 }
 
@@ -95,11 +128,16 @@ fn too_few(method: &'static str, d_o: &[f64], needed: usize) -> Unavailable {
     }
 }
 
+/// Two configurations' mean distance overheads compared.
 #[derive(Debug, Clone, Serialize)]
 pub struct Comparison {
+    /// The first configuration.
     pub a: String,
+    /// The second configuration.
     pub b: String,
+    /// Mean d_o of `a` less mean d_o of `b`.
     pub mean_difference: f64,
+    /// The bootstrap percentile interval of that difference.
     pub difference_ci: Interval,
     /// The interval excludes 0.
     pub differs: bool,
@@ -155,7 +193,7 @@ pub fn group_table(metrics: LazyFrame) -> LazyFrame {
 pub fn summarise(
     metrics: &DataFrame,
     options: &SummaryOptions,
-) -> Result<Vec<ConfigurationSummary>, crate::AnalysisError> {
+) -> Result<Vec<ConfigurationStatistics>, crate::AnalysisError> {
     let failed = |e: PolarsError| crate::AnalysisError::Table(format!("configurations: {e}"));
     let groups = group_table(metrics.clone().lazy())
         .collect()
@@ -284,7 +322,7 @@ pub fn summarise(
                 .zip(&problem_texts[gi])
                 .flat_map(|(run, texts)| texts.split("; ").map(move |p| format!("{run}: {p}")))
                 .collect();
-            ConfigurationSummary {
+            ConfigurationStatistics {
                 configuration: names[gi].clone(),
                 runs: n,
                 successes,
@@ -318,7 +356,7 @@ pub fn summarise(
 /// Bootstrap intervals of the difference of mean distance overheads for
 /// every pair of configurations (from each one's bootstrap means).
 pub fn compare_all(
-    configurations: &[ConfigurationSummary],
+    configurations: &[ConfigurationStatistics],
     options: &SummaryOptions,
 ) -> Vec<Comparison> {
     let mut out = Vec::new();

@@ -13,8 +13,11 @@ pub fn expected_team_success(single: f64, n: u32) -> f64 {
 /// Monte Carlo estimate of Q_N from single-robot results.
 #[derive(Debug, Clone, Serialize)]
 pub struct TeamExpectation {
+    /// Robots per team, N.
     pub team_size: u32,
+    /// Monte Carlo teams drawn.
     pub samples: usize,
+    /// 1 - (1 - s)^N, s the single robots' success rate, 0 to 1.
     pub expected_success: f64,
     /// Share of Monte Carlo teams with a finite result.
     pub monte_carlo_success: f64,

@@ -264,7 +264,7 @@ fn metrics_match_a_simple_implementation_on_known_runs() {
     assert!(smooth.smoothing.contains("moving average over 2"));
 
     // The report files.
-    let files = analysis::report::write_report(&result, &dir.path().join("out")).unwrap();
+    let files = analysis::write_report(&result, &dir.path().join("out")).unwrap();
     let html = std::fs::read_to_string(dir.path().join("out/report.html")).unwrap();
     assert!(
         html.contains("<svg")
@@ -374,7 +374,7 @@ fn an_interval_that_cannot_be_computed_is_reported_with_why_and_d_u_can_end_at_t
     assert_eq!(listed["method"], "exponential");
     assert!(listed["unavailable"].as_str().unwrap().contains("d_o < 1"));
     let out = dir.path().join("out");
-    analysis::report::write_report(&result, &out).unwrap();
+    analysis::write_report(&result, &out).unwrap();
     let csv = std::fs::read_to_string(out.join("configurations.csv")).unwrap();
     assert!(csv.lines().next().unwrap().ends_with(",ci_unavailable"));
     let row = csv
@@ -415,7 +415,7 @@ fn an_interval_that_cannot_be_computed_is_reported_with_why_and_d_u_can_end_at_t
 }
 
 mod paths {
-    use analysis::metrics::{robot_paths, robot_paths_frame, Smoothing};
+    use analysis::{robot_paths, robot_paths_frame, Smoothing};
     use polars::prelude::*;
     use proptest::prelude::*;
 

@@ -1,6 +1,6 @@
 //! Golden values from published tables and independent references.
 
-use analysis::stats::*;
+use analysis::*;
 
 fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol
@@ -55,7 +55,7 @@ fn bootstrap_intervals_are_seeded_and_cover_the_mean() {
     let a = bootstrap_percentile(&x, 0.95, 9999, 1).unwrap();
     let b = bootstrap_percentile(&x, 0.95, 9999, 1).unwrap();
     assert_eq!(a, b);
-    let m = mean(&x);
+    let m = x.iter().sum::<f64>() / x.len() as f64;
     assert!(a.lower < m && m < a.upper);
     // For a near-symmetric sample the percentile and t intervals agree closely.
     let t = t_interval(&x, 0.95).unwrap();
@@ -80,12 +80,12 @@ fn bootstrap_intervals_are_seeded_and_cover_the_mean() {
 fn team_success_matches_table_3_3() {
     for (s, n2, n5) in [(0.66, 0.884, 0.995), (0.78, 0.952, 0.999)] {
         assert!(close(
-            analysis::teams::expected_team_success(s, 2),
+            expected_team_success(s, 2),
             n2,
             6e-4
         ));
         assert!(close(
-            analysis::teams::expected_team_success(s, 5),
+            expected_team_success(s, 5),
             n5,
             6e-4
         ));

@@ -3,8 +3,10 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use analysis::{analyze_datasets, AnalysisOptions, IntervalMethods, Smoothing, UpwindDistance};
-use anyhow::Context;
+use analysis::{
+    analyze_datasets, write_report, AnalysisOptions, IntervalMethods, Preamble, Smoothing,
+    UpwindDistance,
+};
 use clap::{Args, ValueEnum};
 
 use crate::output::Output;
@@ -83,8 +85,10 @@ pub struct AnalyzeArgs {
     /// Seed of the bootstrap and the Monte Carlo.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// An HTML fragment to put at the top of report.html (what made the
-    /// data, for example).
+    /// What to put at the top of report.html (what made the data, for
+    /// example): an HTML fragment, or a `.json` file of the steps that made
+    /// it (`plumelab.preamble/1`, as `plumelab demo` writes), which the
+    /// report renders.
     #[arg(long, value_name = "FILE")]
     pub preamble: Option<PathBuf>,
 }
@@ -124,12 +128,11 @@ pub fn run(args: AnalyzeArgs, out: &Output) -> anyhow::Result<ExitCode> {
     })?;
     let mut result = result;
     if let Some(path) = &args.preamble {
-        result.preamble = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read the preamble {}", path.display()))?;
+        result.preamble = Preamble::read(path)?;
     }
     bar.set_message("writing the report");
     std::fs::create_dir_all(&args.out)?;
-    let files = analysis::report::write_report(&result, &args.out)?;
+    let files = write_report(&result, &args.out)?;
     bar.finish_and_clear();
     for c in &result.configurations {
         for u in &c.distance_overhead_ci_unavailable {

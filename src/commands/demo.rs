@@ -14,7 +14,6 @@
 //!    came from; and the shipped Table 3.1 sweep beside the thesis's real
 //!    robots.
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode, Stdio};
 use std::time::Instant;
@@ -420,8 +419,7 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
     );
 
     r.step("everything analysed into the report");
-    let preamble = preamble(&r.steps);
-    std::fs::write(dir.join("preamble.html"), preamble)?;
+    preamble(&r.steps).write(&dir.join("preamble.json"))?;
     r.run(&[
         "analyze",
         "runs",
@@ -429,7 +427,7 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
         "--out",
         "analysis",
         "--preamble",
-        "preamble.html",
+        "preamble.json",
         "--upwind-distance",
         "to-target-edge",
         "--seed",
@@ -473,20 +471,23 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
 
 /// The report's opening: what made the data, step by step, with the
 /// commands (so every number can be traced and remade).
-fn preamble(steps: &[Step]) -> String {
-    let escape = analysis::report::html_escape;
-    let mut h = String::from("<h2>How this data was made (plumelab demo)</h2>\n<p>Every step below is a plumelab command run by <code>plumelab demo</code> on built-in, seeded data; run the same commands to get the same numbers.</p>\n<ol>\n");
-    for s in steps {
-        let _ = write!(h, "<li><b>{}</b><pre>", escape(&s.what));
-        for c in &s.commands {
-            let _ = writeln!(h, "{}", escape(c));
-        }
-        h += "</pre><ul>";
-        for (name, value) in &s.results {
-            let _ = write!(h, "<li>{}: {}</li>", escape(name), escape(value));
-        }
-        h += "</ul></li>\n";
-    }
-    h += "<li><b>the analysis below</b>: <code>plumelab analyze runs experiment/runs --out analysis --upwind-distance to-target-edge</code> (the campaign and the rehearsed session; d_u to the target's edge, so that a straight run has d_o = 1)</li>\n</ol>\n";
-    h
+fn preamble(steps: &[Step]) -> analysis::PreambleSteps {
+    let mut shown: Vec<analysis::PreambleStep> = steps
+        .iter()
+        .map(|s| analysis::PreambleStep {
+            title: s.what.clone(),
+            commands: s.commands.clone(),
+            results: s.results.clone(),
+        })
+        .collect();
+    shown.push(analysis::PreambleStep {
+        title: "the analysis below".into(),
+        commands: vec!["plumelab analyze runs experiment/runs --out analysis --upwind-distance to-target-edge".into()],
+        results: vec![("what".into(), "the campaign and the rehearsed session; d_u to the target's edge, so that a straight run has d_o = 1".into())],
+    });
+    analysis::PreambleSteps::new(
+        "How this data was made (plumelab demo)",
+        "Every step below is a plumelab command run by `plumelab demo` on built-in, seeded data; run the same commands to get the same numbers.",
+        shown,
+    )
 }
