@@ -127,8 +127,7 @@ fn child(root: &Path, stages: bool) {
             .expect("metrics");
         let metrics_s = t.elapsed().as_secs_f64();
         let t = Instant::now();
-        let table =
-            analysis::summarise(&computed.frame, &Default::default()).expect("table");
+        let table = analysis::summarise(&computed.frame, &Default::default()).expect("table");
         eprintln!(
             "  stages: read + per-run metrics {metrics_s:.2} s, table with intervals and teams {:.2} s ({} rows)",
             t.elapsed().as_secs_f64(),

@@ -79,16 +79,8 @@ fn bootstrap_intervals_are_seeded_and_cover_the_mean() {
 #[test]
 fn team_success_matches_table_3_3() {
     for (s, n2, n5) in [(0.66, 0.884, 0.995), (0.78, 0.952, 0.999)] {
-        assert!(close(
-            expected_team_success(s, 2),
-            n2,
-            6e-4
-        ));
-        assert!(close(
-            expected_team_success(s, 5),
-            n5,
-            6e-4
-        ));
+        assert!(close(expected_team_success(s, 2), n2, 6e-4));
+        assert!(close(expected_team_success(s, 5), n5, 6e-4));
     }
 }
 

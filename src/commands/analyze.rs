@@ -118,6 +118,8 @@ pub fn run(args: AnalyzeArgs, out: &Output) -> anyhow::Result<ExitCode> {
     options.summary.team_sizes = args.teams.clone();
     options.summary.team_samples = args.team_samples;
     options.validate()?;
+    // Read first, so that a bad preamble is refused before any data is read.
+    let preamble = args.preamble.as_deref().map(Preamble::read).transpose()?;
     let bar = out.progress(None, "reading");
     let result = analyze_datasets(&args.dataset, &options, &mut |p| {
         if bar.length() != Some(p.total) {
@@ -127,8 +129,8 @@ pub fn run(args: AnalyzeArgs, out: &Output) -> anyhow::Result<ExitCode> {
         bar.set_position(p.done);
     })?;
     let mut result = result;
-    if let Some(path) = &args.preamble {
-        result.preamble = Preamble::read(path)?;
+    if let Some(preamble) = preamble {
+        result.preamble = preamble;
     }
     bar.set_message("writing the report");
     std::fs::create_dir_all(&args.out)?;

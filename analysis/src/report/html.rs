@@ -109,7 +109,10 @@ pub(super) fn html_escape(s: &str) -> String {
 }
 
 /// `report.html`: the tables, the methods and the figures' SVG inline.
-pub(super) fn html_report(analysis: &Analysis, figures: &[PathBuf]) -> Result<String, AnalysisError> {
+pub(super) fn html_report(
+    analysis: &Analysis,
+    figures: &[PathBuf],
+) -> Result<String, AnalysisError> {
     let f = fixed;
     let mut h = String::from("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>plumelab analysis</title><style>body{font-family:sans-serif;max-width:1100px;margin:2em auto}table{border-collapse:collapse}td,th{border:1px solid #999;padding:3px 6px;text-align:right}th{background:#eee}td:first-child{text-align:left}</style></head><body>\n");
     let _ = writeln!(h, "<h1>Analysis of {} runs</h1>", analysis.runs);

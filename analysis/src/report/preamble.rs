@@ -166,7 +166,11 @@ mod tests {
             "<p>mine & <b>as is</b></p>\n"
         );
         let json = dir.path().join("steps.json");
-        std::fs::write(&json, r#"{"format": "other/1", "heading": "", "introduction": "", "steps": []}"#).unwrap();
+        std::fs::write(
+            &json,
+            r#"{"format": "other/1", "heading": "", "introduction": "", "steps": []}"#,
+        )
+        .unwrap();
         let e = Preamble::read(&json).unwrap_err().to_string();
         assert!(e.contains("steps.json") && e.contains("other/1"), "{e}");
     }
