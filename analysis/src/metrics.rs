@@ -356,7 +356,7 @@ impl PathColumns {
 
 /// Odor readings (`run_id`, `robot`, `t`, `value`; rows of a robot in time
 /// order) with the runs' thresholds (`run_id`, `odor_threshold`: the runs
-/// table or [`crate::input::Batch::thresholds`]) to one row per run and
+/// table or [`Batch::thresholds`](crate::Batch::thresholds)) to one row per run and
 /// robot: `odor_readings`, `odor_non_finite` and `ratio_in_plume`, the share
 /// of readings above the run's threshold, or above the mean of its first
 /// `baseline_s` seconds plus `plume_delta` where it states none.
@@ -385,7 +385,7 @@ pub fn robot_odor(odor: LazyFrame, thresholds: LazyFrame, options: &MetricOption
     ])
 }
 
-/// The runs table ([`crate::input::runs_frame`]) with the outputs of
+/// The runs table ([`runs_frame`](crate::runs_frame)) with the outputs of
 /// [`robot_paths`] and [`robot_odor`] to one row per run, in the runs
 /// table's order: [`RUN_METRIC_COLUMNS`], the runs table's columns, the
 /// result robot's path and odor columns (with any extra aggregation) and

@@ -40,7 +40,7 @@ pub struct MetricQuery {
 pub struct RunMetricsFrame {
     /// The selected runs' records, in the frame's order.
     pub runs: Vec<RunRecord>,
-    /// One row per selected run ([`metrics::run_metrics`]).
+    /// One row per selected run ([`run_metrics`](crate::run_metrics)).
     pub frame: DataFrame,
 }
 

@@ -143,7 +143,7 @@ pub struct Comparison {
     pub differs: bool,
 }
 
-/// Per group of the per-run metrics frame ([`crate::metrics::run_metrics`]),
+/// Per group of the per-run metrics frame ([`run_metrics`](crate::run_metrics)),
 /// sorted by group: the counts, the lists the intervals need, and the means
 /// over the successful runs, as one polars query.
 pub fn group_table(metrics: LazyFrame) -> LazyFrame {

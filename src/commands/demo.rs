@@ -487,7 +487,7 @@ fn preamble(steps: &[Step]) -> analysis::PreambleSteps {
     });
     analysis::PreambleSteps::new(
         "How this data was made (plumelab demo)",
-        "Every step below is a plumelab command run by `plumelab demo` on built-in, seeded data; run the same commands to get the same numbers.",
+        "Every step below is a plumelab command run by plumelab demo on built-in, seeded data; run the same commands to get the same numbers.",
         shown,
     )
 }

@@ -29,7 +29,7 @@ pub(super) fn write_tables(analysis: &Analysis, out: &Path) -> Result<Vec<PathBu
 }
 
 /// `runs.csv`: one row per run, the metrics frame's columns.
-pub(crate) fn runs_table(analysis: &Analysis) -> Table {
+fn runs_table(analysis: &Analysis) -> Table {
     let mut runs = Table::new(&crate::metrics::RUN_METRIC_COLUMNS);
     for r in &analysis.run_metrics {
         runs.push(vec![
