@@ -312,3 +312,44 @@ fn a_two_term_lens_model_calibrates_the_cameras_without_swistrack_files() {
         );
     }
 }
+
+/// A synthetic pattern's files as `sim rose` wrote them before its drive was
+/// split into steering, wheels and camera view (commit e13922a): CRC-32 and
+/// length of each, so a refactoring that changes a byte fails here.
+#[test]
+fn a_synthetic_pattern_is_the_same_files_as_before_the_split() {
+    let tmp = tempfile::tempdir().unwrap();
+    let rose = tmp.path().join("rose");
+    ok_json(&[
+        "sim",
+        "rose",
+        "--out",
+        s(&rose),
+        "--seed",
+        "9",
+        "--circles",
+        "10",
+        "--wheel-mismatch-mm",
+        "0.08",
+        "--pixel-noise-px",
+        "1",
+        "--json",
+    ]);
+    for (name, crc, len) in ROSE_PINNED {
+        let bytes = std::fs::read(rose.join(name)).unwrap();
+        assert_eq!((crc32fast::hash(&bytes), bytes.len()), (*crc, *len), "{name}");
+    }
+}
+
+const ROSE_PINNED: &[(&str, u32, usize)] = &[
+    ("cam1.csv", 0xe8fc2327, 38425),
+    ("cam2.csv", 0x7cc05fd0, 45144),
+    ("cam3.csv", 0x54e761cd, 55639),
+    ("cam4.csv", 0xa828ac2f, 54479),
+    ("cam5.csv", 0x1ae0530e, 46433),
+    ("cam6.csv", 0xf7998ca1, 54376),
+    ("odometry.csv", 0x27447dc5, 869882),
+    ("references.toml", 0x7a1c731e, 192),
+    ("rose.toml", 0xba10ef7f, 912),
+    ("truth.csv", 0xc8659fe3, 1472879),
+];

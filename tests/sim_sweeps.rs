@@ -229,9 +229,16 @@ fn shards_together_are_the_whole_sweep() {
 /// CRC-32 and length of each run file `sim runs --only RUNS` writes for
 /// the sweep file `sweep`, by path below the output folder.
 fn pinned_files(sweep: &Path, runs: &str) -> Vec<(String, u32, usize)> {
+    pinned_files_with(sweep, runs, &[])
+}
+
+/// [`pinned_files`] with more arguments to `sim runs`.
+fn pinned_files_with(sweep: &Path, runs: &str, extra: &[&str]) -> Vec<(String, u32, usize)> {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("runs");
-    sim_runs(sweep, &out, &["--only", runs]);
+    let mut args = vec!["--only", runs];
+    args.extend_from_slice(extra);
+    sim_runs(sweep, &out, &args);
     files(&out)
         .into_iter()
         .map(|(p, b)| (p.display().to_string(), crc32fast::hash(&b), b.len()))
@@ -314,6 +321,56 @@ const OTHER_SHIPPED: &[(&str, &str, (&str, u32, usize))] = &[
         ("G-dcast-0.02/G-dcast-0.02-001.mcap", 0x7d5545a7, 27338),
     ),
 ];
+
+/// The demo's campaign as the demo wrote it before it shipped as a sweep
+/// file (a literal in `src/commands/demo.rs` with the demo's seed put in,
+/// commit e13922a): the file's own seed (the demo's default, 2010), and
+/// the seed of the demo's test given as `--seed`.
+#[test]
+fn the_demo_campaign_is_the_demo_of_before_for_any_seed() {
+    let sweep = shipped("demo-campaign.toml");
+    let runs = "casting-10-001,surge-cast-0.72-013,casting-10-team-3-020";
+    assert_eq!(pinned_files(&sweep, runs), owned(DEMO_SEED_2010));
+    assert_eq!(
+        pinned_files_with(&sweep, runs, &["--seed", "2010"]),
+        owned(DEMO_SEED_2010)
+    );
+    assert_eq!(
+        pinned_files_with(&sweep, runs, &["--seed", "7"]),
+        owned(DEMO_SEED_7)
+    );
+}
+
+const DEMO_SEED_2010: &[(&str, u32, usize)] = &[
+    ("casting-10/casting-10-001.mcap", 0x7e069c04, 89093),
+    ("casting-10-team-3/casting-10-team-3-020.mcap", 0xeb830371, 201636),
+    ("surge-cast-0.72/surge-cast-0.72-013.mcap", 0x9ec1ec05, 76555),
+];
+const DEMO_SEED_7: &[(&str, u32, usize)] = &[
+    ("casting-10/casting-10-001.mcap", 0x91fa6cae, 84613),
+    ("casting-10-team-3/casting-10-team-3-020.mcap", 0x158c7d0e, 156573),
+    ("surge-cast-0.72/surge-cast-0.72-013.mcap", 0x6f3c00bb, 82032),
+];
+
+/// Every sweep file in `sim/sweeps/` is pinned by one of the tests above.
+#[test]
+fn every_shipped_sweep_is_pinned() {
+    let pinned: Vec<&str> = ["table-3-1.toml", "demo-campaign.toml"]
+        .into_iter()
+        .chain(OTHER_SHIPPED.iter().map(|(sweep, _, _)| *sweep))
+        .collect();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("sim/sweeps");
+    let mut shipped: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|name| name.ends_with(".toml"))
+        .collect();
+    shipped.sort();
+    for name in &shipped {
+        assert!(pinned.contains(&name.as_str()), "{name} is not pinned");
+    }
+    assert_eq!(shipped.len(), pinned.len(), "{shipped:?}");
+}
 
 /// What no shipped sweep uses, pinned likewise: teams steering around each
 /// other, odor-sensor noise, lag and offset, a drifting, fluctuating wind,

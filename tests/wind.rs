@@ -287,7 +287,7 @@ fn fixed_point_agrees_with_floating_point_on_many_boards() {
     let (mut estimates, mut beyond) = (0usize, 0usize);
     for board in 1..=12u64 {
         let cal = to_recording(
-            &record_wind_board(&WindBoardRecording::turning(board, 1, 10.0)),
+            &record_wind_board(&WindBoardRecording::turning(board, 1, 10.0)).unwrap(),
             "cal.csv",
         );
         let table = fit_wind_table(&cal, AngleSource::Recorded).unwrap();
@@ -301,7 +301,8 @@ fn fixed_point_agrees_with_floating_point_on_many_boards() {
                     seconds_each: 10.0,
                 },
                 start_angle_deg: 0.0,
-            }),
+            })
+            .unwrap(),
             "held.csv",
         );
         let truth = held.angle_deg.clone().unwrap();

@@ -24,7 +24,7 @@ use std::time::{Duration, Instant};
 
 use datasets::*;
 use devices::{FlowCalibration, LinkOptions, Pump, SafeState, SentenceLog, TriggerBox};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use tracker::{
     FrameOutput, NewRunFile, OnDroppedCamera, PoseClock, RecordChecks, RecordConfig, RecordEnd,
     RecordError, RecordEvent, Recorder, FLUSH_INTERVAL,
@@ -97,7 +97,7 @@ pub enum ExperimentEvent {
 }
 
 /// A device's state as read back after the safe state.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct DeviceAfter {
     /// The state read back, in words, or why it could not be read.
     pub state: String,
@@ -107,7 +107,7 @@ pub struct DeviceAfter {
 }
 
 /// What a run did.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ExperimentSummary {
     /// The run file.
     pub run_file: PathBuf,

@@ -36,7 +36,8 @@
 //! - [`simulate_run`]: one run, the tunnel stepped to its outcome;
 //!   [`Sweep`] and [`run_sweep`]: many, in
 //!   parallel, to run files, resumable ([`SweepOptions::resume`]) and
-//!   splittable across machines ([`Shard`]).
+//!   splittable across machines ([`Shard`]); [`Sweep::select`] picks runs
+//!   by id and shard.
 //! - [`plume_profile`]: the filament plume's cross-wind profile.
 //! - [`LiveWorld`]: the same tunnel, the same step, driven on demand for a
 //!   rehearsed experiment session (robots' telemetry out, tracked headings
@@ -74,6 +75,6 @@ pub use profile::{concentration_trace, plume_profile, ConcentrationTrace, PlumeP
 pub use robot::{Body, KHEPERA3_RADIUS_M, KHEPERA3_WHEEL_BASE_M};
 pub use sweep::{
     run_path, run_seed, run_sweep, ConfigurationSummary, PlannedRun, Shard, Sweep, SweepOptions,
-    SweepSummary,
+    SweepSummary, UnknownRun,
 };
 pub use wind::{wrap_angle, WindField, WindMeasurement, WindSensor};

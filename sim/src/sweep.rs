@@ -215,6 +215,26 @@ impl Sweep {
         out
     }
 
+    /// The planned runs to simulate: those named in `only` (every run if
+    /// it is empty), of them those in `shard` (if given), in seed order.
+    /// A name in `only` that the sweep has no run of is an error.
+    pub fn select(&self, only: &[String], shard: Option<Shard>) -> Result<Vec<PlannedRun>, UnknownRun> {
+        let mut planned = self.plan();
+        if let Some(missing) = only.iter().find(|id| !planned.iter().any(|p| &p.run_id == *id)) {
+            return Err(UnknownRun {
+                run_id: missing.clone(),
+                example: planned.first().map_or("?".into(), |p| p.run_id.clone()),
+            });
+        }
+        if !only.is_empty() {
+            planned.retain(|p| only.contains(&p.run_id));
+        }
+        if let Some(shard) = shard {
+            planned.retain(|p| shard.contains(p));
+        }
+        Ok(planned)
+    }
+
     /// The context a planned run is simulated in.
     pub fn context(&self, run: &PlannedRun) -> RunContext {
         RunContext {
@@ -224,6 +244,17 @@ impl Sweep {
             start_time: self.start_time + Duration::hours(run.index as i64),
         }
     }
+}
+
+/// A run selection ([`Sweep::select`]) that names a run the sweep does not
+/// have.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("no run '{run_id}' in this sweep (run ids look like '{example}')")]
+pub struct UnknownRun {
+    /// The id asked for.
+    pub run_id: String,
+    /// The sweep's first run id, to show what ids look like.
+    pub example: String,
 }
 
 #[derive(Deserialize)]
@@ -343,8 +374,9 @@ pub struct SweepOptions {
     pub resume: bool,
 }
 
-/// What a finished sweep produced.
-#[derive(Debug, Clone, serde::Serialize)]
+/// What a finished sweep produced (`plumelab sim runs --json` prints it
+/// as it is).
+#[derive(Debug, Clone, serde::Serialize, Deserialize)]
 pub struct SweepSummary {
     /// The sweep's name.
     pub sweep: String,
@@ -365,7 +397,7 @@ pub struct SweepSummary {
 }
 
 /// One configuration's share of a [`SweepSummary`].
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, serde::Serialize, Deserialize)]
 pub struct ConfigurationSummary {
     /// The configuration's label.
     pub configuration: String,
@@ -537,4 +569,64 @@ fn kept_run(
         });
     }
     Ok(Some((m.outcome.kind, m.duration_s)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TWO_BY_FOUR: &str = r#"
+name = "select"
+seed = 3
+runs_per_configuration = 4
+[[configuration]]
+label = "a"
+algorithm = { kind = "surge-spiral", d_gap_m = 0.222, d_lost_m = 0.614 }
+[[configuration]]
+label = "b"
+algorithm = { kind = "surge-cast", d_cast_m = 0.4, d_lost_m = 0.614 }
+"#;
+
+    fn ids(runs: Vec<PlannedRun>) -> Vec<String> {
+        runs.into_iter().map(|r| r.run_id).collect()
+    }
+
+    #[test]
+    fn select_keeps_the_named_runs_of_the_shard_in_seed_order() {
+        let sweep = Sweep::parse(TWO_BY_FOUR).unwrap();
+        let all = ["a-001", "a-002", "a-003", "a-004", "b-001", "b-002", "b-003", "b-004"];
+        assert_eq!(ids(sweep.select(&[], None).unwrap()), all);
+        let named = ["b-002".to_string(), "a-003".to_string()];
+        assert_eq!(ids(sweep.select(&named, None).unwrap()), ["a-003", "b-002"]);
+        // Shard 2 of 3: plan indices 1, 4 and 7.
+        let shard = Some(Shard { index: 2, count: 3 });
+        assert_eq!(
+            ids(sweep.select(&[], shard).unwrap()),
+            ["a-002", "b-001", "b-004"]
+        );
+        let named = ["a-001".to_string(), "b-001".to_string()];
+        assert_eq!(ids(sweep.select(&named, shard).unwrap()), ["b-001"]);
+        // The selected runs keep their place in the plan (and their seed).
+        let one = sweep.select(&["b-003".to_string()], None).unwrap();
+        assert_eq!((one[0].index, one[0].seed), (6, run_seed(3, 6)));
+    }
+
+    #[test]
+    fn select_names_a_run_the_sweep_does_not_have() {
+        let sweep = Sweep::parse(TWO_BY_FOUR).unwrap();
+        let err = sweep
+            .select(&["a-001".to_string(), "c-001".to_string()], None)
+            .unwrap_err();
+        assert_eq!(
+            err,
+            UnknownRun {
+                run_id: "c-001".into(),
+                example: "a-001".into()
+            }
+        );
+        assert_eq!(
+            err.to_string(),
+            "no run 'c-001' in this sweep (run ids look like 'a-001')"
+        );
+    }
 }

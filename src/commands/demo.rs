@@ -22,10 +22,16 @@ use std::time::Instant;
 use anyhow::{bail, Context};
 use clap::Args;
 use datasets::runlog;
+use experiment::ExperimentSummary;
 use lab::SessionManifest;
+use serde::de::{DeserializeOwned, IgnoredAny};
 use serde::Serialize;
-use serde_json::Value;
+use sim::SweepSummary;
+use tracker::RecordSummary;
 
+use crate::commands::calib::rose::RoseSummary;
+use crate::commands::calib::wind::EvalSummary;
+use crate::commands::sim::{SimRoseSummary, SimVideoSummary, SimWindSummary};
 use crate::output::Output;
 
 #[derive(Debug, Args)]
@@ -43,47 +49,8 @@ pub struct DemoArgs {
 const MARKER: &str = ".plumelab-demo";
 
 /// The demo's campaign: the three algorithms with two parameters each and
-/// one team, on the filament plume.
-const CAMPAIGN: &str = r#"# The demo's campaign (written by `plumelab demo`).
-name = "demo"
-seed = SEED
-runs_per_configuration = 20
-
-[defaults]
-plume = { model = "filament" }
-robot = { kind = "khepera3", speed_m_s = 0.106 }
-wind_sensor = { sigma_a_m_s = 0.1 }
-team = { size = 1, start_x_m = [9.0, 9.0] }
-
-[[configuration]]
-label = "casting-10"
-algorithm = { kind = "casting", beta_deg = 10.0, d_lost_m = 0.40 }
-
-[[configuration]]
-label = "casting-30"
-algorithm = { kind = "casting", beta_deg = 30.0, d_lost_m = 0.40 }
-
-[[configuration]]
-label = "surge-spiral-0.30"
-algorithm = { kind = "surge-spiral", d_gap_m = 0.30, d_lost_m = 0.40 }
-
-[[configuration]]
-label = "surge-spiral-0.58"
-algorithm = { kind = "surge-spiral", d_gap_m = 0.58, d_lost_m = 0.40 }
-
-[[configuration]]
-label = "surge-cast-0.43"
-algorithm = { kind = "surge-cast", d_cast_m = 0.43, d_lost_m = 0.40 }
-
-[[configuration]]
-label = "surge-cast-0.72"
-algorithm = { kind = "surge-cast", d_cast_m = 0.72, d_lost_m = 0.40 }
-
-[[configuration]]
-label = "casting-10-team-3"
-algorithm = { kind = "casting", beta_deg = 10.0, d_lost_m = 0.40 }
-team = { size = 3, start_x_m = [9.0, 9.6] }
-"#;
+/// one team, on the filament plume; run with the demo's seed.
+const CAMPAIGN: &str = include_str!("../../sim/sweeps/demo-campaign.toml");
 
 /// The shipped sweep of the thesis's Table 3.1.
 const TABLE_3_1: &str = include_str!("../../sim/sweeps/table-3-1.toml");
@@ -142,9 +109,11 @@ impl Runner {
         }
     }
 
-    /// `plumelab ARGS --json` in the demo folder; its JSON. Its progress
-    /// and messages go to the terminal.
-    fn run(&mut self, args: &[&str]) -> anyhow::Result<Value> {
+    /// `plumelab ARGS --json` in the demo folder, its result read as the
+    /// type the command prints (a field missing is an error naming the
+    /// command and the field). Its progress and messages go to the
+    /// terminal.
+    fn summary<T: DeserializeOwned>(&mut self, args: &[&str]) -> anyhow::Result<T> {
         let shown = format!("plumelab {}", args.join(" "));
         eprintln!("$ {shown}");
         if let Some(s) = self.steps.last_mut() {
@@ -161,12 +130,15 @@ impl Runner {
         if !output.status.success() {
             bail!("the demo's step failed: {shown}");
         }
-        serde_json::from_slice(&output.stdout).with_context(|| format!("{shown}: no JSON result"))
+        serde_json::from_slice(&output.stdout)
+            .with_context(|| format!("{shown}: not the result this command prints"))
     }
-}
 
-fn f(v: &Value) -> f64 {
-    v.as_f64().unwrap_or(f64::NAN)
+    /// `plumelab ARGS --json` as [`Runner::summary`] runs it, for a step
+    /// whose result the demo does not read.
+    fn run(&mut self, args: &[&str]) -> anyhow::Result<()> {
+        self.summary::<IgnoredAny>(args).map(|_| ())
+    }
 }
 
 /// Prepares the output folder: created, or emptied if it is an earlier
@@ -214,8 +186,8 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
     };
 
     r.step("the six cameras calibrated from one robot's rose pattern");
-    r.run(&["sim", "rose", "--out", "rose", "--seed", &seed])?;
-    let rose = r.run(&[
+    r.summary::<SimRoseSummary>(&["sim", "rose", "--out", "rose", "--seed", &seed])?;
+    let rose: RoseSummary = r.summary(&[
         "calib",
         "rose",
         "--session",
@@ -225,36 +197,40 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
         "--truth",
         "rose/truth.csv",
     ])?;
+    let truth = rose
+        .truth
+        .as_ref()
+        .context("calib rose --truth: no comparison with the truth")?;
     r.note(
         "pattern",
         format!(
             "{} circles, {} crossings, {} camera samples",
-            rose["circles"], rose["crossings"], rose["samples"]
+            rose.circles, rose.crossings, truth.samples
         ),
     );
     r.note(
         "reconstruction against the truth",
         format!(
             "global mean {:.1} mm, max {:.1} mm; local mean {:.1} mm",
-            1e3 * f(&rose["global_error_mean_m"]),
-            1e3 * f(&rose["global_error_max_m"]),
-            1e3 * f(&rose["local_error_mean_m"])
+            1e3 * truth.global_error_mean_m,
+            1e3 * truth.global_error_max_m,
+            1e3 * truth.local_error_mean_m
         ),
     );
-    let cameras: Vec<String> = rose["cameras"]
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .map(|c| {
-                    format!(
-                        "{} {:.1} mm",
-                        c["name"].as_str().unwrap_or("?"),
-                        1e3 * f(&c["against_truth"]["max_world_error_m"])
-                    )
-                })
-                .collect()
+    let cameras = rose
+        .cameras
+        .iter()
+        .map(|c| {
+            let against = c.against_truth.as_ref().with_context(|| {
+                format!("calib rose --truth: camera {} not compared", c.name)
+            })?;
+            Ok(format!(
+                "{} {:.1} mm",
+                c.name,
+                1e3 * against.max_world_error_m
+            ))
         })
-        .unwrap_or_default();
+        .collect::<anyhow::Result<Vec<String>>>()?;
     r.note(
         "each camera's largest error against the truth",
         cameras.join(", "),
@@ -267,8 +243,8 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
 
     r.step("a wind-direction board calibrated and judged on another recording");
     std::fs::create_dir_all(dir.join("wind"))?;
-    r.run(&["sim", "wind", "--out", "wind/turning.csv", "--seed", &seed])?;
-    r.run(&[
+    r.summary::<SimWindSummary>(&["sim", "wind", "--out", "wind/turning.csv", "--seed", &seed])?;
+    r.summary::<SimWindSummary>(&[
         "sim",
         "wind",
         "--out",
@@ -287,7 +263,7 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
         "--out",
         "wind/board.toml",
     ])?;
-    let wind = r.run(&[
+    let wind: EvalSummary = r.summary(&[
         "calib",
         "wind",
         "eval",
@@ -302,21 +278,30 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
         "estimated wind angle on the independent recording",
         format!(
             "standard error {:.2} deg, {:.0} % within 8 deg ({} samples)",
-            f(&wind["standard_error_deg"]),
-            100.0 * f(&wind["within_8_deg"]),
-            wind["samples"]
+            wind.evaluation.standard_error_deg,
+            100.0 * wind.evaluation.within_8_deg,
+            wind.evaluation.samples
         ),
     );
 
     r.step("a small campaign simulated");
-    std::fs::write(dir.join("campaign.toml"), CAMPAIGN.replace("SEED", &seed))?;
-    let campaign = r.run(&["sim", "runs", "--config", "campaign.toml", "--out", "runs"])?;
+    std::fs::write(dir.join("campaign.toml"), CAMPAIGN)?;
+    let campaign: SweepSummary = r.summary(&[
+        "sim",
+        "runs",
+        "--config",
+        "campaign.toml",
+        "--seed",
+        &seed,
+        "--out",
+        "runs",
+    ])?;
     r.note(
         "runs",
         format!(
             "{} in {} configurations",
-            campaign["runs"],
-            campaign["configurations"].as_array().map_or(0, Vec::len)
+            campaign.runs,
+            campaign.configurations.len()
         ),
     );
 
@@ -344,7 +329,7 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
             .unwrap_or(run_file)
             .display()
             .to_string();
-        r.run(&[
+        r.summary::<SimVideoSummary>(&[
             "sim",
             "video",
             "--run",
@@ -363,7 +348,7 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
             &dir.join("calibration"),
             &dir.join(&video).join("calibrated-session.toml"),
         )?;
-        let tracked = r.run(&[
+        let tracked: RecordSummary = r.summary(&[
             "track",
             "--session",
             &format!("{video}/calibrated-session.toml"),
@@ -374,14 +359,16 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
             "--truth",
             &format!("{video}/truth.csv"),
         ])?;
-        let a = &tracked["accuracy"];
+        let a = tracked
+            .accuracy
+            .context("track --truth: no accuracy against the truth")?;
         r.note(
             &format!("{name}: tracking error through the calibrated cameras"),
             format!(
                 "mean {:.1} mm, max {:.1} mm, {:.0} % of the true poses tracked",
-                1e3 * f(&a["mean_error_m"]),
-                1e3 * f(&a["max_error_m"]),
-                100.0 * f(&a["tracked"]) / f(&a["true_poses"])
+                1e3 * a.mean_error_m,
+                1e3 * a.max_error_m,
+                100.0 * a.tracked as f64 / a.true_poses as f64
             ),
         );
     }
@@ -396,7 +383,7 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
         dir.join("experiment/EXPERIMENT.toml"),
         experiment_config(args.seed)?,
     )?;
-    let session = r.run(&[
+    let session: ExperimentSummary = r.summary(&[
         "experiment",
         "run",
         "--config",
@@ -407,15 +394,15 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
         "session",
         format!(
             "{} ({}), {:.1} s, d_o {}, {} frames, trigger box after: {}, pump after: {}",
-            session["outcome"].as_str().unwrap_or("?"),
-            session["reason"].as_str().unwrap_or("?"),
-            f(&session["duration_s"]),
-            session["distance_overhead"]
-                .as_f64()
+            session.outcome,
+            session.reason,
+            session.duration_s,
+            session
+                .distance_overhead
                 .map_or("-".into(), |d| format!("{d:.3}")),
-            session["frames"],
-            session["trigger_after"]["state"].as_str().unwrap_or("?"),
-            session["pump_after"]["state"].as_str().unwrap_or("?"),
+            session.frames,
+            session.trigger_after.state,
+            session.pump_after.state,
         ),
     );
 
@@ -436,7 +423,7 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
         &seed,
     ])?;
     std::fs::write(dir.join("table-3-1.toml"), TABLE_3_1)?;
-    r.run(&[
+    r.summary::<SweepSummary>(&[
         "sim",
         "runs",
         "--config",

@@ -1,16 +1,18 @@
 //! `plumelab sim ...`
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{bail, Context};
+use calib::rose::OdometryFactors;
 use clap::{Args, Subcommand};
 use datasets::Arena;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use sim::{plume_profile, run_sweep, Shard, Sweep, SweepOptions};
 use synth::{
-    lab_cameras, random_walks, read_camera_session, record_wind_board, simulate_rose, write_rose,
-    write_videos, BoardMotion, RobotPath, RosePlan, VideoPlan, WindBoardRecording, BOARD_COMMENT,
+    lab_cameras, random_walks, read_camera_session, record_wind_board, robot_paths, simulate_rose,
+    write_rose, write_videos, BoardMotion, RosePlan, VideoPlan, WindBoardRecording, BOARD_COMMENT,
 };
 
 use charts::{BarChart, Figure, LineChart, Series};
@@ -152,6 +154,10 @@ pub struct RunsArgs {
     /// Output folder (created if missing).
     #[arg(long)]
     pub out: PathBuf,
+    /// Seed every run's seed derives from, instead of the sweep file's
+    /// `seed` (the same files as the sweep file with `seed = N`).
+    #[arg(long, value_name = "N")]
+    pub seed: Option<u64>,
     /// Worker threads (default: one per core).
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -218,23 +224,13 @@ struct PlanEntry<'a> {
 }
 
 fn runs(args: RunsArgs, out: &Output) -> anyhow::Result<ExitCode> {
-    let sweep = Sweep::from_file(&args.config)?;
-    let mut planned = sweep.plan();
-    if !args.only.is_empty() {
-        for id in &args.only {
-            if !planned.iter().any(|p| &p.run_id == id) {
-                bail!(
-                    "{}: no run '{id}' in this sweep (run ids look like '{}')",
-                    args.config.display(),
-                    planned.first().map(|p| p.run_id.as_str()).unwrap_or("?")
-                );
-            }
-        }
-        planned.retain(|p| args.only.contains(&p.run_id));
+    let mut sweep = Sweep::from_file(&args.config)?;
+    if let Some(seed) = args.seed {
+        sweep.seed = seed;
     }
-    if let Some(shard) = args.shard {
-        planned.retain(|p| shard.contains(p));
-    }
+    let planned = sweep
+        .select(&args.only, args.shard)
+        .with_context(|| args.config.display().to_string())?;
     if args.plan {
         let entries: Vec<PlanEntry> = planned
             .iter()
@@ -411,13 +407,26 @@ fn plume(args: PlumeArgs, out: &Output) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// What `sim video` wrote (`--json`).
+#[derive(Debug, Serialize, Deserialize)]
+pub struct SimVideoSummary {
+    /// The output folder.
+    pub out: PathBuf,
+    /// Its camera session manifest.
+    pub session: PathBuf,
+    /// Its truth (`frame,t,robot,x,y,heading`).
+    pub truth: PathBuf,
+    /// Cameras rendered.
+    pub cameras: usize,
+    /// Robots rendered.
+    pub robots: usize,
+    /// Frames of each camera's video.
+    pub frames_per_camera: u64,
+    /// Every file written.
+    pub files: Vec<PathBuf>,
+}
+
 fn video(args: VideoArgs, out: &Output) -> anyhow::Result<ExitCode> {
-    if !(args.fps > 0.0 && args.fps <= 200.0) {
-        bail!("--fps must be within 0..200, got {}", args.fps);
-    }
-    if !(1..=50).contains(&args.robots) {
-        bail!("--robots must be within 1..50, got {}", args.robots);
-    }
     let mut cameras = match &args.cameras {
         Some(path) => read_camera_session(path)?.0,
         None => lab_cameras(),
@@ -427,87 +436,93 @@ fn video(args: VideoArgs, out: &Output) -> anyhow::Result<ExitCode> {
             c.camera = synth::resampled(&c.camera, w, h);
         }
     }
-    let (robots, duration) = match &args.run {
-        Some(path) => {
-            let run = datasets::runlog::read_run(path, datasets::runlog::ReadMode::Strict)
+    let run = match &args.run {
+        Some(path) => Some(
+            datasets::runlog::read_run(path, datasets::runlog::ReadMode::Strict)
                 .with_context(|| format!("cannot read {}", path.display()))?
-                .run;
-            let mut paths: std::collections::BTreeMap<u32, Vec<(f64, f64, f64, f64)>> =
-                Default::default();
-            for p in &run.poses {
-                paths
-                    .entry(p.robot)
-                    .or_default()
-                    .push((p.t, p.x, p.y, p.heading));
-            }
-            let robots: Vec<RobotPath> = paths
-                .into_iter()
-                .map(|(robot, poses)| RobotPath { robot, poses })
-                .collect();
-            (robots, run.metadata.duration_s)
-        }
-        None => {
-            let seconds = args.seconds.unwrap_or(20.0);
-            (
-                random_walks(
-                    args.robots,
-                    seconds,
-                    args.seed,
-                    (Arena::LAB.length_m, Arena::LAB.width_m),
-                ),
-                seconds,
-            )
-        }
+                .run,
+        ),
+        None => None,
     };
-    let seconds = args.seconds.unwrap_or(duration);
-    if !(seconds > 0.0 && seconds <= 3600.0) {
-        bail!("--seconds must be within 0..3600, got {seconds}");
-    }
+    let seconds = args
+        .seconds
+        .or(run.as_ref().map(|r| r.metadata.duration_s))
+        .unwrap_or(20.0);
     let mut plan = VideoPlan::lab(seconds, args.seed);
     plan.fps = args.fps;
-    let frames = (seconds * args.fps).round() as u64 * cameras.len() as u64;
-    let bar = out.progress(Some(frames), "rendering camera frames");
+    // Checked before any robot is generated (write_videos checks it too).
+    plan.validate()?;
+    let robots = match &run {
+        Some(run) => robot_paths(run),
+        None => random_walks(
+            args.robots,
+            plan.seconds,
+            args.seed,
+            (Arena::LAB.length_m, Arena::LAB.width_m),
+        )?,
+    };
+    let frames = plan.frames();
+    let bar = out.progress(Some(frames * cameras.len() as u64), "rendering camera frames");
     let files = write_videos(&args.out, &cameras, &robots, &plan, |done, _| {
         bar.set_position(done as u64)
     })?;
     bar.finish_and_clear();
-    let summary = serde_json::json!({
-        "out": args.out,
-        "session": args.out.join("session.toml"),
-        "truth": args.out.join("truth.csv"),
-        "cameras": cameras.len(),
-        "robots": robots.len(),
-        "frames_per_camera": (seconds * args.fps).round() as u64,
-        "files": files,
-    });
+    let summary = SimVideoSummary {
+        out: args.out.clone(),
+        session: args.out.join("session.toml"),
+        truth: args.out.join("truth.csv"),
+        cameras: cameras.len(),
+        robots: robots.len(),
+        frames_per_camera: frames,
+        files,
+    };
     out.result(&summary, || {
         println!(
             "{} cameras x {} frames of {} robots -> {}",
-            cameras.len(),
-            (seconds * args.fps).round(),
-            robots.len(),
-            args.out.join("session.toml").display()
+            summary.cameras,
+            summary.frames_per_camera,
+            summary.robots,
+            summary.session.display()
         );
     })?;
     Ok(ExitCode::SUCCESS)
 }
 
+/// What `sim rose` wrote (`--json`).
+#[derive(Debug, Serialize, Deserialize)]
+pub struct SimRoseSummary {
+    /// The output folder.
+    pub out: PathBuf,
+    /// Its rose-pattern manifest (`rose.toml`).
+    pub manifest: PathBuf,
+    /// The true marker positions (`t,x,y`).
+    pub truth: PathBuf,
+    /// Circles driven, the reference circles with them.
+    pub circles: usize,
+    /// Odometry samples recorded.
+    pub odometry_samples: usize,
+    /// Seconds of the drive.
+    pub seconds_driven: f64,
+    /// Each camera's track samples, by camera.
+    pub camera_samples: BTreeMap<String, usize>,
+    /// The robot's true wheels, which its odometry was not told.
+    pub true_odometry_factors: TrueOdometryFactors,
+    /// Every file written.
+    pub files: Vec<PathBuf>,
+}
+
+/// The true odometry factors of a synthetic rose pattern.
+#[derive(Debug, Serialize, Deserialize)]
+pub struct TrueOdometryFactors {
+    /// Common scale of both wheels' travels.
+    pub scale: f64,
+    /// Right/left imbalance.
+    pub imbalance: f64,
+    /// The right wheel's radius over the left's.
+    pub right_left_radius_ratio: f64,
+}
+
 fn rose(args: RoseArgs, out: &Output) -> anyhow::Result<ExitCode> {
-    if !(args.wheel_mismatch_mm.is_finite() && args.wheel_mismatch_mm.abs() <= 1.0) {
-        bail!(
-            "--wheel-mismatch-mm must be within -1..1 mm, got {}",
-            args.wheel_mismatch_mm
-        );
-    }
-    if !(args.pixel_noise_px.is_finite() && (0.0..=10.0).contains(&args.pixel_noise_px)) {
-        bail!(
-            "--pixel-noise-px must be within 0..10, got {}",
-            args.pixel_noise_px
-        );
-    }
-    if !(4..=400).contains(&args.circles) {
-        bail!("--circles must be within 4..400, got {}", args.circles);
-    }
     let (cameras, marker_height_m) = match &args.cameras {
         Some(path) => read_camera_session(path)?,
         None => (lab_cameras(), lab::LAB_CAMERAS.marker_height_m),
@@ -518,67 +533,64 @@ fn rose(args: RoseArgs, out: &Output) -> anyhow::Result<ExitCode> {
     plan.pixel_noise_px = args.pixel_noise_px;
     plan.marker_height_m = marker_height_m;
     let bar = out.progress(None, "driving the rose pattern");
-    let recording = simulate_rose(&cameras, &plan);
+    let recording = simulate_rose(&cameras, &plan)?;
     let files = write_rose(&args.out, &cameras, &plan, &recording)?;
     bar.finish_and_clear();
-    let summary = serde_json::json!({
-        "out": args.out,
-        "manifest": args.out.join("rose.toml"),
-        "truth": args.out.join("truth.csv"),
-        "circles": plan.circles + plan.references.len(),
-        "odometry_samples": recording.odometry.len(),
-        "seconds_driven": recording.odometry.last().map_or(0.0, |s| s.t),
-        "camera_samples": cameras.iter().zip(&recording.tracks)
+    let (scale, imbalance) = recording.true_factors;
+    let summary = SimRoseSummary {
+        out: args.out.clone(),
+        manifest: args.out.join("rose.toml"),
+        truth: args.out.join("truth.csv"),
+        circles: plan.circles + plan.references.len(),
+        odometry_samples: recording.odometry.len(),
+        seconds_driven: recording.odometry.last().map_or(0.0, |s| s.t),
+        camera_samples: cameras
+            .iter()
+            .zip(&recording.tracks)
             .map(|(c, t)| (c.name.clone(), t.len()))
-            .collect::<std::collections::BTreeMap<_, _>>(),
-        "true_odometry_factors": {
-            "scale": recording.true_factors.0,
-            "imbalance": recording.true_factors.1,
-            "right_left_radius_ratio": (1.0 + recording.true_factors.1) / (1.0 - recording.true_factors.1),
+            .collect(),
+        true_odometry_factors: TrueOdometryFactors {
+            scale,
+            imbalance,
+            right_left_radius_ratio: OdometryFactors { scale, imbalance }.right_left_radius_ratio(),
         },
-        "files": files,
-    });
+        files,
+    };
     out.result(&summary, || {
         println!(
             "{} circles, {} odometry samples over {:.0} s, {} cameras -> {}",
-            plan.circles + plan.references.len(),
-            recording.odometry.len(),
-            recording.odometry.last().map_or(0.0, |s| s.t),
+            summary.circles,
+            summary.odometry_samples,
+            summary.seconds_driven,
             cameras.len(),
-            args.out.join("rose.toml").display()
+            summary.manifest.display()
         );
     })?;
     Ok(ExitCode::SUCCESS)
 }
 
+/// What `sim wind` wrote (`--json`).
+#[derive(Debug, Serialize, Deserialize)]
+pub struct SimWindSummary {
+    /// The recording.
+    pub out: PathBuf,
+    /// Its samples.
+    pub samples: usize,
+    /// Seconds it spans.
+    pub seconds: f64,
+    /// The board recorded.
+    pub board: u64,
+    /// The recording's seed.
+    pub seed: u64,
+}
+
 fn wind(args: WindArgs, out: &Output) -> anyhow::Result<ExitCode> {
     let motion = if args.fixed_angles.is_empty() {
-        if !(args.turns > 0.0 && args.turns <= 1000.0) {
-            bail!("--turns must be within 0..1000, got {}", args.turns);
-        }
-        if !(args.turn_rate_deg_s.is_finite()
-            && args.turn_rate_deg_s != 0.0
-            && args.turn_rate_deg_s.abs() <= 360.0)
-        {
-            bail!(
-                "--turn-rate-deg-s must be non-zero and at most 360, got {}",
-                args.turn_rate_deg_s
-            );
-        }
         BoardMotion::Turning {
             turns: args.turns,
             rate_deg_s: args.turn_rate_deg_s,
         }
     } else {
-        if let Some(a) = args.fixed_angles.iter().find(|a| !a.is_finite()) {
-            bail!("--fixed-angles: {a} is not an angle");
-        }
-        if !(args.seconds_per_angle > 0.0 && args.seconds_per_angle <= 3600.0) {
-            bail!(
-                "--seconds-per-angle must be within 0..3600, got {}",
-                args.seconds_per_angle
-            );
-        }
         BoardMotion::Fixed {
             angles_deg: args.fixed_angles.clone(),
             seconds_each: args.seconds_per_angle,
@@ -591,19 +603,23 @@ fn wind(args: WindArgs, out: &Output) -> anyhow::Result<ExitCode> {
         motion,
         start_angle_deg: args.start_angle_deg,
     };
-    let samples = record_wind_board(&recording);
+    let samples = record_wind_board(&recording)?;
     calib::wind::write_wind_recording(&args.out, BOARD_COMMENT, &samples)?;
-    let seconds = samples.last().map_or(0.0, |s| s.t);
-    out.result(
-        &serde_json::json!({"out": args.out, "samples": samples.len(), "seconds": seconds, "board": args.board, "seed": args.seed}),
-        || {
-            println!(
-                "board {}: {} samples ({seconds:.0} s) -> {}",
-                args.board,
-                samples.len(),
-                args.out.display()
-            );
-        },
-    )?;
+    let summary = SimWindSummary {
+        out: args.out,
+        samples: samples.len(),
+        seconds: samples.last().map_or(0.0, |s| s.t),
+        board: args.board,
+        seed: args.seed,
+    };
+    out.result(&summary, || {
+        println!(
+            "board {}: {} samples ({:.0} s) -> {}",
+            summary.board,
+            summary.samples,
+            summary.seconds,
+            summary.out.display()
+        );
+    })?;
     Ok(ExitCode::SUCCESS)
 }

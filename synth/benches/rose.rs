@@ -33,7 +33,7 @@ fn main() {
     let mut last = None;
     for _ in 0..repeats {
         let t = Instant::now();
-        let recording = simulate_rose(&cameras, &plan);
+        let recording = simulate_rose(&cameras, &plan).expect("a valid plan");
         write_rose(dir.path(), &cameras, &plan, &recording).expect("written");
         simulate.push(t.elapsed().as_secs_f64());
         let t = Instant::now();

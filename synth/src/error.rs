@@ -2,10 +2,23 @@
 
 use std::path::{Path, PathBuf};
 
-/// A file of synthetic lab data that cannot be read or written. Every
-/// variant names the file.
+/// A plan a generator cannot carry out, or a file of synthetic lab data
+/// that cannot be read or written. Every variant names the plan's field or
+/// the file.
 #[derive(Debug, thiserror::Error)]
 pub enum SynthError {
+    /// A plan's value is outside what its generator can do.
+    #[error("{plan}: {field} must be {allowed}, got {got}")]
+    OutOfRange {
+        /// The plan (`rose plan`, `video plan`, ...).
+        plan: &'static str,
+        /// The field, as the plan's type names it.
+        field: &'static str,
+        /// The values allowed, in words (`within 0..200`).
+        allowed: &'static str,
+        /// The value given.
+        got: String,
+    },
     /// Reading or writing a file or folder failed.
     #[error("{path}: {source}")]
     Io {
@@ -29,6 +42,27 @@ pub enum SynthError {
 }
 
 impl SynthError {
+    /// Checks one field of a plan: `Ok` if `ok`, else the field, the
+    /// values allowed and the value given.
+    pub(crate) fn check(
+        ok: bool,
+        plan: &'static str,
+        field: &'static str,
+        allowed: &'static str,
+        got: impl std::fmt::Display,
+    ) -> Result<(), SynthError> {
+        if ok {
+            Ok(())
+        } else {
+            Err(SynthError::OutOfRange {
+                plan,
+                field,
+                allowed,
+                got: got.to_string(),
+            })
+        }
+    }
+
     pub(crate) fn io(path: &Path) -> impl FnOnce(std::io::Error) -> SynthError + '_ {
         move |source| SynthError::Io {
             path: path.to_path_buf(),

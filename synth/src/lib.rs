@@ -6,7 +6,8 @@
 //!   ([`lab::LAB_CAMERAS`]) as true Tsai models, each mounted by hand;
 //!   [`write_camera_session`] and [`read_camera_session`]: their
 //!   calibrations with the camera session manifest that names them.
-//! - [`VideoPlan`], [`RobotPath`], [`write_videos`]: camera video of robots'
+//! - [`VideoPlan`], [`RobotPath`] (a run's: [`robot_paths`]; or
+//!   [`random_walks`]), [`write_videos`]: camera video of robots'
 //!   LEDs through those models (noise, bloom, wall reflections), as FFV1
 //!   MKV with the truth; [`render_frame`] one frame, [`render_live_frame`]
 //!   a rehearsed session's frame of the simulated robots.
@@ -28,12 +29,20 @@
 //!
 //! // One slow turn (6 degrees per second) at 10 Hz: a minute of samples.
 //! let recording = WindBoardRecording::turning(1, 2, 1.0);
-//! let samples = record_wind_board(&recording);
+//! let samples = record_wind_board(&recording).unwrap();
 //! assert_eq!(samples.len(), 600);
-//! assert_eq!(samples, record_wind_board(&recording)); // seeded: the same
+//! assert_eq!(samples, record_wind_board(&recording).unwrap()); // seeded: the same
+//!
+//! // A plan the generator cannot carry out is an error naming the field.
+//! let mut standing = recording.clone();
+//! standing.motion = synth::BoardMotion::Turning { turns: 1.0, rate_deg_s: 0.0 };
+//! let err = record_wind_board(&standing).unwrap_err().to_string();
+//! assert!(err.contains("rate_deg_s must be non-zero"), "{err}");
 //! ```
 //!
-//! Every generator is a pure function of its plan and seed. The simulator
+//! Every generator is a pure function of its plan and seed, and checks its
+//! plan first (`validate`: a [`SynthError`] naming the field and the values
+//! allowed). The simulator
 //! itself (plumes, wind, robots, algorithms, sweeps) is the `sim` crate,
 //! which knows nothing of cameras or OpenCV; this crate uses its robot
 //! geometry and angle arithmetic.
@@ -51,6 +60,7 @@ pub use cameras::{
 pub use error::SynthError;
 pub use rose::{simulate_rose, write_rose, RosePlan, RoseRecording};
 pub use video::{
-    random_walks, render_frame, render_live_frame, write_videos, RobotPath, VideoPlan,
+    random_walks, render_frame, render_live_frame, robot_paths, write_videos, RobotPath, VideoPlan,
+    MAX_RANDOM_WALKS,
 };
 pub use wind_board::{record_wind_board, BoardMotion, WindBoardRecording, BOARD_COMMENT};

@@ -16,12 +16,13 @@
 //! - the cameras overlapping, so that robots are seen twice near the
 //!   borders.
 
+use std::collections::BTreeMap;
 use std::f64::consts::TAU;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use calib::tsai::TsaiCamera;
-use datasets::Arena;
+use datasets::{Arena, Run};
 use lab::LAB_CAMERAS;
 use opencv::core::{Mat, Size};
 use opencv::prelude::*;
@@ -41,6 +42,22 @@ pub struct RobotPath {
     pub robot: u32,
     /// Its poses.
     pub poses: Vec<(f64, f64, f64, f64)>,
+}
+
+/// Each robot's path in `run`: its poses in the file's order, the robots
+/// by id.
+pub fn robot_paths(run: &Run) -> Vec<RobotPath> {
+    let mut paths: BTreeMap<u32, Vec<(f64, f64, f64, f64)>> = BTreeMap::new();
+    for p in &run.poses {
+        paths
+            .entry(p.robot)
+            .or_default()
+            .push((p.t, p.x, p.y, p.heading));
+    }
+    paths
+        .into_iter()
+        .map(|(robot, poses)| RobotPath { robot, poses })
+        .collect()
 }
 
 impl RobotPath {
@@ -98,15 +115,62 @@ impl VideoPlan {
             floor_m: (Arena::LAB.length_m, Arena::LAB.width_m),
         }
     }
+
+    /// Frames of each camera's video: frame n is at n / fps, up to `seconds`.
+    pub fn frames(&self) -> u64 {
+        (self.seconds * self.fps).round() as u64
+    }
+
+    /// Checks that the plan can be rendered: the error names the field and
+    /// the values allowed. [`write_videos`] calls it.
+    pub fn validate(&self) -> Result<(), SynthError> {
+        const PLAN: &str = "video plan";
+        SynthError::check(
+            self.fps > 0.0 && self.fps <= 200.0,
+            PLAN,
+            "fps",
+            "within 0..200",
+            self.fps,
+        )?;
+        SynthError::check(
+            self.seconds > 0.0 && self.seconds <= 3600.0,
+            PLAN,
+            "seconds",
+            "within 0..3600",
+            self.seconds,
+        )?;
+        SynthError::check(
+            self.noise_sd.is_finite() && self.noise_sd >= 0.0,
+            PLAN,
+            "noise_sd",
+            "finite and not negative",
+            self.noise_sd,
+        )
+    }
 }
+
+/// The most robots [`random_walks`] sends over the floor.
+pub const MAX_RANDOM_WALKS: u32 = 50;
 
 /// Robots on random walks over the floor that cross each other: each
 /// drives at 10-20 cm/s, turning smoothly at random, and turns back from
-/// 30 cm before a wall.
-pub fn random_walks(robots: u32, seconds: f64, seed: u64, floor_m: (f64, f64)) -> Vec<RobotPath> {
+/// 30 cm before a wall. `robots` is 1 to [`MAX_RANDOM_WALKS`].
+pub fn random_walks(
+    robots: u32,
+    seconds: f64,
+    seed: u64,
+    floor_m: (f64, f64),
+) -> Result<Vec<RobotPath>, SynthError> {
+    SynthError::check(
+        (1..=MAX_RANDOM_WALKS).contains(&robots),
+        "random walks",
+        "robots",
+        "within 1..50",
+        robots,
+    )?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let dt = 0.02;
-    (0..robots)
+    Ok((0..robots)
         .map(|robot| {
             let (mut x, mut y) = (
                 1.0 + rng.random::<f64>() * (floor_m.0 - 2.0),
@@ -138,7 +202,7 @@ pub fn random_walks(robots: u32, seconds: f64, seed: u64, floor_m: (f64, f64)) -
             }
             RobotPath { robot, poses }
         })
-        .collect()
+        .collect())
 }
 
 /// Adds a Gaussian spot of `amplitude` (per channel, BGR) and `sigma`
@@ -241,7 +305,8 @@ pub fn render_frame(
 /// Renders every camera's video of `robots` into `dir`: `CAMERA.mkv`
 /// (FFV1, lossless), `CAMERA.toml` (its true calibration), `session.toml`
 /// and `truth.csv` (`frame,t,robot,x,y,heading` for every frame and robot
-/// on the floor). Returns the files written.
+/// on the floor). Returns the files written. The plan is checked first
+/// ([`VideoPlan::validate`]).
 pub fn write_videos(
     dir: &Path,
     cameras: &[NamedCamera],
@@ -249,8 +314,9 @@ pub fn write_videos(
     plan: &VideoPlan,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<Vec<PathBuf>, SynthError> {
+    plan.validate()?;
     std::fs::create_dir_all(dir).map_err(SynthError::io(dir))?;
-    let frames = (plan.seconds * plan.fps).round() as usize;
+    let frames = plan.frames() as usize;
     let mut files = write_camera_session(dir, cameras, plan.fps, plan.marker_height_m, |name| {
         format!("{name}.mkv")
     })?;
@@ -345,4 +411,94 @@ pub fn render_live_frame(
         })
         .collect();
     render_frame(camera, &paths, 0.0, plan, rng)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_run_gives_each_robot_its_own_poses_in_order() {
+        let sweep = sim::Sweep::parse(
+            r#"
+            name = "paths"
+            seed = 5
+            [[configuration]]
+            label = "team"
+            algorithm = { kind = "surge-spiral", d_gap_m = 0.3, d_lost_m = 0.4 }
+            plume = { model = "straight" }
+            team = { size = 3, start_x_m = [14.8, 15.4] }
+            "#,
+        )
+        .unwrap();
+        let planned = &sweep.plan()[0];
+        let run = sim::simulate_run(&sweep.configurations[0], &sweep.context(planned)).unwrap();
+        let paths = robot_paths(&run);
+        let mut robots: Vec<u32> = run.poses.iter().map(|p| p.robot).collect();
+        robots.sort();
+        robots.dedup();
+        assert_eq!(robots.len(), 3);
+        assert_eq!(paths.iter().map(|p| p.robot).collect::<Vec<_>>(), robots);
+        for path in &paths {
+            let own: Vec<(f64, f64, f64, f64)> = run
+                .poses
+                .iter()
+                .filter(|p| p.robot == path.robot)
+                .map(|p| (p.t, p.x, p.y, p.heading))
+                .collect();
+            assert_eq!(path.poses, own);
+        }
+    }
+
+    #[test]
+    fn a_plan_that_cannot_be_rendered_is_refused_before_anything_is_written() {
+        assert!(VideoPlan::lab(20.0, 1).validate().is_ok());
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("video");
+        for (plan, field) in [
+            (VideoPlan::lab(0.0, 1), "seconds"),
+            (VideoPlan::lab(3601.0, 1), "seconds"),
+            (
+                VideoPlan {
+                    fps: 0.0,
+                    ..VideoPlan::lab(1.0, 1)
+                },
+                "fps",
+            ),
+            (
+                VideoPlan {
+                    fps: 201.0,
+                    ..VideoPlan::lab(1.0, 1)
+                },
+                "fps",
+            ),
+            (
+                VideoPlan {
+                    noise_sd: f64::NAN,
+                    ..VideoPlan::lab(1.0, 1)
+                },
+                "noise_sd",
+            ),
+        ] {
+            match write_videos(&out, &[], &[], &plan, |_, _| {}) {
+                Err(SynthError::OutOfRange { field: f, .. }) => assert_eq!(f, field),
+                other => panic!("{field}: {other:?}"),
+            }
+        }
+        assert!(!out.exists());
+        assert_eq!(VideoPlan::lab(2.5, 1).frames(), 25);
+    }
+
+    #[test]
+    fn random_walks_are_one_to_fifty_robots() {
+        let floor = (18.0, 4.0);
+        assert_eq!(random_walks(50, 0.1, 1, floor).unwrap().len(), 50);
+        for robots in [0, 51] {
+            let err = random_walks(robots, 0.1, 1, floor).unwrap_err();
+            assert_eq!(
+                err.to_string(),
+                format!("random walks: robots must be within 1..50, got {robots}")
+            );
+        }
+    }
 }

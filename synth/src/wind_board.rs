@@ -28,6 +28,8 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal, StandardNormal};
 
+use crate::error::SynthError;
+
 /// The first line of a synthetic board's recording file.
 pub const BOARD_COMMENT: &str = "synthetic wind-direction board (plumelab sim wind)";
 
@@ -81,6 +83,67 @@ impl WindBoardRecording {
             start_angle_deg: 0.0,
         }
     }
+
+    /// Checks that the recording can be made: the error names the field
+    /// and the values allowed. [`record_wind_board`] calls it.
+    pub fn validate(&self) -> Result<(), SynthError> {
+        const PLAN: &str = "wind-board recording";
+        SynthError::check(
+            self.sample_rate_hz > 0.0 && self.sample_rate_hz <= 1000.0,
+            PLAN,
+            "sample_rate_hz",
+            "within 0..1000",
+            self.sample_rate_hz,
+        )?;
+        SynthError::check(
+            self.start_angle_deg.is_finite(),
+            PLAN,
+            "start_angle_deg",
+            "an angle",
+            self.start_angle_deg,
+        )?;
+        self.motion.validate()
+    }
+}
+
+impl BoardMotion {
+    /// Checks the motion: the error names the field and the values allowed.
+    pub fn validate(&self) -> Result<(), SynthError> {
+        const PLAN: &str = "board motion";
+        match self {
+            BoardMotion::Turning { turns, rate_deg_s } => {
+                SynthError::check(
+                    *turns > 0.0 && *turns <= 1000.0,
+                    PLAN,
+                    "turns",
+                    "within 0..1000",
+                    turns,
+                )?;
+                SynthError::check(
+                    rate_deg_s.is_finite() && *rate_deg_s != 0.0 && rate_deg_s.abs() <= 360.0,
+                    PLAN,
+                    "rate_deg_s",
+                    "non-zero and at most 360",
+                    rate_deg_s,
+                )
+            }
+            BoardMotion::Fixed {
+                angles_deg,
+                seconds_each,
+            } => {
+                if let Some(a) = angles_deg.iter().find(|a| !a.is_finite()) {
+                    SynthError::check(false, PLAN, "angles_deg", "finite angles", a)?;
+                }
+                SynthError::check(
+                    *seconds_each > 0.0 && *seconds_each <= 3600.0,
+                    PLAN,
+                    "seconds_each",
+                    "within 0..3600",
+                    seconds_each,
+                )
+            }
+        }
+    }
 }
 
 struct Board {
@@ -127,8 +190,10 @@ impl Board {
 const WIND_SD_DEG: f64 = 2.0;
 const WIND_TAU_S: f64 = 2.0;
 
-/// Records a synthetic board.
-pub fn record_wind_board(rec: &WindBoardRecording) -> Vec<BoardSample> {
+/// Records a synthetic board, after checking the recording
+/// ([`WindBoardRecording::validate`]).
+pub fn record_wind_board(rec: &WindBoardRecording) -> Result<Vec<BoardSample>, SynthError> {
+    rec.validate()?;
     let board = Board::new(rec.board);
     let mut rng = ChaCha8Rng::seed_from_u64(rec.seed);
     let dt = 1.0 / rec.sample_rate_hz;
@@ -155,7 +220,7 @@ pub fn record_wind_board(rec: &WindBoardRecording) -> Vec<BoardSample> {
     let kick = WIND_SD_DEG * (1.0 - keep * keep).sqrt();
     let start: f64 = StandardNormal.sample(&mut rng);
     let mut deviation = WIND_SD_DEG * start;
-    nominal
+    Ok(nominal
         .iter()
         .enumerate()
         .map(|(k, &angle)| {
@@ -169,5 +234,63 @@ pub fn record_wind_board(rec: &WindBoardRecording) -> Vec<BoardSample> {
                 angle_deg: angle.rem_euclid(360.0),
             }
         })
-        .collect()
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn field_of(err: SynthError) -> &'static str {
+        match err {
+            SynthError::OutOfRange { field, .. } => field,
+            other => panic!("not a plan error: {other}"),
+        }
+    }
+
+    #[test]
+    fn a_recording_that_cannot_be_made_is_refused_naming_the_field() {
+        let good = WindBoardRecording::turning(1, 1, 1.0);
+        assert!(record_wind_board(&good).is_ok());
+        let with = |motion: BoardMotion| WindBoardRecording {
+            motion,
+            ..good.clone()
+        };
+        let turning = |turns, rate_deg_s| with(BoardMotion::Turning { turns, rate_deg_s });
+        let fixed = |angles_deg: Vec<f64>, seconds_each| {
+            with(BoardMotion::Fixed {
+                angles_deg,
+                seconds_each,
+            })
+        };
+        for (bad, field) in [
+            (turning(0.0, 6.0), "turns"),
+            (turning(1001.0, 6.0), "turns"),
+            (turning(1.0, 0.0), "rate_deg_s"),
+            (turning(1.0, -361.0), "rate_deg_s"),
+            (turning(1.0, f64::NAN), "rate_deg_s"),
+            (fixed(vec![0.0, f64::INFINITY], 10.0), "angles_deg"),
+            (fixed(vec![0.0], 0.0), "seconds_each"),
+            (
+                WindBoardRecording {
+                    sample_rate_hz: 0.0,
+                    ..good.clone()
+                },
+                "sample_rate_hz",
+            ),
+            (
+                WindBoardRecording {
+                    start_angle_deg: f64::NAN,
+                    ..good.clone()
+                },
+                "start_angle_deg",
+            ),
+        ] {
+            assert_eq!(field_of(record_wind_board(&bad).unwrap_err()), field);
+        }
+        assert!(record_wind_board(&turning(1.0, -6.0)).is_ok());
+        assert!(record_wind_board(&fixed(vec![0.0, 90.0], 1.0)).is_ok());
+        let message = record_wind_board(&turning(0.0, 6.0)).unwrap_err().to_string();
+        assert_eq!(message, "board motion: turns must be within 0..1000, got 0");
+    }
 }

@@ -42,7 +42,7 @@ fn the_six_cameras_cover_the_floor_with_overlaps() {
 #[test]
 fn the_recorded_odometry_is_the_true_path_seen_through_the_wrong_wheels() {
     let plan = RosePlan::lab(2);
-    let rec = simulate_rose(&lab_cameras(), &plan);
+    let rec = simulate_rose(&lab_cameras(), &plan).unwrap();
     // Right minus left diameter over their sum, and their mean over the nominal.
     let (scale, imbalance) = rec.true_factors;
     let d = plan.wheel_diameter_m * 1e3 * (1.0 + plan.scale_error);
@@ -102,8 +102,8 @@ fn a_pattern_is_written_as_calib_reads_it_and_the_same_seed_gives_the_same_files
     let cameras = lab_cameras();
     let plan = RosePlan::lab(4);
     let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
-    write_rose(a.path(), &cameras, &plan, &simulate_rose(&cameras, &plan)).unwrap();
-    write_rose(b.path(), &cameras, &plan, &simulate_rose(&cameras, &plan)).unwrap();
+    write_rose(a.path(), &cameras, &plan, &simulate_rose(&cameras, &plan).unwrap()).unwrap();
+    write_rose(b.path(), &cameras, &plan, &simulate_rose(&cameras, &plan).unwrap()).unwrap();
     for f in [
         "odometry.csv",
         "cam3.csv",
@@ -129,8 +129,8 @@ fn a_pattern_is_written_as_calib_reads_it_and_the_same_seed_gives_the_same_files
             cam.samples.len()
         );
     }
-    let other = simulate_rose(&cameras, &RosePlan::lab(5));
-    let first = simulate_rose(&cameras, &plan);
+    let other = simulate_rose(&cameras, &RosePlan::lab(5)).unwrap();
+    let first = simulate_rose(&cameras, &plan).unwrap();
     assert_ne!(first.tracks[2][10], other.tracks[2][10]);
     // The true cameras round-trip through the session manifest.
     let (read, marker) = synth::read_camera_session(&a.path().join("truth/session.toml")).unwrap();

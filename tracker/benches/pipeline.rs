@@ -21,7 +21,7 @@ fn main() {
     let dir = tempfile::tempdir().expect("temporary folder");
     let cameras = synth::lab_cameras();
     let floor_m = (datasets::Arena::LAB.length_m, datasets::Arena::LAB.width_m);
-    let robots = synth::random_walks(5, 30.0, 2, floor_m);
+    let robots = synth::random_walks(5, 30.0, 2, floor_m).expect("walks");
     // A short video for a real session on disk (and the decoding figure).
     let plan = synth::VideoPlan::lab(2.0, 1);
     synth::write_videos(dir.path(), &cameras, &robots, &plan, |_, _| {}).expect("video");

@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// One true robot position of one frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -84,7 +84,7 @@ pub fn read_video_truth(path: &Path) -> Result<Vec<TruePose>, TruthError> {
 }
 
 /// How well tracked poses follow the truth.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct TrackingAccuracy {
     /// True poses (robots x frames).
     pub true_poses: usize,

@@ -20,7 +20,7 @@ use datasets::{
     BehaviourChange, DeviceEvent, OdorReading, Outcome, OutcomeKind, RunMetadata, Stream,
     WindReading,
 };
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::accuracy::{tracking_accuracy, TrackingAccuracy, TruePose};
 use crate::annotate::Annotator;
@@ -198,7 +198,7 @@ pub enum RecordEvent {
 }
 
 /// A camera that dropped out.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DroppedCamera {
     /// Its name.
     pub camera: String,
@@ -209,7 +209,7 @@ pub struct DroppedCamera {
 }
 
 /// How long the live outputs took after a frame had arrived.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LiveLatency {
     /// Mean, milliseconds.
     pub mean_ms: f64,
@@ -218,7 +218,7 @@ pub struct LiveLatency {
 }
 
 /// What a recording did (`plumelab track --json` prints it as it is).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RecordSummary {
     /// The run file.
     #[serde(rename = "out")]

@@ -1,7 +1,7 @@
 //! How close a reconstruction and its calibrations come to the truth, for
 //! synthetic patterns and checked recordings.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::calibrate::CameraCalibration;
 use super::error::RoseError;
@@ -15,7 +15,7 @@ pub const LOCAL_DISTANCE_M: f64 = 0.5;
 const LOCAL_SAMPLES: usize = 4000;
 
 /// The reconstruction against the true positions.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct TruthComparison {
     /// Odometry samples compared.
     pub samples: usize,
@@ -30,7 +30,7 @@ pub struct TruthComparison {
 }
 
 /// One camera's calibration against the true positions of its samples.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CameraTruth {
     /// The camera.
     pub name: String,

@@ -10,7 +10,7 @@
 
 use std::time::Instant;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::calibrate::CameraCalibration;
 use super::files::RoseSession;
@@ -32,7 +32,7 @@ pub const CAMERA_SAMPLE_SD_M: f64 = 0.01;
 const SAMPLES_PER_CAMERA: usize = 1500;
 
 /// What the joint refinement did.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct JointReport {
     /// Iterations of the solve.
     pub iterations: usize,

@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::estimate::WindEstimator;
 use super::fixed::{quantise_shares, FixedEstimator, FixedTable};
@@ -73,7 +73,7 @@ pub fn estimate_recording(
 }
 
 /// Estimation speed of the two arithmetics.
-#[derive(Debug, Clone, Copy, Serialize)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 pub struct EstimatesPerSecond {
     /// Floating point.
     pub float: f64,
@@ -82,7 +82,7 @@ pub struct EstimatesPerSecond {
 }
 
 /// How well a table estimates a recording of known angles.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct WindEvaluation {
     /// Samples judged.
     pub samples: usize,

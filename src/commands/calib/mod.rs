@@ -7,9 +7,9 @@ use clap::Subcommand;
 
 use crate::output::Output;
 
-mod rose;
+pub mod rose;
 mod tsai;
-mod wind;
+pub mod wind;
 
 #[derive(Debug, Subcommand)]
 pub enum CalibCommand {

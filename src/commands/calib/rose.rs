@@ -12,7 +12,7 @@ use calib::rose::{
 };
 use charts::{Figure, FloorPlan};
 use clap::Args;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::output::Output;
 
@@ -60,8 +60,8 @@ pub struct RoseArgs {
     pub seed: u64,
 }
 
-#[derive(Serialize)]
-struct OdometryCalibration {
+#[derive(Serialize, Deserialize)]
+pub struct OdometryCalibration {
     scale: f64,
     imbalance: f64,
     right_left_radius_ratio: f64,
@@ -69,34 +69,34 @@ struct OdometryCalibration {
     estimated: bool,
 }
 
-#[derive(Serialize)]
-struct CameraSummary {
-    name: String,
+#[derive(Serialize, Deserialize)]
+pub struct CameraSummary {
+    pub name: String,
     points: usize,
     mean_world_error_m: f64,
     max_world_error_m: f64,
     rms_reprojection_px: f64,
     cross_validation_rms_m: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    against_truth: Option<CameraTruth>,
+    pub against_truth: Option<CameraTruth>,
     warnings: Vec<String>,
     files: Vec<PathBuf>,
 }
 
-#[derive(Serialize)]
-struct RoseSummary {
-    circles: usize,
-    crossings: usize,
+#[derive(Serialize, Deserialize)]
+pub struct RoseSummary {
+    pub circles: usize,
+    pub crossings: usize,
     references: usize,
     residual_rms_m: f64,
     reconstruction_seconds: f64,
     seconds: f64,
     odometry_calibration: OdometryCalibration,
-    cameras: Vec<CameraSummary>,
+    pub cameras: Vec<CameraSummary>,
     #[serde(skip_serializing_if = "Option::is_none")]
     joint: Option<JointReport>,
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
-    truth: Option<TruthComparison>,
+    pub truth: Option<TruthComparison>,
     files: Vec<PathBuf>,
 }
 

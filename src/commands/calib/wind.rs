@@ -13,7 +13,7 @@ use calib::wind::{
 };
 use charts::{Figure, ScatterChart};
 use clap::{Args, Subcommand};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::output::Output;
 
@@ -265,12 +265,12 @@ fn estimate(args: EstimateArgs, out: &Output) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-#[derive(Serialize)]
-struct EvalSummary {
+#[derive(Serialize, Deserialize)]
+pub struct EvalSummary {
     calibration: PathBuf,
     recording: PathBuf,
     #[serde(flatten)]
-    evaluation: WindEvaluation,
+    pub evaluation: WindEvaluation,
     files: Vec<PathBuf>,
 }
 
