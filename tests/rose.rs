@@ -337,7 +337,11 @@ fn a_synthetic_pattern_is_the_same_files_as_before_the_split() {
     ]);
     for (name, crc, len) in ROSE_PINNED {
         let bytes = std::fs::read(rose.join(name)).unwrap();
-        assert_eq!((crc32fast::hash(&bytes), bytes.len()), (*crc, *len), "{name}");
+        assert_eq!(
+            (crc32fast::hash(&bytes), bytes.len()),
+            (*crc, *len),
+            "{name}"
+        );
     }
 }
 

@@ -343,13 +343,29 @@ fn the_demo_campaign_is_the_demo_of_before_for_any_seed() {
 
 const DEMO_SEED_2010: &[(&str, u32, usize)] = &[
     ("casting-10/casting-10-001.mcap", 0x7e069c04, 89093),
-    ("casting-10-team-3/casting-10-team-3-020.mcap", 0xeb830371, 201636),
-    ("surge-cast-0.72/surge-cast-0.72-013.mcap", 0x9ec1ec05, 76555),
+    (
+        "casting-10-team-3/casting-10-team-3-020.mcap",
+        0xeb830371,
+        201636,
+    ),
+    (
+        "surge-cast-0.72/surge-cast-0.72-013.mcap",
+        0x9ec1ec05,
+        76555,
+    ),
 ];
 const DEMO_SEED_7: &[(&str, u32, usize)] = &[
     ("casting-10/casting-10-001.mcap", 0x91fa6cae, 84613),
-    ("casting-10-team-3/casting-10-team-3-020.mcap", 0x158c7d0e, 156573),
-    ("surge-cast-0.72/surge-cast-0.72-013.mcap", 0x6f3c00bb, 82032),
+    (
+        "casting-10-team-3/casting-10-team-3-020.mcap",
+        0x158c7d0e,
+        156573,
+    ),
+    (
+        "surge-cast-0.72/surge-cast-0.72-013.mcap",
+        0x6f3c00bb,
+        82032,
+    ),
 ];
 
 /// Every sweep file in `sim/sweeps/` is pinned by one of the tests above.

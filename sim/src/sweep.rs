@@ -218,9 +218,16 @@ impl Sweep {
     /// The planned runs to simulate: those named in `only` (every run if
     /// it is empty), of them those in `shard` (if given), in seed order.
     /// A name in `only` that the sweep has no run of is an error.
-    pub fn select(&self, only: &[String], shard: Option<Shard>) -> Result<Vec<PlannedRun>, UnknownRun> {
+    pub fn select(
+        &self,
+        only: &[String],
+        shard: Option<Shard>,
+    ) -> Result<Vec<PlannedRun>, UnknownRun> {
         let mut planned = self.plan();
-        if let Some(missing) = only.iter().find(|id| !planned.iter().any(|p| &p.run_id == *id)) {
+        if let Some(missing) = only
+            .iter()
+            .find(|id| !planned.iter().any(|p| &p.run_id == *id))
+        {
             return Err(UnknownRun {
                 run_id: missing.clone(),
                 example: planned.first().map_or("?".into(), |p| p.run_id.clone()),
@@ -594,7 +601,9 @@ algorithm = { kind = "surge-cast", d_cast_m = 0.4, d_lost_m = 0.614 }
     #[test]
     fn select_keeps_the_named_runs_of_the_shard_in_seed_order() {
         let sweep = Sweep::parse(TWO_BY_FOUR).unwrap();
-        let all = ["a-001", "a-002", "a-003", "a-004", "b-001", "b-002", "b-003", "b-004"];
+        let all = [
+            "a-001", "a-002", "a-003", "a-004", "b-001", "b-002", "b-003", "b-004",
+        ];
         assert_eq!(ids(sweep.select(&[], None).unwrap()), all);
         let named = ["b-002".to_string(), "a-003".to_string()];
         assert_eq!(ids(sweep.select(&named, None).unwrap()), ["a-003", "b-002"]);

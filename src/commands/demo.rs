@@ -217,20 +217,20 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
             1e3 * truth.local_error_mean_m
         ),
     );
-    let cameras = rose
-        .cameras
-        .iter()
-        .map(|c| {
-            let against = c.against_truth.as_ref().with_context(|| {
-                format!("calib rose --truth: camera {} not compared", c.name)
-            })?;
-            Ok(format!(
-                "{} {:.1} mm",
-                c.name,
-                1e3 * against.max_world_error_m
-            ))
-        })
-        .collect::<anyhow::Result<Vec<String>>>()?;
+    let cameras =
+        rose.cameras
+            .iter()
+            .map(|c| {
+                let against = c.against_truth.as_ref().with_context(|| {
+                    format!("calib rose --truth: camera {} not compared", c.name)
+                })?;
+                Ok(format!(
+                    "{} {:.1} mm",
+                    c.name,
+                    1e3 * against.max_world_error_m
+                ))
+            })
+            .collect::<anyhow::Result<Vec<String>>>()?;
     r.note(
         "each camera's largest error against the truth",
         cameras.join(", "),

@@ -462,7 +462,10 @@ fn video(args: VideoArgs, out: &Output) -> anyhow::Result<ExitCode> {
         )?,
     };
     let frames = plan.frames();
-    let bar = out.progress(Some(frames * cameras.len() as u64), "rendering camera frames");
+    let bar = out.progress(
+        Some(frames * cameras.len() as u64),
+        "rendering camera frames",
+    );
     let files = write_videos(&args.out, &cameras, &robots, &plan, |done, _| {
         bar.set_position(done as u64)
     })?;

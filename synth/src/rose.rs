@@ -243,7 +243,8 @@ impl RosePlan {
     /// the circle) and the pose the robot starts from.
     fn legs(&self) -> (Vec<Leg>, Pose) {
         let r = self.radius_m;
-        let start = |(c, a): ((f64, f64), f64)| (c.0 + r * a.cos(), c.1 + r * a.sin(), a + PI / 2.0);
+        let start =
+            |(c, a): ((f64, f64), f64)| (c.0 + r * a.cos(), c.1 + r * a.sin(), a + PI / 2.0);
         let circles = self.circle_plan();
         let mut legs = Vec::new();
         for (id, &circle) in circles.iter().enumerate() {
@@ -581,7 +582,9 @@ impl Drive<'_> {
     fn finish(mut self) -> RoseRecording {
         let t = self.t();
         if self.rec.truth.last().is_some_and(|s| s.0 < t) {
-            self.rec.truth.push((t, self.robot.pose.0, self.robot.pose.1));
+            self.rec
+                .truth
+                .push((t, self.robot.pose.0, self.robot.pose.1));
         }
         self.rec.true_factors = self.wheels.true_factors();
         self.rec
@@ -691,7 +694,10 @@ mod tests {
         assert!(RosePlan::lab(1).validate().is_ok());
         let bad: [(fn(&mut RosePlan), &str); 8] = [
             (|p| p.diameter_mismatch_mm = 1.5, "diameter_mismatch_mm"),
-            (|p| p.diameter_mismatch_mm = f64::NAN, "diameter_mismatch_mm"),
+            (
+                |p| p.diameter_mismatch_mm = f64::NAN,
+                "diameter_mismatch_mm",
+            ),
             (|p| p.pixel_noise_px = -0.1, "pixel_noise_px"),
             (|p| p.circles = 3, "circles"),
             (|p| p.circles = 401, "circles"),

@@ -290,7 +290,9 @@ mod tests {
         }
         assert!(record_wind_board(&turning(1.0, -6.0)).is_ok());
         assert!(record_wind_board(&fixed(vec![0.0, 90.0], 1.0)).is_ok());
-        let message = record_wind_board(&turning(0.0, 6.0)).unwrap_err().to_string();
+        let message = record_wind_board(&turning(0.0, 6.0))
+            .unwrap_err()
+            .to_string();
         assert_eq!(message, "board motion: turns must be within 0..1000, got 0");
     }
 }

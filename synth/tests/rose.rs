@@ -102,8 +102,20 @@ fn a_pattern_is_written_as_calib_reads_it_and_the_same_seed_gives_the_same_files
     let cameras = lab_cameras();
     let plan = RosePlan::lab(4);
     let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
-    write_rose(a.path(), &cameras, &plan, &simulate_rose(&cameras, &plan).unwrap()).unwrap();
-    write_rose(b.path(), &cameras, &plan, &simulate_rose(&cameras, &plan).unwrap()).unwrap();
+    write_rose(
+        a.path(),
+        &cameras,
+        &plan,
+        &simulate_rose(&cameras, &plan).unwrap(),
+    )
+    .unwrap();
+    write_rose(
+        b.path(),
+        &cameras,
+        &plan,
+        &simulate_rose(&cameras, &plan).unwrap(),
+    )
+    .unwrap();
     for f in [
         "odometry.csv",
         "cam3.csv",
