@@ -329,42 +329,44 @@ const OTHER_SHIPPED: &[(&str, &str, (&str, u32, usize))] = &[
 #[test]
 fn the_demo_campaign_is_the_demo_of_before_for_any_seed() {
     let sweep = shipped("demo-campaign.toml");
-    let runs = "casting-10-001,surge-cast-0.72-013,casting-10-team-3-020";
-    assert_eq!(pinned_files(&sweep, runs), owned(DEMO_SEED_2010));
+    let runs = DEMO_PINNED
+        .iter()
+        .map(|(p, _, _)| p.rsplit('/').next().unwrap().trim_end_matches(".mcap"))
+        .collect::<Vec<_>>()
+        .join(",");
+    let file_seed: Vec<_> = DEMO_PINNED
+        .iter()
+        .map(|(p, (crc, len), _)| (p.to_string(), *crc, *len))
+        .collect();
+    let seed_7: Vec<_> = DEMO_PINNED
+        .iter()
+        .map(|(p, _, (crc, len))| (p.to_string(), *crc, *len))
+        .collect();
+    assert_eq!(pinned_files(&sweep, &runs), file_seed);
     assert_eq!(
-        pinned_files_with(&sweep, runs, &["--seed", "2010"]),
-        owned(DEMO_SEED_2010)
+        pinned_files_with(&sweep, &runs, &["--seed", "2010"]),
+        file_seed
     );
-    assert_eq!(
-        pinned_files_with(&sweep, runs, &["--seed", "7"]),
-        owned(DEMO_SEED_7)
-    );
+    assert_eq!(pinned_files_with(&sweep, &runs, &["--seed", "7"]), seed_7);
 }
 
-const DEMO_SEED_2010: &[(&str, u32, usize)] = &[
-    ("casting-10/casting-10-001.mcap", 0x7e069c04, 89093),
+/// Each pinned run of the demo's campaign: its file, then its CRC-32 and
+/// length with seed 2010 and with seed 7.
+const DEMO_PINNED: &[(&str, (u32, usize), (u32, usize))] = &[
+    (
+        "casting-10/casting-10-001.mcap",
+        (0x7e069c04, 89093),
+        (0x91fa6cae, 84613),
+    ),
     (
         "casting-10-team-3/casting-10-team-3-020.mcap",
-        0xeb830371,
-        201636,
+        (0xeb830371, 201636),
+        (0x158c7d0e, 156573),
     ),
     (
         "surge-cast-0.72/surge-cast-0.72-013.mcap",
-        0x9ec1ec05,
-        76555,
-    ),
-];
-const DEMO_SEED_7: &[(&str, u32, usize)] = &[
-    ("casting-10/casting-10-001.mcap", 0x91fa6cae, 84613),
-    (
-        "casting-10-team-3/casting-10-team-3-020.mcap",
-        0x158c7d0e,
-        156573,
-    ),
-    (
-        "surge-cast-0.72/surge-cast-0.72-013.mcap",
-        0x6f3c00bb,
-        82032,
+        (0x9ec1ec05, 76555),
+        (0x6f3c00bb, 82032),
     ),
 ];
 

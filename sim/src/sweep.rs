@@ -582,17 +582,10 @@ fn kept_run(
 mod tests {
     use super::*;
 
-    const TWO_BY_FOUR: &str = r#"
-name = "select"
-seed = 3
-runs_per_configuration = 4
-[[configuration]]
-label = "a"
-algorithm = { kind = "surge-spiral", d_gap_m = 0.222, d_lost_m = 0.614 }
-[[configuration]]
-label = "b"
-algorithm = { kind = "surge-cast", d_cast_m = 0.4, d_lost_m = 0.614 }
-"#;
+    /// Configurations A to G, 20 runs each.
+    fn table_3_1() -> Sweep {
+        Sweep::parse(include_str!("../sweeps/table-3-1.toml")).unwrap()
+    }
 
     fn ids(runs: Vec<PlannedRun>) -> Vec<String> {
         runs.into_iter().map(|r| r.run_id).collect()
@@ -600,42 +593,40 @@ algorithm = { kind = "surge-cast", d_cast_m = 0.4, d_lost_m = 0.614 }
 
     #[test]
     fn select_keeps_the_named_runs_of_the_shard_in_seed_order() {
-        let sweep = Sweep::parse(TWO_BY_FOUR).unwrap();
-        let all = [
-            "a-001", "a-002", "a-003", "a-004", "b-001", "b-002", "b-003", "b-004",
-        ];
-        assert_eq!(ids(sweep.select(&[], None).unwrap()), all);
-        let named = ["b-002".to_string(), "a-003".to_string()];
-        assert_eq!(ids(sweep.select(&named, None).unwrap()), ["a-003", "b-002"]);
-        // Shard 2 of 3: plan indices 1, 4 and 7.
+        let sweep = table_3_1();
+        let all = ids(sweep.select(&[], None).unwrap());
+        assert_eq!(all.len(), 140);
+        assert_eq!((all[0].as_str(), all[139].as_str()), ("A-001", "G-020"));
+        let named = ["B-002".to_string(), "A-003".to_string()];
+        assert_eq!(ids(sweep.select(&named, None).unwrap()), ["A-003", "B-002"]);
+        // Shard 2 of 3: plan indices 1, 4, 7, ..., 139.
         let shard = Some(Shard { index: 2, count: 3 });
-        assert_eq!(
-            ids(sweep.select(&[], shard).unwrap()),
-            ["a-002", "b-001", "b-004"]
-        );
-        let named = ["a-001".to_string(), "b-001".to_string()];
-        assert_eq!(ids(sweep.select(&named, shard).unwrap()), ["b-001"]);
+        let second = ids(sweep.select(&[], shard).unwrap());
+        assert_eq!(second.len(), 47);
+        assert_eq!(&second[..3], ["A-002", "A-005", "A-008"]);
+        assert_eq!(second[7], "B-003"); // index 22
+        let named = ["A-001".to_string(), "B-003".to_string()];
+        assert_eq!(ids(sweep.select(&named, shard).unwrap()), ["B-003"]);
         // The selected runs keep their place in the plan (and their seed).
-        let one = sweep.select(&["b-003".to_string()], None).unwrap();
-        assert_eq!((one[0].index, one[0].seed), (6, run_seed(3, 6)));
+        let one = sweep.select(&["C-001".to_string()], None).unwrap();
+        assert_eq!((one[0].index, one[0].seed), (40, run_seed(31, 40)));
     }
 
     #[test]
     fn select_names_a_run_the_sweep_does_not_have() {
-        let sweep = Sweep::parse(TWO_BY_FOUR).unwrap();
-        let err = sweep
-            .select(&["a-001".to_string(), "c-001".to_string()], None)
+        let err = table_3_1()
+            .select(&["A-001".to_string(), "H-001".to_string()], None)
             .unwrap_err();
         assert_eq!(
             err,
             UnknownRun {
-                run_id: "c-001".into(),
-                example: "a-001".into()
+                run_id: "H-001".into(),
+                example: "A-001".into()
             }
         );
         assert_eq!(
             err.to_string(),
-            "no run 'c-001' in this sweep (run ids look like 'a-001')"
+            "no run 'H-001' in this sweep (run ids look like 'A-001')"
         );
     }
 }

@@ -15,7 +15,7 @@ pub enum SynthError {
         /// The field, as the plan's type names it.
         field: &'static str,
         /// The values allowed, in words (`within 0..200`).
-        allowed: &'static str,
+        allowed: String,
         /// The value given.
         got: String,
     },
@@ -48,7 +48,7 @@ impl SynthError {
         ok: bool,
         plan: &'static str,
         field: &'static str,
-        allowed: &'static str,
+        allowed: impl Into<String>,
         got: impl std::fmt::Display,
     ) -> Result<(), SynthError> {
         if ok {
@@ -57,10 +57,26 @@ impl SynthError {
             Err(SynthError::OutOfRange {
                 plan,
                 field,
-                allowed,
+                allowed: allowed.into(),
                 got: got.to_string(),
             })
         }
+    }
+
+    /// Checks a duration, rate or amount of a plan: above 0, at most `max`.
+    pub(crate) fn check_up_to(
+        plan: &'static str,
+        field: &'static str,
+        value: f64,
+        max: f64,
+    ) -> Result<(), SynthError> {
+        Self::check(
+            value > 0.0 && value <= max,
+            plan,
+            field,
+            format!("within 0..{max}"),
+            value,
+        )
     }
 
     pub(crate) fn io(path: &Path) -> impl FnOnce(std::io::Error) -> SynthError + '_ {

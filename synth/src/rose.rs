@@ -133,54 +133,7 @@ impl RosePlan {
         }
         out
     }
-}
 
-/// A synthetic rose-pattern recording.
-#[derive(Debug, Clone)]
-pub struct RoseRecording {
-    /// The robot's odometry.
-    pub odometry: Vec<OdometrySample>,
-    /// Each camera's image track.
-    pub tracks: Vec<Vec<TrackSample>>,
-    /// True marker positions (t, x, y), 50 per second.
-    pub truth: Vec<(f64, f64, f64)>,
-    /// The references: the reference circles' marked points.
-    pub references: Vec<Reference>,
-    /// The true odometry factors: (scale, right/left imbalance) that turn
-    /// recorded wheel travels into true ones.
-    pub true_factors: (f64, f64),
-}
-
-/// Time step of the drive, seconds.
-const DT: f64 = 0.01;
-/// True positions are recorded every this many steps (50 per second).
-const TRUTH_EVERY: u64 = 2;
-/// A leg that takes this many steps is a plan that cannot be driven (a
-/// degenerate radius or target): it is ended rather than hang.
-const LEG_BUDGET: u64 = 2_000_000;
-
-/// A pose: x, y (metres), heading (radians).
-type Pose = (f64, f64, f64);
-
-/// One leg of the drive plan.
-enum Leg {
-    /// Turn towards `target`, drive there, turn to `heading`.
-    GoTo { target: (f64, f64), heading: f64 },
-    /// Once around the circle of the plan's radius about `centre`.
-    Circle { centre: (f64, f64), id: i64 },
-}
-
-impl Leg {
-    /// The circle its odometry samples belong to; -1 for a transit.
-    fn label(&self) -> i64 {
-        match self {
-            Leg::Circle { id, .. } => *id,
-            Leg::GoTo { .. } => -1,
-        }
-    }
-}
-
-impl RosePlan {
     /// Checks that the plan can be driven and recorded: the error names
     /// the field and the values allowed. [`simulate_rose`] calls it.
     pub fn validate(&self) -> Result<(), SynthError> {
@@ -261,6 +214,51 @@ impl RosePlan {
             });
         }
         (legs, start(circles[0]))
+    }
+}
+
+/// A synthetic rose-pattern recording.
+#[derive(Debug, Clone)]
+pub struct RoseRecording {
+    /// The robot's odometry.
+    pub odometry: Vec<OdometrySample>,
+    /// Each camera's image track.
+    pub tracks: Vec<Vec<TrackSample>>,
+    /// True marker positions (t, x, y), 50 per second.
+    pub truth: Vec<(f64, f64, f64)>,
+    /// The references: the reference circles' marked points.
+    pub references: Vec<Reference>,
+    /// The true odometry factors: (scale, right/left imbalance) that turn
+    /// recorded wheel travels into true ones.
+    pub true_factors: (f64, f64),
+}
+
+/// Time step of the drive, seconds.
+const DT: f64 = 0.01;
+/// True positions are recorded every this many steps (50 per second).
+const TRUTH_EVERY: u64 = 2;
+/// A leg that takes this many steps is a plan that cannot be driven (a
+/// degenerate radius or target): it is ended rather than hang.
+const LEG_BUDGET: u64 = 2_000_000;
+
+/// A pose: x, y (metres), heading (radians).
+type Pose = (f64, f64, f64);
+
+/// One leg of the drive plan.
+enum Leg {
+    /// Turn towards `target`, drive there, turn to `heading`.
+    GoTo { target: (f64, f64), heading: f64 },
+    /// Once around the circle of the plan's radius about `centre`.
+    Circle { centre: (f64, f64), id: i64 },
+}
+
+impl Leg {
+    /// The circle its odometry samples belong to; -1 for a transit.
+    fn label(&self) -> i64 {
+        match self {
+            Leg::Circle { id, .. } => *id,
+            Leg::GoTo { .. } => -1,
+        }
     }
 }
 

@@ -125,20 +125,8 @@ impl VideoPlan {
     /// the values allowed. [`write_videos`] calls it.
     pub fn validate(&self) -> Result<(), SynthError> {
         const PLAN: &str = "video plan";
-        SynthError::check(
-            self.fps > 0.0 && self.fps <= 200.0,
-            PLAN,
-            "fps",
-            "within 0..200",
-            self.fps,
-        )?;
-        SynthError::check(
-            self.seconds > 0.0 && self.seconds <= 3600.0,
-            PLAN,
-            "seconds",
-            "within 0..3600",
-            self.seconds,
-        )?;
+        SynthError::check_up_to(PLAN, "fps", self.fps, 200.0)?;
+        SynthError::check_up_to(PLAN, "seconds", self.seconds, 3600.0)?;
         SynthError::check(
             self.noise_sd.is_finite() && self.noise_sd >= 0.0,
             PLAN,

@@ -88,13 +88,7 @@ impl WindBoardRecording {
     /// and the values allowed. [`record_wind_board`] calls it.
     pub fn validate(&self) -> Result<(), SynthError> {
         const PLAN: &str = "wind-board recording";
-        SynthError::check(
-            self.sample_rate_hz > 0.0 && self.sample_rate_hz <= 1000.0,
-            PLAN,
-            "sample_rate_hz",
-            "within 0..1000",
-            self.sample_rate_hz,
-        )?;
+        SynthError::check_up_to(PLAN, "sample_rate_hz", self.sample_rate_hz, 1000.0)?;
         SynthError::check(
             self.start_angle_deg.is_finite(),
             PLAN,
@@ -112,13 +106,7 @@ impl BoardMotion {
         const PLAN: &str = "board motion";
         match self {
             BoardMotion::Turning { turns, rate_deg_s } => {
-                SynthError::check(
-                    *turns > 0.0 && *turns <= 1000.0,
-                    PLAN,
-                    "turns",
-                    "within 0..1000",
-                    turns,
-                )?;
+                SynthError::check_up_to(PLAN, "turns", *turns, 1000.0)?;
                 SynthError::check(
                     rate_deg_s.is_finite() && *rate_deg_s != 0.0 && rate_deg_s.abs() <= 360.0,
                     PLAN,
@@ -134,13 +122,7 @@ impl BoardMotion {
                 if let Some(a) = angles_deg.iter().find(|a| !a.is_finite()) {
                     SynthError::check(false, PLAN, "angles_deg", "finite angles", a)?;
                 }
-                SynthError::check(
-                    *seconds_each > 0.0 && *seconds_each <= 3600.0,
-                    PLAN,
-                    "seconds_each",
-                    "within 0..3600",
-                    seconds_each,
-                )
+                SynthError::check_up_to(PLAN, "seconds_each", *seconds_each, 3600.0)
             }
         }
     }
