@@ -215,6 +215,33 @@ impl Sweep {
         out
     }
 
+    /// The planned runs to simulate: those named in `only` (every run if
+    /// it is empty), of them those in `shard` (if given), in seed order.
+    /// A name in `only` that the sweep has no run of is an error.
+    pub fn select(
+        &self,
+        only: &[String],
+        shard: Option<Shard>,
+    ) -> Result<Vec<PlannedRun>, UnknownRun> {
+        let mut planned = self.plan();
+        if let Some(missing) = only
+            .iter()
+            .find(|id| !planned.iter().any(|p| &p.run_id == *id))
+        {
+            return Err(UnknownRun {
+                run_id: missing.clone(),
+                example: planned.first().map_or("?".into(), |p| p.run_id.clone()),
+            });
+        }
+        if !only.is_empty() {
+            planned.retain(|p| only.contains(&p.run_id));
+        }
+        if let Some(shard) = shard {
+            planned.retain(|p| shard.contains(p));
+        }
+        Ok(planned)
+    }
+
     /// The context a planned run is simulated in.
     pub fn context(&self, run: &PlannedRun) -> RunContext {
         RunContext {
@@ -224,6 +251,17 @@ impl Sweep {
             start_time: self.start_time + Duration::hours(run.index as i64),
         }
     }
+}
+
+/// A run selection ([`Sweep::select`]) that names a run the sweep does not
+/// have.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("no run '{run_id}' in this sweep (run ids look like '{example}')")]
+pub struct UnknownRun {
+    /// The id asked for.
+    pub run_id: String,
+    /// The sweep's first run id, to show what ids look like.
+    pub example: String,
 }
 
 #[derive(Deserialize)]
@@ -343,8 +381,9 @@ pub struct SweepOptions {
     pub resume: bool,
 }
 
-/// What a finished sweep produced.
-#[derive(Debug, Clone, serde::Serialize)]
+/// What a finished sweep produced (`plumelab sim runs --json` prints it
+/// as it is).
+#[derive(Debug, Clone, serde::Serialize, Deserialize)]
 pub struct SweepSummary {
     /// The sweep's name.
     pub sweep: String,
@@ -365,7 +404,7 @@ pub struct SweepSummary {
 }
 
 /// One configuration's share of a [`SweepSummary`].
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, serde::Serialize, Deserialize)]
 pub struct ConfigurationSummary {
     /// The configuration's label.
     pub configuration: String,
@@ -537,4 +576,57 @@ fn kept_run(
         });
     }
     Ok(Some((m.outcome.kind, m.duration_s)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Configurations A to G, 20 runs each.
+    fn table_3_1() -> Sweep {
+        Sweep::parse(include_str!("../sweeps/table-3-1.toml")).unwrap()
+    }
+
+    fn ids(runs: Vec<PlannedRun>) -> Vec<String> {
+        runs.into_iter().map(|r| r.run_id).collect()
+    }
+
+    #[test]
+    fn select_keeps_the_named_runs_of_the_shard_in_seed_order() {
+        let sweep = table_3_1();
+        let all = ids(sweep.select(&[], None).unwrap());
+        assert_eq!(all.len(), 140);
+        assert_eq!((all[0].as_str(), all[139].as_str()), ("A-001", "G-020"));
+        let named = ["B-002".to_string(), "A-003".to_string()];
+        assert_eq!(ids(sweep.select(&named, None).unwrap()), ["A-003", "B-002"]);
+        // Shard 2 of 3: plan indices 1, 4, 7, ..., 139.
+        let shard = Some(Shard { index: 2, count: 3 });
+        let second = ids(sweep.select(&[], shard).unwrap());
+        assert_eq!(second.len(), 47);
+        assert_eq!(&second[..3], ["A-002", "A-005", "A-008"]);
+        assert_eq!(second[7], "B-003"); // index 22
+        let named = ["A-001".to_string(), "B-003".to_string()];
+        assert_eq!(ids(sweep.select(&named, shard).unwrap()), ["B-003"]);
+        // The selected runs keep their place in the plan (and their seed).
+        let one = sweep.select(&["C-001".to_string()], None).unwrap();
+        assert_eq!((one[0].index, one[0].seed), (40, run_seed(31, 40)));
+    }
+
+    #[test]
+    fn select_names_a_run_the_sweep_does_not_have() {
+        let err = table_3_1()
+            .select(&["A-001".to_string(), "H-001".to_string()], None)
+            .unwrap_err();
+        assert_eq!(
+            err,
+            UnknownRun {
+                run_id: "H-001".into(),
+                example: "A-001".into()
+            }
+        );
+        assert_eq!(
+            err.to_string(),
+            "no run 'H-001' in this sweep (run ids look like 'A-001')"
+        );
+    }
 }
