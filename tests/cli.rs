@@ -609,7 +609,7 @@ algorithm = { kind = "surge-cast", d_cast_m = 0.4, d_lost_m = 0.614 }
 #[test]
 fn calib_tsai_fits_a_points_file_and_exports_swistrack_xml() {
     let dir = tempfile::tempdir().unwrap();
-    let camera = calib::synthetic::lab_camera();
+    let camera = synth::tilted_lab_camera();
     let points = calib::synthetic::point_pairs(&camera, 600, 0.05, 0.5, 21);
     let mut text = String::from("x_image,y_image,x_world,y_world\n");
     for p in &points {
@@ -972,7 +972,7 @@ algorithm = { kind = "casting", beta_deg = 30.0, d_lost_m = 0.614 }
 #[test]
 fn calib_tsai_fits_two_radial_terms_and_swistrack_gets_one_only_when_forced() {
     let dir = tempfile::tempdir().unwrap();
-    let mut camera = calib::synthetic::lab_camera();
+    let mut camera = synth::tilted_lab_camera();
     camera.params.kappa2 = 0.002;
     let points = calib::synthetic::point_pairs(&camera, 800, 0.1, 0.3, 5);
     let mut text = String::from("x_image y_image x_world y_world\n");

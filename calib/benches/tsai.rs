@@ -7,14 +7,15 @@
 
 use std::time::Instant;
 
-use calib::synthetic::{lab_camera, point_pairs};
+use calib::synthetic::{point_pairs, tilted_camera};
 use calib::tsai::fit::problem::{Parameterization, WorldPlaneProblem};
 use calib::tsai::fit::pso::{search, ObjectiveCost};
 use calib::tsai::fit::{fit_tsai, FitOptions, Height, Objective};
-use calib::tsai::TsaiParameters;
+use calib::tsai::{SensorConstants, TsaiParameters};
 
 fn main() {
-    let camera = lab_camera();
+    // A camera of the lab's make (`lab::LAB_CAMERAS`, which calib sits below).
+    let camera = tilted_camera(SensorConstants::square(0.0046, 1024, 768), 1.8, 1.6);
     let points = point_pairs(&camera, 3500, 0.05, 0.5, 1);
     let mut options = FitOptions::new(camera.sensor);
     options.plane_z_m = 0.05;

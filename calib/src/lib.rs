@@ -22,7 +22,8 @@
 //!   standard deviations, cross-validation, outliers), [`tsai::files`]
 //!   (TOML calibration, SwisTrack XML).
 //! - [`points`]: point-pair files (text, SwisTrack point lists).
-//! - [`synthetic`]: point pairs from known parameters, for tests and benchmarks.
+//! - [`synthetic`]: point pairs from known parameters and a tilted camera to
+//!   take them with, for tests and benchmarks.
 //! - [`rose`]: the rose pattern: circles placed from their crossings and
 //!   three references, the odometry calibrated on the way, every camera
 //!   calibrated from the result.

@@ -7,23 +7,28 @@ use rand_chacha::ChaCha8Rng;
 use crate::points::PointPair;
 use crate::tsai::{SensorConstants, TsaiCamera, TsaiParameters};
 
-/// The lab's camera as the issue describes it: 1024x768, 4.6 um pixels, a
-/// 1.8 mm lens 1.6 m above the floor looking down with a few degrees of
-/// tilt, strong barrel distortion (1 + kappa r^2 = 1.26 at the corners).
-pub fn lab_camera() -> TsaiCamera {
+/// A camera hung by hand, looking down with a few degrees of tilt (about 3
+/// across, 2 along, 1 of yaw) over the floor near (2, 1.3) m, with `sensor`,
+/// a lens of focal length `focal_mm`, Tz = `tz_m` (for a camera this close
+/// to straight down, about its height above the floor), strong barrel
+/// distortion (kappa1 = 0.03 /mm^2: 1 + kappa r^2 = 1.26 at the corners of
+/// a 1024x768 sensor of 4.6 um pixels) and its principal point a few pixels
+/// off the image centre. The lab's sensor, lens and height are the `lab`
+/// crate's (`synth::tilted_lab_camera` is this camera with them).
+pub fn tilted_camera(sensor: SensorConstants, focal_mm: f64, tz_m: f64) -> TsaiCamera {
     TsaiCamera {
-        sensor: SensorConstants::square(0.0046, 1024, 768),
+        sensor,
         params: TsaiParameters {
             rx: std::f64::consts::PI - 0.05,
             ry: 0.035,
             rz: 0.02,
             tx: -2.1,
             ty: 1.3,
-            tz: 1.6,
-            f: 1.8,
+            tz: tz_m,
+            f: focal_mm,
             kappa1: 0.03,
-            cx: 515.0,
-            cy: 380.0,
+            cx: sensor.width_px as f64 / 2.0 + 3.0,
+            cy: sensor.height_px as f64 / 2.0 - 4.0,
             sx: 1.0,
             kappa2: 0.0,
         },

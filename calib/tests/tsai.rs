@@ -3,14 +3,20 @@
 use std::path::Path;
 
 use calib::points::{parse_point_list_xml, parse_points_text, PointPair};
-use calib::synthetic::{lab_camera, point_pairs};
+use calib::synthetic::{point_pairs, tilted_camera};
 use calib::tsai::files::{from_swistrack_xml, to_swistrack_xml, CalibrationFile, FORMAT};
 use calib::tsai::fit::{
     fit_tsai, single_term_approximation, Distortion, FitError, FitOptions, Height, Objective,
 };
-use calib::tsai::{TsaiCamera, TsaiParameters};
+use calib::tsai::{SensorConstants, TsaiCamera, TsaiParameters};
 
 const MARKER_Z: f64 = 0.1;
+
+/// A camera of the lab's make (`lab::LAB_CAMERAS`, which calib sits below):
+/// 1024x768 pixels of 4.6 um, a 1.8 mm lens, 1.6 m up, tilted.
+fn lab_camera() -> TsaiCamera {
+    tilted_camera(SensorConstants::square(0.0046, 1024, 768), 1.8, 1.6)
+}
 
 fn options(height: Height) -> FitOptions {
     let mut o = FitOptions::new(lab_camera().sensor);

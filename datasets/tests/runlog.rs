@@ -42,8 +42,23 @@ fn a_run_round_trips_through_a_file() {
 }
 
 #[test]
-fn standard_mcap_reader_sees_four_json_channels_and_the_metadata() {
-    let run = demo_run();
+fn standard_mcap_reader_sees_every_stream_as_a_json_channel_and_the_metadata() {
+    let mut run = demo_run();
+    // The fixture has no behaviour stream; give it two switches.
+    run.behaviour = vec![
+        BehaviourChange {
+            t: 1.0,
+            robot: run.metadata.robots[0],
+            behaviour: "surge".into(),
+            reason: "odor hit".into(),
+        },
+        BehaviourChange {
+            t: 2.5,
+            robot: run.metadata.robots[0],
+            behaviour: "cast".into(),
+            reason: "plume lost".into(),
+        },
+    ];
     let bytes = to_bytes(&run, WriterOptions::default());
     // The mcap crate's own reader, independent of ours.
     let mut counts = std::collections::BTreeMap::new();
@@ -57,10 +72,17 @@ fn standard_mcap_reader_sees_four_json_channels_and_the_metadata() {
             .entry(message.channel.topic.clone())
             .or_insert(0usize) += 1;
     }
-    assert_eq!(counts["/poses"], run.poses.len());
-    assert_eq!(counts["/odor"], run.odor.len());
-    assert_eq!(counts["/wind"], run.wind.len());
-    assert_eq!(counts["/device_events"], run.device_events.len());
+    let count = |topic: &str| counts.get(topic).copied().unwrap_or(0);
+    assert_eq!(count("/poses"), run.poses.len());
+    assert_eq!(count("/odor"), run.odor.len());
+    assert_eq!(count("/wind"), run.wind.len());
+    assert_eq!(count("/device_events"), run.device_events.len());
+    assert_eq!(count("/behaviour"), run.behaviour.len());
+    assert!(
+        run.sample_counts().iter().all(|(_, n)| *n > 0),
+        "every stream has samples"
+    );
+    assert_eq!(counts.len(), 5, "no topic besides the five: {counts:?}");
     let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
     assert_eq!(summary.stats.unwrap().metadata_count, 2);
     // Chunks are zstd-compressed.

@@ -4,8 +4,7 @@
 
 use std::time::{Duration, Instant};
 
-use devices::emulator::{EmulatedDevice, Emulator, Faults};
-use devices::{LinkOptions, SafeState, TriggerBox};
+use devices::{EmulatedDevice, Emulator, Faults, LinkOptions, SafeState, TriggerBox};
 
 fn main() {
     let n: usize = std::env::args()

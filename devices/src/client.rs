@@ -7,7 +7,7 @@ use crate::protocol::{ErrorCode, Protocol, Reply};
 
 /// Sends one board's commands over a [`Link`] and waits for their replies:
 /// a new id per command, the same id on every retry, stale replies skipped.
-pub struct Client<P: Protocol> {
+pub(crate) struct Client<P: Protocol> {
     pub(crate) link: Link,
     next_id: u16,
     _protocol: std::marker::PhantomData<P>,
@@ -127,7 +127,7 @@ pub trait SafeState {
 
 /// A client that puts its board in the safe state when dropped, unless
 /// [`SafeState::keep_state`] was called. The drivers are built on it.
-pub struct Guarded<P: Protocol> {
+pub(crate) struct Guarded<P: Protocol> {
     pub(crate) client: Client<P>,
     armed: bool,
 }

@@ -31,31 +31,44 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
-//! Modules, for what the top level does not re-export:
-//! - [`protocol`]: the sentences, shared by the drivers and the emulated firmware.
-//! - [`link`]: the serial transport (timeouts, unplug detection, sentence log).
-//! - [`client`]: one command reliably (ids, retries with backoff).
-//! - [`trigger`], [`pump`]: the drivers, with verified end states and a safe state on drop.
-//! - [`emulator`]: the boards on pseudo-terminals, with injected faults;
-//!   [`emulator::firmware`] the boards as pure state machines.
-//! - [`discovery`]: serial ports by USB vendor/product id and serial number.
+//! The layers beneath, at the top level as well:
+//! - [`Protocol`]: one board's half of the sentences of `PROTOCOL.md`
+//!   ([`TriggerProtocol`], [`PumpProtocol`]: commands, states, [`Reply`],
+//!   [`ErrorCode`]), shared by the drivers and the emulated firmware so the
+//!   two cannot drift apart.
+//! - [`EmulatedBoard`]: a board's firmware as a pure state machine (a line
+//!   in, a reply and what was [`Applied`] out) around its [`Firmware`]
+//!   ([`TriggerFirmware`], [`PumpFirmware`]); [`Emulator`] serves one on a
+//!   pseudo-terminal.
+//! - [`list_ports`]: serial ports by USB vendor/product id and serial number.
+//!
+//! Inside (private): the serial transport (timeouts, unplug detection, the
+//! sentence log) and the client that sends one command reliably (ids,
+//! retries with backoff), on which both drivers are built.
 
 #![deny(missing_docs)]
 
-pub mod client;
-pub mod discovery;
-pub mod emulator;
+mod client;
+mod discovery;
+mod emulator;
 mod error;
-pub mod link;
-pub mod protocol;
-pub mod pump;
-pub mod trigger;
+mod link;
+mod protocol;
+mod pump;
+mod trigger;
 
 pub use client::SafeState;
 pub use discovery::{list_ports, PortFilter, PortInfo};
-pub use emulator::{EmulatedDevice, Emulator, EmulatorError, EmulatorLog, Faults};
+pub use emulator::{
+    Applied, EmulatedBoard, EmulatedDevice, Emulator, EmulatorError, EmulatorLog, Faults, Firmware,
+    PumpFirmware, TriggerFirmware,
+};
 pub use error::DeviceError;
 pub use link::{LinkOptions, SentenceLog};
-pub use protocol::{PumpState, TriggerState};
+pub use protocol::{
+    speed_to_permille, ErrorCode, MalformedReply, Protocol, PumpCommand, PumpProtocol, PumpState,
+    Refusal, Reply, TriggerCommand, TriggerProtocol, TriggerState, MAX_SENTENCE_LEN,
+    TRIGGER_INTERVAL_MS,
+};
 pub use pump::{FlowCalibration, Pump};
 pub use trigger::TriggerBox;

@@ -70,7 +70,7 @@ pub(crate) enum Received {
 
 /// One open serial port to one board: sends sentences, waits for replies
 /// with the [`LinkOptions`] timeouts, reports an unplugged board.
-pub struct Link {
+pub(crate) struct Link {
     port: Box<dyn SerialPort>,
     pub(crate) name: String,
     pub(crate) device: &'static str,

@@ -225,8 +225,8 @@ fn flag(b: bool) -> String {
     if b { "1" } else { "0" }.to_string()
 }
 
-/// The camera trigger box.
-pub struct Trigger;
+/// The camera trigger box's half of the protocol (talker `PLTRG`).
+pub struct TriggerProtocol;
 
 /// A command to the trigger box (PROTOCOL.md, "Trigger box").
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -255,7 +255,7 @@ pub struct TriggerState {
 /// Allowed trigger intervals, ms.
 pub const TRIGGER_INTERVAL_MS: std::ops::RangeInclusive<u32> = 10..=60_000;
 
-impl Protocol for Trigger {
+impl Protocol for TriggerProtocol {
     const TALKER: &'static str = "PLTRG";
     const DEVICE: &'static str = "trigger-box";
     type Command = TriggerCommand;
@@ -324,8 +324,8 @@ impl Protocol for Trigger {
     }
 }
 
-/// The odor-source pump board.
-pub struct Pump;
+/// The odor-source pump board's half of the protocol (talker `PLPMP`).
+pub struct PumpProtocol;
 
 /// A command to the pump (PROTOCOL.md, "Pump").
 #[derive(Debug, Clone, PartialEq)]
@@ -364,7 +364,7 @@ fn permille_text(p: u16) -> String {
     format!("{}.{}", p / 10, p % 10)
 }
 
-impl Protocol for Pump {
+impl Protocol for PumpProtocol {
     const TALKER: &'static str = "PLPMP";
     const DEVICE: &'static str = "pump";
     type Command = PumpCommand;
@@ -425,7 +425,7 @@ mod tests {
 
     #[test]
     fn the_protocol_document_example_checksum() {
-        let s = Trigger::command_sentence(7, &TriggerCommand::Enable);
+        let s = TriggerProtocol::command_sentence(7, &TriggerCommand::Enable);
         assert_eq!(s.encode(), "$PLTRG,7,ENABLE*6B\r\n");
     }
 
@@ -438,19 +438,22 @@ mod tests {
             TriggerCommand::Status,
         ] {
             let s = Sentence::parse(
-                &Trigger::command_sentence(9, &c).encode(),
+                &TriggerProtocol::command_sentence(9, &c).encode(),
                 ChecksumPolicy::Required,
             )
             .unwrap();
-            assert_eq!(Trigger::parse_command_sentence(&s).unwrap(), (9, c));
+            assert_eq!(TriggerProtocol::parse_command_sentence(&s).unwrap(), (9, c));
         }
         for c in [
             PumpCommand::Speed(123),
             PumpCommand::Stop,
             PumpCommand::Status,
         ] {
-            let s = Pump::command_sentence(65535, &c);
-            assert_eq!(Pump::parse_command_sentence(&s).unwrap(), (65535, c));
+            let s = PumpProtocol::command_sentence(65535, &c);
+            assert_eq!(
+                PumpProtocol::parse_command_sentence(&s).unwrap(),
+                (65535, c)
+            );
         }
         let state = TriggerState {
             enabled: true,
@@ -461,15 +464,17 @@ mod tests {
             command: "STATUS".into(),
             state,
         };
-        let s = Trigger::reply_sentence(3, &r);
+        let s = TriggerProtocol::reply_sentence(3, &r);
         assert!(s.encode().len() <= MAX_SENTENCE_LEN + 2);
-        assert_eq!(Trigger::parse_reply(&s).unwrap(), (3, r));
+        assert_eq!(TriggerProtocol::parse_reply(&s).unwrap(), (3, r));
         let e = Reply::Error {
             code: ErrorCode::Range,
             text: "interval 5 ms outside 10..60000".into(),
         };
         assert_eq!(
-            Pump::parse_reply(&Pump::reply_sentence(4, &e)).unwrap().1,
+            PumpProtocol::parse_reply(&PumpProtocol::reply_sentence(4, &e))
+                .unwrap()
+                .1,
             Reply::Error {
                 code: ErrorCode::Range,
                 text: "interval 5 ms outside 10..60000".into()
@@ -480,7 +485,7 @@ mod tests {
     #[test]
     fn firmware_refusals() {
         let parse = |line: &str| {
-            Trigger::parse_command_sentence(
+            TriggerProtocol::parse_command_sentence(
                 &Sentence::parse(line, ChecksumPolicy::Optional).unwrap(),
             )
         };

@@ -5,7 +5,7 @@ use serde::Deserialize;
 use crate::client::{Client, Guarded, SafeState};
 use crate::error::DeviceError;
 use crate::link::{Link, LinkOptions, SentenceLog};
-use crate::protocol::{speed_to_permille, Protocol, Pump as PumpProtocol, PumpCommand, PumpState};
+use crate::protocol::{speed_to_permille, Protocol, PumpCommand, PumpProtocol, PumpState};
 
 /// Measured flow at some pump speeds; flows in between are interpolated
 /// linearly. TOML: `points = [[0, 0.0], [25, 0.6], [50, 1.2], [100, 2.3]]`

@@ -3,20 +3,22 @@
 use crate::client::{Client, Guarded, SafeState};
 use crate::error::DeviceError;
 use crate::link::{Link, LinkOptions, SentenceLog};
-use crate::protocol::{Protocol, Trigger, TriggerCommand, TriggerState, TRIGGER_INTERVAL_MS};
+use crate::protocol::{
+    Protocol, TriggerCommand, TriggerProtocol, TriggerState, TRIGGER_INTERVAL_MS,
+};
 
 /// The trigger box. Until [`SafeState::keep_state`] is called, dropping the
 /// driver (an error, a panic, Ctrl-C handled by the caller) disables the
 /// trigger.
 pub struct TriggerBox {
-    board: Guarded<Trigger>,
+    board: Guarded<TriggerProtocol>,
 }
 
 impl TriggerBox {
     /// Opens the trigger box on serial port `port` (e.g. `/dev/ttyACM0`);
     /// sends nothing yet.
     pub fn open(port: &str, options: LinkOptions) -> Result<Self, DeviceError> {
-        let link = Link::open(port, Trigger::DEVICE, options)?;
+        let link = Link::open(port, TriggerProtocol::DEVICE, options)?;
         Ok(TriggerBox {
             board: Guarded::new(Client::new(link)),
         })
@@ -45,7 +47,7 @@ impl TriggerBox {
     }
 
     /// Sets the time between pulses in milliseconds
-    /// ([`TRIGGER_INTERVAL_MS`](crate::protocol::TRIGGER_INTERVAL_MS), 10..=60000),
+    /// ([`TRIGGER_INTERVAL_MS`](crate::TRIGGER_INTERVAL_MS), 10..=60000),
     /// verified with a status query.
     pub fn set_interval(&mut self, interval_ms: u32) -> Result<TriggerState, DeviceError> {
         if !TRIGGER_INTERVAL_MS.contains(&interval_ms) {
@@ -76,7 +78,7 @@ impl TriggerBox {
         let state = self.enable()?;
         if state.interval_ms != interval_ms {
             return Err(DeviceError::NotVerified {
-                device: Trigger::DEVICE,
+                device: TriggerProtocol::DEVICE,
                 command: "sync".into(),
                 expected: format!("enabled at {interval_ms} ms"),
                 found: format!("{state:?}"),

@@ -2,9 +2,10 @@
 
 use std::time::{Duration, Instant};
 
-use devices::emulator::firmware::Applied;
-use devices::emulator::{EmulatedDevice, Emulator, Faults};
-use devices::{DeviceError, LinkOptions, Pump, SafeState, TriggerBox};
+use devices::{
+    Applied, DeviceError, EmulatedDevice, Emulator, Faults, LinkOptions, Pump, SafeState,
+    TriggerBox,
+};
 use rand::{RngExt, SeedableRng};
 
 fn fast() -> LinkOptions {

@@ -13,7 +13,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use calib::tsai::TsaiCamera;
-use devices::emulator::{EmulatedDevice, Emulator, EmulatorLog, Faults};
+use devices::{EmulatedDevice, Emulator, EmulatorLog, Faults};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use sim::{LiveWorld, Telemetry};

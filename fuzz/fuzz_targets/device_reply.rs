@@ -1,7 +1,7 @@
 //! Any bytes from a board, through the driver's framing and reply parsing.
 #![no_main]
 
-use devices::protocol::{Protocol, Pump, Trigger, MAX_SENTENCE_LEN};
+use devices::{Protocol, PumpProtocol, TriggerProtocol, MAX_SENTENCE_LEN};
 use libfuzzer_sys::fuzz_target;
 use nmea::{ChecksumPolicy, Decoder, Frame};
 
@@ -10,10 +10,10 @@ fuzz_target!(|data: &[u8]| {
     decoder.push(data);
     while let Some(frame) = decoder.next_frame() {
         if let Frame::Sentence(s) = frame {
-            let _ = Trigger::parse_reply(&s);
-            let _ = Pump::parse_reply(&s);
-            let _ = Trigger::parse_command_sentence(&s);
-            let _ = Pump::parse_command_sentence(&s);
+            let _ = TriggerProtocol::parse_reply(&s);
+            let _ = PumpProtocol::parse_reply(&s);
+            let _ = TriggerProtocol::parse_command_sentence(&s);
+            let _ = PumpProtocol::parse_command_sentence(&s);
         }
     }
 });

@@ -10,7 +10,7 @@ use datasets::import::{FileLayout, HeadingSource, NmeaLayout, SwisTrackOptions};
 use datasets::inspect::{self, Limits};
 use datasets::runlog::{self, ReadMode, WriterOptions};
 use datasets::tables::{self, TableFormat};
-use datasets::{Arena, Dataset, Outcome, OutcomeKind, Source};
+use datasets::{Arena, Dataset, OutcomeKind, Source};
 use serde::Serialize;
 
 use crate::output::Output;
@@ -513,43 +513,8 @@ fn import_swistrack(args: SwisTrackArgs, out: &Output) -> anyhow::Result<ExitCod
     Ok(ExitCode::SUCCESS)
 }
 
-#[derive(Serialize)]
-struct Recovered {
-    input: PathBuf,
-    output: PathBuf,
-    damage: Option<runlog::Damage>,
-    finished: bool,
-    samples: usize,
-    duration_s: f64,
-    outcome: Outcome,
-}
-
 fn recover(args: RecoverArgs, out: &Output) -> anyhow::Result<ExitCode> {
-    let file = runlog::recover_run(&args.input, &args.output)?;
-    let samples = file.run.sample_counts().iter().map(|(_, n)| n).sum();
-    let report = Recovered {
-        input: args.input,
-        output: args.output,
-        damage: file.damage,
-        finished: file.finished,
-        samples,
-        duration_s: file.run.metadata.duration_s,
-        outcome: file.run.metadata.outcome.clone(),
-    };
-    out.result(&report, || {
-        match &report.damage {
-            Some(d) => eprintln!("{}: {d}", report.input.display()),
-            None if !report.finished => {
-                eprintln!("{}: the recording did not finish", report.input.display())
-            }
-            None => eprintln!("{}: no damage found", report.input.display()),
-        }
-        eprintln!(
-            "wrote {} ({} samples, {:.3} s)",
-            report.output.display(),
-            report.samples,
-            report.duration_s
-        );
-    })?;
+    let recovery = runlog::recover_run(&args.input, &args.output)?;
+    out.result(&recovery, || eprintln!("{recovery}"))?;
     Ok(ExitCode::SUCCESS)
 }

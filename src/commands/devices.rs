@@ -7,9 +7,10 @@ use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context};
 use clap::{Args, Subcommand, ValueEnum};
-use devices::discovery::{self, PortFilter};
-use devices::emulator::{EmulatedDevice, Emulator, Faults};
-use devices::{DeviceError, FlowCalibration, LinkOptions, Pump, SafeState, TriggerBox};
+use devices::{
+    list_ports, DeviceError, EmulatedDevice, Emulator, Faults, FlowCalibration, LinkOptions,
+    PortFilter, Pump, SafeState, TriggerBox,
+};
 use serde::Serialize;
 
 use crate::output::Output;
@@ -162,7 +163,7 @@ pub fn run(cmd: DevicesCommand, out: &Output) -> anyhow::Result<ExitCode> {
 }
 
 fn list(args: ListArgs, out: &Output) -> anyhow::Result<ExitCode> {
-    let ports = discovery::list_ports(&PortFilter {
+    let ports = list_ports(&PortFilter {
         vid: args.vid,
         pid: args.pid,
         serial_number: args.serial,

@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use anyhow::Context;
 use clap::{Args, Subcommand};
-use devices::emulator::Faults;
+use devices::Faults;
 use experiment::{
     run_experiment, ExperimentConfig, ExperimentEvent, Rehearsal, RehearsalFaults, Rig,
 };

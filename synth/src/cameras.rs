@@ -51,13 +51,27 @@ pub fn camera_above(
     TsaiCamera { sensor, params }
 }
 
+/// The lab cameras' sensor ([`lab::LAB_CAMERAS`]).
+fn lab_sensor() -> SensorConstants {
+    let (width, height) = LAB_CAMERAS.image_size_px;
+    SensorConstants::square(LAB_CAMERAS.pixel_size_mm, width, height)
+}
+
+/// One camera of the lab's make ([`lab::LAB_CAMERAS`]: its sensor, lens and
+/// height) hung with a few degrees of tilt ([`calib::synthetic::tilted_camera`]),
+/// off the layout: the single camera of the point-pair tests and of
+/// `plumelab calib synthetic-points`.
+pub fn tilted_lab_camera() -> TsaiCamera {
+    calib::synthetic::tilted_camera(lab_sensor(), LAB_CAMERAS.focal_mm, LAB_CAMERAS.height_m)
+}
+
 /// The lab's six cameras ([`lab::LAB_CAMERAS`]), `cam1` at the upwind end
 /// (x = 1.5 m) to `cam6` (x = 16.5 m), each as mounted by hand.
 /// Deterministic: the tests' and the demo's cameras.
 pub fn lab_cameras() -> Vec<NamedCamera> {
     let layout = LAB_CAMERAS;
     let (width, height) = layout.image_size_px;
-    let sensor = SensorConstants::square(layout.pixel_size_mm, width, height);
+    let sensor = lab_sensor();
     // Per camera: tilt x, tilt y, yaw offset (rad), focal length (mm, about
     // the nominal 1.8), kappa1 (1/mm^2), principal point offset u, v (px),
     // sx, height offset (m).

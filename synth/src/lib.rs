@@ -46,7 +46,8 @@ mod video;
 mod wind_board;
 
 pub use cameras::{
-    camera_above, lab_cameras, read_camera_session, resampled, write_camera_session, NamedCamera,
+    camera_above, lab_cameras, read_camera_session, resampled, tilted_lab_camera,
+    write_camera_session, NamedCamera,
 };
 pub use error::SynthError;
 pub use rose::{simulate_rose, write_rose, RosePlan, RoseRecording};

@@ -1,7 +1,6 @@
 //! World particles, the multi-camera merge and identities, on scenes with
 //! known answers.
 
-use calib::synthetic::lab_camera;
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 use tracker::{
@@ -24,7 +23,7 @@ fn blob(colour: LedColour, (x, y): (f64, f64)) -> Blob {
 
 #[test]
 fn a_pair_maps_to_the_midpoint_of_its_leds_heading_red_to_green() {
-    let camera = lab_camera();
+    let camera = synth::tilted_lab_camera();
     // A robot at (2.3, 1.2) heading 30 degrees, LEDs 5 cm apart.
     let (x, y, heading) = (2.3, 1.2, 30f64.to_radians());
     let (dx, dy) = (0.025 * heading.cos(), 0.025 * heading.sin());

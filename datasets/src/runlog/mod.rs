@@ -22,7 +22,7 @@ pub mod schema;
 pub mod write;
 
 pub use read::{read_run, read_run_bytes, Damage, DamageKind, ReadMode, RunFile, RunReadError};
-pub use recover::{recover_run, RecoverError};
+pub use recover::{recover_run, RecoverError, Recovery};
 pub use write::{write_run, RunWriteError, RunWriter, WriterOptions};
 
 /// Name of the metadata record that holds a run's metadata.

@@ -1,8 +1,10 @@
 //! A clean run file from one cut short by a crash (`datasets recover`).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use super::read::{read_run, ReadMode, RunFile, RunReadError};
+use serde::Serialize;
+
+use super::read::{read_run, Damage, ReadMode, RunReadError};
 use super::write::{write_run, RunWriteError, WriterOptions};
 use crate::model::Outcome;
 
@@ -21,12 +23,50 @@ pub enum RecoverError {
     Write(#[from] RunWriteError),
 }
 
+/// What [`recover_run`] found and wrote; its `Display` says it in words
+/// (what was wrong with the input, then what was written).
+#[derive(Debug, Clone, Serialize)]
+pub struct Recovery {
+    /// The damaged (or unfinished) run file read.
+    pub input: PathBuf,
+    /// The clean run file written.
+    pub output: PathBuf,
+    /// Where reading the input stopped before the end of its data, and why.
+    pub damage: Option<Damage>,
+    /// Whether the input's recording had finished.
+    pub finished: bool,
+    /// Samples written, all streams together.
+    pub samples: usize,
+    /// The recovered run's duration, seconds.
+    pub duration_s: f64,
+    /// The recovered run's outcome.
+    pub outcome: Outcome,
+}
+
+impl std::fmt::Display for Recovery {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let input = self.input.display();
+        match &self.damage {
+            Some(d) => writeln!(f, "{input}: {d}")?,
+            None if !self.finished => writeln!(f, "{input}: the recording did not finish")?,
+            None => writeln!(f, "{input}: no damage found")?,
+        }
+        write!(
+            f,
+            "wrote {} ({} samples, {:.3} s)",
+            self.output.display(),
+            self.samples,
+            self.duration_s
+        )
+    }
+}
+
 /// Reads `input` as far as it is intact, writes what it holds to `output`
-/// as a finished run file, and returns what was read. A recording that did
-/// not finish keeps its outcome `aborted`; its reason then says where the
-/// recording was cut and that the file was recovered, so the analysis and a
-/// reader of the file both see why the run is short.
-pub fn recover_run(input: &Path, output: &Path) -> Result<RunFile, RecoverError> {
+/// as a finished run file, and returns what it found and wrote. A recording
+/// that did not finish keeps its outcome `aborted`; its reason then says
+/// where the recording was cut and that the file was recovered, so the
+/// analysis and a reader of the file both see why the run is short.
+pub fn recover_run(input: &Path, output: &Path) -> Result<Recovery, RecoverError> {
     if input == output {
         return Err(RecoverError::SameFile(input.to_path_buf()));
     }
@@ -41,5 +81,13 @@ pub fn recover_run(input: &Path, output: &Path) -> Result<RunFile, RecoverError>
         }
     }
     write_run(output, &file.run, WriterOptions::default())?;
-    Ok(file)
+    Ok(Recovery {
+        input: input.to_path_buf(),
+        output: output.to_path_buf(),
+        samples: file.run.sample_counts().iter().map(|(_, n)| n).sum(),
+        duration_s: file.run.metadata.duration_s,
+        outcome: file.run.metadata.outcome,
+        damage: file.damage,
+        finished: file.finished,
+    })
 }

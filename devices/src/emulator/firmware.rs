@@ -33,8 +33,10 @@ pub enum Applied {
     },
 }
 
-/// Common part of both boards: checksum handling and the id/reply memory.
-pub struct Board<P: Protocol, F> {
+/// A board as a pure state machine: the part common to both boards
+/// (checksum handling, the remembered id and reply) around one board's
+/// [`Firmware`].
+pub struct EmulatedBoard<P: Protocol, F> {
     last: Option<(u16, Sentence)>,
     /// The board-specific state machine, public so tests can read its state.
     pub firmware: F,
@@ -47,10 +49,10 @@ pub trait Firmware<P: Protocol> {
     fn execute(&mut self, command: &P::Command, now: Instant) -> (P::State, bool);
 }
 
-impl<P: Protocol, F: Firmware<P>> Board<P, F> {
+impl<P: Protocol, F: Firmware<P>> EmulatedBoard<P, F> {
     /// A freshly powered-on board: no remembered command.
     pub fn new(firmware: F) -> Self {
-        Board {
+        EmulatedBoard {
             last: None,
             firmware,
             _protocol: std::marker::PhantomData,
@@ -165,7 +167,7 @@ impl TriggerFirmware {
     }
 }
 
-impl Firmware<Trigger> for TriggerFirmware {
+impl Firmware<TriggerProtocol> for TriggerFirmware {
     fn execute(&mut self, command: &TriggerCommand, now: Instant) -> (TriggerState, bool) {
         let before = (self.enabled, self.interval_ms);
         match command {
@@ -210,7 +212,7 @@ impl PumpFirmware {
     }
 }
 
-impl Firmware<Pump> for PumpFirmware {
+impl Firmware<PumpProtocol> for PumpFirmware {
     fn execute(&mut self, command: &PumpCommand, _now: Instant) -> (PumpState, bool) {
         let before = self.state;
         match command {
@@ -240,20 +242,30 @@ mod tests {
     #[test]
     fn a_repeated_id_is_answered_without_acting_again() {
         let t0 = Instant::now();
-        let mut board: Board<Trigger, _> = Board::new(TriggerFirmware::new(t0));
+        let mut board: EmulatedBoard<TriggerProtocol, _> =
+            EmulatedBoard::new(TriggerFirmware::new(t0));
         let (_, a) = board.handle(
-            &line(Trigger::command_sentence(1, &TriggerCommand::Enable)),
+            &line(TriggerProtocol::command_sentence(
+                1,
+                &TriggerCommand::Enable,
+            )),
             t0,
         );
         assert!(matches!(a, Applied::Executed { changed: true, .. }));
         let later = t0 + Duration::from_millis(1000);
         let (r1, a) = board.handle(
-            &line(Trigger::command_sentence(2, &TriggerCommand::Interval(50))),
+            &line(TriggerProtocol::command_sentence(
+                2,
+                &TriggerCommand::Interval(50),
+            )),
             later,
         );
         assert!(matches!(a, Applied::Executed { changed: true, .. }));
         let (r2, a) = board.handle(
-            &line(Trigger::command_sentence(2, &TriggerCommand::Interval(50))),
+            &line(TriggerProtocol::command_sentence(
+                2,
+                &TriggerCommand::Interval(50),
+            )),
             later,
         );
         assert_eq!(a, Applied::Repeated { id: 2 });
@@ -266,7 +278,7 @@ mod tests {
     #[test]
     fn bad_checksum_gets_an_id_zero_error() {
         let t0 = Instant::now();
-        let mut board: Board<Pump, _> = Board::new(PumpFirmware::default());
+        let mut board: EmulatedBoard<PumpProtocol, _> = EmulatedBoard::new(PumpFirmware::default());
         let (r, a) = board.handle(b"$PLPMP,1,STOP*00\r\n", t0);
         assert_eq!(
             a,
@@ -275,6 +287,6 @@ mod tests {
                 code: ErrorCode::Checksum
             }
         );
-        assert_eq!(Pump::parse_reply(&r).unwrap().0, 0);
+        assert_eq!(PumpProtocol::parse_reply(&r).unwrap().0, 0);
     }
 }

@@ -2,8 +2,7 @@
 //! a real tty, with injectable faults, for tests and dry runs.
 //!
 //! ```
-//! use devices::emulator::{EmulatedDevice, Emulator, Faults};
-//! use devices::{LinkOptions, Pump, SafeState};
+//! use devices::{EmulatedDevice, Emulator, Faults, LinkOptions, Pump, SafeState};
 //!
 //! // Every second reply dropped: the driver retries with the same id.
 //! let faults: Faults = "drop=0.5,seed=3".parse().unwrap();
@@ -16,7 +15,9 @@
 //! assert!(log.commands >= 2); // SPEED, then the STATUS that verifies it
 //! ```
 
-pub mod firmware;
+mod firmware;
+
+pub use firmware::{Applied, EmulatedBoard, Firmware, PumpFirmware, TriggerFirmware};
 
 use std::os::fd::{AsFd, OwnedFd};
 use std::path::{Path, PathBuf};
@@ -30,8 +31,7 @@ use nix::sys::termios;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::protocol::{Protocol, Pump, Trigger, MAX_SENTENCE_LEN};
-use firmware::{Applied, Board, Firmware, PumpFirmware, TriggerFirmware};
+use crate::protocol::{Protocol, PumpProtocol, TriggerProtocol, MAX_SENTENCE_LEN};
 
 /// Which board an [`Emulator`] plays.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -162,16 +162,16 @@ impl Emulator {
             .spawn(move || {
                 let now = Instant::now();
                 match device {
-                    EmulatedDevice::TriggerBox => serve::<Trigger, _>(
-                        Board::new(TriggerFirmware::new(now)),
+                    EmulatedDevice::TriggerBox => serve::<TriggerProtocol, _>(
+                        EmulatedBoard::new(TriggerFirmware::new(now)),
                         master,
                         slave,
                         faults,
                         &stop2,
                         &log2,
                     ),
-                    EmulatedDevice::Pump => serve::<Pump, _>(
-                        Board::new(PumpFirmware::default()),
+                    EmulatedDevice::Pump => serve::<PumpProtocol, _>(
+                        EmulatedBoard::new(PumpFirmware::default()),
                         master,
                         slave,
                         faults,
@@ -225,7 +225,7 @@ impl Drop for Emulator {
 }
 
 fn serve<P: Protocol, F: Firmware<P>>(
-    mut board: Board<P, F>,
+    mut board: EmulatedBoard<P, F>,
     master: OwnedFd,
     slave: OwnedFd,
     faults: Faults,

@@ -183,7 +183,7 @@ pub(super) fn synthetic_points(args: SyntheticArgs, out: &Output) -> anyhow::Res
     if !(args.noise_px >= 0.0 && args.noise_px.is_finite()) {
         bail!("--noise-px must be zero or positive");
     }
-    let camera = calib::synthetic::lab_camera();
+    let camera = synth::tilted_lab_camera();
     let points = calib::synthetic::point_pairs(
         &camera,
         args.points,
@@ -193,7 +193,7 @@ pub(super) fn synthetic_points(args: SyntheticArgs, out: &Output) -> anyhow::Res
     );
     write_points(
         &args.out,
-        "synthetic lab camera (calib::synthetic::lab_camera)",
+        "synthetic lab camera (synth::tilted_lab_camera)",
         &points,
     )?;
     out.result(
