@@ -124,14 +124,7 @@ pub(super) fn times(c: &mut Collector, run: &Run) {
                     format!("robot {robot} is not in the run's robot list"),
                 );
             }
-            if !t.is_finite() {
-                c.add(
-                    Error,
-                    "not_finite",
-                    Some(stream),
-                    Some(i),
-                    format!("t is {t}"),
-                );
+            if !finite(c, stream, i, "t", t) {
                 continue;
             }
             if t < 0.0 {
@@ -186,27 +179,11 @@ pub(super) fn poses(c: &mut Collector, run: &Run) {
     let limits = c.limits;
     let mut previous: HashMap<u32, (f64, f64, f64)> = HashMap::new();
     for (i, p) in run.poses.iter().enumerate() {
-        for (name, v) in [("x", p.x), ("y", p.y), ("heading", p.heading)] {
-            if !v.is_finite() {
-                c.add(
-                    Error,
-                    "not_finite",
-                    Some(Stream::Poses),
-                    Some(i),
-                    format!("{name} is {v}"),
-                );
-            }
-        }
-        if let Some(q) = p.quality {
-            if !q.is_finite() {
-                c.add(
-                    Error,
-                    "not_finite",
-                    Some(Stream::Poses),
-                    Some(i),
-                    format!("quality is {q}"),
-                );
-            }
+        for (name, v) in [("x", p.x), ("y", p.y), ("heading", p.heading)]
+            .into_iter()
+            .chain(p.quality.map(|q| ("quality", q)))
+        {
+            finite(c, Stream::Poses, i, name, v);
         }
         if !(p.t.is_finite() && p.x.is_finite() && p.y.is_finite()) {
             continue;
@@ -249,15 +226,7 @@ pub(super) fn poses(c: &mut Collector, run: &Run) {
 /// The odor readings' values: finite.
 pub(super) fn odor(c: &mut Collector, run: &Run) {
     for (i, o) in run.odor.iter().enumerate() {
-        if !o.value.is_finite() {
-            c.add(
-                Error,
-                "not_finite",
-                Some(Stream::Odor),
-                Some(i),
-                format!("value is {}", o.value),
-            );
-        }
+        finite(c, Stream::Odor, i, "value", o.value);
     }
 }
 
@@ -269,15 +238,7 @@ pub(super) fn wind(c: &mut Collector, run: &Run) {
             .into_iter()
             .chain(raw.map(|v| ("raw", v)))
         {
-            if !v.is_finite() {
-                c.add(
-                    Error,
-                    "not_finite",
-                    Some(Stream::Wind),
-                    Some(i),
-                    format!("{name} is {v}"),
-                );
-            }
+            finite(c, Stream::Wind, i, name, v);
         }
     }
 }
@@ -302,4 +263,20 @@ pub(super) fn outcome(c: &mut Collector, run: &Run) {
             "the outcome is success but no pose is within the source radius".into(),
         );
     }
+}
+
+/// Whether `value`, the field `name` of sample `index` of `stream`, is
+/// finite; an error if not.
+fn finite(c: &mut Collector, stream: Stream, index: usize, name: &str, value: f64) -> bool {
+    let ok = value.is_finite();
+    if !ok {
+        c.add(
+            Error,
+            "not_finite",
+            Some(stream),
+            Some(index),
+            format!("{name} is {value}"),
+        );
+    }
+    ok
 }
