@@ -5,8 +5,9 @@
 
 CARGO ?= cargo
 SYSTEM_PACKAGES := libopencv-dev clang libclang-dev libudev-dev pkg-config gstreamer1.0-plugins-base
-# What the tests need beyond the build: headless Chromium opens the demo's report.
-TEST_PACKAGES := chromium
+# What the tests need beyond the build: headless Chromium opens the demo's
+# report; a Java runtime runs the local Spark session of the Spark query's test.
+TEST_PACKAGES := chromium openjdk-17-jre-headless
 DEMO_OUT ?= demo-out
 
 .PHONY: demo test system-deps test-deps bench fuzz fmt check-tools
@@ -23,7 +24,7 @@ system-deps:
 
 test-deps: system-deps
 	@scripts/ensure-system-packages.sh $(TEST_PACKAGES)
-	@scripts/ensure-python-packages.sh tests/interop/requirements.txt
+	@scripts/ensure-python-packages.sh tests/interop/requirements.txt "pandas pyarrow duckdb mcap pyspark"
 
 check-tools:
 	@command -v $(CARGO) >/dev/null || { echo "cargo is missing: install Rust with rustup (https://rustup.rs)" >&2; exit 1; }

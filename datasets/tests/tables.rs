@@ -1,10 +1,19 @@
 //! Export to Parquet and CSV, and back.
+#![cfg(feature = "tables")]
 
 mod common;
 
 use datasets::tables::{self, TableFormat, TablesError};
 use datasets::*;
 use proptest::prelude::*;
+
+/// `start_time` truncated to the microsecond, the export's unit (an
+/// independent statement of what the format promises, in chrono's terms).
+fn to_the_microsecond(mut run: Run) -> Run {
+    let t = run.metadata.start_time;
+    run.metadata.start_time = t - chrono::Duration::nanoseconds(t.timestamp_subsec_nanos() as i64 % 1000);
+    run
+}
 
 fn sorted(mut runs: Vec<Run>) -> Vec<Run> {
     // Reading back goes partition by partition (configuration order), then row order.
@@ -92,7 +101,7 @@ proptest! {
         let dir = tempfile::tempdir().unwrap();
         tables::export_runs(&runs, TableFormat::Parquet, dir.path()).unwrap();
         let back = tables::read_parquet_tables(dir.path()).unwrap();
-        let expected = sorted(runs);
+        let expected = sorted(runs.into_iter().map(to_the_microsecond).collect());
         prop_assert_eq!(back.len(), expected.len());
         for (a, b) in expected.iter().zip(&back) {
             prop_assert!(common::same(a, b), "{:?}\n{:?}", a, b);
@@ -221,4 +230,69 @@ fn an_empty_folder_is_not_an_export() {
         tables::read_parquet_tables(dir.path()),
         Err(TablesError::NotAnExport { .. })
     ));
+}
+
+/// The `runs` table of an export, as polars reads it.
+fn runs_frame(
+    dir: &std::path::Path,
+    configuration: &str,
+) -> (std::path::PathBuf, polars::prelude::DataFrame) {
+    use polars::prelude::*;
+    let path = dir.join(format!("runs/configuration={configuration}/part-0.parquet"));
+    let df = ParquetReader::new(std::fs::File::open(&path).unwrap())
+        .finish()
+        .unwrap();
+    (path, df)
+}
+
+#[test]
+fn start_time_is_written_in_utc_microseconds_and_keeps_them() {
+    use polars::prelude::*;
+    let dir = tempfile::tempdir().unwrap();
+    let mut runs: Vec<Run> = common::fixture::campaign().into_iter().take(1).collect();
+    // 2023-11-14T22:13:20.123456789Z: the nanoseconds below the microsecond go.
+    runs[0].metadata.start_time = chrono::DateTime::from_timestamp(1_700_000_000, 123_456_789).unwrap();
+    tables::export_runs(&runs, TableFormat::Parquet, dir.path()).unwrap();
+    let (_, df) = runs_frame(dir.path(), &runs[0].metadata.configuration);
+    assert_eq!(
+        df.column("start_time").unwrap().dtype(),
+        &DataType::Datetime(TimeUnit::Microseconds, Some(TimeZone::UTC))
+    );
+    let back = tables::read_parquet_tables(dir.path()).unwrap();
+    assert_eq!(
+        back[0].metadata.start_time,
+        "2023-11-14T22:13:20.123456Z".parse::<chrono::DateTime<chrono::Utc>>().unwrap()
+    );
+}
+
+#[test]
+fn an_export_with_nanosecond_start_times_still_reads() {
+    use polars::prelude::*;
+    let dir = tempfile::tempdir().unwrap();
+    let runs: Vec<Run> = common::fixture::campaign();
+    tables::export_runs(&runs, TableFormat::Parquet, dir.path()).unwrap();
+    // What format plumelab.tables/1 wrote: the same instants in nanoseconds.
+    for c in common::fixture::CONFIGURATIONS {
+        let (path, mut df) = runs_frame(dir.path(), c);
+        let ns: Vec<i64> = runs
+            .iter()
+            .filter(|r| r.metadata.configuration == c)
+            .map(|r| r.metadata.start_time.timestamp_nanos_opt().unwrap())
+            .collect();
+        df.with_column(
+            Int64Chunked::from_vec("start_time".into(), ns)
+                .into_datetime(TimeUnit::Nanoseconds, Some(TimeZone::UTC))
+                .into_column(),
+        )
+        .unwrap();
+        ParquetWriter::new(std::fs::File::create(&path).unwrap())
+            .finish(&mut df)
+            .unwrap();
+    }
+    let (_, df) = runs_frame(dir.path(), common::fixture::CONFIGURATIONS[0]);
+    assert_eq!(
+        df.column("start_time").unwrap().dtype(),
+        &DataType::Datetime(TimeUnit::Nanoseconds, Some(TimeZone::UTC))
+    );
+    assert_eq!(tables::read_parquet_tables(dir.path()).unwrap(), sorted(runs));
 }

@@ -38,7 +38,7 @@ for col in ["run_id", "campaign", "configuration", "algorithm", "outcome", "succ
             "source_y", "source_radius", "start_time", "duration_s"]:
     if col not in runs.columns:
         fail(f"runs table lacks {col}")
-if str(runs["start_time"].dtype) != "datetime64[ns, UTC]":
+if str(runs["start_time"].dtype) != "datetime64[us, UTC]":
     fail(f"start_time is {runs['start_time'].dtype}")
 
 # pyarrow datasets with Hive partitioning.

@@ -426,13 +426,13 @@ impl Partition {
                     })
                     .collect::<Vec<_>>(),
             ),
+            // Microseconds: the unit every engine reads (Spark refuses
+            // TIMESTAMP(NANOS) without a flag); a run's start needs no finer.
             Int64Chunked::from_vec(
                 "start_time".into(),
-                m.iter()
-                    .map(|r| r.start_time.timestamp_nanos_opt().unwrap_or(i64::MIN))
-                    .collect(),
+                m.iter().map(|r| r.start_time.timestamp_micros()).collect(),
             )
-            .into_datetime(TimeUnit::Nanoseconds, Some(TimeZone::UTC))
+            .into_datetime(TimeUnit::Microseconds, Some(TimeZone::UTC))
             .into_column(),
             col("duration_s", m.iter().map(|r| r.duration_s).collect()),
             Column::new(

@@ -2,7 +2,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
-use chrono::DateTime;
+use chrono::{DateTime, Utc};
 use polars::prelude::*;
 
 use super::export::polars_err;
@@ -136,6 +136,27 @@ impl<'a> Frame<'a> {
             .collect()
     }
 
+    /// A datetime column in whichever unit the file has (exports of format
+    /// `plumelab.tables/2` write microseconds, `/1` nanoseconds).
+    fn datetimes(&self, name: &str) -> Result<Vec<DateTime<Utc>>, TablesError> {
+        let column = self.typed(name, "datetime", |c| c.datetime())?;
+        let unit = column.time_unit();
+        column
+            .physical()
+            .iter()
+            .enumerate()
+            .map(|(row, v)| {
+                let v = v.ok_or_else(|| self.null(row, name))?;
+                match unit {
+                    TimeUnit::Nanoseconds => Some(DateTime::from_timestamp_nanos(v)),
+                    TimeUnit::Microseconds => DateTime::from_timestamp_micros(v),
+                    TimeUnit::Milliseconds => DateTime::from_timestamp_millis(v),
+                }
+                .ok_or_else(|| self.bad(row, name, format!("{v} {unit} is out of range")))
+            })
+            .collect()
+    }
+
     fn null(&self, row: usize, column: &str) -> TablesError {
         self.bad(row, column, "value is missing (null)".into())
     }
@@ -264,12 +285,7 @@ fn read_runs_table(root: &Path) -> Result<(Vec<Run>, RunsById), TablesError> {
             f.req_f64("wind_direction_rad")?,
         );
         let robots = f.req_str("robots")?;
-        let start: Vec<Option<i64>> = f
-            .typed("start_time", "datetime[ns]", |c| {
-                c.datetime().map(|d| d.physical().clone())
-            })?
-            .iter()
-            .collect();
+        let start = f.datetimes("start_time")?;
         let duration = f.req_f64("duration_s")?;
         let seed: Vec<Option<u64>> = f.typed("seed", "u64", |c| c.u64())?.iter().collect();
         let hardware = f.str("hardware")?;
@@ -294,7 +310,6 @@ fn read_runs_table(root: &Path) -> Result<(Vec<Run>, RunsById), TablesError> {
                     .collect::<Result<Vec<_>, _>>()
                     .map_err(|e| f.bad(row, "robots", format!("'{}': {e}", robots[row])))?
             };
-            let start_ns = start[row].ok_or_else(|| f.null(row, "start_time"))?;
             let metadata = RunMetadata {
                 run_id: run_id[row].to_string(),
                 campaign: campaign[row].to_string(),
@@ -315,7 +330,7 @@ fn read_runs_table(root: &Path) -> Result<(Vec<Run>, RunsById), TablesError> {
                     direction_rad: wd[row],
                 },
                 robots,
-                start_time: DateTime::from_timestamp_nanos(start_ns),
+                start_time: start[row],
                 duration_s: duration[row],
                 outcome: Outcome {
                     kind,

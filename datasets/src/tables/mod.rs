@@ -21,7 +21,19 @@
 //! Parquet: `TABLE/configuration=VALUE/part-0.parquet` (Hive partitioning;
 //! the configuration column lives in the folder name, percent-encoded),
 //! zstd-compressed. CSV: `TABLE.csv`, with the configuration as a column.
-//! A manifest `plumelab-tables.json` names the format version.
+//! A manifest `plumelab-tables.json` names the format version ([`FORMAT`]).
+//!
+//! The Parquet types are those that pandas (pyarrow), DuckDB and Spark 4
+//! read without options: text is `STRING`, numbers `DOUBLE`, flags
+//! `BOOLEAN`, `robot` `INT32 (UINT_32)` (Spark: bigint), `seed` `INT64
+//! (UINT_64)` (Spark: decimal(20,0)), and `start_time`, the only
+//! timestamp, `TIMESTAMP(MICROS, UTC)`. Microseconds because Spark (and
+//! Hive, Athena, BigQuery) refuse `TIMESTAMP(NANOS)` unless told to read it
+//! as a number; a run's wall-clock start needs no finer, so a round trip
+//! keeps it to the microsecond (everything else exactly). No column needs
+//! nanoseconds: sample times `t` are seconds as doubles. Exports of format
+//! `plumelab.tables/1` wrote `start_time` in nanoseconds; they read back as
+//! before.
 
 mod export;
 mod import;
@@ -38,8 +50,9 @@ use crate::model::Stream;
 
 /// The manifest file of an export folder.
 pub const MANIFEST: &str = "plumelab-tables.json";
-/// Format version written into the manifest.
-pub const FORMAT: &str = "plumelab.tables/1";
+/// Format version written into the manifest: `/2` writes `start_time` in
+/// microseconds, `/1` wrote nanoseconds (both are read).
+pub const FORMAT: &str = "plumelab.tables/2";
 /// The Hive partition column.
 pub const PARTITION_COLUMN: &str = "configuration";
 /// Name of the runs table.
