@@ -1,8 +1,9 @@
 -- plumelab's per-run metrics in Spark SQL (3.0 or later) over a Parquet
--- export's Hive layout, the same query as run-metrics.duckdb.sql (which is
--- the one checked against `analyze` in the tests; this one is not run
--- here). Replace EXPORT with the export folder (hdfs://, s3a:// ...). Spark
+-- export's Hive layout, the same query as run-metrics.duckdb.sql; checked
+-- against `analyze` to 1e-9 in tests/spark.rs (a local Spark 4 session).
+-- Replace EXPORT with the export folder (hdfs://, s3a:// ...). Spark
 -- does not keep a file's row order, so a robot's poses are ordered by time.
+-- Spark reads 1.0 as a decimal (and would round the ratio to 1e-5): 1.0D.
 CREATE OR REPLACE TEMPORARY VIEW runs AS
     SELECT run_id, configuration, success, outcome_time_s,
            source_x, source_y, source_radius, param_threshold AS threshold
@@ -58,7 +59,7 @@ baseline AS (
 ),
 plume AS (
     SELECT o.run_id, o.robot, b.odor_non_finite,
-           avg(CASE WHEN o.value > coalesce(r.threshold, b.baseline_threshold) THEN 1.0 ELSE 0.0 END)
+           avg(CASE WHEN o.value > coalesce(r.threshold, b.baseline_threshold) THEN 1.0D ELSE 0.0D END)
                AS ratio_in_plume
     FROM odor o
     JOIN baseline b ON b.run_id = o.run_id AND b.robot = o.robot

@@ -11,7 +11,8 @@ use proptest::prelude::*;
 /// independent statement of what the format promises, in chrono's terms).
 fn to_the_microsecond(mut run: Run) -> Run {
     let t = run.metadata.start_time;
-    run.metadata.start_time = t - chrono::Duration::nanoseconds(t.timestamp_subsec_nanos() as i64 % 1000);
+    run.metadata.start_time =
+        t - chrono::Duration::nanoseconds(t.timestamp_subsec_nanos() as i64 % 1000);
     run
 }
 
@@ -251,7 +252,8 @@ fn start_time_is_written_in_utc_microseconds_and_keeps_them() {
     let dir = tempfile::tempdir().unwrap();
     let mut runs: Vec<Run> = common::fixture::campaign().into_iter().take(1).collect();
     // 2023-11-14T22:13:20.123456789Z: the nanoseconds below the microsecond go.
-    runs[0].metadata.start_time = chrono::DateTime::from_timestamp(1_700_000_000, 123_456_789).unwrap();
+    runs[0].metadata.start_time =
+        chrono::DateTime::from_timestamp(1_700_000_000, 123_456_789).unwrap();
     tables::export_runs(&runs, TableFormat::Parquet, dir.path()).unwrap();
     let (_, df) = runs_frame(dir.path(), &runs[0].metadata.configuration);
     assert_eq!(
@@ -261,7 +263,9 @@ fn start_time_is_written_in_utc_microseconds_and_keeps_them() {
     let back = tables::read_parquet_tables(dir.path()).unwrap();
     assert_eq!(
         back[0].metadata.start_time,
-        "2023-11-14T22:13:20.123456Z".parse::<chrono::DateTime<chrono::Utc>>().unwrap()
+        "2023-11-14T22:13:20.123456Z"
+            .parse::<chrono::DateTime<chrono::Utc>>()
+            .unwrap()
     );
 }
 
@@ -294,5 +298,8 @@ fn an_export_with_nanosecond_start_times_still_reads() {
         df.column("start_time").unwrap().dtype(),
         &DataType::Datetime(TimeUnit::Nanoseconds, Some(TimeZone::UTC))
     );
-    assert_eq!(tables::read_parquet_tables(dir.path()).unwrap(), sorted(runs));
+    assert_eq!(
+        tables::read_parquet_tables(dir.path()).unwrap(),
+        sorted(runs)
+    );
 }
