@@ -30,6 +30,7 @@ spark = (
     SparkSession.builder.master("local[2]")
     .appName("plumelab-run-metrics")
     .config("spark.ui.enabled", "false")
+    .config("spark.ui.showConsoleProgress", "false")
     .config("spark.sql.shuffle.partitions", "2")
     .config("spark.driver.memory", "1g")
     .config("spark.sql.session.timeZone", "UTC")
