@@ -148,57 +148,24 @@ fn check(sweep: &str) {
 /// runs.csv to 1e-9, run by run.
 fn duckdb_agrees(exports: &[&Path], runs_csv: &Path) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(runs_csv).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let ours: std::collections::BTreeMap<String, Vec<String>> = lines
-        .map(|l| {
-            let fields: Vec<String> = l.split(',').map(str::to_string).collect();
-            (fields[0].clone(), fields)
-        })
-        .collect();
     let mut checked = 0;
     for export in exports {
-        let out = std::process::Command::new("python3")
-            .arg(root.join("tests/interop/duckdb_run_metrics.py"))
-            .arg(root.join("analysis/queries/run-metrics.duckdb.sql"))
-            .arg(export)
-            .output()
-            .expect("python3 runs");
-        assert!(
-            out.status.success(),
-            "DuckDB query failed: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let rows: Vec<Value> = serde_json::from_slice(&out.stdout).unwrap();
+        let rows: Vec<Value> = serde_json::from_value(common::interop_json(
+            "duckdb_run_metrics.py",
+            &[
+                &root.join("analysis/queries/run-metrics.duckdb.sql"),
+                export,
+            ],
+        ))
+        .unwrap();
         assert!(!rows.is_empty());
-        for row in rows {
-            let id = row["run_id"].as_str().unwrap();
-            let mine = &ours[id];
-            for name in [
-                "travelled_distance_m",
-                "upwind_distance_m",
-                "distance_overhead",
-                "time_to_target_s",
-                "ratio_in_plume",
-                "upwind_speed_m_s",
-                "mean_speed_m_s",
-            ] {
-                let k = header.iter().position(|h| *h == name).unwrap();
-                let want: Option<f64> = mine[k].parse().ok();
-                let got = row[name].as_f64();
-                match (got, want) {
-                    (Some(g), Some(w)) => assert!(
-                        (g - w).abs() <= 1e-9 * w.abs().max(1.0),
-                        "{id} {name}: DuckDB {g}, analyze {w}"
-                    ),
-                    (g, w) => assert_eq!(g, w, "{id} {name}"),
-                }
-            }
-            checked += 1;
-        }
+        checked += common::assert_query_rows_agree("DuckDB", &rows, runs_csv);
     }
-    assert_eq!(checked, ours.len(), "DuckDB saw every run");
+    assert_eq!(
+        checked,
+        common::runs_csv(runs_csv).len(),
+        "DuckDB saw every run"
+    );
 }
 
 #[test]

@@ -42,3 +42,69 @@ pub fn fails(args: &[&str]) -> String {
 pub fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
+
+/// Runs `python3 tests/interop/SCRIPT ARGS`, which must succeed and print
+/// JSON on stdout; a failure names `make test-deps`, which installs the
+/// third-party readers (pandas, pyarrow, DuckDB, pyspark, a Java runtime).
+pub fn interop_json(script: &str, args: &[&Path]) -> Value {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = Command::new("python3")
+        .arg(root.join("tests/interop").join(script))
+        .args(args)
+        .output()
+        .expect("python3 runs");
+    assert!(
+        out.status.success(),
+        "{script} failed (the readers come with `make test-deps`): {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!(
+            "{script}: not JSON ({e}): {}",
+            String::from_utf8_lossy(&out.stdout)
+        )
+    })
+}
+
+/// `analyze`'s runs.csv as run id -> column -> text (the last column,
+/// `problems`, may hold commas; it is not read).
+pub fn runs_csv(
+    path: &Path,
+) -> std::collections::BTreeMap<String, std::collections::BTreeMap<String, String>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    lines
+        .map(|l| {
+            let row: std::collections::BTreeMap<String, String> = header
+                .iter()
+                .zip(l.split(','))
+                .map(|(h, v)| (h.to_string(), v.to_string()))
+                .collect();
+            (row["run_id"].clone(), row)
+        })
+        .collect()
+}
+
+/// Asserts that a query's rows (JSON objects with run_id and the
+/// metric columns of runs.csv, null for a metric a run does not have) give
+/// `analyze`'s runs.csv to 1e-9 relative; returns how many rows it checked.
+pub fn assert_query_rows_agree(engine: &str, rows: &[Value], runs_csv_path: &Path) -> usize {
+    let ours = runs_csv(runs_csv_path);
+    for row in rows {
+        let id = row["run_id"].as_str().unwrap();
+        let mine = &ours[id];
+        // The metric columns of runs.csv: all but the ids, group and problems.
+        for name in &analysis::metrics::RUN_METRIC_COLUMNS[5..12] {
+            let want: Option<f64> = mine[*name].parse().ok();
+            match (row[*name].as_f64(), want) {
+                (Some(g), Some(w)) => assert!(
+                    (g - w).abs() <= 1e-9 * w.abs().max(1.0),
+                    "{id} {name}: {engine} {g}, analyze {w}"
+                ),
+                (g, w) => assert_eq!(g, w, "{id} {name}"),
+            }
+        }
+    }
+    rows.len()
+}
