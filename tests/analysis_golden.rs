@@ -55,15 +55,7 @@ fn check(sweep: &str) {
     let tmp = tempfile::tempdir().unwrap();
     let runs = tmp.path().join("runs");
     let config = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("sim/sweeps/{sweep}.toml"));
-    ok_json(&[
-        "sim",
-        "runs",
-        "--config",
-        s(&config),
-        "--out",
-        s(&runs),
-        "--json",
-    ]);
+    common::simulate(&config, &runs);
     let got = ok_json(&[
         "analyze",
         s(&runs),
@@ -92,19 +84,11 @@ fn check(sweep: &str) {
     // The same figures from the sweep exported to Parquet in two shards
     // (half the configurations each), analysed in one call.
     let (a, b) = (tmp.path().join("shard-a"), tmp.path().join("shard-b"));
-    let mut configurations: Vec<_> = std::fs::read_dir(&runs)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.is_dir())
-        .collect();
-    configurations.sort();
-    for (i, dir) in configurations.iter().enumerate() {
-        let to = tmp
-            .path()
-            .join(if i % 2 == 0 { "runs-a" } else { "runs-b" });
-        std::fs::create_dir_all(&to).unwrap();
-        std::fs::rename(dir, to.join(dir.file_name().unwrap())).unwrap();
-    }
+    common::split_configurations(
+        &runs,
+        &tmp.path().join("runs-a"),
+        &tmp.path().join("runs-b"),
+    );
     for side in ["a", "b"] {
         ok_json(&[
             "datasets",

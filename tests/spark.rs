@@ -11,7 +11,7 @@ use std::path::Path;
 use serde_json::Value;
 
 mod common;
-use common::{interop_json, ok_json, s};
+use common::{interop_json, ok_json, s, simulate, split_configurations};
 
 const TABLES: [&str; 6] = [
     "runs",
@@ -28,40 +28,20 @@ fn spark_pandas_and_duckdb_read_an_export_in_two_shards_and_spark_gives_analyze(
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let sweep = root.join("tests/interop/spark-sweep.toml");
     let runs = tmp.path().join("runs");
-    ok_json(&[
-        "sim",
-        "runs",
-        "--config",
-        s(&sweep),
-        "--out",
-        s(&runs),
-        "--json",
-    ]);
+    simulate(&sweep, &runs);
     let analysis = tmp.path().join("analysis");
     ok_json(&["analyze", s(&runs), "--out", s(&analysis), "--json"]);
 
     // Two shards (alternate configurations), exported into one folder.
-    let mut configurations: Vec<_> = std::fs::read_dir(&runs)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.is_dir())
-        .collect();
-    configurations.sort();
-    assert_eq!(configurations.len(), 3);
+    let shard = |side: &str| tmp.path().join(format!("shard-{side}"));
+    assert_eq!(split_configurations(&runs, &shard("a"), &shard("b")), 3);
     let export = tmp.path().join("export");
     let mut rows: BTreeMap<String, u64> = BTreeMap::new();
     for side in ["a", "b"] {
-        let shard = tmp.path().join(format!("shard-{side}"));
-        for (i, dir) in configurations.iter().enumerate() {
-            if (i % 2 == 0) == (side == "a") {
-                std::fs::create_dir_all(&shard).unwrap();
-                std::fs::rename(dir, shard.join(dir.file_name().unwrap())).unwrap();
-            }
-        }
         let summary = ok_json(&[
             "datasets",
             "export",
-            s(&shard),
+            s(&shard(side)),
             "--format",
             "parquet",
             "--out",

@@ -16,15 +16,20 @@ pub fn plumelab(args: &[&str]) -> Output {
 
 /// Runs `plumelab ARGS`, which must succeed and print JSON on stdout.
 pub fn ok_json(args: &[&str]) -> Value {
-    let out = plumelab(args);
+    json_output(plumelab(args), &format!("plumelab {args:?}"))
+}
+
+/// What a command that succeeded printed on stdout, as JSON; `what` names
+/// the command (and how to fix a failure) in the panic message.
+fn json_output(out: Output, what: &str) -> Value {
     assert!(
         out.status.success(),
-        "plumelab {args:?} failed: {}",
+        "{what} failed: {}",
         String::from_utf8_lossy(&out.stderr)
     );
     serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
         panic!(
-            "{args:?}: not JSON ({e}): {}",
+            "{what}: not JSON ({e}): {}",
             String::from_utf8_lossy(&out.stdout)
         )
     })
@@ -36,6 +41,36 @@ pub fn fails(args: &[&str]) -> String {
     let out = plumelab(args);
     assert_eq!(out.status.code(), Some(2), "plumelab {args:?}");
     String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// Simulates the sweep file `config` into `out` (`sim runs`); its summary.
+pub fn simulate(config: &Path, out: &Path) -> Value {
+    ok_json(&[
+        "sim",
+        "runs",
+        "--config",
+        s(config),
+        "--out",
+        s(out),
+        "--json",
+    ])
+}
+
+/// Two shards of a run folder by configuration: its configuration folders,
+/// in name order, moved alternately into `a` and `b`; how many there were.
+pub fn split_configurations(runs: &Path, a: &Path, b: &Path) -> usize {
+    let mut configurations: Vec<_> = std::fs::read_dir(runs)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .collect();
+    configurations.sort();
+    for (i, dir) in configurations.iter().enumerate() {
+        let to = if i % 2 == 0 { a } else { b };
+        std::fs::create_dir_all(to).unwrap();
+        std::fs::rename(dir, to.join(dir.file_name().unwrap())).unwrap();
+    }
+    configurations.len()
 }
 
 /// A path as an argument.
@@ -53,17 +88,10 @@ pub fn interop_json(script: &str, args: &[&Path]) -> Value {
         .args(args)
         .output()
         .expect("python3 runs");
-    assert!(
-        out.status.success(),
-        "{script} failed (the readers come with `make test-deps`): {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
-        panic!(
-            "{script}: not JSON ({e}): {}",
-            String::from_utf8_lossy(&out.stdout)
-        )
-    })
+    json_output(
+        out,
+        &format!("{script} (its readers come with `make test-deps`)"),
+    )
 }
 
 /// `analyze`'s runs.csv as run id -> column -> text (the last column,
