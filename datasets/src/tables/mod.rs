@@ -27,13 +27,13 @@
 //! read without options: text is `STRING`, numbers `DOUBLE`, flags
 //! `BOOLEAN`, `robot` `INT32 (UINT_32)` (Spark: bigint), `seed` `INT64
 //! (UINT_64)` (Spark: decimal(20,0)), and `start_time`, the only
-//! timestamp, `TIMESTAMP(MICROS, UTC)`. Microseconds because Spark (and
-//! Hive, Athena, BigQuery) refuse `TIMESTAMP(NANOS)` unless told to read it
-//! as a number; a run's wall-clock start needs no finer, so a round trip
-//! keeps it to the microsecond (everything else exactly). No column needs
-//! nanoseconds: sample times `t` are seconds as doubles. Exports of format
-//! `plumelab.tables/1` wrote `start_time` in nanoseconds; they read back as
-//! before.
+//! timestamp, `TIMESTAMP(MICROS, UTC)`. Microseconds because Spark refuses
+//! `TIMESTAMP(NANOS)` unless told to read it as a number (and Hive, Athena
+//! and BigQuery timestamps hold microseconds); a run's wall-clock start
+//! needs no finer, so a round trip keeps it to the microsecond (everything
+//! else exactly). No column needs nanoseconds: sample times `t` are seconds
+//! as doubles. Exports of format `plumelab.tables/1` wrote `start_time` in
+//! nanoseconds; they read back as before.
 
 mod export;
 mod import;
