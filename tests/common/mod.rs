@@ -16,15 +16,20 @@ pub fn plumelab(args: &[&str]) -> Output {
 
 /// Runs `plumelab ARGS`, which must succeed and print JSON on stdout.
 pub fn ok_json(args: &[&str]) -> Value {
-    let out = plumelab(args);
+    json_output(plumelab(args), &format!("plumelab {args:?}"))
+}
+
+/// What a command that succeeded printed on stdout, as JSON; `what` names
+/// the command (and how to fix a failure) in the panic message.
+fn json_output(out: Output, what: &str) -> Value {
     assert!(
         out.status.success(),
-        "plumelab {args:?} failed: {}",
+        "{what} failed: {}",
         String::from_utf8_lossy(&out.stderr)
     );
     serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
         panic!(
-            "{args:?}: not JSON ({e}): {}",
+            "{what}: not JSON ({e}): {}",
             String::from_utf8_lossy(&out.stdout)
         )
     })
@@ -38,7 +43,96 @@ pub fn fails(args: &[&str]) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
+/// Simulates the sweep file `config` into `out` (`sim runs`); its summary.
+pub fn simulate(config: &Path, out: &Path) -> Value {
+    ok_json(&[
+        "sim",
+        "runs",
+        "--config",
+        s(config),
+        "--out",
+        s(out),
+        "--json",
+    ])
+}
+
+/// Two shards of a run folder by configuration: its configuration folders,
+/// in name order, moved alternately into `a` and `b`; how many there were.
+pub fn split_configurations(runs: &Path, a: &Path, b: &Path) -> usize {
+    let mut configurations: Vec<_> = std::fs::read_dir(runs)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .collect();
+    configurations.sort();
+    for (i, dir) in configurations.iter().enumerate() {
+        let to = if i % 2 == 0 { a } else { b };
+        std::fs::create_dir_all(to).unwrap();
+        std::fs::rename(dir, to.join(dir.file_name().unwrap())).unwrap();
+    }
+    configurations.len()
+}
+
 /// A path as an argument.
 pub fn s(p: &Path) -> &str {
     p.to_str().unwrap()
+}
+
+/// Runs `python3 tests/interop/SCRIPT ARGS`, which must succeed and print
+/// JSON on stdout; a failure names `make test-deps`, which installs the
+/// third-party readers (pandas, pyarrow, DuckDB, pyspark, a Java runtime).
+pub fn interop_json(script: &str, args: &[&Path]) -> Value {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = Command::new("python3")
+        .arg(root.join("tests/interop").join(script))
+        .args(args)
+        .output()
+        .expect("python3 runs");
+    json_output(
+        out,
+        &format!("{script} (its readers come with `make test-deps`)"),
+    )
+}
+
+/// `analyze`'s runs.csv as run id -> column -> text (the last column,
+/// `problems`, may hold commas; it is not read).
+pub fn runs_csv(
+    path: &Path,
+) -> std::collections::BTreeMap<String, std::collections::BTreeMap<String, String>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    lines
+        .map(|l| {
+            let row: std::collections::BTreeMap<String, String> = header
+                .iter()
+                .zip(l.split(','))
+                .map(|(h, v)| (h.to_string(), v.to_string()))
+                .collect();
+            (row["run_id"].clone(), row)
+        })
+        .collect()
+}
+
+/// Asserts that a query's rows (JSON objects with run_id and the
+/// metric columns of runs.csv, null for a metric a run does not have) give
+/// `analyze`'s runs.csv to 1e-9 relative; returns how many rows it checked.
+pub fn assert_query_rows_agree(engine: &str, rows: &[Value], runs_csv_path: &Path) -> usize {
+    let ours = runs_csv(runs_csv_path);
+    for row in rows {
+        let id = row["run_id"].as_str().unwrap();
+        let mine = &ours[id];
+        // The metric columns of runs.csv: all but the ids, group and problems.
+        for name in &analysis::metrics::RUN_METRIC_COLUMNS[5..12] {
+            let want: Option<f64> = mine[*name].parse().ok();
+            match (row[*name].as_f64(), want) {
+                (Some(g), Some(w)) => assert!(
+                    (g - w).abs() <= 1e-9 * w.abs().max(1.0),
+                    "{id} {name}: {engine} {g}, analyze {w}"
+                ),
+                (g, w) => assert_eq!(g, w, "{id} {name}"),
+            }
+        }
+    }
+    rows.len()
 }
