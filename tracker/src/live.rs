@@ -1,15 +1,40 @@
 //! What the tracker sends out: SwisTrack's NMEA stream over TCP, so that
-//! SwisTrack-era clients keep working, the robots' positions over UDP (the
-//! sentence is in `tracker/PROTOCOL.md`), and the image-only rows the rose
-//! pattern reads.
+//! SwisTrack-era clients keep working, the robots' positions over UDP (both
+//! in `tracker/PROTOCOL.md`), and the image-only rows the rose pattern reads.
 
 use std::io::Write;
 use std::net::{TcpListener, TcpStream, ToSocketAddrs, UdpSocket};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
+use chrono::{DateTime, Local};
+
 use crate::session::FrameOutput;
 use crate::world::Particle;
+
+/// A sentence without fields, as SwisTrack's core sends its step and
+/// trigger markers.
+fn marker(name: &str) -> String {
+    nmea::Sentence::new(name, [""; 0]).encode()
+}
+
+/// SwisTrack's time stamp of `$START` and `$STOP`: wxWidgets' default
+/// `wxDateTime::Format()`, C's `%c` of the local time (in the C locale).
+fn swistrack_time(at: &DateTime<Local>) -> String {
+    at.format("%a %b %e %H:%M:%S %Y").to_string()
+}
+
+/// What SwisTrack sends when a run starts (its GUI's Run: the core
+/// started, then its trigger): `$START,<local time>`, `$TRIGGER_START`.
+fn nmea_run_start(at: &DateTime<Local>) -> String {
+    nmea::Sentence::new("START", [swistrack_time(at)]).encode() + &marker("TRIGGER_START")
+}
+
+/// What SwisTrack sends when a run ends (the trigger stopped, then the
+/// core): `$TRIGGER_STOP`, `$STOP,<local time>`.
+fn nmea_run_stop(at: &DateTime<Local>) -> String {
+    marker("TRIGGER_STOP") + &nmea::Sentence::new("STOP", [swistrack_time(at)]).encode()
+}
 
 /// The particles of a frame in the order the merge saw them.
 fn flat_particles(out: &FrameOutput) -> Vec<Particle> {
@@ -19,13 +44,16 @@ fn flat_particles(out: &FrameOutput) -> Vec<Particle> {
         .collect()
 }
 
-/// SwisTrack's sentences for one frame: `$FRAMENUMBER,n`, then per robot
+/// SwisTrack's sentences for one frame, one step of its core:
+/// `$STEP_START`, `$FRAMENUMBER,n`, then per robot
 /// `$PARTICLE,id,x_img,y_img,x_world,y_world,area,orientation,compactness`
 /// (numbers as C's `%f`; the image values are those of the robot's most
-/// accurate camera), with checksums, CR LF ended.
+/// accurate camera), `$STEP_STOP`; with checksums, CR LF ended. Clients
+/// frame by `$STEP_START` / `$STEP_STOP`, as SwisTrack's own do.
 pub fn nmea_frame(out: &FrameOutput) -> String {
     let particles = flat_particles(out);
-    let mut text = nmea::Sentence::new("FRAMENUMBER", [out.frame.to_string()]).encode();
+    let mut text = marker("STEP_START");
+    text += &nmea::Sentence::new("FRAMENUMBER", [out.frame.to_string()]).encode();
     for r in &out.robots {
         let detection = &out.detections[r.detection];
         let best = detection
@@ -50,7 +78,7 @@ pub fn nmea_frame(out: &FrameOutput) -> String {
         )
         .encode();
     }
-    text
+    text + &marker("STEP_STOP")
 }
 
 /// The robots' positions of one frame as one UDP datagram: per robot
@@ -97,10 +125,13 @@ pub fn image_only_rows(out: &FrameOutput, camera: usize, name: &str) -> String {
     text
 }
 
-/// A TCP server sending every client the NMEA stream.
+/// A TCP server sending every client the NMEA stream. Dropped after
+/// [`start_run`](Self::start_run), it ends the run as SwisTrack does
+/// (`$TRIGGER_STOP`, `$STOP`), however the recording ended.
 pub struct NmeaServer {
     clients: Arc<Mutex<Vec<TcpStream>>>,
     port: u16,
+    running: bool,
 }
 
 impl NmeaServer {
@@ -118,7 +149,11 @@ impl NmeaServer {
                 accepted.lock().expect("clients").push(stream);
             }
         });
-        Ok(NmeaServer { clients, port })
+        Ok(NmeaServer {
+            clients,
+            port,
+            running: false,
+        })
     }
 
     /// The port it listens on.
@@ -148,6 +183,21 @@ impl NmeaServer {
         let mut clients = self.clients.lock().expect("clients");
         clients.retain_mut(|c| c.write_all(text.as_bytes()).is_ok());
     }
+
+    /// Tells the clients connected now that the run starts (`$START` with
+    /// the local time, `$TRIGGER_START`), before its first frame.
+    pub fn start_run(&mut self) {
+        self.broadcast(&nmea_run_start(&Local::now()));
+        self.running = true;
+    }
+}
+
+impl Drop for NmeaServer {
+    fn drop(&mut self) {
+        if self.running {
+            self.broadcast(&nmea_run_stop(&Local::now()));
+        }
+    }
 }
 
 /// Sends datagrams to the robots' address.
@@ -166,5 +216,84 @@ impl UdpSender {
     /// Sends one datagram (a lost datagram is the robots' next frame's problem).
     pub fn send(&self, text: &str) -> std::io::Result<()> {
         self.socket.send(text.as_bytes()).map(|_| ())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::io::Read;
+    use std::time::Instant;
+
+    use chrono::TimeZone;
+
+    use super::*;
+
+    fn local(y: i32, mo: u32, d: u32, h: u32, mi: u32, s: u32) -> DateTime<Local> {
+        Local.with_ymd_and_hms(y, mo, d, h, mi, s).unwrap()
+    }
+
+    fn no_robots(frame: u64) -> FrameOutput {
+        FrameOutput {
+            frame,
+            t: frame as f64 / 10.0,
+            cameras: vec![],
+            detections: vec![],
+            robots: vec![],
+            dropped: vec![],
+            arrived: Instant::now(),
+        }
+    }
+
+    // Checksums by hand (Python's functools.reduce(xor, body)), times as
+    // C's strftime("%c") writes them in the C locale.
+    #[test]
+    fn a_frame_is_one_step_and_a_run_starts_and_stops_as_swistracks_core() {
+        assert_eq!(
+            nmea_frame(&no_robots(42)),
+            "$STEP_START*0D\r\n$FRAMENUMBER,42*74\r\n$STEP_STOP*55\r\n"
+        );
+        assert_eq!(
+            nmea_run_start(&local(2026, 12, 17, 14, 26, 18)),
+            "$START,Thu Dec 17 14:26:18 2026*6F\r\n$TRIGGER_START*47\r\n"
+        );
+        assert_eq!(
+            nmea_run_stop(&local(2026, 12, 7, 9, 5, 0)),
+            "$TRIGGER_STOP*1F\r\n$STOP,Mon Dec  7 09:05:00 2026*27\r\n"
+        );
+    }
+
+    #[test]
+    fn a_client_gets_the_run_started_its_frames_and_the_run_stopped() {
+        let mut server = NmeaServer::bind(0).unwrap();
+        let mut client = TcpStream::connect(("127.0.0.1", server.port())).unwrap();
+        assert!(server.wait_for_client(Duration::from_secs(30)));
+        server.start_run();
+        server.broadcast(&nmea_frame(&no_robots(0)));
+        drop(server);
+        // Everything was written before the drop returned; the socket
+        // stays open (the acceptor holds it), so read up to the last line.
+        let mut received = String::new();
+        let mut buffer = [0u8; 256];
+        while !received.contains("$STOP,") || !received.ends_with("\r\n") {
+            let n = client.read(&mut buffer).unwrap();
+            assert!(n > 0, "the stream ended early: {received:?}");
+            received += std::str::from_utf8(&buffer[..n]).unwrap();
+        }
+        let names: Vec<&str> = received
+            .lines()
+            .map(|l| l.trim_start_matches('$').split([',', '*']).next().unwrap())
+            .collect();
+        assert_eq!(
+            names,
+            [
+                "START",
+                "TRIGGER_START",
+                "STEP_START",
+                "FRAMENUMBER",
+                "STEP_STOP",
+                "TRIGGER_STOP",
+                "STOP"
+            ]
+        );
     }
 }

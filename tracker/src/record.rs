@@ -500,7 +500,7 @@ impl Recorder {
         }
         let nmea = match config.nmea {
             Some(out) => {
-                let server = NmeaServer::bind(out.port).map_err(|source| RecordError::Listen {
+                let mut server = NmeaServer::bind(out.port).map_err(|source| RecordError::Listen {
                     port: out.port,
                     source,
                 })?;
@@ -514,6 +514,7 @@ impl Recorder {
                         });
                     }
                 }
+                server.start_run();
                 Some(server)
             }
             None => None,
