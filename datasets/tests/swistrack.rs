@@ -421,3 +421,112 @@ fn a_file_of_no_layout_names_the_line_and_what_was_expected() {
         "{err}"
     );
 }
+
+/// A log as SwisTrack's core and its output component send it
+/// (`tracker/PROTOCOL.md`): the run started, one step per frame (frame 102
+/// without particles), a last step without an input frame (as at the end
+/// of a video: no FRAMENUMBER), the run stopped.
+fn framed_log() -> String {
+    let mut log = nmea("START", &["Thu Dec 17 14:26:18 2026"]) + &nmea("TRIGGER_START", &[]);
+    for frame in 100..105u32 {
+        log += &nmea("STEP_START", &[]);
+        log += &nmea("FRAMENUMBER", &[&frame.to_string()]);
+        if frame != 102 {
+            let x = format!("{}", 1.0 + 0.5 * (frame - 100) as f64);
+            log += &nmea("PARTICLE", &["4", "10", "20", &x, "2", "40", "0", "0.8"]);
+        }
+        log += &nmea("STEP_STOP", &[]);
+    }
+    log + &nmea("STEP_START", &[])
+        + &nmea("TRIGGER_STOP", &[])
+        + &nmea("STEP_STOP", &[])
+        + &nmea("STOP", &["Thu Dec 17 14:26:19 2026"])
+}
+
+/// `$PARTICLE` of robot 1 at (x, 2) in the current layout, no checksum.
+fn particle(x: f64) -> String {
+    format!("$PARTICLE,1,10,20,{x},2,40,0,0.8\n")
+}
+
+#[test]
+fn a_framed_log_is_read_step_by_step() {
+    let options = SwisTrackOptions {
+        frame_rate_hz: 10.0,
+        heading: HeadingSource::ImageAngle,
+        ..Default::default()
+    };
+    let r = parse_swistrack(framed_log().as_bytes(), Path::new("framed.nmea"), &options).unwrap();
+    assert_eq!((r.frames, r.particles), (5, 4));
+    let poses: Vec<(f64, f64)> = r.run.poses.iter().map(|p| (p.t, p.x)).collect();
+    assert_eq!(poses, [(0.0, 1.0), (0.1, 1.5), (0.3, 2.5), (0.4, 3.0)]);
+    // The steps frame the particles; the run's own sentences are ignored.
+    let ignored: Vec<(&str, usize)> = r
+        .ignored_sentences
+        .iter()
+        .map(|(name, n)| (name.as_str(), *n))
+        .collect();
+    assert_eq!(
+        ignored,
+        [
+            ("START", 1),
+            ("STOP", 1),
+            ("TRIGGER_START", 1),
+            ("TRIGGER_STOP", 1)
+        ]
+    );
+}
+
+#[test]
+fn a_step_that_never_stops_is_a_bad_line_and_its_particles_are_dropped() {
+    let strict = SwisTrackOptions::default();
+    let skip = SwisTrackOptions {
+        skip_bad_lines: true,
+        ..Default::default()
+    };
+    // Cut off inside frame 2's step (line 5).
+    let log = "$STEP_START\n$FRAMENUMBER,1\n".to_string()
+        + &particle(1.0)
+        + "$STEP_STOP\n$STEP_START\n$FRAMENUMBER,2\n"
+        + &particle(1.1);
+    let err = parse_swistrack(log.as_bytes(), Path::new("cut.nmea"), &strict).unwrap_err();
+    assert!(matches!(err, ImportError::Line { line: 5, .. }), "{err}");
+    assert!(err.to_string().contains("frame 2") && err.to_string().contains("end of the log"), "{err}");
+    let r = parse_swistrack(log.as_bytes(), Path::new("cut.nmea"), &skip).unwrap();
+    assert_eq!((r.frames, r.particles), (1, 1));
+    assert_eq!(r.run.poses[0].x, 1.0);
+    assert_eq!(r.skipped_lines.len(), 1);
+    assert_eq!(r.skipped_lines[0].1, 5);
+
+    // A step cut off by the next one (line 1).
+    let log = "$STEP_START\n$FRAMENUMBER,1\n".to_string()
+        + &particle(1.0)
+        + "$STEP_START\n$FRAMENUMBER,2\n"
+        + &particle(1.1)
+        + "$STEP_STOP\n";
+    let err = parse_swistrack(log.as_bytes(), Path::new("cut.nmea"), &strict).unwrap_err();
+    assert!(matches!(err, ImportError::Line { line: 1, .. }), "{err}");
+    let r = parse_swistrack(log.as_bytes(), Path::new("cut.nmea"), &skip).unwrap();
+    assert_eq!(r.run.poses.len(), 1);
+    assert_eq!(r.run.poses[0].x, 1.1);
+}
+
+#[test]
+fn once_framed_a_particle_or_frame_outside_a_step_is_a_bad_line() {
+    let framed = "$STEP_START\n$FRAMENUMBER,1\n".to_string() + &particle(1.0) + "$STEP_STOP\n";
+    for (extra, line, what) in [
+        (particle(1.1), 5, "PARTICLE outside a step"),
+        ("$FRAMENUMBER,2\n".to_string(), 5, "FRAMENUMBER outside a step"),
+        ("$STEP_STOP\n".to_string(), 5, "without a $STEP_START"),
+        (
+            "$STEP_START\n".to_string() + &particle(1.1) + "$STEP_STOP\n",
+            6,
+            "without a valid FRAMENUMBER",
+        ),
+    ] {
+        let log = framed.clone() + &extra;
+        let err = parse_swistrack(log.as_bytes(), Path::new("f.nmea"), &SwisTrackOptions::default())
+            .unwrap_err();
+        assert!(matches!(err, ImportError::Line { line: l, .. } if l == line), "{err}");
+        assert!(err.to_string().contains(what), "{err}");
+    }
+}

@@ -1,0 +1,195 @@
+//! The NMEA log: SwisTrack's TCP stream saved to a file. Its core frames
+//! every step (`SwisTrackCore.cpp`: `$STEP_START` before the step's
+//! components run, `$STEP_STOP` after them), in which its output component
+//! (`ComponentOutputParticles.cpp`) sends `$FRAMENUMBER,n` and the
+//! `$PARTICLE`s; `tracker/PROTOCOL.md` has the stream and the source lines.
+//! Older logs, and those holding only the output component's sentences,
+//! have no `$STEP_START`: their frames are told by `$FRAMENUMBER` alone.
+
+use super::parser::{Clock, Parser, Sample};
+use super::{ImportError, NmeaLayout};
+
+/// A step of SwisTrack's core under way: its `$STEP_START` read, its
+/// `$STEP_STOP` not yet.
+struct Step {
+    /// The line of its `$STEP_START`.
+    line: usize,
+    /// Its frame, once its `$FRAMENUMBER` is read.
+    frame: Option<u64>,
+    /// Its particles, kept when the step stops: a frame is whole only then.
+    samples: Vec<Sample>,
+}
+
+impl Parser<'_> {
+    /// Reads an NMEA log: framed by steps from its first `$STEP_START` on
+    /// (a particle outside a step, or in one that never stops, is a bad
+    /// line), by `$FRAMENUMBER` before that.
+    pub(super) fn nmea(&mut self, text: &str) -> Result<(), ImportError> {
+        self.format = "swistrack-nmea";
+        let mut layout = self.options.layout;
+        // The log's first frame, at time 0.
+        let mut first: Option<u64> = None;
+        // Unframed: the frame of the last $FRAMENUMBER.
+        let mut current: Option<u64> = None;
+        // Framed: the step under way.
+        let mut framed = false;
+        let mut step: Option<Step> = None;
+        for (n, raw) in text.lines().enumerate() {
+            let line_no = n + 1;
+            let line = raw.trim();
+            if line.is_empty() {
+                continue;
+            }
+            self.lines += 1;
+            let sentence = match nmea::Sentence::parse(line, nmea::ChecksumPolicy::Optional) {
+                Ok(s) => s,
+                Err(e) => {
+                    self.bad_line(line_no, e.to_string())?;
+                    continue;
+                }
+            };
+            match sentence.name.as_str() {
+                "STEP_START" => {
+                    if let Some(unfinished) = step.take() {
+                        self.unfinished_step(unfinished, &format!("line {line_no}'s $STEP_START"))?;
+                    }
+                    framed = true;
+                    step = Some(Step {
+                        line: line_no,
+                        frame: None,
+                        samples: Vec::new(),
+                    });
+                }
+                "STEP_STOP" if framed => match step.take() {
+                    Some(done) => {
+                        if done.frame.is_some() {
+                            self.frames += 1;
+                        }
+                        self.samples.extend(done.samples);
+                    }
+                    None => self.bad_line(
+                        line_no,
+                        "$STEP_STOP without a $STEP_START before it".into(),
+                    )?,
+                },
+                "FRAMENUMBER" => {
+                    let f = match sentence.field::<u64>(0, "frame number") {
+                        Ok(f) => f,
+                        Err(e) => {
+                            self.bad_line(line_no, e.to_string())?;
+                            continue;
+                        }
+                    };
+                    let first = *first.get_or_insert(f);
+                    if f < first {
+                        self.bad_line(
+                            line_no,
+                            format!("frame {f} comes before the first frame {first}"),
+                        )?;
+                        continue;
+                    }
+                    if !framed {
+                        current = Some(f);
+                        self.frames += 1;
+                    } else if let Some(step) = step.as_mut() {
+                        step.frame = Some(f);
+                    } else {
+                        self.bad_line(
+                            line_no,
+                            "FRAMENUMBER outside a step ($STEP_START ... $STEP_STOP)".into(),
+                        )?;
+                    }
+                }
+                "PARTICLE" => {
+                    let frame = match (framed, &step) {
+                        (false, _) => current.ok_or("PARTICLE before any FRAMENUMBER"),
+                        (true, None) => Err("PARTICLE outside a step ($STEP_START ... $STEP_STOP)"),
+                        (true, Some(step)) => step
+                            .frame
+                            .ok_or("PARTICLE in a step without a valid FRAMENUMBER before it"),
+                    };
+                    let frame = match frame {
+                        Ok(frame) => frame,
+                        Err(reason) => {
+                            self.bad_line(line_no, reason.into())?;
+                            continue;
+                        }
+                    };
+                    if layout == NmeaLayout::Auto {
+                        layout = match sentence.fields.len() {
+                            8 => NmeaLayout::Current,
+                            4 => NmeaLayout::Old,
+                            n => {
+                                self.bad_line(line_no, format!(
+                                    "PARTICLE has {n} fields; expected 8 (id,x_img,y_img,x_world,y_world,area,orientation,compactness) or 4 (id,x,y,alpha)"
+                                ))?;
+                                continue;
+                            }
+                        };
+                    }
+                    // A frame was read, so the first one was.
+                    let t = (frame - first.unwrap_or(frame)) as f64 / self.options.frame_rate_hz;
+                    match self.particle(&sentence, layout, frame, t) {
+                        Ok(sample) => match step.as_mut() {
+                            Some(step) => step.samples.push(sample),
+                            None => self.samples.push(sample),
+                        },
+                        Err(reason) => self.bad_line(line_no, reason)?,
+                    }
+                }
+                other => *self.ignored.entry(other.to_string()).or_insert(0) += 1,
+            }
+        }
+        if let Some(unfinished) = step {
+            self.unfinished_step(unfinished, "the end of the log")?;
+        }
+        Ok(())
+    }
+
+    /// A step that never stopped, cut off by `by`: its frame may be
+    /// incomplete, so none of its particles are kept.
+    fn unfinished_step(&mut self, step: Step, by: &str) -> Result<(), ImportError> {
+        let frame = step
+            .frame
+            .map_or_else(|| "no frame".to_string(), |f| format!("frame {f}"));
+        self.bad_line(
+            step.line,
+            format!(
+                "this step ({frame}) has no $STEP_STOP before {by}, so its frame may be incomplete: its {} particle(s) are not imported",
+                step.samples.len()
+            ),
+        )
+    }
+
+    /// One `$PARTICLE` of `frame` (at `t` seconds) in `layout`.
+    fn particle(
+        &self,
+        s: &nmea::Sentence,
+        layout: NmeaLayout,
+        frame: u64,
+        t: f64,
+    ) -> Result<Sample, String> {
+        let expected = if layout == NmeaLayout::Old { 4 } else { 8 };
+        if s.fields.len() != expected {
+            return Err(format!(
+                "PARTICLE has {} fields; this log's layout has {expected}",
+                s.fields.len()
+            ));
+        }
+        let e = |e: nmea::NmeaError| e.to_string();
+        let robot: u32 = s.field(0, "id").map_err(e)?;
+        let (x, y, orientation) = match layout {
+            NmeaLayout::Old => (
+                s.field::<f64>(1, "x").map_err(e)?,
+                s.field::<f64>(2, "y").map_err(e)?,
+                s.field::<f64>(3, "alpha").map_err(e)?,
+            ),
+            _ => (
+                s.field::<f64>(3, "x_world").map_err(e)?,
+                s.field::<f64>(4, "y_world").map_err(e)?,
+                s.field::<f64>(6, "orientation").map_err(e)?,
+            ),
+        };
+        self.sample(robot, Some(frame), Clock::Seconds(t), x, y, orientation)
+    }
+}
