@@ -258,9 +258,7 @@ fn swistracks_c_client_gets_every_frame_whole_from_track() {
         "--json",
     ]);
     let session_path = dir.join("session.toml");
-    let frame_rate_hz = SessionManifest::read(&session_path)
-        .unwrap()
-        .frame_rate_hz;
+    let frame_rate_hz = SessionManifest::read(&session_path).unwrap().frame_rate_hz;
     let run = tmp.path().join("tracked.mcap");
     // Port 0: the tracker takes a free one and says which.
     let mut child = Command::new(env!("CARGO_BIN_EXE_plumelab"))
@@ -328,7 +326,11 @@ fn swistracks_c_client_gets_every_frame_whole_from_track() {
 
     // The parser's view: whole messages with right checksums, nothing in
     // between but line ends, nothing beyond the C buffers.
-    assert_eq!(parser.state, State::None, "the stream ends inside a message");
+    assert_eq!(
+        parser.state,
+        State::None,
+        "the stream ends inside a message"
+    );
     assert!(parser.overruns.is_empty(), "{:?}", parser.overruns);
     let mut client = ExampleClient::default();
     let mut messages = 0;
@@ -392,7 +394,10 @@ fn swistracks_c_client_gets_every_frame_whole_from_track() {
     let mut in_run: BTreeMap<i64, Vec<u32>> = (0..80).map(|f| (f, Vec::new())).collect();
     for p in &tracked.poses {
         let frame = (p.t * frame_rate_hz).round() as i64;
-        in_run.get_mut(&frame).expect("a frame of the video").push(p.robot);
+        in_run
+            .get_mut(&frame)
+            .expect("a frame of the video")
+            .push(p.robot);
     }
     let truth = truth(&dir.join("truth.csv"));
     for (k, (number, particles, ids)) in frames.iter().enumerate() {
@@ -409,7 +414,10 @@ fn swistracks_c_client_gets_every_frame_whole_from_track() {
     let particles: usize = frames.iter().map(|f| f.1).sum();
     let fewest = frames.iter().map(|f| f.1).min().unwrap();
     assert_eq!(particles, tracked.poses.len());
-    assert!(particles >= 380, "{particles} particles of 400 true positions");
+    assert!(
+        particles >= 380,
+        "{particles} particles of 400 true positions"
+    );
     eprintln!(
         "{bytes} bytes, {messages} messages: {} frames, {particles} particles (truth: {}), {fewest} to 5 per frame",
         frames.len(),

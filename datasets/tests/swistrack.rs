@@ -490,7 +490,10 @@ fn a_step_that_never_stops_is_a_bad_line_and_its_particles_are_dropped() {
         + &particle(1.1);
     let err = parse_swistrack(log.as_bytes(), Path::new("cut.nmea"), &strict).unwrap_err();
     assert!(matches!(err, ImportError::Line { line: 5, .. }), "{err}");
-    assert!(err.to_string().contains("frame 2") && err.to_string().contains("end of the log"), "{err}");
+    assert!(
+        err.to_string().contains("frame 2") && err.to_string().contains("end of the log"),
+        "{err}"
+    );
     let r = parse_swistrack(log.as_bytes(), Path::new("cut.nmea"), &skip).unwrap();
     assert_eq!((r.frames, r.particles), (1, 1));
     assert_eq!(r.run.poses[0].x, 1.0);
@@ -515,7 +518,11 @@ fn once_framed_a_particle_or_frame_outside_a_step_is_a_bad_line() {
     let framed = "$STEP_START\n$FRAMENUMBER,1\n".to_string() + &particle(1.0) + "$STEP_STOP\n";
     for (extra, line, what) in [
         (particle(1.1), 5, "PARTICLE outside a step"),
-        ("$FRAMENUMBER,2\n".to_string(), 5, "FRAMENUMBER outside a step"),
+        (
+            "$FRAMENUMBER,2\n".to_string(),
+            5,
+            "FRAMENUMBER outside a step",
+        ),
         ("$STEP_STOP\n".to_string(), 5, "without a $STEP_START"),
         (
             "$STEP_START\n".to_string() + &particle(1.1) + "$STEP_STOP\n",
@@ -524,9 +531,16 @@ fn once_framed_a_particle_or_frame_outside_a_step_is_a_bad_line() {
         ),
     ] {
         let log = framed.clone() + &extra;
-        let err = parse_swistrack(log.as_bytes(), Path::new("f.nmea"), &SwisTrackOptions::default())
-            .unwrap_err();
-        assert!(matches!(err, ImportError::Line { line: l, .. } if l == line), "{err}");
+        let err = parse_swistrack(
+            log.as_bytes(),
+            Path::new("f.nmea"),
+            &SwisTrackOptions::default(),
+        )
+        .unwrap_err();
+        assert!(
+            matches!(err, ImportError::Line { line: l, .. } if l == line),
+            "{err}"
+        );
         assert!(err.to_string().contains(what), "{err}");
     }
 }

@@ -500,10 +500,11 @@ impl Recorder {
         }
         let nmea = match config.nmea {
             Some(out) => {
-                let mut server = NmeaServer::bind(out.port).map_err(|source| RecordError::Listen {
-                    port: out.port,
-                    source,
-                })?;
+                let mut server =
+                    NmeaServer::bind(out.port).map_err(|source| RecordError::Listen {
+                        port: out.port,
+                        source,
+                    })?;
                 events(RecordEvent::NmeaListening {
                     port: server.port(),
                 });

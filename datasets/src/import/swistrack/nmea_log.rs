@@ -67,10 +67,9 @@ impl Parser<'_> {
                         }
                         self.samples.extend(done.samples);
                     }
-                    None => self.bad_line(
-                        line_no,
-                        "$STEP_STOP without a $STEP_START before it".into(),
-                    )?,
+                    None => {
+                        self.bad_line(line_no, "$STEP_STOP without a $STEP_START before it".into())?
+                    }
                 },
                 "FRAMENUMBER" => {
                     let f = match sentence.field::<u64>(0, "frame number") {
