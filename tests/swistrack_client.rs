@@ -14,10 +14,10 @@ use std::process::{Command, Stdio};
 use lab::SessionManifest;
 
 mod common;
-use common::{ok_json, s};
+use common::s;
 #[path = "common/scripted.rs"]
 mod scripted;
-use scripted::{scripted_run, truth};
+use scripted::{scripted_video, truth};
 
 /// `nmea_parser.h`: the receive buffer (a message's characters, and a NUL
 /// ending each of its parts) and the most arguments. The C parser checks
@@ -243,20 +243,7 @@ impl ExampleClient {
 #[test]
 fn swistracks_c_client_gets_every_frame_whole_from_track() {
     let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("video");
-    let script = tmp.path().join("scripted.mcap");
-    scripted_run(&script);
-    ok_json(&[
-        "sim",
-        "video",
-        "--run",
-        s(&script),
-        "--seed",
-        "4",
-        "--out",
-        s(&dir),
-        "--json",
-    ]);
+    let dir = scripted_video(tmp.path());
     let session_path = dir.join("session.toml");
     let frame_rate_hz = SessionManifest::read(&session_path).unwrap().frame_rate_hz;
     let run = tmp.path().join("tracked.mcap");

@@ -18,25 +18,12 @@ mod common;
 use common::{fails, ok_json, s};
 #[path = "common/scripted.rs"]
 mod scripted;
-use scripted::{scripted_run, truth};
+use scripted::{scripted_run, scripted_video, truth};
 
 #[test]
 fn five_robots_under_six_cameras_are_tracked_to_centimetres_without_switches() {
     let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("video");
-    let script = tmp.path().join("scripted.mcap");
-    scripted_run(&script);
-    ok_json(&[
-        "sim",
-        "video",
-        "--run",
-        s(&script),
-        "--seed",
-        "4",
-        "--out",
-        s(&dir),
-        "--json",
-    ]);
+    let dir = scripted_video(tmp.path());
     let session_path = dir.join("session.toml");
     let session = SessionManifest::read(&session_path).unwrap();
     let cameras: Vec<_> = session

@@ -3,7 +3,30 @@
 #![allow(dead_code)]
 
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+use crate::common::{ok_json, s};
+
+/// The scripted run rendered under the lab's six cameras by `sim video`
+/// (seed 4) into `tmp/video`: that folder (`session.toml`, `truth.csv`,
+/// the videos).
+pub fn scripted_video(tmp: &Path) -> PathBuf {
+    let dir = tmp.join("video");
+    let script = tmp.join("scripted.mcap");
+    scripted_run(&script);
+    ok_json(&[
+        "sim",
+        "video",
+        "--run",
+        s(&script),
+        "--seed",
+        "4",
+        "--out",
+        s(&dir),
+        "--json",
+    ]);
+    dir
+}
 
 /// The video's `truth.csv`: per (frame, robot) the true (x, y, heading).
 pub fn truth(path: &Path) -> BTreeMap<(u64, u32), (f64, f64, f64)> {

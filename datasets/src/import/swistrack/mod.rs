@@ -398,13 +398,5 @@ fn parse_file(
         FileLayout::Particles2022 => parser.particles_2022(&text)?,
         FileLayout::Auto => unreachable!("decided above"),
     }
-    Ok(Parsed {
-        path: path.into(),
-        format: parser.format,
-        samples: parser.samples,
-        lines: parser.lines,
-        frames: parser.frames,
-        skipped: parser.skipped,
-        ignored: parser.ignored,
-    })
+    Ok(parser.read)
 }

@@ -25,7 +25,7 @@ impl Parser<'_> {
     /// (a particle outside a step, or in one that never stops, is a bad
     /// line), by `$FRAMENUMBER` before that.
     pub(super) fn nmea(&mut self, text: &str) -> Result<(), ImportError> {
-        self.format = "swistrack-nmea";
+        self.read.format = "swistrack-nmea";
         let mut layout = self.options.layout;
         // The log's first frame, at time 0.
         let mut first: Option<u64> = None;
@@ -40,7 +40,7 @@ impl Parser<'_> {
             if line.is_empty() {
                 continue;
             }
-            self.lines += 1;
+            self.read.lines += 1;
             let sentence = match nmea::Sentence::parse(line, nmea::ChecksumPolicy::Optional) {
                 Ok(s) => s,
                 Err(e) => {
@@ -63,9 +63,9 @@ impl Parser<'_> {
                 "STEP_STOP" if framed => match step.take() {
                     Some(done) => {
                         if done.frame.is_some() {
-                            self.frames += 1;
+                            self.read.frames += 1;
                         }
-                        self.samples.extend(done.samples);
+                        self.read.samples.extend(done.samples);
                     }
                     None => {
                         self.bad_line(line_no, "$STEP_STOP without a $STEP_START before it".into())?
@@ -89,7 +89,7 @@ impl Parser<'_> {
                     }
                     if !framed {
                         current = Some(f);
-                        self.frames += 1;
+                        self.read.frames += 1;
                     } else if let Some(step) = step.as_mut() {
                         step.frame = Some(f);
                     } else {
@@ -131,12 +131,12 @@ impl Parser<'_> {
                     match self.particle(&sentence, layout, frame, t) {
                         Ok(sample) => match step.as_mut() {
                             Some(step) => step.samples.push(sample),
-                            None => self.samples.push(sample),
+                            None => self.read.samples.push(sample),
                         },
                         Err(reason) => self.bad_line(line_no, reason)?,
                     }
                 }
-                other => *self.ignored.entry(other.to_string()).or_insert(0) += 1,
+                other => *self.read.ignored.entry(other.to_string()).or_insert(0) += 1,
             }
         }
         if let Some(unfinished) = step {

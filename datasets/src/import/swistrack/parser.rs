@@ -42,29 +42,25 @@ pub(super) struct Parsed {
 }
 
 /// One file being read: its layout's reader (`nmea`, `tracks_2010`,
-/// `particles_2022`) fills it.
+/// `particles_2022`) fills in what it reads.
 pub(super) struct Parser<'a> {
-    pub(super) path: &'a Path,
     pub(super) options: &'a SwisTrackOptions,
-    pub(super) format: &'static str,
-    pub(super) samples: Vec<Sample>,
-    pub(super) lines: usize,
-    pub(super) frames: usize,
-    pub(super) skipped: Vec<(PathBuf, usize, String)>,
-    pub(super) ignored: BTreeMap<String, usize>,
+    pub(super) read: Parsed,
 }
 
 impl<'a> Parser<'a> {
-    pub(super) fn new(path: &'a Path, options: &'a SwisTrackOptions) -> Self {
+    pub(super) fn new(path: &Path, options: &'a SwisTrackOptions) -> Self {
         Parser {
-            path,
             options,
-            format: "",
-            samples: vec![],
-            lines: 0,
-            frames: 0,
-            skipped: vec![],
-            ignored: BTreeMap::new(),
+            read: Parsed {
+                path: path.into(),
+                format: "",
+                samples: vec![],
+                lines: 0,
+                frames: 0,
+                skipped: vec![],
+                ignored: BTreeMap::new(),
+            },
         }
     }
 
@@ -101,11 +97,13 @@ impl<'a> Parser<'a> {
     /// A malformed line: fatal, or noted and skipped.
     pub(super) fn bad_line(&mut self, line: usize, reason: String) -> Result<(), ImportError> {
         if self.options.skip_bad_lines {
-            self.skipped.push((self.path.into(), line, reason));
+            self.read
+                .skipped
+                .push((self.read.path.clone(), line, reason));
             Ok(())
         } else {
             Err(ImportError::Line {
-                path: self.path.into(),
+                path: self.read.path.clone(),
                 line,
                 reason,
             })
@@ -168,7 +166,7 @@ impl<'a> Parser<'a> {
             if line.trim().is_empty() || line.trim_start().starts_with('%') {
                 continue;
             }
-            self.lines += 1;
+            self.read.lines += 1;
             let cols = Self::fields(line);
             if !widths.contains(&cols.len()) {
                 self.bad_line(

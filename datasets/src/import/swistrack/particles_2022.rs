@@ -10,7 +10,7 @@ use super::ImportError;
 impl Parser<'_> {
     /// Reads a particles file; robots by assignment frame to frame.
     pub(super) fn particles_2022(&mut self, text: &str) -> Result<(), ImportError> {
-        self.format = "swistrack-particles-2022";
+        self.read.format = "swistrack-particles-2022";
         const COLUMNS: &str = "frame number, time (ISO 8601), x (image), y (image), x (world), y (world), area, orientation, compactness";
         // Robots are assigned after reading (no ids in the file).
         let mut last_frame: Option<u64> = None;
@@ -36,16 +36,16 @@ impl Parser<'_> {
                 continue;
             };
             if last_frame != Some(frame) {
-                self.frames += 1;
+                self.read.frames += 1;
                 last_frame = Some(frame);
             }
             let ms = time.and_utc().timestamp_millis();
             match self.sample(0, Some(frame), Clock::UnixMs(ms), v[2], v[3], v[5]) {
-                Ok(s) => self.samples.push(s),
+                Ok(s) => self.read.samples.push(s),
                 Err(reason) => self.bad_line(line_no, reason)?,
             }
         }
-        assign_identities(&mut self.samples, self.options.match_distance_m);
+        assign_identities(&mut self.read.samples, self.options.match_distance_m);
         Ok(())
     }
 }

@@ -11,12 +11,12 @@ impl Parser<'_> {
     /// Reads a per-track file: its robot is the track id of its name (or
     /// the option's robot).
     pub(super) fn tracks_2010(&mut self, text: &str) -> Result<(), ImportError> {
-        self.format = "swistrack-tracks-2010";
+        self.read.format = "swistrack-tracks-2010";
         const COLUMNS: &str = "frame number, x (image), y (image), x (world), y (world), area, orientation, compactness, timestamp (ms)";
         let robot = self
             .options
             .robot
-            .or_else(|| track_number(self.path))
+            .or_else(|| track_number(&self.read.path))
             .unwrap_or(0);
         for (line_no, cols) in self.tab_rows(text, &[9, 8], COLUMNS)? {
             let Some(v) = self.numbers(line_no, &cols, 0, COLUMNS)? else {
@@ -47,9 +47,9 @@ impl Parser<'_> {
                 }
                 None => Clock::Frame,
             };
-            self.frames += 1;
+            self.read.frames += 1;
             match self.sample(robot, Some(frame), clock, v[3], v[4], v[6]) {
-                Ok(s) => self.samples.push(s),
+                Ok(s) => self.read.samples.push(s),
                 Err(reason) => self.bad_line(line_no, reason)?,
             }
         }
