@@ -500,10 +500,11 @@ impl Recorder {
         }
         let nmea = match config.nmea {
             Some(out) => {
-                let server = NmeaServer::bind(out.port).map_err(|source| RecordError::Listen {
-                    port: out.port,
-                    source,
-                })?;
+                let mut server =
+                    NmeaServer::bind(out.port).map_err(|source| RecordError::Listen {
+                        port: out.port,
+                        source,
+                    })?;
                 events(RecordEvent::NmeaListening {
                     port: server.port(),
                 });
@@ -514,6 +515,7 @@ impl Recorder {
                         });
                     }
                 }
+                server.start_run();
                 Some(server)
             }
             None => None,
