@@ -21,7 +21,7 @@ use common::s;
 /// released `start_m` downwind of the source.
 fn fixture(dir: &Path, start_m: f64, time_limit_s: f64) -> PathBuf {
     let cameras = dir.join("cameras");
-    synth::write_camera_session(&cameras, &synth::lab_cameras(), 10.0, 0.1, |name| {
+    synth::write_capture_manifest(&cameras, &synth::lab_cameras(), 10.0, 0.1, |name| {
         format!("/dev/null/{name}")
     })
     .unwrap();

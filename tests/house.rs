@@ -54,7 +54,7 @@ fn the_simulator_core_depends_on_datasets_only() {
     }
 }
 
-/// The lab's set-up (camera layout, session manifest) sits below the
+/// The lab's set-up (camera layout, capture manifest) sits below the
 /// tracker and the synthetic lab, and pulls in no OpenCV.
 #[test]
 fn the_lab_description_needs_no_opencv() {

@@ -234,7 +234,7 @@ fn rigid_placements_leave_the_circles_bent_and_joint_refinement_keeps_the_accura
 }
 
 #[test]
-fn bad_rose_sessions_are_refused_naming_the_file() {
+fn bad_rose_recordings_are_refused_naming_the_file() {
     let tmp = tempfile::tempdir().unwrap();
     let rose = tmp.path().join("rose");
     simulate(&rose, "1");

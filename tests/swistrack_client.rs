@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader, Read};
 use std::process::{Command, Stdio};
 
-use lab::SessionManifest;
+use lab::CaptureManifest;
 
 mod common;
 use common::s;
@@ -245,7 +245,7 @@ fn swistracks_c_client_gets_every_frame_whole_from_track() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = scripted_video(tmp.path());
     let session_path = dir.join("session.toml");
-    let frame_rate_hz = SessionManifest::read(&session_path).unwrap().frame_rate_hz;
+    let frame_rate_hz = CaptureManifest::read(&session_path).unwrap().frame_rate_hz;
     let run = tmp.path().join("tracked.mcap");
     // Port 0: the tracker takes a free one and says which.
     let mut child = Command::new(env!("CARGO_BIN_EXE_plumelab"))

@@ -8,7 +8,7 @@
 
 use std::collections::BTreeMap;
 
-use lab::SessionManifest;
+use lab::CaptureManifest;
 use tracker::{
     detect_blobs, merge_cameras, pair_leds, particles_in_world, DetectorConfig, FrameSource,
     IdentityConfig, IdentityTracker,
@@ -25,7 +25,7 @@ fn five_robots_under_six_cameras_are_tracked_to_centimetres_without_switches() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = scripted_video(tmp.path());
     let session_path = dir.join("session.toml");
-    let session = SessionManifest::read(&session_path).unwrap();
+    let session = CaptureManifest::read(&session_path).unwrap();
     let cameras: Vec<_> = session
         .camera
         .iter()

@@ -277,22 +277,22 @@ fn bad_recordings_are_refused_naming_file_and_reason() {
 #[test]
 fn fixed_point_agrees_with_floating_point_on_many_boards() {
     use calib::wind::*;
-    use synth::{record_wind_board, BoardMotion, WindBoardRecording, BOARD_COMMENT};
+    use synth::{record_wind_board, BoardMotion, WindBoardPlan, BOARD_COMMENT};
     let dir = tempfile::tempdir().unwrap();
     let to_recording = |samples: &[BoardSample], name: &str| {
         let path = dir.path().join(name);
-        write_wind_recording(&path, BOARD_COMMENT, samples).unwrap();
-        WindRecording::read(&path).unwrap()
+        write_wind_board_recording(&path, BOARD_COMMENT, samples).unwrap();
+        WindBoardRecording::read(&path).unwrap()
     };
     let (mut estimates, mut beyond) = (0usize, 0usize);
     for board in 1..=12u64 {
         let cal = to_recording(
-            &record_wind_board(&WindBoardRecording::turning(board, 1, 10.0)).unwrap(),
+            &record_wind_board(&WindBoardPlan::turning(board, 1, 10.0)).unwrap(),
             "cal.csv",
         );
         let table = fit_wind_table(&cal, AngleSource::Recorded).unwrap();
         let held = to_recording(
-            &record_wind_board(&WindBoardRecording {
+            &record_wind_board(&WindBoardPlan {
                 board,
                 seed: 2,
                 sample_rate_hz: 10.0,

@@ -33,7 +33,8 @@ fn recording(turns: f64) -> String {
 }
 
 fn main() {
-    let rec = WindRecording::parse(&recording(10.0), Path::new("bench.csv")).expect("recording");
+    let rec =
+        WindBoardRecording::parse(&recording(10.0), Path::new("bench.csv")).expect("recording");
     let t = Instant::now();
     let table = fit_wind_table(&rec, AngleSource::Recorded).expect("fit");
     println!(

@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use calib::rose::{
-    circles_of, reconstruct, OdometryFactors, OdometrySample, RoseError, RoseOptions, RoseSession,
+    circles_of, reconstruct, OdometryFactors, OdometrySample, RoseError, RoseOptions, RoseRecording,
 };
 use calib::tsai::{SensorConstants, TsaiCamera, TsaiParameters};
 use proptest::prelude::*;
@@ -223,7 +223,7 @@ fn write_session(p: &Pattern, camera: &TsaiCamera) -> Files {
 }
 
 fn reconstruct_files(files: &Files) -> Result<calib::rose::Reconstruction, RoseError> {
-    let session = RoseSession::read(&files.path("rose.toml"))?;
+    let session = RoseRecording::read(&files.path("rose.toml"))?;
     reconstruct(&session, &RoseOptions::new(WHEEL_BASE))
 }
 
@@ -267,7 +267,7 @@ fn wrong_wheels_are_found_and_corrected() {
     };
     let p = drive(&small_pattern(), truth);
     let files = write_session(&p, &camera_over(1.6, 1.2));
-    let session = RoseSession::read(&files.path("rose.toml")).unwrap();
+    let session = RoseRecording::read(&files.path("rose.toml")).unwrap();
     let mut options = RoseOptions::new(WHEEL_BASE);
     options.estimate_odometry = false;
     let rigid = reconstruct(&session, &options).unwrap();

@@ -33,8 +33,8 @@ fn recording_text(turns: f64, edit: impl Fn(usize, f64, &mut [f64; 6])) -> Strin
     text
 }
 
-fn parse(text: &str) -> WindRecording {
-    WindRecording::parse(text, Path::new("rec.csv")).unwrap()
+fn parse(text: &str) -> WindBoardRecording {
+    WindBoardRecording::parse(text, Path::new("rec.csv")).unwrap()
 }
 
 fn fit_text(text: &str) -> Result<WindTable, FitError> {
@@ -65,12 +65,12 @@ fn bad_lines_are_named_with_file_and_line() {
         ),
     ];
     for (text, line, needle) in cases {
-        let err = WindRecording::parse(text, Path::new("rec.csv")).unwrap_err();
+        let err = WindBoardRecording::parse(text, Path::new("rec.csv")).unwrap_err();
         let msg = err.to_string();
         assert!(msg.starts_with(&format!("rec.csv:{line}:")), "{msg}");
         assert!(msg.contains(needle), "{needle}: {msg}");
     }
-    let empty = WindRecording::parse("# nothing\n", Path::new("rec.csv")).unwrap_err();
+    let empty = WindBoardRecording::parse("# nothing\n", Path::new("rec.csv")).unwrap_err();
     assert!(matches!(empty, RecordingError::Empty { .. }));
 }
 

@@ -1,11 +1,11 @@
 //! The cameras of an experiment run, behind one interface: the lab's (the camera
-//! session manifest's inputs through OpenCV) or rendered ones
+//! capture manifest's inputs through OpenCV) or rendered ones
 //! ([`crate::simulate`]). Either way the frames go through the tracker.
 
 use std::path::PathBuf;
 use std::time::Duration;
 
-use tracker::{FrameOutput, TrackingOptions, TrackingSession};
+use tracker::{FrameOutput, Tracker, TrackingOptions};
 
 /// A run's cameras and tracker.
 pub trait CameraRig: Send {
@@ -27,7 +27,7 @@ pub trait CameraRig: Send {
 pub struct LabCameras {
     manifest: PathBuf,
     options: TrackingOptions,
-    tracking: Option<TrackingSession>,
+    tracking: Option<Tracker>,
 }
 
 impl LabCameras {
@@ -45,8 +45,8 @@ impl CameraRig for LabCameras {
     fn start(&mut self, _timeout: Duration) -> Result<(), String> {
         // Opening an input starts its capture; OpenCV's open returns when
         // the device streams (or fails).
-        let tracking = TrackingSession::open(&self.manifest, self.options.clone())
-            .map_err(|e| e.to_string())?;
+        let tracking =
+            Tracker::open(&self.manifest, self.options.clone()).map_err(|e| e.to_string())?;
         self.tracking = Some(tracking);
         Ok(())
     }
@@ -60,7 +60,7 @@ impl CameraRig for LabCameras {
     fn names(&self) -> Vec<String> {
         match &self.tracking {
             Some(t) => t.cameras.iter().map(|c| c.name.clone()).collect(),
-            None => lab::SessionManifest::read(&self.manifest)
+            None => lab::CaptureManifest::read(&self.manifest)
                 .map(|m| m.camera.iter().map(|c| c.name.clone()).collect())
                 .unwrap_or_default(),
         }

@@ -184,7 +184,7 @@ pub struct ExperimentConfig {
     pub source: SourceSection,
     /// The wind.
     pub wind: WindSection,
-    /// The camera session manifest (`plumelab.session/1`; relative to the
+    /// The capture manifest (`plumelab.session/1`; relative to the
     /// configuration file).
     pub cameras: PathBuf,
     /// The trigger box.

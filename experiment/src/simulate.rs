@@ -18,7 +18,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use sim::{LiveWorld, Telemetry};
 use synth::{render_live_frame, VideoPlan};
-use tracker::{BgrImage, FrameOutput, IdentityConfig, TrackingOptions, TrackingSession};
+use tracker::{BgrImage, FrameOutput, IdentityConfig, Tracker, TrackingOptions};
 
 use crate::cameras::CameraRig;
 use crate::config::ExperimentConfig;
@@ -133,7 +133,7 @@ impl Rehearsal {
             floor_m: Some((config.arena.length_m, config.arena.width_m)),
             ..TrackingOptions::default()
         };
-        let session = TrackingSession::for_images(&manifest, options).map_err(|e| failed(&e))?;
+        let session = Tracker::for_images(&manifest, options).map_err(|e| failed(&e))?;
         let cameras: Vec<TsaiCamera> = session.cameras.iter().filter_map(|c| c.camera).collect();
         let plan = VideoPlan {
             marker_height_m: session.manifest.marker_height_m,
@@ -289,7 +289,7 @@ fn drive_robots(
 /// The session's cameras rendered from the simulated world at the trigger
 /// box's pulses.
 struct RenderedCameras {
-    session: TrackingSession,
+    session: Tracker,
     cameras: Vec<TsaiCamera>,
     world: Arc<Mutex<LiveWorld>>,
     plan: VideoPlan,

@@ -1,5 +1,5 @@
 //! Any bytes as the rose pattern's files (manifest, odometry, camera track,
-//! references) and a camera session manifest; small odometry that parses
+//! references) and a capture manifest; small odometry that parses
 //! is reconstructed with the same text as its camera track.
 #![no_main]
 
@@ -7,9 +7,9 @@ use std::path::{Path, PathBuf};
 
 use calib::rose::{
     circles_of, parse_manifest, parse_odometry, parse_references, parse_track, reconstruct,
-    CameraInput, OdometryFactors, Reference, RoseCamera, RoseManifest, RoseOptions, RoseSession,
+    CameraInput, OdometryFactors, Reference, RoseCamera, RoseManifest, RoseOptions, RoseRecording,
 };
-use lab::SessionManifest;
+use lab::CaptureManifest;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
@@ -17,7 +17,7 @@ fuzz_target!(|data: &[u8]| {
     let path = Path::new("fuzz");
     let _ = parse_manifest(text, path);
     let _ = parse_references(text, path);
-    let _ = SessionManifest::parse(text, path);
+    let _ = CaptureManifest::parse(text, path);
     let camera = RoseCamera {
         name: "cam".into(),
         track: "cam.csv".into(),
@@ -41,7 +41,7 @@ fuzz_target!(|data: &[u8]| {
     let references = (0..3)
         .map(|k| Reference { circle: first, x: k as f64, y: (k * k) as f64, t: None })
         .collect();
-    let session = RoseSession {
+    let session = RoseRecording {
         manifest_path: PathBuf::from("rose.toml"),
         manifest: RoseManifest {
             format: calib::rose::ROSE_FORMAT.into(),

@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use calib::wind::{
-    estimate_recording, fit_wind_table, from_binary, AngleSource, Arithmetic, WindRecording,
+    estimate_recording, fit_wind_table, from_binary, AngleSource, Arithmetic, WindBoardRecording,
     WindTable,
 };
 use libfuzzer_sys::fuzz_target;
@@ -15,7 +15,7 @@ fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
     let path = Path::new("fuzz");
     let table = WindTable::parse(text, path).ok();
-    if let Ok(rec) = WindRecording::parse(text, path) {
+    if let Ok(rec) = WindBoardRecording::parse(text, path) {
         if rec.len() <= 2_000 {
             let _ = fit_wind_table(
                 &rec,

@@ -1,20 +1,20 @@
 //! The lab's capture set-up, described once: the six overhead cameras as
-//! built ([`CameraLayout`], [`LAB_CAMERAS`]) and the camera session
-//! manifest ([`SessionManifest`], `plumelab.session/1`) that names each
+//! built ([`CameraLayout`], [`LAB_CAMERAS`]) and the capture
+//! manifest ([`CaptureManifest`], `plumelab.session/1`) that names each
 //! camera's calibration and input for the tracker.
 //!
 //! ```
-//! use lab::{SessionCamera, SessionManifest, LAB_CAMERAS, SESSION_FORMAT};
+//! use lab::{CaptureCamera, CaptureManifest, LAB_CAMERAS, CAPTURE_MANIFEST_FORMAT};
 //!
 //! assert_eq!(LAB_CAMERAS.cameras, 6);
 //! assert_eq!(LAB_CAMERAS.centre(5), (16.5, 2.0)); // cam6, at the downwind end
-//! let manifest = SessionManifest {
-//!     format: SESSION_FORMAT.into(),
+//! let manifest = CaptureManifest {
+//!     format: CAPTURE_MANIFEST_FORMAT.into(),
 //!     frame_rate_hz: 10.0,
 //!     marker_height_m: LAB_CAMERAS.marker_height_m,
 //!     led_spacing_m: None,
 //!     camera: (0..LAB_CAMERAS.cameras)
-//!         .map(|k| SessionCamera {
+//!         .map(|k| CaptureCamera {
 //!             name: LAB_CAMERAS.name(k),
 //!             calibration: format!("{}.toml", LAB_CAMERAS.name(k)).into(),
 //!             input: format!("{}.mkv", LAB_CAMERAS.name(k)),
@@ -27,7 +27,7 @@
 //! let dir = tempfile::tempdir().unwrap();
 //! let path = dir.path().join("session.toml");
 //! manifest.write(&path).unwrap();
-//! assert_eq!(SessionManifest::read(&path).unwrap(), manifest);
+//! assert_eq!(CaptureManifest::read(&path).unwrap(), manifest);
 //! ```
 //!
 //! Why a crate of its own: the manifest is capture configuration (which
@@ -46,8 +46,8 @@
 //! the tracker all reach them without depending on this crate.
 #![deny(missing_docs)]
 
+mod capture;
 mod layout;
-mod session;
 
+pub use capture::{CaptureCamera, CaptureManifest, CaptureManifestError, CAPTURE_MANIFEST_FORMAT};
 pub use layout::{CameraLayout, LAB_CAMERAS};
-pub use session::{SessionCamera, SessionError, SessionManifest, SESSION_FORMAT};

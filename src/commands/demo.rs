@@ -22,7 +22,7 @@ use anyhow::{bail, Context};
 use clap::Args;
 use datasets::runlog;
 use experiment::ExperimentSummary;
-use lab::SessionManifest;
+use lab::CaptureManifest;
 use serde::de::{DeserializeOwned, IgnoredAny};
 use serde::Serialize;
 use sim::SweepSummary;
@@ -158,10 +158,10 @@ fn prepare(out: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// A copy of the camera session manifest `from` with every camera's
+/// A copy of the capture manifest `from` with every camera's
 /// calibration replaced by `calibrations/CAMERA.toml`, written to `to`.
 fn with_calibrations(from: &Path, calibrations: &Path, to: &Path) -> anyhow::Result<()> {
-    let mut manifest = SessionManifest::read(from)?;
+    let mut manifest = CaptureManifest::read(from)?;
     let base = from.parent().unwrap_or(Path::new(""));
     for c in &mut manifest.camera {
         c.calibration = std::path::absolute(calibrations.join(format!("{}.toml", c.name)))?;

@@ -11,8 +11,9 @@ use datasets::Arena;
 use serde::{Deserialize, Serialize};
 use sim::{plume_profile, run_sweep, Shard, Sweep, SweepOptions};
 use synth::{
-    lab_cameras, random_walks, read_camera_session, record_wind_board, robot_paths, simulate_rose,
-    write_rose, write_videos, BoardMotion, RosePlan, VideoPlan, WindBoardRecording, BOARD_COMMENT,
+    lab_cameras, random_walks, read_capture_manifest, record_wind_board, robot_paths,
+    simulate_rose, write_rose, write_videos, BoardMotion, RosePlan, VideoPlan, WindBoardPlan,
+    BOARD_COMMENT,
 };
 
 use charts::{BarChart, Figure, LineChart, Series};
@@ -40,11 +41,11 @@ pub enum SimCommand {
 /// cores and bloom, reflections of LEDs near the metal walls as false
 /// blobs, neighbouring cameras overlapping. Written as FFV1 in MKV (what
 /// OpenCV reads losslessly), with each camera's calibration, a camera
-/// session manifest (plumelab.session/1) and truth.csv
+/// capture manifest (plumelab.session/1) and truth.csv
 /// (frame,t,robot,x,y,heading).
 #[derive(Debug, Args)]
 pub struct VideoArgs {
-    /// The cameras: a camera session manifest whose calibrations are the
+    /// The cameras: a capture manifest whose calibrations are the
     /// truth. Default: the lab's six cameras.
     #[arg(long)]
     pub cameras: Option<PathBuf>,
@@ -86,7 +87,7 @@ pub struct VideoArgs {
 /// session under DIR/truth/.
 #[derive(Debug, Args)]
 pub struct RoseArgs {
-    /// The cameras: a camera session manifest (plumelab.session/1) whose
+    /// The cameras: a capture manifest (plumelab.session/1) whose
     /// calibrations are the truth. Default: the lab's six cameras (18 m x
     /// 4 m floor, 1.6 m up, 1.8 mm lenses, 1024x768, 4.6 um pixels).
     #[arg(long)]
@@ -412,7 +413,7 @@ fn plume(args: PlumeArgs, out: &Output) -> anyhow::Result<ExitCode> {
 pub struct SimVideoSummary {
     /// The output folder.
     pub out: PathBuf,
-    /// Its camera session manifest.
+    /// Its capture manifest.
     pub session: PathBuf,
     /// Its truth (`frame,t,robot,x,y,heading`).
     pub truth: PathBuf,
@@ -428,7 +429,7 @@ pub struct SimVideoSummary {
 
 fn video(args: VideoArgs, out: &Output) -> anyhow::Result<ExitCode> {
     let mut cameras = match &args.cameras {
-        Some(path) => read_camera_session(path)?.0,
+        Some(path) => read_capture_manifest(path)?.0,
         None => lab_cameras(),
     };
     if let Some((w, h)) = args.size {
@@ -527,7 +528,7 @@ pub struct TrueOdometryFactors {
 
 fn rose(args: RoseArgs, out: &Output) -> anyhow::Result<ExitCode> {
     let (cameras, marker_height_m) = match &args.cameras {
-        Some(path) => read_camera_session(path)?,
+        Some(path) => read_capture_manifest(path)?,
         None => (lab_cameras(), lab::LAB_CAMERAS.marker_height_m),
     };
     let mut plan = RosePlan::lab(args.seed);
@@ -599,7 +600,7 @@ fn wind(args: WindArgs, out: &Output) -> anyhow::Result<ExitCode> {
             seconds_each: args.seconds_per_angle,
         }
     };
-    let recording = WindBoardRecording {
+    let recording = WindBoardPlan {
         board: args.board,
         seed: args.seed,
         sample_rate_hz: 10.0,
@@ -607,7 +608,7 @@ fn wind(args: WindArgs, out: &Output) -> anyhow::Result<ExitCode> {
         start_angle_deg: args.start_angle_deg,
     };
     let samples = record_wind_board(&recording)?;
-    calib::wind::write_wind_recording(&args.out, BOARD_COMMENT, &samples)?;
+    calib::wind::write_wind_board_recording(&args.out, BOARD_COMMENT, &samples)?;
     let summary = SimWindSummary {
         out: args.out,
         samples: samples.len(),

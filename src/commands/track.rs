@@ -11,12 +11,12 @@ use clap::Args;
 use datasets::{Arena, Outcome, Provenance, RunMetadata, Source, Wind};
 use tracker::{
     read_video_truth, record_tracking, CameraFiles, IdentityConfig, NewRunFile, NmeaOut,
-    RecordConfig, RecordEvent, TrackingOptions, TrackingSession,
+    RecordConfig, RecordEvent, Tracker, TrackingOptions,
 };
 
 use crate::output::Output;
 
-/// Reads every camera of a camera session manifest (plumelab.session/1:
+/// Reads every camera of a capture manifest (plumelab.session/1:
 /// frame rate, marker height, per camera its calibration and input: a
 /// video file, an image sequence, v4l2:/dev/videoN or gst:<pipeline>),
 /// finds the robots' red and green LEDs, pairs them, maps them to the
@@ -26,7 +26,7 @@ use crate::output::Output;
 /// UDP while it runs (tracker/PROTOCOL.md).
 #[derive(Debug, Args)]
 pub struct TrackArgs {
-    /// The camera session manifest.
+    /// The capture manifest.
     #[arg(long)]
     pub session: PathBuf,
     /// The run file to write (MCAP); optional with --image-only.
@@ -87,7 +87,7 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
         calibrations_optional: args.image_only.is_some(),
         ..Default::default()
     };
-    let mut session = TrackingSession::open(&args.session, options)
+    let mut session = Tracker::open(&args.session, options)
         .with_context(|| format!("{}: cannot start tracking", args.session.display()))?;
     for c in session.cameras.iter().filter(|c| c.camera.is_none()) {
         eprintln!(

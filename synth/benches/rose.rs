@@ -11,7 +11,7 @@
 
 use std::time::Instant;
 
-use calib::rose::{calibrate_cameras, reconstruct, refine_jointly, RoseOptions, RoseSession};
+use calib::rose::{calibrate_cameras, reconstruct, refine_jointly, RoseOptions, RoseRecording};
 use calib::tsai::fit::Distortion;
 use synth::{lab_cameras, simulate_rose, write_rose, RosePlan};
 
@@ -37,7 +37,7 @@ fn main() {
         write_rose(dir.path(), &cameras, &plan, &recording).expect("written");
         simulate.push(t.elapsed().as_secs_f64());
         let t = Instant::now();
-        let session = RoseSession::read(&dir.path().join("rose.toml")).expect("session");
+        let session = RoseRecording::read(&dir.path().join("rose.toml")).expect("session");
         read.push(t.elapsed().as_secs_f64());
         let options = RoseOptions::new(session.wheel_base_m());
         let t = Instant::now();

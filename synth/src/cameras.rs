@@ -1,5 +1,5 @@
 //! The lab's six overhead cameras (thesis 2.1.8, [`lab::LAB_CAMERAS`]) as
-//! true Tsai models, and their calibrations with the camera session that
+//! true Tsai models, and their calibrations with the capture manifest that
 //! names them written and read.
 //!
 //! The layout is the lab's; what makes the models true to a real lab here
@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use calib::tsai::files::{CalibrationFile, FORMAT as TSAI_FORMAT};
 use calib::tsai::{SensorConstants, TsaiCamera, TsaiParameters};
-use lab::{SessionCamera, SessionManifest, LAB_CAMERAS, SESSION_FORMAT};
+use lab::{CaptureCamera, CaptureManifest, CAPTURE_MANIFEST_FORMAT, LAB_CAMERAS};
 
 use crate::error::SynthError;
 
@@ -143,7 +143,7 @@ pub fn resampled(camera: &TsaiCamera, width: u32, height: u32) -> TsaiCamera {
 /// Writes each camera's calibration (`DIR/NAME.toml`) and a session
 /// manifest `DIR/session.toml` naming them, with `input(name)` as each
 /// camera's input; returns the files written.
-pub fn write_camera_session(
+pub fn write_capture_manifest(
     dir: &Path,
     cameras: &[NamedCamera],
     frame_rate_hz: f64,
@@ -152,8 +152,8 @@ pub fn write_camera_session(
 ) -> Result<Vec<PathBuf>, SynthError> {
     std::fs::create_dir_all(dir).map_err(SynthError::io(dir))?;
     let mut files = Vec::new();
-    let mut manifest = SessionManifest {
-        format: SESSION_FORMAT.into(),
+    let mut manifest = CaptureManifest {
+        format: CAPTURE_MANIFEST_FORMAT.into(),
         frame_rate_hz,
         marker_height_m,
         led_spacing_m: None,
@@ -170,7 +170,7 @@ pub fn write_camera_session(
         }
         .write(&path)?;
         files.push(path);
-        manifest.camera.push(SessionCamera {
+        manifest.camera.push(CaptureCamera {
             name: c.name.clone(),
             calibration: format!("{}.toml", c.name).into(),
             input: input(&c.name),
@@ -185,10 +185,10 @@ pub fn write_camera_session(
     Ok(files)
 }
 
-/// The cameras of a session manifest (their calibrations as the truth) and
+/// The cameras of a capture manifest (their calibrations as the truth) and
 /// its marker height.
-pub fn read_camera_session(path: &Path) -> Result<(Vec<NamedCamera>, f64), SynthError> {
-    let manifest = SessionManifest::read(path)?;
+pub fn read_capture_manifest(path: &Path) -> Result<(Vec<NamedCamera>, f64), SynthError> {
+    let manifest = CaptureManifest::read(path)?;
     let cameras = manifest
         .camera
         .iter()

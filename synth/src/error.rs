@@ -27,9 +27,9 @@ pub enum SynthError {
         /// The operating system's error.
         source: std::io::Error,
     },
-    /// A camera session manifest cannot be read or written.
+    /// A capture manifest cannot be read or written.
     #[error(transparent)]
-    Session(#[from] lab::SessionError),
+    Session(#[from] lab::CaptureManifestError),
     /// A calibration file cannot be written.
     #[error(transparent)]
     Calibration(#[from] calib::tsai::files::CalibrationFileError),

@@ -4,8 +4,8 @@
 //! The principal types:
 //! - [`lab_cameras`] ([`NamedCamera`]): the lab's six overhead cameras
 //!   ([`lab::LAB_CAMERAS`]) as true Tsai models, each mounted by hand;
-//!   [`write_camera_session`] and [`read_camera_session`]: their
-//!   calibrations with the camera session manifest that names them.
+//!   [`write_capture_manifest`] and [`read_capture_manifest`]: their
+//!   calibrations with the capture manifest that names them.
 //! - [`VideoPlan`], [`RobotPath`] (a run's: [`robot_paths`]; or
 //!   [`random_walks`]), [`write_videos`]: camera video of robots'
 //!   LEDs through those models (noise, bloom, wall reflections), as FFV1
@@ -14,12 +14,12 @@
 //! - [`RosePlan`], [`simulate_rose`], [`write_rose`]: a robot driving the
 //!   rose pattern, its odometry with a calibrated robot's errors, the
 //!   cameras' tracks, written as the files `calib rose` reads.
-//! - [`WindBoardRecording`], [`record_wind_board`]: a wind-direction board
+//! - [`WindBoardPlan`], [`record_wind_board`]: a wind-direction board
 //!   with its own gains, offsets, noise and drift, recorded turning or held
 //!   at fixed angles, as `calib wind` reads it.
 //!
 //! ```
-//! use synth::{lab_cameras, record_wind_board, WindBoardRecording};
+//! use synth::{lab_cameras, record_wind_board, WindBoardPlan};
 //!
 //! let cameras = lab_cameras();
 //! assert_eq!(cameras.len(), 6);
@@ -28,7 +28,7 @@
 //! assert!((u - 512.0).abs() < 40.0 && (v - 384.0).abs() < 40.0);
 //!
 //! // One slow turn (6 degrees per second) at 10 Hz: a minute of samples.
-//! let recording = WindBoardRecording::turning(1, 2, 1.0);
+//! let recording = WindBoardPlan::turning(1, 2, 1.0);
 //! let samples = record_wind_board(&recording).unwrap();
 //! assert_eq!(samples.len(), 600);
 //! assert_eq!(samples, record_wind_board(&recording).unwrap()); // seeded: the same
@@ -55,13 +55,13 @@ mod video;
 mod wind_board;
 
 pub use cameras::{
-    camera_above, lab_cameras, read_camera_session, resampled, tilted_lab_camera,
-    write_camera_session, NamedCamera,
+    camera_above, lab_cameras, read_capture_manifest, resampled, tilted_lab_camera,
+    write_capture_manifest, NamedCamera,
 };
 pub use error::SynthError;
-pub use rose::{simulate_rose, write_rose, RosePlan, RoseRecording};
+pub use rose::{simulate_rose, write_rose, RosePlan, SimulatedRose};
 pub use video::{
     random_walks, render_frame, render_live_frame, robot_paths, write_videos, RobotPath, VideoPlan,
     MAX_RANDOM_WALKS,
 };
-pub use wind_board::{record_wind_board, BoardMotion, WindBoardRecording, BOARD_COMMENT};
+pub use wind_board::{record_wind_board, BoardMotion, WindBoardPlan, BOARD_COMMENT};

@@ -32,7 +32,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use sim::{wrap_angle, KHEPERA3_WHEEL_BASE_M};
 
-use crate::cameras::{write_camera_session, NamedCamera};
+use crate::cameras::{write_capture_manifest, NamedCamera};
 use crate::error::SynthError;
 
 /// How a synthetic rose pattern is driven and recorded.
@@ -219,7 +219,7 @@ impl RosePlan {
 
 /// A synthetic rose-pattern recording.
 #[derive(Debug, Clone)]
-pub struct RoseRecording {
+pub struct SimulatedRose {
     /// The robot's odometry.
     pub odometry: Vec<OdometrySample>,
     /// Each camera's image track.
@@ -501,7 +501,7 @@ struct Drive<'a> {
     robot: Robot,
     steps: u64,
     odometry_every: u64,
-    rec: RoseRecording,
+    rec: SimulatedRose,
 }
 
 impl Drive<'_> {
@@ -577,7 +577,7 @@ impl Drive<'_> {
     }
 
     /// The recording, its truth covering every odometry and camera time.
-    fn finish(mut self) -> RoseRecording {
+    fn finish(mut self) -> SimulatedRose {
         let t = self.t();
         if self.rec.truth.last().is_some_and(|s| s.0 < t) {
             self.rec
@@ -594,7 +594,7 @@ impl Drive<'_> {
 pub fn simulate_rose(
     cameras: &[NamedCamera],
     plan: &RosePlan,
-) -> Result<RoseRecording, SynthError> {
+) -> Result<SimulatedRose, SynthError> {
     plan.validate()?;
     let (legs, start) = plan.legs();
     let mut drive = Drive {
@@ -610,7 +610,7 @@ pub fn simulate_rose(
         },
         steps: 0,
         odometry_every: (1.0 / (plan.odometry_hz * DT)).round().max(1.0) as u64,
-        rec: RoseRecording {
+        rec: SimulatedRose {
             odometry: Vec::new(),
             tracks: vec![Vec::new(); cameras.len()],
             truth: Vec::new(),
@@ -632,7 +632,7 @@ pub fn write_rose(
     dir: &Path,
     cameras: &[NamedCamera],
     plan: &RosePlan,
-    rec: &RoseRecording,
+    rec: &SimulatedRose,
 ) -> Result<Vec<PathBuf>, SynthError> {
     std::fs::create_dir_all(dir).map_err(SynthError::io(dir))?;
     let odometry = dir.join("odometry.csv");
@@ -673,7 +673,7 @@ pub fn write_rose(
     let path = dir.join("truth.csv");
     write_truth(&path, &rec.truth)?;
     files.push(path);
-    files.extend(write_camera_session(
+    files.extend(write_capture_manifest(
         &dir.join("truth"),
         cameras,
         plan.camera_hz,

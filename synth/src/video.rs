@@ -1,6 +1,6 @@
 //! Synthetic camera video: robots' red and green LEDs rendered through each
 //! camera's Tsai model, written as lossless FFV1-in-MKV video that OpenCV
-//! reads, with each camera's calibration, the camera session manifest and
+//! reads, with each camera's calibration, the capture manifest and
 //! the truth.
 //!
 //! What makes a frame realistic here:
@@ -32,7 +32,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use sim::wrap_angle;
 
-use crate::cameras::{write_camera_session, NamedCamera};
+use crate::cameras::{write_capture_manifest, NamedCamera};
 use crate::error::SynthError;
 
 /// One robot's true path: (t, x, y, heading) in time order.
@@ -305,7 +305,7 @@ pub fn write_videos(
     plan.validate()?;
     std::fs::create_dir_all(dir).map_err(SynthError::io(dir))?;
     let frames = plan.frames() as usize;
-    let mut files = write_camera_session(dir, cameras, plan.fps, plan.marker_height_m, |name| {
+    let mut files = write_capture_manifest(dir, cameras, plan.fps, plan.marker_height_m, |name| {
         format!("{name}.mkv")
     })?;
     let failed = |path: &Path, e: opencv::Error| SynthError::Io {

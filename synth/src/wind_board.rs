@@ -2,7 +2,7 @@
 //! heated thermistors, each in a tube, tubes in a star 60 degrees apart;
 //! wind through a tube cools its thermistor, which reads higher (an NTC's
 //! resistance rises as it cools). Recorded as [`BoardSample`]s, which
-//! [`calib::wind::write_wind_recording`] writes as the CSV
+//! [`calib::wind::write_wind_board_recording`] writes as the CSV
 //! `t,s1,s2,s3,s4,s5,s6,angle_deg` that `calib wind` reads.
 //!
 //! What makes a board of realistic quality here:
@@ -35,7 +35,7 @@ pub const BOARD_COMMENT: &str = "synthetic wind-direction board (plumelab sim wi
 
 /// How a synthetic board is recorded.
 #[derive(Debug, Clone, PartialEq)]
-pub struct WindBoardRecording {
+pub struct WindBoardPlan {
     /// The board's identity: its gains, offsets and drift.
     pub board: u64,
     /// The recording's noise and wind fluctuation.
@@ -68,11 +68,11 @@ pub enum BoardMotion {
     },
 }
 
-impl WindBoardRecording {
+impl WindBoardPlan {
     /// A calibration recording as the thesis made it: about 10 slow turns
     /// (6 degrees per second: a minute a turn) at 10 Hz.
     pub fn turning(board: u64, seed: u64, turns: f64) -> Self {
-        WindBoardRecording {
+        WindBoardPlan {
             board,
             seed,
             sample_rate_hz: 10.0,
@@ -173,8 +173,8 @@ const WIND_SD_DEG: f64 = 2.0;
 const WIND_TAU_S: f64 = 2.0;
 
 /// Records a synthetic board, after checking the recording
-/// ([`WindBoardRecording::validate`]).
-pub fn record_wind_board(rec: &WindBoardRecording) -> Result<Vec<BoardSample>, SynthError> {
+/// ([`WindBoardPlan::validate`]).
+pub fn record_wind_board(rec: &WindBoardPlan) -> Result<Vec<BoardSample>, SynthError> {
     rec.validate()?;
     let board = Board::new(rec.board);
     let mut rng = ChaCha8Rng::seed_from_u64(rec.seed);
@@ -232,9 +232,9 @@ mod tests {
 
     #[test]
     fn a_recording_that_cannot_be_made_is_refused_naming_the_field() {
-        let good = WindBoardRecording::turning(1, 1, 1.0);
+        let good = WindBoardPlan::turning(1, 1, 1.0);
         assert!(record_wind_board(&good).is_ok());
-        let with = |motion: BoardMotion| WindBoardRecording {
+        let with = |motion: BoardMotion| WindBoardPlan {
             motion,
             ..good.clone()
         };
@@ -254,14 +254,14 @@ mod tests {
             (fixed(vec![0.0, f64::INFINITY], 10.0), "angles_deg"),
             (fixed(vec![0.0], 0.0), "seconds_each"),
             (
-                WindBoardRecording {
+                WindBoardPlan {
                     sample_rate_hz: 0.0,
                     ..good.clone()
                 },
                 "sample_rate_hz",
             ),
             (
-                WindBoardRecording {
+                WindBoardPlan {
                     start_angle_deg: f64::NAN,
                     ..good.clone()
                 },

@@ -2,7 +2,7 @@
 //! physics of the odometry errors (checked against calib's independent
 //! re-integration), determinism.
 
-use calib::rose::{circles_of, OdometryFactors, RoseSession};
+use calib::rose::{circles_of, OdometryFactors, RoseRecording};
 use datasets::Arena;
 use lab::LAB_CAMERAS;
 use synth::{lab_cameras, simulate_rose, write_rose, RosePlan};
@@ -130,7 +130,7 @@ fn a_pattern_is_written_as_calib_reads_it_and_the_same_seed_gives_the_same_files
             "{f}"
         );
     }
-    let session = RoseSession::read(&a.path().join("rose.toml")).unwrap();
+    let session = RoseRecording::read(&a.path().join("rose.toml")).unwrap();
     assert_eq!(session.cameras.len(), 6);
     assert_eq!(session.references.len(), 3);
     for cam in &session.cameras {
@@ -144,8 +144,9 @@ fn a_pattern_is_written_as_calib_reads_it_and_the_same_seed_gives_the_same_files
     let other = simulate_rose(&cameras, &RosePlan::lab(5)).unwrap();
     let first = simulate_rose(&cameras, &plan).unwrap();
     assert_ne!(first.tracks[2][10], other.tracks[2][10]);
-    // The true cameras round-trip through the session manifest.
-    let (read, marker) = synth::read_camera_session(&a.path().join("truth/session.toml")).unwrap();
+    // The true cameras round-trip through the capture manifest.
+    let (read, marker) =
+        synth::read_capture_manifest(&a.path().join("truth/session.toml")).unwrap();
     assert_eq!(marker, plan.marker_height_m);
     assert_eq!(
         read.iter().map(|c| c.camera).collect::<Vec<_>>(),

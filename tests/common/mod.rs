@@ -123,7 +123,7 @@ pub fn assert_query_rows_agree(engine: &str, rows: &[Value], runs_csv_path: &Pat
         let id = row["run_id"].as_str().unwrap();
         let mine = &ours[id];
         // The metric columns of runs.csv: all but the ids, group and problems.
-        for name in &analysis::metrics::RUN_METRIC_COLUMNS[5..12] {
+        for name in &analysis::RUN_METRIC_COLUMNS[5..12] {
             let want: Option<f64> = mine[*name].parse().ok();
             match (row[*name].as_f64(), want) {
                 (Some(g), Some(w)) => assert!(

@@ -11,7 +11,7 @@
 use std::time::Instant;
 
 use rand::SeedableRng;
-use tracker::{nmea_frame, udp_datagram, BgrImage, FrameSource, TrackingOptions, TrackingSession};
+use tracker::{nmea_frame, udp_datagram, BgrImage, FrameSource, Tracker, TrackingOptions};
 
 fn main() {
     let frames: usize = std::env::args()
@@ -45,7 +45,7 @@ fn main() {
                 .collect()
         })
         .collect();
-    let mut session = TrackingSession::open(
+    let mut session = Tracker::open(
         &session_path,
         TrackingOptions {
             floor_m: Some(floor_m),

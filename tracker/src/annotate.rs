@@ -9,7 +9,7 @@ use opencv::core::{Mat, Point, Scalar, Size, Vector};
 use opencv::prelude::*;
 use opencv::{imgproc, videoio};
 
-use crate::session::FrameOutput;
+use crate::tracking::FrameOutput;
 
 /// Points of a robot's track drawn behind it.
 const TRAIL: usize = 60;

@@ -57,7 +57,7 @@ impl std::fmt::Debug for FrameSource {
 }
 
 impl FrameSource {
-    /// Opens `input` (a session manifest's `input`: a video file, an image
+    /// Opens `input` (a capture manifest's `input`: a video file, an image
     /// sequence `frames/%06d.png`, `v4l2:/dev/videoN` or `gst:<pipeline>`;
     /// paths relative to `base`) for camera `camera`.
     pub fn open(camera: &str, input: &str, base: &Path) -> Result<Self, InputError> {

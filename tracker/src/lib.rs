@@ -37,7 +37,7 @@
 //!   cameras (closest first, within 13 cm, never two of one camera).
 //! - [`IdentityTracker`]: robot ids across frames (constant velocity,
 //!   optimal assignment, births and ends with limits).
-//! - [`TrackingSession`]: a camera session manifest's cameras frame by
+//! - [`Tracker`]: a capture manifest's cameras frame by
 //!   frame (decoded and detected in parallel), dropping a camera whose
 //!   stream ends or fails.
 //!
@@ -64,7 +64,7 @@ mod live;
 mod merge;
 mod pair;
 mod record;
-mod session;
+mod tracking;
 mod world;
 
 pub use accuracy::{read_video_truth, tracking_accuracy, TrackingAccuracy, TruePose, TruthError};
@@ -83,7 +83,5 @@ pub use record::{
     PoseClock, RecordChecks, RecordConfig, RecordEnd, RecordError, RecordEvent, RecordSummary,
     Recorder, FLUSH_INTERVAL,
 };
-pub use session::{
-    CameraFrame, CameraState, FrameOutput, TrackError, TrackingOptions, TrackingSession,
-};
+pub use tracking::{CameraFrame, CameraState, FrameOutput, TrackError, Tracker, TrackingOptions};
 pub use world::{particles_in_world, Particle, CENTRE_SD_M, CORNER_SD_M};

@@ -9,7 +9,7 @@ use std::time::Duration;
 
 use chrono::{DateTime, Local};
 
-use crate::session::FrameOutput;
+use crate::tracking::FrameOutput;
 use crate::world::Particle;
 
 /// A sentence without fields, as SwisTrack's core sends its step and

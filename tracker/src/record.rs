@@ -1,9 +1,9 @@
-//! The recording loop: a tracking session's frames into a run file, and
+//! The recording loop: the tracker.s frames into a run file, and
 //! out while they arrive (SwisTrack's NMEA over TCP, `$POSITION` datagrams
 //! over UDP), with per-camera files (image-only rows, annotated video),
 //! the cameras that drop out and the loop's statistics.
 //!
-//! `plumelab track` records a camera session manifest's inputs to their
+//! `plumelab track` records a capture manifest's inputs to their
 //! end ([`record_tracking`]); an experiment run drives the same loop
 //! ([`Recorder::run`]) with its own checks after each frame (telemetry and
 //! device sentences into the same run file, success, walls, time limit).
@@ -27,7 +27,7 @@ use crate::annotate::Annotator;
 use crate::live::{
     image_only_rows, nmea_frame, udp_datagram, NmeaServer, UdpSender, IMAGE_ONLY_HEADER,
 };
-use crate::session::{FrameOutput, TrackingSession};
+use crate::tracking::{FrameOutput, Tracker};
 
 /// The longest a recorded sample stays in memory before it is handed to
 /// the operating system: a crash loses at most this (`datasets recover`
@@ -100,11 +100,7 @@ pub struct CameraFiles {
 
 impl CameraFiles {
     /// The per-camera files of `session`'s cameras into these folders.
-    pub fn of(
-        session: &TrackingSession,
-        image_only: Option<PathBuf>,
-        annotate: Option<PathBuf>,
-    ) -> Self {
+    pub fn of(session: &Tracker, image_only: Option<PathBuf>, annotate: Option<PathBuf>) -> Self {
         CameraFiles {
             image_only,
             annotate,
@@ -793,7 +789,7 @@ impl Recorder {
 /// what `plumelab track` does. The tracker knows no outcome, so the run is
 /// marked aborted, with why.
 pub fn record_tracking(
-    session: &mut TrackingSession,
+    session: &mut Tracker,
     config: RecordConfig,
     stop: &AtomicBool,
     events: &mut dyn FnMut(RecordEvent),
@@ -820,7 +816,7 @@ mod tests {
     use super::*;
     use crate::identity::TrackedRobot;
     use crate::merge::Detection;
-    use crate::session::CameraFrame;
+    use crate::tracking::CameraFrame;
     use crate::world::Particle;
 
     /// Frame `n` of two cameras with robot 7 seen by the first; `dropped`

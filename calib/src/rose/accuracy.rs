@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::calibrate::CameraCalibration;
 use super::error::RoseError;
-use super::files::RoseSession;
+use super::files::RoseRecording;
 use super::reconstruct::Reconstruction;
 
 /// Pairs closer than this (true distance) measure the local error.
@@ -125,7 +125,7 @@ pub fn compare_with_truth(
 /// Each camera's fitted calibration applied to its whole track, against the
 /// true positions at the track's times.
 pub fn cameras_against_truth(
-    session: &RoseSession,
+    session: &RoseRecording,
     calibrations: &[CameraCalibration],
     truth: &[(f64, f64, f64)],
 ) -> Vec<CameraTruth> {

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use super::error::RoseError;
-use super::files::{write_text, RoseSession};
+use super::files::{write_text, RoseRecording};
 use super::reconstruct::Reconstruction;
 use crate::points::{write_points, PointPair};
 use crate::tsai::files::{to_swistrack_xml, CalibrationFile};
@@ -23,7 +23,7 @@ pub struct CameraCalibration {
 
 /// The fit options of camera `index` of the session, from its manifest entry.
 pub fn camera_fit_options(
-    session: &RoseSession,
+    session: &RoseRecording,
     index: usize,
     distortion: Distortion,
     seed: u64,
@@ -49,7 +49,7 @@ pub fn camera_fit_options(
 /// Fits each camera to its points, in parallel (`fit_tsai`: a stated
 /// camera height is the height above the floor wherever the camera hangs).
 pub fn calibrate_cameras(
-    session: &RoseSession,
+    session: &RoseRecording,
     reconstruction: &Reconstruction,
     distortion: Distortion,
     seed: u64,

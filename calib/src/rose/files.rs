@@ -138,7 +138,7 @@ pub struct CameraInput {
 
 /// Everything a reconstruction reads, loaded and checked line by line.
 #[derive(Debug, Clone)]
-pub struct RoseSession {
+pub struct RoseRecording {
     /// The manifest file.
     pub manifest_path: PathBuf,
     /// The manifest.
@@ -155,7 +155,7 @@ pub struct RoseSession {
     pub cameras: Vec<CameraInput>,
 }
 
-impl RoseSession {
+impl RoseRecording {
     /// Reads a manifest and every file it names.
     pub fn read(manifest_path: &Path) -> Result<Self, RoseError> {
         let text =
@@ -179,7 +179,7 @@ impl RoseSession {
                 samples,
             });
         }
-        Ok(RoseSession {
+        Ok(RoseRecording {
             manifest_path: manifest_path.to_path_buf(),
             manifest,
             odometry_path,

@@ -13,7 +13,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::calibrate::CameraCalibration;
-use super::files::RoseSession;
+use super::files::RoseRecording;
 use super::reconstruct::{Reconstruction, RoseOptions};
 use super::solver::{self, Block, BlockProblem};
 use crate::points::PointPair;
@@ -156,7 +156,7 @@ impl BlockProblem for JointProblem<'_> {
 }
 
 /// RMS distance between simultaneous positions of the robot in two cameras.
-fn overlap_disagreement(session: &RoseSession, cameras: &[TsaiCamera]) -> (usize, f64) {
+fn overlap_disagreement(session: &RoseRecording, cameras: &[TsaiCamera]) -> (usize, f64) {
     let h = session.manifest.marker_height_m;
     let mut distances = Vec::new();
     for a in 0..session.cameras.len() {
@@ -185,7 +185,7 @@ fn overlap_disagreement(session: &RoseSession, cameras: &[TsaiCamera]) -> (usize
 /// Refines placements, odometry factors and every camera together, in
 /// place; the calibrations' points and error figures follow.
 pub fn refine_jointly(
-    session: &RoseSession,
+    session: &RoseRecording,
     reconstruction: &mut Reconstruction,
     calibrations: &mut [CameraCalibration],
     options: &RoseOptions,

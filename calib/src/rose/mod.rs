@@ -29,7 +29,7 @@
 //! assert!(end[0].hypot(end[1]) > 0.01);
 //! ```
 //!
-//! - [`RoseSession`]: the manifest (`plumelab.rose/1`) and the files it
+//! - [`RoseRecording`]: the manifest (`plumelab.rose/1`) and the files it
 //!   names (odometry, camera tracks, references), checked line by line;
 //!   their writers ([`RoseManifest::write`], [`write_odometry`], ...) and
 //!   those of a calibration's results ([`write_reconstruction`],
@@ -68,7 +68,7 @@ pub use error::RoseError;
 pub use files::{
     parse_manifest, parse_odometry, parse_references, parse_track, read_odometry, read_truth,
     write_odometry, write_references, write_track, write_truth, CameraInput, OdometrySample,
-    Reference, RoseCamera, RoseManifest, RoseSession, TrackSample, KHEPERA_III_WHEEL_BASE_M,
+    Reference, RoseCamera, RoseManifest, RoseRecording, TrackSample, KHEPERA_III_WHEEL_BASE_M,
     MAX_COORDINATE_M, ROSE_FORMAT,
 };
 pub use joint::{refine_jointly, JointReport};

@@ -19,7 +19,7 @@ use serde::Serialize;
 
 use super::crossings::{assign_to_circles, find_crossings, CircleSample, Crossing};
 use super::error::RoseError;
-use super::files::{write_text, Reference, RoseSession};
+use super::files::{write_text, Reference, RoseRecording};
 use super::odometry::{circles_of, Circle, LocalTrack, OdometryFactors};
 use super::solver::{self, Block, BlockProblem};
 use crate::points::PointPair;
@@ -435,7 +435,7 @@ fn loose_circles(h: &DMatrix<f64>, per_circle: usize) -> Vec<usize> {
 
 /// Reconstructs the pattern of a session.
 pub fn reconstruct(
-    session: &RoseSession,
+    session: &RoseRecording,
     options: &RoseOptions,
 ) -> Result<Reconstruction, RoseError> {
     let started = Instant::now();

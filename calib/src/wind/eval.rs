@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::estimate::WindEstimator;
 use super::fixed::{quantise_shares, FixedEstimator, FixedTable};
-use super::recording::{normalise, wrap_deg, RecordingError, WindRecording};
+use super::recording::{normalise, wrap_deg, RecordingError, WindBoardRecording};
 use super::table::{WindTable, TABLE_ANGLES, TABLE_STEP_DEG};
 
 /// One estimated sample.
@@ -34,7 +34,7 @@ pub enum Arithmetic {
 /// Every sample of `rec` estimated in order, as the board would.
 pub fn estimate_recording(
     table: &WindTable,
-    rec: &WindRecording,
+    rec: &WindBoardRecording,
     arithmetic: Arithmetic,
 ) -> Vec<EstimatedSample> {
     match arithmetic {
@@ -113,7 +113,7 @@ pub struct WindEvaluation {
 }
 
 /// Judges `table` on `rec`, whose true angles are `truth` (degrees).
-pub fn evaluate(table: &WindTable, rec: &WindRecording, truth: &[f64]) -> WindEvaluation {
+pub fn evaluate(table: &WindTable, rec: &WindBoardRecording, truth: &[f64]) -> WindEvaluation {
     let started = Instant::now();
     let float = estimate_recording(table, rec, Arithmetic::Float);
     let float_s = started.elapsed().as_secs_f64();

@@ -6,7 +6,7 @@
 //! anti-aliasing of eq. 2.5-2.6; the table holds the square root of the
 //! weighted variance).
 
-use super::recording::{normalise, wrap_deg, WindRecording};
+use super::recording::{normalise, wrap_deg, WindBoardRecording};
 use super::table::{WindTable, FORMAT, TABLE_ANGLES, TABLE_STEP_DEG};
 
 /// Where the samples' wind angles come from.
@@ -55,7 +55,7 @@ const DEAD_RESPONSE: f64 = 0.1;
 pub const SIGMA_FLOOR: f64 = 1e-6;
 
 /// The wind angle of every sample, degrees (unwrapped for a turn rate).
-pub fn sample_angles(rec: &WindRecording, source: AngleSource) -> Result<Vec<f64>, FitError> {
+pub fn sample_angles(rec: &WindBoardRecording, source: AngleSource) -> Result<Vec<f64>, FitError> {
     match source {
         AngleSource::Recorded => rec.angle_deg.clone().ok_or_else(|| FitError {
             path: rec.path.display().to_string(),
@@ -78,7 +78,10 @@ pub fn sample_angles(rec: &WindRecording, source: AngleSource) -> Result<Vec<f64
 }
 
 /// Fits the table; refuses recordings that cannot make a good one.
-pub fn fit_wind_table(rec: &WindRecording, source: AngleSource) -> Result<WindTable, FitError> {
+pub fn fit_wind_table(
+    rec: &WindBoardRecording,
+    source: AngleSource,
+) -> Result<WindTable, FitError> {
     let path = rec.path.display().to_string();
     let refuse = |reason: String| {
         Err(FitError {

@@ -24,8 +24,8 @@
 //! assert!((estimate.angle_deg - 100.0).abs() < 1.0);
 //! ```
 //!
-//! - [`WindRecording`]: the recording file (`t,s1..s6[,angle_deg]`), and
-//!   [`write_wind_recording`] of [`BoardSample`]s; [`write_estimates`]: a
+//! - [`WindBoardRecording`]: the recording file (`t,s1..s6[,angle_deg]`), and
+//!   [`write_wind_board_recording`] of [`BoardSample`]s; [`write_estimates`]: a
 //!   recording's estimates (`t,angle_deg,confidence`).
 //! - [`fit_wind_table`]: the table (64 angles, kernel-weighted mean and
 //!   standard deviation per sensor), refusing recordings that cannot make
@@ -60,6 +60,7 @@ pub use fixed::{
     Q24_ONE, Q28_ONE,
 };
 pub use recording::{
-    normalise, wrap_deg, write_wind_recording, BoardSample, RecordingError, WindRecording,
+    normalise, wrap_deg, write_wind_board_recording, BoardSample, RecordingError,
+    WindBoardRecording,
 };
 pub use table::{TableError, WindTable, FORMAT, TABLE_ANGLES, TABLE_STEP_DEG};

@@ -1,5 +1,5 @@
 //! Wind-board recordings: CSV `t,s1,s2,s3,s4,s5,s6[,angle_deg]`, read
-//! ([`WindRecording`]) and written ([`write_wind_recording`]) here only;
+//! ([`WindBoardRecording`]) and written ([`write_wind_board_recording`]) here only;
 //! and a recording's estimates, CSV `t,angle_deg,confidence`
 //! ([`write_estimates`]).
 //!
@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 
 /// A recording as read from its file.
 #[derive(Debug, Clone, PartialEq)]
-pub struct WindRecording {
+pub struct WindBoardRecording {
     /// Where it came from (named in errors).
     pub path: PathBuf,
     /// Sample times, seconds.
@@ -41,7 +41,7 @@ pub struct BoardSample {
 /// Writes samples as a recording with its angles (`t,s1..s6,angle_deg`;
 /// milliseconds, three decimals of the readings, four of the angle),
 /// `comment` as its first line (after `# `).
-pub fn write_wind_recording(
+pub fn write_wind_board_recording(
     path: &Path,
     comment: &str,
     samples: &[BoardSample],
@@ -108,7 +108,7 @@ pub enum RecordingError {
 
 const SENSOR_COLUMNS: [&str; 7] = ["t", "s1", "s2", "s3", "s4", "s5", "s6"];
 
-impl WindRecording {
+impl WindBoardRecording {
     /// Reads a recording file.
     pub fn read(path: &Path) -> Result<Self, RecordingError> {
         let text = std::fs::read_to_string(path).map_err(|source| RecordingError::Read {
@@ -120,7 +120,7 @@ impl WindRecording {
 
     /// Parses recording text; `path` names it in errors.
     pub fn parse(text: &str, path: &Path) -> Result<Self, RecordingError> {
-        let mut rec = WindRecording {
+        let mut rec = WindBoardRecording {
             path: path.to_path_buf(),
             t: Vec::new(),
             raw: Vec::new(),

@@ -8,7 +8,7 @@ use anyhow::Context;
 use calib::rose::{
     calibrate_cameras, cameras_against_truth, compare_with_truth, read_truth, reconstruct,
     refine_jointly, write_camera_calibration, write_reconstruction, CameraCalibration, CameraTruth,
-    JointReport, Reconstruction, RoseOptions, RoseSession, TruthComparison,
+    JointReport, Reconstruction, RoseOptions, RoseRecording, TruthComparison,
 };
 use charts::{Figure, FloorPlan};
 use clap::Args;
@@ -102,7 +102,7 @@ pub struct RoseSummary {
 
 pub fn run(args: RoseArgs, out: &Output) -> anyhow::Result<ExitCode> {
     let started = std::time::Instant::now();
-    let session = RoseSession::read(&args.session)?;
+    let session = RoseRecording::read(&args.session)?;
     let truth = args
         .truth
         .as_ref()
@@ -252,7 +252,7 @@ fn print_summary(s: &RoseSummary, dir: &Path) {
 /// thesis's Figure 2.14.
 fn plot(
     dir: &Path,
-    session: &RoseSession,
+    session: &RoseRecording,
     rec: &Reconstruction,
     calibrations: &[CameraCalibration],
 ) -> anyhow::Result<Vec<PathBuf>> {

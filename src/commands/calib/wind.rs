@@ -8,8 +8,8 @@ use std::time::Instant;
 use anyhow::{bail, Context};
 use calib::wind::{
     estimate_recording, evaluate, fit_wind_table, normalise, sample_angles, to_binary, to_c_header,
-    write_estimates, AngleSource, Arithmetic, FixedTable, WindEvaluation, WindRecording, WindTable,
-    BINARY_LEN, TABLE_ANGLES,
+    write_estimates, AngleSource, Arithmetic, FixedTable, WindBoardRecording, WindEvaluation,
+    WindTable, BINARY_LEN, TABLE_ANGLES,
 };
 use charts::{Figure, ScatterChart};
 use clap::{Args, Subcommand};
@@ -143,7 +143,7 @@ struct FitSummary {
 
 fn fit(args: FitArgs, out: &Output) -> anyhow::Result<ExitCode> {
     let started = Instant::now();
-    let rec = WindRecording::read(&args.recording)?;
+    let rec = WindBoardRecording::read(&args.recording)?;
     let source = args.angles.source()?;
     let table = fit_wind_table(&rec, source)?;
     table.write(&args.out)?;
@@ -190,7 +190,7 @@ fn fit(args: FitArgs, out: &Output) -> anyhow::Result<ExitCode> {
 /// table's mean and mean +- one standard deviation.
 fn plot_table(
     table: &WindTable,
-    rec: &WindRecording,
+    rec: &WindBoardRecording,
     angles: &[f64],
     dir: &Path,
 ) -> anyhow::Result<Vec<PathBuf>> {
@@ -238,7 +238,7 @@ struct EstimateSummary {
 
 fn estimate(args: EstimateArgs, out: &Output) -> anyhow::Result<ExitCode> {
     let table = WindTable::read(&args.calibration)?;
-    let rec = WindRecording::read(&args.recording)?;
+    let rec = WindBoardRecording::read(&args.recording)?;
     let arithmetic = if args.fixed_point {
         Arithmetic::Fixed
     } else {
@@ -276,7 +276,7 @@ pub struct EvalSummary {
 
 fn eval(args: EvalArgs, out: &Output) -> anyhow::Result<ExitCode> {
     let table = WindTable::read(&args.calibration)?;
-    let rec = WindRecording::read(&args.recording)?;
+    let rec = WindBoardRecording::read(&args.recording)?;
     let truth = sample_angles(&rec, args.angles.source()?)?;
     let evaluation = evaluate(&table, &rec, &truth);
     let mut files = Vec::new();

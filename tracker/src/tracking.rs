@@ -1,4 +1,4 @@
-//! A tracking session: the cameras of a session manifest, frame by frame,
+//! The tracker: the cameras of a capture manifest, frame by frame,
 //! from video to identified robots.
 //!
 //! Each frame, every camera is read and its LEDs detected, paired and
@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use calib::tsai::TsaiCamera;
-use lab::{SessionError, SessionManifest};
+use lab::{CaptureManifest, CaptureManifestError};
 
 use crate::detect::{detect_blobs, DetectorConfig};
 use crate::identity::{IdentityConfig, IdentityTracker, TrackedRobot};
@@ -25,7 +25,7 @@ use crate::world::{particles_in_world, Particle};
 pub enum TrackError {
     /// The manifest or a calibration cannot be read.
     #[error(transparent)]
-    Session(#[from] SessionError),
+    Session(#[from] CaptureManifestError),
     /// A camera's input cannot be opened.
     #[error(transparent)]
     Input(#[from] InputError),
@@ -142,9 +142,9 @@ pub struct FrameOutput {
 }
 
 /// A session's cameras and identities.
-pub struct TrackingSession {
+pub struct Tracker {
     /// The manifest.
-    pub manifest: SessionManifest,
+    pub manifest: CaptureManifest,
     /// The cameras.
     pub cameras: Vec<CameraState>,
     identity: IdentityTracker,
@@ -229,14 +229,14 @@ fn load_mask(camera: &str, path: &Path, size: (u32, u32)) -> Result<Mask, TrackE
     })
 }
 
-impl TrackingSession {
+impl Tracker {
     /// Opens every camera of the manifest at `manifest_path`.
     pub fn open(manifest_path: &Path, options: TrackingOptions) -> Result<Self, TrackError> {
         Self::open_with(manifest_path, options, true)
     }
 
     /// The manifest's cameras without opening their inputs, for frames that
-    /// arrive in memory ([`TrackingSession::process_images`]): a live
+    /// arrive in memory ([`Tracker::process_images`]): a live
     /// capture of one's own, or rendered frames. Every camera needs its
     /// calibration (its image size comes from it).
     pub fn for_images(manifest_path: &Path, options: TrackingOptions) -> Result<Self, TrackError> {
@@ -255,7 +255,7 @@ impl TrackingSession {
         options: TrackingOptions,
         open_inputs: bool,
     ) -> Result<Self, TrackError> {
-        let manifest = SessionManifest::read(manifest_path)?;
+        let manifest = CaptureManifest::read(manifest_path)?;
         let base = manifest_path.parent().unwrap_or(Path::new(""));
         let spacing = manifest
             .led_spacing_m
@@ -329,7 +329,7 @@ impl TrackingSession {
             });
         }
         let identity = IdentityTracker::new(options.identity.clone());
-        Ok(TrackingSession {
+        Ok(Tracker {
             manifest,
             cameras,
             identity,

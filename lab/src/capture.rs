@@ -1,4 +1,5 @@
-//! The camera session manifest `plumelab.session/1`: the lab's cameras,
+//! The capture manifest `plumelab.session/1` (the file keeps its historic
+//! name `session.toml` and format tag): the lab's cameras,
 //! their calibrations and their inputs. Read by the tracker and the
 //! experiment session, written by the synthetic lab and the demo; this
 //! module is the only one that reads or writes the file.
@@ -23,14 +24,14 @@ use serde::{Deserialize, Serialize};
 use calib::tsai::files::{from_swistrack_xml, CalibrationFile, CalibrationFileError};
 use calib::tsai::TsaiCamera;
 
-/// Format tag of the session manifest.
-pub const SESSION_FORMAT: &str = "plumelab.session/1";
+/// Format tag of the capture manifest.
+pub const CAPTURE_MANIFEST_FORMAT: &str = "plumelab.session/1";
 
-/// A camera session manifest.
+/// A capture manifest.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct SessionManifest {
-    /// Must be [`SESSION_FORMAT`].
+pub struct CaptureManifest {
+    /// Must be [`CAPTURE_MANIFEST_FORMAT`].
     pub format: String,
     /// Camera frames per second; frame n of every camera is at n / rate.
     pub frame_rate_hz: f64,
@@ -40,13 +41,13 @@ pub struct SessionManifest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub led_spacing_m: Option<f64>,
     /// The cameras.
-    pub camera: Vec<SessionCamera>,
+    pub camera: Vec<CaptureCamera>,
 }
 
 /// One camera of a session.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct SessionCamera {
+pub struct CaptureCamera {
     /// Its name.
     pub name: String,
     /// Its calibration (`plumelab.tsai/1` TOML or SwisTrack XML), relative
@@ -66,9 +67,9 @@ pub struct SessionCamera {
     pub mask: Option<PathBuf>,
 }
 
-/// A session manifest that cannot be used.
+/// A capture manifest that cannot be used.
 #[derive(Debug, thiserror::Error)]
-pub enum SessionError {
+pub enum CaptureManifestError {
     /// The manifest cannot be read.
     #[error("cannot read {path}: {source}")]
     Read {
@@ -103,10 +104,10 @@ pub enum SessionError {
     },
 }
 
-impl SessionManifest {
+impl CaptureManifest {
     /// Reads and checks a manifest.
-    pub fn read(path: &Path) -> Result<Self, SessionError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SessionError::Read {
+    pub fn read(path: &Path) -> Result<Self, CaptureManifestError> {
+        let text = std::fs::read_to_string(path).map_err(|source| CaptureManifestError::Read {
             path: path.to_path_buf(),
             source,
         })?;
@@ -114,24 +115,24 @@ impl SessionManifest {
     }
 
     /// Writes the manifest to `path` (TOML, the fields in the order above).
-    pub fn write(&self, path: &Path) -> Result<(), SessionError> {
+    pub fn write(&self, path: &Path) -> Result<(), CaptureManifestError> {
         let text = toml::to_string_pretty(self).expect("a session is TOML");
-        std::fs::write(path, text).map_err(|source| SessionError::Write {
+        std::fs::write(path, text).map_err(|source| CaptureManifestError::Write {
             path: path.to_path_buf(),
             source,
         })
     }
 
     /// Parses and checks manifest text; `path` names it in errors.
-    pub fn parse(text: &str, path: &Path) -> Result<Self, SessionError> {
-        let invalid = |reason: String| SessionError::Invalid {
+    pub fn parse(text: &str, path: &Path) -> Result<Self, CaptureManifestError> {
+        let invalid = |reason: String| CaptureManifestError::Invalid {
             path: path.to_path_buf(),
             reason,
         };
-        let m: SessionManifest = toml::from_str(text).map_err(|e| invalid(e.to_string()))?;
-        if m.format != SESSION_FORMAT {
+        let m: CaptureManifest = toml::from_str(text).map_err(|e| invalid(e.to_string()))?;
+        if m.format != CAPTURE_MANIFEST_FORMAT {
             return Err(invalid(format!(
-                "format '{}' is not {SESSION_FORMAT} (a newer plumelab, or not a camera session)",
+                "format '{}' is not {CAPTURE_MANIFEST_FORMAT} (a newer plumelab, or not a capture manifest)",
                 m.format
             )));
         }
@@ -182,14 +183,14 @@ impl SessionManifest {
     pub fn load_calibration(
         &self,
         manifest_path: &Path,
-        camera: &SessionCamera,
+        camera: &CaptureCamera,
         image_size: Option<(u32, u32)>,
-    ) -> Result<TsaiCamera, SessionError> {
+    ) -> Result<TsaiCamera, CaptureManifestError> {
         let path = manifest_path
             .parent()
             .unwrap_or(Path::new(""))
             .join(&camera.calibration);
-        let failed = |source| SessionError::Calibration {
+        let failed = |source| CaptureManifestError::Calibration {
             camera: camera.name.clone(),
             source,
         };
