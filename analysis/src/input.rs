@@ -7,7 +7,7 @@
 use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
-use datasets::dataset::{Dataset, DatasetKind};
+use datasets::{Dataset, DatasetKind};
 use datasets::runlog::ReadMode;
 use datasets::{OutcomeKind, ParameterValue, Run, RunMetadata, Stream};
 use polars::prelude::*;
@@ -608,7 +608,7 @@ pub fn read_runs_samples(runs: &[&RunRecord]) -> Result<Batch, AnalysisError> {
         match &r.location {
             RunLocation::RunFile(path) => {
                 let file = datasets::runlog::read_run(path, ReadMode::Strict)
-                    .map_err(datasets::dataset::DatasetError::from)?;
+                    .map_err(datasets::DatasetError::from)?;
                 builder.add(&file.run, r.threshold());
             }
             RunLocation::Tables(root) => by_export.entry(root.as_path()).or_default().push(r),

@@ -92,7 +92,7 @@ pub use trajectories::{Trajectories, TRAJECTORY_RUNS};
 pub enum AnalysisError {
     /// A dataset that cannot be opened or a run file that cannot be read.
     #[error(transparent)]
-    Dataset(#[from] datasets::dataset::DatasetError),
+    Dataset(#[from] datasets::DatasetError),
     /// An exported Parquet folder that cannot be read.
     #[error(transparent)]
     Tables(#[from] datasets::tables::TablesError),

@@ -76,16 +76,17 @@
 
 #![deny(missing_docs)]
 
-pub mod assignment;
-pub mod dataset;
-pub mod float;
+mod assignment;
+mod dataset;
+mod float;
 pub mod import;
 pub mod inspect;
-pub mod model;
+mod model;
 pub mod runlog;
 #[cfg(feature = "tables")]
 pub mod tables;
 
+pub use assignment::optimal_assignment;
 pub use dataset::{Dataset, DatasetError, DatasetKind, LoadedRun};
 pub use model::{
     Arena, BehaviourChange, DeviceEvent, Direction, OdorReading, Outcome, OutcomeKind,

@@ -19,7 +19,7 @@ fn to_bytes(run: &Run, options: WriterOptions) -> Vec<u8> {
         options,
     )
     .unwrap();
-    runlog::write::write_samples(&mut w, run).unwrap();
+    runlog::write_samples(&mut w, run).unwrap();
     w.finish(run.metadata.outcome.clone(), run.metadata.duration_s)
         .unwrap()
         .into_inner()

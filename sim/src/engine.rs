@@ -8,7 +8,10 @@ use chrono::{DateTime, Utc};
 use crate::config::{AlgorithmConfig, SimConfig};
 use crate::error::SimError;
 use crate::world::{Tunnel, TunnelEvent, TunnelRobot, TOUCHED_WALL};
-use datasets::model::*;
+use datasets::{
+    Arena, BehaviourChange, OdorReading, Outcome, ParameterValue, Pose, PoseOrigin, Provenance, Run,
+    RunMetadata, Wind, WindReading,
+};
 
 /// Where and when a run sits in its sweep.
 #[derive(Debug, Clone)]

@@ -41,7 +41,7 @@ use serde::Deserialize;
 use crate::config::SimConfig;
 use crate::engine::{run_notes, simulate_run, RunContext};
 use crate::error::SimError;
-use datasets::model::OutcomeKind;
+use datasets::OutcomeKind;
 use datasets::runlog;
 
 /// A parsed sweep: its configurations expanded.

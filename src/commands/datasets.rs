@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context};
 use clap::{Args, Subcommand, ValueEnum};
-use datasets::dataset::LoadedRun;
+use datasets::LoadedRun;
 use datasets::import::{FileLayout, HeadingSource, NmeaLayout, SwisTrackOptions};
 use datasets::inspect::{self, Limits};
 use datasets::runlog::{self, ReadMode, WriterOptions};

@@ -1,11 +1,11 @@
 //! Robot identities over frames: a constant-velocity track per robot and
 //! the optimal assignment of each frame's detections to the tracks'
-//! predictions (`datasets::assignment`). A track is born after it has
+//! predictions (`datasets::optimal_assignment`). A track is born after it has
 //! been seen in a few consecutive frames (a one-frame reflection makes no
 //! robot) and ends after a few frames unseen; an ended robot's id is not
 //! given to another.
 
-use datasets::assignment::optimal_assignment;
+use datasets::optimal_assignment;
 
 use crate::merge::Detection;
 

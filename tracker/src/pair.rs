@@ -2,7 +2,7 @@
 //! least total distance within the limits (SwisTrack's greedy matching let
 //! one green blob serve two red ones).
 
-use datasets::assignment::optimal_assignment;
+use datasets::optimal_assignment;
 
 use crate::detect::{Blob, LedColour};
 

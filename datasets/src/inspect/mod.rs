@@ -2,9 +2,9 @@
 //! physically sane).
 
 /// What a dataset holds: runs, robots, configurations, samples and rates.
-pub mod info;
+mod info;
 /// Physical sanity checks of runs, each finding located by file, run, stream and sample.
-pub mod validate;
+mod validate;
 
 pub use info::{dataset_info, run_info, DatasetInfo, RunInfo, StreamInfo};
 pub use validate::{validate_dataset, validate_run, Finding, Limits, Severity, ValidationReport};

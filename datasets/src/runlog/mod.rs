@@ -16,14 +16,14 @@
 //!
 //! [`RunMetadata`]: crate::model::RunMetadata
 
-pub mod read;
+mod read;
 mod recover;
-pub mod schema;
-pub mod write;
+mod schema;
+mod write;
 
 pub use read::{read_run, read_run_bytes, Damage, DamageKind, ReadMode, RunFile, RunReadError};
 pub use recover::{recover_run, RecoverError, Recovery};
-pub use write::{write_run, RunWriteError, RunWriter, WriterOptions};
+pub use write::{write_run, write_samples, RunWriteError, RunWriter, WriterOptions};
 
 /// Name of the metadata record that holds a run's metadata.
 pub const METADATA_NAME: &str = "plumelab.run";
