@@ -7,8 +7,8 @@
 use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
-use datasets::{Dataset, DatasetKind};
 use datasets::runlog::ReadMode;
+use datasets::{Dataset, DatasetKind};
 use datasets::{OutcomeKind, ParameterValue, Run, RunMetadata, Stream};
 use polars::prelude::*;
 

@@ -9,8 +9,8 @@ use crate::config::{AlgorithmConfig, SimConfig};
 use crate::error::SimError;
 use crate::world::{Tunnel, TunnelEvent, TunnelRobot, TOUCHED_WALL};
 use datasets::{
-    Arena, BehaviourChange, OdorReading, Outcome, ParameterValue, Pose, PoseOrigin, Provenance, Run,
-    RunMetadata, Wind, WindReading,
+    Arena, BehaviourChange, OdorReading, Outcome, ParameterValue, Pose, PoseOrigin, Provenance,
+    Run, RunMetadata, Wind, WindReading,
 };
 
 /// Where and when a run sits in its sweep.

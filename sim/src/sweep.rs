@@ -41,8 +41,8 @@ use serde::Deserialize;
 use crate::config::SimConfig;
 use crate::engine::{run_notes, simulate_run, RunContext};
 use crate::error::SimError;
-use datasets::OutcomeKind;
 use datasets::runlog;
+use datasets::OutcomeKind;
 
 /// A parsed sweep: its configurations expanded.
 #[derive(Debug, Clone)]

@@ -5,11 +5,11 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context};
 use clap::{Args, Subcommand, ValueEnum};
-use datasets::LoadedRun;
 use datasets::import::{FileLayout, HeadingSource, NmeaLayout, SwisTrackOptions};
 use datasets::inspect::{self, Limits};
 use datasets::runlog::{self, ReadMode, WriterOptions};
 use datasets::tables::{self, TableFormat};
+use datasets::LoadedRun;
 use datasets::{Arena, Dataset, OutcomeKind, Source};
 use serde::Serialize;
 
