@@ -669,7 +669,7 @@ fn calib_tsai_fits_a_points_file_and_exports_swistrack_xml() {
     }
     let f = summary["parameters"]["f"]["value"].as_f64().unwrap();
     assert!((f - 1.8).abs() < 0.02, "{f}");
-    let saved = calib::tsai::files::CalibrationFile::read(&out).unwrap();
+    let saved = calib::tsai::CalibrationFile::read(&out).unwrap();
     assert_eq!(saved.parameters.f, f);
     let xml_text = std::fs::read_to_string(&xml).unwrap();
     assert!(xml_text.contains("<calibration>") && xml_text.contains("<aa>"));
@@ -692,7 +692,7 @@ fn calib_tsai_fits_a_points_file_and_exports_swistrack_xml() {
         "--json",
     ]);
     let a = saved.camera();
-    let b = calib::tsai::files::CalibrationFile::read(&imported)
+    let b = calib::tsai::CalibrationFile::read(&imported)
         .unwrap()
         .camera();
     for (u, v) in [(0.0, 0.0), (512.0, 384.0), (1000.0, 700.0)] {
@@ -1029,6 +1029,6 @@ fn calib_tsai_fits_two_radial_terms_and_swistrack_gets_one_only_when_forced() {
     let saved = std::fs::read_to_string(&out).unwrap();
     assert!(saved.contains("kappa2 = "), "{saved}");
     let swistrack = std::fs::read_to_string(&xml).unwrap();
-    let approx = calib::tsai::files::from_swistrack_xml(&swistrack, &xml, 1024, 768).unwrap();
+    let approx = calib::tsai::from_swistrack_xml(&swistrack, &xml, 1024, 768).unwrap();
     assert_eq!(approx.params.kappa2, 0.0);
 }

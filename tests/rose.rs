@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use calib::tsai::files::{from_swistrack_xml, CalibrationFile};
+use calib::tsai::{from_swistrack_xml, CalibrationFile};
 use serde_json::Value;
 
 mod common;

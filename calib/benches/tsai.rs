@@ -8,9 +8,9 @@
 use std::time::Instant;
 
 use calib::synthetic::{point_pairs, tilted_camera};
-use calib::tsai::fit::problem::{Parameterization, WorldPlaneProblem};
-use calib::tsai::fit::pso::{search, ObjectiveCost};
-use calib::tsai::fit::{fit_tsai, FitOptions, Height, Objective};
+use calib::tsai::solvers::{search, ObjectiveCost};
+use calib::tsai::solvers::{Parameterization, WorldPlaneProblem};
+use calib::tsai::{fit_tsai, FitOptions, Height, Objective};
 use calib::tsai::{SensorConstants, TsaiParameters};
 
 fn main() {

@@ -18,9 +18,10 @@
 //! ```
 //!
 //! - [`tsai`]: the model (`world_to_image`, `image_to_world` onto z = h),
-//!   [`tsai::fit`] (homography start, particle swarm, Levenberg-Marquardt,
-//!   standard deviations, cross-validation, outliers), [`tsai::files`]
-//!   (TOML calibration, SwisTrack XML).
+//!   its fit [`tsai::fit_tsai`] (homography start, particle swarm,
+//!   Levenberg-Marquardt, standard deviations, cross-validation, outliers;
+//!   the solvers one by one in [`tsai::solvers`]) and its files
+//!   ([`tsai::CalibrationFile`]: TOML calibration, SwisTrack XML).
 //! - [`points`]: point-pair files (text, SwisTrack point lists).
 //! - [`synthetic`]: point pairs from known parameters and a tilted camera to
 //!   take them with, for tests and benchmarks.

@@ -4,10 +4,10 @@ use std::path::Path;
 
 use calib::points::{parse_point_list_xml, parse_points_text, PointPair};
 use calib::synthetic::{point_pairs, tilted_camera};
-use calib::tsai::files::{from_swistrack_xml, to_swistrack_xml, CalibrationFile, FORMAT};
-use calib::tsai::fit::{
+use calib::tsai::{
     fit_tsai, single_term_approximation, Distortion, FitError, FitOptions, Height, Objective,
 };
+use calib::tsai::{from_swistrack_xml, to_swistrack_xml, CalibrationFile, CALIBRATION_FORMAT};
 use calib::tsai::{SensorConstants, TsaiCamera, TsaiParameters};
 
 const MARKER_Z: f64 = 0.1;
@@ -335,7 +335,7 @@ fn swistrack_export_maps_as_plumelab_at_z_0_and_imports_back() {
 fn calibration_toml_round_trips_and_names_bad_fields() {
     let camera: TsaiCamera = lab_camera();
     let file = CalibrationFile {
-        format: FORMAT.into(),
+        format: CALIBRATION_FORMAT.into(),
         marker_height_m: MARKER_Z,
         sensor: camera.sensor,
         parameters: camera.params,
@@ -347,7 +347,7 @@ fn calibration_toml_round_trips_and_names_bad_fields() {
         file
     );
     let err = CalibrationFile::parse(
-        &text.replace(FORMAT, "plumelab.tsai/9"),
+        &text.replace(CALIBRATION_FORMAT, "plumelab.tsai/9"),
         Path::new("c.toml"),
     )
     .unwrap_err()
@@ -590,7 +590,7 @@ fn swistrack_gets_no_two_term_lens_unless_approximated() {
     // Calibration files carry kappa2 only when it was fitted.
     let file = |c: &TsaiCamera| {
         CalibrationFile {
-            format: FORMAT.into(),
+            format: CALIBRATION_FORMAT.into(),
             marker_height_m: MARKER_Z,
             sensor: c.sensor,
             parameters: c.params,

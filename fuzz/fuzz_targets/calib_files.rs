@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use calib::points::{parse_point_list_xml, parse_points_text};
-use calib::tsai::files::{from_swistrack_xml, CalibrationFile};
+use calib::tsai::{from_swistrack_xml, CalibrationFile};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {

@@ -21,8 +21,8 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use calib::tsai::files::{from_swistrack_xml, CalibrationFile, CalibrationFileError};
 use calib::tsai::TsaiCamera;
+use calib::tsai::{from_swistrack_xml, CalibrationFile, CalibrationFileError};
 
 /// Format tag of the capture manifest.
 pub const CAPTURE_MANIFEST_FORMAT: &str = "plumelab.session/1";
@@ -121,6 +121,21 @@ impl CaptureManifest {
             path: path.to_path_buf(),
             source,
         })
+    }
+
+    /// The same cameras, each calibrated by `calibrations/NAME.toml` (the
+    /// folder `calib rose` writes), with every path made absolute so that
+    /// the copy can be written anywhere; `dir` is the folder this
+    /// manifest's relative inputs are relative to (its own folder).
+    pub fn recalibrated(&self, dir: &Path, calibrations: &Path) -> std::io::Result<Self> {
+        let mut manifest = self.clone();
+        for c in &mut manifest.camera {
+            c.calibration = std::path::absolute(calibrations.join(format!("{}.toml", c.name)))?;
+            c.input = std::path::absolute(dir.join(&c.input))?
+                .to_string_lossy()
+                .into_owned();
+        }
+        Ok(manifest)
     }
 
     /// Parses and checks manifest text; `path` names it in errors.

@@ -75,6 +75,6 @@ pub use profile::{concentration_trace, plume_profile, ConcentrationTrace, PlumeP
 pub use robot::{Body, KHEPERA3_RADIUS_M, KHEPERA3_WHEEL_BASE_M};
 pub use sweep::{
     run_path, run_seed, run_sweep, ConfigurationSummary, PlannedRun, Shard, Sweep, SweepOptions,
-    SweepSummary, UnknownRun,
+    SweepSummary, UnknownConfiguration, UnknownRun,
 };
 pub use wind::{wrap_angle, WindField, WindMeasurement, WindSensor};

@@ -51,6 +51,15 @@ pub fn plume_profile(
     duration_s: f64,
 ) -> Result<PlumeProfile, SimError> {
     config.validate()?;
+    for (field, value) in [("downwind_m", downwind_m), ("duration_s", duration_s)] {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(SimError::Config {
+                configuration: config.label.clone(),
+                field: format!("plume profile {field}"),
+                reason: format!("must be positive, got {value}"),
+            });
+        }
+    }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let dt = config.dt_s;
     let source = config.source_disc();

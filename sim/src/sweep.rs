@@ -242,6 +242,23 @@ impl Sweep {
         Ok(planned)
     }
 
+    /// The configuration labelled `label`, or the first when `label` is
+    /// `None`. An unknown label is an error listing the labels there are.
+    pub fn configuration(&self, label: Option<&str>) -> Result<&SimConfig, UnknownConfiguration> {
+        let found = match label {
+            None => self.configurations.first(),
+            Some(label) => self.configurations.iter().find(|c| c.label == label),
+        };
+        found.ok_or_else(|| UnknownConfiguration {
+            label: label.unwrap_or_default().to_string(),
+            labels: self
+                .configurations
+                .iter()
+                .map(|c| c.label.clone())
+                .collect(),
+        })
+    }
+
     /// The context a planned run is simulated in.
     pub fn context(&self, run: &PlannedRun) -> RunContext {
         RunContext {
@@ -251,6 +268,16 @@ impl Sweep {
             start_time: self.start_time + Duration::hours(run.index as i64),
         }
     }
+}
+
+/// A configuration label ([`Sweep::configuration`]) the sweep does not have.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("no configuration '{label}' (it has: {})", labels.join(", "))]
+pub struct UnknownConfiguration {
+    /// The label asked for.
+    pub label: String,
+    /// The sweep's configuration labels, in file order.
+    pub labels: Vec<String>,
 }
 
 /// A run selection ([`Sweep::select`]) that names a run the sweep does not

@@ -1,6 +1,6 @@
 //! Argument types and parsers that more than one command takes.
 
-use calib::tsai::fit::Distortion;
+use calib::tsai::Distortion;
 use clap::ValueEnum;
 
 /// The lens model.

@@ -161,15 +161,10 @@ fn prepare(out: &Path) -> anyhow::Result<()> {
 /// A copy of the capture manifest `from` with every camera's
 /// calibration replaced by `calibrations/CAMERA.toml`, written to `to`.
 fn with_calibrations(from: &Path, calibrations: &Path, to: &Path) -> anyhow::Result<()> {
-    let mut manifest = CaptureManifest::read(from)?;
-    let base = from.parent().unwrap_or(Path::new(""));
-    for c in &mut manifest.camera {
-        c.calibration = std::path::absolute(calibrations.join(format!("{}.toml", c.name)))?;
-        c.input = std::path::absolute(base.join(&c.input))?
-            .to_string_lossy()
-            .into_owned();
-    }
-    manifest.write(to)?;
+    let dir = from.parent().unwrap_or(Path::new(""));
+    CaptureManifest::read(from)?
+        .recalibrated(dir, calibrations)?
+        .write(to)?;
     Ok(())
 }
 

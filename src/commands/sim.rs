@@ -315,28 +315,9 @@ fn runs(args: RunsArgs, out: &Output) -> anyhow::Result<ExitCode> {
 
 fn plume(args: PlumeArgs, out: &Output) -> anyhow::Result<ExitCode> {
     let sweep = Sweep::from_file(&args.config)?;
-    let config = match &args.configuration {
-        None => &sweep.configurations[0],
-        Some(label) => sweep
-            .configurations
-            .iter()
-            .find(|c| &c.label == label)
-            .with_context(|| {
-                format!(
-                    "{}: no configuration '{label}' (it has: {})",
-                    args.config.display(),
-                    sweep
-                        .configurations
-                        .iter()
-                        .map(|c| c.label.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )
-            })?,
-    };
-    if !(args.downwind_m > 0.0 && args.duration_s > 0.0) {
-        bail!("--downwind-m and --duration-s must be positive");
-    }
+    let config = sweep
+        .configuration(args.configuration.as_deref())
+        .with_context(|| args.config.display().to_string())?;
     let profile: sim::PlumeProfile =
         plume_profile(config, args.seed, args.downwind_m, args.duration_s)?;
     if let Some(dir) = &args.plot {

@@ -12,7 +12,7 @@
 use std::time::Instant;
 
 use calib::rose::{calibrate_cameras, reconstruct, refine_jointly, RoseOptions, RoseRecording};
-use calib::tsai::fit::Distortion;
+use calib::tsai::Distortion;
 use synth::{lab_cameras, simulate_rose, write_rose, RosePlan};
 
 fn median(mut v: Vec<f64>) -> f64 {

@@ -9,7 +9,7 @@
 
 use std::path::{Path, PathBuf};
 
-use calib::tsai::files::{CalibrationFile, FORMAT as TSAI_FORMAT};
+use calib::tsai::{CalibrationFile, CALIBRATION_FORMAT as TSAI_FORMAT};
 use calib::tsai::{SensorConstants, TsaiCamera, TsaiParameters};
 use lab::{CaptureCamera, CaptureManifest, CAPTURE_MANIFEST_FORMAT, LAB_CAMERAS};
 

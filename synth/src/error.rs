@@ -32,7 +32,7 @@ pub enum SynthError {
     Session(#[from] lab::CaptureManifestError),
     /// A calibration file cannot be written.
     #[error(transparent)]
-    Calibration(#[from] calib::tsai::files::CalibrationFileError),
+    Calibration(#[from] calib::tsai::CalibrationFileError),
     /// A rose-pattern file cannot be written.
     #[error(transparent)]
     Rose(#[from] calib::rose::RoseError),

@@ -6,9 +6,9 @@ use super::error::RoseError;
 use super::files::{write_text, RoseRecording};
 use super::reconstruct::Reconstruction;
 use crate::points::{write_points, PointPair};
-use crate::tsai::files::{to_swistrack_xml, CalibrationFile};
-use crate::tsai::fit::{fit_tsai, Distortion, FitOptions, Height, TsaiFit};
 use crate::tsai::SensorConstants;
+use crate::tsai::{fit_tsai, Distortion, FitOptions, Height, TsaiFit};
+use crate::tsai::{to_swistrack_xml, CalibrationFile};
 
 /// One camera calibrated from the pattern.
 #[derive(Debug, Clone)]

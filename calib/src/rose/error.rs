@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use crate::tsai::fit::FitError;
+use crate::tsai::FitError;
 
 /// A rose-pattern recording that cannot be read or reconstructed.
 #[derive(Debug, thiserror::Error)]
@@ -28,7 +28,7 @@ pub enum RoseError {
     Points(#[from] crate::points::PointsError),
     /// A camera's calibration file cannot be written.
     #[error(transparent)]
-    Calibration(#[from] crate::tsai::files::CalibrationFileError),
+    Calibration(#[from] crate::tsai::CalibrationFileError),
     /// A line of a CSV file is not what its format says.
     #[error("{path}:{line}: {reason}")]
     Line {

@@ -17,7 +17,7 @@ use super::files::RoseRecording;
 use super::reconstruct::{Reconstruction, RoseOptions};
 use super::solver::{self, Block, BlockProblem};
 use crate::points::PointPair;
-use crate::tsai::fit::problem::{rms, WorldPlaneProblem};
+use crate::tsai::solvers::{rms, WorldPlaneProblem};
 use crate::tsai::{TsaiCamera, TsaiParameters};
 
 /// Standard deviation of a camera sample against the reconstruction,

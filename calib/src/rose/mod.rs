@@ -35,7 +35,7 @@
 //!   those of a calibration's results ([`write_reconstruction`],
 //!   [`write_camera_calibration`]) beside the readers.
 //! - [`reconstruct`] with [`RoseOptions`]: crossings ([`Crossing`]), the
-//!   linear start, the sparse Levenberg-Marquardt solve ([`solver`]);
+//!   linear start, the sparse Levenberg-Marquardt solve (`solver.rs`);
 //!   a [`Reconstruction`] with each circle's [`Placement`], the
 //!   [`OdometryFactors`] and the world positions of every sample.
 //! - [`calibrate_cameras`]: each camera's Tsai fit from its samples;
@@ -52,7 +52,7 @@ mod files;
 mod joint;
 mod odometry;
 mod reconstruct;
-pub mod solver;
+mod solver;
 
 pub use accuracy::{
     cameras_against_truth, compare_with_truth, truth_at, CameraTruth, TruthComparison,

@@ -163,7 +163,7 @@ impl Reconstruction {
             .chain(&self.reference_residuals_m)
             .copied()
             .collect();
-        crate::tsai::fit::problem::rms(&all)
+        crate::tsai::solvers::rms(&all)
     }
 }
 

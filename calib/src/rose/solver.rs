@@ -36,8 +36,6 @@ const CAUCHY_SCALE: f64 = 3.0;
 pub struct Solution {
     /// Iterations done.
     pub iterations: usize,
-    /// Final cost (sum of the losses).
-    pub cost: f64,
 }
 
 fn loss(block: &Block) -> f64 {
@@ -119,10 +117,7 @@ pub fn solve(problem: &impl BlockProblem, x: &mut Vec<f64>, max_iterations: usiz
                 lambda = (lambda / 3.0).max(1e-12);
                 improved = true;
                 if converged {
-                    return Solution {
-                        iterations,
-                        cost: current,
-                    };
+                    return Solution { iterations };
                 }
                 break;
             }
@@ -132,8 +127,5 @@ pub fn solve(problem: &impl BlockProblem, x: &mut Vec<f64>, max_iterations: usiz
             break;
         }
     }
-    Solution {
-        iterations,
-        cost: current,
-    }
+    Solution { iterations }
 }

@@ -23,8 +23,28 @@
 //! the root of r (1 + kappa1 r^2 + kappa2 r^4) - ru = 0, found by Newton's
 //! method to 1e-9 px.
 
-pub mod files;
-pub mod fit;
+mod files;
+mod fit;
+
+pub use files::{
+    from_swistrack_xml, to_swistrack_xml, CalibrationFile, CalibrationFileError, FitRecord,
+    SwistrackExportError, FORMAT as CALIBRATION_FORMAT,
+};
+pub use fit::{
+    fit_tsai, single_term_approximation, Distortion, FitError, FitOptions, FitReport, Height,
+    Objective, ParameterEstimate, RejectedPoint, Residual, TsaiFit,
+};
+
+/// The fit's problem and its solvers one by one (argmin's split: the
+/// problem apart from the solvers), for benchmarks and for fits of one's
+/// own; [`fit_tsai`] drives them all.
+pub mod solvers {
+    pub use super::fit::init::{homography, initial_parameters, ScaleHint};
+    pub use super::fit::lm::{refine, refine_within};
+    pub use super::fit::minimax::minimise_max_error;
+    pub use super::fit::problem::{rms, Parameterization, WorldPlaneProblem, UNMAPPED_ERROR_M};
+    pub use super::fit::pso::{search, ObjectiveCost};
+}
 
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};

@@ -8,12 +8,12 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context};
 use calib::points::{read_points, write_points};
-use calib::tsai::files::{to_swistrack_xml, CalibrationFile, FORMAT};
-use calib::tsai::fit::{
+use calib::tsai::SensorConstants;
+use calib::tsai::{
     fit_tsai, single_term_approximation, Distortion, FitOptions, Height, Objective,
     ParameterEstimate,
 };
-use calib::tsai::SensorConstants;
+use calib::tsai::{to_swistrack_xml, CalibrationFile, CALIBRATION_FORMAT};
 use charts::{BarChart, Figure, Histogram, ScatterChart};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
@@ -147,7 +147,7 @@ struct TsaiSummary {
     lens_height_m: f64,
     seconds: f64,
     parameters: BTreeMap<String, ParameterEstimate>,
-    rejected: Vec<calib::tsai::fit::RejectedPoint>,
+    rejected: Vec<calib::tsai::RejectedPoint>,
     warnings: Vec<String>,
     /// The lens model fitted.
     distortion: Distortion,
@@ -161,9 +161,9 @@ pub(super) fn import_swistrack(args: ImportArgs, out: &Output) -> anyhow::Result
     let text = std::fs::read_to_string(&args.xml)
         .with_context(|| format!("cannot read {}", args.xml.display()))?;
     let (w, h) = args.image_size;
-    let camera = calib::tsai::files::from_swistrack_xml(&text, &args.xml, w, h)?;
+    let camera = calib::tsai::from_swistrack_xml(&text, &args.xml, w, h)?;
     let file = CalibrationFile {
-        format: FORMAT.into(),
+        format: CALIBRATION_FORMAT.into(),
         marker_height_m: args.marker_height_m,
         sensor: camera.sensor,
         parameters: camera.params,
@@ -333,7 +333,7 @@ pub(super) fn tsai(args: TsaiArgs, out: &Output) -> anyhow::Result<ExitCode> {
 fn plots(
     dir: &std::path::Path,
     points: &[calib::points::PointPair],
-    fit: &calib::tsai::fit::TsaiFit,
+    fit: &calib::tsai::TsaiFit,
     plane_z: f64,
 ) -> anyhow::Result<Vec<PathBuf>> {
     let camera = &fit.camera;
