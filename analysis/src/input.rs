@@ -35,7 +35,7 @@ pub struct RunRecord {
     pub configuration: String,
     /// The value of the `--group-by` field (the configuration by default).
     pub group: String,
-    /// How the run ended (success, failure, timeout, ...).
+    /// How the run ended (success, failure or aborted).
     pub outcome: OutcomeKind,
     /// When the outcome was decided, seconds from the run's start.
     pub outcome_time_s: Option<f64>,

@@ -44,7 +44,7 @@ pub struct CaptureManifest {
     pub camera: Vec<CaptureCamera>,
 }
 
-/// One camera of a session.
+/// One camera of a capture manifest.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CaptureCamera {
@@ -78,7 +78,7 @@ pub enum CaptureManifestError {
         /// The operating system's error.
         source: std::io::Error,
     },
-    /// The manifest is not a valid session.
+    /// The manifest is not a valid capture manifest.
     #[error("{path}: {reason}")]
     Invalid {
         /// The file.
@@ -116,7 +116,7 @@ impl CaptureManifest {
 
     /// Writes the manifest to `path` (TOML, the fields in the order above).
     pub fn write(&self, path: &Path) -> Result<(), CaptureManifestError> {
-        let text = toml::to_string_pretty(self).expect("a session is TOML");
+        let text = toml::to_string_pretty(self).expect("a capture manifest is TOML");
         std::fs::write(path, text).map_err(|source| CaptureManifestError::Write {
             path: path.to_path_buf(),
             source,
@@ -124,16 +124,22 @@ impl CaptureManifest {
     }
 
     /// The same cameras, each calibrated by `calibrations/NAME.toml` (the
-    /// folder `calib rose` writes), with every path made absolute so that
-    /// the copy can be written anywhere; `dir` is the folder this
-    /// manifest's relative inputs are relative to (its own folder).
+    /// folder `calib rose` writes), with every file path (input, mask) made
+    /// absolute so that the copy can be written anywhere; `dir` is the
+    /// folder this manifest's relative paths are relative to (its own
+    /// folder). Device inputs (`v4l2:`, `gst:`) are kept as they are.
     pub fn recalibrated(&self, dir: &Path, calibrations: &Path) -> std::io::Result<Self> {
         let mut manifest = self.clone();
         for c in &mut manifest.camera {
             c.calibration = std::path::absolute(calibrations.join(format!("{}.toml", c.name)))?;
-            c.input = std::path::absolute(dir.join(&c.input))?
-                .to_string_lossy()
-                .into_owned();
+            if !(c.input.starts_with("v4l2:") || c.input.starts_with("gst:")) {
+                c.input = std::path::absolute(dir.join(&c.input))?
+                    .to_string_lossy()
+                    .into_owned();
+            }
+            if let Some(mask) = &c.mask {
+                c.mask = Some(std::path::absolute(dir.join(mask))?);
+            }
         }
         Ok(manifest)
     }

@@ -401,7 +401,7 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
     );
 
     r.step("everything analysed into the report");
-    preamble(&r.steps).write(&dir.join("preamble.json"))?;
+    preamble(&r.steps, &seed).write(&dir.join("preamble.json"))?;
     r.run(&[
         "analyze",
         "runs",
@@ -453,7 +453,7 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
 
 /// The report's opening: what made the data, step by step, with the
 /// commands (so every number can be traced and remade).
-fn preamble(steps: &[Step]) -> analysis::PreambleSteps {
+fn preamble(steps: &[Step], seed: &str) -> analysis::PreambleSteps {
     let mut shown: Vec<analysis::PreambleStep> = steps
         .iter()
         .map(|s| analysis::PreambleStep {
@@ -464,7 +464,9 @@ fn preamble(steps: &[Step]) -> analysis::PreambleSteps {
         .collect();
     shown.push(analysis::PreambleStep {
         title: "the analysis below".into(),
-        commands: vec!["plumelab analyze runs experiment/runs --out analysis --upwind-distance to-target-edge".into()],
+        commands: vec![format!(
+            "plumelab analyze runs experiment/runs --out analysis --upwind-distance to-target-edge --seed {seed}"
+        )],
         results: vec![("what".into(), "the campaign and the rehearsed session; d_u to the target's edge, so that a straight run has d_o = 1".into())],
     });
     analysis::PreambleSteps::new(

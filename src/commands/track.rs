@@ -41,9 +41,11 @@ pub struct TrackArgs {
     /// missing one gives image positions only).
     #[arg(long)]
     pub image_only: Option<PathBuf>,
-    /// Serve SwisTrack's NMEA stream on this TCP port.
-    #[arg(long)]
-    pub nmea_tcp: Option<u16>,
+    /// Serve SwisTrack's NMEA stream over TCP: PORT listens on localhost
+    /// only (0: any free port, printed at start); ADDR:PORT on that address,
+    /// e.g. 0.0.0.0:3000 for programs on other machines.
+    #[arg(long, value_name = "[ADDR:]PORT", value_parser = tracker::nmea_listen_address)]
+    pub nmea_tcp: Option<std::net::SocketAddr>,
     /// With --nmea-tcp: wait up to this many seconds for the first client before starting.
     #[arg(long, requires = "nmea_tcp")]
     pub nmea_wait_s: Option<f64>,
@@ -125,8 +127,8 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
     });
     let config = RecordConfig {
         run_file,
-        nmea: args.nmea_tcp.map(|port| NmeaOut {
-            port,
+        nmea: args.nmea_tcp.map(|address| NmeaOut {
+            address,
             wait_for_client: args
                 .nmea_wait_s
                 .map(|s| Duration::from_secs_f64(s.max(0.0))),

@@ -140,8 +140,8 @@ pub fn resampled(camera: &TsaiCamera, width: u32, height: u32) -> TsaiCamera {
     }
 }
 
-/// Writes each camera's calibration (`DIR/NAME.toml`) and a session
-/// manifest `DIR/session.toml` naming them, with `input(name)` as each
+/// Writes each camera's calibration (`DIR/NAME.toml`) and a capture manifest
+/// `DIR/session.toml` naming them, with `input(name)` as each
 /// camera's input; returns the files written.
 pub fn write_capture_manifest(
     dir: &Path,

@@ -29,7 +29,7 @@ pub enum SynthError {
     },
     /// A capture manifest cannot be read or written.
     #[error(transparent)]
-    Session(#[from] lab::CaptureManifestError),
+    CaptureManifest(#[from] lab::CaptureManifestError),
     /// A calibration file cannot be written.
     #[error(transparent)]
     Calibration(#[from] calib::tsai::CalibrationFileError),

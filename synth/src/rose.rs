@@ -179,6 +179,38 @@ impl RosePlan {
                 value,
             )?;
         }
+        SynthError::check(
+            self.scale_error.is_finite() && self.scale_error.abs() < 0.5,
+            PLAN,
+            "scale_error",
+            "within -0.5..0.5",
+            self.scale_error,
+        )?;
+        // A first frame far before or after the drive would make the
+        // cameras count frames through empty time.
+        SynthError::check(
+            self.camera_phase_s.is_finite() && (0.0..=60.0).contains(&self.camera_phase_s),
+            PLAN,
+            "camera_phase_s",
+            "within 0..60 s",
+            self.camera_phase_s,
+        )?;
+        SynthError::check(
+            self.marker_height_m.is_finite() && (0.0..1.0).contains(&self.marker_height_m),
+            PLAN,
+            "marker_height_m",
+            "within 0..1 m",
+            self.marker_height_m,
+        )?;
+        for (field, value) in [("floor_m.0", self.floor_m.0), ("floor_m.1", self.floor_m.1)] {
+            SynthError::check(
+                value.is_finite() && value > 0.0,
+                PLAN,
+                field,
+                "positive",
+                value,
+            )?;
+        }
         let fractions = [("slip_sd", self.slip_sd), ("dropout", self.dropout)];
         for (field, value) in fractions {
             SynthError::check(

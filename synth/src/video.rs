@@ -153,7 +153,7 @@ pub fn random_walks(
         (1..=MAX_RANDOM_WALKS).contains(&robots),
         "random walks",
         "robots",
-        "within 1..50",
+        format!("within 1..{MAX_RANDOM_WALKS}"),
         robots,
     )?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);

@@ -74,7 +74,8 @@ pub use identity::{IdentityConfig, IdentityTracker, TrackedRobot};
 pub use image::{BgrImage, ImageSizeError, Mask, Roi};
 pub use input::{FrameSource, InputError};
 pub use live::{
-    image_only_rows, nmea_frame, udp_datagram, NmeaServer, UdpSender, IMAGE_ONLY_HEADER,
+    image_only_rows, nmea_frame, nmea_listen_address, udp_datagram, NmeaServer, UdpSender,
+    IMAGE_ONLY_HEADER,
 };
 pub use merge::{merge_cameras, Detection};
 pub use pair::{pair_leds, LedPair};

@@ -3,8 +3,8 @@
 //! in `tracker/PROTOCOL.md`), and the image-only rows the rose pattern reads.
 
 use std::io::Write;
-use std::net::{TcpListener, TcpStream, ToSocketAddrs, UdpSocket};
-use std::sync::{Arc, Mutex};
+use std::net::{Ipv4Addr, Shutdown, SocketAddr, TcpListener, TcpStream, ToSocketAddrs, UdpSocket};
+use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::time::Duration;
 
 use chrono::{DateTime, Local};
@@ -134,10 +134,23 @@ pub struct NmeaServer {
     running: bool,
 }
 
+/// Where `--nmea-tcp` listens: a bare `PORT` is that port of localhost
+/// (0: any free one), `ADDR:PORT` is that address (`0.0.0.0:PORT` for
+/// every interface, so that programs on other machines can connect).
+pub fn nmea_listen_address(text: &str) -> Result<SocketAddr, String> {
+    if let Ok(port) = text.parse::<u16>() {
+        return Ok(SocketAddr::from((Ipv4Addr::LOCALHOST, port)));
+    }
+    text.to_socket_addrs()
+        .ok()
+        .and_then(|mut addresses| addresses.next())
+        .ok_or_else(|| format!("'{text}' is neither a port nor an ADDRESS:PORT"))
+}
+
 impl NmeaServer {
-    /// Listens on `port` of every interface (0: any free port).
-    pub fn bind(port: u16) -> std::io::Result<Self> {
-        let listener = TcpListener::bind(("0.0.0.0", port))?;
+    /// Listens on `address` (port 0: any free port).
+    pub fn bind(address: SocketAddr) -> std::io::Result<Self> {
+        let listener = TcpListener::bind(address)?;
         let port = listener.local_addr()?.port();
         let clients: Arc<Mutex<Vec<TcpStream>>> = Arc::default();
         let accepted = Arc::clone(&clients);
@@ -146,7 +159,7 @@ impl NmeaServer {
                 // A slow client must not hold the tracker up.
                 let _ = stream.set_write_timeout(Some(Duration::from_millis(20)));
                 let _ = stream.set_nodelay(true);
-                accepted.lock().expect("clients").push(stream);
+                lock(&accepted).push(stream);
             }
         });
         Ok(NmeaServer {
@@ -163,7 +176,7 @@ impl NmeaServer {
 
     /// Clients connected now.
     pub fn clients(&self) -> usize {
-        self.clients.lock().expect("clients").len()
+        lock(&self.clients).len()
     }
 
     /// Waits until a client is connected or `timeout` has passed.
@@ -180,7 +193,7 @@ impl NmeaServer {
 
     /// Sends `text` to every client; clients that fail are dropped.
     pub fn broadcast(&self, text: &str) {
-        let mut clients = self.clients.lock().expect("clients");
+        let mut clients = lock(&self.clients);
         clients.retain_mut(|c| c.write_all(text.as_bytes()).is_ok());
     }
 
@@ -193,11 +206,22 @@ impl NmeaServer {
 }
 
 impl Drop for NmeaServer {
+    /// Tells the clients the run stopped, then ends their streams, so that
+    /// a client reading to the end returns.
     fn drop(&mut self) {
         if self.running {
             self.broadcast(&nmea_run_stop(&Local::now()));
         }
+        for client in lock(&self.clients).drain(..) {
+            let _ = client.shutdown(Shutdown::Write);
+        }
     }
+}
+
+/// The client list, even after a thread panicked holding it: a list of
+/// sockets cannot be left half-changed, and the run's end must still go out.
+fn lock(clients: &Mutex<Vec<TcpStream>>) -> MutexGuard<'_, Vec<TcpStream>> {
+    clients.lock().unwrap_or_else(PoisonError::into_inner)
 }
 
 /// Sends datagrams to the robots' address.
@@ -264,21 +288,19 @@ mod tests {
 
     #[test]
     fn a_client_gets_the_run_started_its_frames_and_the_run_stopped() {
-        let mut server = NmeaServer::bind(0).unwrap();
+        let mut server = NmeaServer::bind(nmea_listen_address("0").unwrap()).unwrap();
         let mut client = TcpStream::connect(("127.0.0.1", server.port())).unwrap();
+        client
+            .set_read_timeout(Some(Duration::from_secs(30)))
+            .unwrap();
         assert!(server.wait_for_client(Duration::from_secs(30)));
         server.start_run();
         server.broadcast(&nmea_frame(&no_robots(0)));
         drop(server);
-        // Everything was written before the drop returned; the socket
-        // stays open (the acceptor holds it), so read up to the last line.
+        // The drop ends the stream after the run's stop: read to its end.
         let mut received = String::new();
-        let mut buffer = [0u8; 256];
-        while !received.contains("$STOP,") || !received.ends_with("\r\n") {
-            let n = client.read(&mut buffer).unwrap();
-            assert!(n > 0, "the stream ended early: {received:?}");
-            received += std::str::from_utf8(&buffer[..n]).unwrap();
-        }
+        client.read_to_string(&mut received).unwrap();
+        assert!(received.ends_with("\r\n"), "{received:?}");
         let names: Vec<&str> = received
             .lines()
             .map(|l| l.trim_start_matches('$').split([',', '*']).next().unwrap())

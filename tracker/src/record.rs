@@ -1,4 +1,4 @@
-//! The recording loop: the tracker.s frames into a run file, and
+//! The recording loop: the tracker's frames into a run file, and
 //! out while they arrive (SwisTrack's NMEA over TCP, `$POSITION` datagrams
 //! over UDP), with per-camera files (image-only rows, annotated video),
 //! the cameras that drop out and the loop's statistics.
@@ -76,8 +76,10 @@ pub enum OnDroppedCamera {
 /// SwisTrack's NMEA stream served over TCP while recording.
 #[derive(Debug, Clone, Copy)]
 pub struct NmeaOut {
-    /// The TCP port (0: any free one, reported as [`RecordEvent::NmeaListening`]).
-    pub port: u16,
+    /// Where to listen ([`nmea_listen_address`](crate::nmea_listen_address):
+    /// a bare port is localhost's; port 0: any free one, reported as
+    /// [`RecordEvent::NmeaListening`]).
+    pub address: std::net::SocketAddr,
     /// Wait up to this long for the first client before recording, so
     /// that a client started alongside misses no frame.
     pub wait_for_client: Option<Duration>,
@@ -90,7 +92,7 @@ pub struct CameraFiles {
     /// calibration ([`IMAGE_ONLY_HEADER`]), what `calib rose` reads.
     pub image_only: Option<PathBuf>,
     /// `DIR/CAMERA.annotated.mkv`: the frames with LEDs, pairs, ids and
-    /// tracks drawn (the session must keep images: `keep_images`).
+    /// tracks drawn (the tracker must keep images: `keep_images`).
     pub annotate: Option<PathBuf>,
     /// Per camera, in the session's order: name, width and height, pixels.
     pub cameras: Vec<(String, u32, u32)>,
@@ -273,10 +275,10 @@ pub enum RecordError {
         source: std::io::Error,
     },
     /// The NMEA server cannot listen.
-    #[error("cannot listen on TCP port {port}: {source}")]
+    #[error("cannot listen on TCP {address}: {source}")]
     Listen {
-        /// The port.
-        port: u16,
+        /// The address and port.
+        address: std::net::SocketAddr,
         /// Why.
         source: std::io::Error,
     },
@@ -494,11 +496,11 @@ impl Recorder {
                 })?,
             );
         }
-        let nmea = match config.nmea {
+        let mut nmea = match config.nmea {
             Some(out) => {
-                let mut server =
-                    NmeaServer::bind(out.port).map_err(|source| RecordError::Listen {
-                        port: out.port,
+                let server =
+                    NmeaServer::bind(out.address).map_err(|source| RecordError::Listen {
+                        address: out.address,
                         source,
                     })?;
                 events(RecordEvent::NmeaListening {
@@ -511,7 +513,6 @@ impl Recorder {
                         });
                     }
                 }
-                server.start_run();
                 Some(server)
             }
             None => None,
@@ -532,6 +533,10 @@ impl Recorder {
             }
             None => None,
         };
+        // Clients hear of the run only once everything it writes exists.
+        if let Some(server) = &mut nmea {
+            server.start_run();
+        }
         Ok(Recorder {
             started,
             writer,

@@ -20,7 +20,7 @@ use crate::merge::{merge_cameras, Detection};
 use crate::pair::{pair_leds, LedPair};
 use crate::world::{particles_in_world, Particle};
 
-/// What a session cannot start with, named.
+/// What the tracker cannot start with, named.
 #[derive(Debug, thiserror::Error)]
 pub enum TrackError {
     /// The manifest or a calibration cannot be read.

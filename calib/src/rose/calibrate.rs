@@ -21,7 +21,7 @@ pub struct CameraCalibration {
     pub fit: TsaiFit,
 }
 
-/// The fit options of camera `index` of the session, from its manifest entry.
+/// The fit options of camera `index` of the rose recording, from its manifest entry.
 pub fn camera_fit_options(
     session: &RoseRecording,
     index: usize,

@@ -125,7 +125,7 @@ struct ReferencesFile {
     reference: Vec<Reference>,
 }
 
-/// A camera of the session with its track read.
+/// A camera of the rose recording with its track read.
 #[derive(Debug, Clone)]
 pub struct CameraInput {
     /// As in the manifest.

@@ -433,7 +433,7 @@ fn loose_circles(h: &DMatrix<f64>, per_circle: usize) -> Vec<usize> {
     loose
 }
 
-/// Reconstructs the pattern of a session.
+/// Reconstructs the pattern of a rose recording.
 pub fn reconstruct(
     session: &RoseRecording,
     options: &RoseOptions,
