@@ -69,6 +69,7 @@ fn generate(root: &Path, runs: usize) {
                 hardware: None,
             },
             notes: String::new(),
+            odor_baselines: Vec::new(),
         };
         let mut run = Run::new(metadata);
         let (mut x, mut y) = (15.0, 2.0);

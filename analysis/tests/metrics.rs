@@ -41,6 +41,7 @@ fn metadata(id: &str, configuration: &str, success: bool, time: f64) -> RunMetad
             hardware: None,
         },
         notes: String::new(),
+        odor_baselines: Vec::new(),
     }
 }
 

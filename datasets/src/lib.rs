@@ -30,6 +30,7 @@
 //!     outcome: Outcome::unfinished(),
 //!     provenance: Provenance::default(),
 //!     notes: String::new(),
+//!     odor_baselines: Vec::new(),
 //! };
 //! let dir = tempfile::tempdir()?;
 //! let path = dir.path().join(format!("run-0001.{}", runlog::EXTENSION));
@@ -89,7 +90,7 @@ pub mod tables;
 pub use assignment::optimal_assignment;
 pub use dataset::{Dataset, DatasetError, DatasetKind, LoadedRun};
 pub use model::{
-    Arena, BehaviourChange, DeviceEvent, Direction, OdorReading, Outcome, OutcomeKind,
-    ParameterValue, Pose, PoseOrigin, Provenance, Run, RunMetadata, Source, Stream, Wind,
-    WindReading,
+    Arena, BehaviourChange, DeviceEvent, Direction, OdorBaseline, OdorReading, Outcome,
+    OutcomeKind, ParameterValue, Pose, PoseOrigin, Provenance, Run, RunMetadata, Source, Stream,
+    ThresholdRule, Wind, WindReading,
 };

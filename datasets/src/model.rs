@@ -49,6 +49,109 @@ pub struct RunMetadata {
     /// Free text from the experimenter (conditions, incidents); may be empty.
     #[serde(default)]
     pub notes: String,
+    /// Each robot's odor sensor in fresh air before the run and the plume
+    /// threshold derived from it (empty for runs recorded without one).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub odor_baselines: Vec<OdorBaseline>,
+}
+
+/// One robot's odor sensor read in fresh air before a run (thesis 3.2.1,
+/// 4.4.4), and the "in plume" threshold a [`ThresholdRule`] derived from it.
+/// Sensor units, as the run's [`OdorReading`]s.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OdorBaseline {
+    /// The robot whose sensor it is.
+    pub robot: u32,
+    /// Mean of the fresh-air readings.
+    #[serde(with = "float::finite_or_tagged")]
+    pub mean: f64,
+    /// Their standard deviation (sample, n - 1; 0 for a single reading).
+    #[serde(with = "float::finite_or_tagged")]
+    pub sd: f64,
+    /// How many readings the baseline took.
+    pub samples: u32,
+    /// The rule that turned the baseline into the threshold.
+    pub rule: ThresholdRule,
+    /// Readings above this are "in the plume" (what the robot was told).
+    #[serde(with = "float::finite_or_tagged")]
+    pub threshold: f64,
+}
+
+/// How a plume threshold follows from a fresh-air baseline: the baseline's
+/// mean plus a fixed `delta` (sensor units), or plus `k` standard deviations.
+/// Written `delta:30` or `sd:5` on command lines, `{ delta = 30.0 }` or
+/// `{ sd = 5.0 }` in TOML.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ThresholdRule {
+    /// Baseline mean + this many sensor units.
+    Delta(#[serde(with = "float::finite_or_tagged")] f64),
+    /// Baseline mean + this many baseline standard deviations.
+    Sd(#[serde(with = "float::finite_or_tagged")] f64),
+}
+
+impl ThresholdRule {
+    /// The threshold for a baseline of `mean` and `sd`.
+    pub fn threshold(&self, mean: f64, sd: f64) -> f64 {
+        match *self {
+            ThresholdRule::Delta(delta) => mean + delta,
+            ThresholdRule::Sd(k) => mean + k * sd,
+        }
+    }
+}
+
+impl std::fmt::Display for ThresholdRule {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ThresholdRule::Delta(d) => write!(f, "delta:{d}"),
+            ThresholdRule::Sd(k) => write!(f, "sd:{k}"),
+        }
+    }
+}
+
+impl std::str::FromStr for ThresholdRule {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let bad = || {
+            format!("'{s}' is not a threshold rule: write delta:UNITS (baseline + UNITS) or sd:K (baseline + K standard deviations), K and UNITS finite and >= 0")
+        };
+        let (kind, value) = s.split_once(':').ok_or_else(bad)?;
+        let value: f64 = value.trim().parse().map_err(|_| bad())?;
+        if !value.is_finite() || value < 0.0 {
+            return Err(bad());
+        }
+        match kind.trim() {
+            "delta" => Ok(ThresholdRule::Delta(value)),
+            "sd" => Ok(ThresholdRule::Sd(value)),
+            _ => Err(bad()),
+        }
+    }
+}
+
+impl OdorBaseline {
+    /// The baseline of `robot` from its fresh-air `readings` and the
+    /// threshold `rule` gives; `None` without readings.
+    pub fn from_readings(robot: u32, readings: &[f64], rule: ThresholdRule) -> Option<Self> {
+        if readings.is_empty() {
+            return None;
+        }
+        let n = readings.len() as f64;
+        let mean = readings.iter().sum::<f64>() / n;
+        let sd = if readings.len() > 1 {
+            (readings.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+        } else {
+            0.0
+        };
+        Some(OdorBaseline {
+            robot,
+            mean,
+            sd,
+            samples: readings.len() as u32,
+            rule,
+            threshold: rule.threshold(mean, sd),
+        })
+    }
 }
 
 /// An algorithm parameter: a number, a flag or a text label.

@@ -514,6 +514,7 @@ impl<'a> ExperimentRun<'a> {
                 hardware: Some(rig.hardware.clone()),
             },
             notes: config.run.notes.clone(),
+            odor_baselines: Vec::new(),
         };
         let recorder = Recorder::start(
             RecordConfig {

@@ -188,6 +188,7 @@ fn metadata(config: &SimConfig, ctx: &RunContext, threshold: f64) -> RunMetadata
             hardware: None,
         },
         notes: run_notes(config),
+        odor_baselines: Vec::new(),
     }
 }
 

@@ -123,6 +123,7 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
                 hardware: Some(format!("plumelab track, {} cameras", session.cameras.len())),
             },
             notes: format!("tracked from {}", args.session.display()),
+            odor_baselines: Vec::new(),
         },
     });
     let config = RecordConfig {

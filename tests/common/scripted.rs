@@ -75,6 +75,7 @@ pub fn scripted_run(path: &Path) {
             hardware: None,
         },
         notes: String::new(),
+        odor_baselines: Vec::new(),
     };
     let mut run = Run::new(metadata);
     for k in 0..=400 {

@@ -912,6 +912,7 @@ mod tests {
             outcome: Outcome::unfinished(),
             provenance: Default::default(),
             notes: String::new(),
+            odor_baselines: Vec::new(),
         }
     }
 

@@ -342,6 +342,7 @@ fn read_runs_table(root: &Path) -> Result<(Vec<Run>, RunsById), TablesError> {
                     hardware: hardware[row].map(str::to_string),
                 },
                 notes: notes[row].to_string(),
+                odor_baselines: Vec::new(),
             };
             if by_id.insert(metadata.run_id.clone(), runs.len()).is_some() {
                 return Err(f.bad(

@@ -62,6 +62,7 @@ pub fn run(configuration: usize, index: usize) -> Run {
             hardware: None,
         },
         notes: "test fixture".into(),
+        odor_baselines: Vec::new(),
     });
     for (t, direction, fields) in [
         (0.0, Direction::Out, ["SET", "1.20"]),

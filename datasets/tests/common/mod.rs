@@ -91,6 +91,7 @@ pub fn metadata() -> impl Strategy<Value = RunMetadata> {
                     },
                     provenance: Provenance { seed, hardware },
                     notes,
+                    odor_baselines: Vec::new(),
                 }
             },
         )

@@ -128,6 +128,7 @@ pub(super) fn build_run(
                 .collect::<Vec<_>>()
                 .join(", ")
         ),
+        odor_baselines: Vec::new(),
     });
     let particles = poses.len();
     run.poses = poses;
