@@ -124,6 +124,27 @@ impl LiveWorld {
         self.tunnel.threshold()
     }
 
+    /// Sets the "in plume" threshold `robot`'s algorithm uses (what the
+    /// session told it after its fresh-air baseline); false for an
+    /// unknown robot.
+    pub fn set_threshold(&mut self, robot: u32, threshold: f64) -> bool {
+        self.tunnel.set_threshold(robot, threshold)
+    }
+
+    /// One reading of `robot`'s odor sensor in fresh air (the pump off,
+    /// before the run), as the session's baseline takes them; `None` for
+    /// an unknown robot.
+    pub fn fresh_air_reading(&mut self, robot: u32) -> Option<f64> {
+        self.tunnel.fresh_air_reading(robot)
+    }
+
+    /// Every robot's pose as its wheel odometry has it, (id, x, y,
+    /// heading): started at its release pose (today exact; the odometry's
+    /// drift is the simulator's to model).
+    pub fn odometry(&self) -> Vec<(u32, f64, f64, f64)> {
+        self.poses()
+    }
+
     /// Every robot's true pose: (id, x, y, heading).
     pub fn poses(&self) -> Vec<(u32, f64, f64, f64)> {
         self.tunnel

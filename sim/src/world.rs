@@ -84,6 +84,9 @@ pub(crate) struct TunnelRobot {
     /// The odor sensor's state behind its lag, before noise.
     sensed: f64,
     travelled: f64,
+    /// Readings above this are "in the plume" for its algorithm (the
+    /// configuration's, until a session tells the robot its own).
+    threshold: f64,
     /// Why the robot stopped, if it did.
     stopped: Option<String>,
 }
@@ -205,6 +208,7 @@ impl Tunnel {
                 heading_command,
                 sensed: 0.0,
                 travelled: 0.0,
+                threshold,
                 stopped: None,
             });
         }
@@ -241,6 +245,32 @@ impl Tunnel {
     /// The odor level above which a reading is "in the plume".
     pub(crate) fn threshold(&self) -> f64 {
         self.threshold
+    }
+
+    /// Sets the "in plume" threshold of `robot`'s algorithm (a session
+    /// told it the one its fresh-air baseline gave); false for an unknown robot.
+    pub(crate) fn set_threshold(&mut self, robot: u32, threshold: f64) -> bool {
+        match self.robots.iter_mut().find(|r| r.id == robot) {
+            Some(r) => {
+                r.threshold = threshold;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// One reading of `robot`'s odor sensor in fresh air (no odor at the
+    /// sensor, the pump off), as its fresh-air baseline takes them;
+    /// `None` for an unknown robot.
+    pub(crate) fn fresh_air_reading(&mut self, robot: u32) -> Option<f64> {
+        self.robots.iter().find(|r| r.id == robot)?;
+        let noise_sd = self.config.odor_sensor.noise_sd;
+        let mut reading = 0.0;
+        if noise_sd > 0.0 {
+            let n: f64 = StandardNormal.sample(&mut self.rng);
+            reading += noise_sd * n;
+        }
+        Some(reading)
     }
 
     /// The robots, in team order.
@@ -301,7 +331,7 @@ impl Tunnel {
                 .find(|(id, _)| *id == r.id)
                 .map_or(r.body.heading, |&(_, h)| h);
             let obs = Observation {
-                in_plume: reading > self.threshold,
+                in_plume: reading > r.threshold,
                 travelled_m: r.travelled,
                 heading,
             };
