@@ -157,6 +157,9 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
             reason,
             frame,
         } => eprintln!("warning: camera {camera} dropped at frame {frame}: {reason}"),
+        RecordEvent::FrameMissed { camera, frame } => {
+            eprintln!("warning: camera {camera} has no frame of pulse {frame}")
+        }
         RecordEvent::Frame { frame } => {
             bar.set_message(format!("frame {frame}"));
             bar.tick();

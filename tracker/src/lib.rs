@@ -39,7 +39,10 @@
 //!   optimal assignment, births and ends with limits).
 //! - [`Tracker`]: a capture manifest's cameras frame by
 //!   frame (decoded and detected in parallel), dropping a camera whose
-//!   stream ends or fails.
+//!   stream ends or fails; its frames paired by the trigger pulse they
+//!   were exposed on ([`PulsePairing`], [`PulsedImage`]), so that a camera
+//!   that missed a pulse has no frame of it ([`FrameOutput::missed`],
+//!   [`CameraPulses`]) and its later frames meet the right ones.
 //!
 //! - [`Recorder`] with [`RecordConfig`], and [`record_tracking`]: the
 //!   recording loop, frames into a run file and out live, per-camera files
@@ -63,6 +66,7 @@ mod input;
 mod live;
 mod merge;
 mod pair;
+mod pulse;
 mod record;
 mod tracking;
 mod world;
@@ -79,10 +83,13 @@ pub use live::{
 };
 pub use merge::{merge_cameras, Detection};
 pub use pair::{pair_leds, LedPair};
+pub use pulse::{CameraPulses, MissedFrame, PairedPulse, PulsePairing, StalePulse};
 pub use record::{
     record_tracking, CameraFiles, DroppedCamera, LiveLatency, NewRunFile, NmeaOut, OnDroppedCamera,
     PoseClock, RecordChecks, RecordConfig, RecordEnd, RecordError, RecordEvent, RecordSummary,
     Recorder, FLUSH_INTERVAL,
 };
-pub use tracking::{CameraFrame, CameraState, FrameOutput, TrackError, Tracker, TrackingOptions};
+pub use tracking::{
+    CameraFrame, CameraState, FrameOutput, PulsedImage, TrackError, Tracker, TrackingOptions,
+};
 pub use world::{particles_in_world, Particle, CENTRE_SD_M, CORNER_SD_M};

@@ -264,6 +264,7 @@ mod tests {
             detections: vec![],
             robots: vec![],
             dropped: vec![],
+            missed: vec![],
             arrived: Instant::now(),
         }
     }

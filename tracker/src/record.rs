@@ -24,6 +24,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::accuracy::{tracking_accuracy, TrackingAccuracy, TruePose};
 use crate::annotate::Annotator;
+use crate::pulse::MissedFrame;
 use crate::live::{
     image_only_rows, nmea_frame, udp_datagram, NmeaServer, UdpSender, IMAGE_ONLY_HEADER,
 };
@@ -181,6 +182,13 @@ pub enum RecordEvent {
         /// The frame it dropped out at.
         frame: u64,
     },
+    /// A running camera has no frame of this pulse: it missed it.
+    FrameMissed {
+        /// Its name.
+        camera: String,
+        /// The pulse (frame number).
+        frame: u64,
+    },
     /// A frame was recorded.
     Frame {
         /// Its number.
@@ -239,6 +247,10 @@ pub struct RecordSummary {
     pub decode_ms_per_frame: f64,
     /// Cameras that dropped out.
     pub dropped_cameras: Vec<DroppedCamera>,
+    /// Pulses a running camera has no frame of (the frame where it missed
+    /// one).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub missed_frames: Vec<MissedFrame>,
     /// With a live output (NMEA, UDP): its latency.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub live_latency: Option<LiveLatency>,
@@ -448,6 +460,7 @@ struct Statistics {
     latency_max_ms: f64,
     live_frames: u64,
     dropped: Vec<DroppedCamera>,
+    missed: Vec<MissedFrame>,
     last_t: f64,
 }
 
@@ -619,6 +632,16 @@ impl Recorder {
                 frame: frame.frame,
             });
         }
+        for camera in &frame.missed {
+            events(RecordEvent::FrameMissed {
+                camera: camera.clone(),
+                frame: frame.frame,
+            });
+            stats.missed.push(MissedFrame {
+                camera: camera.clone(),
+                frame: frame.frame,
+            });
+        }
         if self.on_dropped_camera == OnDroppedCamera::EndRecording {
             if let Some(first) = frame.dropped.first() {
                 return Ok(Some(first.clone()));
@@ -783,6 +806,7 @@ impl Recorder {
                 max_ms: stats.latency_max_ms,
             }),
             dropped_cameras: stats.dropped,
+            missed_frames: stats.missed,
             accuracy,
             files,
             samples: stats.samples,
@@ -866,6 +890,7 @@ mod tests {
                 .iter()
                 .map(|c| (c.to_string(), "its input ended".to_string()))
                 .collect(),
+            missed: vec![],
             arrived: Instant::now(),
         }
     }

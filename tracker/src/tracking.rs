@@ -3,8 +3,9 @@
 //!
 //! Each frame, every camera is read and its LEDs detected, paired and
 //! mapped in its own thread (decoding is the expensive part of a file),
-//! then the particles are merged and given identities. A camera whose
-//! stream ends or fails is reported and dropped; the others go on.
+//! then the frames of one trigger pulse are paired (`pulse.rs`: by pulse,
+//! not by arrival), their particles merged and given identities. A camera
+//! whose stream ends or fails is reported and dropped; the others go on.
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -18,6 +19,7 @@ use crate::image::{BgrImage, Mask, Roi};
 use crate::input::{FrameSource, InputError};
 use crate::merge::{merge_cameras, Detection};
 use crate::pair::{pair_leds, LedPair};
+use crate::pulse::{CameraPulses, PairedPulse, PulsePairing, StalePulse};
 use crate::world::{particles_in_world, Particle};
 
 /// What the tracker cannot start with, named.
@@ -122,10 +124,11 @@ pub struct CameraFrame {
     pub image: Option<Vec<u8>>,
 }
 
-/// Everything one frame gave.
+/// Everything one frame (one trigger pulse) gave.
 #[derive(Debug, Clone)]
 pub struct FrameOutput {
-    /// Frame number (from 0).
+    /// Frame number: the trigger pulse its cameras' frames were exposed on,
+    /// from 0 (a file's frame index).
     pub frame: u64,
     /// Its time, seconds (frame / frame rate).
     pub t: f64,
@@ -137,6 +140,8 @@ pub struct FrameOutput {
     pub robots: Vec<TrackedRobot>,
     /// Cameras dropped in this frame: name and why.
     pub dropped: Vec<(String, String)>,
+    /// Running cameras without a frame of this pulse (they missed it).
+    pub missed: Vec<String>,
     /// When every camera's frame had arrived.
     pub arrived: Instant,
 }
@@ -149,7 +154,23 @@ pub struct Tracker {
     pub cameras: Vec<CameraState>,
     identity: IdentityTracker,
     options: TrackingOptions,
-    frame: u64,
+    pairing: PulsePairing<CameraFrame>,
+    /// Cameras dropped since the last frame: name and why.
+    dropped: Vec<(String, String)>,
+    /// The pulse of [`Tracker::process_images`]'s next frame.
+    next_image_pulse: u64,
+}
+
+/// A camera's frame that arrived in memory, with the pulse it was exposed
+/// on.
+#[derive(Debug, Clone)]
+pub struct PulsedImage<'a> {
+    /// The camera (its index in the session's order).
+    pub camera: usize,
+    /// The trigger pulse, counted from the trigger's enable.
+    pub pulse: u64,
+    /// Its pixels.
+    pub image: BgrImage<'a>,
 }
 
 /// The red-green pairing limit of a camera without a calibration, pixels:
@@ -329,99 +350,150 @@ impl Tracker {
             });
         }
         let identity = IdentityTracker::new(options.identity.clone());
+        let pairing = PulsePairing::new(cameras.len());
         Ok(Tracker {
             manifest,
             cameras,
             identity,
             options,
-            frame: 0,
+            pairing,
+            dropped: Vec::new(),
+            next_image_pulse: 0,
         })
     }
 
-    /// The next frame of every camera still running; `None` when none is.
+    /// The next frame of every camera still running, paired by pulse (a
+    /// file's frame index is its pulse); `None` when no camera is left.
     pub fn next_frame(&mut self) -> Option<FrameOutput> {
-        let marker = self.manifest.marker_height_m;
-        let floor = self.options.floor_m;
-        let keep = self.options.keep_images;
-        let results: Vec<Option<Result<CameraFrame, String>>> = std::thread::scope(|scope| {
-            let handles: Vec<_> = self
-                .cameras
-                .iter_mut()
-                .enumerate()
-                .map(|(k, cam)| {
-                    scope.spawn(move || {
-                        let source = cam.source.as_mut()?;
-                        let started = Instant::now();
-                        let image = match source.next_frame() {
-                            Ok(Some(image)) => image,
-                            Ok(None) => {
-                                return Some(Err(format!(
-                                    "its input ended after {} frames",
-                                    source.frames_read()
-                                )))
-                            }
-                            Err(e) => return Some(Err(e.to_string())),
-                        };
-                        let decode = started.elapsed();
-                        let mut frame = camera_frame(
-                            k,
-                            cam.camera.as_ref(),
-                            &cam.detector,
-                            cam.max_separation_px,
-                            marker,
-                            floor,
-                            &image,
-                        );
-                        frame.decode = decode;
-                        if keep {
-                            frame.image = Some(
-                                (0..image.height)
-                                    .flat_map(|y| image.row(y).iter().copied())
-                                    .collect(),
-                            );
+        for (k, cam) in self.cameras.iter().enumerate() {
+            if cam.source.is_none() {
+                self.pairing.end(k);
+            }
+        }
+        loop {
+            if let Some(paired) = self.pairing.next_paired() {
+                return Some(self.combine(paired));
+            }
+            let marker = self.manifest.marker_height_m;
+            let floor = self.options.floor_m;
+            let keep = self.options.keep_images;
+            let pairing = &self.pairing;
+            let results: Vec<Option<Result<(u64, CameraFrame), String>>> =
+                std::thread::scope(|scope| {
+                    let handles: Vec<_> = self
+                        .cameras
+                        .iter_mut()
+                        .enumerate()
+                        .map(|(k, cam)| {
+                            // A camera with a frame waiting is not read again
+                            // until that frame's pulse is paired.
+                            let waiting = pairing.has_pending(k);
+                            scope.spawn(move || {
+                                if waiting {
+                                    return None;
+                                }
+                                let source = cam.source.as_mut()?;
+                                let started = Instant::now();
+                                let image = match source.next_frame() {
+                                    Ok(Some(image)) => image,
+                                    Ok(None) => {
+                                        return Some(Err(format!(
+                                            "its input ended after {} frames",
+                                            source.frames_read()
+                                        )))
+                                    }
+                                    Err(e) => return Some(Err(e.to_string())),
+                                };
+                                let decode = started.elapsed();
+                                let mut frame = camera_frame(
+                                    k,
+                                    cam.camera.as_ref(),
+                                    &cam.detector,
+                                    cam.max_separation_px,
+                                    marker,
+                                    floor,
+                                    &image,
+                                );
+                                frame.decode = decode;
+                                if keep {
+                                    frame.image = Some(
+                                        (0..image.height)
+                                            .flat_map(|y| image.row(y).iter().copied())
+                                            .collect(),
+                                    );
+                                }
+                                // The input's frame index is its pulse: an
+                                // input numbers its frames by count.
+                                Some(Ok((source.frames_read() - 1, frame)))
+                            })
+                        })
+                        .collect();
+                    handles
+                        .into_iter()
+                        .map(|h| h.join().expect("a camera thread does not panic"))
+                        .collect()
+                });
+            let mut progress = false;
+            for (k, r) in results.into_iter().enumerate() {
+                match r {
+                    Some(Ok((pulse, frame))) => match self.pairing.push(k, pulse, frame) {
+                        Ok(()) => progress = true,
+                        Err(e) => {
+                            self.drop_camera(k, e.to_string());
+                            progress = true;
                         }
-                        Some(Ok(frame))
-                    })
-                })
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().expect("a camera thread does not panic"))
-                .collect()
-        });
-        self.combine(results)
+                    },
+                    Some(Err(why)) => {
+                        self.drop_camera(k, why);
+                        progress = true;
+                    }
+                    None => {}
+                }
+            }
+            if !progress {
+                // No camera is left to read, nothing waits to be paired.
+                return None;
+            }
+        }
     }
 
-    /// One frame from images already in memory (as a live camera delivers
-    /// them), one per camera in the session's order; `None` for a camera
-    /// without a frame. Detection runs in parallel, one thread per camera.
-    pub fn process_images(&mut self, images: &[Option<BgrImage<'_>>]) -> FrameOutput {
+    /// Camera `k` stops: reported with the next frame, no longer waited for.
+    fn drop_camera(&mut self, k: usize, why: String) {
+        let cam = &mut self.cameras[k];
+        cam.source = None;
+        cam.dropped = Some(why.clone());
+        self.dropped.push((cam.name.clone(), why));
+        self.pairing.end(k);
+    }
+
+    /// Frames that arrived in memory (a live capture of one's own, or
+    /// rendered frames), each camera's with the pulse it was exposed on, in
+    /// any grouping: a camera's own frames in the order of their pulses.
+    /// Detection runs in parallel, one thread per frame; the frames wait
+    /// to be paired by pulse ([`Tracker::paired_frame`]).
+    pub fn receive_images(&mut self, images: &[PulsedImage<'_>]) -> Result<(), StalePulse> {
         let marker = self.manifest.marker_height_m;
         let floor = self.options.floor_m;
-        // Only what detection needs crosses into the threads (an OpenCV
-        // capture is not to be shared).
-        let setups: Vec<(Option<&TsaiCamera>, &DetectorConfig, f64)> = self
-            .cameras
-            .iter()
-            .map(|c| (c.camera.as_ref(), &c.detector, c.max_separation_px))
-            .collect();
-        let results: Vec<Option<Result<CameraFrame, String>>> = std::thread::scope(|scope| {
-            let handles: Vec<_> = setups
+        let cameras = &self.cameras;
+        let detected: Vec<CameraFrame> = std::thread::scope(|scope| {
+            let handles: Vec<_> = images
                 .iter()
-                .zip(images)
-                .enumerate()
-                .map(|(k, (&(camera, detector, max_separation_px), image))| {
+                .map(|image| {
+                    let cam = &cameras[image.camera];
+                    // Only what detection needs crosses into the threads (an
+                    // OpenCV capture is not to be shared).
+                    let (camera, detector, max_separation_px) =
+                        (cam.camera.as_ref(), &cam.detector, cam.max_separation_px);
                     scope.spawn(move || {
-                        let image = image.as_ref()?;
-                        Some(Ok(camera_frame(
-                            k,
+                        camera_frame(
+                            image.camera,
                             camera,
                             detector,
                             max_separation_px,
                             marker,
                             floor,
-                            image,
-                        )))
+                            &image.image,
+                        )
                     })
                 })
                 .collect();
@@ -430,54 +502,84 @@ impl Tracker {
                 .map(|h| h.join().expect("a camera thread does not panic"))
                 .collect()
         });
-        self.combine(results).expect("images given")
+        for (image, frame) in images.iter().zip(detected) {
+            self.pairing.push(image.camera, image.pulse, frame)?;
+        }
+        Ok(())
     }
 
-    /// Merges the cameras' particles of one frame and identifies the robots.
-    fn combine(
-        &mut self,
-        results: Vec<Option<Result<CameraFrame, String>>>,
-    ) -> Option<FrameOutput> {
+    /// The oldest pulse of the received images every camera has answered
+    /// for (a frame of it, or of a later pulse: it missed this one); `None`
+    /// while a camera has not.
+    pub fn paired_frame(&mut self) -> Option<FrameOutput> {
+        let paired = self.pairing.next_paired()?;
+        Some(self.combine(paired))
+    }
+
+    /// One frame of images already in memory, one per camera in the
+    /// session's order, all of the next pulse; `None` for a camera without
+    /// a frame of it. (For frames that each carry their own pulse:
+    /// [`Tracker::receive_images`].)
+    pub fn process_images(&mut self, images: &[Option<BgrImage<'_>>]) -> FrameOutput {
+        let pulse = self.next_image_pulse;
+        self.next_image_pulse += 1;
+        let given: Vec<PulsedImage<'_>> = images
+            .iter()
+            .enumerate()
+            .filter_map(|(camera, image)| {
+                image.clone().map(|image| PulsedImage {
+                    camera,
+                    pulse,
+                    image,
+                })
+            })
+            .collect();
+        self.receive_images(&given)
+            .expect("process_images numbers its pulses itself");
+        let paired = match self.pairing.flush() {
+            Some(paired) => paired,
+            None => PairedPulse {
+                pulse,
+                frames: vec![None; self.cameras.len()],
+                missed: (0..self.cameras.len()).collect(),
+            },
+        };
+        self.combine(paired)
+    }
+
+    /// Each camera's frames against the pulses, in the session's order.
+    pub fn camera_pulses(&self) -> &[CameraPulses] {
+        self.pairing.cameras()
+    }
+
+    /// Merges the cameras' particles of one pulse and identifies the robots.
+    fn combine(&mut self, paired: PairedPulse<CameraFrame>) -> FrameOutput {
         let arrived = Instant::now();
-        let mut dropped = Vec::new();
-        let mut cameras = Vec::new();
-        let mut any_frame = false;
-        for (k, r) in results.into_iter().enumerate() {
-            match r {
-                Some(Ok(frame)) => {
-                    any_frame = true;
-                    cameras.push(frame)
-                }
-                Some(Err(why)) => {
-                    let cam = &mut self.cameras[k];
-                    cam.source = None;
-                    cam.dropped = Some(why.clone());
-                    dropped.push((cam.name.clone(), why));
-                    cameras.push(CameraFrame::default());
-                }
-                None => cameras.push(CameraFrame::default()),
-            }
-        }
-        if self.cameras.iter().all(|c| c.source.is_none()) && !any_frame {
-            return None;
-        }
+        let cameras: Vec<CameraFrame> = paired
+            .frames
+            .into_iter()
+            .map(Option::unwrap_or_default)
+            .collect();
         let particles: Vec<Particle> = cameras
             .iter()
             .flat_map(|c| c.particles.iter().copied())
             .collect();
         let detections = merge_cameras(&particles, self.options.merge_distance_m);
-        let t = self.frame as f64 / self.manifest.frame_rate_hz;
+        let t = paired.pulse as f64 / self.manifest.frame_rate_hz;
         let robots = self.identity.update(t, &detections);
-        let out = FrameOutput {
-            frame: self.frame,
+        FrameOutput {
+            frame: paired.pulse,
             t,
             cameras,
             detections,
             robots,
-            dropped,
+            dropped: std::mem::take(&mut self.dropped),
+            missed: paired
+                .missed
+                .iter()
+                .map(|&k| self.cameras[k].name.clone())
+                .collect(),
             arrived,
-        };
-        self.frame += 1;
-        Some(out)
+        }
     }
 }
