@@ -53,5 +53,5 @@ pub use error::ExperimentError;
 /// with a `[simulate]` section, to start from.
 pub const EXAMPLE_CONFIG: &str = include_str!("../EXPERIMENT.example.toml");
 pub use run::{run_experiment, DeviceAfter, ExperimentEvent, ExperimentSummary, Rig};
-pub use simulate::{Rehearsal, RehearsalFaults, RehearsalReport};
+pub use simulate::{CameraFaults, CameraFaultsError, Rehearsal, RehearsalFaults, RehearsalReport};
 pub use telemetry::{stop_sentence, RobotSentence, TelemetryError, TelemetryListener};

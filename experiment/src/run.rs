@@ -30,7 +30,7 @@ use tracker::{
     RecordError, RecordEvent, Recorder, FLUSH_INTERVAL,
 };
 
-use crate::cameras::{CameraRig, LabCameras};
+use crate::cameras::{missed_frame_event, CameraRig, FrameCheck, LabCameras};
 use crate::config::{ExperimentConfig, PumpAfter};
 use crate::error::ExperimentError;
 use crate::telemetry::{stop_sentence, RobotSentence, TelemetryListener};
@@ -94,6 +94,13 @@ pub enum ExperimentEvent {
         /// Poses recorded so far.
         poses: usize,
     },
+    /// A camera has no frame of a pulse the others had: it missed it.
+    FrameMissed {
+        /// The camera.
+        camera: String,
+        /// The pulse (frame number).
+        frame: u64,
+    },
 }
 
 /// A device's state as read back after the safe state.
@@ -128,6 +135,16 @@ pub struct ExperimentSummary {
     pub frames: u64,
     /// Cameras that dropped out, with why.
     pub dropped_cameras: Vec<(String, String)>,
+    /// Pulses a camera has no frame of, each with its camera.
+    pub missed_frames: Vec<tracker::MissedFrame>,
+    /// The trigger box's pulses since its enable at the last check.
+    pub trigger_pulses: Option<u64>,
+    /// Each camera's frames delivered, against `trigger_pulses`.
+    pub camera_frames: Vec<(String, u64)>,
+    /// `--simulate`: the tracked robots against where the simulated robots
+    /// were at each pulse.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tracked_vs_simulated: Option<tracker::TrackingAccuracy>,
     /// Telemetry sentences that could not be read.
     pub telemetry_rejected: u64,
     /// Telemetry sentences lost on the way (gaps in the robots' counters).
@@ -229,15 +246,16 @@ impl Devices {
     }
 
     /// Asks both devices for their state: a device that stopped answering
-    /// ends the run.
-    fn poll(&mut self) -> Result<(), ExperimentError> {
-        self.trigger
+    /// ends the run. Returns the trigger box's pulses since its enable.
+    fn poll(&mut self) -> Result<u64, ExperimentError> {
+        let trigger = self
+            .trigger
             .status()
             .map_err(|e| trigger_fault(&self.trigger_port, e))?;
         self.pump
             .status()
             .map_err(|e| pump_fault(&self.pump_port, e))?;
-        Ok(())
+        Ok(u64::from(trigger.frames))
     }
 
     /// Trigger disabled, pump as configured; then each read back.
@@ -374,6 +392,7 @@ struct RunChecks<'a> {
     devices: &'a mut Devices,
     stopped: BTreeMap<u32, String>,
     last_poll: Instant,
+    frame_check: &'a mut FrameCheck,
 }
 
 impl RunChecks<'_> {
@@ -452,9 +471,15 @@ impl RecordChecks for RunChecks<'_> {
             self.stopped.insert(robot, reason);
         }
         self.devices.record_sentences(recorder, self.started)?;
+        self.frame_check.saw(frame);
         if self.last_poll.elapsed() >= Duration::from_secs(1) {
             self.last_poll = Instant::now();
-            self.devices.poll()?;
+            let pulses = self.devices.poll()?;
+            // The cameras against the trigger: each miss into the run.
+            let t = seconds(self.started, Instant::now());
+            for miss in self.frame_check.check(pulses) {
+                recorder.write_device_event(&missed_frame_event(&miss, pulses, t))?;
+            }
         }
         Ok(self.ending(frame))
     }
@@ -472,6 +497,8 @@ struct ExperimentRun<'a> {
     started: Instant,
     /// When the robots were told their first position.
     robots_started: Option<Instant>,
+    /// The cameras' frames against the trigger's pulses.
+    frame_check: FrameCheck,
 }
 
 impl<'a> ExperimentRun<'a> {
@@ -541,6 +568,7 @@ impl<'a> ExperimentRun<'a> {
             run_file,
             started,
             robots_started: None,
+            frame_check: FrameCheck::default(),
         })
     }
 
@@ -607,6 +635,7 @@ impl<'a> ExperimentRun<'a> {
     ) -> Result<Ending, ExperimentError> {
         events(ExperimentEvent::Step("tracking the robots".into()));
         let robots_started = *self.robots_started.insert(Instant::now());
+        self.frame_check = FrameCheck::new(self.rig.cameras.names());
         let mut checks = RunChecks {
             config: self.config,
             started: self.started,
@@ -616,6 +645,7 @@ impl<'a> ExperimentRun<'a> {
             devices: &mut self.devices,
             stopped: BTreeMap::new(),
             last_poll: Instant::now(),
+            frame_check: &mut self.frame_check,
         };
         let cameras = &mut self.rig.cameras;
         let end = self.recorder.run(
@@ -699,6 +729,10 @@ impl<'a> ExperimentRun<'a> {
                 .into_iter()
                 .map(|d| (d.camera, d.reason))
                 .collect(),
+            missed_frames: self.frame_check.missed(),
+            trigger_pulses: self.frame_check.trigger_pulses(),
+            camera_frames: self.frame_check.frames(),
+            tracked_vs_simulated: self.rig.cameras.accuracy(),
             telemetry_rejected: self.rig.telemetry.rejected,
             telemetry_lost: self.rig.telemetry.lost,
             trigger_after,
@@ -709,10 +743,12 @@ impl<'a> ExperimentRun<'a> {
 
 /// The recording's flush reports as the run's progress.
 fn flushed<'e>(events: &'e mut dyn FnMut(ExperimentEvent)) -> impl FnMut(RecordEvent) + 'e {
-    move |event| {
-        if let RecordEvent::Flushed { t, poses } = event {
-            events(ExperimentEvent::Flushed { t, poses })
+    move |event| match event {
+        RecordEvent::Flushed { t, poses } => events(ExperimentEvent::Flushed { t, poses }),
+        RecordEvent::FrameMissed { camera, frame } => {
+            events(ExperimentEvent::FrameMissed { camera, frame })
         }
+        _ => {}
     }
 }
 

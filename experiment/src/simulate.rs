@@ -6,6 +6,7 @@
 //! localhost), and the cameras' frames are rendered from where the
 //! simulated robots are, through the session's calibrations, and tracked.
 
+use std::collections::{BTreeMap, BTreeSet};
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -18,7 +19,10 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use sim::{LiveWorld, Telemetry};
 use synth::{render_live_frame, VideoPlan};
-use tracker::{BgrImage, FrameOutput, IdentityConfig, Tracker, TrackingOptions};
+use tracker::{
+    tracking_accuracy, BgrImage, FrameOutput, IdentityConfig, PulsedImage, Tracker,
+    TrackingAccuracy, TrackingOptions, TruePose,
+};
 
 use crate::cameras::CameraRig;
 use crate::config::ExperimentConfig;
@@ -27,13 +31,115 @@ use crate::run::Rig;
 use crate::telemetry::{RobotSentence, TelemetryListener};
 
 /// Faults to inject into the emulated devices (the emulators' syntax:
-/// `unplug-after=20,drop=0.05`).
+/// `unplug-after=20,drop=0.05`) and the rendered cameras.
 #[derive(Debug, Clone, Default)]
 pub struct RehearsalFaults {
     /// The trigger box's.
     pub trigger: Faults,
     /// The pump's.
     pub pump: Faults,
+    /// The rendered cameras'.
+    pub cameras: Vec<CameraFaults>,
+}
+
+/// A rendered camera's faults: `camera=cam3,drop-frame=37` (the camera by
+/// its name, or its number in the capture manifest from 1; `drop-frame`
+/// the pulse whose frame it loses, repeatable).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CameraFaults {
+    /// The camera, by name or number from 1.
+    pub camera: String,
+    /// The pulses (frame numbers) it delivers no frame of.
+    pub drop_frames: Vec<u64>,
+}
+
+/// A camera fault that cannot be read, naming the field.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum CameraFaultsError {
+    /// Not `KEY=VALUE`.
+    #[error("camera faults: '{0}' is not KEY=VALUE")]
+    NotKeyValue(String),
+    /// A value that does not fit its field.
+    #[error("camera faults: {field}: '{value}' {reason}")]
+    Value {
+        /// The field.
+        field: &'static str,
+        /// The value given.
+        value: String,
+        /// What it should be.
+        reason: &'static str,
+    },
+    /// An unknown field.
+    #[error("camera faults: unknown field '{0}' (camera, drop-frame)")]
+    Unknown(String),
+    /// A field that must be given.
+    #[error("camera faults: {0} is missing")]
+    Missing(&'static str),
+}
+
+impl std::str::FromStr for CameraFaults {
+    type Err = CameraFaultsError;
+
+    /// `camera=cam3,drop-frame=37,drop-frame=52`
+    fn from_str(text: &str) -> Result<Self, CameraFaultsError> {
+        let mut camera = None;
+        let mut drop_frames = Vec::new();
+        for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+            let (key, value) = part
+                .split_once('=')
+                .ok_or_else(|| CameraFaultsError::NotKeyValue(part.into()))?;
+            match key.trim() {
+                "camera" if !value.trim().is_empty() => camera = Some(value.trim().to_string()),
+                "camera" => {
+                    return Err(CameraFaultsError::Value {
+                        field: "camera",
+                        value: value.into(),
+                        reason: "is not a camera's name or number",
+                    })
+                }
+                "drop-frame" => drop_frames.push(value.trim().parse().map_err(|_| {
+                    CameraFaultsError::Value {
+                        field: "drop-frame",
+                        value: value.into(),
+                        reason: "is not a pulse number (a whole number from 0)",
+                    }
+                })?),
+                other => return Err(CameraFaultsError::Unknown(other.into())),
+            }
+        }
+        let camera = camera.ok_or(CameraFaultsError::Missing("camera"))?;
+        if drop_frames.is_empty() {
+            return Err(CameraFaultsError::Missing("drop-frame"));
+        }
+        Ok(CameraFaults {
+            camera,
+            drop_frames,
+        })
+    }
+}
+
+impl CameraFaults {
+    /// The camera's index among `names` (by name, else by number from 1).
+    fn index(&self, names: &[String]) -> Result<usize, ExperimentError> {
+        names
+            .iter()
+            .position(|n| *n == self.camera)
+            .or_else(|| {
+                self.camera
+                    .parse::<usize>()
+                    .ok()
+                    .filter(|k| (1..=names.len()).contains(k))
+                    .map(|k| k - 1)
+            })
+            .ok_or_else(|| {
+                ExperimentError::Simulate(format!(
+                    "--camera-faults: camera '{}' is none of the session's cameras ({}, or their numbers 1 to {})",
+                    self.camera,
+                    names.join(", "),
+                    names.len()
+                ))
+            })
+    }
 }
 
 /// The stand-ins of a rehearsed session, running.
@@ -134,6 +240,12 @@ impl Rehearsal {
             ..TrackingOptions::default()
         };
         let session = Tracker::for_images(&manifest, options).map_err(|e| failed(&e))?;
+        let names: Vec<String> = session.cameras.iter().map(|c| c.name.clone()).collect();
+        let mut dropped_frames = BTreeSet::new();
+        for fault in &faults.cameras {
+            let camera = fault.index(&names)?;
+            dropped_frames.extend(fault.drop_frames.iter().map(|&pulse| (camera, pulse)));
+        }
         let cameras: Vec<TsaiCamera> = session.cameras.iter().filter_map(|c| c.camera).collect();
         let plan = VideoPlan {
             marker_height_m: session.manifest.marker_height_m,
@@ -149,6 +261,10 @@ impl Rehearsal {
             rng: ChaCha8Rng::seed_from_u64(section.seed ^ 0x5eed),
             interval: None,
             next: Instant::now(),
+            pulse: 0,
+            dropped_frames,
+            truth: BTreeMap::new(),
+            scored: Scored::default(),
         };
         let rig = Rig {
             trigger_port: trigger.path().display().to_string(),
@@ -287,7 +403,9 @@ fn drive_robots(
 }
 
 /// The session's cameras rendered from the simulated world at the trigger
-/// box's pulses.
+/// box's pulses, each frame with the pulse it was rendered for; a camera's
+/// dropped frames (`--camera-faults`) are never delivered, as a camera
+/// that missed a pulse delivers its next frame for the pulse after.
 struct RenderedCameras {
     session: Tracker,
     cameras: Vec<TsaiCamera>,
@@ -296,6 +414,99 @@ struct RenderedCameras {
     rng: ChaCha8Rng,
     interval: Option<Duration>,
     next: Instant,
+    /// The next pulse to render, counted from the trigger's enable.
+    pulse: u64,
+    /// (camera, pulse) whose frame is lost.
+    dropped_frames: BTreeSet<(usize, u64)>,
+    /// Where the simulated robots were at each pulse rendered and not yet
+    /// tracked: (id, x, y).
+    truth: BTreeMap<u64, Vec<(u32, f64, f64)>>,
+    scored: Scored,
+}
+
+/// Tracked robots and where the simulated ones were, by pulse.
+#[derive(Default)]
+struct Scored {
+    tracked: Vec<(f64, f64, f64)>,
+    truth: Vec<TruePose>,
+}
+
+impl RenderedCameras {
+    /// Renders the next pulse's frames (when the trigger pulses) and
+    /// hands them to the tracker, but a dropped one.
+    fn render_pulse(&mut self, interval: Duration) -> Option<()> {
+        let now = Instant::now();
+        if self.next > now {
+            std::thread::sleep(self.next - now);
+        }
+        self.next += interval;
+        let pulse = self.pulse;
+        self.pulse += 1;
+        let poses = self.world.lock().ok()?.poses();
+        self.truth.insert(
+            pulse,
+            poses.iter().map(|&(id, x, y, _)| (id, x, y)).collect(),
+        );
+        let seeds: Vec<u64> = (0..self.cameras.len())
+            .map(|_| rand::RngExt::random(&mut self.rng))
+            .collect();
+        let delivered: Vec<usize> = (0..self.cameras.len())
+            .filter(|&k| !self.dropped_frames.contains(&(k, pulse)))
+            .collect();
+        let plan = &self.plan;
+        let cameras = &self.cameras;
+        let frames: Vec<Vec<u8>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = delivered
+                .iter()
+                .map(|&k| {
+                    let (poses, camera, seed) = (&poses, &cameras[k], seeds[k]);
+                    scope.spawn(move || {
+                        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                        render_live_frame(camera, poses, plan, &mut rng)
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("render"))
+                .collect()
+        });
+        let images: Vec<PulsedImage<'_>> = delivered
+            .iter()
+            .zip(&frames)
+            .filter_map(|(&camera, f)| {
+                let c = &self.cameras[camera];
+                let image =
+                    BgrImage::new(c.sensor.width_px as usize, c.sensor.height_px as usize, f)
+                        .ok()?;
+                Some(PulsedImage {
+                    camera,
+                    pulse,
+                    image,
+                })
+            })
+            .collect();
+        self.session.receive_images(&images).ok()
+    }
+
+    /// A tracked frame against where the robots were at its pulse.
+    fn score(&mut self, frame: &FrameOutput) {
+        let Some(truth) = self.truth.remove(&frame.frame) else {
+            return;
+        };
+        // Pulses are the time here: a pose meets the truth of its pulse.
+        let t = frame.frame as f64;
+        self.scored
+            .tracked
+            .extend(frame.robots.iter().map(|r| (t, r.x, r.y)));
+        self.scored
+            .truth
+            .extend(
+                truth
+                    .into_iter()
+                    .map(|(robot, x, y)| TruePose { t, robot, x, y }),
+            );
+    }
 }
 
 impl CameraRig for RenderedCameras {
@@ -313,43 +524,13 @@ impl CameraRig for RenderedCameras {
 
     fn next_frame(&mut self) -> Option<FrameOutput> {
         let interval = self.interval?;
-        let now = Instant::now();
-        if self.next > now {
-            std::thread::sleep(self.next - now);
+        loop {
+            if let Some(frame) = self.session.paired_frame() {
+                self.score(&frame);
+                return Some(frame);
+            }
+            self.render_pulse(interval)?;
         }
-        self.next += interval;
-        let poses = self.world.lock().ok()?.poses();
-        let seeds: Vec<u64> = (0..self.cameras.len())
-            .map(|_| rand::RngExt::random(&mut self.rng))
-            .collect();
-        let plan = &self.plan;
-        let frames: Vec<Vec<u8>> = std::thread::scope(|scope| {
-            let handles: Vec<_> = self
-                .cameras
-                .iter()
-                .zip(&seeds)
-                .map(|(camera, seed)| {
-                    let poses = &poses;
-                    scope.spawn(move || {
-                        let mut rng = ChaCha8Rng::seed_from_u64(*seed);
-                        render_live_frame(camera, poses, plan, &mut rng)
-                    })
-                })
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().expect("render"))
-                .collect()
-        });
-        let images: Vec<Option<BgrImage<'_>>> = self
-            .cameras
-            .iter()
-            .zip(&frames)
-            .map(|(c, f)| {
-                BgrImage::new(c.sensor.width_px as usize, c.sensor.height_px as usize, f).ok()
-            })
-            .collect();
-        Some(self.session.process_images(&images))
     }
 
     fn names(&self) -> Vec<String> {
@@ -358,5 +539,47 @@ impl CameraRig for RenderedCameras {
             .iter()
             .map(|c| c.name.clone())
             .collect()
+    }
+
+    fn accuracy(&self) -> Option<TrackingAccuracy> {
+        // A robot tracked farther than this from where it was is another.
+        const GATE_M: f64 = 0.2;
+        tracking_accuracy(&self.scored.tracked, &self.scored.truth, GATE_M)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_camera_fault_names_its_camera_and_frames_and_a_bad_one_its_field() {
+        let fault: CameraFaults = "camera=cam3, drop-frame=37,drop-frame=52".parse().unwrap();
+        assert_eq!(
+            fault,
+            CameraFaults {
+                camera: "cam3".into(),
+                drop_frames: vec![37, 52]
+            }
+        );
+        let names: Vec<String> = ["cam1", "cam2", "cam3"].map(String::from).into();
+        assert_eq!(fault.index(&names).unwrap(), 2);
+        let by_number: CameraFaults = "camera=2,drop-frame=1".parse().unwrap();
+        assert_eq!(by_number.index(&names).unwrap(), 1);
+        let unknown: CameraFaults = "camera=4,drop-frame=1".parse().unwrap();
+        assert!(unknown
+            .index(&names)
+            .unwrap_err()
+            .to_string()
+            .contains("'4'"));
+        for (text, field) in [
+            ("camera=cam3,drop-frame=-1", "drop-frame"),
+            ("camera=,drop-frame=1", "camera"),
+            ("camera=cam3", "drop-frame is missing"),
+            ("cam3", "not KEY=VALUE"),
+        ] {
+            let err = text.parse::<CameraFaults>().unwrap_err().to_string();
+            assert!(err.contains(field), "{text}: {err}");
+        }
     }
 }

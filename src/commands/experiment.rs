@@ -9,7 +9,8 @@ use anyhow::Context;
 use clap::{Args, Subcommand};
 use devices::Faults;
 use experiment::{
-    run_experiment, ExperimentConfig, ExperimentEvent, Rehearsal, RehearsalFaults, Rig,
+    run_experiment, CameraFaults, ExperimentConfig, ExperimentEvent, Rehearsal, RehearsalFaults,
+    Rig,
 };
 
 use crate::output::Output;
@@ -44,6 +45,10 @@ pub struct RunArgs {
     /// --simulate: faults of the emulated pump (e.g. unplug-after=12).
     #[arg(long, value_name = "FAULTS", requires = "simulate")]
     pub pump_faults: Option<Faults>,
+    /// --simulate: a rendered camera's faults (e.g. camera=cam3,drop-frame=37:
+    /// its frame of pulse 37 is lost); repeatable, one camera each.
+    #[arg(long, value_name = "FAULTS", requires = "simulate")]
+    pub camera_faults: Vec<CameraFaults>,
 }
 
 pub fn run(cmd: ExperimentCommand, out: &Output) -> anyhow::Result<ExitCode> {
@@ -64,6 +69,7 @@ fn run_one(args: RunArgs, out: &Output) -> anyhow::Result<ExitCode> {
         let faults = RehearsalFaults {
             trigger: args.trigger_faults.unwrap_or_default(),
             pump: args.pump_faults.unwrap_or_default(),
+            cameras: args.camera_faults,
         };
         let (rehearsal, rig) = Rehearsal::start(&config, faults)?;
         (Some(rehearsal), rig)
@@ -80,6 +86,11 @@ fn run_one(args: RunArgs, out: &Output) -> anyhow::Result<ExitCode> {
         }
         ExperimentEvent::Flushed { t, poses } => {
             eprintln!("recorded up to t = {t:.1} s ({poses} poses)")
+        }
+        ExperimentEvent::FrameMissed { camera, frame } => {
+            eprintln!(
+                "warning: camera {camera} missed frame {frame} (no frame of that trigger pulse)"
+            )
         }
     });
     if terminal {
@@ -109,6 +120,9 @@ fn run_one(args: RunArgs, out: &Output) -> anyhow::Result<ExitCode> {
         }
         for (camera, why) in &summary.dropped_cameras {
             println!("  camera {camera} dropped: {why}");
+        }
+        for miss in &summary.missed_frames {
+            println!("  camera {} missed frame {}", miss.camera, miss.frame);
         }
         println!("trigger box after: {}", summary.trigger_after.state);
         println!("pump after: {}", summary.pump_after.state);

@@ -137,8 +137,8 @@ impl<T> PulsePairing<T> {
     /// frame of it, or of a later pulse: it missed this one); `None` while
     /// a running camera has not.
     pub fn next_paired(&mut self) -> Option<PairedPulse<T>> {
-        let waiting = (0..self.pending.len())
-            .any(|k| self.running[k] && self.pending[k].is_empty());
+        let waiting =
+            (0..self.pending.len()).any(|k| self.running[k] && self.pending[k].is_empty());
         if waiting {
             return None;
         }
@@ -232,7 +232,10 @@ mod tests {
             }
         }
         assert_eq!(paired[3].missed, [2]);
-        assert!(paired.iter().filter(|p| p.pulse != 3).all(|p| p.missed.is_empty()));
+        assert!(paired
+            .iter()
+            .filter(|p| p.pulse != 3)
+            .all(|p| p.missed.is_empty()));
         let cameras = pairing.cameras();
         assert_eq!(cameras[2].missed, [3]);
         assert_eq!((cameras[2].frames, cameras[2].newest), (5, Some(5)));
@@ -243,7 +246,10 @@ mod tests {
     fn a_pulse_waits_for_a_camera_that_has_not_answered_until_it_ends() {
         let mut pairing = PulsePairing::new(2);
         pairing.push(0, 0, 'a').unwrap();
-        assert!(pairing.next_paired().is_none(), "camera 1 may still deliver pulse 0");
+        assert!(
+            pairing.next_paired().is_none(),
+            "camera 1 may still deliver pulse 0"
+        );
         pairing.end(1);
         let p = pairing.next_paired().unwrap();
         assert_eq!((p.pulse, p.frames.as_slice()), (0, &[Some('a'), None][..]));
@@ -260,7 +266,9 @@ mod tests {
             pairing.push(camera, 0, ()).unwrap();
             pairing.push(camera, 2, ()).unwrap();
         }
-        let pulses: Vec<u64> = std::iter::from_fn(|| pairing.flush()).map(|p| p.pulse).collect();
+        let pulses: Vec<u64> = std::iter::from_fn(|| pairing.flush())
+            .map(|p| p.pulse)
+            .collect();
         assert_eq!(pulses, [0, 2]);
         assert_eq!(pairing.cameras()[0].missed, [1]);
         assert_eq!(pairing.cameras()[1].missed, [1]);

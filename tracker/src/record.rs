@@ -24,10 +24,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::accuracy::{tracking_accuracy, TrackingAccuracy, TruePose};
 use crate::annotate::Annotator;
-use crate::pulse::MissedFrame;
 use crate::live::{
     image_only_rows, nmea_frame, udp_datagram, NmeaServer, UdpSender, IMAGE_ONLY_HEADER,
 };
+use crate::pulse::MissedFrame;
 use crate::tracking::{FrameOutput, Tracker};
 
 /// The longest a recorded sample stays in memory before it is handed to
