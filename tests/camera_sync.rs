@@ -6,13 +6,12 @@
 //! paired by pulse, not by arrival).
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use datasets::runlog::{self, ReadMode};
 use serde_json::Value;
 
 mod common;
-use common::s;
+use common::{plumelab, s};
 
 /// The camera under the robot's start and the pulse whose frame it loses.
 const CAMERA: &str = "cam3";
@@ -60,18 +59,19 @@ fn session(dir: &Path) -> PathBuf {
 
 /// `experiment run --simulate --json` with `extra`; its summary and stderr.
 fn rehearse(config: &Path, extra: &[&str]) -> (Value, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_plumelab"))
-        .args([
+    let args = [
+        &[
             "experiment",
             "run",
-            "--config",
-            s(config),
             "--simulate",
             "--json",
-        ])
-        .args(extra)
-        .output()
-        .unwrap();
+            "--config",
+            s(config),
+        ],
+        extra,
+    ]
+    .concat();
+    let out = plumelab(&args);
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(out.status.success(), "experiment run failed: {stderr}");
     let summary = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{e}: {stderr}"));
@@ -154,11 +154,16 @@ fn a_camera_fault_that_cannot_be_read_is_named() {
             "camera 'cam9' is none of the session's cameras",
         ),
     ] {
-        let out = Command::new(env!("CARGO_BIN_EXE_plumelab"))
-            .args(["experiment", "run", "--config", s(&config), "--simulate"])
-            .args(["--camera-faults", fault])
-            .output()
-            .unwrap();
+        let config = s(&config);
+        let out = plumelab(&[
+            "experiment",
+            "run",
+            "--simulate",
+            "--config",
+            config,
+            "--camera-faults",
+            fault,
+        ]);
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(!out.status.success(), "{fault}");
         assert!(stderr.contains(named), "{fault}: {stderr}");

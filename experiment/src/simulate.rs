@@ -239,13 +239,25 @@ impl Rehearsal {
             floor_m: Some((config.arena.length_m, config.arena.width_m)),
             ..TrackingOptions::default()
         };
-        let session = Tracker::for_images(&manifest, options).map_err(|e| failed(&e))?;
-        let names: Vec<String> = session.cameras.iter().map(|c| c.name.clone()).collect();
-        let mut dropped_frames = BTreeSet::new();
-        for fault in &faults.cameras {
-            let camera = fault.index(&names)?;
-            dropped_frames.extend(fault.drop_frames.iter().map(|&pulse| (camera, pulse)));
-        }
+        let cameras_set_up = Tracker::for_images(&manifest, options)
+            .map_err(|e| failed(&e))
+            .and_then(|session| {
+                let names: Vec<String> = session.cameras.iter().map(|c| c.name.clone()).collect();
+                let mut dropped_frames = BTreeSet::new();
+                for fault in &faults.cameras {
+                    let camera = fault.index(&names)?;
+                    dropped_frames.extend(fault.drop_frames.iter().map(|&pulse| (camera, pulse)));
+                }
+                Ok((session, dropped_frames))
+            });
+        let (session, dropped_frames) = match cameras_set_up {
+            Ok(set_up) => set_up,
+            Err(e) => {
+                // The simulated robots stop with the rehearsal that failed.
+                stop.store(true, Ordering::Relaxed);
+                return Err(e);
+            }
+        };
         let cameras: Vec<TsaiCamera> = session.cameras.iter().filter_map(|c| c.camera).collect();
         let plan = VideoPlan {
             marker_height_m: session.manifest.marker_height_m,
