@@ -260,8 +260,10 @@ fn owned(pinned: &[(&str, u32, usize)]) -> Vec<(String, u32, usize)> {
 
 /// The run files of a shipped sweep as the simulator wrote them inside
 /// `datasets` (commit 45bdc1c, before it moved into `sim/`): CRC-32 and
-/// length of each file. A change of behaviour that is meant must update
-/// these knowingly and say so; any other change is a regression.
+/// length of each file; re-blessed since for the odor sensor in the odor
+/// board's counts (MiCS-5521 baseline, noise, rise and recovery, per-robot
+/// fresh-air baselines in the runs). A change of behaviour that is meant
+/// must update these knowingly and say so; any other change is a regression.
 #[test]
 fn shipped_sweep_files_are_unchanged_since_the_move() {
     assert_eq!(
@@ -272,17 +274,19 @@ fn shipped_sweep_files_are_unchanged_since_the_move() {
 
 const PINNED_RUNS: &str = "A-001,B-007,C-020,D-001,E-013,F-005,G-020";
 const PINNED: &[(&str, u32, usize)] = &[
-    ("A/A-001.mcap", 0x09dfbd76, 50900),
-    ("B/B-007.mcap", 0x8ec7fe98, 169836),
-    ("C/C-020.mcap", 0xb5a39e28, 206140),
-    ("D/D-001.mcap", 0x4b86c349, 142860),
-    ("E/E-013.mcap", 0x9b1efe66, 156705),
-    ("F/F-005.mcap", 0x989c7324, 138828),
-    ("G/G-020.mcap", 0x1b2435cb, 136616),
+    ("A/A-001.mcap", 0x58c59ba1, 48402),
+    ("B/B-007.mcap", 0xa2ab96b9, 155657),
+    ("C/C-020.mcap", 0x4eb2983b, 183560),
+    ("D/D-001.mcap", 0x89a230cc, 120447),
+    ("E/E-013.mcap", 0x7f5cad02, 125962),
+    ("F/F-005.mcap", 0x3490623c, 123825),
+    ("G/G-020.mcap", 0x205d0763, 129785),
 ];
 
 /// One run of every other shipped sweep, as the simulator wrote it before
-/// the batch simulator and the rehearsal shared one step (commit a6f64f3).
+/// the batch simulator and the rehearsal shared one step (commit a6f64f3),
+/// re-blessed for the odor sensor in counts (the figure sweeps with Table
+/// 3.2's undelayed simulated sensor, casting-ideal with the theory's ideal one).
 #[test]
 fn every_shipped_sweep_is_unchanged_since_the_shared_step() {
     for (sweep, run, pinned) in OTHER_SHIPPED {
@@ -300,32 +304,33 @@ const OTHER_SHIPPED: &[(&str, &str, (&str, u32, usize))] = &[
         "casting-beta-25-007",
         (
             "casting-beta-25/casting-beta-25-007.mcap",
-            0x4aef1487,
-            141779,
+            0x2d4e30ee,
+            142828,
         ),
     ),
     (
         "figure-3-7.toml",
         "B-sigma-0.40-013",
-        ("B-sigma-0.40/B-sigma-0.40-013.mcap", 0x6703ce4b, 133767),
+        ("B-sigma-0.40/B-sigma-0.40-013.mcap", 0x03ab4aa0, 107940),
     ),
     (
         "figure-3-8.toml",
         "E-dlost-0.80-021",
-        ("E-dlost-0.80/E-dlost-0.80-021.mcap", 0x5e4a4b90, 148260),
+        ("E-dlost-0.80/E-dlost-0.80-021.mcap", 0x36687f0c, 135394),
     ),
     // A surge-cast that gives up.
     (
         "figure-3-9.toml",
         "G-dcast-0.02-001",
-        ("G-dcast-0.02/G-dcast-0.02-001.mcap", 0x7d5545a7, 27338),
+        ("G-dcast-0.02/G-dcast-0.02-001.mcap", 0x25eb12f8, 25969),
     ),
 ];
 
 /// The demo's campaign as the demo wrote it before it shipped as a sweep
 /// file (a literal in `src/commands/demo.rs` with the demo's seed put in,
-/// commit e13922a): the file's own seed (the demo's default, 2010), and
-/// the seed of the demo's test given as `--seed`.
+/// commit e13922a), re-blessed for the odor sensor in counts: the file's
+/// own seed (the demo's default, 2010), and the seed of the demo's test
+/// given as `--seed`.
 #[test]
 fn the_demo_campaign_is_the_demo_of_before_for_any_seed() {
     let sweep = shipped("demo-campaign.toml");
@@ -355,18 +360,18 @@ fn the_demo_campaign_is_the_demo_of_before_for_any_seed() {
 const DEMO_PINNED: &[(&str, (u32, usize), (u32, usize))] = &[
     (
         "casting-10/casting-10-001.mcap",
-        (0x7e069c04, 89093),
-        (0x91fa6cae, 84613),
+        (0x01edbe3e, 84197),
+        (0x5f237698, 78594),
     ),
     (
         "casting-10-team-3/casting-10-team-3-020.mcap",
-        (0xeb830371, 201636),
-        (0x158c7d0e, 156573),
+        (0x737a6190, 190907),
+        (0xe6d23ec9, 165920),
     ),
     (
         "surge-cast-0.72/surge-cast-0.72-013.mcap",
-        (0x9ec1ec05, 76555),
-        (0x6f3c00bb, 82032),
+        (0x52d027f8, 86004),
+        (0x886d5eae, 72198),
     ),
 ];
 
@@ -390,8 +395,9 @@ fn every_shipped_sweep_is_pinned() {
     assert_eq!(shipped.len(), pinned.len(), "{shipped:?}");
 }
 
-/// What no shipped sweep uses, pinned likewise: teams steering around each
-/// other, odor-sensor noise, lag and offset, a drifting, fluctuating wind,
+/// What no shipped sweep uses, pinned likewise (re-blessed for the odor
+/// sensor in counts): teams steering around each other, an odor sensor's
+/// own noise, rise, recovery and offset, a drifting, fluctuating wind,
 /// a sparse log, a reach margin; runs that end with every robot at a wall
 /// or given up.
 const EVERY_PART: &str = r#"
@@ -405,7 +411,7 @@ team = { size = 3, start_x_m = [14.8, 15.4] }
 [[configuration]]
 label = "sensors"
 algorithm = { kind = "casting", beta_deg = 30.0, d_lost_m = 0.4 }
-odor_sensor = { noise_sd = 1e12, lag_s = 0.1, forward_offset_m = 0.07 }
+odor_sensor = { noise_sd = 5.0, rise_t90_s = 0.2, recovery_t90_s = 0.5, forward_offset_m = 0.07 }
 wind = { direction_sd_deg = 5.0, drift_per_m = 0.05 }
 log_interval_s = 0.2
 team = { size = 2 }
@@ -430,13 +436,13 @@ fn every_part_of_the_model_is_unchanged_since_the_shared_step() {
 }
 
 const EVERY_PART_PINNED: &[(&str, u32, usize)] = &[
-    ("give-up/give-up-001.mcap", 0x14c9dbf0, 44699),
-    ("give-up/give-up-002.mcap", 0x04f9954d, 146812),
-    ("give-up/give-up-003.mcap", 0x08a08546, 50827),
-    ("sensors/sensors-001.mcap", 0x446d195b, 66576),
-    ("sensors/sensors-002.mcap", 0x19ad4303, 25684),
-    ("sensors/sensors-003.mcap", 0x5d7c7a57, 107322),
-    ("team/team-001.mcap", 0x574d0574, 351249),
-    ("team/team-002.mcap", 0x1f876332, 351835),
-    ("team/team-003.mcap", 0xecdc9f70, 349686),
+    ("give-up/give-up-001.mcap", 0x24bc6b7e, 61574),
+    ("give-up/give-up-002.mcap", 0xdedfa306, 123849),
+    ("give-up/give-up-003.mcap", 0x2c324fa5, 46518),
+    ("sensors/sensors-001.mcap", 0xfa9da0eb, 102010),
+    ("sensors/sensors-002.mcap", 0xfb2c3349, 24592),
+    ("sensors/sensors-003.mcap", 0x7295157d, 102157),
+    ("team/team-001.mcap", 0x8b179e86, 324877),
+    ("team/team-002.mcap", 0x34a99159, 334737),
+    ("team/team-003.mcap", 0x0a8bdb24, 326169),
 ];

@@ -227,29 +227,68 @@ impl PlumeConfig {
     }
 }
 
-/// The robot's odor sensor and its binary "in plume" threshold.
+/// The robot's odor sensor as its odor board reports it (a MiCS-5521 VOC
+/// sensor, thesis 2.1.3; see [`crate::OdorSensor`]), in the board's ADC
+/// counts, and the rule that turns its fresh-air baseline into each
+/// robot's "in plume" threshold.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OdorSensorConfig {
-    /// Concentration above which the robot is in the plume; `None` takes the
-    /// plume model's default (see [`crate::Plume::default_threshold`]).
-    pub threshold: Option<f64>,
-    /// Standard deviation of additive Gaussian noise (concentration units).
+    /// The fresh-air reading, counts. The thesis gives no absolute level
+    /// (Figure 3.5's bars are "arbitrary units" starting at each run's
+    /// baseline); 200 keeps the readings clear of zero, so that noise below
+    /// the baseline is recorded as it is.
+    pub baseline: f64,
+    /// Counts per unit of the plume model's concentration; `None`: the
+    /// thesis's threshold margin ([`OdorSensorConfig::THRESHOLD_DELTA`],
+    /// 100 counts) at the concentration the plume model calls "in plume"
+    /// by default ([`crate::Plume::default_threshold`]: the one that makes
+    /// the filament plume the 35 cm of Table 3.2). The thesis tuned both by
+    /// hand (Figure 3.10) and the sensor's sensitivity is not on its
+    /// datasheet (2.1.3), so this is the gain that makes the two agree.
+    pub gain: Option<f64>,
+    /// Standard deviation of the reading's Gaussian noise, counts. Table
+    /// 3.2: the odor sensor error is "negligible" on the real robots and
+    /// "Gaussian, small" in simulation; 2 counts is a fiftieth of the
+    /// threshold margin, so fresh air never reads as plume.
     pub noise_sd: f64,
-    /// Time constant of a first-order lag (0: none).
-    pub lag_s: f64,
+    /// Time for the response to a step in concentration to reach 90 % of
+    /// it, rising (2.1.3: about 0.1 s upon exposure to ethanol; Table 3.2's
+    /// t90 of about 0.1 s). 0: at once.
+    pub rise_t90_s: f64,
+    /// The same falling, as the sensor recovers in fresh air (2.1.3: about
+    /// 1 s). 0: at once.
+    pub recovery_t90_s: f64,
+    /// How each robot's threshold follows from its fresh-air baseline: the
+    /// thesis's plume threshold "was set to 100 units above the baseline"
+    /// (Figure 3.5), `{ delta = 100.0 }`.
+    pub threshold_rule: datasets::ThresholdRule,
+    /// Seconds of fresh-air readings (one per step) each robot's baseline
+    /// takes before it is released ("a few measurement samples in fresh
+    /// air", 5.2; 2 s at the 32 ms step are 63 readings, whose mean is
+    /// within a third of a count of the sensor's baseline).
+    pub baseline_s: f64,
     /// How far ahead of the robot's centre the sensor sits (0: at the
     /// centre; the real robots' sensor is about 7 cm ahead).
     #[serde(skip_serializing_if = "is_zero")]
     pub forward_offset_m: f64,
 }
 
+impl OdorSensorConfig {
+    /// The thesis's plume threshold above the baseline, counts (Figure 3.5).
+    pub const THRESHOLD_DELTA: f64 = 100.0;
+}
+
 impl Default for OdorSensorConfig {
     fn default() -> Self {
         OdorSensorConfig {
-            threshold: None,
-            noise_sd: 0.0,
-            lag_s: 0.0,
+            baseline: 200.0,
+            gain: None,
+            noise_sd: 2.0,
+            rise_t90_s: 0.1,
+            recovery_t90_s: 1.0,
+            threshold_rule: datasets::ThresholdRule::Delta(Self::THRESHOLD_DELTA),
+            baseline_s: 2.0,
             forward_offset_m: 0.0,
         }
     }
@@ -598,14 +637,19 @@ impl PlumeConfig {
 
 impl OdorSensorConfig {
     fn check(&self) -> Result<(), Invalid> {
-        non_negative("noise_sd", self.noise_sd)?;
-        non_negative("lag_s", self.lag_s)?;
-        within("forward_offset_m", self.forward_offset_m, 0.0, 1.0)?;
-        if let Some(t) = self.threshold {
-            refuse(!t.is_finite(), "threshold", || {
-                format!("must be a number, got {t}")
-            })?;
+        within("baseline", self.baseline, -1e9, 1e9)?;
+        if let Some(gain) = self.gain {
+            positive("gain", gain)?;
         }
+        non_negative("noise_sd", self.noise_sd)?;
+        within("rise_t90_s", self.rise_t90_s, 0.0, 60.0)?;
+        within("recovery_t90_s", self.recovery_t90_s, 0.0, 60.0)?;
+        let (datasets::ThresholdRule::Delta(v) | datasets::ThresholdRule::Sd(v)) =
+            self.threshold_rule;
+        non_negative("threshold_rule", v)?;
+        positive("baseline_s", self.baseline_s)?;
+        within("baseline_s", self.baseline_s, 0.0, 3_600.0)?;
+        within("forward_offset_m", self.forward_offset_m, 0.0, 1.0)?;
         Ok(())
     }
 }

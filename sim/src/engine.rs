@@ -32,7 +32,7 @@ pub struct RunContext {
 pub fn simulate_run(config: &SimConfig, ctx: &RunContext) -> Result<Run, SimError> {
     let mut events = Vec::new();
     let mut tunnel = Tunnel::new(config, None, ctx.seed, &mut events)?;
-    let mut run = Run::new(metadata(config, ctx, tunnel.threshold()));
+    let mut run = Run::new(metadata(config, ctx, &tunnel));
     // What the algorithms measured as they started.
     record(&mut run, &tunnel, &events, false);
     let log_every = ((config.log_interval_s / config.dt_s).round() as u64).max(1);
@@ -135,7 +135,14 @@ fn log_pose(run: &mut Run, t: f64, r: &TunnelRobot) {
     });
 }
 
-fn metadata(config: &SimConfig, ctx: &RunContext, threshold: f64) -> RunMetadata {
+/// The run's metadata: its configuration's parameters, and each robot's
+/// fresh-air baseline with the threshold its algorithm applies (the
+/// `threshold` parameter is the first robot's, for readers of runs that
+/// predate the baselines).
+fn metadata(config: &SimConfig, ctx: &RunContext, tunnel: &Tunnel) -> RunMetadata {
+    let baselines: Vec<datasets::OdorBaseline> =
+        tunnel.robots().iter().map(|r| r.baseline.clone()).collect();
+    let threshold = baselines.first().map_or(f64::NAN, |b| b.threshold);
     use ParameterValue::*;
     let mut parameters = BTreeMap::new();
     let mut number = |name: &str, v: f64| {
@@ -188,7 +195,7 @@ fn metadata(config: &SimConfig, ctx: &RunContext, threshold: f64) -> RunMetadata
             hardware: None,
         },
         notes: run_notes(config),
-        odor_baselines: Vec::new(),
+        odor_baselines: baselines,
     }
 }
 

@@ -30,7 +30,8 @@
 //!   its parts ([`PlumeConfig`], [`AlgorithmConfig`], ...) sit below the
 //!   models that read them.
 //! - [`Plume`] ([`FilamentPlume`], [`StraightPlume`]), [`WindField`] and
-//!   [`WindSensor`], [`Body`]: the models, each built from its configuration.
+//!   [`WindSensor`], [`OdorSensor`] (the odor board's counts), [`Body`]:
+//!   the models, each built from its configuration.
 //! - [`Algorithm`]: casting, surge-spiral and surge-cast, behind the
 //!   [`RobotIo`] services of a robot.
 //! - [`simulate_run`]: one run, the tunnel stepped to its outcome;
@@ -52,6 +53,7 @@ mod config;
 mod engine;
 mod error;
 mod live;
+mod odor_sensor;
 mod plume;
 mod profile;
 mod robot;
@@ -70,6 +72,7 @@ pub use config::{
 pub use engine::{simulate_run, RunContext};
 pub use error::SimError;
 pub use live::{LiveWorld, Telemetry};
+pub use odor_sensor::OdorSensor;
 pub use plume::{FilamentPlume, Plume, StraightPlume};
 pub use profile::{concentration_trace, plume_profile, ConcentrationTrace, PlumeProfile};
 pub use robot::{Body, KHEPERA3_RADIUS_M, KHEPERA3_WHEEL_BASE_M};

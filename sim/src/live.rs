@@ -119,9 +119,12 @@ impl LiveWorld {
         self.tunnel.t()
     }
 
-    /// The odor level above which a reading is "in the plume".
-    pub fn threshold(&self) -> f64 {
-        self.tunnel.threshold()
+    /// The reading above which `robot` is "in the plume" (sensor counts:
+    /// the threshold of the fresh-air baseline the world took before the
+    /// release, or the one [`LiveWorld::set_threshold`] set); `None` for an
+    /// unknown robot.
+    pub fn threshold(&self, robot: u32) -> Option<f64> {
+        self.tunnel.threshold(robot)
     }
 
     /// Sets the "in plume" threshold `robot`'s algorithm uses (what the
@@ -132,8 +135,9 @@ impl LiveWorld {
     }
 
     /// One reading of `robot`'s odor sensor in fresh air (the pump off,
-    /// before the run), as the session's baseline takes them; `None` for
-    /// an unknown robot.
+    /// before the run), as the session's baseline takes them: the sensor's
+    /// baseline and noise, in counts (see [`crate::OdorSensor`]); `None`
+    /// for an unknown robot.
     pub fn fresh_air_reading(&mut self, robot: u32) -> Option<f64> {
         self.tunnel.fresh_air_reading(robot)
     }
@@ -155,7 +159,7 @@ impl LiveWorld {
     }
 
     /// One step of the sweeps' tunnel: every running robot senses (odor
-    /// with the sensor's lag and noise), decides (steering by the heading
+    /// in sensor counts, with the sensor's rise, recovery and noise), decides (steering by the heading
     /// in `tracked_headings` where it has one, its odometry's otherwise)
     /// and drives, steering around the others; a robot whose body leaves
     /// the arena stops. Returns what the robots report, in order.

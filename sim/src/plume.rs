@@ -67,17 +67,14 @@ impl Plume {
         }
     }
 
-    /// The "in plume" threshold used when a configuration states none.
+    /// The concentration this model calls "in plume": what the odor
+    /// sensor's default gain maps to the thesis's threshold margin of 100
+    /// counts (see [`crate::OdorSensorConfig::gain`]).
     pub fn default_threshold(&self) -> f64 {
         match self {
             Plume::Filament(_) => FilamentPlume::DEFAULT_THRESHOLD,
             Plume::Straight(_) => 0.5,
         }
-    }
-
-    /// The threshold `stated` in a configuration, or this plume's default.
-    pub fn threshold(&self, stated: Option<f64>) -> f64 {
-        stated.unwrap_or_else(|| self.default_threshold())
     }
 
     /// Advances the plume by one step (the wind field has already moved).

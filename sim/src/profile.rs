@@ -9,6 +9,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::config::SimConfig;
 use crate::engine::simulate_run;
 use crate::error::SimError;
+use crate::odor_sensor::OdorSensor;
 use crate::plume::Plume;
 use crate::sweep::Sweep;
 use crate::wind::WindField;
@@ -29,8 +30,11 @@ pub struct PlumeProfile {
     /// The width the thesis quotes, read as 4 standard deviations (the band
     /// holding ~95 % of the odor).
     pub width_m: f64,
-    /// Fraction of time the concentration is above `threshold`, at lateral
-    /// offsets `offsets_m` from the plume's centre line.
+    /// The concentration the robots' threshold stands for: where a
+    /// settled, noise-free odor sensor reads its baseline plus the
+    /// threshold rule's margin (the rule's delta, or k noise sds, over the
+    /// sensor's gain; [`crate::OdorSensor::concentration_threshold`]).
+    /// `time_in_plume` counts the time the concentration is above it.
     pub threshold: f64,
     /// Cross-wind offsets from the centre line the time in plume is sampled at, metres.
     pub offsets_m: Vec<f64>,
@@ -65,7 +69,8 @@ pub fn plume_profile(
     let source = config.source_disc();
     let mut wind = WindField::new(&config.wind, &mut rng);
     let mut plume = Plume::from_config(config);
-    let threshold = plume.threshold(config.odor_sensor.threshold);
+    let threshold =
+        OdorSensor::new(&config.odor_sensor, plume.default_threshold(), dt).concentration_threshold();
     let Plume::Filament(_) = &plume else {
         return Err(SimError::Config {
             configuration: config.label.clone(),
@@ -127,9 +132,10 @@ pub fn plume_profile(
 pub struct ConcentrationTrace {
     /// The run it was simulated as.
     pub metadata: datasets::RunMetadata,
-    /// The robot's readings, (t [s], concentration).
+    /// The robot's readings, (t [s], sensor counts).
     pub readings: Vec<(f64, f64)>,
-    /// The algorithm's `threshold` parameter, where it has one.
+    /// The first robot's threshold (sensor counts, as the readings), where
+    /// the run records one.
     pub threshold: Option<f64>,
 }
 

@@ -8,7 +8,7 @@
 //! runs_per_configuration = 20
 //!
 //! [defaults]                   # merged under every configuration
-//! odor_sensor = { threshold = 100.0 }
+//! odor_sensor = { threshold_rule = { delta = 100.0 } }
 //!
 //! [[configuration]]
 //! label = "A"

@@ -14,22 +14,29 @@
 //! sweeps' files are pinned byte for byte (`tests/sim_sweeps.rs`), so the
 //! order of the random draws is part of this module's contract: the wind's
 //! start and the plume's warm-up; each robot's algorithm started, in team
-//! order; then every step, robot by robot, its odor reading (the plume,
-//! then the sensor's noise) and its algorithm's decision (wind readings, a
-//! random side); the moves, walls and outcome draw nothing; then the wind
-//! and the plume move on, at the start of the next step.
+//! order; then every step, robot by robot, its odor reading (the plume's
+//! concentration) and its algorithm's decision (wind readings, a random
+//! side); the moves, walls and outcome draw nothing; then the wind and the
+//! plume move on, at the start of the next step. The odor sensors' noise
+//! (fresh-air baselines before the release, in team order, then every
+//! reading) comes from a stream of its own, so that the sensor model
+//! leaves the tunnel's stream as it was.
 
-use datasets::{Outcome, OutcomeKind};
+use datasets::{OdorBaseline, Outcome, OutcomeKind};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, StandardNormal};
 
 use crate::algorithms::{Algorithm, Decision, Observation, RobotIo};
 use crate::config::{SimConfig, TeamConfig};
 use crate::error::SimError;
+use crate::odor_sensor::OdorSensor;
 use crate::plume::Plume;
 use crate::robot::Body;
 use crate::wind::{WindField, WindSensor};
+
+/// The stream of a tunnel's seed its odor sensors draw from (the tunnel's
+/// own is stream 0).
+const ODOR_STREAM: u64 = 1;
 
 /// Robots closer than this (centre to centre, beyond their bodies) steer apart.
 const AVOIDANCE_GAP_M: f64 = 0.1;
@@ -45,7 +52,7 @@ const WIND_CONFIDENCE: f64 = 1.0;
 /// since the robots were released).
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum TunnelEvent {
-    /// A robot's odor sensor read `value` (lag and noise applied: what its
+    /// A robot's odor sensor read `value` (sensor counts: what its
     /// algorithm judged "in plume" by).
     Odor { t: f64, robot: u32, value: f64 },
     /// A robot measured the wind: where it comes from in the robot's frame.
@@ -81,11 +88,13 @@ pub(crate) struct TunnelRobot {
     pub(crate) body: Body,
     algorithm: Algorithm,
     heading_command: f64,
-    /// The odor sensor's state behind its lag, before noise.
-    sensed: f64,
+    /// The odor sensor's response above its baseline, before noise.
+    response: f64,
     travelled: f64,
-    /// Readings above this are "in the plume" for its algorithm (the
-    /// configuration's, until a session tells the robot its own).
+    /// Its fresh-air baseline, taken before the release.
+    pub(crate) baseline: OdorBaseline,
+    /// Readings above this are "in the plume" for its algorithm (its
+    /// baseline's, until a session tells the robot its own).
     threshold: f64,
     /// Why the robot stopped, if it did.
     stopped: Option<String>,
@@ -106,9 +115,9 @@ pub(crate) struct Tunnel {
     wind: WindField,
     plume: Plume,
     sensor: WindSensor,
-    threshold: f64,
-    /// The odor sensor's first-order lag as a gain per step (`None`: no lag).
-    lag: Option<f64>,
+    odor_sensor: OdorSensor,
+    /// The odor sensors' own random stream (see the module's docs).
+    odor_rng: ChaCha8Rng,
     robots: Vec<TunnelRobot>,
     /// Steps completed since the robots were released.
     steps: u64,
@@ -154,7 +163,8 @@ impl RobotIo for Io<'_> {
 impl Tunnel {
     /// The tunnel of `config` seeded with `seed`, its plume warmed up, and
     /// its robots released on the plume's centre line facing upwind, their
-    /// algorithms started (what they measured doing so goes to `events`).
+    /// algorithms started (what they measured doing so goes to `events`),
+    /// each after its fresh-air baseline.
     /// The robots are the configuration's team (ids 0 to size - 1), or
     /// `ids`, spread over the team's start interval as a team of that many.
     pub(crate) fn new(
@@ -182,7 +192,10 @@ impl Tunnel {
             wind.step(dt, &mut rng);
             plume.step(&wind, &mut rng);
         }
-        let threshold = plume.threshold(config.odor_sensor.threshold);
+        let odor_sensor = OdorSensor::new(&config.odor_sensor, plume.default_threshold(), dt);
+        let mut odor_rng = ChaCha8Rng::seed_from_u64(seed);
+        odor_rng.set_stream(ODOR_STREAM);
+        let baseline_samples = (config.odor_sensor.baseline_s / dt).round() as usize;
         let sensor = WindSensor::new(&config.wind_sensor);
         let source = config.source_disc();
         let upwind = wind.mean_direction() + std::f64::consts::PI;
@@ -200,28 +213,28 @@ impl Tunnel {
                 rng: &mut rng,
                 events: &mut *events,
             };
+            let baseline = odor_sensor.baseline(id, baseline_samples, &mut odor_rng);
             let (algorithm, heading_command) = Algorithm::start(&config.algorithm, &mut io);
             robots.push(TunnelRobot {
                 id,
                 body,
                 algorithm,
                 heading_command,
-                sensed: 0.0,
+                response: 0.0,
                 travelled: 0.0,
-                threshold,
+                threshold: baseline.threshold,
+                baseline,
                 stopped: None,
             });
         }
-        let lag =
-            (config.odor_sensor.lag_s > 0.0).then(|| 1.0 - (-dt / config.odor_sensor.lag_s).exp());
         Ok(Tunnel {
             config: config.clone(),
             rng,
             wind,
             plume,
             sensor,
-            threshold,
-            lag,
+            odor_sensor,
+            odor_rng,
             robots,
             steps: 0,
         })
@@ -242,9 +255,10 @@ impl Tunnel {
         self.steps as f64 * self.config.dt_s
     }
 
-    /// The odor level above which a reading is "in the plume".
-    pub(crate) fn threshold(&self) -> f64 {
-        self.threshold
+    /// The reading above which `robot` is "in the plume" (its baseline's
+    /// threshold, or the one a session told it); `None` for an unknown robot.
+    pub(crate) fn threshold(&self, robot: u32) -> Option<f64> {
+        Some(self.robots.iter().find(|r| r.id == robot)?.threshold)
     }
 
     /// Sets the "in plume" threshold of `robot`'s algorithm (a session
@@ -264,13 +278,7 @@ impl Tunnel {
     /// `None` for an unknown robot.
     pub(crate) fn fresh_air_reading(&mut self, robot: u32) -> Option<f64> {
         self.robots.iter().find(|r| r.id == robot)?;
-        let noise_sd = self.config.odor_sensor.noise_sd;
-        let mut reading = 0.0;
-        if noise_sd > 0.0 {
-            let n: f64 = StandardNormal.sample(&mut self.rng);
-            reading += noise_sd * n;
-        }
-        Some(reading)
+        Some(self.odor_sensor.fresh_air_reading(&mut self.odor_rng))
     }
 
     /// The robots, in team order.
@@ -312,15 +320,8 @@ impl Tunnel {
                 r.body.y + odor.forward_offset_m * r.body.heading.sin(),
             );
             let c = self.plume.concentration(sx, sy, &self.wind, &mut self.rng);
-            r.sensed = match self.lag {
-                Some(k) => r.sensed + k * (c - r.sensed),
-                None => c,
-            };
-            let mut reading = r.sensed;
-            if odor.noise_sd > 0.0 {
-                let n: f64 = StandardNormal.sample(&mut self.rng);
-                reading += odor.noise_sd * n;
-            }
+            self.odor_sensor.respond(&mut r.response, c);
+            let reading = self.odor_sensor.reading(r.response, &mut self.odor_rng);
             events.push(TunnelEvent::Odor {
                 t,
                 robot: r.id,

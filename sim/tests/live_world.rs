@@ -18,7 +18,7 @@ fn config() -> SimConfig {
         label = "rehearsal"
         algorithm = { kind = "surge-cast", d_cast_m = 0.3, d_lost_m = 0.4 }
         team = { size = 3, start_x_m = [14.8, 15.4] }
-        odor_sensor = { noise_sd = 1e12, lag_s = 0.1, forward_offset_m = 0.07 }
+        odor_sensor = { noise_sd = 5.0, rise_t90_s = 0.2, recovery_t90_s = 0.5, forward_offset_m = 0.07 }
         wind = { direction_sd_deg = 5.0, drift_per_m = 0.05 }
         log_interval_s = 0.032
         "#,
@@ -133,8 +133,10 @@ fn the_live_world_reports_what_the_batch_simulator_records() {
     let run = batch();
     let dt = config().dt_s;
     let recorded = recorded(&run);
-    // The noise is in the compared readings: no concentration is negative.
-    assert!(recorded.odor.iter().any(|&(_, _, v)| v < 0.0));
+    // The noise is in the compared readings: odor cannot take a sensor
+    // below its fresh-air baseline, noise can.
+    let baseline = run.metadata.odor_baselines[0].mean;
+    assert!(recorded.odor.iter().any(|&(_, _, v)| v < baseline - 2.0));
     assert!(recorded.behaviour.len() > 3, "{:?}", recorded.behaviour);
 
     let (live, poses, gave_up) = rehearsed(&run, 0.0);

@@ -347,7 +347,7 @@ fn sweeps_are_identical_whatever_the_thread_count() {
         [[configuration]]
         label = "casting"
         algorithm = { kind = "casting", beta_deg = 30.0, d_lost_m = 0.4 }
-        odor_sensor = { noise_sd = 1e12, lag_s = 0.1 }
+        odor_sensor = { noise_sd = 5.0, rise_t90_s = 0.2, recovery_t90_s = 0.5 }
         wind = { direction_sd_deg = 5.0, drift_per_m = 0.05 }
         "#,
     )
@@ -515,4 +515,86 @@ fn a_configuration_of_another_algorithm_replaces_the_default_one() {
         matches!(c[2].algorithm, AlgorithmConfig::SurgeCast { d_cast_m, d_lost_m } if d_cast_m == 0.2 && d_lost_m == 0.614)
     );
     assert!(c.iter().all(|c| c.wind_sensor.sigma_a_m_s == 0.05));
+}
+
+#[test]
+fn a_run_that_found_the_source_was_in_the_plume_above_its_recorded_threshold() {
+    // Table 3.1's surge-spiral, its first run: the robot's readings are in
+    // the odor board's counts, its fresh-air baseline is in the run, and
+    // its threshold (baseline + 100, Figure 3.5) is what it judged by.
+    let sweep = sweep_file("table-3-1.toml");
+    let plan = sweep.plan();
+    let first_d = plan
+        .iter()
+        .find(|p| sweep.configurations[p.configuration].label == "D")
+        .unwrap();
+    let run = simulate(&sweep, first_d);
+    assert_eq!(run.metadata.outcome.kind, OutcomeKind::Success);
+    let [baseline] = run.metadata.odor_baselines.as_slice() else {
+        panic!("one baseline per robot: {:?}", run.metadata.odor_baselines)
+    };
+    assert_eq!(baseline.robot, 0);
+    // 2 s of readings at the 32 ms step; the sensor's 200 counts and 2 counts of noise.
+    assert_eq!(baseline.samples, 63);
+    assert!((baseline.mean - 200.0).abs() < 1.0, "{baseline:?}");
+    assert!((baseline.sd - 2.0).abs() < 0.8, "{baseline:?}");
+    assert_eq!(baseline.threshold, baseline.mean + 100.0);
+    let above = run
+        .odor
+        .iter()
+        .filter(|o| o.value > baseline.threshold)
+        .count();
+    let share = above as f64 / run.odor.len() as f64;
+    // A robot that surged up the plume to the source spent most of its
+    // run in it; and it was not always above (it lost the plume and spiralled).
+    assert!(share > 0.3 && share < 1.0, "ratio in plume {share}");
+    // No reading is below what fresh air reads, beyond its noise.
+    assert!(run.odor.iter().all(|o| o.value > baseline.mean - 6.0 * 2.0));
+}
+
+#[test]
+fn the_profile_threshold_is_the_sensor_threshold_as_a_concentration() {
+    // With the default sensor the robots' "baseline + 100 counts" is the
+    // plume model's default concentration; a rule of 50 counts halves it.
+    let sweep = sweep_file("table-3-1.toml");
+    let mut config = sweep.configurations[0].clone();
+    let profile = plume_profile(&config, 3, 14.0, 20.0).unwrap();
+    let default = FilamentPlume::DEFAULT_THRESHOLD;
+    assert!((profile.threshold / default - 1.0).abs() < 1e-12);
+    config.odor_sensor.threshold_rule = datasets::ThresholdRule::Delta(50.0);
+    let profile = plume_profile(&config, 3, 14.0, 20.0).unwrap();
+    assert!((profile.threshold / (default / 2.0) - 1.0).abs() < 1e-12);
+    // k noise sds: 25 sds of 2 counts are 50 counts.
+    config.odor_sensor.threshold_rule = datasets::ThresholdRule::Sd(25.0);
+    let profile = plume_profile(&config, 3, 14.0, 20.0).unwrap();
+    assert!((profile.threshold / (default / 2.0) - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn the_live_world_reads_fresh_air_as_the_sensor_baseline() {
+    let config: SimConfig = toml::from_str(
+        r#"
+        label = "fresh"
+        algorithm = { kind = "surge-spiral", d_gap_m = 0.3, d_lost_m = 0.4 }
+        odor_sensor = { baseline = 350.0, noise_sd = 4.0 }
+        "#,
+    )
+    .unwrap();
+    let mut world = LiveWorld::new(&config, &[7], 5).unwrap();
+    assert_eq!(world.fresh_air_reading(3), None);
+    let readings: Vec<f64> = (0..2000)
+        .map(|_| world.fresh_air_reading(7).unwrap())
+        .collect();
+    let b = datasets::OdorBaseline::from_readings(7, &readings, datasets::ThresholdRule::Sd(5.0))
+        .unwrap();
+    // Whole counts, mean and sd those configured (the mean within 4 standard errors).
+    assert!(readings.iter().all(|r| r.fract() == 0.0));
+    assert!((b.mean - 350.0).abs() < 4.0 * 4.0 / (2000f64).sqrt(), "{b:?}");
+    assert!((b.sd - 4.0).abs() < 0.3, "{b:?}");
+    // Until a session tells the robot its threshold, it uses the baseline
+    // the world took before the release: 2 s of the same readings + 100.
+    let own = world.threshold(7).unwrap();
+    assert!((own - 450.0).abs() < 3.0, "{own}");
+    assert!(world.set_threshold(7, b.threshold));
+    assert_eq!(world.threshold(7), Some(b.threshold));
 }
