@@ -262,7 +262,8 @@ fn owned(pinned: &[(&str, u32, usize)]) -> Vec<(String, u32, usize)> {
 /// `datasets` (commit 45bdc1c, before it moved into `sim/`): CRC-32 and
 /// length of each file; re-blessed since for the odor sensor in the odor
 /// board's counts (MiCS-5521 baseline, noise, rise and recovery, per-robot
-/// fresh-air baselines in the runs). A change of behaviour that is meant
+/// fresh-air baselines in the runs), then for the thesis's release 14.5 m
+/// downwind of the source and no time limit. A change of behaviour that is meant
 /// must update these knowingly and say so; any other change is a regression.
 #[test]
 fn shipped_sweep_files_are_unchanged_since_the_move() {
@@ -274,19 +275,20 @@ fn shipped_sweep_files_are_unchanged_since_the_move() {
 
 const PINNED_RUNS: &str = "A-001,B-007,C-020,D-001,E-013,F-005,G-020";
 const PINNED: &[(&str, u32, usize)] = &[
-    ("A/A-001.mcap", 0x58c59ba1, 48402),
-    ("B/B-007.mcap", 0xa2ab96b9, 155657),
-    ("C/C-020.mcap", 0x4eb2983b, 183560),
-    ("D/D-001.mcap", 0x89a230cc, 120447),
-    ("E/E-013.mcap", 0x7f5cad02, 125962),
-    ("F/F-005.mcap", 0x3490623c, 123825),
-    ("G/G-020.mcap", 0x205d0763, 129785),
+    ("A/A-001.mcap", 0x0e08c194, 47081),
+    ("B/B-007.mcap", 0x7299cba5, 159726),
+    ("C/C-020.mcap", 0xe10b37b8, 209775),
+    ("D/D-001.mcap", 0x5cd6f1a5, 124774),
+    ("E/E-013.mcap", 0x29ec7f60, 150829),
+    ("F/F-005.mcap", 0x989d7805, 144440),
+    ("G/G-020.mcap", 0x95a55517, 149004),
 ];
 
 /// One run of every other shipped sweep, as the simulator wrote it before
 /// the batch simulator and the rehearsal shared one step (commit a6f64f3),
 /// re-blessed for the odor sensor in counts (the figure sweeps with Table
-/// 3.2's undelayed simulated sensor, casting-ideal with the theory's ideal one).
+/// 3.2's undelayed simulated sensor, casting-ideal with the theory's ideal
+/// one), then for the release 14.5 m downwind and no time limit.
 #[test]
 fn every_shipped_sweep_is_unchanged_since_the_shared_step() {
     for (sweep, run, pinned) in OTHER_SHIPPED {
@@ -304,31 +306,32 @@ const OTHER_SHIPPED: &[(&str, &str, (&str, u32, usize))] = &[
         "casting-beta-25-007",
         (
             "casting-beta-25/casting-beta-25-007.mcap",
-            0x2d4e30ee,
-            142828,
+            0x0fbc812c,
+            142782,
         ),
     ),
     (
         "figure-3-7.toml",
         "B-sigma-0.40-013",
-        ("B-sigma-0.40/B-sigma-0.40-013.mcap", 0x03ab4aa0, 107940),
+        ("B-sigma-0.40/B-sigma-0.40-013.mcap", 0xa4848e9c, 129879),
     ),
     (
         "figure-3-8.toml",
         "E-dlost-0.80-021",
-        ("E-dlost-0.80/E-dlost-0.80-021.mcap", 0x36687f0c, 135394),
+        ("E-dlost-0.80/E-dlost-0.80-021.mcap", 0x8e6b4b4c, 132886),
     ),
     // A surge-cast that gives up.
     (
         "figure-3-9.toml",
         "G-dcast-0.02-001",
-        ("G-dcast-0.02/G-dcast-0.02-001.mcap", 0x25eb12f8, 25969),
+        ("G-dcast-0.02/G-dcast-0.02-001.mcap", 0xd94e63d6, 25772),
     ),
 ];
 
 /// The demo's campaign as the demo wrote it before it shipped as a sweep
 /// file (a literal in `src/commands/demo.rs` with the demo's seed put in,
-/// commit e13922a), re-blessed for the odor sensor in counts: the file's
+/// commit e13922a), re-blessed for the odor sensor in counts and for no
+/// time limit (its robots start where the file says): the file's
 /// own seed (the demo's default, 2010), and the seed of the demo's test
 /// given as `--seed`.
 #[test]
@@ -360,18 +363,18 @@ fn the_demo_campaign_is_the_demo_of_before_for_any_seed() {
 const DEMO_PINNED: &[(&str, (u32, usize), (u32, usize))] = &[
     (
         "casting-10/casting-10-001.mcap",
-        (0x01edbe3e, 84197),
-        (0x5f237698, 78594),
+        (0x37752f57, 84151),
+        (0x56c3ea6e, 78548),
     ),
     (
         "casting-10-team-3/casting-10-team-3-020.mcap",
-        (0x737a6190, 190907),
-        (0xe6d23ec9, 165920),
+        (0x2e7be5be, 190861),
+        (0x45e6f91e, 165874),
     ),
     (
         "surge-cast-0.72/surge-cast-0.72-013.mcap",
-        (0x52d027f8, 86004),
-        (0x886d5eae, 72198),
+        (0x413eee9d, 85958),
+        (0x84c0b058, 72152),
     ),
 ];
 
@@ -396,7 +399,8 @@ fn every_shipped_sweep_is_pinned() {
 }
 
 /// What no shipped sweep uses, pinned likewise (re-blessed for the odor
-/// sensor in counts): teams steering around each other, an odor sensor's
+/// sensor in counts, then for the release 14.5 m downwind and no time
+/// limit): teams steering around each other, an odor sensor's
 /// own noise, rise, recovery and offset, a drifting, fluctuating wind,
 /// a sparse log, a reach margin; runs that end with every robot at a wall
 /// or given up.
@@ -436,13 +440,13 @@ fn every_part_of_the_model_is_unchanged_since_the_shared_step() {
 }
 
 const EVERY_PART_PINNED: &[(&str, u32, usize)] = &[
-    ("give-up/give-up-001.mcap", 0x24bc6b7e, 61574),
-    ("give-up/give-up-002.mcap", 0xdedfa306, 123849),
-    ("give-up/give-up-003.mcap", 0x2c324fa5, 46518),
-    ("sensors/sensors-001.mcap", 0xfa9da0eb, 102010),
-    ("sensors/sensors-002.mcap", 0xfb2c3349, 24592),
-    ("sensors/sensors-003.mcap", 0x7295157d, 102157),
-    ("team/team-001.mcap", 0x8b179e86, 324877),
-    ("team/team-002.mcap", 0x34a99159, 334737),
-    ("team/team-003.mcap", 0x0a8bdb24, 326169),
+    ("give-up/give-up-001.mcap", 0xcb7bc7ab, 42902),
+    ("give-up/give-up-002.mcap", 0x012acecd, 121541),
+    ("give-up/give-up-003.mcap", 0xa7b1ebc2, 45357),
+    ("sensors/sensors-001.mcap", 0xe177f126, 48923),
+    ("sensors/sensors-002.mcap", 0x6fc76f9b, 24581),
+    ("sensors/sensors-003.mcap", 0x9ad8a0ac, 108068),
+    ("team/team-001.mcap", 0xe8b2fb70, 324831),
+    ("team/team-002.mcap", 0xdc26a31a, 334691),
+    ("team/team-003.mcap", 0x917d318e, 326123),
 ];

@@ -11,7 +11,7 @@ fuzz_target!(|data: &[u8]| {
     let plan = sweep.plan();
     for p in plan.iter().take(3) {
         let mut config = sweep.configurations[p.configuration].clone();
-        config.time_limit_s = config.time_limit_s.min(2.0);
+        config.time_limit_s = Some(config.time_limit_s.map_or(2.0, |t| t.min(2.0)));
         let _ = simulate_run(&config, &sweep.context(p));
     }
 });

@@ -42,9 +42,14 @@ pub struct SimConfig {
     pub team: TeamConfig,
     /// The plume-tracking algorithm and its parameters.
     pub algorithm: AlgorithmConfig,
-    /// A run that has not reached the source after this long fails.
-    #[serde(default = "defaults::time_limit_s")]
-    pub time_limit_s: f64,
+    /// A run that has not reached the source after this long fails;
+    /// `None` (the default): no limit, as the thesis's simulated runs
+    /// (3.2.2: a run ended at the source or at a wall) and its real ones
+    /// (3.2.1: at the target, a wall or a give-up) had none. Every
+    /// algorithm's run ends without one: upwind legs reach the source or
+    /// the upwind wall, casts and spirals a wall, surge-cast gives up.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_limit_s: Option<f64>,
     /// Simulation time step (the thesis's 32 ms).
     #[serde(default = "defaults::dt_s")]
     pub dt_s: f64,
@@ -58,9 +63,6 @@ pub struct SimConfig {
 pub const MAX_RUNS_PER_CONFIGURATION: usize = 100_000;
 
 mod defaults {
-    pub fn time_limit_s() -> f64 {
-        600.0
-    }
     pub fn dt_s() -> f64 {
         0.032
     }
@@ -349,7 +351,9 @@ impl Default for RobotConfig {
 }
 
 /// A team of robots released on the plume's centre line at evenly spaced x
-/// positions in `start_x_m` (interval centres: one robot starts in the middle).
+/// positions in `start_x_m` (interval centres: one robot starts in the
+/// middle, by default 15.5 m: 14.5 m downwind of the source at 1 m, where
+/// the thesis released its robots, 3.2.1 and 3.2.2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TeamConfig {
@@ -363,7 +367,7 @@ impl Default for TeamConfig {
     fn default() -> Self {
         TeamConfig {
             size: 1,
-            start_x_m: [14.5, 16.0],
+            start_x_m: [15.0, 16.0],
         }
     }
 }
@@ -481,8 +485,10 @@ impl SimConfig {
         }
         // Bounds that keep one run's work and memory finite (a typo of a
         // few zeros should be an error, not a run that never ends).
-        positive("time_limit_s", self.time_limit_s)?;
-        within("time_limit_s", self.time_limit_s, 0.0, 86_400.0)?;
+        if let Some(limit) = self.time_limit_s {
+            positive("time_limit_s", limit)?;
+            within("time_limit_s", limit, 0.0, 86_400.0)?;
+        }
         positive("dt_s", self.dt_s)?;
         within("dt_s", self.dt_s, 1e-3, 0.5)?;
         positive("log_interval_s", self.log_interval_s)?;

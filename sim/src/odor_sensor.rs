@@ -144,7 +144,10 @@ mod tests {
         let mut rng = <ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
         let b = s.baseline(4, 1000, &mut rng);
         assert_eq!((b.robot, b.samples), (4, 1000));
-        assert!((b.mean - 200.0).abs() < 0.3 && (b.sd - 2.0).abs() < 0.2, "{b:?}");
+        assert!(
+            (b.mean - 200.0).abs() < 0.3 && (b.sd - 2.0).abs() < 0.2,
+            "{b:?}"
+        );
         assert_eq!(b.threshold, b.mean + 100.0);
     }
 }

@@ -69,8 +69,8 @@ pub fn plume_profile(
     let source = config.source_disc();
     let mut wind = WindField::new(&config.wind, &mut rng);
     let mut plume = Plume::from_config(config);
-    let threshold =
-        OdorSensor::new(&config.odor_sensor, plume.default_threshold(), dt).concentration_threshold();
+    let threshold = OdorSensor::new(&config.odor_sensor, plume.default_threshold(), dt)
+        .concentration_threshold();
     let Plume::Filament(_) = &plume else {
         return Err(SimError::Config {
             configuration: config.label.clone(),

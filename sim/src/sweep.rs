@@ -41,8 +41,9 @@ use serde::Deserialize;
 use crate::config::SimConfig;
 use crate::engine::{run_notes, simulate_run, RunContext};
 use crate::error::SimError;
+use crate::world::Failure;
 use datasets::runlog;
-use datasets::OutcomeKind;
+use datasets::{Outcome, OutcomeKind};
 
 /// A parsed sweep: its configurations expanded.
 #[derive(Debug, Clone)]
@@ -443,6 +444,32 @@ pub struct ConfigurationSummary {
     pub success_rate: f64,
     /// Mean run duration (successes and failures), seconds.
     pub mean_duration_s: f64,
+    /// Its failed runs by why they failed.
+    pub failures: FailureTally,
+}
+
+/// A configuration's failed runs by why they failed (3.2.1: a run fails
+/// when the robot gives up, touches a wall or, where there is one, runs
+/// out of time).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, Deserialize)]
+pub struct FailureTally {
+    /// Runs that reached the configuration's `time_limit_s`.
+    pub time_limit: usize,
+    /// Runs whose robot touched a wall (a team's: every robot).
+    pub touched_wall: usize,
+    /// Runs whose robot gave up (a team's: every robot stopped, one at
+    /// least not at a wall).
+    pub gave_up: usize,
+}
+
+impl FailureTally {
+    fn add(&mut self, failure: Failure) {
+        match failure {
+            Failure::TimeLimit => self.time_limit += 1,
+            Failure::TouchedWall => self.touched_wall += 1,
+            Failure::GaveUp => self.gave_up += 1,
+        }
+    }
 }
 
 /// Where planned run `run` of `sweep` is written below `out_dir`.
@@ -455,7 +482,7 @@ pub fn run_path(sweep: &Sweep, run: &PlannedRun, out_dir: &Path) -> PathBuf {
 /// What one planned run contributed: its outcome and how it got there.
 struct Done {
     configuration: usize,
-    kind: OutcomeKind,
+    outcome: Outcome,
     duration_s: f64,
     how: How,
 }
@@ -486,14 +513,18 @@ pub fn run_sweep(
             Ok(done)
         })
         .collect();
-    let mut per_config: Vec<(usize, usize, f64)> = vec![(0, 0, 0.0); sweep.configurations.len()];
+    let mut per_config: Vec<(usize, usize, f64, FailureTally)> =
+        vec![(0, 0, 0.0, FailureTally::default()); sweep.configurations.len()];
     let (mut simulated, mut kept, mut redone) = (0, 0, 0);
     for r in results {
         let done = r?;
         let e = &mut per_config[done.configuration];
         e.0 += 1;
-        e.1 += (done.kind == OutcomeKind::Success) as usize;
+        e.1 += (done.outcome.kind == OutcomeKind::Success) as usize;
         e.2 += done.duration_s;
+        if let Some(failure) = Failure::of(&done.outcome) {
+            e.3.add(failure);
+        }
         match done.how {
             How::Simulated => simulated += 1,
             How::Kept => kept += 1,
@@ -512,13 +543,14 @@ pub fn run_sweep(
             .configurations
             .iter()
             .zip(per_config)
-            .filter(|(_, (n, _, _))| *n > 0)
-            .map(|(c, (n, s, d))| ConfigurationSummary {
+            .filter(|(_, (n, _, _, _))| *n > 0)
+            .map(|(c, (n, s, d, failures))| ConfigurationSummary {
                 configuration: c.label.clone(),
                 runs: n,
                 successes: s,
                 success_rate: s as f64 / n as f64,
                 mean_duration_s: d / n as f64,
+                failures,
             })
             .collect(),
     })
@@ -541,10 +573,10 @@ fn one_run(
         }
         if path.exists() {
             match kept_run(sweep, planned, &path)? {
-                Some((kind, duration_s)) => {
+                Some((outcome, duration_s)) => {
                     return Ok(Done {
                         configuration: planned.configuration,
-                        kind,
+                        outcome,
                         duration_s,
                         how: How::Kept,
                     })
@@ -565,20 +597,20 @@ fn one_run(
     std::fs::rename(&partial, &path).map_err(SimError::io(&path))?;
     Ok(Done {
         configuration: planned.configuration,
-        kind: run.metadata.outcome.kind,
+        outcome: run.metadata.outcome.clone(),
         duration_s: run.metadata.duration_s,
         how,
     })
 }
 
-/// The outcome of the run file at `path` if it is complete and is the
+/// The outcome and duration of the run file at `path` if it is complete and is the
 /// planned run; `None` if it is cut or damaged (to be redone); an error if
 /// it is a sound file of another configuration or seed.
 fn kept_run(
     sweep: &Sweep,
     planned: &PlannedRun,
     path: &Path,
-) -> Result<Option<(OutcomeKind, f64)>, SimError> {
+) -> Result<Option<(Outcome, f64)>, SimError> {
     let file = match runlog::read_run(path, runlog::ReadMode::Strict) {
         Ok(file) if file.finished && file.damage.is_none() => file,
         _ => return Ok(None),
@@ -602,7 +634,7 @@ fn kept_run(
             ),
         });
     }
-    Ok(Some((m.outcome.kind, m.duration_s)))
+    Ok(Some((m.outcome.clone(), m.duration_s)))
 }
 
 #[cfg(test)]

@@ -44,6 +44,45 @@ const AVOIDANCE_GAP_M: f64 = 0.1;
 /// Why a robot whose body left the arena stopped.
 pub(crate) const TOUCHED_WALL: &str = "touched wall";
 
+/// Why a run that ran out of time failed.
+const TIME_LIMIT: &str = "time limit";
+
+/// How a team's failure reason begins (the robots' reasons follow, `; ` apart).
+const EVERY_ROBOT_STOPPED: &str = "every robot stopped: ";
+
+/// Why a run failed, as a sweep's summary tallies it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Failure {
+    /// The configuration's time limit ran out.
+    TimeLimit,
+    /// The robot (every robot of a team) touched a wall.
+    TouchedWall,
+    /// The robot gave up (in a team: every robot stopped, one at least
+    /// not at a wall).
+    GaveUp,
+}
+
+impl Failure {
+    /// Why the run of `outcome` failed, from the reason [`Tunnel::step`]
+    /// gave it; `None` for a run that did not fail.
+    pub(crate) fn of(outcome: &Outcome) -> Option<Failure> {
+        if outcome.kind != OutcomeKind::Failure {
+            return None;
+        }
+        let reason = outcome.reason.as_str();
+        let robots = reason.strip_prefix(EVERY_ROBOT_STOPPED);
+        Some(if reason == TIME_LIMIT {
+            Failure::TimeLimit
+        } else if robots.map_or(reason == TOUCHED_WALL, |r| {
+            r.split("; ").all(|r| r == TOUCHED_WALL)
+        }) {
+            Failure::TouchedWall
+        } else {
+            Failure::GaveUp
+        })
+    }
+}
+
 /// The confidence a simulated wind reading claims: the sensor model's
 /// error is all in its angle (eq. 2.14).
 const WIND_CONFIDENCE: f64 = 1.0;
@@ -299,7 +338,7 @@ impl Tunnel {
     /// they all drive, steering around each other, and those whose bodies
     /// left the arena stop. What happened goes to `events`. Returns the
     /// run's outcome once it has one: a robot at the source, every robot
-    /// stopped, or the time limit.
+    /// stopped, or the time limit (where the configuration has one).
     pub(crate) fn step(
         &mut self,
         steering_headings: &[(u32, f64)],
@@ -406,11 +445,15 @@ impl Tunnel {
                 let reason = if self.robots.len() == 1 {
                     reasons[0].clone()
                 } else {
-                    format!("every robot stopped: {}", reasons.join("; "))
+                    format!("{EVERY_ROBOT_STOPPED}{}", reasons.join("; "))
                 };
                 (OutcomeKind::Failure, reason)
-            } else if self.steps >= (self.config.time_limit_s / self.config.dt_s).ceil() as u64 {
-                (OutcomeKind::Failure, "time limit".into())
+            } else if self
+                .config
+                .time_limit_s
+                .is_some_and(|limit| self.steps >= (limit / self.config.dt_s).ceil() as u64)
+            {
+                (OutcomeKind::Failure, TIME_LIMIT.into())
             } else {
                 return None;
             };
@@ -445,5 +488,40 @@ fn avoid(i: usize, heading: f64, robots: &[(f64, f64, f64, bool)]) -> f64 {
         vy.atan2(vx)
     } else {
         heading
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn failed(reason: &str) -> Outcome {
+        Outcome {
+            kind: OutcomeKind::Failure,
+            reason: reason.into(),
+            time_s: Some(1.0),
+        }
+    }
+
+    #[test]
+    fn a_team_failed_at_the_walls_only_if_every_robot_touched_one() {
+        let walls = format!("{EVERY_ROBOT_STOPPED}{TOUCHED_WALL}; {TOUCHED_WALL}");
+        let mixed = format!("{EVERY_ROBOT_STOPPED}{TOUCHED_WALL}; gave up: no odor on either cast");
+        assert_eq!(Failure::of(&failed(&walls)), Some(Failure::TouchedWall));
+        assert_eq!(Failure::of(&failed(&mixed)), Some(Failure::GaveUp));
+        assert_eq!(
+            Failure::of(&failed(TOUCHED_WALL)),
+            Some(Failure::TouchedWall)
+        );
+        assert_eq!(Failure::of(&failed(TIME_LIMIT)), Some(Failure::TimeLimit));
+        assert_eq!(
+            Failure::of(&failed("gave up: no odor on either cast")),
+            Some(Failure::GaveUp)
+        );
+        let success = Outcome {
+            kind: OutcomeKind::Success,
+            ..failed("robot 0 reached the source")
+        };
+        assert_eq!(Failure::of(&success), None);
     }
 }

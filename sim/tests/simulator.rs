@@ -384,11 +384,15 @@ fn sweeps_are_identical_whatever_the_thread_count() {
     let team = simulate(&sweep, &plan[0]);
     assert_eq!(team.metadata.robots, vec![0, 1, 2]);
     assert!(team.poses.iter().any(|p| p.robot == 2));
-    // Team robots start evenly spaced between 14.5 m and 16 m.
+    // Team robots start evenly spaced between 15 m and 16 m (a robot
+    // alone at 15.5 m, 14.5 m downwind of the source).
     let starts: Vec<f64> = (0..3)
         .map(|r| team.poses.iter().find(|p| p.robot == r).unwrap().x)
         .collect();
-    for (s, e) in starts.iter().zip([14.75, 15.25, 15.75]) {
+    for (s, e) in starts
+        .iter()
+        .zip([15.0 + 1.0 / 6.0, 15.5, 15.0 + 5.0 / 6.0])
+    {
         assert!((s - e).abs() < 1e-12, "{starts:?}");
     }
 }
@@ -589,7 +593,10 @@ fn the_live_world_reads_fresh_air_as_the_sensor_baseline() {
         .unwrap();
     // Whole counts, mean and sd those configured (the mean within 4 standard errors).
     assert!(readings.iter().all(|r| r.fract() == 0.0));
-    assert!((b.mean - 350.0).abs() < 4.0 * 4.0 / (2000f64).sqrt(), "{b:?}");
+    assert!(
+        (b.mean - 350.0).abs() < 4.0 * 4.0 / (2000f64).sqrt(),
+        "{b:?}"
+    );
     assert!((b.sd - 4.0).abs() < 0.3, "{b:?}");
     // Until a session tells the robot its threshold, it uses the baseline
     // the world took before the release: 2 s of the same readings + 100.
@@ -597,4 +604,61 @@ fn the_live_world_reads_fresh_air_as_the_sensor_baseline() {
     assert!((own - 450.0).abs() < 3.0, "{own}");
     assert!(world.set_threshold(7, b.threshold));
     assert_eq!(world.threshold(7), Some(b.threshold));
+}
+
+#[test]
+fn a_sweep_tallies_its_failures_by_reason() {
+    // A time limit shorter than any run; a cast too short to find the
+    // plume again (surge-cast gives up); casting with a wind sensor so
+    // noisy that its legs end at walls; a single robot of the defaults
+    // released 14.5 m downwind of the source.
+    let sweep = Sweep::parse(
+        r#"
+        name = "failures"
+        seed = 5
+        runs_per_configuration = 4
+        [[configuration]]
+        label = "limit"
+        algorithm = { kind = "surge-spiral", d_gap_m = 0.3, d_lost_m = 0.4 }
+        time_limit_s = 5.0
+        [[configuration]]
+        label = "give-up"
+        algorithm = { kind = "surge-cast", d_cast_m = 0.02, d_lost_m = 0.3 }
+        [[configuration]]
+        label = "walls"
+        algorithm = { kind = "casting", beta_deg = 30.0, d_lost_m = 0.4 }
+        wind_sensor = { sigma_a_m_s = 3.0 }
+        "#,
+    )
+    .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let summary = run_sweep(
+        &sweep,
+        &sweep.plan(),
+        dir.path(),
+        &SweepOptions::default(),
+        &|_| {},
+    )
+    .unwrap();
+    let tally = |label: &str| {
+        let c = summary
+            .configurations
+            .iter()
+            .find(|c| c.configuration == label)
+            .unwrap();
+        let f = c.failures;
+        assert_eq!(
+            c.successes + f.time_limit + f.touched_wall + f.gave_up,
+            c.runs
+        );
+        (f.time_limit, f.touched_wall, f.gave_up)
+    };
+    assert_eq!(tally("limit"), (4, 0, 0));
+    assert_eq!(tally("give-up").0, 0);
+    assert!(tally("give-up").2 > 0);
+    let (limit, wall, gave_up) = tally("walls");
+    assert_eq!((limit, gave_up), (0, 0));
+    assert!(wall > 0);
+    let run = simulate(&sweep, &sweep.plan()[0]);
+    assert_eq!(run.poses[0].x - run.metadata.source.x, 14.5);
 }
