@@ -297,17 +297,46 @@ impl Default for OdorSensorConfig {
 }
 
 /// The wind-direction sensor: the wind vector plus N(0, sigma_a^2) on each
-/// component (eq. 2.14), as an angle in the robot frame.
+/// component (eq. 2.14), as an angle in the robot frame, as the board's
+/// estimator reports it.
+///
+/// The defaults are the model of the thesis's simulation (2.2.5). The
+/// older board that gave every Table 3.1 real run its wind readings
+/// (2.1.4.2) is `{ sensors = 4, resolution_deg = 10.0, sigma_a_m_s = 0.17 }`:
+/// 4 thermistors around a star-shaped obstacle, its estimator evaluating
+/// directions 10 degrees apart, "accuracies in the order of +-10 degrees"
+/// (0.17 m/s of noise on a 1 m/s wind is 10 degrees). Its estimator had no
+/// prior term, nor has eq. 2.14 (each reading is independent of the last).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WindSensorConfig {
     /// m/s; 0 is a perfect sensor; the thesis's 0.1 is about 5.7 degrees at 1 m/s.
     pub sigma_a_m_s: f64,
+    /// Thermistors on the board (6: the second board, 2.1.4; 4: the first,
+    /// 2.1.4.2), recorded with the runs (parameter `wind_sensors`). Eq.
+    /// 2.14 has no thermistors: the count changes the readings only
+    /// through the noise and resolution that go with it.
+    #[serde(skip_serializing_if = "is_six")]
+    pub sensors: u32,
+    /// The estimator's resolution, degrees: readings (in the robot frame)
+    /// are the nearest direction of a grid this fine, as the first board's
+    /// estimator evaluated directions 10 degrees apart (2.1.4.2). 0: none
+    /// (the second board refines down to 0.7 degrees, below its noise).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub resolution_deg: f64,
+}
+
+fn is_six(v: &u32) -> bool {
+    *v == 6
 }
 
 impl Default for WindSensorConfig {
     fn default() -> Self {
-        WindSensorConfig { sigma_a_m_s: 0.1 }
+        WindSensorConfig {
+            sigma_a_m_s: 0.1,
+            sensors: 6,
+            resolution_deg: 0.0,
+        }
     }
 }
 
@@ -662,7 +691,11 @@ impl OdorSensorConfig {
 
 impl WindSensorConfig {
     fn check(&self) -> Result<(), Invalid> {
-        non_negative("sigma_a_m_s", self.sigma_a_m_s)
+        non_negative("sigma_a_m_s", self.sigma_a_m_s)?;
+        refuse(!(3..=16).contains(&self.sensors), "sensors", || {
+            format!("must be 3 to 16 thermistors, got {}", self.sensors)
+        })?;
+        within("resolution_deg", self.resolution_deg, 0.0, 90.0)
     }
 }
 

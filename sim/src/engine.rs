@@ -163,6 +163,17 @@ fn metadata(config: &SimConfig, ctx: &RunContext, tunnel: &Tunnel) -> RunMetadat
         }
     }
     number("sigma_a", config.wind_sensor.sigma_a_m_s);
+    // Written only for another board than the default, so that earlier
+    // runs stay byte for byte.
+    if config.wind_sensor.sensors != crate::config::WindSensorConfig::default().sensors {
+        number("wind_sensors", config.wind_sensor.sensors as f64);
+    }
+    if config.wind_sensor.resolution_deg > 0.0 {
+        number(
+            "wind_resolution",
+            config.wind_sensor.resolution_deg.to_radians(),
+        );
+    }
     number("threshold", threshold);
     number("speed", config.robot.speed_m_s);
     number("team_size", config.team.size as f64);

@@ -86,6 +86,8 @@ impl WindField {
 #[derive(Debug, Clone, Copy)]
 pub struct WindSensor {
     sigma_a: f64,
+    /// The estimator's grid in the robot frame, radians (0: none).
+    resolution: f64,
 }
 
 /// One reading of the wind sensor.
@@ -100,10 +102,11 @@ pub struct WindMeasurement {
 }
 
 impl WindSensor {
-    /// A sensor with the noise of `config`.
+    /// A sensor with the noise and resolution of `config`.
     pub fn new(config: &WindSensorConfig) -> Self {
         WindSensor {
             sigma_a: config.sigma_a_m_s,
+            resolution: config.resolution_deg.to_radians(),
         }
     }
 
@@ -123,8 +126,19 @@ impl WindSensor {
         }
         // The wind comes from the direction opposite to where it blows.
         let upwind_world = wrap_angle(vy.atan2(vx) + std::f64::consts::PI);
+        let from_robot_frame = wrap_angle(upwind_world - robot_heading);
+        if self.resolution > 0.0 {
+            // The estimator only evaluates directions of its grid, which
+            // turns with the robot; the robot steers by what it reported.
+            let reported =
+                wrap_angle((from_robot_frame / self.resolution).round() * self.resolution);
+            return WindMeasurement {
+                from_robot_frame: reported,
+                upwind_world: wrap_angle(reported + robot_heading),
+            };
+        }
         WindMeasurement {
-            from_robot_frame: wrap_angle(upwind_world - robot_heading),
+            from_robot_frame,
             upwind_world,
         }
     }
@@ -147,5 +161,57 @@ pub(crate) fn random_sign(rng: &mut ChaCha8Rng) -> f64 {
         1.0
     } else {
         -1.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    fn still_air() -> WindField {
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        WindField::new(&WindConfig::default(), &mut rng)
+    }
+
+    #[test]
+    fn the_older_boards_estimator_reports_the_nearest_10_degrees() {
+        let config = WindSensorConfig {
+            sigma_a_m_s: 0.0,
+            sensors: 4,
+            resolution_deg: 10.0,
+        };
+        let sensor = WindSensor::new(&config);
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        // Wind along +x comes from pi; a robot heading 0.3 rad (17.2
+        // degrees) has it at 162.8 degrees on its left: reported 160.
+        let m = sensor.measure(&still_air(), 0.3, &mut rng);
+        assert!((m.from_robot_frame - 160f64.to_radians()).abs() < 1e-12);
+        assert!((m.upwind_world - wrap_angle(160f64.to_radians() + 0.3)).abs() < 1e-12);
+        // Noisy readings are on the grid too.
+        let noisy = WindSensor::new(&WindSensorConfig {
+            sigma_a_m_s: 0.17,
+            ..config
+        });
+        for k in 0..200 {
+            let m = noisy.measure(&still_air(), k as f64 * 0.1, &mut rng);
+            let steps = m.from_robot_frame.to_degrees() / 10.0;
+            assert!(
+                (steps - steps.round()).abs() < 1e-9,
+                "{}",
+                m.from_robot_frame
+            );
+        }
+    }
+
+    #[test]
+    fn without_a_resolution_the_reading_is_the_noisy_vector_itself() {
+        let sensor = WindSensor::new(&WindSensorConfig {
+            sigma_a_m_s: 0.0,
+            ..WindSensorConfig::default()
+        });
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let m = sensor.measure(&still_air(), 0.3, &mut rng);
+        assert!((m.from_robot_frame - (std::f64::consts::PI - 0.3)).abs() < 1e-12);
     }
 }

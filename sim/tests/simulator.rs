@@ -662,3 +662,41 @@ fn a_sweep_tallies_its_failures_by_reason() {
     let run = simulate(&sweep, &sweep.plan()[0]);
     assert_eq!(run.poses[0].x - run.metadata.source.x, 14.5);
 }
+
+#[test]
+fn a_run_with_the_older_wind_board_records_it_and_reads_on_its_grid() {
+    let config: SimConfig = toml::from_str(
+        r#"
+        label = "board-1"
+        algorithm = { kind = "casting", beta_deg = 20.0, d_lost_m = 0.4 }
+        wind_sensor = { sensors = 4, resolution_deg = 10.0, sigma_a_m_s = 0.17 }
+        "#,
+    )
+    .unwrap();
+    let ctx = RunContext {
+        run_id: "board-1-001".into(),
+        campaign: "tests".into(),
+        seed: 3,
+        start_time: chrono::DateTime::UNIX_EPOCH,
+    };
+    let run = simulate_run(&config, &ctx).unwrap();
+    assert!(run.wind.len() > 2);
+    for w in &run.wind {
+        let steps = w.angle.to_degrees() / 10.0;
+        assert!((steps - steps.round()).abs() < 1e-9, "{}", w.angle);
+    }
+    let p = &run.metadata.parameters;
+    assert_eq!(
+        p.get("wind_sensors"),
+        Some(&datasets::ParameterValue::Number(4.0))
+    );
+    assert_eq!(
+        p.get("wind_resolution"),
+        Some(&datasets::ParameterValue::Number(10f64.to_radians()))
+    );
+    // Refused: a board of two thermistors cannot tell a direction.
+    let mut two = config.clone();
+    two.wind_sensor.sensors = 2;
+    let err = two.validate().unwrap_err().to_string();
+    assert!(err.contains("wind_sensor.sensors"), "{err}");
+}
