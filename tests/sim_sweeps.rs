@@ -275,13 +275,13 @@ fn shipped_sweep_files_are_unchanged_since_the_move() {
 
 const PINNED_RUNS: &str = "A-001,B-007,C-020,D-001,E-013,F-005,G-020";
 const PINNED: &[(&str, u32, usize)] = &[
-    ("A/A-001.mcap", 0x0e08c194, 47081),
+    ("A/A-001.mcap", 0x819b3c7f, 47055),
     ("B/B-007.mcap", 0x7299cba5, 159726),
-    ("C/C-020.mcap", 0xe10b37b8, 209775),
-    ("D/D-001.mcap", 0x5cd6f1a5, 124774),
-    ("E/E-013.mcap", 0x29ec7f60, 150829),
-    ("F/F-005.mcap", 0x989d7805, 144440),
-    ("G/G-020.mcap", 0x95a55517, 149004),
+    ("C/C-020.mcap", 0x2df27cff, 209749),
+    ("D/D-001.mcap", 0x0e2db5a7, 124748),
+    ("E/E-013.mcap", 0xa50a9111, 150803),
+    ("F/F-005.mcap", 0xbeb7f24f, 144416),
+    ("G/G-020.mcap", 0xa1f5a36d, 148980),
 ];
 
 /// One run of every other shipped sweep, as the simulator wrote it before
@@ -313,18 +313,18 @@ const OTHER_SHIPPED: &[(&str, &str, (&str, u32, usize))] = &[
     (
         "figure-3-7.toml",
         "B-sigma-0.40-013",
-        ("B-sigma-0.40/B-sigma-0.40-013.mcap", 0xa4848e9c, 129879),
+        ("B-sigma-0.40/B-sigma-0.40-013.mcap", 0xc35116ee, 129855),
     ),
     (
         "figure-3-8.toml",
         "E-dlost-0.80-021",
-        ("E-dlost-0.80/E-dlost-0.80-021.mcap", 0x8e6b4b4c, 132886),
+        ("E-dlost-0.80/E-dlost-0.80-021.mcap", 0xc56771ca, 132860),
     ),
     // A surge-cast that gives up.
     (
         "figure-3-9.toml",
         "G-dcast-0.02-001",
-        ("G-dcast-0.02/G-dcast-0.02-001.mcap", 0xd94e63d6, 25772),
+        ("G-dcast-0.02/G-dcast-0.02-001.mcap", 0xeef9c122, 25750),
     ),
 ];
 
@@ -363,18 +363,18 @@ fn the_demo_campaign_is_the_demo_of_before_for_any_seed() {
 const DEMO_PINNED: &[(&str, (u32, usize), (u32, usize))] = &[
     (
         "casting-10/casting-10-001.mcap",
-        (0x37752f57, 84151),
-        (0x56c3ea6e, 78548),
+        (0xf5ce2162, 84125),
+        (0xd43ea975, 78524),
     ),
     (
         "casting-10-team-3/casting-10-team-3-020.mcap",
-        (0x2e7be5be, 190861),
-        (0x45e6f91e, 165874),
+        (0x7660dbff, 190839),
+        (0xbea73b43, 165848),
     ),
     (
         "surge-cast-0.72/surge-cast-0.72-013.mcap",
-        (0x413eee9d, 85958),
-        (0x84c0b058, 72152),
+        (0x52c25200, 85932),
+        (0x1e06638d, 72126),
     ),
 ];
 
@@ -440,13 +440,13 @@ fn every_part_of_the_model_is_unchanged_since_the_shared_step() {
 }
 
 const EVERY_PART_PINNED: &[(&str, u32, usize)] = &[
-    ("give-up/give-up-001.mcap", 0xcb7bc7ab, 42902),
-    ("give-up/give-up-002.mcap", 0x012acecd, 121541),
-    ("give-up/give-up-003.mcap", 0xa7b1ebc2, 45357),
-    ("sensors/sensors-001.mcap", 0xe177f126, 48923),
-    ("sensors/sensors-002.mcap", 0x6fc76f9b, 24581),
-    ("sensors/sensors-003.mcap", 0x9ad8a0ac, 108068),
-    ("team/team-001.mcap", 0xe8b2fb70, 324831),
-    ("team/team-002.mcap", 0xdc26a31a, 334691),
-    ("team/team-003.mcap", 0x917d318e, 326123),
+    ("give-up/give-up-001.mcap", 0xd8f6907c, 42876),
+    ("give-up/give-up-002.mcap", 0x97b6330c, 121515),
+    ("give-up/give-up-003.mcap", 0xcb35e821, 45333),
+    ("sensors/sensors-001.mcap", 0xac461b4d, 48897),
+    ("sensors/sensors-002.mcap", 0x29f65c31, 24557),
+    ("sensors/sensors-003.mcap", 0xe66119db, 108042),
+    ("team/team-001.mcap", 0xa0ff5277, 324807),
+    ("team/team-002.mcap", 0x64117d73, 334665),
+    ("team/team-003.mcap", 0x677dacd7, 326097),
 ];

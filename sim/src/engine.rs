@@ -136,13 +136,14 @@ fn log_pose(run: &mut Run, t: f64, r: &TunnelRobot) {
 }
 
 /// The run's metadata: its configuration's parameters, and each robot's
-/// fresh-air baseline with the threshold its algorithm applies (the
-/// `threshold` parameter is the first robot's, for readers of runs that
-/// predate the baselines).
+/// fresh-air baseline with the threshold its algorithm applies. The
+/// `threshold` parameter is the configuration's (the rule applied to the
+/// sensor's exact baseline), as parameters describe the configuration and
+/// not one run's measurement; each robot's own is in its baseline.
 fn metadata(config: &SimConfig, ctx: &RunContext, tunnel: &Tunnel) -> RunMetadata {
     let baselines: Vec<datasets::OdorBaseline> =
         tunnel.robots().iter().map(|r| r.baseline.clone()).collect();
-    let threshold = baselines.first().map_or(f64::NAN, |b| b.threshold);
+    let threshold = tunnel.odor_sensor().nominal_threshold();
     use ParameterValue::*;
     let mut parameters = BTreeMap::new();
     let mut number = |name: &str, v: f64| {

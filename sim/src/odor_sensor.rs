@@ -97,8 +97,14 @@ impl OdorSensor {
     /// baseline, over the gain): where the plume's edge lies for the
     /// algorithms, as `sim plume` measures it.
     pub fn concentration_threshold(&self) -> f64 {
-        let margin = self.rule.threshold(self.baseline, self.noise_sd) - self.baseline;
-        margin / self.gain
+        (self.nominal_threshold() - self.baseline) / self.gain
+    }
+
+    /// The threshold the rule gives the sensor's exact baseline and noise:
+    /// what a configuration's robots are told, give or take their own
+    /// baselines' sampling.
+    pub fn nominal_threshold(&self) -> f64 {
+        self.rule.threshold(self.baseline, self.noise_sd)
     }
 }
 

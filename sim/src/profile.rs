@@ -134,8 +134,8 @@ pub struct ConcentrationTrace {
     pub metadata: datasets::RunMetadata,
     /// The robot's readings, (t [s], sensor counts).
     pub readings: Vec<(f64, f64)>,
-    /// The first robot's threshold (sensor counts, as the readings), where
-    /// the run records one.
+    /// The configuration's threshold (sensor counts, as the readings; each
+    /// robot's own is in the run's baselines), where the run records one.
     pub threshold: Option<f64>,
 }
 

@@ -300,6 +300,11 @@ impl Tunnel {
         Some(self.robots.iter().find(|r| r.id == robot)?.threshold)
     }
 
+    /// The robots' odor sensor.
+    pub(crate) fn odor_sensor(&self) -> &OdorSensor {
+        &self.odor_sensor
+    }
+
     /// Sets the "in plume" threshold of `robot`'s algorithm (a session
     /// told it the one its fresh-air baseline gave); false for an unknown robot.
     pub(crate) fn set_threshold(&mut self, robot: u32, threshold: f64) -> bool {
