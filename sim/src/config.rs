@@ -42,9 +42,14 @@ pub struct SimConfig {
     pub team: TeamConfig,
     /// The plume-tracking algorithm and its parameters.
     pub algorithm: AlgorithmConfig,
-    /// A run that has not reached the source after this long fails.
-    #[serde(default = "defaults::time_limit_s")]
-    pub time_limit_s: f64,
+    /// A run that has not reached the source after this long fails;
+    /// `None` (the default): no limit, as the thesis's simulated runs
+    /// (3.2.2: a run ended at the source or at a wall) and its real ones
+    /// (3.2.1: at the target, a wall or a give-up) had none. Every
+    /// algorithm's run ends without one: upwind legs reach the source or
+    /// the upwind wall, casts and spirals a wall, surge-cast gives up.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_limit_s: Option<f64>,
     /// Simulation time step (the thesis's 32 ms).
     #[serde(default = "defaults::dt_s")]
     pub dt_s: f64,
@@ -58,9 +63,6 @@ pub struct SimConfig {
 pub const MAX_RUNS_PER_CONFIGURATION: usize = 100_000;
 
 mod defaults {
-    pub fn time_limit_s() -> f64 {
-        600.0
-    }
     pub fn dt_s() -> f64 {
         0.032
     }
@@ -227,46 +229,114 @@ impl PlumeConfig {
     }
 }
 
-/// The robot's odor sensor and its binary "in plume" threshold.
+/// The robot's odor sensor as its odor board reports it (a MiCS-5521 VOC
+/// sensor, thesis 2.1.3; see [`crate::OdorSensor`]), in the board's ADC
+/// counts, and the rule that turns its fresh-air baseline into each
+/// robot's "in plume" threshold.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OdorSensorConfig {
-    /// Concentration above which the robot is in the plume; `None` takes the
-    /// plume model's default (see [`crate::Plume::default_threshold`]).
-    pub threshold: Option<f64>,
-    /// Standard deviation of additive Gaussian noise (concentration units).
+    /// The fresh-air reading, counts. The thesis gives no absolute level
+    /// (Figure 3.5's bars are "arbitrary units" starting at each run's
+    /// baseline); 200 keeps the readings clear of zero, so that noise below
+    /// the baseline is recorded as it is.
+    pub baseline: f64,
+    /// Counts per unit of the plume model's concentration; `None`: the
+    /// thesis's threshold margin ([`OdorSensorConfig::THRESHOLD_DELTA`],
+    /// 100 counts) at the concentration the plume model calls "in plume"
+    /// by default ([`crate::Plume::default_threshold`]: the one that makes
+    /// the filament plume the 35 cm of Table 3.2). The thesis tuned both by
+    /// hand (Figure 3.10) and the sensor's sensitivity is not on its
+    /// datasheet (2.1.3), so this is the gain that makes the two agree.
+    pub gain: Option<f64>,
+    /// Standard deviation of the reading's Gaussian noise, counts. Table
+    /// 3.2: the odor sensor error is "negligible" on the real robots and
+    /// "Gaussian, small" in simulation; 2 counts is a fiftieth of the
+    /// threshold margin, so fresh air never reads as plume.
     pub noise_sd: f64,
-    /// Time constant of a first-order lag (0: none).
-    pub lag_s: f64,
+    /// Time for the response to a step in concentration to reach 90 % of
+    /// it, rising (2.1.3: about 0.1 s upon exposure to ethanol; Table 3.2's
+    /// t90 of about 0.1 s). 0: at once.
+    pub rise_t90_s: f64,
+    /// The same falling, as the sensor recovers in fresh air (2.1.3: about
+    /// 1 s). 0: at once.
+    pub recovery_t90_s: f64,
+    /// How each robot's threshold follows from its fresh-air baseline: the
+    /// thesis's plume threshold "was set to 100 units above the baseline"
+    /// (Figure 3.5), `{ delta = 100.0 }`.
+    pub threshold_rule: datasets::ThresholdRule,
+    /// Seconds of fresh-air readings (one per step) each robot's baseline
+    /// takes before it is released ("a few measurement samples in fresh
+    /// air", 5.2; 2 s at the 32 ms step are 63 readings, whose mean is
+    /// within a third of a count of the sensor's baseline).
+    pub baseline_s: f64,
     /// How far ahead of the robot's centre the sensor sits (0: at the
     /// centre; the real robots' sensor is about 7 cm ahead).
     #[serde(skip_serializing_if = "is_zero")]
     pub forward_offset_m: f64,
 }
 
+impl OdorSensorConfig {
+    /// The thesis's plume threshold above the baseline, counts (Figure 3.5).
+    pub const THRESHOLD_DELTA: f64 = 100.0;
+}
+
 impl Default for OdorSensorConfig {
     fn default() -> Self {
         OdorSensorConfig {
-            threshold: None,
-            noise_sd: 0.0,
-            lag_s: 0.0,
+            baseline: 200.0,
+            gain: None,
+            noise_sd: 2.0,
+            rise_t90_s: 0.1,
+            recovery_t90_s: 1.0,
+            threshold_rule: datasets::ThresholdRule::Delta(Self::THRESHOLD_DELTA),
+            baseline_s: 2.0,
             forward_offset_m: 0.0,
         }
     }
 }
 
 /// The wind-direction sensor: the wind vector plus N(0, sigma_a^2) on each
-/// component (eq. 2.14), as an angle in the robot frame.
+/// component (eq. 2.14), as an angle in the robot frame, as the board's
+/// estimator reports it.
+///
+/// The defaults are the model of the thesis's simulation (2.2.5). The
+/// older board that gave every Table 3.1 real run its wind readings
+/// (2.1.4.2) is `{ sensors = 4, resolution_deg = 10.0, sigma_a_m_s = 0.17 }`:
+/// 4 thermistors around a star-shaped obstacle, its estimator evaluating
+/// directions 10 degrees apart, "accuracies in the order of +-10 degrees"
+/// (0.17 m/s of noise on a 1 m/s wind is 10 degrees). Its estimator had no
+/// prior term, nor has eq. 2.14 (each reading is independent of the last).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WindSensorConfig {
     /// m/s; 0 is a perfect sensor; the thesis's 0.1 is about 5.7 degrees at 1 m/s.
     pub sigma_a_m_s: f64,
+    /// Thermistors on the board (6: the second board, 2.1.4; 4: the first,
+    /// 2.1.4.2), recorded with the runs (parameter `wind_sensors`). Eq.
+    /// 2.14 has no thermistors: the count changes the readings only
+    /// through the noise and resolution that go with it.
+    #[serde(skip_serializing_if = "is_six")]
+    pub sensors: u32,
+    /// The estimator's resolution, degrees: readings (in the robot frame)
+    /// are the nearest direction of a grid this fine, as the first board's
+    /// estimator evaluated directions 10 degrees apart (2.1.4.2). 0: none
+    /// (the second board refines down to 0.7 degrees, below its noise).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub resolution_deg: f64,
+}
+
+fn is_six(v: &u32) -> bool {
+    *v == 6
 }
 
 impl Default for WindSensorConfig {
     fn default() -> Self {
-        WindSensorConfig { sigma_a_m_s: 0.1 }
+        WindSensorConfig {
+            sigma_a_m_s: 0.1,
+            sensors: 6,
+            resolution_deg: 0.0,
+        }
     }
 }
 
@@ -310,7 +380,9 @@ impl Default for RobotConfig {
 }
 
 /// A team of robots released on the plume's centre line at evenly spaced x
-/// positions in `start_x_m` (interval centres: one robot starts in the middle).
+/// positions in `start_x_m` (interval centres: one robot starts in the
+/// middle, by default 15.5 m: 14.5 m downwind of the source at 1 m, where
+/// the thesis released its robots, 3.2.1 and 3.2.2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TeamConfig {
@@ -324,7 +396,7 @@ impl Default for TeamConfig {
     fn default() -> Self {
         TeamConfig {
             size: 1,
-            start_x_m: [14.5, 16.0],
+            start_x_m: [15.0, 16.0],
         }
     }
 }
@@ -442,8 +514,10 @@ impl SimConfig {
         }
         // Bounds that keep one run's work and memory finite (a typo of a
         // few zeros should be an error, not a run that never ends).
-        positive("time_limit_s", self.time_limit_s)?;
-        within("time_limit_s", self.time_limit_s, 0.0, 86_400.0)?;
+        if let Some(limit) = self.time_limit_s {
+            positive("time_limit_s", limit)?;
+            within("time_limit_s", limit, 0.0, 86_400.0)?;
+        }
         positive("dt_s", self.dt_s)?;
         within("dt_s", self.dt_s, 1e-3, 0.5)?;
         positive("log_interval_s", self.log_interval_s)?;
@@ -598,21 +672,30 @@ impl PlumeConfig {
 
 impl OdorSensorConfig {
     fn check(&self) -> Result<(), Invalid> {
-        non_negative("noise_sd", self.noise_sd)?;
-        non_negative("lag_s", self.lag_s)?;
-        within("forward_offset_m", self.forward_offset_m, 0.0, 1.0)?;
-        if let Some(t) = self.threshold {
-            refuse(!t.is_finite(), "threshold", || {
-                format!("must be a number, got {t}")
-            })?;
+        within("baseline", self.baseline, -1e9, 1e9)?;
+        if let Some(gain) = self.gain {
+            positive("gain", gain)?;
         }
+        non_negative("noise_sd", self.noise_sd)?;
+        within("rise_t90_s", self.rise_t90_s, 0.0, 60.0)?;
+        within("recovery_t90_s", self.recovery_t90_s, 0.0, 60.0)?;
+        let (datasets::ThresholdRule::Delta(v) | datasets::ThresholdRule::Sd(v)) =
+            self.threshold_rule;
+        non_negative("threshold_rule", v)?;
+        positive("baseline_s", self.baseline_s)?;
+        within("baseline_s", self.baseline_s, 0.0, 3_600.0)?;
+        within("forward_offset_m", self.forward_offset_m, 0.0, 1.0)?;
         Ok(())
     }
 }
 
 impl WindSensorConfig {
     fn check(&self) -> Result<(), Invalid> {
-        non_negative("sigma_a_m_s", self.sigma_a_m_s)
+        non_negative("sigma_a_m_s", self.sigma_a_m_s)?;
+        refuse(!(3..=16).contains(&self.sensors), "sensors", || {
+            format!("must be 3 to 16 thermistors, got {}", self.sensors)
+        })?;
+        within("resolution_deg", self.resolution_deg, 0.0, 90.0)
     }
 }
 

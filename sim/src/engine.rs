@@ -32,7 +32,7 @@ pub struct RunContext {
 pub fn simulate_run(config: &SimConfig, ctx: &RunContext) -> Result<Run, SimError> {
     let mut events = Vec::new();
     let mut tunnel = Tunnel::new(config, None, ctx.seed, &mut events)?;
-    let mut run = Run::new(metadata(config, ctx, tunnel.threshold()));
+    let mut run = Run::new(metadata(config, ctx, &tunnel));
     // What the algorithms measured as they started.
     record(&mut run, &tunnel, &events, false);
     let log_every = ((config.log_interval_s / config.dt_s).round() as u64).max(1);
@@ -135,7 +135,15 @@ fn log_pose(run: &mut Run, t: f64, r: &TunnelRobot) {
     });
 }
 
-fn metadata(config: &SimConfig, ctx: &RunContext, threshold: f64) -> RunMetadata {
+/// The run's metadata: its configuration's parameters, and each robot's
+/// fresh-air baseline with the threshold its algorithm applies. The
+/// `threshold` parameter is the configuration's (the rule applied to the
+/// sensor's exact baseline), as parameters describe the configuration and
+/// not one run's measurement; each robot's own is in its baseline.
+fn metadata(config: &SimConfig, ctx: &RunContext, tunnel: &Tunnel) -> RunMetadata {
+    let baselines: Vec<datasets::OdorBaseline> =
+        tunnel.robots().iter().map(|r| r.baseline.clone()).collect();
+    let threshold = tunnel.odor_sensor().nominal_threshold();
     use ParameterValue::*;
     let mut parameters = BTreeMap::new();
     let mut number = |name: &str, v: f64| {
@@ -156,6 +164,17 @@ fn metadata(config: &SimConfig, ctx: &RunContext, threshold: f64) -> RunMetadata
         }
     }
     number("sigma_a", config.wind_sensor.sigma_a_m_s);
+    // Written only for another board than the default, so that earlier
+    // runs stay byte for byte.
+    if config.wind_sensor.sensors != crate::config::WindSensorConfig::default().sensors {
+        number("wind_sensors", config.wind_sensor.sensors as f64);
+    }
+    if config.wind_sensor.resolution_deg > 0.0 {
+        number(
+            "wind_resolution",
+            config.wind_sensor.resolution_deg.to_radians(),
+        );
+    }
     number("threshold", threshold);
     number("speed", config.robot.speed_m_s);
     number("team_size", config.team.size as f64);
@@ -188,7 +207,7 @@ fn metadata(config: &SimConfig, ctx: &RunContext, threshold: f64) -> RunMetadata
             hardware: None,
         },
         notes: run_notes(config),
-        odor_baselines: Vec::new(),
+        odor_baselines: baselines,
     }
 }
 

@@ -347,7 +347,7 @@ fn sweeps_are_identical_whatever_the_thread_count() {
         [[configuration]]
         label = "casting"
         algorithm = { kind = "casting", beta_deg = 30.0, d_lost_m = 0.4 }
-        odor_sensor = { noise_sd = 1e12, lag_s = 0.1 }
+        odor_sensor = { noise_sd = 5.0, rise_t90_s = 0.2, recovery_t90_s = 0.5 }
         wind = { direction_sd_deg = 5.0, drift_per_m = 0.05 }
         "#,
     )
@@ -384,11 +384,15 @@ fn sweeps_are_identical_whatever_the_thread_count() {
     let team = simulate(&sweep, &plan[0]);
     assert_eq!(team.metadata.robots, vec![0, 1, 2]);
     assert!(team.poses.iter().any(|p| p.robot == 2));
-    // Team robots start evenly spaced between 14.5 m and 16 m.
+    // Team robots start evenly spaced between 15 m and 16 m (a robot
+    // alone at 15.5 m, 14.5 m downwind of the source).
     let starts: Vec<f64> = (0..3)
         .map(|r| team.poses.iter().find(|p| p.robot == r).unwrap().x)
         .collect();
-    for (s, e) in starts.iter().zip([14.75, 15.25, 15.75]) {
+    for (s, e) in starts
+        .iter()
+        .zip([15.0 + 1.0 / 6.0, 15.5, 15.0 + 5.0 / 6.0])
+    {
         assert!((s - e).abs() < 1e-12, "{starts:?}");
     }
 }
@@ -515,4 +519,184 @@ fn a_configuration_of_another_algorithm_replaces_the_default_one() {
         matches!(c[2].algorithm, AlgorithmConfig::SurgeCast { d_cast_m, d_lost_m } if d_cast_m == 0.2 && d_lost_m == 0.614)
     );
     assert!(c.iter().all(|c| c.wind_sensor.sigma_a_m_s == 0.05));
+}
+
+#[test]
+fn a_run_that_found_the_source_was_in_the_plume_above_its_recorded_threshold() {
+    // Table 3.1's surge-spiral, its first run: the robot's readings are in
+    // the odor board's counts, its fresh-air baseline is in the run, and
+    // its threshold (baseline + 100, Figure 3.5) is what it judged by.
+    let sweep = sweep_file("table-3-1.toml");
+    let plan = sweep.plan();
+    let first_d = plan
+        .iter()
+        .find(|p| sweep.configurations[p.configuration].label == "D")
+        .unwrap();
+    let run = simulate(&sweep, first_d);
+    assert_eq!(run.metadata.outcome.kind, OutcomeKind::Success);
+    let [baseline] = run.metadata.odor_baselines.as_slice() else {
+        panic!("one baseline per robot: {:?}", run.metadata.odor_baselines)
+    };
+    assert_eq!(baseline.robot, 0);
+    // 2 s of readings at the 32 ms step; the sensor's 200 counts and 2 counts of noise.
+    assert_eq!(baseline.samples, 63);
+    assert!((baseline.mean - 200.0).abs() < 1.0, "{baseline:?}");
+    assert!((baseline.sd - 2.0).abs() < 0.8, "{baseline:?}");
+    assert_eq!(baseline.threshold, baseline.mean + 100.0);
+    let above = run
+        .odor
+        .iter()
+        .filter(|o| o.value > baseline.threshold)
+        .count();
+    let share = above as f64 / run.odor.len() as f64;
+    // A robot that surged up the plume to the source spent most of its
+    // run in it; and it was not always above (it lost the plume and spiralled).
+    assert!(share > 0.3 && share < 1.0, "ratio in plume {share}");
+    // No reading is below what fresh air reads, beyond its noise.
+    assert!(run.odor.iter().all(|o| o.value > baseline.mean - 6.0 * 2.0));
+}
+
+#[test]
+fn the_profile_threshold_is_the_sensor_threshold_as_a_concentration() {
+    // With the default sensor the robots' "baseline + 100 counts" is the
+    // plume model's default concentration; a rule of 50 counts halves it.
+    let sweep = sweep_file("table-3-1.toml");
+    let mut config = sweep.configurations[0].clone();
+    let profile = plume_profile(&config, 3, 14.0, 20.0).unwrap();
+    let default = FilamentPlume::DEFAULT_THRESHOLD;
+    assert!((profile.threshold / default - 1.0).abs() < 1e-12);
+    config.odor_sensor.threshold_rule = datasets::ThresholdRule::Delta(50.0);
+    let profile = plume_profile(&config, 3, 14.0, 20.0).unwrap();
+    assert!((profile.threshold / (default / 2.0) - 1.0).abs() < 1e-12);
+    // k noise sds: 25 sds of 2 counts are 50 counts.
+    config.odor_sensor.threshold_rule = datasets::ThresholdRule::Sd(25.0);
+    let profile = plume_profile(&config, 3, 14.0, 20.0).unwrap();
+    assert!((profile.threshold / (default / 2.0) - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn the_live_world_reads_fresh_air_as_the_sensor_baseline() {
+    let config: SimConfig = toml::from_str(
+        r#"
+        label = "fresh"
+        algorithm = { kind = "surge-spiral", d_gap_m = 0.3, d_lost_m = 0.4 }
+        odor_sensor = { baseline = 350.0, noise_sd = 4.0 }
+        "#,
+    )
+    .unwrap();
+    let mut world = LiveWorld::new(&config, &[7], 5).unwrap();
+    assert_eq!(world.fresh_air_reading(3), None);
+    let readings: Vec<f64> = (0..2000)
+        .map(|_| world.fresh_air_reading(7).unwrap())
+        .collect();
+    let b = datasets::OdorBaseline::from_readings(7, &readings, datasets::ThresholdRule::Sd(5.0))
+        .unwrap();
+    // Whole counts, mean and sd those configured (the mean within 4 standard errors).
+    assert!(readings.iter().all(|r| r.fract() == 0.0));
+    assert!(
+        (b.mean - 350.0).abs() < 4.0 * 4.0 / (2000f64).sqrt(),
+        "{b:?}"
+    );
+    assert!((b.sd - 4.0).abs() < 0.3, "{b:?}");
+    // Until a session tells the robot its threshold, it uses the baseline
+    // the world took before the release: 2 s of the same readings + 100.
+    let own = world.threshold(7).unwrap();
+    assert!((own - 450.0).abs() < 3.0, "{own}");
+    assert!(world.set_threshold(7, b.threshold));
+    assert_eq!(world.threshold(7), Some(b.threshold));
+}
+
+#[test]
+fn a_sweep_tallies_its_failures_by_reason() {
+    // A time limit shorter than any run; a cast too short to find the
+    // plume again (surge-cast gives up); casting with a wind sensor so
+    // noisy that its legs end at walls; a single robot of the defaults
+    // released 14.5 m downwind of the source.
+    let sweep = Sweep::parse(
+        r#"
+        name = "failures"
+        seed = 5
+        runs_per_configuration = 4
+        [[configuration]]
+        label = "limit"
+        algorithm = { kind = "surge-spiral", d_gap_m = 0.3, d_lost_m = 0.4 }
+        time_limit_s = 5.0
+        [[configuration]]
+        label = "give-up"
+        algorithm = { kind = "surge-cast", d_cast_m = 0.02, d_lost_m = 0.3 }
+        [[configuration]]
+        label = "walls"
+        algorithm = { kind = "casting", beta_deg = 30.0, d_lost_m = 0.4 }
+        wind_sensor = { sigma_a_m_s = 3.0 }
+        "#,
+    )
+    .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let summary = run_sweep(
+        &sweep,
+        &sweep.plan(),
+        dir.path(),
+        &SweepOptions::default(),
+        &|_| {},
+    )
+    .unwrap();
+    let tally = |label: &str| {
+        let c = summary
+            .configurations
+            .iter()
+            .find(|c| c.configuration == label)
+            .unwrap();
+        let f = c.failures;
+        assert_eq!(
+            c.successes + f.time_limit + f.touched_wall + f.gave_up,
+            c.runs
+        );
+        (f.time_limit, f.touched_wall, f.gave_up)
+    };
+    assert_eq!(tally("limit"), (4, 0, 0));
+    assert_eq!(tally("give-up").0, 0);
+    assert!(tally("give-up").2 > 0);
+    let (limit, wall, gave_up) = tally("walls");
+    assert_eq!((limit, gave_up), (0, 0));
+    assert!(wall > 0);
+    let run = simulate(&sweep, &sweep.plan()[0]);
+    assert_eq!(run.poses[0].x - run.metadata.source.x, 14.5);
+}
+
+#[test]
+fn a_run_with_the_older_wind_board_records_it_and_reads_on_its_grid() {
+    let config: SimConfig = toml::from_str(
+        r#"
+        label = "board-1"
+        algorithm = { kind = "casting", beta_deg = 20.0, d_lost_m = 0.4 }
+        wind_sensor = { sensors = 4, resolution_deg = 10.0, sigma_a_m_s = 0.17 }
+        "#,
+    )
+    .unwrap();
+    let ctx = RunContext {
+        run_id: "board-1-001".into(),
+        campaign: "tests".into(),
+        seed: 3,
+        start_time: chrono::DateTime::UNIX_EPOCH,
+    };
+    let run = simulate_run(&config, &ctx).unwrap();
+    assert!(run.wind.len() > 2);
+    for w in &run.wind {
+        let steps = w.angle.to_degrees() / 10.0;
+        assert!((steps - steps.round()).abs() < 1e-9, "{}", w.angle);
+    }
+    let p = &run.metadata.parameters;
+    assert_eq!(
+        p.get("wind_sensors"),
+        Some(&datasets::ParameterValue::Number(4.0))
+    );
+    assert_eq!(
+        p.get("wind_resolution"),
+        Some(&datasets::ParameterValue::Number(10f64.to_radians()))
+    );
+    // Refused: a board of two thermistors cannot tell a direction.
+    let mut two = config.clone();
+    two.wind_sensor.sensors = 2;
+    let err = two.validate().unwrap_err().to_string();
+    assert!(err.contains("wind_sensor.sensors"), "{err}");
 }
