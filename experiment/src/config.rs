@@ -24,14 +24,18 @@ pub struct RunSection {
     pub parameters: BTreeMap<String, ParameterValue>,
     /// Folder of the run files (relative to the configuration file).
     pub out: PathBuf,
-    /// The run ends as a failure after this long, seconds.
-    pub time_limit_s: f64,
+    /// The run ends as a failure (`time limit`) after this long, seconds;
+    /// none by default: the thesis's real runs (3.2.1, 4.4.4) had no time
+    /// limit, a run ended at the source, a wall or the robot's giving up.
+    #[serde(default)]
+    pub time_limit_s: Option<f64>,
     /// Free text kept with the run.
     #[serde(default)]
     pub notes: String,
 }
 
-/// The floor, metres (the wind blows from x = length towards x = 0).
+/// The floor, metres, in the arena frame: x along the tunnel from its
+/// inlet (upwind) end, the wind blowing towards +x.
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ArenaSection {
@@ -81,7 +85,9 @@ impl SourceSection {
 pub struct WindSection {
     /// Metres per second.
     pub speed_m_s: f64,
-    /// Direction the wind blows towards, radians (pi: towards x = 0).
+    /// Direction the wind blows towards, radians counter-clockwise from +x:
+    /// the arena frame's 0 (towards +x), the only direction a session takes.
+    #[serde(default)]
     pub direction_rad: f64,
 }
 
@@ -157,6 +163,70 @@ pub struct TelemetrySection {
     pub listen: SocketAddr,
 }
 
+/// The fresh-air baseline (thesis 3.2.1, 4.4.4: each robot's odor sensor
+/// measured in clean air in the tunnel before every run, the plume threshold
+/// set from it): read before the pump runs.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaselineSection {
+    /// How long the robots' fresh-air readings are collected, seconds
+    /// (10 by default: the thesis gives no duration; at the odor board's
+    /// streaming rate that is a few hundred readings, and ten times the
+    /// MiCS-5521's recovery of about 1 s, 2.1.3).
+    #[serde(default = "defaults::baseline_s")]
+    pub duration_s: f64,
+    /// How each robot's threshold follows from its baseline (`{ delta =
+    /// 100.0 }` by default: Fig. 3.5's "100 units above the baseline"; or
+    /// `{ sd = K }`).
+    #[serde(default = "defaults::baseline_rule")]
+    pub rule: datasets::ThresholdRule,
+}
+
+impl Default for BaselineSection {
+    fn default() -> Self {
+        BaselineSection {
+            duration_s: defaults::baseline_s(),
+            rule: defaults::baseline_rule(),
+        }
+    }
+}
+
+/// A session that breaks the arena frame (wind towards +x, the source on
+/// the floor, the robots released downwind of it), by field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FrameError {
+    /// `wind.direction_rad` is not the frame's 0.
+    #[error("wind.direction_rad is {direction_rad}: the arena frame's wind blows towards +x (direction_rad = 0, the source at the inlet end, small x); put the tunnel's inlet at x = 0 instead")]
+    WindDirection {
+        /// The configured direction.
+        direction_rad: f64,
+    },
+    /// The source's disc is not on the arena.
+    #[error("source.x_m, source.y_m: the source ({x_m}, {y_m}) with source.radius_m {radius_m} does not lie on the {length_m} x {width_m} m arena (arena.length_m, arena.width_m)")]
+    SourceOffArena {
+        /// `source.x_m`.
+        x_m: f64,
+        /// `source.y_m`.
+        y_m: f64,
+        /// `source.radius_m`.
+        radius_m: f64,
+        /// `arena.length_m`.
+        length_m: f64,
+        /// `arena.width_m`.
+        width_m: f64,
+    },
+    /// A robot starts upwind of (or at) the source.
+    #[error("{field} = {start_x_m} is not downwind of source.x_m = {source_x_m}: the robots are released downwind of the source (larger x), the wind blowing towards +x")]
+    StartUpwind {
+        /// The field of the start (`simulate.world.team.start_x_m`).
+        field: String,
+        /// The start's x, metres.
+        start_x_m: f64,
+        /// `source.x_m`.
+        source_x_m: f64,
+    },
+}
+
 /// What `--simulate` rehearses with: the simulator's configuration of the
 /// tunnel and robots (a sweep's configuration table: plume, wind, robot,
 /// algorithm; the arena and source are the experiment's).
@@ -193,6 +263,9 @@ pub struct ExperimentConfig {
     pub pump: PumpSection,
     /// The robots' telemetry.
     pub telemetry: TelemetrySection,
+    /// The fresh-air baseline before the pump runs (defaults if absent).
+    #[serde(default)]
+    pub baseline: BaselineSection,
     /// The robots.
     #[serde(rename = "robot")]
     pub robots: Vec<RobotSection>,
@@ -216,6 +289,12 @@ mod defaults {
     }
     pub fn robot_radius_m() -> f64 {
         0.06
+    }
+    pub fn baseline_s() -> f64 {
+        10.0
+    }
+    pub fn baseline_rule() -> datasets::ThresholdRule {
+        datasets::ThresholdRule::Delta(100.0)
     }
 }
 
@@ -253,7 +332,19 @@ impl ExperimentConfig {
                 )))
             }
         };
-        positive("run.time_limit_s", config.run.time_limit_s)?;
+        if let Some(limit) = config.run.time_limit_s {
+            positive("run.time_limit_s", limit)?;
+        }
+        positive("baseline.duration_s", config.baseline.duration_s)?;
+        match config.baseline.rule {
+            datasets::ThresholdRule::Delta(v) | datasets::ThresholdRule::Sd(v)
+                if v.is_finite() && v >= 0.0 => {}
+            rule => {
+                return Err(invalid(format!(
+                    "baseline.rule {rule}: the delta or sd must be finite and >= 0"
+                )))
+            }
+        }
         positive("arena.length_m", config.arena.length_m)?;
         positive("arena.width_m", config.arena.width_m)?;
         positive("source.radius_m", config.source.radius_m)?;
@@ -268,13 +359,12 @@ impl ExperimentConfig {
         if config.trigger.interval_ms == 0 {
             return Err(invalid("trigger.interval_ms must be at least 1".into()));
         }
-        let (sx, sy) = (config.source.x_m, config.source.y_m);
-        if !(sx > 0.0 && sx < config.arena.length_m && sy > 0.0 && sy < config.arena.width_m) {
-            return Err(invalid(format!(
-                "the source ({sx}, {sy}) is not on the {} x {} m arena",
-                config.arena.length_m, config.arena.width_m
-            )));
-        }
+        config
+            .check_frame()
+            .map_err(|error| ExperimentError::Frame {
+                path: path.into(),
+                error,
+            })?;
         if config.robots.is_empty() {
             return Err(invalid("no [[robot]]: a session needs at least one".into()));
         }
@@ -287,6 +377,45 @@ impl ExperimentConfig {
             positive(&format!("robot {} radius_m", r.id), r.radius_m)?;
         }
         Ok(config)
+    }
+
+    /// The arena frame kept: the wind towards +x, the source's disc on the
+    /// floor, the rehearsal's robots released downwind of the source.
+    fn check_frame(&self) -> Result<(), FrameError> {
+        let direction = self.wind.direction_rad;
+        // The frame's direction only, however it is written (0, 2 pi).
+        if !(direction.is_finite() && direction.sin().abs() < 1e-9 && direction.cos() > 0.0) {
+            return Err(FrameError::WindDirection {
+                direction_rad: direction,
+            });
+        }
+        let (source, arena) = (&self.source, &self.arena);
+        let r = source.radius_m;
+        if !(source.x_m - r >= 0.0
+            && source.x_m + r <= arena.length_m
+            && source.y_m - r >= 0.0
+            && source.y_m + r <= arena.width_m)
+        {
+            return Err(FrameError::SourceOffArena {
+                x_m: source.x_m,
+                y_m: source.y_m,
+                radius_m: r,
+                length_m: arena.length_m,
+                width_m: arena.width_m,
+            });
+        }
+        if let Some(simulate) = &self.simulate {
+            // The first robot of the team starts nearest the source.
+            let start = simulate.world.team.start_x_m[0];
+            if !(start > source.x_m) {
+                return Err(FrameError::StartUpwind {
+                    field: "simulate.world.team.start_x_m".into(),
+                    start_x_m: start,
+                    source_x_m: source.x_m,
+                });
+            }
+        }
+        Ok(())
     }
 
     /// A path of the configuration, relative to its file.

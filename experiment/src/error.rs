@@ -30,6 +30,25 @@ pub enum ExperimentError {
         /// What is wrong, naming the field.
         reason: String,
     },
+    /// The configuration breaks the arena frame (names the fields).
+    #[error("{path}: {error}")]
+    Frame {
+        /// The configuration file.
+        path: PathBuf,
+        /// Which fields, and why.
+        error: crate::config::FrameError,
+    },
+    /// A robot sent no odor reading during the fresh-air baseline: the run
+    /// cannot get its threshold (the run file says so, the devices are safe).
+    #[error("robot(s) {robots:?} sent no odor reading during the {duration_s} s fresh-air baseline (check they are on and send to telemetry.listen); the run {} was aborted", run_file.display())]
+    NoBaseline {
+        /// The silent robots.
+        robots: Vec<u32>,
+        /// The baseline's duration, seconds.
+        duration_s: f64,
+        /// The run file (aborted, with why).
+        run_file: PathBuf,
+    },
     /// A device could not be opened or did not answer.
     #[error("{device} on {port}: {reason}")]
     Device {

@@ -43,9 +43,9 @@ mod telemetry;
 
 pub use cameras::{CameraRig, LabCameras};
 pub use config::{
-    ArenaSection, ExperimentConfig, PumpAfter, PumpSection, RobotSection, RunSection,
-    SimulateSection, SourceSection, TelemetrySection, TriggerSection, WindSection,
-    EXPERIMENT_FORMAT,
+    ArenaSection, BaselineSection, ExperimentConfig, FrameError, PumpAfter, PumpSection,
+    RobotSection, RunSection, SimulateSection, SourceSection, TelemetrySection, TriggerSection,
+    WindSection, EXPERIMENT_FORMAT,
 };
 pub use error::ExperimentError;
 
@@ -54,4 +54,6 @@ pub use error::ExperimentError;
 pub const EXAMPLE_CONFIG: &str = include_str!("../EXPERIMENT.example.toml");
 pub use run::{run_experiment, DeviceAfter, ExperimentEvent, ExperimentSummary, Rig};
 pub use simulate::{Rehearsal, RehearsalFaults, RehearsalReport};
-pub use telemetry::{stop_sentence, RobotSentence, TelemetryError, TelemetryListener};
+pub use telemetry::{
+    stop_sentence, threshold_sentence, RobotSentence, TelemetryError, TelemetryListener,
+};

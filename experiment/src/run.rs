@@ -2,17 +2,24 @@
 //!
 //! 1. The devices are opened, then the run file is created (flushed at
 //!    least every second from here on).
-//! 2. The pump is set to the configured flow; the plume settles.
-//! 3. The trigger box is synchronised with the cameras: disable, start the
+//! 2. The fresh-air baseline, the pump still off: each robot's odor
+//!    readings for `baseline.duration_s` (into the run's odor stream), its
+//!    baseline and threshold (`datasets::OdorBaseline`) into the run's
+//!    metadata at once, and `$THRESHOLD` to the robot. A robot that sent
+//!    nothing stops the session ([`ExperimentError::NoBaseline`]).
+//! 3. The pump is set to the configured flow; the plume settles.
+//! 4. The trigger box is synchronised with the cameras: disable, start the
 //!    cameras, wait until each is ready, set the interval, enable.
-//! 4. Frame by frame, the tracker's recording loop: the robots into the
+//! 5. Frame by frame, the tracker's recording loop: the robots into the
 //!    run and, as `$POSITION` datagrams, to the robots; after each frame
-//!    the robots' telemetry and the devices' sentences into the run, the
-//!    devices polled every second.
-//! 5. The run ends on success (a robot's body in the target area), on a
-//!    wall, the time limit, the robots' giving up, a stop request (Ctrl-C),
-//!    or a device or camera fault.
-//! 6. The safe state (trigger disabled, pump as configured), each device's
+//!    the robots' telemetry (their `$ODOMETRY` as poses of origin
+//!    `odometry` beside the cameras') and the devices' sentences into the
+//!    run, the devices polled every second.
+//! 6. The run ends on success (a robot's body in the target area), on a
+//!    wall (`touched wall`), the time limit if one is set (`time limit`),
+//!    the robots' giving up, a stop request (Ctrl-C), or a device or
+//!    camera fault.
+//! 7. The safe state (trigger disabled, pump as configured), each device's
 //!    state read back, the run file finished, and a summary.
 
 use std::collections::BTreeMap;
@@ -33,7 +40,7 @@ use tracker::{
 use crate::cameras::{CameraRig, LabCameras};
 use crate::config::{ExperimentConfig, PumpAfter};
 use crate::error::ExperimentError;
-use crate::telemetry::{stop_sentence, RobotSentence, TelemetryListener};
+use crate::telemetry::{stop_sentence, threshold_sentence, RobotSentence, TelemetryListener};
 
 /// Where a run's devices and robots are (from the configuration, or the
 /// rehearsal's emulators and simulated robots).
@@ -122,6 +129,9 @@ pub struct ExperimentSummary {
     /// The result robot's distance overhead d_t / d_u from its tracked path
     /// (the thesis's definition; `plumelab analyze` is the reference).
     pub distance_overhead: Option<f64>,
+    /// Each robot's fresh-air baseline and the threshold it was told (as
+    /// the run's metadata records them).
+    pub baselines: Vec<OdorBaseline>,
     /// Samples recorded per stream.
     pub samples: BTreeMap<String, usize>,
     /// Camera frames processed.
@@ -333,6 +343,21 @@ fn record_telemetry(
                 behaviour,
                 reason,
             })?,
+            RobotSentence::Odometry {
+                robot,
+                x,
+                y,
+                heading,
+                ..
+            } => recorder.write_pose(&Pose {
+                t,
+                robot,
+                x,
+                y,
+                heading,
+                origin: PoseOrigin::Odometry,
+                quality: None,
+            })?,
             RobotSentence::Stopped { robot, reason, .. } => {
                 recorder.write_behaviour(&BehaviourChange {
                     t,
@@ -346,6 +371,13 @@ fn record_telemetry(
     }
     Ok(stopped)
 }
+
+/// The outcome reason of a run that ran out of its `run.time_limit_s`
+/// (the simulator's word for it too).
+const TIME_LIMIT: &str = "time limit";
+/// The outcome reason of a run whose robot's body touched a wall (apart
+/// from [`TIME_LIMIT`]; the simulator's word too).
+const TOUCHED_WALL: &str = "touched wall";
 
 /// Why the run ended.
 struct Ending {
@@ -400,13 +432,15 @@ impl RunChecks<'_> {
                 reason: format!("robot {} reached the source", r.robot),
             });
         }
-        if let Some(r) = frame.robots.iter().find(|r| {
+        if frame.robots.iter().any(|r| {
             let m = self.radius(r.robot);
             r.x < m || r.y < m || r.x > config.arena.length_m - m || r.y > config.arena.width_m - m
         }) {
+            // The simulator's words, so that real and simulated runs
+            // group alike; which robot it was is in the poses.
             return Some(Ending {
                 kind: OutcomeKind::Failure,
-                reason: format!("robot {} touched a wall", r.robot),
+                reason: TOUCHED_WALL.into(),
             });
         }
         if !self.robots.is_empty()
@@ -434,10 +468,10 @@ impl RecordChecks for RunChecks<'_> {
     type Error = ExperimentError;
 
     fn before_frame(&mut self) -> Option<Ending> {
-        let limit = Duration::from_secs_f64(self.config.run.time_limit_s);
+        let limit = Duration::from_secs_f64(self.config.run.time_limit_s?);
         (self.robots_started.elapsed() >= limit).then(|| Ending {
             kind: OutcomeKind::Failure,
-            reason: "time limit".into(),
+            reason: TIME_LIMIT.into(),
         })
     }
 
@@ -472,6 +506,8 @@ struct ExperimentRun<'a> {
     started: Instant,
     /// When the robots were told their first position.
     robots_started: Option<Instant>,
+    /// The robots' fresh-air baselines, once taken.
+    baselines: Vec<OdorBaseline>,
 }
 
 impl<'a> ExperimentRun<'a> {
@@ -541,7 +577,90 @@ impl<'a> ExperimentRun<'a> {
             run_file,
             started,
             robots_started: None,
+            baselines: Vec::new(),
         })
+    }
+
+    /// Phase 2: the fresh-air baseline, the pump off: every robot's odor
+    /// readings for `baseline.duration_s` into the run, its baseline and
+    /// threshold into the run's metadata (written at once, so a crash
+    /// keeps them), and `$THRESHOLD` to the robot; `Some` if Ctrl-C came
+    /// meanwhile.
+    fn fresh_air_baseline(
+        &mut self,
+        stop: &AtomicBool,
+        events: &mut dyn FnMut(ExperimentEvent),
+    ) -> Result<Option<Ending>, ExperimentError> {
+        let baseline = self.config.baseline;
+        events(ExperimentEvent::Step(format!(
+            "fresh-air baseline: {} s of the robots' odor readings, the pump off",
+            baseline.duration_s
+        )));
+        let mut readings: BTreeMap<u32, Vec<f64>> = self
+            .rig
+            .robots
+            .iter()
+            .map(|(id, _)| (*id, Vec::new()))
+            .collect();
+        let until = Instant::now() + Duration::from_secs_f64(baseline.duration_s);
+        loop {
+            let sentences = self.rig.telemetry.drain();
+            let t = seconds(self.started, Instant::now());
+            for s in &sentences {
+                if let (RobotSentence::Odor { value, .. }, Some(values)) =
+                    (s, readings.get_mut(&s.robot()))
+                {
+                    values.push(*value);
+                }
+            }
+            // A robot's `$STOPPED` before its run is kept, not judged.
+            record_telemetry(&mut self.recorder, sentences, t)?;
+            self.devices
+                .record_sentences(&mut self.recorder, self.started)?;
+            self.recorder.flush_if_due(&mut flushed(events))?;
+            if stop.load(Ordering::Relaxed) {
+                return Ok(Some(Ending::stopped("during the fresh-air baseline")));
+            }
+            if Instant::now() >= until {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let silent: Vec<u32> = readings
+            .iter()
+            .filter(|(_, v)| v.is_empty())
+            .map(|(id, _)| *id)
+            .collect();
+        if !silent.is_empty() {
+            return Err(ExperimentError::NoBaseline {
+                robots: silent,
+                duration_s: baseline.duration_s,
+                run_file: self.run_file.clone(),
+            });
+        }
+        let baselines: Vec<OdorBaseline> = readings
+            .iter()
+            .filter_map(|(id, v)| OdorBaseline::from_readings(*id, v, baseline.rule))
+            .collect();
+        self.recorder.set_odor_baselines(baselines.clone())?;
+        self.baselines = baselines.clone();
+        let socket = UdpSocket::bind("0.0.0.0:0").map_err(|source| ExperimentError::Network {
+            what: "the socket the thresholds are sent from".into(),
+            source,
+        })?;
+        for b in &baselines {
+            events(ExperimentEvent::Step(format!(
+                "robot {}: fresh air {:.2} (sd {:.2}, {} readings), threshold {:.2} ({})",
+                b.robot, b.mean, b.sd, b.samples, b.threshold, b.rule
+            )));
+            if let Some((_, address)) = self.rig.robots.iter().find(|(id, _)| *id == b.robot) {
+                // Like `$POSITION`, a datagram: on a lost one the robot
+                // keeps its own threshold, and the run records the one sent.
+                let _ =
+                    socket.send_to(threshold_sentence(b.robot, b.threshold).as_bytes(), address);
+            }
+        }
+        Ok(None)
     }
 
     /// Phase 3: the pump on, the plume left to settle; `Some` if Ctrl-C
@@ -657,14 +776,10 @@ impl<'a> ExperimentRun<'a> {
     /// Phase 7: the run file finished with the outcome, and the summary.
     fn finish(
         self,
-        ending: Result<Ending, ExperimentError>,
+        ending: Ending,
         robots_end: Instant,
         (trigger_after, pump_after): (DeviceAfter, DeviceAfter),
     ) -> Result<ExperimentSummary, ExperimentError> {
-        let ending = ending.unwrap_or_else(|e| Ending {
-            kind: OutcomeKind::Aborted,
-            reason: e.to_string(),
-        });
         let duration_s = self.robots_started.map_or(0.0, |s| {
             robots_end.saturating_duration_since(s).as_secs_f64()
         });
@@ -688,6 +803,7 @@ impl<'a> ExperimentRun<'a> {
             reason: ending.reason,
             duration_s,
             distance_overhead,
+            baselines: self.baselines,
             samples: recorded
                 .samples
                 .iter()
@@ -725,16 +841,40 @@ pub fn run_experiment(
     events: &mut dyn FnMut(ExperimentEvent),
 ) -> Result<ExperimentSummary, ExperimentError> {
     let mut run = ExperimentRun::start(config, rig, events)?;
-    let ending = match run.pump_and_settle(stop, events) {
+    let ending = match run.fresh_air_baseline(stop, events) {
+        Ok(None) => match run.pump_and_settle(stop, events) {
+            Ok(None) => run
+                .sync_trigger(events)
+                .and_then(|()| run.record_frames(stop, events)),
+            Ok(Some(ending)) => Ok(ending),
+            Err(e) => Err(e),
+        },
         Ok(Some(ending)) => Ok(ending),
-        Ok(None) => run
-            .sync_trigger(events)
-            .and_then(|()| run.record_frames(stop, events)),
         Err(e) => Err(e),
     };
     let robots_end = Instant::now();
     let after = run.safe_state();
-    run.finish(ending, robots_end, after)
+    // A fault ends the run as aborted, with why; a session that could not
+    // get its robots' baselines did not run at all, and says so as an
+    // error once its run file and devices are put right.
+    let (ending, refused) = match ending {
+        Ok(ending) => (ending, None),
+        Err(e) => {
+            let aborted = Ending {
+                kind: OutcomeKind::Aborted,
+                reason: e.to_string(),
+            };
+            match e {
+                ExperimentError::NoBaseline { .. } => (aborted, Some(e)),
+                _ => (aborted, None),
+            }
+        }
+    };
+    let summary = run.finish(ending, robots_end, after)?;
+    match refused {
+        Some(e) => Err(e),
+        None => Ok(summary),
+    }
 }
 
 /// d_t / d_u of the robot that ended closest to the source, from its

@@ -3,7 +3,9 @@
 //! pump are the device emulators on pseudo-terminals (the drivers cannot
 //! tell), the robots are the simulator's (their algorithms in a simulated
 //! plume, closed loop: telemetry out and positions in over UDP on
-//! localhost), and the cameras' frames are rendered from where the
+//! localhost; fresh-air readings until they are told their `$THRESHOLD`,
+//! released at the first `$POSITION`, their odometry at 10 Hz), and the
+//! cameras' frames are rendered from where the
 //! simulated robots are, through the session's calibrations, and tracked.
 
 use std::net::{SocketAddr, UdpSocket};
@@ -42,7 +44,11 @@ pub struct Rehearsal {
     pump: Emulator,
     stop: Arc<AtomicBool>,
     robots: Option<JoinHandle<()>>,
+    told: Told,
 }
+
+/// The thresholds the simulated robots were told, as they heard them.
+type Told = Arc<Mutex<Vec<(u32, f64)>>>;
 
 /// What the emulated devices saw.
 #[derive(Debug, Clone)]
@@ -51,6 +57,9 @@ pub struct RehearsalReport {
     pub trigger: EmulatorLog,
     /// The pump emulator's log.
     pub pump: EmulatorLog,
+    /// Each `$THRESHOLD` a simulated robot took, (robot, threshold), in
+    /// order of arrival (what its algorithm then used as "in the plume").
+    pub thresholds: Vec<(u32, f64)>,
 }
 
 impl Rehearsal {
@@ -71,8 +80,11 @@ impl Rehearsal {
             Emulator::spawn(EmulatedDevice::TriggerBox, faults.trigger).map_err(|e| failed(&e))?;
         let pump = Emulator::spawn(EmulatedDevice::Pump, faults.pump).map_err(|e| failed(&e))?;
 
-        // The world has the experiment's arena and source.
+        // The world has the experiment's arena, source and wind (the
+        // simulator's wind blows towards +x, the only direction a session's
+        // frame check lets through).
         let mut world = section.world.clone();
+        world.wind.speed_m_s = config.wind.speed_m_s;
         world.arena.length_m = config.arena.length_m;
         world.arena.width_m = config.arena.width_m;
         world.source.x_m = config.source.x_m;
@@ -116,11 +128,12 @@ impl Rehearsal {
             .map(|(id, s)| (*id, s.local_addr().expect("bound")))
             .collect();
         let stop = Arc::new(AtomicBool::new(false));
+        let told = Told::default();
         let thread = {
-            let (world, stop) = (world.clone(), stop.clone());
+            let (world, stop, told) = (world.clone(), stop.clone(), told.clone());
             std::thread::Builder::new()
                 .name("simulated robots".into())
-                .spawn(move || drive_robots(&world, sockets, telemetry_address, dt, &stop))
+                .spawn(move || drive_robots(&world, sockets, telemetry_address, dt, &stop, &told))
                 .map_err(|e| failed(&e))?
         };
 
@@ -169,6 +182,7 @@ impl Rehearsal {
                 pump,
                 stop,
                 robots: Some(thread),
+                told,
             },
             rig,
         ))
@@ -183,24 +197,43 @@ impl Rehearsal {
         RehearsalReport {
             trigger: self.trigger.stop(),
             pump: self.pump.stop(),
+            thresholds: std::mem::take(&mut *self.told.lock().expect("thresholds")),
         }
     }
 }
 
-/// The simulated robots in real time: every step, what the tracker sent
-/// each robot (its heading, for its algorithm), the world stepped, and
-/// each robot's telemetry sent from its own socket.
+/// How often the simulated robots send their odometry (`$ODOMETRY`), Hz.
+const ODOMETRY_HZ: f64 = 10.0;
+
+/// The simulated robots in real time, as their firmware would run: until
+/// the session tells a robot its `$THRESHOLD`, it streams fresh-air odor
+/// readings (the session's baseline) each step; the team is released at
+/// the first `$POSITION` the tracker sends; from then on every step, what
+/// the tracker sent each robot (its heading, for its algorithm), the world
+/// stepped, each robot's telemetry and, at [`ODOMETRY_HZ`], its odometry
+/// sent from its own socket.
 fn drive_robots(
     world: &Mutex<LiveWorld>,
     sockets: Vec<(u32, UdpSocket)>,
     telemetry: SocketAddr,
     dt: f64,
     stop: &AtomicBool,
+    told: &Mutex<Vec<(u32, f64)>>,
 ) {
     let tick = Duration::from_secs_f64(dt);
+    let odometry_every = ((1.0 / ODOMETRY_HZ) / dt).round().max(1.0) as u64;
     let mut next = Instant::now();
     let mut heard: Vec<Option<(Instant, f64)>> = vec![None; sockets.len()];
+    let mut thresholds: Vec<Option<f64>> = vec![None; sockets.len()];
+    let mut released = false;
+    let mut steps = 0u64;
     let mut seq = vec![0u64; sockets.len()];
+    let mut send = |k: usize, sentence: &dyn Fn(u64) -> RobotSentence| {
+        seq[k] += 1;
+        let _ = sockets[k]
+            .1
+            .send_to(sentence(seq[k]).encode().as_bytes(), telemetry);
+    };
     let mut buf = [0u8; 4096];
     while !stop.load(Ordering::Relaxed) {
         let mut stops = Vec::new();
@@ -215,6 +248,15 @@ fn drive_robots(
                         "POSITION" if s.field::<u32>(2, "id").ok() == Some(*id) => {
                             if let Ok(h) = s.field::<f64>(5, "heading") {
                                 heard[k] = Some((Instant::now(), h));
+                                released = true;
+                            }
+                        }
+                        "THRESHOLD" if s.field::<u32>(0, "id").ok() == Some(*id) => {
+                            if let Ok(threshold) = s.field::<f64>(1, "threshold") {
+                                thresholds[k] = Some(threshold);
+                                if world.lock().expect("world").set_threshold(*id, threshold) {
+                                    told.lock().expect("thresholds").push((*id, threshold));
+                                }
                             }
                         }
                         "STOP" if s.field::<u32>(0, "id").ok() == Some(*id) => stops.push(*id),
@@ -232,13 +274,43 @@ fn drive_robots(
                     .map(|(_, heading)| (*id, heading))
             })
             .collect();
-        let reports = {
+        if !released {
+            // Before the run: fresh air, until told the threshold.
+            let mut w = world.lock().expect("world");
+            for (k, (id, _)) in sockets.iter().enumerate() {
+                if thresholds[k].is_some() {
+                    continue;
+                }
+                if let Some(value) = w.fresh_air_reading(*id) {
+                    let robot = *id;
+                    send(k, &|seq| RobotSentence::Odor { robot, seq, value });
+                }
+            }
+            drop(w);
+            next = pace(next, tick);
+            continue;
+        }
+        let (reports, odometry) = {
             let mut w = world.lock().expect("world");
             for id in stops {
                 w.stop(id);
             }
-            w.step(&tracked)
+            let reports = w.step(&tracked);
+            steps += 1;
+            let odometry = (steps % odometry_every == 0).then(|| w.odometry());
+            (reports, odometry)
         };
+        for (robot, x, y, heading) in odometry.into_iter().flatten() {
+            if let Some(k) = sockets.iter().position(|(id, _)| *id == robot) {
+                send(k, &|seq| RobotSentence::Odometry {
+                    robot,
+                    seq,
+                    x,
+                    y,
+                    heading,
+                });
+            }
+        }
         for report in reports {
             let robot = match &report {
                 Telemetry::Odor { robot, .. }
@@ -249,9 +321,7 @@ fn drive_robots(
             let Some(k) = sockets.iter().position(|(id, _)| *id == robot) else {
                 continue;
             };
-            seq[k] += 1;
-            let seq = seq[k];
-            let sentence = match report {
+            send(k, &|seq| match report.clone() {
                 Telemetry::Odor { value, .. } => RobotSentence::Odor { robot, seq, value },
                 Telemetry::Wind {
                     angle, confidence, ..
@@ -270,19 +340,22 @@ fn drive_robots(
                     reason,
                 },
                 Telemetry::Stopped { reason, .. } => RobotSentence::Stopped { robot, seq, reason },
-            };
-            let _ = sockets[k]
-                .1
-                .send_to(sentence.encode().as_bytes(), telemetry);
+            });
         }
-        next += tick;
-        let now = Instant::now();
-        if next > now {
-            std::thread::sleep(next - now);
-        } else {
-            // Behind (a slow machine): drop the lost time rather than race.
-            next = now;
-        }
+        next = pace(next, tick);
+    }
+}
+
+/// Sleeps until `next` and returns the step after it; behind (a slow
+/// machine), drops the lost time rather than race.
+fn pace(next: Instant, tick: Duration) -> Instant {
+    let next = next + tick;
+    let now = Instant::now();
+    if next > now {
+        std::thread::sleep(next - now);
+        next
+    } else {
+        now
     }
 }
 

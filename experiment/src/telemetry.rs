@@ -1,6 +1,7 @@
 //! The robots' side of a session over UDP (`experiment/PROTOCOL.md`): the
-//! sentences a robot sends (odor, wind, behaviour, stopped) and the ones it
-//! receives besides the tracker's `$POSITION` (`$STOP`).
+//! sentences a robot sends (odor, wind, odometry, behaviour, stopped) and
+//! the ones it receives besides the tracker's `$POSITION` (`$THRESHOLD`,
+//! `$STOP`).
 
 use std::net::{SocketAddr, UdpSocket};
 use std::time::Duration;
@@ -32,6 +33,21 @@ pub enum RobotSentence {
         /// 0 to 1.
         confidence: f64,
     },
+    /// `$ODOMETRY,<robot>,<seq>,<x>,<y>,<heading>`: where the robot's wheel
+    /// odometry has it, in the arena frame (metres; radians
+    /// counter-clockwise from +x).
+    Odometry {
+        /// The robot's id.
+        robot: u32,
+        /// The robot's sentence counter.
+        seq: u64,
+        /// Metres, arena frame.
+        x: f64,
+        /// Metres, arena frame.
+        y: f64,
+        /// Radians counter-clockwise from +x.
+        heading: f64,
+    },
     /// `$BEHAVIOUR,<robot>,<seq>,<behaviour>,<reason>`: the algorithm
     /// switched behaviour.
     Behaviour {
@@ -62,8 +78,18 @@ pub enum TelemetryError {
     #[error(transparent)]
     Nmea(#[from] NmeaError),
     /// A sentence name the protocol does not have.
-    #[error("unknown robot sentence '{0}' (ODOR, WIND, BEHAVIOUR, STOPPED)")]
+    #[error("unknown robot sentence '{0}' (ODOR, WIND, ODOMETRY, BEHAVIOUR, STOPPED)")]
     Unknown(String),
+    /// A number that parses but is not one (NaN, infinite).
+    #[error("${sentence}: {what} is {value}, not a finite number")]
+    NotFinite {
+        /// The sentence's name.
+        sentence: String,
+        /// The field.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
 }
 
 /// Field text: commas and `*` would cut the sentence, `$` start another.
@@ -85,6 +111,7 @@ impl RobotSentence {
         match self {
             RobotSentence::Odor { robot, .. }
             | RobotSentence::Wind { robot, .. }
+            | RobotSentence::Odometry { robot, .. }
             | RobotSentence::Behaviour { robot, .. }
             | RobotSentence::Stopped { robot, .. } => *robot,
         }
@@ -95,6 +122,7 @@ impl RobotSentence {
         match self {
             RobotSentence::Odor { seq, .. }
             | RobotSentence::Wind { seq, .. }
+            | RobotSentence::Odometry { seq, .. }
             | RobotSentence::Behaviour { seq, .. }
             | RobotSentence::Stopped { seq, .. } => *seq,
         }
@@ -119,6 +147,22 @@ impl RobotSentence {
                     seq.to_string(),
                     format!("{angle}"),
                     format!("{confidence}"),
+                ],
+            ),
+            RobotSentence::Odometry {
+                robot,
+                seq,
+                x,
+                y,
+                heading,
+            } => Sentence::new(
+                "ODOMETRY",
+                [
+                    robot.to_string(),
+                    seq.to_string(),
+                    format!("{x}"),
+                    format!("{y}"),
+                    format!("{heading}"),
                 ],
             ),
             RobotSentence::Behaviour {
@@ -170,6 +214,27 @@ impl RobotSentence {
                 angle: s.field(2, "angle")?,
                 confidence: s.field(3, "confidence")?,
             },
+            "ODOMETRY" => {
+                let finite = |i: usize, what: &'static str| -> Result<f64, TelemetryError> {
+                    let value: f64 = s.field(i, what)?;
+                    if value.is_finite() {
+                        Ok(value)
+                    } else {
+                        Err(TelemetryError::NotFinite {
+                            sentence: s.name.clone(),
+                            what,
+                            value,
+                        })
+                    }
+                };
+                RobotSentence::Odometry {
+                    robot,
+                    seq,
+                    x: finite(2, "x")?,
+                    y: finite(3, "y")?,
+                    heading: finite(4, "heading")?,
+                }
+            }
             "BEHAVIOUR" => RobotSentence::Behaviour {
                 robot,
                 seq,
@@ -189,6 +254,13 @@ impl RobotSentence {
 /// `$STOP,<robot>`: the session tells a robot that the run is over.
 pub fn stop_sentence(robot: u32) -> String {
     Sentence::new("STOP", [robot.to_string()]).encode()
+}
+
+/// `$THRESHOLD,<robot>,<threshold>`: the session tells a robot the plume
+/// threshold its fresh-air baseline gave (sensor units; readings above it
+/// are "in the plume").
+pub fn threshold_sentence(robot: u32, threshold: f64) -> String {
+    Sentence::new("THRESHOLD", [robot.to_string(), format!("{threshold}")]).encode()
 }
 
 /// The session's end of the telemetry: a UDP socket the robots send to.
@@ -283,6 +355,13 @@ mod tests {
                 seq: 4,
                 reason: "gave up".into(),
             },
+            RobotSentence::Odometry {
+                robot: 3,
+                seq: 5,
+                x: 14.5,
+                y: 1.987_654_321,
+                heading: -std::f64::consts::PI,
+            },
         ];
         for s in &all {
             assert_eq!(&RobotSentence::parse(&s.encode()).unwrap(), s);
@@ -305,11 +384,50 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("value"));
+        let short = Sentence::new("ODOMETRY", ["3", "1", "14.5", "2.0"]).encode();
+        assert!(RobotSentence::parse(&short)
+            .unwrap_err()
+            .to_string()
+            .contains("heading"));
+        let nan = Sentence::new("ODOMETRY", ["3", "1", "NaN", "2.0", "0"]).encode();
+        assert!(matches!(
+            RobotSentence::parse(&nan),
+            Err(TelemetryError::NotFinite { what: "x", .. })
+        ));
         let unknown = Sentence::new("HELLO", ["3", "1"]).encode();
         assert!(RobotSentence::parse(&unknown)
             .unwrap_err()
             .to_string()
             .contains("HELLO"));
+    }
+
+    #[test]
+    fn odometry_round_trips_every_float_exactly() {
+        // Rust's shortest round-trip formatting: any finite pose reads back
+        // bit for bit (a second, independent check of the encoder: the
+        // value parsed from its own text).
+        let mut x = 0.1_f64;
+        for i in 0..200u64 {
+            x = (x * 7.31 + 0.013 * i as f64).fract() * 18.0;
+            let s = RobotSentence::Odometry {
+                robot: (i % 7) as u32,
+                seq: i + 1,
+                x,
+                y: -x / 4.5,
+                heading: (x * 1e-3).sin() * 3.2,
+            };
+            let text = s.encode();
+            assert_eq!(RobotSentence::parse(&text).unwrap(), s, "{text}");
+        }
+    }
+
+    #[test]
+    fn the_threshold_sentence_reads_back_with_its_checksum() {
+        let text = threshold_sentence(2, 137.25);
+        let s = Sentence::parse(&text, ChecksumPolicy::Required).unwrap();
+        assert_eq!(s.name, "THRESHOLD");
+        assert_eq!(s.field::<u32>(0, "robot").unwrap(), 2);
+        assert_eq!(s.field::<f64>(1, "threshold").unwrap(), 137.25);
     }
 
     #[test]

@@ -9,8 +9,10 @@ use anyhow::Context;
 use clap::{Args, Subcommand};
 use devices::Faults;
 use experiment::{
-    run_experiment, ExperimentConfig, ExperimentEvent, Rehearsal, RehearsalFaults, Rig,
+    run_experiment, ExperimentConfig, ExperimentEvent, ExperimentSummary, Rehearsal,
+    RehearsalFaults, Rig,
 };
+use serde::Serialize;
 
 use crate::output::Output;
 
@@ -85,11 +87,13 @@ fn run_one(args: RunArgs, out: &Output) -> anyhow::Result<ExitCode> {
     if terminal {
         eprintln!();
     }
-    if let Some(r) = rehearsal {
-        r.finish();
-    }
+    let told = rehearsal.map(|r| r.finish().thresholds);
     let summary = summary?;
-    out.result(&summary, || {
+    let result = Reported {
+        summary: &summary,
+        simulated_robots_told: told.clone(),
+    };
+    out.result(&result, || {
         println!(
             "{}: {} ({})",
             summary.run_file.display(),
@@ -104,6 +108,15 @@ fn run_one(args: RunArgs, out: &Output) -> anyhow::Result<ExitCode> {
                 .distance_overhead
                 .map_or("-".into(), |d| format!("{d:.3}"))
         );
+        for b in &summary.baselines {
+            println!(
+                "  robot {}: fresh air {:.2} (sd {:.2}, {} readings), threshold {:.2} ({})",
+                b.robot, b.mean, b.sd, b.samples, b.threshold, b.rule
+            );
+        }
+        for (robot, threshold) in told.iter().flatten() {
+            println!("  simulated robot {robot} took threshold {threshold}");
+        }
         for (stream, n) in &summary.samples {
             println!("  {stream}: {n}");
         }
@@ -114,4 +127,14 @@ fn run_one(args: RunArgs, out: &Output) -> anyhow::Result<ExitCode> {
         println!("pump after: {}", summary.pump_after.state);
     })?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// The summary as `--json` prints it; with `--simulate`, the thresholds the
+/// simulated robots took (what a real robot's firmware would log).
+#[derive(Serialize)]
+struct Reported<'a> {
+    #[serde(flatten)]
+    summary: &'a ExperimentSummary,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    simulated_robots_told: Option<Vec<(u32, f64)>>,
 }

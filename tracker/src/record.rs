@@ -17,8 +17,8 @@ use std::time::{Duration, Instant};
 
 use datasets::runlog::{RunWriteError, RunWriter, WriterOptions};
 use datasets::{
-    BehaviourChange, DeviceEvent, OdorReading, Outcome, OutcomeKind, RunMetadata, Stream,
-    WindReading,
+    BehaviourChange, DeviceEvent, OdorBaseline, OdorReading, Outcome, OutcomeKind, Pose,
+    RunMetadata, Stream, WindReading,
 };
 use serde::{Deserialize, Serialize};
 
@@ -685,6 +685,21 @@ impl Recorder {
             t,
             poses: self.samples().get(&Stream::Poses).copied().unwrap_or(0),
         });
+        Ok(())
+    }
+
+    /// Writes a pose that is not the cameras' (a robot's odometry) into
+    /// the run file; the tracked paths stay the cameras'.
+    pub fn write_pose(&mut self, pose: &Pose) -> Result<(), RecordError> {
+        self.write(Stream::Poses, |w| w.write_pose(pose))
+    }
+
+    /// Records the robots' fresh-air baselines in the run file's metadata
+    /// at once (see [`RunWriter::set_odor_baselines`]).
+    pub fn set_odor_baselines(&mut self, baselines: Vec<OdorBaseline>) -> Result<(), RecordError> {
+        if let Some((_, writer)) = self.writer.as_mut() {
+            writer.set_odor_baselines(baselines)?;
+        }
         Ok(())
     }
 

@@ -231,9 +231,11 @@ pub fn read_run_bytes(
             offset,
             reason: e.to_string(),
         })?;
-    // Only the metadata written when recording started: the writer's
-    // `finish` never ran (a crash, or the writer was dropped on an error).
-    let only_initial = metadata_records == 1 && metadata.outcome == Outcome::unfinished();
+    // Only the metadata written while recording (at its start, and any
+    // update on the way): the writer's `finish` never ran (a crash, or the
+    // writer was dropped on an error).
+    let only_initial =
+        metadata.outcome == Outcome::unfinished() && (metadata_records == 1 || !scan.data_end_seen);
     if only_initial {
         metadata.duration_s = samples.last_t.unwrap_or(0.0).max(0.0);
     }

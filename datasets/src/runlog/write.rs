@@ -11,7 +11,8 @@ use serde::Serialize;
 
 use super::{schema, FORMAT, METADATA_NAME};
 use crate::model::{
-    BehaviourChange, DeviceEvent, OdorReading, Outcome, Pose, Run, RunMetadata, Stream, WindReading,
+    BehaviourChange, DeviceEvent, OdorBaseline, OdorReading, Outcome, Pose, Run, RunMetadata,
+    Stream, WindReading,
 };
 
 /// A run file could not be written.
@@ -296,6 +297,20 @@ impl<W: Write + Seek> RunWriter<W> {
                 path: label.clone(),
                 source,
             })
+    }
+
+    /// Records each robot's fresh-air baseline (measured once the run file
+    /// exists, before the robots start) and writes the metadata again at
+    /// once, still unfinished, so that a recording cut later keeps them.
+    pub fn set_odor_baselines(
+        &mut self,
+        baselines: Vec<OdorBaseline>,
+    ) -> Result<(), RunWriteError> {
+        self.metadata.odor_baselines = baselines;
+        let mut interim = self.metadata.clone();
+        interim.outcome = Outcome::unfinished();
+        self.write_metadata_record(&interim)?;
+        self.flush()
     }
 
     /// The robots the run turned out to have (a tracker learns them while
