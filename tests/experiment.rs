@@ -1,8 +1,11 @@
 //! `plumelab experiment run --simulate` end to end, through real processes:
 //! the binary, its device emulators on pseudo-terminals, simulated robots
 //! over UDP on localhost and rendered frames through the tracker. A
-//! successful run, a run stopped with Ctrl-C (SIGINT), a pump unplugged
-//! mid-run, and a recording killed with SIGKILL then recovered.
+//! successful run (its fresh-air baseline, the threshold the simulated
+//! robot took, the wind that blew, the robot's odometry), a run out of
+//! its time limit, a run stopped with Ctrl-C (SIGINT), a pump unplugged
+//! mid-run, a recording killed with SIGKILL then recovered, and the
+//! sessions the arena frame refuses.
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -19,7 +22,7 @@ use common::s;
 /// A rehearsal's files: the lab's six cameras (true calibrations), a pump
 /// calibration, and `EXPERIMENT.toml` with a straight plume and one robot
 /// released `start_m` downwind of the source.
-fn fixture(dir: &Path, start_m: f64, time_limit_s: f64) -> PathBuf {
+fn fixture(dir: &Path, start_m: f64, time_limit_s: Option<f64>) -> PathBuf {
     let cameras = dir.join("cameras");
     synth::write_capture_manifest(&cameras, &synth::lab_cameras(), 10.0, 0.1, |name| {
         format!("/dev/null/{name}")
@@ -35,8 +38,11 @@ fn fixture(dir: &Path, start_m: f64, time_limit_s: f64) -> PathBuf {
     let table: toml::Table = toml::from_str(experiment::EXAMPLE_CONFIG).unwrap();
     let mut config = toml::Value::Table(table);
     let x = 1.0 + start_m;
-    config["run"]["time_limit_s"] = toml::Value::Float(time_limit_s);
+    if let Some(limit) = time_limit_s {
+        config["run"]["time_limit_s"] = toml::Value::Float(limit);
+    }
     config["pump"]["settle_s"] = toml::Value::Float(0.5);
+    config["baseline"]["duration_s"] = toml::Value::Float(1.0);
     config["telemetry"]["listen"] = toml::Value::String("127.0.0.1:0".into());
     config["robot"][0]["address"] = toml::Value::String("127.0.0.1:9".into());
     config["simulate"]["seed"] = toml::Value::Integer(5);
@@ -118,20 +124,28 @@ fn check_run(summary: &Value, outcome: OutcomeKind) -> datasets::Run {
 #[test]
 fn a_rehearsed_run_reaches_the_source_with_everything_recorded() {
     let dir = tempfile::tempdir().unwrap();
-    let config = fixture(dir.path(), 1.0, 60.0);
+    let config = fixture(dir.path(), 1.0, Some(60.0));
     let (summary, stderr) = finish(spawn(&config, &[]));
     eprintln!("{summary:#}");
     assert_eq!(summary["outcome"], "success", "{summary}\n{stderr}");
     let run = check_run(&summary, OutcomeKind::Success);
     assert_eq!(summary["pump_after"]["safe"], true, "{summary}");
     assert_eq!(summary["pump_after"]["state"], "stopped");
-    // Poses from the cameras (the tracker), telemetry from the robot, the
-    // devices' sentences both ways.
-    assert!(run.poses.len() > 20, "{}", run.poses.len());
-    assert!(run
+    // Poses from the cameras (the tracker) and the robot's odometry,
+    // telemetry from the robot, the devices' sentences both ways.
+    let (camera, odometry): (Vec<_>, Vec<_>) = run
         .poses
         .iter()
-        .all(|p| p.origin == datasets::PoseOrigin::Camera && p.robot == 1));
+        .partition(|p| p.origin == datasets::PoseOrigin::Camera);
+    assert!(camera.len() > 20, "{}", camera.len());
+    assert!(run.poses.iter().all(|p| p.robot == 1));
+    check_odometry(&camera, &odometry);
+    check_baseline(&run, &summary);
+    // The wind that blew: the session's, towards +x.
+    assert_eq!(
+        (run.metadata.wind.speed_m_s, run.metadata.wind.direction_rad),
+        (1.0, 0.0)
+    );
     assert!(run.odor.len() > 100);
     assert!(!run.wind.is_empty() && !run.behaviour.is_empty());
     for (device, command) in [
@@ -153,7 +167,7 @@ fn a_rehearsed_run_reaches_the_source_with_everything_recorded() {
     }
     // The tracked robot ends at the target area, and its distance overhead
     // is that of a casting run (at least the straight line's).
-    let last = run.poses.last().unwrap();
+    let last = camera.last().unwrap();
     assert!(
         (last.x - 1.0).hypot(last.y - 2.0) < 0.12 + 0.06 + 0.05,
         "{last:?}"
@@ -171,10 +185,129 @@ fn a_rehearsed_run_reaches_the_source_with_everything_recorded() {
     );
 }
 
+/// The robot's odometry: poses of origin `odometry` (about 10 Hz, the
+/// rehearsal's rate) where the cameras saw the robot, within the tracker's
+/// accuracy (the simulated odometry is the true pose).
+fn check_odometry(camera: &[&datasets::Pose], odometry: &[&datasets::Pose]) {
+    assert!(
+        odometry
+            .iter()
+            .all(|p| p.origin == datasets::PoseOrigin::Odometry),
+        "{odometry:?}"
+    );
+    let span = camera.last().unwrap().t - camera[0].t;
+    assert!(
+        odometry.len() as f64 > 5.0 * span,
+        "{} odometry poses over {span} s",
+        odometry.len()
+    );
+    for o in odometry {
+        let nearest = camera
+            .iter()
+            .min_by(|a, b| (a.t - o.t).abs().total_cmp(&(b.t - o.t).abs()))
+            .unwrap();
+        if (nearest.t - o.t).abs() < 0.05 {
+            // At most 10.6 cm/s times the camera interval plus the tracker's error.
+            let apart = (nearest.x - o.x).hypot(nearest.y - o.y);
+            assert!(apart < 0.08, "{o:?} vs {nearest:?}");
+        }
+    }
+}
+
+/// The fresh-air baseline: one per robot, from the odor readings it sent
+/// before its release (recounted here from the odor stream), the
+/// threshold by the shipped rule (baseline + 100 units), and the
+/// simulated robot took exactly that threshold.
+fn check_baseline(run: &datasets::Run, summary: &Value) {
+    let baselines = &run.metadata.odor_baselines;
+    assert_eq!(baselines.len(), 1, "{baselines:?}");
+    let b = &baselines[0];
+    assert_eq!(b.robot, 1);
+    assert_eq!(b.rule, datasets::ThresholdRule::Delta(100.0));
+    let released = run.poses.iter().map(|p| p.t).fold(f64::INFINITY, f64::min);
+    let fresh: Vec<f64> = run
+        .odor
+        .iter()
+        .filter(|o| o.t < released)
+        .map(|o| o.value)
+        .collect();
+    assert_eq!(b.samples as usize, fresh.len(), "{b:?}");
+    assert!(fresh.len() > 10, "{}", fresh.len());
+    let mean = fresh.iter().sum::<f64>() / fresh.len() as f64;
+    assert!(
+        (b.mean - mean).abs() <= 1e-9 * mean.abs().max(1.0),
+        "{b:?} {mean}"
+    );
+    assert!((b.threshold - (b.mean + 100.0)).abs() < 1e-9, "{b:?}");
+    let told = &summary["simulated_robots_told"];
+    assert_eq!(told[0][0], 1, "{summary}");
+    assert_eq!(told[0][1].as_f64(), Some(b.threshold), "{summary}");
+    assert_eq!(told.as_array().map(Vec::len), Some(1), "{summary}");
+}
+
+#[test]
+fn a_run_out_of_its_time_limit_fails_for_that_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = fixture(dir.path(), 6.0, Some(2.0));
+    let (summary, stderr) = finish(spawn(&config, &[]));
+    assert_eq!(summary["outcome"], "failure", "{summary}\n{stderr}");
+    assert_eq!(summary["reason"], "time limit", "{summary}");
+    let run = check_run(&summary, OutcomeKind::Failure);
+    assert_eq!(run.metadata.outcome.reason, "time limit");
+}
+
+/// `EXPERIMENT.toml` with one field of the fixture's changed.
+fn refused(change: impl FnOnce(&mut toml::Value)) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let path = fixture(dir.path(), 2.0, None);
+    let mut config: toml::Value =
+        toml::Value::Table(toml::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap());
+    change(&mut config);
+    std::fs::write(&path, toml::to_string(&config).unwrap()).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_plumelab"))
+        .args(["experiment", "run", "--config", s(&path), "--simulate"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!dir.path().join("runs").exists(), "a refused session ran");
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+#[test]
+fn a_wind_that_is_not_the_frames_is_refused_naming_the_field() {
+    // The old example's wind, "towards x = 0".
+    let stderr = refused(|c| c["wind"]["direction_rad"] = std::f64::consts::PI.into());
+    assert!(stderr.contains("wind.direction_rad is 3.14159"), "{stderr}");
+    assert!(stderr.contains("towards +x"), "{stderr}");
+}
+
+#[test]
+fn a_source_off_the_arena_is_refused_naming_the_fields() {
+    // Its disc reaches past the inlet end.
+    let stderr = refused(|c| c["source"]["x_m"] = 0.05.into());
+    assert!(
+        stderr.contains("source.x_m, source.y_m: the source (0.05, 2)"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("arena.length_m"), "{stderr}");
+}
+
+#[test]
+fn robots_released_upwind_of_the_source_are_refused_naming_the_field() {
+    let stderr = refused(|c| {
+        c["simulate"]["world"]["team"]["start_x_m"] =
+            toml::Value::Array(vec![0.5.into(), 0.5.into()])
+    });
+    assert!(
+        stderr.contains("simulate.world.team.start_x_m = 0.5 is not downwind of source.x_m = 1"),
+        "{stderr}"
+    );
+}
+
 #[test]
 fn ctrl_c_aborts_the_run_and_leaves_the_devices_safe() {
     let dir = tempfile::tempdir().unwrap();
-    let config = fixture(dir.path(), 6.0, 120.0);
+    let config = fixture(dir.path(), 6.0, Some(120.0));
     let mut child = spawn(&config, &[]);
     let stderr = child.stderr.take().unwrap();
     let mut lines = BufReader::new(stderr).lines().map_while(Result::ok);
@@ -193,7 +326,7 @@ fn ctrl_c_aborts_the_run_and_leaves_the_devices_safe() {
 #[test]
 fn an_unplugged_pump_ends_the_run_as_a_device_fault_with_the_trigger_disabled() {
     let dir = tempfile::tempdir().unwrap();
-    let config = fixture(dir.path(), 6.0, 120.0);
+    let config = fixture(dir.path(), 6.0, Some(120.0));
     // Setting the flow and its check take a few commands, then one status
     // poll a second: the pump goes after about 5 s of the run.
     let child = spawn(&config, &["--pump-faults", "unplug-after=8"]);
@@ -211,7 +344,7 @@ fn an_unplugged_pump_ends_the_run_as_a_device_fault_with_the_trigger_disabled() 
 #[test]
 fn a_recording_killed_with_sigkill_is_recovered_but_for_the_last_second() {
     let dir = tempfile::tempdir().unwrap();
-    let config = fixture(dir.path(), 6.0, 120.0);
+    let config = fixture(dir.path(), 6.0, Some(120.0));
     let mut child = spawn(&config, &[]);
     let stderr = child.stderr.take().unwrap();
     let mut lines = BufReader::new(stderr).lines().map_while(Result::ok);
@@ -271,7 +404,7 @@ fn nix_kill(child: &Child, signal: &str) {
 #[test]
 fn a_missing_device_is_named_and_leaves_no_run_file() {
     let dir = tempfile::tempdir().unwrap();
-    let config = fixture(dir.path(), 2.0, 30.0);
+    let config = fixture(dir.path(), 2.0, None);
     // Not rehearsed: the configured ports (/dev/ttyACM0 ...) do not exist here.
     let out = Command::new(env!("CARGO_BIN_EXE_plumelab"))
         .args(["experiment", "run", "--config", s(&config)])
