@@ -39,10 +39,15 @@ fn fixture(dir: &Path, start_m: f64, time_limit_s: Option<f64>) -> PathBuf {
     let mut config = toml::Value::Table(table);
     let x = 1.0 + start_m;
     if let Some(limit) = time_limit_s {
-        config["run"]["time_limit_s"] = toml::Value::Float(limit);
+        let run = config["run"].as_table_mut().unwrap();
+        run.insert("time_limit_s".into(), toml::Value::Float(limit));
     }
     config["pump"]["settle_s"] = toml::Value::Float(0.5);
     config["baseline"]["duration_s"] = toml::Value::Float(1.0);
+    // The straight plume's robots still read 0 or 1 (no sensor units yet,
+    // issue 22 item 3): half a unit above fresh air is "in the plume".
+    // Drop this once they report what an odor board reports.
+    config["baseline"]["rule"] = toml::Value::Table(toml::toml! { delta = 0.5 });
     config["telemetry"]["listen"] = toml::Value::String("127.0.0.1:0".into());
     config["robot"][0]["address"] = toml::Value::String("127.0.0.1:9".into());
     config["simulate"]["seed"] = toml::Value::Integer(5);
@@ -216,14 +221,14 @@ fn check_odometry(camera: &[&datasets::Pose], odometry: &[&datasets::Pose]) {
 
 /// The fresh-air baseline: one per robot, from the odor readings it sent
 /// before its release (recounted here from the odor stream), the
-/// threshold by the shipped rule (baseline + 100 units), and the
+/// threshold by the fixture's rule (baseline + 0.5 units), and the
 /// simulated robot took exactly that threshold.
 fn check_baseline(run: &datasets::Run, summary: &Value) {
     let baselines = &run.metadata.odor_baselines;
     assert_eq!(baselines.len(), 1, "{baselines:?}");
     let b = &baselines[0];
     assert_eq!(b.robot, 1);
-    assert_eq!(b.rule, datasets::ThresholdRule::Delta(100.0));
+    assert_eq!(b.rule, datasets::ThresholdRule::Delta(0.5));
     let released = run.poses.iter().map(|p| p.t).fold(f64::INFINITY, f64::min);
     let fresh: Vec<f64> = run
         .odor
@@ -238,7 +243,7 @@ fn check_baseline(run: &datasets::Run, summary: &Value) {
         (b.mean - mean).abs() <= 1e-9 * mean.abs().max(1.0),
         "{b:?} {mean}"
     );
-    assert!((b.threshold - (b.mean + 100.0)).abs() < 1e-9, "{b:?}");
+    assert!((b.threshold - (b.mean + 0.5)).abs() < 1e-9, "{b:?}");
     let told = &summary["simulated_robots_told"];
     assert_eq!(told[0][0], 1, "{summary}");
     assert_eq!(told[0][1].as_f64(), Some(b.threshold), "{summary}");
