@@ -1,10 +1,32 @@
 //! The run-log data model: one [`Run`] is one experiment trial.
 //!
 //! Units are SI throughout: seconds, metres, radians, metres per second.
-//! Positions are in the *arena frame*: origin at the arena's upwind-left
-//! corner seen from above, x along the tunnel (the wind blows towards +x in
-//! the lab's convention), y across it, angles counter-clockwise from +x.
-//! Times in the series are seconds since [`RunMetadata::start_time`].
+//!
+//! # The arena frame
+//!
+//! Every position, heading and direction of a run is in one frame, the lab's
+//! and the simulator's alike:
+//! - origin at the tunnel's inlet (upwind) end, its left corner seen from
+//!   above; x along the tunnel, y across it, both in `[0, length_m]` and
+//!   `[0, width_m]` of [`RunMetadata::arena`]; angles (headings, directions)
+//!   in radians counter-clockwise from +x;
+//! - the wind blows towards +x ([`Wind::TUNNEL`]: `direction_rad = 0`); the
+//!   source sits near the inlet end ([`Source::THESIS`]: 1 m from it) and the
+//!   robots are released downwind of it, at larger x (the thesis: about
+//!   14.5 m downwind), so a run's upwind progress is towards smaller x;
+//! - [`Wind::direction_rad`] is the direction the air moved towards during
+//!   the run, as it blew. Runs recorded by `plumelab experiment` and
+//!   `plumelab sim` always have 0 (a session with another direction is
+//!   refused). Older files and imports may hold another value (an earlier
+//!   example configuration recorded pi for air that blew towards +x; a
+//!   SwisTrack import states the frame it assumes): a reader keeps and
+//!   follows the recorded direction rather than assume 0, and the positions
+//!   stay in the frame the file was written in.
+//!
+//! Times in the series are seconds since [`RunMetadata::start_time`] (the
+//! run file's creation by a session); a session's fresh-air baseline comes
+//! before the robots' release, so its odor readings lie between 0 and the
+//! first pose's `t`.
 
 use std::collections::BTreeMap;
 

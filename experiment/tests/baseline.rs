@@ -169,3 +169,60 @@ fn a_robot_silent_during_the_baseline_stops_the_session_naming_it() {
         pump_log.applied
     );
 }
+
+#[test]
+fn a_recording_cut_after_the_baseline_keeps_it() {
+    // The writer the session's recorder uses: the baselines written at
+    // once, then the process gone without a word (SIGKILL: nothing after
+    // the last flush, no end of the file).
+    let dir = tempfile::tempdir().unwrap();
+    let config = config(dir.path(), "{ delta = 30.0 }");
+    let path = dir.path().join("cut.mcap");
+    let metadata = datasets::RunMetadata {
+        run_id: "cut".into(),
+        campaign: config.run.campaign.clone(),
+        configuration: config.run.configuration.clone(),
+        algorithm: config.run.algorithm.clone(),
+        parameters: config.run.parameters.clone(),
+        arena: config.arena.arena(),
+        source: config.source.source(),
+        wind: config.wind.wind(),
+        robots: vec![1],
+        start_time: chrono::Utc::now(),
+        duration_s: 0.0,
+        outcome: datasets::Outcome::unfinished(),
+        provenance: Default::default(),
+        notes: String::new(),
+        odor_baselines: Vec::new(),
+    };
+    let baseline =
+        datasets::OdorBaseline::from_readings(1, &[10.0, 12.0], ThresholdRule::Delta(30.0))
+            .unwrap();
+    {
+        let mut writer = runlog::RunWriter::create(&path, metadata).unwrap();
+        writer
+            .write_odor(&datasets::OdorReading {
+                t: 0.5,
+                robot: 1,
+                value: 10.0,
+            })
+            .unwrap();
+        writer.set_odor_baselines(vec![baseline.clone()]).unwrap();
+        writer
+            .write_odor(&datasets::OdorReading {
+                t: 2.5,
+                robot: 1,
+                value: 80.0,
+            })
+            .unwrap();
+        writer.flush().unwrap();
+        std::mem::forget(writer);
+    }
+    let file = runlog::read_run(&path, ReadMode::Salvage).unwrap();
+    assert!(!file.finished);
+    let m = &file.run.metadata;
+    assert_eq!(m.odor_baselines, vec![baseline]);
+    assert_eq!(m.outcome, datasets::Outcome::unfinished());
+    // As a cut recording without the update: its length from its samples.
+    assert_eq!(m.duration_s, 2.5);
+}
