@@ -418,6 +418,37 @@ impl ExperimentConfig {
         Ok(())
     }
 
+    /// The metadata a run of this session starts its run file with: its
+    /// labels, arena, source and the wind as set, unfinished, no baselines
+    /// yet.
+    pub fn run_metadata(
+        &self,
+        run_id: &str,
+        start_time: chrono::DateTime<chrono::Utc>,
+        hardware: &str,
+    ) -> datasets::RunMetadata {
+        datasets::RunMetadata {
+            run_id: run_id.into(),
+            campaign: self.run.campaign.clone(),
+            configuration: self.run.configuration.clone(),
+            algorithm: self.run.algorithm.clone(),
+            parameters: self.run.parameters.clone(),
+            arena: self.arena.arena(),
+            source: self.source.source(),
+            wind: self.wind.wind(),
+            robots: self.robot_ids(),
+            start_time,
+            duration_s: 0.0,
+            outcome: datasets::Outcome::unfinished(),
+            provenance: datasets::Provenance {
+                seed: None,
+                hardware: Some(hardware.into()),
+            },
+            notes: self.run.notes.clone(),
+            odor_baselines: Vec::new(),
+        }
+    }
+
     /// A path of the configuration, relative to its file.
     pub fn resolve(&self, path: &Path) -> PathBuf {
         self.base.join(path)

@@ -532,26 +532,7 @@ impl<'a> ExperimentRun<'a> {
             source,
         })?;
         let run_file = out_dir.join(datasets::runlog::run_file_name(&run_id));
-        let metadata = RunMetadata {
-            run_id: run_id.clone(),
-            campaign: config.run.campaign.clone(),
-            configuration: config.run.configuration.clone(),
-            algorithm: config.run.algorithm.clone(),
-            parameters: config.run.parameters.clone(),
-            arena: config.arena.arena(),
-            source: config.source.source(),
-            wind: config.wind.wind(),
-            robots: config.robot_ids(),
-            start_time: now,
-            duration_s: 0.0,
-            outcome: Outcome::unfinished(),
-            provenance: Provenance {
-                seed: None,
-                hardware: Some(rig.hardware.clone()),
-            },
-            notes: config.run.notes.clone(),
-            odor_baselines: Vec::new(),
-        };
+        let metadata = config.run_metadata(&run_id, now, &rig.hardware);
         let recorder = Recorder::start(
             RecordConfig {
                 run_file: Some(NewRunFile {

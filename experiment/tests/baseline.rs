@@ -178,23 +178,7 @@ fn a_recording_cut_after_the_baseline_keeps_it() {
     let dir = tempfile::tempdir().unwrap();
     let config = config(dir.path(), "{ delta = 30.0 }");
     let path = dir.path().join("cut.mcap");
-    let metadata = datasets::RunMetadata {
-        run_id: "cut".into(),
-        campaign: config.run.campaign.clone(),
-        configuration: config.run.configuration.clone(),
-        algorithm: config.run.algorithm.clone(),
-        parameters: config.run.parameters.clone(),
-        arena: config.arena.arena(),
-        source: config.source.source(),
-        wind: config.wind.wind(),
-        robots: vec![1],
-        start_time: chrono::Utc::now(),
-        duration_s: 0.0,
-        outcome: datasets::Outcome::unfinished(),
-        provenance: Default::default(),
-        notes: String::new(),
-        odor_baselines: Vec::new(),
-    };
+    let metadata = config.run_metadata("cut", chrono::Utc::now(), "test");
     let baseline =
         datasets::OdorBaseline::from_readings(1, &[10.0, 12.0], ThresholdRule::Delta(30.0))
             .unwrap();
