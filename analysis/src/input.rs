@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use datasets::runlog::ReadMode;
 use datasets::{Dataset, DatasetKind};
-use datasets::{OutcomeKind, ParameterValue, Run, RunMetadata, Stream};
+use datasets::{OdorBaseline, OutcomeKind, ParameterValue, PoseOrigin, Run, RunMetadata, Stream};
 use polars::prelude::*;
 
 use crate::AnalysisError;
@@ -18,6 +18,77 @@ use crate::AnalysisError;
 pub const POSE_COLUMNS: [&str; 5] = ["run_id", "robot", "t", "x", "y"];
 /// The odor columns the metrics read.
 pub const ODOR_COLUMNS: [&str; 4] = ["run_id", "robot", "t", "value"];
+
+/// The pose columns read from an exported table: [`POSE_COLUMNS`] and the
+/// poses' `origin`, which [`PoseSource`] chooses by.
+const POSE_TABLE_COLUMNS: [&str; 6] = ["run_id", "robot", "t", "x", "y", "origin"];
+
+/// Which of a run's poses the paths are measured on. A run may carry
+/// poses of several origins (cameras and the robots' own odometry, say);
+/// they are never mixed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PoseSource {
+    /// The cameras' (or the simulator's) poses; a run with only odometry
+    /// poses is measured on them, and says so.
+    #[default]
+    Tracked,
+    /// The robots' odometry poses alone (a run without any has no path).
+    Odometry,
+}
+
+impl PoseSource {
+    /// The origins to measure on, of those a run has.
+    fn choose(&self, present: &HashSet<PoseOrigin>) -> HashSet<PoseOrigin> {
+        let odometry: HashSet<PoseOrigin> = present
+            .iter()
+            .copied()
+            .filter(|o| *o == PoseOrigin::Odometry)
+            .collect();
+        match self {
+            PoseSource::Odometry => odometry,
+            PoseSource::Tracked => {
+                let tracked: HashSet<PoseOrigin> = present
+                    .iter()
+                    .copied()
+                    .filter(|o| *o != PoseOrigin::Odometry)
+                    .collect();
+                if tracked.is_empty() {
+                    odometry
+                } else {
+                    tracked
+                }
+            }
+        }
+    }
+
+    /// What a run's path was measured on, in words: the origins used
+    /// (`camera`, `simulation`, `odometry`, joined by `+`), `odometry (the
+    /// run has no camera poses)` when odometry stood in, `none` without.
+    fn label(&self, used: &HashSet<PoseOrigin>) -> String {
+        if used.is_empty() {
+            return match self {
+                PoseSource::Odometry => "none (no odometry poses)".into(),
+                PoseSource::Tracked => "none".into(),
+            };
+        }
+        let mut names: Vec<&str> = used.iter().map(PoseOrigin::as_str).collect();
+        names.sort_unstable();
+        let text = names.join("+");
+        if *self == PoseSource::Tracked && used.contains(&PoseOrigin::Odometry) {
+            format!("{text} (the run has no camera poses)")
+        } else {
+            text
+        }
+    }
+
+    /// The choice in words, for reports.
+    pub fn describe(&self) -> String {
+        match self {
+            PoseSource::Tracked => "camera (or simulation) poses; a run with only odometry poses is measured on them".into(),
+            PoseSource::Odometry => "odometry poses alone (--poses odometry)".into(),
+        }
+    }
+}
 
 /// Rows per batch of a Parquet stream: about 200 MB of pose columns.
 pub const BATCH_ROWS: usize = 1 << 22;
@@ -53,6 +124,12 @@ pub struct RunRecord {
     pub location: RunLocation,
     /// How the run was made, in words (its provenance).
     pub made_by: String,
+    /// Why the run ended, in words ([`datasets::Outcome::reason`]).
+    pub outcome_reason: String,
+    /// The direction the wind blew towards, radians counter-clockwise from +x.
+    pub wind_direction_rad: f64,
+    /// Each robot's recorded fresh-air baseline and plume threshold.
+    pub odor_baselines: Vec<OdorBaseline>,
 }
 
 /// Where a run's samples are stored.
@@ -112,6 +189,9 @@ fn record(m: &RunMetadata, group_by: Option<&str>, location: RunLocation) -> Run
             (None, Some(_)) => "simulated (seeded: each run reproducible from its seed)".into(),
             (None, None) => "recorded (no provenance stated)".into(),
         },
+        outcome_reason: m.outcome.reason.clone(),
+        wind_direction_rad: m.wind.direction_rad,
+        odor_baselines: m.odor_baselines.clone(),
     }
 }
 
@@ -120,8 +200,10 @@ fn record(m: &RunMetadata, group_by: Option<&str>, location: RunLocation) -> Run
 /// `algorithm`, `group` (the `--group-by` value), `outcome`, `success`,
 /// `outcome_time_s`, `duration_s`, `source_x`, `source_y`,
 /// `source_radius`, `team_size`, `odor_threshold` (the run's `threshold`
-/// parameter, null if it has none) and `param_NAME` for every algorithm
-/// parameter (a number, a flag or text; null where a run does not have it).
+/// parameter, null if it has none), `outcome_reason`, `failure` (a failed
+/// run's [`crate::FailureCause`], null otherwise) and `param_NAME` for
+/// every algorithm parameter (a number, a flag or text; null where a run
+/// does not have it).
 pub fn runs_frame(runs: &[RunRecord]) -> PolarsResult<DataFrame> {
     let text = |f: fn(&RunRecord) -> &str| runs.iter().map(f).collect::<Vec<&str>>();
     let numbers = |f: fn(&RunRecord) -> f64| runs.iter().map(f).collect::<Vec<f64>>();
@@ -159,6 +241,15 @@ pub fn runs_frame(runs: &[RunRecord]) -> PolarsResult<DataFrame> {
         Column::new(
             "odor_threshold".into(),
             runs.iter().map(RunRecord::threshold).collect::<Vec<_>>(),
+        ),
+        Column::new("outcome_reason".into(), text(|r| r.outcome_reason.as_str())),
+        Column::new(
+            "failure".into(),
+            runs.iter()
+                .map(|r| {
+                    crate::FailureCause::of_run(r.outcome, &r.outcome_reason).map(|c| c.as_str())
+                })
+                .collect::<Vec<_>>(),
         ),
     ];
     let names: BTreeSet<&String> = runs.iter().flat_map(|r| r.parameters.keys()).collect();
@@ -232,31 +323,72 @@ pub fn select_runs(runs: &[RunRecord], condition: &str) -> Result<Vec<bool>, Ana
     Ok(keep)
 }
 
-/// A batch of whole runs' samples: `poses` with [`POSE_COLUMNS`], `odor`
-/// with [`ODOR_COLUMNS`], and `thresholds` (`run_id`, `odor_threshold`) of
-/// at least the batch's runs.
+/// A batch of whole runs' samples: `poses` with [`POSE_COLUMNS`] (only
+/// those of the [`PoseSource`]'s origins), `odor` with [`ODOR_COLUMNS`],
+/// the records of the runs whose samples it holds, and which poses each
+/// of those runs was measured on.
 #[derive(Debug, Clone)]
 pub struct Batch {
     /// Poses, one row per sample ([`POSE_COLUMNS`]; metres, seconds).
     pub poses: DataFrame,
     /// Odor readings, one row per sample ([`ODOR_COLUMNS`]).
     pub odor: DataFrame,
-    /// Each run's stated odor threshold (`run_id`, `odor_threshold`; null
-    /// if it states none).
-    pub thresholds: DataFrame,
+    /// The records of the runs with samples in the batch.
+    pub runs: Vec<RunRecord>,
+    /// Per run with poses in the batch: run id and what its path is
+    /// measured on (`camera`, `odometry (the run has no camera poses)`, ...).
+    pub pose_origins: Vec<(String, String)>,
 }
 
-fn thresholds_frame<'a>(runs: impl Iterator<Item = &'a RunRecord>) -> DataFrame {
-    let (ids, values): (Vec<&str>, Vec<Option<f64>>) =
-        runs.map(|r| (r.run_id.as_str(), r.threshold())).unzip();
-    DataFrame::new(
-        ids.len(),
-        vec![
-            Column::new("run_id".into(), ids),
-            Column::new("odor_threshold".into(), values),
-        ],
-    )
-    .expect("columns of one length")
+/// The records of the runs `frame` has rows of, in order of appearance.
+fn records_of(frame: &DataFrame, by_id: &HashMap<&str, &RunRecord>) -> PolarsResult<Vec<RunRecord>> {
+    let ids = frame.column("run_id")?.str()?;
+    let mut seen: HashSet<&str> = HashSet::new();
+    let mut out = Vec::new();
+    for id in ids.iter().flatten() {
+        if seen.insert(id) {
+            if let Some(r) = by_id.get(id) {
+                out.push((*r).clone());
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Only the poses of `frame` (with [`POSE_TABLE_COLUMNS`], runs
+/// contiguous) that `source` chooses run by run, without the `origin`
+/// column; and per run what it was measured on.
+fn select_poses(
+    frame: DataFrame,
+    source: PoseSource,
+) -> PolarsResult<(DataFrame, Vec<(String, String)>)> {
+    let ids = frame.column("run_id")?.str()?.clone();
+    let origins = frame.column("origin")?.str()?.clone();
+    let parsed: Vec<Option<PoseOrigin>> = origins
+        .iter()
+        .map(|o| o.and_then(PoseOrigin::parse))
+        .collect();
+    let mut keep: Vec<bool> = vec![false; frame.height()];
+    let mut labels = Vec::new();
+    let mut start = 0;
+    while start < frame.height() {
+        let id = ids.get(start);
+        let mut end = start;
+        while end < frame.height() && ids.get(end) == id {
+            end += 1;
+        }
+        let present: HashSet<PoseOrigin> = parsed[start..end].iter().flatten().copied().collect();
+        let used = source.choose(&present);
+        for (k, o) in parsed[start..end].iter().enumerate() {
+            keep[start + k] = o.is_some_and(|o| used.contains(&o));
+        }
+        labels.push((id.unwrap_or("").to_string(), source.label(&used)));
+        start = end;
+    }
+    let mask: BooleanChunked = keep.into_iter().map(Some).collect();
+    let mut chosen = frame.filter(&mask)?;
+    chosen.drop_in_place("origin")?;
+    Ok((chosen, labels))
 }
 
 /// How far reading has come: `done` of `total` units (`unit` says which).
@@ -272,7 +404,8 @@ pub struct Progress {
 
 /// Reads the runs of `datasets` (folders of run files or exported Parquet
 /// folders) and hands their samples to `on_batch`, batch by batch; returns
-/// every run's record in reading order. Runs the `selection` leaves out may
+/// every run's record in reading order. Only the poses `poses` chooses are
+/// handed on. Runs the `selection` leaves out may
 /// still be in the batches of run files (their metadata is only known once
 /// read); for Parquet folders the partitions of no selected run are not read
 /// and their rows are dropped. A run id read twice is an error.
@@ -280,6 +413,7 @@ pub fn read_batches(
     datasets: &[PathBuf],
     group_by: Option<&str>,
     selection: Option<&str>,
+    poses: PoseSource,
     batch_rows: usize,
     on_batch: &mut dyn FnMut(Batch) -> Result<(), AnalysisError>,
     progress: &mut dyn FnMut(Progress),
@@ -362,10 +496,10 @@ pub fn read_batches(
         let filter_all = table_keep.iter().any(|k| !k);
         let empty_odor = empty_frame(&ODOR_COLUMNS);
         let empty_poses = empty_frame(&POSE_COLUMNS);
-        let thresholds = thresholds_frame(runs.iter());
+        let by_id: HashMap<&str, &RunRecord> = runs.iter().map(|r| (r.run_id.as_str(), r)).collect();
         for (path, stream, rows) in &files {
             let columns: &[&str] = match stream {
-                Stream::Poses => &POSE_COLUMNS,
+                Stream::Poses => &POSE_TABLE_COLUMNS,
                 _ => &ODOR_COLUMNS,
             };
             let mut carry: Option<DataFrame> = None;
@@ -397,16 +531,23 @@ pub fn read_batches(
                     frame = only_runs(&frame, &selected).map_err(|e| table_error(path, e))?;
                 }
                 if frame.height() > 0 {
+                    let records = records_of(&frame, &by_id).map_err(|e| table_error(path, e))?;
                     let batch = match stream {
-                        Stream::Poses => Batch {
-                            poses: frame,
-                            odor: empty_odor.clone(),
-                            thresholds: thresholds.clone(),
-                        },
+                        Stream::Poses => {
+                            let (frame, pose_origins) =
+                                select_poses(frame, poses).map_err(|e| table_error(path, e))?;
+                            Batch {
+                                poses: frame,
+                                odor: empty_odor.clone(),
+                                runs: records,
+                                pose_origins,
+                            }
+                        }
                         _ => Batch {
                             poses: empty_poses.clone(),
                             odor: frame,
-                            thresholds: thresholds.clone(),
+                            runs: records,
+                            pose_origins: Vec::new(),
                         },
                     };
                     on_batch(batch)?;
@@ -429,7 +570,7 @@ pub fn read_batches(
                 group_by,
                 RunLocation::RunFile(loaded.source.clone()),
             );
-            builder.add(&loaded.run, run.threshold());
+            builder.add(&loaded.run, &run, poses);
             runs.push(run);
             if builder.poses.run.len() >= batch_rows {
                 on_batch(builder.take())?;
@@ -440,7 +581,7 @@ pub fn read_batches(
             }
         }
     }
-    if !builder.poses.run.is_empty() || !builder.odor.run.is_empty() {
+    if !builder.records.is_empty() {
         on_batch(builder.take())?;
     }
     let mut seen: HashMap<&str, usize> = HashMap::new();
@@ -530,18 +671,22 @@ struct SampleColumns {
 /// Whole runs' samples collected into a [`Batch`].
 #[derive(Debug, Default)]
 struct BatchBuilder {
-    run_ids: Vec<String>,
-    thresholds: Vec<Option<f64>>,
+    records: Vec<RunRecord>,
+    pose_origins: Vec<(String, String)>,
     poses: SampleColumns,
     odor: SampleColumns,
 }
 
 impl BatchBuilder {
-    fn add(&mut self, run: &Run, threshold: Option<f64>) {
-        let i = self.run_ids.len() as u32;
-        self.run_ids.push(run.metadata.run_id.clone());
-        self.thresholds.push(threshold);
-        for p in &run.poses {
+    /// Adds `run` (whose record is `record`) with the poses `source` chooses.
+    fn add(&mut self, run: &Run, record: &RunRecord, source: PoseSource) {
+        let i = self.records.len() as u32;
+        self.records.push(record.clone());
+        let present: HashSet<PoseOrigin> = run.poses.iter().map(|p| p.origin).collect();
+        let used = source.choose(&present);
+        self.pose_origins
+            .push((record.run_id.clone(), source.label(&used)));
+        for p in run.poses.iter().filter(|p| used.contains(&p.origin)) {
             let c = &mut self.poses;
             c.run.push(i);
             c.robot.push(p.robot);
@@ -560,7 +705,8 @@ impl BatchBuilder {
 
     fn take(&mut self) -> Batch {
         let taken = std::mem::take(self);
-        let ids = &taken.run_ids;
+        let ids: Vec<&str> = taken.records.iter().map(|r| r.run_id.as_str()).collect();
+        let ids = &ids;
         let frame = |c: SampleColumns, names: &[&str]| -> DataFrame {
             let n = c.run.len();
             let mut columns = vec![
@@ -568,7 +714,7 @@ impl BatchBuilder {
                     names[0].into(),
                     c.run
                         .iter()
-                        .map(|&i| ids[i as usize].as_str())
+                        .map(|&i| ids[i as usize])
                         .collect::<Vec<_>>(),
                 ),
                 Column::new(names[1].into(), c.robot),
@@ -580,28 +726,19 @@ impl BatchBuilder {
             }
             DataFrame::new(n, columns).expect("columns of one length")
         };
-        let thresholds = DataFrame::new(
-            ids.len(),
-            vec![
-                Column::new(
-                    "run_id".into(),
-                    ids.iter().map(String::as_str).collect::<Vec<_>>(),
-                ),
-                Column::new("odor_threshold".into(), taken.thresholds.clone()),
-            ],
-        )
-        .expect("columns of one length");
         Batch {
             poses: frame(taken.poses, &POSE_COLUMNS),
             odor: frame(taken.odor, &ODOR_COLUMNS),
-            thresholds,
+            pose_origins: taken.pose_origins,
+            runs: taken.records,
         }
     }
 }
 
 /// The samples of a few runs (for the trajectory figure), read again from
 /// where they are stored.
-pub fn read_runs_samples(runs: &[&RunRecord]) -> Result<Batch, AnalysisError> {
+/// Only the poses `poses` chooses.
+pub fn read_runs_samples(runs: &[&RunRecord], poses: PoseSource) -> Result<Batch, AnalysisError> {
     let mut builder = BatchBuilder::default();
     let mut by_export: BTreeMap<&Path, Vec<&RunRecord>> = BTreeMap::new();
     for r in runs {
@@ -609,7 +746,7 @@ pub fn read_runs_samples(runs: &[&RunRecord]) -> Result<Batch, AnalysisError> {
             RunLocation::RunFile(path) => {
                 let file = datasets::runlog::read_run(path, ReadMode::Strict)
                     .map_err(datasets::DatasetError::from)?;
-                builder.add(&file.run, r.threshold());
+                builder.add(&file.run, r, poses);
             }
             RunLocation::Tables(root) => by_export.entry(root.as_path()).or_default().push(r),
         }
@@ -622,7 +759,7 @@ pub fn read_runs_samples(runs: &[&RunRecord]) -> Result<Batch, AnalysisError> {
             .map(|r| partition_name(&r.configuration))
             .collect();
         for (stream, columns, out) in [
-            (Stream::Poses, &POSE_COLUMNS[..], &mut batch.poses),
+            (Stream::Poses, &POSE_TABLE_COLUMNS[..], &mut batch.poses),
             (Stream::Odor, &ODOR_COLUMNS[..], &mut batch.odor),
         ] {
             for path in datasets::tables::stream_partition_files(root, stream)? {
@@ -634,7 +771,12 @@ pub fn read_runs_samples(runs: &[&RunRecord]) -> Result<Batch, AnalysisError> {
                     continue;
                 }
                 let frame = datasets::tables::read_partition_columns(&path, columns)?;
-                let frame = only_runs(&frame, &ids).map_err(|e| table_error(&path, e))?;
+                let mut frame = only_runs(&frame, &ids).map_err(|e| table_error(&path, e))?;
+                if matches!(stream, Stream::Poses) {
+                    frame = select_poses(frame, poses)
+                        .map_err(|e| table_error(&path, e))?
+                        .0;
+                }
                 out.vstack_mut_owned(frame)
                     .map_err(|e| table_error(&path, e))?;
             }

@@ -49,12 +49,14 @@
 
 mod input;
 mod metrics;
+mod outcomes;
 mod pipeline;
 mod report;
 mod stats;
 mod summary;
 mod table;
 mod teams;
+mod thresholds;
 mod trajectories;
 
 use std::collections::BTreeMap;
@@ -64,13 +66,14 @@ use polars::prelude::DataFrame;
 use serde::Serialize;
 
 pub use input::{
-    read_batches, read_runs_samples, runs_frame, select_runs, Batch, Progress, RunLocation,
-    RunRecord, BATCH_ROWS, ODOR_COLUMNS, POSE_COLUMNS,
+    read_batches, read_runs_samples, runs_frame, select_runs, Batch, PoseSource, Progress,
+    RunLocation, RunRecord, BATCH_ROWS, ODOR_COLUMNS, POSE_COLUMNS,
 };
 pub use metrics::{
     robot_odor, robot_paths, robot_paths_frame, run_metrics, run_metrics_rows, MetricOptions,
     RunMetrics, Smoothing, UpwindDistance, RUN_METRIC_COLUMNS,
 };
+pub use outcomes::{FailureCause, FailureCounts};
 pub use pipeline::{compute_run_metrics, MetricQuery, RunMetricsFrame};
 pub use report::{
     write_report, Preamble, PreambleStep, PreambleSteps, ThesisRow, PREAMBLE_FORMAT,
@@ -85,6 +88,10 @@ pub use summary::{
     SummaryOptions, Unavailable,
 };
 pub use teams::{expected_team, expected_team_success, TeamExpectation};
+pub use thresholds::{
+    measure_baselines, stated_thresholds, thresholds_frame, RobotThreshold, ThresholdFallback,
+    ThresholdSource,
+};
 pub use trajectories::{Trajectories, TRAJECTORY_RUNS};
 
 /// Why an analysis or its report could not be made.
@@ -157,7 +164,8 @@ pub struct AnalysisOptions {
     /// Only the runs this SQL condition selects (polars SQL over the runs
     /// table, see [`runs_frame`]).
     pub selection: Option<String>,
-    /// How the per-run metrics are measured (smoothing, d_u, odor baseline).
+    /// How the per-run metrics are measured (smoothing, d_u, the plume
+    /// threshold of runs that record none, which poses).
     pub metrics: MetricOptions,
     /// The per-configuration statistics' intervals, level, seed and teams.
     pub summary: SummaryOptions,
@@ -187,6 +195,20 @@ impl AnalysisOptions {
         if self.summary.team_sizes.contains(&0) {
             return bad("--teams", "team sizes must be at least 1".into());
         }
+        match self.metrics.threshold {
+            ThresholdFallback::Fixed(v) if !v.is_finite() => {
+                return bad("--threshold", format!("must be finite, got {v}"));
+            }
+            ThresholdFallback::Baseline { window_s: (a, b), .. }
+                if !(a.is_finite() && b.is_finite() && a <= b) =>
+            {
+                return bad(
+                    "--baseline-window",
+                    format!("must be START:END seconds with START <= END, got {a}:{b}"),
+                );
+            }
+            _ => {}
+        }
         if let metrics::UpwindDistance::ToTargetEdge { robot_radius_m } =
             self.metrics.upwind_distance
         {
@@ -210,6 +232,17 @@ pub struct Analysis {
     pub smoothing: String,
     /// How d_u is measured, in words.
     pub upwind_distance: String,
+    /// The plume threshold of robots whose run records none and states no
+    /// `threshold` parameter, in words ([`ThresholdFallback::describe`]).
+    pub threshold_fallback: String,
+    /// How many robots' thresholds came from where
+    /// ([`ThresholdSource::as_str`]; `none`: no ratio in plume).
+    pub threshold_sources: BTreeMap<String, usize>,
+    /// Which poses the paths are measured on, in words ([`PoseSource::describe`]).
+    pub poses: String,
+    /// How many runs were measured on which poses (`camera`, `odometry
+    /// (the run has no camera poses)`, ...).
+    pub pose_origins: BTreeMap<String, usize>,
     /// The confidence level of every interval, 0 to 1.
     pub level: f64,
     /// One row per configuration (group), in the group table's order.
@@ -226,6 +259,10 @@ pub struct Analysis {
     /// Its rows as structs.
     #[serde(skip)]
     pub run_metrics: Vec<RunMetrics>,
+    /// Every analysed robot's plume threshold and where it came from, run
+    /// by run (`thresholds.csv`).
+    #[serde(skip)]
+    pub thresholds: Vec<RobotThreshold>,
     /// The analysed runs' records, in the frame's order.
     #[serde(skip)]
     pub records: Vec<RunRecord>,
@@ -318,19 +355,38 @@ pub fn analyze_datasets(
     let comparisons = summary::compare_all(&configurations, &options.summary);
     let team_checks = team_checks(&computed.runs, &configurations, &options.summary);
     let trajectories = match figure_order(&configurations).first() {
-        Some(first) => trajectories::read_trajectories(first, &computed.runs)?,
+        Some(first) => {
+            trajectories::read_trajectories(first, &computed.runs, options.metrics.poses)?
+        }
         None => None,
     };
+    let mut threshold_sources: BTreeMap<String, usize> = BTreeMap::new();
+    for t in &computed.thresholds {
+        let source = match t.threshold {
+            Some(_) => t.source.as_str(),
+            None => ThresholdSource::Missing.as_str(),
+        };
+        *threshold_sources.entry(source.into()).or_default() += 1;
+    }
+    let mut pose_origins: BTreeMap<String, usize> = BTreeMap::new();
+    for r in &run_metrics {
+        *pose_origins.entry(r.poses.clone()).or_default() += 1;
+    }
     Ok(Analysis {
         runs: computed.runs.len(),
         smoothing: options.metrics.smoothing.describe(),
         upwind_distance: options.metrics.upwind_distance.describe(),
+        threshold_fallback: options.metrics.threshold.describe(),
+        threshold_sources,
+        poses: options.metrics.poses.describe(),
+        pose_origins,
         level: options.summary.level,
         configurations,
         comparisons,
         team_checks,
         metrics: computed.frame,
         run_metrics,
+        thresholds: computed.thresholds,
         records: computed.runs,
         sources: datasets.iter().map(|d| d.display().to_string()).collect(),
         trajectories,

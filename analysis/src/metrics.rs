@@ -21,9 +21,10 @@ use polars::prelude::*;
 use serde::Serialize;
 
 /// How poses are cleaned before the path length is measured.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 pub enum Smoothing {
     /// The raw recorded path.
+    #[default]
     None,
     /// Moving average over this many consecutive poses of a robot (camera
     /// jitter adds length to a raw path).
@@ -59,12 +60,13 @@ impl Smoothing {
 }
 
 /// Where the upwind distance d_u is measured to.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub enum UpwindDistance {
     /// To the source's centre, as the thesis defines it:
     /// d_u = |start - source| - |end - source|, the second term 0 for a
     /// success. A success ends at the target's edge, so a straight run has
     /// d_o slightly below 1.
+    #[default]
     ToSource,
     /// To the edge of the target area as a robot body meets it: both
     /// distances less the source radius plus the robot's radius (a term
@@ -86,27 +88,17 @@ impl UpwindDistance {
 }
 
 /// How the per-run metrics are measured.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct MetricOptions {
     /// How poses are cleaned before the path length d_t is measured.
     pub smoothing: Smoothing,
     /// Where d_u is measured to.
     pub upwind_distance: UpwindDistance,
-    /// Odor baseline: mean of the first this many seconds of a run.
-    pub baseline_s: f64,
-    /// In plume: above baseline + delta, unless the run states a `threshold`.
-    pub plume_delta: f64,
-}
-
-impl Default for MetricOptions {
-    fn default() -> Self {
-        MetricOptions {
-            smoothing: Smoothing::None,
-            upwind_distance: UpwindDistance::ToSource,
-            baseline_s: 3.0,
-            plume_delta: 100.0,
-        }
-    }
+    /// The plume threshold of robots whose run records none and states no
+    /// `threshold` parameter ([`crate::stated_thresholds`]).
+    pub threshold: crate::ThresholdFallback,
+    /// Which poses the paths are measured on.
+    pub poses: crate::PoseSource,
 }
 
 /// One row of the per-run metrics frame ([`run_metrics`]), for code that
@@ -133,6 +125,19 @@ pub struct RunMetrics {
     pub time_to_target_s: Option<f64>,
     /// Share of the odor readings above the in-plume threshold, 0 to 1.
     pub ratio_in_plume: Option<f64>,
+    /// The result robot's plume threshold (sensor units).
+    pub plume_threshold: Option<f64>,
+    /// Where it came from ([`crate::ThresholdSource::as_str`]), `none` if
+    /// there is none.
+    pub threshold_source: String,
+    /// Which poses the path was measured on (`camera`, `simulation`,
+    /// `odometry`, ...; see [`crate::PoseSource`]).
+    pub poses: String,
+    /// How the run ended, in words (its outcome's reason).
+    pub outcome_reason: String,
+    /// Why a failed run failed: `time limit`, `touched wall`, `gave up` or
+    /// `other` ([`crate::FailureCause`]); empty for a success.
+    pub failure: String,
     /// d_u over the run's time, metres per second.
     pub upwind_speed_m_s: Option<f64>,
     /// d_t over the run's time, metres per second.
@@ -142,7 +147,7 @@ pub struct RunMetrics {
 }
 
 /// The per-run metrics frame's columns, in order.
-pub const RUN_METRIC_COLUMNS: [&str; 13] = [
+pub const RUN_METRIC_COLUMNS: [&str; 18] = [
     "run_id",
     "configuration",
     "group",
@@ -155,6 +160,11 @@ pub const RUN_METRIC_COLUMNS: [&str; 13] = [
     "ratio_in_plume",
     "upwind_speed_m_s",
     "mean_speed_m_s",
+    "plume_threshold",
+    "threshold_source",
+    "poses",
+    "outcome_reason",
+    "failure",
     "problems",
 ];
 
@@ -354,22 +364,24 @@ impl PathColumns {
     }
 }
 
-/// Odor readings (`run_id`, `robot`, `t`, `value`; rows of a robot in time
-/// order) with the runs' thresholds (`run_id`, `odor_threshold`: the runs
-/// table or [`Batch::thresholds`](crate::Batch::thresholds)) to one row per run and
-/// robot: `odor_readings`, `odor_non_finite` and `ratio_in_plume`, the share
-/// of readings above the run's threshold, or above the mean of its first
-/// `baseline_s` seconds plus `plume_delta` where it states none.
-pub fn robot_odor(odor: LazyFrame, thresholds: LazyFrame, options: &MetricOptions) -> LazyFrame {
-    let early = col("value").filter((col("t") - col("t").first()).lt_eq(lit(options.baseline_s)));
-    let threshold = coalesce(&[
-        col("odor_threshold").first(),
-        early.mean() + lit(options.plume_delta),
-    ]);
+/// Odor readings (`run_id`, `robot`, `t`, `value`) with the robots'
+/// thresholds ([`crate::thresholds_frame`]: `run_id`, `robot`,
+/// `plume_threshold`, `threshold_source`, `threshold_missing`) to one row
+/// per run and robot: `odor_readings`, `odor_non_finite`,
+/// `ratio_in_plume` (the share of readings above the robot's threshold;
+/// null without one) and the threshold's three columns.
+pub fn robot_odor(odor: LazyFrame, thresholds: LazyFrame) -> LazyFrame {
+    let threshold = col("plume_threshold").first();
     odor.join(
-        thresholds.select([col("run_id"), col("odor_threshold")]),
-        [col("run_id")],
-        [col("run_id")],
+        thresholds.select([
+            col("run_id"),
+            col("robot"),
+            col("plume_threshold"),
+            col("threshold_source"),
+            col("threshold_missing"),
+        ]),
+        [col("run_id"), col("robot")],
+        [col("run_id"), col("robot")],
         JoinArgs::new(JoinType::Left),
     )
     .group_by([col("run_id"), col("robot")])
@@ -380,8 +392,16 @@ pub fn robot_odor(odor: LazyFrame, thresholds: LazyFrame, options: &MetricOption
             .not()
             .any(true)
             .alias("odor_non_finite"),
-        (col("value").gt(threshold).sum().cast(DataType::Float64) / len().cast(DataType::Float64))
+        when(threshold.clone().is_null())
+            .then(lit(NULL).cast(DataType::Float64))
+            .otherwise(
+                col("value").gt(threshold.clone()).sum().cast(DataType::Float64)
+                    / len().cast(DataType::Float64),
+            )
             .alias("ratio_in_plume"),
+        threshold.alias("plume_threshold"),
+        col("threshold_source").first().alias("threshold_source"),
+        col("threshold_missing").first().alias("threshold_missing"),
     ])
 }
 
@@ -512,6 +532,17 @@ pub fn run_metrics(
             "",
             false,
         ))
+        .when(col("plume_threshold").is_null())
+        .then(concat_str(
+            [
+                lit("robot "),
+                robot_text(),
+                lit(": no odor threshold, no ratio in plume: "),
+                col("threshold_missing").fill_null(lit("none stated")),
+            ],
+            "",
+            false,
+        ))
         .otherwise(lit(NULL).cast(DataType::String));
     let only = |condition: Expr, value: Expr| when(condition).then(value).otherwise(lit(NULL));
     let has_overhead = valid_path.clone().and(col("progress_problem").is_null());
@@ -601,6 +632,13 @@ pub fn run_metrics_rows(frame: &DataFrame) -> PolarsResult<Vec<RunMetrics>> {
         text("group")?,
         text("problems")?,
     );
+    let (threshold_source, poses, outcome_reason, failure) = (
+        text("threshold_source")?,
+        text("poses")?,
+        text("outcome_reason")?,
+        text("failure")?,
+    );
+    let plume_threshold = number("plume_threshold")?;
     let success: Vec<bool> = frame
         .column("success")?
         .bool()?
@@ -626,6 +664,14 @@ pub fn run_metrics_rows(frame: &DataFrame) -> PolarsResult<Vec<RunMetrics>> {
             ratio_in_plume: columns[4][i],
             upwind_speed_m_s: columns[5][i],
             mean_speed_m_s: columns[6][i],
+            plume_threshold: plume_threshold[i],
+            threshold_source: match threshold_source[i].as_str() {
+                "" => "none".into(),
+                s => s.into(),
+            },
+            poses: poses[i].clone(),
+            outcome_reason: outcome_reason[i].clone(),
+            failure: failure[i].clone(),
             problems: problems[i]
                 .split("; ")
                 .filter(|p| !p.is_empty())

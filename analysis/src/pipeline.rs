@@ -11,12 +11,14 @@
 //! back to loading everything). Runs are contiguous in our files, so cutting
 //! at a run boundary gives the same answer.
 
+use std::collections::HashMap;
 use std::path::PathBuf;
 
 use polars::prelude::*;
 
 use crate::input::{self, Progress, RunRecord};
 use crate::metrics::{self, MetricOptions};
+use crate::thresholds::{self, RobotThreshold, ThresholdSource};
 use crate::AnalysisError;
 
 /// What the metric queries compute, and on which runs.
@@ -40,8 +42,11 @@ pub struct MetricQuery {
 pub struct RunMetricsFrame {
     /// The selected runs' records, in the frame's order.
     pub runs: Vec<RunRecord>,
-    /// One row per selected run ([`run_metrics`](crate::run_metrics)).
+    /// One row per selected run ([`run_metrics`](crate::run_metrics)),
+    /// with `poses`: what its path was measured on.
     pub frame: DataFrame,
+    /// Every selected run's robots' plume thresholds, run by run.
+    pub thresholds: Vec<RobotThreshold>,
 }
 
 fn polars_error(what: &str) -> impl Fn(PolarsError) -> AnalysisError + '_ {
@@ -58,7 +63,11 @@ pub fn compute_run_metrics(
     let mut paths: Vec<LazyFrame> = Vec::new();
     let mut odor: Vec<LazyFrame> = Vec::new();
     let options = query.options;
+    // Thresholds measured over a --baseline-window, by run and robot.
+    let mut measured: HashMap<(String, u32), RobotThreshold> = HashMap::new();
+    let mut pose_origins: HashMap<String, String> = HashMap::new();
     let mut on_batch = |batch: input::Batch| -> Result<(), AnalysisError> {
+        pose_origins.extend(batch.pose_origins);
         if batch.poses.height() > 0 {
             let p =
                 metrics::robot_paths_frame(&batch.poses, options.smoothing, &query.path_aggregates)
@@ -66,7 +75,21 @@ pub fn compute_run_metrics(
             paths.push(p.lazy());
         }
         if batch.odor.height() > 0 {
-            let o = metrics::robot_odor(batch.odor.lazy(), batch.thresholds.lazy(), &options)
+            let mut stated: Vec<RobotThreshold> = batch
+                .runs
+                .iter()
+                .flat_map(|r| thresholds::stated_thresholds(r, &options.threshold))
+                .collect();
+            thresholds::measure_baselines(&mut stated, &batch.odor, &options.threshold)
+                .map_err(polars_error("odor"))?;
+            let frame = thresholds::thresholds_frame(&stated);
+            measured.extend(
+                stated
+                    .into_iter()
+                    .filter(|t| t.source == ThresholdSource::Baseline)
+                    .map(|t| ((t.run_id.clone(), t.robot), t)),
+            );
+            let o = metrics::robot_odor(batch.odor.lazy(), frame.lazy())
                 .collect()
                 .map_err(polars_error("odor"))?;
             odor.push(o.lazy());
@@ -77,6 +100,7 @@ pub fn compute_run_metrics(
         datasets,
         query.group_by.as_deref(),
         query.selection.as_deref(),
+        options.poses,
         if query.batch_rows == 0 {
             input::BATCH_ROWS
         } else {
@@ -103,10 +127,46 @@ pub fn compute_run_metrics(
         let none = input::empty_frame(&input::ODOR_COLUMNS).lazy();
         odor.push(metrics::robot_odor(
             none,
-            runs_frame.clone().lazy(),
-            &options,
+            thresholds::thresholds_frame(&[]).lazy(),
         ));
     }
+    let thresholds: Vec<RobotThreshold> = runs
+        .iter()
+        .flat_map(|r| thresholds::stated_thresholds(r, &options.threshold))
+        .map(|t| match t.source {
+            ThresholdSource::Baseline => measured
+                .remove(&(t.run_id.clone(), t.robot))
+                .unwrap_or(t),
+            _ => t,
+        })
+        .collect();
+    let (ids, labels): (Vec<&str>, Vec<&str>) = runs
+        .iter()
+        .map(|r| {
+            (
+                r.run_id.as_str(),
+                pose_origins.get(&r.run_id).map_or("none", String::as_str),
+            )
+        })
+        .unzip();
+    let poses_frame = DataFrame::new(
+        ids.len(),
+        vec![
+            Column::new("run_id".into(), ids),
+            Column::new("poses".into(), labels),
+        ],
+    )
+    .map_err(polars_error("runs"))?;
+    let runs_frame = runs_frame
+        .lazy()
+        .join(
+            poses_frame.lazy(),
+            [col("run_id")],
+            [col("run_id")],
+            JoinArgs::new(JoinType::Left),
+        )
+        .collect()
+        .map_err(polars_error("runs"))?;
     let paths = concat(paths, UnionArgs::default())
         .and_then(|lf| lf.collect())
         .map_err(polars_error("poses"))?;
@@ -119,7 +179,11 @@ pub fn compute_run_metrics(
     )
     .collect()
     .map_err(polars_error("metrics"))?;
-    Ok(RunMetricsFrame { runs, frame })
+    Ok(RunMetricsFrame {
+        runs,
+        frame,
+        thresholds,
+    })
 }
 
 /// A run whose samples are split between places of a file (not contiguous)

@@ -66,8 +66,11 @@ pub struct ConfigurationStatistics {
     pub runs: usize,
     /// Runs that reached the source.
     pub successes: usize,
-    /// Successes over runs, 0 to 1.
+    /// Successes over runs, 0 to 1 (every run counts, aborted ones too).
     pub success_rate: f64,
+    /// The runs that did not succeed, by why: time limit, wall, gave up,
+    /// other, and the aborted runs apart.
+    pub failures: crate::FailureCounts,
     /// The success rate's Wilson score interval.
     pub success_rate_ci: Option<Interval>,
     /// The success rate's Clopper-Pearson (exact binomial) interval.
@@ -151,6 +154,15 @@ pub fn group_table(metrics: LazyFrame) -> LazyFrame {
     let d_o = col("distance_overhead");
     let of_successes =
         |name: &str, alias: &str| col(name).filter(success.clone()).mean().alias(alias);
+    // The failure column holds FailureCause::as_str of a failed run.
+    let failures = |cause: &str, alias: &str| {
+        col("failure")
+            .eq(lit(cause.to_string()))
+            .fill_null(lit(false))
+            .sum()
+            .cast(DataType::UInt64)
+            .alias(alias)
+    };
     metrics
         .group_by([col("group")])
         .agg([
@@ -183,6 +195,15 @@ pub fn group_table(metrics: LazyFrame) -> LazyFrame {
                 .filter(col("problems").neq(lit("")))
                 .alias("problem_texts"),
             col("team_size").max().alias("team_size"),
+            failures("time limit", "failures_time_limit"),
+            failures("touched wall", "failures_touched_wall"),
+            failures("gave up", "failures_gave_up"),
+            failures("other", "failures_other"),
+            col("outcome")
+                .eq(lit("aborted"))
+                .sum()
+                .cast(DataType::UInt64)
+                .alias("aborted"),
         ])
         .sort(["group"], Default::default())
 }
@@ -232,6 +253,17 @@ pub fn summarise(
     };
     let names = text("group").map_err(failed)?;
     let runs = count("runs").map_err(failed)?;
+    let causes: Vec<Vec<usize>> = [
+        "failures_time_limit",
+        "failures_touched_wall",
+        "failures_gave_up",
+        "failures_other",
+        "aborted",
+    ]
+    .iter()
+    .map(|c| count(c))
+    .collect::<PolarsResult<_>>()
+    .map_err(failed)?;
     let successes = count("successes").map_err(failed)?;
     let means: Vec<Vec<Option<f64>>> = [
         "travelled_distance_mean_m",
@@ -327,6 +359,13 @@ pub fn summarise(
                 runs: n,
                 successes,
                 success_rate: successes as f64 / n as f64,
+                failures: crate::FailureCounts {
+                    time_limit: causes[0][gi],
+                    touched_wall: causes[1][gi],
+                    gave_up: causes[2][gi],
+                    other: causes[3][gi],
+                    aborted: causes[4][gi],
+                },
                 success_rate_ci: stats::wilson(successes, n, options.level),
                 success_rate_ci_clopper_pearson: stats::clopper_pearson(
                     successes,

@@ -5,7 +5,7 @@
 
 use polars::prelude::{DataFrame, PolarsError};
 
-use crate::input::{read_runs_samples, RunRecord};
+use crate::input::{read_runs_samples, PoseSource, RunRecord};
 use crate::AnalysisError;
 
 /// Runs shown in the trajectory figure, at most.
@@ -22,6 +22,9 @@ pub struct Trajectories {
     pub arena: (f64, f64),
     /// The first run's source: centre x, y and radius, metres.
     pub source: (f64, f64, f64),
+    /// The direction the wind blew towards in each shown run, radians
+    /// counter-clockwise from +x (as the runs recorded it).
+    pub wind_directions_rad: Vec<f64>,
     /// One path per run, its poses as (x m, y m, shade): the shade is
     /// sqrt(c / c_max) of the run's first odor reading at or after the pose
     /// (its last reading past the end), c_max the largest reading of all
@@ -30,11 +33,12 @@ pub struct Trajectories {
 }
 
 /// The trajectories of the first [`TRAJECTORY_RUNS`] runs of
-/// `configuration` in `runs`, their samples read from where they are
-/// stored; `None` if it has no run.
+/// `configuration` in `runs`, their samples (the poses `poses` chooses)
+/// read from where they are stored; `None` if it has no run.
 pub(crate) fn read_trajectories(
     configuration: &str,
     runs: &[RunRecord],
+    poses: PoseSource,
 ) -> Result<Option<Trajectories>, AnalysisError> {
     let picked: Vec<&RunRecord> = runs
         .iter()
@@ -44,7 +48,7 @@ pub(crate) fn read_trajectories(
     let Some(r0) = picked.first() else {
         return Ok(None);
     };
-    let samples = read_runs_samples(&picked)?;
+    let samples = read_runs_samples(&picked, poses)?;
     let odor = columns(&samples.odor, ["t", "value"])?;
     let poses = columns(&samples.poses, ["x", "y"])?;
     let t = samples
@@ -87,6 +91,7 @@ pub(crate) fn read_trajectories(
         configuration: configuration.to_string(),
         arena: r0.arena,
         source: r0.source,
+        wind_directions_rad: picked.iter().map(|r| r.wind_direction_rad).collect(),
         paths,
     }))
 }

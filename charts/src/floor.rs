@@ -64,8 +64,12 @@ pub(crate) struct FloorFrame<'a> {
     pub title: &'a str,
     /// Length (x) and width (y), metres.
     pub floor: (f64, f64),
-    /// The x axis' description (where the wind blows, for an arena).
+    /// The x axis' description.
     pub x_label: &'a str,
+    /// The directions the wind blew towards in the floor's runs, radians
+    /// counter-clockwise from +x, as recorded (none: no wind to show).
+    /// Drawn as arrows above the floor and said on the x axis.
+    pub wind_rad: &'a [f64],
 }
 
 /// A chart in floor metres.
@@ -107,17 +111,115 @@ impl FloorFrame<'_> {
             .x_label_area_size(LABELS.1)
             .y_label_area_size(LABELS.0)
             .build_cartesian_2d(xr, yr)?;
+        let directions = distinct_directions(self.wind_rad);
+        let x_desc = match wind_label(&directions) {
+            Some(wind) => format!("{}; {wind}", self.x_label),
+            None => self.x_label.to_string(),
+        };
         chart
             .configure_mesh()
-            .x_desc(self.x_label)
+            .x_desc(x_desc)
             .y_desc("y [m]")
             .draw()?;
         chart.draw_series([PathElement::new(
             vec![(0.0, 0.0), (w, 0.0), (w, h), (0.0, h), (0.0, 0.0)],
             BLACK.stroke_width(2),
         )])?;
+        // One arrow per direction in the margin above the floor, each
+        // with its text.
+        for (i, &a) in directions.iter().enumerate() {
+            let centre = (0.4 + ARROW_SPACING_M * i as f64, h + m / 2.0);
+            chart.draw_series([PathElement::new(
+                arrow(centre, a, ARROW_M),
+                BLUE.stroke_width(3),
+            )])?;
+            chart.draw_series([Text::new(
+                format!("wind towards {}", direction_text(a)),
+                (centre.0 + ARROW_M, centre.1 + m / 4.0),
+                ("sans-serif", 16).into_font(),
+            )])?;
+        }
         Ok(chart)
     }
+}
+
+/// A wind arrow's length, metres (it fits in the margin whatever its
+/// direction).
+const ARROW_M: f64 = 0.4;
+
+/// Metres between the wind arrows of different directions.
+const ARROW_SPACING_M: f64 = 3.5;
+
+/// `directions` (radians) normalised to (-pi, pi], one of each (to 0.1
+/// degree), in order of appearance; non-finite ones left out.
+fn distinct_directions(directions: &[f64]) -> Vec<f64> {
+    let mut out: Vec<f64> = Vec::new();
+    for &a in directions.iter().filter(|a| a.is_finite()) {
+        let mut a = a.rem_euclid(std::f64::consts::TAU);
+        if a > std::f64::consts::PI {
+            a -= std::f64::consts::TAU;
+        }
+        let same = |b: &f64| {
+            let d = (a - b).rem_euclid(std::f64::consts::TAU);
+            d.min(std::f64::consts::TAU - d) < 0.1f64.to_radians()
+        };
+        if !out.iter().any(same) {
+            out.push(a);
+        }
+    }
+    out
+}
+
+/// Where a direction points, in the floor's axes: `+x`, `-x`, `+y`, `-y`,
+/// or degrees counter-clockwise from +x.
+fn direction_text(a: f64) -> String {
+    let degrees = a.to_degrees();
+    let near = |d: f64| {
+        let e = (degrees - d).rem_euclid(360.0);
+        e.min(360.0 - e) < 0.1
+    };
+    if near(0.0) {
+        "+x".into()
+    } else if near(180.0) {
+        "-x".into()
+    } else if near(90.0) {
+        "+y".into()
+    } else if near(-90.0) {
+        "-y".into()
+    } else {
+        format!("{degrees:.0} deg from +x")
+    }
+}
+
+/// What the x axis says of the wind: `wind towards +x`, or that the runs
+/// recorded different directions; `None` without a direction.
+fn wind_label(directions: &[f64]) -> Option<String> {
+    match directions {
+        [] => None,
+        [a] => Some(format!("wind towards {} (as recorded)", direction_text(*a))),
+        many => Some(format!(
+            "runs with different wind directions: towards {}",
+            many.iter()
+                .map(|a| direction_text(*a))
+                .collect::<Vec<_>>()
+                .join(", towards ")
+        )),
+    }
+}
+
+/// An arrow of `length` metres centred on `centre`, pointing along `a`
+/// (radians counter-clockwise from +x): the shaft tail to tip, then the
+/// two strokes of its head.
+fn arrow(centre: (f64, f64), a: f64, length: f64) -> Vec<(f64, f64)> {
+    let (c, s) = (a.cos(), a.sin());
+    let tail = (centre.0 - c * length / 2.0, centre.1 - s * length / 2.0);
+    let tip = (centre.0 + c * length / 2.0, centre.1 + s * length / 2.0);
+    let head = |turn: f64| {
+        let b = a + turn;
+        (tip.0 + 0.3 * length * b.cos(), tip.1 + 0.3 * length * b.sin())
+    };
+    let back = 150f64.to_radians();
+    vec![tail, tip, head(back), tip, head(-back)]
 }
 
 /// `x` and `y` widened (about their centres) so that the plot area of a
@@ -133,4 +235,45 @@ fn equal_aspect_ranges(area: (u32, u32), x: (f64, f64), y: (f64, f64)) -> (Range
         (a - half)..(b + half)
     };
     (widen(x, plot_w), widen(y, plot_h))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::{FRAC_PI_2, PI};
+
+    #[test]
+    fn a_wind_arrow_points_where_the_air_went() {
+        // Towards +x: tail left of the centre, tip right, head behind the tip.
+        let p = arrow((5.0, 4.25), 0.0, 0.4);
+        assert!((p[0].0 - 4.8).abs() < 1e-12 && (p[1].0 - 5.2).abs() < 1e-12);
+        assert!((p[0].1 - 4.25).abs() < 1e-12 && (p[1].1 - 4.25).abs() < 1e-12);
+        assert!(p[2].0 < p[1].0 && p[4].0 < p[1].0 && p[2].1 > p[4].1);
+        // Towards -x and +y.
+        let p = arrow((0.0, 0.0), PI, 1.0);
+        assert!((p[1].0 + 0.5).abs() < 1e-12 && p[1].1.abs() < 1e-12);
+        let p = arrow((0.0, 0.0), FRAC_PI_2, 1.0);
+        assert!(p[1].0.abs() < 1e-12 && (p[1].1 - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_label_follows_the_recorded_directions() {
+        assert_eq!(wind_label(&distinct_directions(&[])), None);
+        assert_eq!(
+            wind_label(&distinct_directions(&[0.0, 1e-5, std::f64::consts::TAU])).unwrap(),
+            "wind towards +x (as recorded)"
+        );
+        assert_eq!(
+            wind_label(&distinct_directions(&[PI])).unwrap(),
+            "wind towards -x (as recorded)"
+        );
+        assert_eq!(
+            wind_label(&distinct_directions(&[-FRAC_PI_2])).unwrap(),
+            "wind towards -y (as recorded)"
+        );
+        assert_eq!(
+            wind_label(&distinct_directions(&[0.0, PI, -PI, 30f64.to_radians()])).unwrap(),
+            "runs with different wind directions: towards +x, towards -x, towards 30 deg from +x"
+        );
+    }
 }

@@ -21,6 +21,9 @@ pub struct FloorPlan {
     pub outlines: Vec<(String, Vec<(f64, f64)>)>,
     /// Points drawn as black crosses.
     pub marks: Vec<(f64, f64)>,
+    /// The directions the wind blew towards, radians counter-clockwise
+    /// from +x, as recorded (empty: no wind drawn).
+    pub wind_rad: Vec<f64>,
 }
 
 impl OnFloor for FloorPlan {
@@ -29,6 +32,7 @@ impl OnFloor for FloorPlan {
             title: &self.title,
             floor: self.floor,
             x_label: "x [m]",
+            wind_rad: &self.wind_rad,
         }
     }
 

@@ -19,6 +19,10 @@ pub struct TrajectoryChart {
     /// The paths, points (x, y, shade); a shade outside [0, 1] is clamped,
     /// a non-finite one drawn as 0.
     pub paths: Vec<Vec<(f64, f64, f64)>>,
+    /// The direction the wind blew towards in each path's run, radians
+    /// counter-clockwise from +x, as recorded: drawn as arrows and said on
+    /// the x axis (different directions are said to differ).
+    pub wind_rad: Vec<f64>,
 }
 
 impl OnFloor for TrajectoryChart {
@@ -26,7 +30,8 @@ impl OnFloor for TrajectoryChart {
         FloorFrame {
             title: &self.title,
             floor: self.arena,
-            x_label: "x [m] (the wind blows towards x = 0)",
+            x_label: "x [m]",
+            wind_rad: &self.wind_rad,
         }
     }
 

@@ -122,6 +122,7 @@ fn an_arena_is_drawn_in_equal_aspect_and_histograms_step() {
         arena: (16.0, 4.0),
         source: (1.0, 2.0, 0.12),
         paths: vec![vec![(15.0, 2.0, 0.0), (8.0, 2.5, 0.5), (1.1, 2.0, 1.0)]],
+        wind_rad: vec![0.0],
     };
     let files = chart.write(&dir.path().join("arena")).unwrap();
     // Measured in the drawing, not from the figure's own size formula: the
@@ -129,6 +130,18 @@ fn an_arena_is_drawn_in_equal_aspect_and_histograms_step() {
     // has the floor's proportions in pixels.
     let svg = std::fs::read_to_string(&files[0]).unwrap();
     assert!((outline_aspect(&svg) - 16.0 / 4.0).abs() < 0.02);
+    // The wind as recorded: towards +x, said once; no claim of x = 0.
+    assert_eq!(svg.matches("wind towards +x").count(), 2, "axis and arrow");
+    assert!(!svg.contains("x = 0"));
+    // Runs of two directions in one figure say so.
+    let mixed = TrajectoryChart {
+        wind_rad: vec![0.0, std::f64::consts::PI],
+        ..chart.clone()
+    };
+    let files = mixed.write(&dir.path().join("mixed")).unwrap();
+    let svg = std::fs::read_to_string(&files[0]).unwrap();
+    assert!(svg.contains("runs with different wind directions: towards +x, towards -x"));
+    assert!(svg.contains("wind towards -x"));
     let plan = FloorPlan {
         title: "floor".into(),
         floor: (18.0, 4.0),
@@ -138,6 +151,7 @@ fn an_arena_is_drawn_in_equal_aspect_and_histograms_step() {
             vec![(0.5, 0.5), (3.0, 0.5), (3.0, 3.5), (0.5, 3.5), (0.5, 0.5)],
         )],
         marks: vec![(1.0, 1.0)],
+        wind_rad: Vec::new(),
     };
     let files = plan.write(&dir.path().join("plan")).unwrap();
     let svg = std::fs::read_to_string(&files[0]).unwrap();

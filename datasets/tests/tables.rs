@@ -161,6 +161,10 @@ fn csv_tables_have_the_documented_columns() {
         "behaviour",
         &["run_id", "robot", "t", "behaviour", "reason"],
     );
+    has(
+        "baselines",
+        &["run_id", "robot", "mean", "sd", "samples", "rule", "threshold"],
+    );
     let poses = std::fs::read_to_string(dir.path().join("poses.csv")).unwrap();
     assert_eq!(
         poses.lines().count() - 1,
@@ -302,4 +306,39 @@ fn an_export_with_nanosecond_start_times_still_reads() {
         tables::read_parquet_tables(dir.path()).unwrap(),
         sorted(runs)
     );
+}
+
+#[test]
+fn baselines_round_trip_and_an_export_without_them_still_reads() {
+    use polars::prelude::*;
+    let dir = tempfile::tempdir().unwrap();
+    let mut runs: Vec<Run> = common::fixture::campaign();
+    let readings = [100.0, 104.0, 96.0, 100.0];
+    runs[0].metadata.odor_baselines = vec![
+        OdorBaseline::from_readings(0, &readings, ThresholdRule::Delta(30.0)).unwrap(),
+        OdorBaseline::from_readings(1, &readings[..2], ThresholdRule::Sd(5.0)).unwrap(),
+    ];
+    let summary = tables::export_runs(&runs, TableFormat::Parquet, dir.path()).unwrap();
+    assert_eq!(summary.rows["baselines"], 2);
+    let c = &runs[0].metadata.configuration;
+    let path = dir
+        .path()
+        .join(format!("baselines/configuration={c}/part-0.parquet"));
+    let df = ParquetReader::new(std::fs::File::open(&path).unwrap())
+        .finish()
+        .unwrap();
+    let rules: Vec<Option<&str>> = df.column("rule").unwrap().str().unwrap().iter().collect();
+    assert_eq!(rules, [Some("delta:30"), Some("sd:5")]);
+    // mean 100 + 30; robot 1: mean 102, sd sqrt(8) (n - 1), + 5 sd.
+    let thresholds: Vec<Option<f64>> = df.column("threshold").unwrap().f64().unwrap().iter().collect();
+    assert_eq!(thresholds[0], Some(130.0));
+    assert!((thresholds[1].unwrap() - (102.0 + 5.0 * 8f64.sqrt())).abs() < 1e-12);
+    let manifest = std::fs::read_to_string(dir.path().join(tables::MANIFEST)).unwrap();
+    assert!(manifest.contains("plumelab.tables/3") && manifest.contains("\"baselines\""));
+    assert_eq!(tables::read_parquet_tables(dir.path()).unwrap(), sorted(runs.clone()));
+    // An export of format /2 had no baselines table: its runs read back
+    // without baselines.
+    std::fs::remove_dir_all(dir.path().join("baselines")).unwrap();
+    runs[0].metadata.odor_baselines.clear();
+    assert_eq!(tables::read_parquet_tables(dir.path()).unwrap(), sorted(runs));
 }

@@ -4,9 +4,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use analysis::{
-    analyze_datasets, write_report, AnalysisOptions, IntervalMethods, Preamble, Smoothing,
-    UpwindDistance,
+    analyze_datasets, write_report, AnalysisOptions, IntervalMethods, PoseSource, Preamble,
+    Smoothing, ThresholdFallback, UpwindDistance,
 };
+use datasets::ThresholdRule;
 use clap::{Args, ValueEnum};
 
 use crate::output::Output;
@@ -20,6 +21,26 @@ pub enum UpwindArg {
     /// The target area's edge as the robot's body meets it (source radius
     /// plus --robot-radius-m): a straight run has d_o = 1.
     ToTargetEdge,
+}
+
+/// Which poses the paths are measured on.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum PosesArg {
+    /// Camera (or simulation) poses; a run with only odometry poses is
+    /// measured on them, and the report says so.
+    Tracked,
+    /// The robots' odometry poses alone.
+    Odometry,
+}
+
+/// `START:END` seconds from a run's start.
+fn window(text: &str) -> Result<(f64, f64), String> {
+    let bad = || format!("'{text}': use START:END in seconds from the run's start, e.g. 0:5");
+    let (a, b) = text.split_once(':').ok_or_else(bad)?;
+    match (a.trim().parse::<f64>(), b.trim().parse::<f64>()) {
+        (Ok(a), Ok(b)) if a.is_finite() && b.is_finite() && a <= b => Ok((a, b)),
+        _ => Err(bad()),
+    }
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -73,6 +94,24 @@ pub struct AnalyzeArgs {
     /// (Khepera III: 6 cm).
     #[arg(long, default_value_t = 0.06)]
     pub robot_radius_m: f64,
+    /// The plume threshold (sensor units) of robots whose run records no
+    /// fresh-air baseline and states no `threshold` parameter. A recorded
+    /// per-robot threshold, else the run's parameter, always comes first;
+    /// runs with no threshold at all get no ratio in plume (a problem of
+    /// the run, listed in the report).
+    #[arg(long, value_name = "VALUE", conflicts_with = "baseline")]
+    pub threshold: Option<f64>,
+    /// For such robots: a threshold rule (`delta:UNITS` or `sd:K`) over
+    /// their readings in --baseline-window, a fresh-air period of the run.
+    #[arg(long, value_name = "RULE", value_parser = str::parse::<ThresholdRule>, requires = "baseline_window")]
+    pub baseline: Option<ThresholdRule>,
+    /// The fresh-air window of --baseline: START:END seconds from the
+    /// run's start (stated, never assumed).
+    #[arg(long, value_name = "START:END", value_parser = window, requires = "baseline")]
+    pub baseline_window: Option<(f64, f64)>,
+    /// Which poses the paths are measured on (never mixed).
+    #[arg(long, value_enum, default_value_t = PosesArg::Tracked)]
+    pub poses: PosesArg,
     /// `none` (the raw recorded path) or `moving-average:K` (K poses).
     #[arg(long, default_value = "none", value_parser = str::parse::<Smoothing>)]
     pub smoothing: Smoothing,
@@ -105,6 +144,15 @@ pub fn run(args: AnalyzeArgs, out: &Output) -> anyhow::Result<ExitCode> {
         UpwindArg::ToTargetEdge => UpwindDistance::ToTargetEdge {
             robot_radius_m: args.robot_radius_m,
         },
+    };
+    options.metrics.threshold = match (args.threshold, args.baseline, args.baseline_window) {
+        (Some(v), _, _) => ThresholdFallback::Fixed(v),
+        (None, Some(rule), Some(window_s)) => ThresholdFallback::Baseline { rule, window_s },
+        _ => ThresholdFallback::None,
+    };
+    options.metrics.poses = match args.poses {
+        PosesArg::Tracked => PoseSource::Tracked,
+        PosesArg::Odometry => PoseSource::Odometry,
     };
     options.summary.level = args.level;
     options.summary.methods = match args.ci {
@@ -144,6 +192,9 @@ pub fn run(args: AnalyzeArgs, out: &Output) -> anyhow::Result<ExitCode> {
             );
         }
     }
+    if let Some(n) = result.threshold_sources.get("none") {
+        eprintln!("note: {n} robot(s) have no odor threshold, so no ratio in plume (their runs record no baseline and state no threshold parameter): give --threshold VALUE, or --baseline RULE with --baseline-window START:END");
+    }
     let problems: usize = result.configurations.iter().map(|c| c.problems.len()).sum();
     if problems > 0 {
         eprintln!("warning: {problems} run(s) have metrics that could not be computed; see report.html or runs.csv");
@@ -157,13 +208,20 @@ pub fn run(args: AnalyzeArgs, out: &Output) -> anyhow::Result<ExitCode> {
             args.out.join("report.html").display()
         );
         println!(
-            "{:<16} {:>5} {:>8} {:>10} {:>22} {:>9} {:>8}",
-            "configuration", "runs", "success", "d_o", "t interval", "d_t [m]", "time [s]"
+            "{:<16} {:>5} {:>8} {:>10} {:>22} {:>9} {:>8} {:>19}",
+            "configuration",
+            "runs",
+            "success",
+            "d_o",
+            "t interval",
+            "d_t [m]",
+            "time [s]",
+            "time/wall/gave up"
         );
         for c in &result.configurations {
             let t = c.distance_overhead_ci.iter().find(|i| i.method == "t");
             println!(
-                "{:<16} {:>5} {:>7.0}% {:>10} {:>22} {:>9} {:>8}",
+                "{:<16} {:>5} {:>7.0}% {:>10} {:>22} {:>9} {:>8} {:>19}",
                 c.configuration,
                 c.runs,
                 c.success_rate * 100.0,
@@ -178,6 +236,10 @@ pub fn run(args: AnalyzeArgs, out: &Output) -> anyhow::Result<ExitCode> {
                 c.time_to_target_mean_s
                     .map(|v| format!("{v:.1}"))
                     .unwrap_or("-".into()),
+                format!(
+                    "{}/{}/{}",
+                    c.failures.time_limit, c.failures.touched_wall, c.failures.gave_up
+                ),
             );
         }
         println!(

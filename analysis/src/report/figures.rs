@@ -188,6 +188,7 @@ fn trajectories(analysis: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, Analysi
         arena: shown.arena,
         source: shown.source,
         paths: shown.paths.clone(),
+        wind_rad: shown.wind_directions_rad.clone(),
     }
     .write(&dir.join("trajectories"))?)
 }

@@ -88,11 +88,70 @@ fn provenance(analysis: &Analysis) -> String {
         html_escape(&analysis.smoothing),
         html_escape(&analysis.upwind_distance)
     );
+    let origins: Vec<String> = analysis
+        .pose_origins
+        .iter()
+        .map(|(origin, n)| format!("{n} run(s) on {}", html_escape(origin)))
+        .collect();
+    let _ = writeln!(
+        h,
+        "<li>paths measured on {}: {}</li>",
+        html_escape(&analysis.poses),
+        origins.join(", ")
+    );
     let _ = writeln!(
         h,
         "<li>intervals at {:.0} %, bootstrap and Monte Carlo seeded (the same command gives the same numbers)</li>\n</ul>",
         analysis.level * 100.0
     );
+    h
+}
+
+/// Robots shown in the report's table of thresholds (all are in
+/// `thresholds.csv`).
+const THRESHOLD_ROWS: usize = 40;
+
+/// Which plume threshold each robot's odor readings were judged against
+/// and where it came from: the counts by source, then robot by robot.
+fn thresholds(analysis: &Analysis) -> String {
+    let mut h = String::from("<h2>Odor thresholds (ratio in plume)</h2>\n<p>A reading is in the plume above its robot's threshold: the threshold the run recorded from the robot's fresh-air baseline (<b>recorded</b>), else the run's <b>threshold parameter</b>, else ");
+    h += &html_escape(&analysis.threshold_fallback);
+    h += ". Robots by source: ";
+    let counts: Vec<String> = analysis
+        .threshold_sources
+        .iter()
+        .map(|(source, n)| format!("{} {n}", html_escape(source)))
+        .collect();
+    h += &counts.join(", ");
+    h += ".</p>\n<table><tr><th>run</th><th>robot</th><th>threshold</th><th>source</th><th>baseline mean</th><th>sd</th><th>samples</th><th>rule</th><th>why none</th></tr>\n";
+    for t in analysis.thresholds.iter().take(THRESHOLD_ROWS) {
+        let b = t.baseline.as_ref();
+        let source = match t.threshold {
+            Some(_) => t.source.as_str(),
+            None => "none",
+        };
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            html_escape(&t.run_id),
+            t.robot,
+            fixed(t.threshold, 2),
+            source,
+            fixed(b.map(|b| b.mean), 2),
+            fixed(b.map(|b| b.sd), 2),
+            b.map_or("-".into(), |b| b.samples.to_string()),
+            b.map_or("-".into(), |b| b.rule.to_string()),
+            html_escape(t.missing.as_deref().unwrap_or(""))
+        );
+    }
+    h += "</table>\n";
+    if analysis.thresholds.len() > THRESHOLD_ROWS {
+        let _ = writeln!(
+            h,
+            "<p>The first {THRESHOLD_ROWS} of {} robots; <code>thresholds.csv</code> has every one.</p>",
+            analysis.thresholds.len()
+        );
+    }
     h
 }
 
@@ -123,7 +182,7 @@ pub(super) fn html_report(
         "<p>Upwind distance: {}. Distance overhead d_o = d_t / d_u.</p>",
         html_escape(&analysis.upwind_distance)
     );
-    h += "<h2>Per configuration</h2>\n<table><tr><th>configuration</th><th>runs</th><th>success ratio [Wilson]</th><th>distance overhead</th><th>intervals</th><th>travelled distance [m]</th><th>time to target [s]</th><th>ratio in plume</th><th>upwind speed [m/s]</th><th>mean robot speed [m/s]</th></tr>\n";
+    h += "<h2>Per configuration</h2>\n<table><tr><th>configuration</th><th>runs</th><th>success ratio [Wilson]</th><th>failures: time limit / wall / gave up / other</th><th>aborted</th><th>distance overhead</th><th>intervals</th><th>travelled distance [m]</th><th>time to target [s]</th><th>ratio in plume</th><th>upwind speed [m/s]</th><th>mean robot speed [m/s]</th></tr>\n";
     for c in &analysis.configurations {
         let cis: Vec<String> = c
             .distance_overhead_ci
@@ -139,12 +198,17 @@ pub(super) fn html_report(
             .collect();
         let _ = writeln!(
             h,
-            "<tr><td>{}</td><td>{}</td><td>{:.1} % [{}, {}]</td><td>{} (n = {})</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            "<tr><td>{}</td><td>{}</td><td>{:.1} % [{}, {}]</td><td>{} / {} / {} / {}</td><td>{}</td><td>{} (n = {})</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             html_escape(&c.configuration),
             c.runs,
             c.success_rate * 100.0,
             f(c.success_rate_ci.as_ref().map(|i| i.lower), 3),
             f(c.success_rate_ci.as_ref().map(|i| i.upper), 3),
+            c.failures.time_limit,
+            c.failures.touched_wall,
+            c.failures.gave_up,
+            c.failures.other,
+            c.failures.aborted,
             f(c.distance_overhead_mean, 4),
             c.distance_overhead_n,
             cis.join("<br>"),
@@ -160,6 +224,7 @@ pub(super) fn html_report(
         h += &thesis;
     }
     h += &provenance(analysis);
+    h += &thresholds(analysis);
     h += "<h2>Methods</h2><ul>\
 <li><b>t</b>: mean +- t(1 - a/2, n - 1) s / sqrt(n), for normal data.</li>\
 <li><b>exponential</b>: d_o - 1 taken as exponential: [1 + 2n m / chi2(1 - a/2, 2n), 1 + 2n m / chi2(a/2, 2n)], m the mean of d_o - 1.</li>\

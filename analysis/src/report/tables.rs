@@ -7,20 +7,22 @@ use crate::table::{Cell, Table};
 use crate::{Analysis, AnalysisError};
 
 /// Writes `runs.{csv,parquet}`, `configurations.{csv,parquet}`,
-/// `comparisons.csv`, `teams.csv` and `analysis.json` into `out`; returns
-/// the files in that order.
+/// `comparisons.csv`, `teams.csv`, `thresholds.csv` and `analysis.json`
+/// into `out`; returns the files in that order.
 pub(super) fn write_tables(analysis: &Analysis, out: &Path) -> Result<Vec<PathBuf>, AnalysisError> {
     let mut files = Vec::new();
     files.extend(runs_table(analysis).write(out, "runs")?);
     files.extend(configurations_table(analysis).write(out, "configurations")?);
     files.push(comparisons_table(analysis).write_csv(out, "comparisons")?);
     files.push(teams_table(analysis).write_csv(out, "teams")?);
+    files.push(thresholds_table(analysis).write_csv(out, "thresholds")?);
     let path = out.join("analysis.json");
     super::write(
         &path,
         &serde_json::to_string_pretty(&serde_json::json!({
             "summary": analysis,
             "runs": analysis.run_metrics,
+            "thresholds": analysis.thresholds,
         }))
         .expect("analysis is JSON"),
     )?;
@@ -45,6 +47,11 @@ fn runs_table(analysis: &Analysis) -> Table {
             Cell::Number(r.ratio_in_plume),
             Cell::Number(r.upwind_speed_m_s),
             Cell::Number(r.mean_speed_m_s),
+            Cell::Number(r.plume_threshold),
+            Cell::Text(r.threshold_source.clone()),
+            Cell::Text(r.poses.clone()),
+            Cell::Text(r.outcome_reason.clone()),
+            Cell::Text(r.failure.clone()),
             Cell::Text(r.problems.join("; ")),
         ]);
     }
@@ -59,6 +66,11 @@ pub(crate) fn configurations_table(analysis: &Analysis) -> Table {
         "runs",
         "successes",
         "success_rate",
+        "failures_time_limit",
+        "failures_touched_wall",
+        "failures_gave_up",
+        "failures_other",
+        "aborted",
         "success_wilson_lower",
         "success_wilson_upper",
         "success_cp_lower",
@@ -98,6 +110,11 @@ pub(crate) fn configurations_table(analysis: &Analysis) -> Table {
                 Cell::Count(Some(c.runs as u64)),
                 Cell::Count(Some(c.successes as u64)),
                 Cell::Number(Some(c.success_rate)),
+                Cell::Count(Some(c.failures.time_limit as u64)),
+                Cell::Count(Some(c.failures.touched_wall as u64)),
+                Cell::Count(Some(c.failures.gave_up as u64)),
+                Cell::Count(Some(c.failures.other as u64)),
+                Cell::Count(Some(c.failures.aborted as u64)),
                 Cell::Number(c.success_rate_ci.as_ref().map(|i| i.lower)),
                 Cell::Number(c.success_rate_ci.as_ref().map(|i| i.upper)),
                 Cell::Number(c.success_rate_ci_clopper_pearson.as_ref().map(|i| i.lower)),
@@ -168,4 +185,37 @@ fn teams_table(analysis: &Analysis) -> Table {
         }
     }
     teams
+}
+
+/// `thresholds.csv`: one row per run and robot, the plume threshold its
+/// odor readings were judged against and where it came from, with the
+/// fresh-air baseline it was derived from (recorded, or measured over
+/// `--baseline-window`).
+fn thresholds_table(analysis: &Analysis) -> Table {
+    let mut table = Table::new(&[
+        "run_id",
+        "robot",
+        "threshold",
+        "source",
+        "baseline_mean",
+        "baseline_sd",
+        "baseline_samples",
+        "rule",
+        "missing",
+    ]);
+    for t in &analysis.thresholds {
+        let b = t.baseline.as_ref();
+        table.push(vec![
+            Cell::Text(t.run_id.clone()),
+            Cell::Count(Some(u64::from(t.robot))),
+            Cell::Number(t.threshold),
+            Cell::Text(t.source.as_str().into()),
+            Cell::Number(b.map(|b| b.mean)),
+            Cell::Number(b.map(|b| b.sd)),
+            Cell::Count(b.map(|b| u64::from(b.samples))),
+            Cell::Text(b.map(|b| b.rule.to_string()).unwrap_or_default()),
+            Cell::Text(t.missing.clone().unwrap_or_default()),
+        ]);
+    }
+    table
 }

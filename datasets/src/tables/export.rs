@@ -60,6 +60,14 @@ struct Partition {
     b_t: Vec<f64>,
     b_behaviour: Vec<String>,
     b_reason: Vec<String>,
+    // fresh-air baselines (metadata, one row per run and robot)
+    bl_run: Vec<u32>,
+    bl_robot: Vec<u32>,
+    bl_mean: Vec<f64>,
+    bl_sd: Vec<f64>,
+    bl_samples: Vec<u32>,
+    bl_rule: Vec<String>,
+    bl_threshold: Vec<f64>,
 }
 
 /// Collects runs, then writes them as tables. Rows keep each run's sample
@@ -95,6 +103,15 @@ impl TableExporter {
             .or_default();
         let idx = part.runs.len() as u32;
         part.runs.push(run.metadata.clone());
+        for b in &run.metadata.odor_baselines {
+            part.bl_run.push(idx);
+            part.bl_robot.push(b.robot);
+            part.bl_mean.push(b.mean);
+            part.bl_sd.push(b.sd);
+            part.bl_samples.push(b.samples);
+            part.bl_rule.push(b.rule.to_string());
+            part.bl_threshold.push(b.threshold);
+        }
         for p in &run.poses {
             part.p_run.push(idx);
             part.p_robot.push(p.robot);
@@ -357,7 +374,7 @@ impl Partition {
         .into_column()
     }
 
-    fn frames(&self, params: &ParameterColumns) -> PolarsResult<[DataFrame; 6]> {
+    fn frames(&self, params: &ParameterColumns) -> PolarsResult<[DataFrame; 7]> {
         let m = &self.runs;
         let col = |name: &str, values: Vec<f64>| Column::new(name.into(), values);
         let mut runs_cols = vec![
@@ -527,6 +544,15 @@ impl Partition {
             Column::new("behaviour".into(), &self.b_behaviour),
             Column::new("reason".into(), &self.b_reason),
         ])?;
-        Ok([runs, poses, odor, wind, device_events, behaviour])
+        let baselines = DataFrame::new_infer_height(vec![
+            self.run_ids("run_id", &self.bl_run),
+            Column::new("robot".into(), &self.bl_robot),
+            Column::new("mean".into(), &self.bl_mean),
+            Column::new("sd".into(), &self.bl_sd),
+            Column::new("samples".into(), &self.bl_samples),
+            Column::new("rule".into(), &self.bl_rule),
+            Column::new("threshold".into(), &self.bl_threshold),
+        ])?;
+        Ok([runs, poses, odor, wind, device_events, behaviour, baselines])
     }
 }

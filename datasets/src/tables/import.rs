@@ -6,7 +6,9 @@ use chrono::{DateTime, Utc};
 use polars::prelude::*;
 
 use super::export::polars_err;
-use super::{unescape_partition_value, TablesError, MANIFEST, PARTITION_COLUMN, RUNS_TABLE};
+use super::{
+    unescape_partition_value, TablesError, BASELINES_TABLE, MANIFEST, PARTITION_COLUMN, RUNS_TABLE,
+};
 use crate::model::*;
 
 /// Whether `dir` is a table export (has the manifest or a `runs` table folder).
@@ -354,7 +356,47 @@ fn read_runs_table(root: &Path) -> Result<(Vec<Run>, RunsById), TablesError> {
             runs.push(Run::new(metadata));
         }
     }
+    read_baselines(root, &mut runs, &by_id)?;
     Ok((runs, by_id))
+}
+
+/// The `baselines` table into the runs' metadata (exports before format
+/// `/3` have none: their runs keep no baselines).
+fn read_baselines(root: &Path, runs: &mut [Run], by_id: &RunsById) -> Result<(), TablesError> {
+    for part in partition_files(root, BASELINES_TABLE)? {
+        let df = read_frame(&part.path)?;
+        let f = Frame {
+            df: &df,
+            path: &part.path,
+        };
+        let ids = f.req_str("run_id")?;
+        let (robot, mean, sd, samples) = (
+            f.u32("robot")?,
+            f.req_f64("mean")?,
+            f.req_f64("sd")?,
+            f.u32("samples")?,
+        );
+        let (rule, threshold) = (f.req_str("rule")?, f.req_f64("threshold")?);
+        for row in 0..df.height() {
+            let i = *by_id
+                .get(ids[row])
+                .ok_or_else(|| TablesError::UnknownRun {
+                    path: part.path.clone(),
+                    row,
+                    run_id: ids[row].to_string(),
+                })?;
+            let rule: ThresholdRule = rule[row].parse().map_err(|e| f.bad(row, "rule", e))?;
+            runs[i].metadata.odor_baselines.push(OdorBaseline {
+                robot: robot[row],
+                mean: mean[row],
+                sd: sd[row],
+                samples: samples[row],
+                rule,
+                threshold: threshold[row],
+            });
+        }
+    }
+    Ok(())
 }
 
 fn read_streams(root: &Path, runs: &mut [Run], by_id: &RunsById) -> Result<(), TablesError> {

@@ -10,6 +10,12 @@
 //! | `wind` | run_id, configuration, robot, t, angle, confidence, raw_1 .. raw_6 |
 //! | `device_events` | run_id, configuration, t, device, direction, sentence |
 //! | `behaviour` | run_id, configuration, robot, t, behaviour, reason |
+//! | `baselines` | run_id, configuration, robot, mean, sd, samples, rule, threshold |
+//!
+//! `baselines` holds each robot's fresh-air odor baseline and the plume
+//! threshold derived from it ([`crate::OdorBaseline`]; `rule` as its text,
+//! `delta:30` or `sd:5`), one row per run and robot, none for a run that
+//! recorded none.
 //!
 //! `t` is seconds from the run's start, positions metres in the arena frame,
 //! angles radians (see [`crate::model`]). `robots` is the run's robot ids
@@ -33,7 +39,8 @@
 //! needs no finer, so a round trip keeps it to the microsecond (everything
 //! else exactly). No column needs nanoseconds: sample times `t` are seconds
 //! as doubles. Exports of format `plumelab.tables/1` wrote `start_time` in
-//! nanoseconds; they read back as before.
+//! nanoseconds; they read back as before. Exports of `/1` and `/2` have no
+//! `baselines` table; their runs read back without baselines.
 
 mod export;
 mod import;
@@ -50,16 +57,19 @@ use crate::model::Stream;
 
 /// The manifest file of an export folder.
 pub const MANIFEST: &str = "plumelab-tables.json";
-/// Format version written into the manifest: `/2` writes `start_time` in
-/// microseconds, `/1` wrote nanoseconds (both are read).
-pub const FORMAT: &str = "plumelab.tables/2";
+/// Format version written into the manifest: `/3` adds the `baselines`
+/// table, `/2` wrote `start_time` in microseconds, `/1` in nanoseconds
+/// (all three are read).
+pub const FORMAT: &str = "plumelab.tables/3";
 /// The Hive partition column.
 pub const PARTITION_COLUMN: &str = "configuration";
 /// Name of the runs table.
 pub const RUNS_TABLE: &str = "runs";
+/// Name of the fresh-air baselines table (format `/3` on).
+pub const BASELINES_TABLE: &str = "baselines";
 
 /// Table names in export order.
-pub fn table_names() -> [&'static str; 6] {
+pub fn table_names() -> [&'static str; 7] {
     [
         RUNS_TABLE,
         Stream::Poses.name(),
@@ -67,6 +77,7 @@ pub fn table_names() -> [&'static str; 6] {
         Stream::Wind.name(),
         Stream::DeviceEvents.name(),
         Stream::Behaviour.name(),
+        BASELINES_TABLE,
     ]
 }
 

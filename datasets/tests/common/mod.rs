@@ -34,6 +34,23 @@ fn parameter() -> impl Strategy<Value = ParameterValue> {
     ]
 }
 
+fn baseline() -> impl Strategy<Value = OdorBaseline> {
+    let rule = prop_oneof![
+        (0.0f64..1e3).prop_map(ThresholdRule::Delta),
+        (0.0f64..10.0).prop_map(ThresholdRule::Sd),
+    ];
+    (0u32..5, any_f64(), any_f64(), 0u32..500, rule, any_f64()).prop_map(
+        |(robot, mean, sd, samples, rule, threshold)| OdorBaseline {
+            robot,
+            mean,
+            sd,
+            samples,
+            rule,
+            threshold,
+        },
+    )
+}
+
 pub fn metadata() -> impl Strategy<Value = RunMetadata> {
     (
         ("[a-z0-9-]{1,10}", text(), text(), text()),
@@ -47,6 +64,7 @@ pub fn metadata() -> impl Strategy<Value = RunMetadata> {
             proptest::option::of(text()),
             text(),
         ),
+        proptest::collection::vec(baseline(), 0..3),
     )
         .prop_map(
             |(
@@ -57,6 +75,7 @@ pub fn metadata() -> impl Strategy<Value = RunMetadata> {
                 (ns, duration_s),
                 (kind, reason, time_s),
                 (seed, hardware, notes),
+                odor_baselines,
             )| {
                 RunMetadata {
                     run_id,
@@ -91,7 +110,7 @@ pub fn metadata() -> impl Strategy<Value = RunMetadata> {
                     },
                     provenance: Provenance { seed, hardware },
                     notes,
-                    odor_baselines: Vec::new(),
+                    odor_baselines,
                 }
             },
         )

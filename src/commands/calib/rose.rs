@@ -288,6 +288,7 @@ fn plot(
         paths,
         outlines,
         marks: rec.references.iter().map(|r| r.world).collect(),
+        wind_rad: Vec::new(),
     };
     Ok(figure.write(&dir.join("pattern"))?)
 }
