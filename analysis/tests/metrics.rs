@@ -475,3 +475,271 @@ mod paths {
         }
     }
 }
+
+/// A run of 60 samples 0.5 s apart along a straight line from x = 15 m
+/// (d_t = 59 * 0.1 m), odor readings 0, 1, ..., 9, 0, 1, ... (so the share
+/// above a threshold between k and k + 1 is (9 - k) / 10), with the
+/// `threshold` parameter and the recorded baselines given.
+fn protocol_run(id: &str, parameter: Option<f64>, recorded: Option<f64>) -> Run {
+    let mut m = metadata(id, "A", true, 29.5);
+    m.parameters.clear();
+    if let Some(t) = parameter {
+        m.parameters
+            .insert("threshold".into(), ParameterValue::Number(t));
+    }
+    if let Some(t) = recorded {
+        m.odor_baselines = vec![OdorBaseline {
+            robot: 0,
+            mean: t - 30.0,
+            sd: 2.0,
+            samples: 50,
+            rule: ThresholdRule::Delta(30.0),
+            threshold: t,
+        }];
+    }
+    let mut run = Run::new(m);
+    for i in 0..60 {
+        let t = i as f64 * 0.5;
+        run.poses.push(Pose {
+            t,
+            robot: 0,
+            x: 15.0 - 0.1 * i as f64,
+            y: 2.0,
+            heading: 0.0,
+            origin: PoseOrigin::Camera,
+            quality: None,
+        });
+        run.odor.push(OdorReading {
+            t,
+            robot: 0,
+            value: (i % 10) as f64,
+        });
+    }
+    run
+}
+
+fn write_runs(dir: &std::path::Path, runs: &[Run]) -> (std::path::PathBuf, std::path::PathBuf) {
+    let files = dir.join("runs");
+    std::fs::create_dir_all(&files).unwrap();
+    for r in runs {
+        runlog::write_run(
+            files.join(format!("{}.mcap", r.metadata.run_id)),
+            r,
+            runlog::WriterOptions::default(),
+        )
+        .unwrap();
+    }
+    let parquet = dir.join("parquet");
+    tables::export_runs(runs, tables::TableFormat::Parquet, &parquet).unwrap();
+    (files, parquet)
+}
+
+#[test]
+fn each_robot_is_judged_against_its_recorded_threshold_and_a_run_without_one_says_so() {
+    use analysis::{ThresholdFallback, ThresholdSource};
+    let dir = tempfile::tempdir().unwrap();
+    let runs = [
+        protocol_run("recorded", Some(2.5), Some(6.5)),
+        protocol_run("parameter", Some(2.5), None),
+        protocol_run("none", None, None),
+    ];
+    let (files, parquet) = write_runs(dir.path(), &runs);
+    // Readings 0..9 in every 10: above 6.5 are 7, 8, 9; above 2.5 are 3..9.
+    for dataset in [&files, &parquet] {
+        let result = analyze(dataset, &AnalysisOptions::default()).unwrap();
+        let r = find(&result.run_metrics, "recorded");
+        assert!((r.ratio_in_plume.unwrap() - 0.3).abs() < 1e-12, "{r:?}");
+        assert_eq!(
+            (r.plume_threshold, r.threshold_source.as_str()),
+            (Some(6.5), "recorded")
+        );
+        let p = find(&result.run_metrics, "parameter");
+        assert!((p.ratio_in_plume.unwrap() - 0.7).abs() < 1e-12);
+        assert_eq!(p.threshold_source, "threshold parameter");
+        // No threshold anywhere: no ratio, the reason stated, the other
+        // metrics still there, and the analysis does not fail.
+        let n = find(&result.run_metrics, "none");
+        assert_eq!(n.ratio_in_plume, None);
+        assert_eq!(n.threshold_source, "none");
+        assert!(
+            n.problems
+                .iter()
+                .any(|p| p.contains("no odor threshold") && p.contains("--threshold")),
+            "{:?}",
+            n.problems
+        );
+        assert!((n.travelled_distance_m.unwrap() - 5.9).abs() < 1e-9);
+        assert_eq!(result.threshold_sources["none"], 1);
+        assert_eq!(result.threshold_sources["recorded"], 1);
+        let t = result.thresholds.iter().find(|t| t.run_id == "recorded").unwrap();
+        assert_eq!(t.source, ThresholdSource::Recorded);
+        assert_eq!(t.baseline.as_ref().unwrap().rule, ThresholdRule::Delta(30.0));
+        // The mean over successes leaves the run without a ratio out.
+        assert!((result.configurations[0].ratio_in_plume_mean.unwrap() - 0.5).abs() < 1e-12);
+    }
+
+    // --threshold only for the run without one: above 4.5 are 5..9.
+    let mut o = AnalysisOptions::default();
+    o.metrics.threshold = ThresholdFallback::Fixed(4.5);
+    let fixed = analyze(&parquet, &o).unwrap();
+    let n = find(&fixed.run_metrics, "none");
+    assert!((n.ratio_in_plume.unwrap() - 0.5).abs() < 1e-12);
+    assert_eq!(n.threshold_source, "--threshold");
+    assert!(n.problems.is_empty(), "{:?}", n.problems);
+    assert!((find(&fixed.run_metrics, "recorded").ratio_in_plume.unwrap() - 0.3).abs() < 1e-12);
+
+    // --baseline over a stated window: t in [0, 2.25] holds readings
+    // 0, 1, 2, 3, 4: mean 2, sd sqrt(2.5); sd:2 gives 2 + 2 sqrt(2.5) =
+    // 5.16, above which are 6..9.
+    let window_mean = 2.0;
+    let window_sd = ((4.0 + 1.0 + 0.0 + 1.0 + 4.0) / 4.0f64).sqrt();
+    let want = window_mean + 2.0 * window_sd;
+    for dataset in [&files, &parquet] {
+        for batch_rows in [0, 7] {
+            let mut o = AnalysisOptions {
+                batch_rows,
+                ..Default::default()
+            };
+            o.metrics.threshold = ThresholdFallback::Baseline {
+                rule: ThresholdRule::Sd(2.0),
+                window_s: (0.0, 2.25),
+            };
+            let measured = analyze(dataset, &o).unwrap();
+            let n = find(&measured.run_metrics, "none");
+            assert!((n.plume_threshold.unwrap() - want).abs() < 1e-12);
+            assert!((n.ratio_in_plume.unwrap() - 0.4).abs() < 1e-12);
+            assert_eq!(n.threshold_source, "--baseline");
+            let t = measured.thresholds.iter().find(|t| t.run_id == "none").unwrap();
+            assert_eq!(t.baseline.as_ref().unwrap().samples, 5);
+            // The recorded threshold still wins where there is one.
+            assert_eq!(find(&measured.run_metrics, "recorded").threshold_source, "recorded");
+        }
+    }
+    // A window the run has no readings in: no threshold, and why.
+    o.metrics.threshold = ThresholdFallback::Baseline {
+        rule: ThresholdRule::Delta(1.0),
+        window_s: (100.0, 200.0),
+    };
+    let empty = analyze(&files, &o).unwrap();
+    let n = find(&empty.run_metrics, "none");
+    assert_eq!(n.ratio_in_plume, None);
+    assert!(
+        n.problems.iter().any(|p| p.contains("no finite odor readings in --baseline-window 100:200 s")),
+        "{:?}",
+        n.problems
+    );
+
+    // The report says where each threshold came from.
+    let out = dir.path().join("out");
+    analysis::write_report(&fixed, &out).unwrap();
+    let csv = std::fs::read_to_string(out.join("thresholds.csv")).unwrap();
+    assert!(csv.starts_with("run_id,robot,threshold,source,"));
+    assert!(csv.contains("recorded,0,6.5,recorded,-23.5,2,50,delta:30,"), "{csv}");
+    assert!(csv.contains("none,0,4.5,--threshold,"), "{csv}");
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("Odor thresholds") && html.contains("--threshold 4.5"));
+    let runs_csv = std::fs::read_to_string(out.join("runs.csv")).unwrap();
+    assert!(runs_csv.lines().next().unwrap().contains(",plume_threshold,threshold_source,"));
+}
+
+#[test]
+fn failures_are_counted_by_cause_and_the_success_rate_counts_every_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut runs = Vec::new();
+    for (id, kind, reason) in [
+        ("ok", OutcomeKind::Success, "robot 0 reached the source"),
+        ("late", OutcomeKind::Failure, "time limit"),
+        ("late2", OutcomeKind::Failure, "time limit"),
+        ("wall", OutcomeKind::Failure, "touched wall"),
+        ("wall2", OutcomeKind::Failure, "robot 0 touched a wall"),
+        ("gave", OutcomeKind::Failure, "gave up: no odor on either cast"),
+        ("odd", OutcomeKind::Failure, "battery flat"),
+        ("cut", OutcomeKind::Aborted, "recording did not finish"),
+    ] {
+        let mut r = protocol_run(id, Some(2.5), None);
+        r.metadata.outcome.kind = kind;
+        r.metadata.outcome.reason = reason.into();
+        runs.push(r);
+    }
+    let (files, parquet) = write_runs(dir.path(), &runs);
+    for dataset in [&files, &parquet] {
+        let result = analyze(dataset, &AnalysisOptions::default()).unwrap();
+        let a = &result.configurations[0];
+        assert_eq!(
+            a.failures,
+            analysis::FailureCounts {
+                time_limit: 2,
+                touched_wall: 2,
+                gave_up: 1,
+                other: 1,
+                aborted: 1,
+            }
+        );
+        assert_eq!((a.runs, a.successes), (8, 1));
+        assert!((a.success_rate - 1.0 / 8.0).abs() < 1e-15);
+        assert_eq!(find(&result.run_metrics, "late").failure, "time limit");
+        assert_eq!(find(&result.run_metrics, "ok").failure, "");
+        assert_eq!(find(&result.run_metrics, "cut").failure, "");
+    }
+    let result = analyze(&files, &AnalysisOptions::default()).unwrap();
+    let out = dir.path().join("out");
+    analysis::write_report(&result, &out).unwrap();
+    let csv = std::fs::read_to_string(out.join("configurations.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let row: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    let at = |name: &str| row[header.iter().position(|h| *h == name).unwrap()];
+    assert_eq!(
+        [at("failures_time_limit"), at("failures_touched_wall"), at("failures_gave_up"), at("failures_other"), at("aborted")],
+        ["2", "2", "1", "1", "1"]
+    );
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("failures: time limit / wall / gave up / other") && html.contains("<td>2 / 2 / 1 / 1</td>"));
+}
+
+#[test]
+fn camera_and_odometry_poses_are_never_mixed() {
+    use analysis::PoseSource;
+    let dir = tempfile::tempdir().unwrap();
+    // Cameras: straight, 5.9 m. Odometry: the same run drifting sideways
+    // 0.1 m per 0.1 m forward (sqrt(2) longer), between the camera poses.
+    let mut both = protocol_run("both", Some(2.5), None);
+    for i in 0..60 {
+        both.poses.push(Pose {
+            t: i as f64 * 0.5 + 0.25,
+            robot: 0,
+            x: 15.0 - 0.1 * i as f64,
+            y: 2.0 + 0.1 * i as f64 / 3.0,
+            heading: 0.0,
+            origin: PoseOrigin::Odometry,
+            quality: None,
+        });
+    }
+    both.poses.sort_by(|a, b| a.t.total_cmp(&b.t));
+    let mut odometry_only = both.clone();
+    odometry_only.metadata.run_id = "odometry-only".into();
+    odometry_only.poses.retain(|p| p.origin == PoseOrigin::Odometry);
+    let camera_only = protocol_run("camera-only", Some(2.5), None);
+    let (files, parquet) = write_runs(dir.path(), &[both, odometry_only, camera_only]);
+    let odometry_length = 59.0 * (0.1f64.powi(2) + (0.1f64 / 3.0).powi(2)).sqrt();
+    for dataset in [&files, &parquet] {
+        let tracked = analyze(dataset, &AnalysisOptions::default()).unwrap();
+        let b = find(&tracked.run_metrics, "both");
+        assert!((b.travelled_distance_m.unwrap() - 5.9).abs() < 1e-9, "{b:?}");
+        assert_eq!(b.poses, "camera");
+        let o = find(&tracked.run_metrics, "odometry-only");
+        assert!((o.travelled_distance_m.unwrap() - odometry_length).abs() < 1e-9);
+        assert_eq!(o.poses, "odometry (the run has no camera poses)");
+        assert_eq!(tracked.pose_origins["camera"], 2);
+
+        let mut options = AnalysisOptions::default();
+        options.metrics.poses = PoseSource::Odometry;
+        let odometry = analyze(dataset, &options).unwrap();
+        let b = find(&odometry.run_metrics, "both");
+        assert!((b.travelled_distance_m.unwrap() - odometry_length).abs() < 1e-9);
+        assert_eq!(b.poses, "odometry");
+        let c = find(&odometry.run_metrics, "camera-only");
+        assert_eq!(c.travelled_distance_m, None);
+        assert_eq!(c.poses, "none (no odometry poses)");
+        assert!(c.problems.iter().any(|p| p.contains("no poses")), "{:?}", c.problems);
+    }
+}
