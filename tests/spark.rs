@@ -13,13 +13,14 @@ use serde_json::Value;
 mod common;
 use common::{interop_json, ok_json, s, simulate, split_configurations};
 
-const TABLES: [&str; 6] = [
+const TABLES: [&str; 7] = [
     "runs",
     "poses",
     "odor",
     "wind",
     "device_events",
     "behaviour",
+    "baselines",
 ];
 
 #[test]

@@ -1,9 +1,12 @@
 -- plumelab's per-run metrics as one DuckDB query over a Parquet export's
 -- Hive layout (`plumelab datasets export --format parquet`), with
--- `plumelab analyze`'s defaults: the raw path, d_u to the source centre, a
--- run's `threshold` parameter (else the mean of its first 3 s of odor
--- readings + 100), the team's result the robot that ended closest to the
--- source. Replace EXPORT with the export folder (or an s3:// URL). The rows
+-- `plumelab analyze`'s defaults: the raw path on the camera (or simulation)
+-- poses (odometry poses only for a run that has no others), d_u to the
+-- source centre, each robot's plume threshold the one its run recorded
+-- (the `baselines` table, format plumelab.tables/3) else the run's
+-- `threshold` parameter (no ratio in plume without either), the team's
+-- result the robot that ended closest to the source. Replace EXPORT with
+-- the export folder (or an s3:// URL). The rows
 -- of a robot are in time order in their file, so file_row_number orders them.
 -- Checked against `analyze` to 1e-9 in tests/interop.rs.
 WITH
@@ -15,8 +18,13 @@ runs AS (
 poses AS (
     SELECT run_id, robot, t, x, y, filename, file_row_number,
            isfinite(t) AND isfinite(x) AND isfinite(y) AS finite
-    FROM read_parquet('EXPORT/poses/*/*.parquet', hive_partitioning = true,
-                      filename = true, file_row_number = true)
+    FROM (
+        SELECT *, max(CASE WHEN origin <> 'odometry' THEN 1 ELSE 0 END)
+                      OVER (PARTITION BY run_id) AS tracked
+        FROM read_parquet('EXPORT/poses/*/*.parquet', hive_partitioning = true,
+                          filename = true, file_row_number = true)
+    )
+    WHERE origin <> 'odometry' OR tracked = 0
 ),
 steps AS (
     SELECT run_id, robot, t, x, y,
@@ -48,26 +56,23 @@ result AS (
     JOIN non_finite n USING (run_id, robot)
     QUALIFY row_number() OVER (PARTITION BY r.run_id ORDER BY end_distance, p.robot) = 1
 ),
-odor AS (
-    SELECT run_id, robot, t, value,
-           first_value(t) OVER (PARTITION BY run_id, robot ORDER BY filename, file_row_number) AS t0
-    FROM read_parquet('EXPORT/odor/*/*.parquet', hive_partitioning = true,
-                      filename = true, file_row_number = true)
+recorded AS (
+    SELECT run_id, robot, threshold AS recorded_threshold
+    FROM read_parquet('EXPORT/baselines/*/*.parquet', hive_partitioning = true)
 ),
-baseline AS (
-    SELECT run_id, robot, avg(value) FILTER (WHERE t - t0 <= 3.0) + 100 AS baseline_threshold,
-           bool_or(NOT isfinite(value)) AS odor_non_finite
-    FROM odor
-    GROUP BY run_id, robot
+odor AS (
+    SELECT o.run_id, o.robot, o.value,
+           coalesce(b.recorded_threshold, r.threshold) AS plume_threshold
+    FROM read_parquet('EXPORT/odor/*/*.parquet', hive_partitioning = true) o
+    JOIN runs r USING (run_id)
+    LEFT JOIN recorded b USING (run_id, robot)
 ),
 plume AS (
-    SELECT o.run_id, o.robot, b.odor_non_finite,
-           avg(CASE WHEN o.value > coalesce(r.threshold, b.baseline_threshold) THEN 1.0 ELSE 0.0 END)
-               AS ratio_in_plume
-    FROM odor o
-    JOIN baseline b USING (run_id, robot)
-    JOIN runs r USING (run_id)
-    GROUP BY o.run_id, o.robot, b.odor_non_finite
+    SELECT run_id, robot, bool_or(NOT isfinite(value)) AS odor_non_finite,
+           avg(CASE WHEN plume_threshold IS NULL THEN NULL
+                    WHEN value > plume_threshold THEN 1.0 ELSE 0.0 END) AS ratio_in_plume
+    FROM odor
+    GROUP BY run_id, robot
 ),
 metrics AS (
     SELECT result.*, plume.ratio_in_plume, plume.odor_non_finite,

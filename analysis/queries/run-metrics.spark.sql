@@ -1,5 +1,7 @@
 -- plumelab's per-run metrics in Spark SQL (3.0 or later) over a Parquet
--- export's Hive layout, the same query as run-metrics.duckdb.sql; checked
+-- export's Hive layout (format plumelab.tables/3: its `baselines` table
+-- holds the recorded thresholds), the same query as
+-- run-metrics.duckdb.sql; checked
 -- against `analyze` to 1e-9 in tests/spark.rs (a local Spark 4 session).
 -- Replace EXPORT with the export folder (hdfs://, s3a:// ...). Spark
 -- does not keep a file's row order, so a robot's poses are ordered by time.
@@ -8,15 +10,24 @@ CREATE OR REPLACE TEMPORARY VIEW runs AS
     SELECT run_id, configuration, success, outcome_time_s,
            source_x, source_y, source_radius, param_threshold AS threshold
     FROM parquet.`EXPORT/runs`;
+-- Camera (or simulation) poses; odometry only for a run without others.
 CREATE OR REPLACE TEMPORARY VIEW poses AS
     SELECT run_id, robot, t, x, y,
            NOT (isnan(t) OR isnan(x) OR isnan(y)
                 OR abs(t) = double('inf') OR abs(x) = double('inf') OR abs(y) = double('inf')) AS finite
-    FROM parquet.`EXPORT/poses`;
+    FROM (
+        SELECT *, max(CASE WHEN origin <> 'odometry' THEN 1 ELSE 0 END)
+                      OVER (PARTITION BY run_id) AS tracked
+        FROM parquet.`EXPORT/poses`
+    )
+    WHERE origin <> 'odometry' OR tracked = 0;
+-- Each robot's recorded threshold, else the run's threshold parameter.
 CREATE OR REPLACE TEMPORARY VIEW odor AS
-    SELECT run_id, robot, t, value,
-           first_value(t) OVER (PARTITION BY run_id, robot ORDER BY t) AS t0
-    FROM parquet.`EXPORT/odor`;
+    SELECT o.run_id, o.robot, o.value,
+           coalesce(b.threshold, r.threshold) AS plume_threshold
+    FROM parquet.`EXPORT/odor` o
+    JOIN runs r ON r.run_id = o.run_id
+    LEFT JOIN parquet.`EXPORT/baselines` b ON b.run_id = o.run_id AND b.robot = o.robot;
 
 WITH
 steps AS (
@@ -51,20 +62,13 @@ result AS (
         FROM candidates c
     ) WHERE rank = 1
 ),
-baseline AS (
-    SELECT run_id, robot, avg(value) FILTER (WHERE t - t0 <= 3.0) + 100 AS baseline_threshold,
-           bool_or(isnan(value) OR abs(value) = double('inf')) AS odor_non_finite
+plume AS (
+    SELECT run_id, robot,
+           bool_or(isnan(value) OR abs(value) = double('inf')) AS odor_non_finite,
+           avg(CASE WHEN plume_threshold IS NULL THEN NULL
+                    WHEN value > plume_threshold THEN 1.0D ELSE 0.0D END) AS ratio_in_plume
     FROM odor
     GROUP BY run_id, robot
-),
-plume AS (
-    SELECT o.run_id, o.robot, b.odor_non_finite,
-           avg(CASE WHEN o.value > coalesce(r.threshold, b.baseline_threshold) THEN 1.0D ELSE 0.0D END)
-               AS ratio_in_plume
-    FROM odor o
-    JOIN baseline b ON b.run_id = o.run_id AND b.robot = o.robot
-    JOIN runs r ON r.run_id = o.run_id
-    GROUP BY o.run_id, o.robot, b.odor_non_finite
 ),
 metrics AS (
     SELECT result.*, plume.ratio_in_plume, plume.odor_non_finite,

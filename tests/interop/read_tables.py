@@ -13,7 +13,7 @@ try:
 except ImportError as e:
     sys.exit(f"{e.name} is missing: run `make test-deps` (tests/interop/requirements.txt)")
 
-TABLES = ["runs", "poses", "odor", "wind", "device_events", "behaviour"]
+TABLES = ["runs", "poses", "odor", "wind", "device_events", "behaviour", "baselines"]
 
 export = sys.argv[1]
 out = {"pandas": {}, "duckdb": {}}

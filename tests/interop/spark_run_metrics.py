@@ -23,7 +23,7 @@ except ImportError:
 if shutil.which("java") is None:
     sys.exit("no Java runtime: run `make test-deps` (Debian's openjdk-17-jre-headless)")
 
-TABLES = ["runs", "poses", "odor", "wind", "device_events", "behaviour"]
+TABLES = ["runs", "poses", "odor", "wind", "device_events", "behaviour", "baselines"]
 
 query_file, export = sys.argv[1:3]
 spark = (
