@@ -743,3 +743,25 @@ fn camera_and_odometry_poses_are_never_mixed() {
         assert!(c.problems.iter().any(|p| p.contains("no poses")), "{:?}", c.problems);
     }
 }
+
+#[test]
+fn the_reasons_the_house_writes_have_their_cause() {
+    use analysis::FailureCause::{self, *};
+    for (reason, cause) in [
+        ("time limit", TimeLimit),
+        ("touched wall", TouchedWall),
+        ("robot 3 touched a wall", TouchedWall),
+        ("gave up: no odor on either cast", GaveUp),
+        ("every robot stopped: touched wall; touched wall", TouchedWall),
+        ("every robot stopped (robot 1: gave up: x; robot 2: gave up: y)", GaveUp),
+        ("every robot stopped: touched wall; gave up: no odor", Other),
+        ("", Other),
+    ] {
+        assert_eq!(FailureCause::of(reason), cause, "{reason}");
+    }
+    assert_eq!(
+        FailureCause::of_run(OutcomeKind::Success, "robot 0 reached the source"),
+        None
+    );
+    assert_eq!(FailureCause::of_run(OutcomeKind::Aborted, "time limit"), None);
+}

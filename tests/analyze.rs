@@ -1,0 +1,107 @@
+//! `plumelab analyze` on run files as a session records them: the plume
+//! threshold of a run that records none is asked for, never assumed; the
+//! trajectory figure labels the wind as the runs recorded it.
+
+use std::path::Path;
+
+use chrono::TimeZone;
+use datasets::*;
+
+mod common;
+use common::{ok_json, plumelab, s};
+
+/// A run of 40 samples 0.5 s apart along a straight line, odor readings
+/// 0, 1, ..., 9 repeating, no threshold parameter, no baseline; the wind
+/// blowing towards `wind_rad`.
+fn run(id: &str, wind_rad: f64) -> Run {
+    let mut run = Run::new(RunMetadata {
+        run_id: id.into(),
+        campaign: "session".into(),
+        configuration: "A".into(),
+        algorithm: "casting".into(),
+        parameters: Default::default(),
+        arena: Arena::THESIS,
+        source: Source::THESIS,
+        wind: Wind {
+            speed_m_s: 1.0,
+            direction_rad: wind_rad,
+        },
+        robots: vec![0],
+        start_time: chrono::Utc.with_ymd_and_hms(2026, 1, 1, 0, 0, 0).unwrap(),
+        duration_s: 19.5,
+        outcome: Outcome {
+            kind: OutcomeKind::Failure,
+            reason: "time limit".into(),
+            time_s: Some(19.5),
+        },
+        provenance: Provenance::default(),
+        notes: String::new(),
+        odor_baselines: Vec::new(),
+    });
+    for i in 0..40 {
+        let t = i as f64 * 0.5;
+        run.poses.push(Pose {
+            t,
+            robot: 0,
+            x: 15.0 - 0.1 * i as f64,
+            y: 2.0,
+            heading: 0.0,
+            origin: PoseOrigin::Camera,
+            quality: None,
+        });
+        run.odor.push(OdorReading {
+            t,
+            robot: 0,
+            value: (i % 10) as f64,
+        });
+    }
+    run
+}
+
+fn analyze(runs: &Path, out: &Path, extra: &[&str]) -> serde_json::Value {
+    let mut args = vec!["analyze", s(runs), "--out", s(out), "--resamples", "199", "--team-samples", "1000", "--json"];
+    args.extend_from_slice(extra);
+    ok_json(&args)
+}
+
+#[test]
+fn a_run_without_a_threshold_is_said_and_the_wind_is_labelled_as_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    let runs = dir.path().join("runs");
+    std::fs::create_dir_all(&runs).unwrap();
+    for r in [run("towards-plus-x", 0.0), run("towards-minus-x", std::f64::consts::PI)] {
+        runlog::write_run(runs.join(format!("{}.mcap", r.metadata.run_id)), &r, Default::default()).unwrap();
+    }
+    let out = dir.path().join("plain");
+    let result = analyze(&runs, &out, &[]);
+    assert_eq!(result["threshold_sources"]["none"], 2, "{result}");
+    assert_eq!(result["configurations"][0]["failures"]["time_limit"], 2);
+    let runs_csv = std::fs::read_to_string(out.join("runs.csv")).unwrap();
+    assert!(runs_csv.contains("no odor threshold"), "{runs_csv}");
+    // Two directions in one figure: said, each with its arrow.
+    let svg = std::fs::read_to_string(out.join("figures/trajectories.svg")).unwrap();
+    assert!(svg.contains("runs with different wind directions: towards +x, towards -x"));
+    assert!(!svg.contains("x = 0"));
+
+    // --threshold: 4.5 leaves readings 5..9 of every 10 in the plume.
+    let out = dir.path().join("fixed");
+    let result = analyze(&runs, &out, &["--threshold", "4.5"]);
+    assert_eq!(result["threshold_sources"]["--threshold"], 2, "{result}");
+    let thresholds = std::fs::read_to_string(out.join("thresholds.csv")).unwrap();
+    assert!(thresholds.contains("towards-plus-x,0,4.5,--threshold,"), "{thresholds}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("analysis.json")).unwrap()).unwrap();
+    for r in json["runs"].as_array().unwrap() {
+        assert_eq!(r["ratio_in_plume"], 0.5, "{r}");
+    }
+
+    // --baseline needs its window stated; a window must be START <= END.
+    let refused = plumelab(&["analyze", s(&runs), "--out", s(&out), "--baseline", "delta:1"]);
+    assert!(!refused.status.success());
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("--baseline-window"));
+    let refused = plumelab(&["analyze", s(&runs), "--out", s(&out), "--baseline", "delta:1", "--baseline-window", "5:1"]);
+    assert!(!refused.status.success());
+    // 0:2 s holds 0..4: mean 2 + 1 = 3, above which are 4..9.
+    let result = analyze(&runs, &dir.path().join("baseline"), &["--baseline", "delta:1", "--baseline-window", "0:2"]);
+    assert_eq!(result["threshold_sources"]["--baseline"], 2, "{result}");
+}
