@@ -59,7 +59,17 @@ fn run(id: &str, wind_rad: f64) -> Run {
 }
 
 fn analyze(runs: &Path, out: &Path, extra: &[&str]) -> serde_json::Value {
-    let mut args = vec!["analyze", s(runs), "--out", s(out), "--resamples", "199", "--team-samples", "1000", "--json"];
+    let mut args = vec![
+        "analyze",
+        s(runs),
+        "--out",
+        s(out),
+        "--resamples",
+        "199",
+        "--team-samples",
+        "1000",
+        "--json",
+    ];
     args.extend_from_slice(extra);
     ok_json(&args)
 }
@@ -69,8 +79,16 @@ fn a_run_without_a_threshold_is_said_and_the_wind_is_labelled_as_recorded() {
     let dir = tempfile::tempdir().unwrap();
     let runs = dir.path().join("runs");
     std::fs::create_dir_all(&runs).unwrap();
-    for r in [run("towards-plus-x", 0.0), run("towards-minus-x", std::f64::consts::PI)] {
-        runlog::write_run(runs.join(format!("{}.mcap", r.metadata.run_id)), &r, Default::default()).unwrap();
+    for r in [
+        run("towards-plus-x", 0.0),
+        run("towards-minus-x", std::f64::consts::PI),
+    ] {
+        runlog::write_run(
+            runs.join(format!("{}.mcap", r.metadata.run_id)),
+            &r,
+            Default::default(),
+        )
+        .unwrap();
     }
     let out = dir.path().join("plain");
     let result = analyze(&runs, &out, &[]);
@@ -80,7 +98,13 @@ fn a_run_without_a_threshold_is_said_and_the_wind_is_labelled_as_recorded() {
     assert!(runs_csv.contains("no odor threshold"), "{runs_csv}");
     // Two directions in one figure: said, each with its arrow.
     let svg = std::fs::read_to_string(out.join("figures/trajectories.svg")).unwrap();
-    assert!(svg.contains("runs with different wind directions: towards +x, towards -x"));
+    let said: Vec<&str> = svg.split('>').filter(|t| t.contains("wind")).collect();
+    assert!(
+        svg.contains("runs with different wind directions: towards -x, towards +x")
+            && svg.contains("wind towards +x")
+            && svg.contains("wind towards -x"),
+        "{said:?}"
+    );
     assert!(!svg.contains("x = 0"));
 
     // --threshold: 4.5 leaves readings 5..9 of every 10 in the plume.
@@ -88,7 +112,10 @@ fn a_run_without_a_threshold_is_said_and_the_wind_is_labelled_as_recorded() {
     let result = analyze(&runs, &out, &["--threshold", "4.5"]);
     assert_eq!(result["threshold_sources"]["--threshold"], 2, "{result}");
     let thresholds = std::fs::read_to_string(out.join("thresholds.csv")).unwrap();
-    assert!(thresholds.contains("towards-plus-x,0,4.5,--threshold,"), "{thresholds}");
+    assert!(
+        thresholds.contains("towards-plus-x,0,4.5,--threshold,"),
+        "{thresholds}"
+    );
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("analysis.json")).unwrap()).unwrap();
     for r in json["runs"].as_array().unwrap() {
@@ -96,12 +123,32 @@ fn a_run_without_a_threshold_is_said_and_the_wind_is_labelled_as_recorded() {
     }
 
     // --baseline needs its window stated; a window must be START <= END.
-    let refused = plumelab(&["analyze", s(&runs), "--out", s(&out), "--baseline", "delta:1"]);
+    let refused = plumelab(&[
+        "analyze",
+        s(&runs),
+        "--out",
+        s(&out),
+        "--baseline",
+        "delta:1",
+    ]);
     assert!(!refused.status.success());
     assert!(String::from_utf8_lossy(&refused.stderr).contains("--baseline-window"));
-    let refused = plumelab(&["analyze", s(&runs), "--out", s(&out), "--baseline", "delta:1", "--baseline-window", "5:1"]);
+    let refused = plumelab(&[
+        "analyze",
+        s(&runs),
+        "--out",
+        s(&out),
+        "--baseline",
+        "delta:1",
+        "--baseline-window",
+        "5:1",
+    ]);
     assert!(!refused.status.success());
     // 0:2 s holds 0..4: mean 2 + 1 = 3, above which are 4..9.
-    let result = analyze(&runs, &dir.path().join("baseline"), &["--baseline", "delta:1", "--baseline-window", "0:2"]);
+    let result = analyze(
+        &runs,
+        &dir.path().join("baseline"),
+        &["--baseline", "delta:1", "--baseline-window", "0:2"],
+    );
     assert_eq!(result["threshold_sources"]["--baseline"], 2, "{result}");
 }

@@ -84,7 +84,10 @@ impl PoseSource {
     /// The choice in words, for reports.
     pub fn describe(&self) -> String {
         match self {
-            PoseSource::Tracked => "camera (or simulation) poses; a run with only odometry poses is measured on them".into(),
+            PoseSource::Tracked => {
+                "camera (or simulation) poses; a run with only odometry poses is measured on them"
+                    .into()
+            }
             PoseSource::Odometry => "odometry poses alone (--poses odometry)".into(),
         }
     }
@@ -341,7 +344,10 @@ pub struct Batch {
 }
 
 /// The records of the runs `frame` has rows of, in order of appearance.
-fn records_of(frame: &DataFrame, by_id: &HashMap<&str, &RunRecord>) -> PolarsResult<Vec<RunRecord>> {
+fn records_of(
+    frame: &DataFrame,
+    by_id: &HashMap<&str, &RunRecord>,
+) -> PolarsResult<Vec<RunRecord>> {
     let ids = frame.column("run_id")?.str()?;
     let mut seen: HashSet<&str> = HashSet::new();
     let mut out = Vec::new();
@@ -496,7 +502,8 @@ pub fn read_batches(
         let filter_all = table_keep.iter().any(|k| !k);
         let empty_odor = empty_frame(&ODOR_COLUMNS);
         let empty_poses = empty_frame(&POSE_COLUMNS);
-        let by_id: HashMap<&str, &RunRecord> = runs.iter().map(|r| (r.run_id.as_str(), r)).collect();
+        let by_id: HashMap<&str, &RunRecord> =
+            runs.iter().map(|r| (r.run_id.as_str(), r)).collect();
         for (path, stream, rows) in &files {
             let columns: &[&str] = match stream {
                 Stream::Poses => &POSE_TABLE_COLUMNS,
@@ -712,10 +719,7 @@ impl BatchBuilder {
             let mut columns = vec![
                 Column::new(
                     names[0].into(),
-                    c.run
-                        .iter()
-                        .map(|&i| ids[i as usize])
-                        .collect::<Vec<_>>(),
+                    c.run.iter().map(|&i| ids[i as usize]).collect::<Vec<_>>(),
                 ),
                 Column::new(names[1].into(), c.robot),
                 Column::new(names[2].into(), c.t),

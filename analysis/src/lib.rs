@@ -199,9 +199,9 @@ impl AnalysisOptions {
             ThresholdFallback::Fixed(v) if !v.is_finite() => {
                 return bad("--threshold", format!("must be finite, got {v}"));
             }
-            ThresholdFallback::Baseline { window_s: (a, b), .. }
-                if !(a.is_finite() && b.is_finite() && a <= b) =>
-            {
+            ThresholdFallback::Baseline {
+                window_s: (a, b), ..
+            } if !(a.is_finite() && b.is_finite() && a <= b) => {
                 return bad(
                     "--baseline-window",
                     format!("must be START:END seconds with START <= END, got {a}:{b}"),

@@ -395,7 +395,10 @@ pub fn robot_odor(odor: LazyFrame, thresholds: LazyFrame) -> LazyFrame {
         when(threshold.clone().is_null())
             .then(lit(NULL).cast(DataType::Float64))
             .otherwise(
-                col("value").gt(threshold.clone()).sum().cast(DataType::Float64)
+                col("value")
+                    .gt(threshold.clone())
+                    .sum()
+                    .cast(DataType::Float64)
                     / len().cast(DataType::Float64),
             )
             .alias("ratio_in_plume"),

@@ -134,9 +134,7 @@ pub fn compute_run_metrics(
         .iter()
         .flat_map(|r| thresholds::stated_thresholds(r, &options.threshold))
         .map(|t| match t.source {
-            ThresholdSource::Baseline => measured
-                .remove(&(t.run_id.clone(), t.robot))
-                .unwrap_or(t),
+            ThresholdSource::Baseline => measured.remove(&(t.run_id.clone(), t.robot)).unwrap_or(t),
             _ => t,
         })
         .collect();

@@ -223,7 +223,10 @@ pub fn thresholds_frame(thresholds: &[RobotThreshold]) -> DataFrame {
         vec![
             Column::new(
                 "run_id".into(),
-                thresholds.iter().map(|t| t.run_id.as_str()).collect::<Vec<_>>(),
+                thresholds
+                    .iter()
+                    .map(|t| t.run_id.as_str())
+                    .collect::<Vec<_>>(),
             ),
             Column::new(
                 "robot".into(),

@@ -571,9 +571,16 @@ fn each_robot_is_judged_against_its_recorded_threshold_and_a_run_without_one_say
         assert!((n.travelled_distance_m.unwrap() - 5.9).abs() < 1e-9);
         assert_eq!(result.threshold_sources["none"], 1);
         assert_eq!(result.threshold_sources["recorded"], 1);
-        let t = result.thresholds.iter().find(|t| t.run_id == "recorded").unwrap();
+        let t = result
+            .thresholds
+            .iter()
+            .find(|t| t.run_id == "recorded")
+            .unwrap();
         assert_eq!(t.source, ThresholdSource::Recorded);
-        assert_eq!(t.baseline.as_ref().unwrap().rule, ThresholdRule::Delta(30.0));
+        assert_eq!(
+            t.baseline.as_ref().unwrap().rule,
+            ThresholdRule::Delta(30.0)
+        );
         // The mean over successes leaves the run without a ratio out.
         assert!((result.configurations[0].ratio_in_plume_mean.unwrap() - 0.5).abs() < 1e-12);
     }
@@ -609,10 +616,17 @@ fn each_robot_is_judged_against_its_recorded_threshold_and_a_run_without_one_say
             assert!((n.plume_threshold.unwrap() - want).abs() < 1e-12);
             assert!((n.ratio_in_plume.unwrap() - 0.4).abs() < 1e-12);
             assert_eq!(n.threshold_source, "--baseline");
-            let t = measured.thresholds.iter().find(|t| t.run_id == "none").unwrap();
+            let t = measured
+                .thresholds
+                .iter()
+                .find(|t| t.run_id == "none")
+                .unwrap();
             assert_eq!(t.baseline.as_ref().unwrap().samples, 5);
             // The recorded threshold still wins where there is one.
-            assert_eq!(find(&measured.run_metrics, "recorded").threshold_source, "recorded");
+            assert_eq!(
+                find(&measured.run_metrics, "recorded").threshold_source,
+                "recorded"
+            );
         }
     }
     // A window the run has no readings in: no threshold, and why.
@@ -624,7 +638,9 @@ fn each_robot_is_judged_against_its_recorded_threshold_and_a_run_without_one_say
     let n = find(&empty.run_metrics, "none");
     assert_eq!(n.ratio_in_plume, None);
     assert!(
-        n.problems.iter().any(|p| p.contains("no finite odor readings in --baseline-window 100:200 s")),
+        n.problems
+            .iter()
+            .any(|p| p.contains("no finite odor readings in --baseline-window 100:200 s")),
         "{:?}",
         n.problems
     );
@@ -634,12 +650,19 @@ fn each_robot_is_judged_against_its_recorded_threshold_and_a_run_without_one_say
     analysis::write_report(&fixed, &out).unwrap();
     let csv = std::fs::read_to_string(out.join("thresholds.csv")).unwrap();
     assert!(csv.starts_with("run_id,robot,threshold,source,"));
-    assert!(csv.contains("recorded,0,6.5,recorded,-23.5,2,50,delta:30,"), "{csv}");
+    assert!(
+        csv.contains("recorded,0,6.5,recorded,-23.5,2,50,delta:30,"),
+        "{csv}"
+    );
     assert!(csv.contains("none,0,4.5,--threshold,"), "{csv}");
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(html.contains("Odor thresholds") && html.contains("--threshold 4.5"));
     let runs_csv = std::fs::read_to_string(out.join("runs.csv")).unwrap();
-    assert!(runs_csv.lines().next().unwrap().contains(",plume_threshold,threshold_source,"));
+    assert!(runs_csv
+        .lines()
+        .next()
+        .unwrap()
+        .contains(",plume_threshold,threshold_source,"));
 }
 
 #[test]
@@ -652,7 +675,11 @@ fn failures_are_counted_by_cause_and_the_success_rate_counts_every_run() {
         ("late2", OutcomeKind::Failure, "time limit"),
         ("wall", OutcomeKind::Failure, "touched wall"),
         ("wall2", OutcomeKind::Failure, "robot 0 touched a wall"),
-        ("gave", OutcomeKind::Failure, "gave up: no odor on either cast"),
+        (
+            "gave",
+            OutcomeKind::Failure,
+            "gave up: no odor on either cast",
+        ),
         ("odd", OutcomeKind::Failure, "battery flat"),
         ("cut", OutcomeKind::Aborted, "recording did not finish"),
     ] {
@@ -689,11 +716,20 @@ fn failures_are_counted_by_cause_and_the_success_rate_counts_every_run() {
     let row: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
     let at = |name: &str| row[header.iter().position(|h| *h == name).unwrap()];
     assert_eq!(
-        [at("failures_time_limit"), at("failures_touched_wall"), at("failures_gave_up"), at("failures_other"), at("aborted")],
+        [
+            at("failures_time_limit"),
+            at("failures_touched_wall"),
+            at("failures_gave_up"),
+            at("failures_other"),
+            at("aborted")
+        ],
         ["2", "2", "1", "1", "1"]
     );
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
-    assert!(html.contains("failures: time limit / wall / gave up / other") && html.contains("<td>2 / 2 / 1 / 1</td>"));
+    assert!(
+        html.contains("failures: time limit / wall / gave up / other")
+            && html.contains("<td>2 / 2 / 1 / 1</td>")
+    );
 }
 
 #[test]
@@ -717,14 +753,19 @@ fn camera_and_odometry_poses_are_never_mixed() {
     both.poses.sort_by(|a, b| a.t.total_cmp(&b.t));
     let mut odometry_only = both.clone();
     odometry_only.metadata.run_id = "odometry-only".into();
-    odometry_only.poses.retain(|p| p.origin == PoseOrigin::Odometry);
+    odometry_only
+        .poses
+        .retain(|p| p.origin == PoseOrigin::Odometry);
     let camera_only = protocol_run("camera-only", Some(2.5), None);
     let (files, parquet) = write_runs(dir.path(), &[both, odometry_only, camera_only]);
     let odometry_length = 59.0 * (0.1f64.powi(2) + (0.1f64 / 3.0).powi(2)).sqrt();
     for dataset in [&files, &parquet] {
         let tracked = analyze(dataset, &AnalysisOptions::default()).unwrap();
         let b = find(&tracked.run_metrics, "both");
-        assert!((b.travelled_distance_m.unwrap() - 5.9).abs() < 1e-9, "{b:?}");
+        assert!(
+            (b.travelled_distance_m.unwrap() - 5.9).abs() < 1e-9,
+            "{b:?}"
+        );
         assert_eq!(b.poses, "camera");
         let o = find(&tracked.run_metrics, "odometry-only");
         assert!((o.travelled_distance_m.unwrap() - odometry_length).abs() < 1e-9);
@@ -740,7 +781,11 @@ fn camera_and_odometry_poses_are_never_mixed() {
         let c = find(&odometry.run_metrics, "camera-only");
         assert_eq!(c.travelled_distance_m, None);
         assert_eq!(c.poses, "none (no odometry poses)");
-        assert!(c.problems.iter().any(|p| p.contains("no poses")), "{:?}", c.problems);
+        assert!(
+            c.problems.iter().any(|p| p.contains("no poses")),
+            "{:?}",
+            c.problems
+        );
     }
 }
 
@@ -752,8 +797,14 @@ fn the_reasons_the_house_writes_have_their_cause() {
         ("touched wall", TouchedWall),
         ("robot 3 touched a wall", TouchedWall),
         ("gave up: no odor on either cast", GaveUp),
-        ("every robot stopped: touched wall; touched wall", TouchedWall),
-        ("every robot stopped (robot 1: gave up: x; robot 2: gave up: y)", GaveUp),
+        (
+            "every robot stopped: touched wall; touched wall",
+            TouchedWall,
+        ),
+        (
+            "every robot stopped (robot 1: gave up: x; robot 2: gave up: y)",
+            GaveUp,
+        ),
         ("every robot stopped: touched wall; gave up: no odor", Other),
         ("", Other),
     ] {
@@ -763,5 +814,8 @@ fn the_reasons_the_house_writes_have_their_cause() {
         FailureCause::of_run(OutcomeKind::Success, "robot 0 reached the source"),
         None
     );
-    assert_eq!(FailureCause::of_run(OutcomeKind::Aborted, "time limit"), None);
+    assert_eq!(
+        FailureCause::of_run(OutcomeKind::Aborted, "time limit"),
+        None
+    );
 }

@@ -216,7 +216,10 @@ fn arrow(centre: (f64, f64), a: f64, length: f64) -> Vec<(f64, f64)> {
     let tip = (centre.0 + c * length / 2.0, centre.1 + s * length / 2.0);
     let head = |turn: f64| {
         let b = a + turn;
-        (tip.0 + 0.3 * length * b.cos(), tip.1 + 0.3 * length * b.sin())
+        (
+            tip.0 + 0.3 * length * b.cos(),
+            tip.1 + 0.3 * length * b.sin(),
+        )
     };
     let back = 150f64.to_radians();
     vec![tail, tip, head(back), tip, head(-back)]

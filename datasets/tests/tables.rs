@@ -163,7 +163,15 @@ fn csv_tables_have_the_documented_columns() {
     );
     has(
         "baselines",
-        &["run_id", "robot", "mean", "sd", "samples", "rule", "threshold"],
+        &[
+            "run_id",
+            "robot",
+            "mean",
+            "sd",
+            "samples",
+            "rule",
+            "threshold",
+        ],
     );
     let poses = std::fs::read_to_string(dir.path().join("poses.csv")).unwrap();
     assert_eq!(
@@ -330,15 +338,27 @@ fn baselines_round_trip_and_an_export_without_them_still_reads() {
     let rules: Vec<Option<&str>> = df.column("rule").unwrap().str().unwrap().iter().collect();
     assert_eq!(rules, [Some("delta:30"), Some("sd:5")]);
     // mean 100 + 30; robot 1: mean 102, sd sqrt(8) (n - 1), + 5 sd.
-    let thresholds: Vec<Option<f64>> = df.column("threshold").unwrap().f64().unwrap().iter().collect();
+    let thresholds: Vec<Option<f64>> = df
+        .column("threshold")
+        .unwrap()
+        .f64()
+        .unwrap()
+        .iter()
+        .collect();
     assert_eq!(thresholds[0], Some(130.0));
     assert!((thresholds[1].unwrap() - (102.0 + 5.0 * 8f64.sqrt())).abs() < 1e-12);
     let manifest = std::fs::read_to_string(dir.path().join(tables::MANIFEST)).unwrap();
     assert!(manifest.contains("plumelab.tables/3") && manifest.contains("\"baselines\""));
-    assert_eq!(tables::read_parquet_tables(dir.path()).unwrap(), sorted(runs.clone()));
+    assert_eq!(
+        tables::read_parquet_tables(dir.path()).unwrap(),
+        sorted(runs.clone())
+    );
     // An export of format /2 had no baselines table: its runs read back
     // without baselines.
     std::fs::remove_dir_all(dir.path().join("baselines")).unwrap();
     runs[0].metadata.odor_baselines.clear();
-    assert_eq!(tables::read_parquet_tables(dir.path()).unwrap(), sorted(runs));
+    assert_eq!(
+        tables::read_parquet_tables(dir.path()).unwrap(),
+        sorted(runs)
+    );
 }

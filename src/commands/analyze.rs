@@ -7,8 +7,8 @@ use analysis::{
     analyze_datasets, write_report, AnalysisOptions, IntervalMethods, PoseSource, Preamble,
     Smoothing, ThresholdFallback, UpwindDistance,
 };
-use datasets::ThresholdRule;
 use clap::{Args, ValueEnum};
+use datasets::ThresholdRule;
 
 use crate::output::Output;
 

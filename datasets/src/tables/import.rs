@@ -378,13 +378,11 @@ fn read_baselines(root: &Path, runs: &mut [Run], by_id: &RunsById) -> Result<(),
         );
         let (rule, threshold) = (f.req_str("rule")?, f.req_f64("threshold")?);
         for row in 0..df.height() {
-            let i = *by_id
-                .get(ids[row])
-                .ok_or_else(|| TablesError::UnknownRun {
-                    path: part.path.clone(),
-                    row,
-                    run_id: ids[row].to_string(),
-                })?;
+            let i = *by_id.get(ids[row]).ok_or_else(|| TablesError::UnknownRun {
+                path: part.path.clone(),
+                row,
+                run_id: ids[row].to_string(),
+            })?;
             let rule: ThresholdRule = rule[row].parse().map_err(|e| f.bad(row, "rule", e))?;
             runs[i].metadata.odor_baselines.push(OdorBaseline {
                 robot: robot[row],
