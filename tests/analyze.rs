@@ -8,6 +8,8 @@ use chrono::TimeZone;
 use datasets::*;
 
 mod common;
+#[path = "../analysis/tests/common/samples.rs"]
+mod samples;
 use common::{ok_json, plumelab, s};
 
 /// A run of 40 samples 0.5 s apart along a straight line, odor readings
@@ -38,23 +40,7 @@ fn run(id: &str, wind_rad: f64) -> Run {
         notes: String::new(),
         odor_baselines: Vec::new(),
     });
-    for i in 0..40 {
-        let t = i as f64 * 0.5;
-        run.poses.push(Pose {
-            t,
-            robot: 0,
-            x: 15.0 - 0.1 * i as f64,
-            y: 2.0,
-            heading: 0.0,
-            origin: PoseOrigin::Camera,
-            quality: None,
-        });
-        run.odor.push(OdorReading {
-            t,
-            robot: 0,
-            value: (i % 10) as f64,
-        });
-    }
+    samples::straight_with_odor_ramp(&mut run, 40);
     run
 }
 
@@ -123,27 +109,22 @@ fn a_run_without_a_threshold_is_said_and_the_wind_is_labelled_as_recorded() {
     }
 
     // --baseline needs its window stated; a window must be START <= END.
-    let refused = plumelab(&[
-        "analyze",
-        s(&runs),
-        "--out",
-        s(&out),
-        "--baseline",
-        "delta:1",
-    ]);
-    assert!(!refused.status.success());
-    assert!(String::from_utf8_lossy(&refused.stderr).contains("--baseline-window"));
-    let refused = plumelab(&[
-        "analyze",
-        s(&runs),
-        "--out",
-        s(&out),
-        "--baseline",
-        "delta:1",
-        "--baseline-window",
-        "5:1",
-    ]);
-    assert!(!refused.status.success());
+    let refused = |extra: &[&str]| {
+        let mut args = vec![
+            "analyze",
+            s(&runs),
+            "--out",
+            s(&out),
+            "--baseline",
+            "delta:1",
+        ];
+        args.extend_from_slice(extra);
+        let out = plumelab(&args);
+        assert!(!out.status.success(), "{extra:?}");
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    assert!(refused(&[]).contains("--baseline-window"));
+    assert!(refused(&["--baseline-window", "5:1"]).contains("START:END"));
     // 0:2 s holds 0..4: mean 2 + 1 = 3, above which are 4..9.
     let result = analyze(
         &runs,

@@ -7,6 +7,9 @@ use analysis::{analyze, AnalysisOptions, RunMetrics, Smoothing};
 use chrono::TimeZone;
 use datasets::*;
 
+#[path = "common/samples.rs"]
+mod samples;
+
 fn metadata(id: &str, configuration: &str, success: bool, time: f64) -> RunMetadata {
     RunMetadata {
         run_id: id.into(),
@@ -498,23 +501,7 @@ fn protocol_run(id: &str, parameter: Option<f64>, recorded: Option<f64>) -> Run 
         }];
     }
     let mut run = Run::new(m);
-    for i in 0..60 {
-        let t = i as f64 * 0.5;
-        run.poses.push(Pose {
-            t,
-            robot: 0,
-            x: 15.0 - 0.1 * i as f64,
-            y: 2.0,
-            heading: 0.0,
-            origin: PoseOrigin::Camera,
-            quality: None,
-        });
-        run.odor.push(OdorReading {
-            t,
-            robot: 0,
-            value: (i % 10) as f64,
-        });
-    }
+    samples::straight_with_odor_ramp(&mut run, 60);
     run
 }
 
