@@ -10,7 +10,7 @@
 //! - [`robot_paths`]: poses to one row per (run, robot): samples, first and
 //!   last pose, path length (raw or smoothed), plus any extra aggregation;
 //! - [`robot_odor`]: odor readings to one row per (run, robot): readings and
-//!   the share above the run's threshold;
+//!   the share above the robot's plume threshold ([`crate::thresholds_frame`]);
 //! - [`run_metrics`]: the runs table with those to one row per run.
 //!
 //! The first two only aggregate, so they run batch by batch over data
