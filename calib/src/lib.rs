@@ -8,7 +8,7 @@
 //!     sensor: SensorConstants::square(0.0046, 1024, 768),
 //!     params: TsaiParameters {
 //!         rx: std::f64::consts::PI, ry: 0.0, rz: 0.0, // looking straight down
-//!         tx: -2.0, ty: 1.0, tz: 1.6,                 // above (2, 1), 1.6 m high
+//!         tx: -2.0, ty: 1.0, tz: 1.7,                 // above (2, 1), 1.7 m high
 //!         f: 1.8, kappa1: 0.03, cx: 512.0, cy: 384.0, sx: 1.0, kappa2: 0.0,
 //!     },
 //! };

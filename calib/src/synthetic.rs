@@ -13,8 +13,9 @@ use crate::tsai::{SensorConstants, TsaiCamera, TsaiParameters};
 /// to straight down, about its height above the floor), strong barrel
 /// distortion (kappa1 = 0.03 /mm^2: 1 + kappa r^2 = 1.26 at the corners of
 /// a 1024x768 sensor of 4.6 um pixels) and its principal point a few pixels
-/// off the image centre. The lab's sensor, lens and height are the `lab`
-/// crate's (`synth::tilted_lab_camera` is this camera with them).
+/// off the image centre; one radial term (kappa2 = 0). The lab's sensor,
+/// lens and height are the `lab` crate's (`synth::tilted_lab_camera` is
+/// this camera with them and the lab lens's second radial term).
 pub fn tilted_camera(sensor: SensorConstants, focal_mm: f64, tz_m: f64) -> TsaiCamera {
     TsaiCamera {
         sensor,

@@ -13,7 +13,8 @@ pub struct CameraLayout {
     pub spacing_m: f64,
     /// Every lens above y = `y_m` (across the tunnel), metres.
     pub y_m: f64,
-    /// Lens height above the floor, metres.
+    /// Lens height above the floor, metres: the thesis's lens-to-marker
+    /// distance (about 1.6 m) plus `marker_height_m`.
     pub height_m: f64,
     /// The robots' LEDs above the floor, metres: the plane the cameras'
     /// image-to-world maps onto.
@@ -27,16 +28,19 @@ pub struct CameraLayout {
 }
 
 /// The lab's six cameras over the 18 m x 4 m floor (`datasets::Arena::LAB`):
-/// one every 3 m from x = 1.5 m, on the centre line, 1.6 m up, 1024x768
-/// sensors of 4.6 um pixels behind 1.8 mm lenses, the LEDs 10 cm up. At the
-/// marker plane one camera sees about 4.6 m across and 3.2 m along the
-/// tunnel, so neighbours overlap by about 20 cm.
+/// one every 3 m from x = 1.5 m, on the centre line, 1024x768 sensors of
+/// 4.6 um pixels behind 1.8 mm lenses. The thesis's 1.6 m (2.1.8) is from
+/// the lens to the marker on the robot under a ceiling about 1.9 m high:
+/// the lenses hang 1.7 m above the floor, the LEDs 10 cm up. At the marker
+/// plane one camera sees about 5.0 m across and 3.5 m along the tunnel (with
+/// the lenses' distortion, `synth::lab_cameras`), so neighbours overlap by
+/// about 45 cm.
 pub const LAB_CAMERAS: CameraLayout = CameraLayout {
     cameras: 6,
     first_x_m: 1.5,
     spacing_m: 3.0,
     y_m: 2.0,
-    height_m: 1.6,
+    height_m: 1.7,
     marker_height_m: 0.1,
     image_size_px: (1024, 768),
     pixel_size_mm: 0.0046,

@@ -190,6 +190,9 @@ pub fn run(args: DemoArgs, out: &Output) -> anyhow::Result<ExitCode> {
         "calibration",
         "--truth",
         "rose/truth.csv",
+        // The lab's 1.8 mm lenses have two radial terms (`synth::lens_kappa2`).
+        "--distortion",
+        "k1k2",
     ])?;
     let truth = rose
         .truth

@@ -89,7 +89,8 @@ pub struct VideoArgs {
 pub struct RoseArgs {
     /// The cameras: a capture manifest (plumelab.session/1) whose
     /// calibrations are the truth. Default: the lab's six cameras (18 m x
-    /// 4 m floor, 1.6 m up, 1.8 mm lenses, 1024x768, 4.6 um pixels).
+    /// 4 m floor, lenses 1.7 m up and 1.6 m above the LEDs, 1.8 mm lenses,
+    /// 1024x768, 4.6 um pixels).
     #[arg(long)]
     pub cameras: Option<PathBuf>,
     /// Output folder (created if missing).

@@ -51,6 +51,26 @@ pub fn camera_above(
     TsaiCamera { sensor, params }
 }
 
+/// The second radial term (1/mm^4) of a lab lens whose first is `kappa1`
+/// (1/mm^2).
+///
+/// Why kappa1 squared: Tsai's model expands the undistorted radius in
+/// powers of the distorted one, ru = rd (1 + kappa1 rd^2 + kappa2 rd^4 +
+/// ...). For the wide-angle projections a 1.8 mm lens on a 1/3" sensor
+/// follows, that series is known in closed form: stereographic, rd = 2 f
+/// tan(theta / 2), gives ru = f tan(theta) = rd / (1 - rd^2 / (4 f^2)), so
+/// kappa2 = kappa1^2 exactly; equidistant, rd = f theta, gives ru = f
+/// tan(rd / f), so kappa1 = 1 / (3 f^2), kappa2 = 2 / (15 f^4) = 1.2
+/// kappa1^2. The lab lenses' kappa1 (about 0.03 /mm^2) is milder than
+/// either; keeping the stereographic ratio gives kappa2 about 9e-4 /mm^4:
+/// at the corners of the 4.7 x 3.5 mm sensor (rd = 2.94 mm) the second
+/// term adds 0.07 to the first's 0.26, and a one-term fit is left with
+/// centimetres of error at the image border, as the real lab camera was
+/// (2.22 cm mean error with one term, 1.11 cm with two).
+pub fn lens_kappa2(kappa1: f64) -> f64 {
+    kappa1 * kappa1
+}
+
 /// The lab cameras' sensor ([`lab::LAB_CAMERAS`]).
 fn lab_sensor() -> SensorConstants {
     let (width, height) = LAB_CAMERAS.image_size_px;
@@ -58,11 +78,15 @@ fn lab_sensor() -> SensorConstants {
 }
 
 /// One camera of the lab's make ([`lab::LAB_CAMERAS`]: its sensor, lens and
-/// height) hung with a few degrees of tilt ([`calib::synthetic::tilted_camera`]),
-/// off the layout: the single camera of the point-pair tests and of
-/// `plumelab calib synthetic-points`.
+/// height; its lens's second radial term, [`lens_kappa2`]) hung with a few
+/// degrees of tilt ([`calib::synthetic::tilted_camera`]), off the layout:
+/// the single camera of the point-pair tests and of `plumelab calib
+/// synthetic-points`.
 pub fn tilted_lab_camera() -> TsaiCamera {
-    calib::synthetic::tilted_camera(lab_sensor(), LAB_CAMERAS.focal_mm, LAB_CAMERAS.height_m)
+    let mut camera =
+        calib::synthetic::tilted_camera(lab_sensor(), LAB_CAMERAS.focal_mm, LAB_CAMERAS.height_m);
+    camera.params.kappa2 = lens_kappa2(camera.params.kappa1);
+    camera
 }
 
 /// The lab's six cameras ([`lab::LAB_CAMERAS`]), `cam1` at the upwind end
@@ -74,7 +98,8 @@ pub fn lab_cameras() -> Vec<NamedCamera> {
     let sensor = lab_sensor();
     // Per camera: tilt x, tilt y, yaw offset (rad), focal length (mm, about
     // the nominal 1.8), kappa1 (1/mm^2), principal point offset u, v (px),
-    // sx, height offset (m).
+    // sx, height offset (m). Each lens's second radial term is
+    // `lens_kappa2(kappa1)`.
     #[rustfmt::skip]
     let mounting: [[f64; 9]; LAB_CAMERAS.cameras] = [
         [ 0.004, -0.003,  0.006, 1.812, 0.0305,  6.0, -4.0, 1.0010,  0.012],
@@ -110,7 +135,7 @@ pub fn lab_cameras() -> Vec<NamedCamera> {
                         cx: width as f64 / 2.0 + du,
                         cy: height as f64 / 2.0 + dv,
                         sx,
-                        kappa2: 0.0,
+                        kappa2: lens_kappa2(kappa1),
                     },
                     sensor,
                 ),

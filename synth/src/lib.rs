@@ -55,7 +55,7 @@ mod video;
 mod wind_board;
 
 pub use cameras::{
-    camera_above, lab_cameras, read_capture_manifest, resampled, tilted_lab_camera,
+    camera_above, lab_cameras, lens_kappa2, read_capture_manifest, resampled, tilted_lab_camera,
     write_capture_manifest, NamedCamera,
 };
 pub use error::SynthError;

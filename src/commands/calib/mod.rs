@@ -18,7 +18,8 @@ pub enum CalibCommand {
     /// Convert a SwisTrack calibration XML (CalibrationFileTSAI) into a calibration file.
     ImportSwistrack(tsai::ImportArgs),
     /// Write point pairs of the synthetic lab camera (1024x768, 4.6 um pixels,
-    /// 1.8 mm lens 1.6 m up, tilted, barrel distortion) for trying `calib tsai`.
+    /// 1.8 mm lens 1.7 m up, tilted, barrel distortion of two radial terms)
+    /// for trying `calib tsai`.
     SyntheticPoints(tsai::SyntheticArgs),
     /// Calibrate every camera at once from a rose-pattern recording: one
     /// robot's odometry circles, the cameras' image tracks, three references.
