@@ -304,18 +304,23 @@ fn a_two_term_lens_model_calibrates_the_cameras_without_swistrack_files() {
             "{cam}"
         );
         let file = CalibrationFile::read(&out.join(format!("{name}.toml"))).unwrap();
-        // The synthetic lenses have one term: the second comes out small.
+        // The synthetic lenses have two terms: the second comes out as the
+        // true camera's (sim rose's truth/).
+        let truth = CalibrationFile::read(&rose.join(format!("truth/{name}.toml"))).unwrap();
+        let (fitted, true_k2) = (file.parameters.kappa2, truth.parameters.kappa2);
         assert!(
-            file.parameters.kappa2.abs() < 5e-4,
-            "{name}: {}",
-            file.parameters.kappa2
+            true_k2 > 5e-4 && (fitted - true_k2).abs() < 0.15 * true_k2,
+            "{name}: kappa2 {fitted}, true {true_k2}"
         );
     }
 }
 
 /// A synthetic pattern's files as `sim rose` wrote them before its drive was
 /// split into steering, wheels and camera view (commit e13922a): CRC-32 and
-/// length of each, so a refactoring that changes a byte fails here.
+/// length of each, so a refactoring that changes a byte fails here. The
+/// camera tracks and `rose.toml` re-blessed once since, from that code with
+/// only the thesis's camera geometry changed (lenses 1.7 m up, a second
+/// radial term); the robot's files are as they were.
 #[test]
 fn a_synthetic_pattern_is_the_same_files_as_before_the_split() {
     let tmp = tempfile::tempdir().unwrap();
@@ -346,14 +351,14 @@ fn a_synthetic_pattern_is_the_same_files_as_before_the_split() {
 }
 
 const ROSE_PINNED: &[(&str, u32, usize)] = &[
-    ("cam1.csv", 0xe8fc2327, 38425),
-    ("cam2.csv", 0x7cc05fd0, 45144),
-    ("cam3.csv", 0x54e761cd, 55639),
-    ("cam4.csv", 0xa828ac2f, 54479),
-    ("cam5.csv", 0x1ae0530e, 46433),
-    ("cam6.csv", 0xf7998ca1, 54376),
+    ("cam1.csv", 0x522ddf33, 41463),
+    ("cam2.csv", 0xc54c5afd, 49750),
+    ("cam3.csv", 0x66cde935, 59116),
+    ("cam4.csv", 0x14cfcaec, 57973),
+    ("cam5.csv", 0xaff536e6, 51737),
+    ("cam6.csv", 0xf54e2c1e, 58643),
     ("odometry.csv", 0x27447dc5, 869882),
     ("references.toml", 0x7a1c731e, 192),
-    ("rose.toml", 0xba10ef7f, 912),
+    ("rose.toml", 0x33d6bcc9, 912),
     ("truth.csv", 0xc8659fe3, 1472879),
 ];
