@@ -1032,3 +1032,79 @@ fn calib_tsai_fits_two_radial_terms_and_swistrack_gets_one_only_when_forced() {
     let approx = calib::tsai::from_swistrack_xml(&swistrack, &xml, 1024, 768).unwrap();
     assert_eq!(approx.params.kappa2, 0.0);
 }
+
+#[test]
+fn datasets_import_reads_swistrack_simulation_particle_files_and_states_the_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("Particles.txt");
+    // As SwisTrack's SimulationParticles reads them: world millimetres.
+    let mut text = String::new();
+    for f in 1..=30u32 {
+        let x = 15_500.0 - 10.6 * f as f64;
+        text += &format!("$STEP_START\n$FRAMENUMBER, {f}\n");
+        text += &format!("$PARTICLE, 2, 100.000000, 200.000000, 3.141593, {x:.6}, 2000.000000\n");
+        text += "$STEP_STOP\n";
+    }
+    std::fs::write(&file, text).unwrap();
+    let out = dir.path().join("runs");
+    let report = ok_json(&[
+        "datasets",
+        "import",
+        "swistrack",
+        s(&file),
+        "--world-unit",
+        "mm",
+        "--frame-rate",
+        "10",
+        "--out",
+        s(&out),
+        "--json",
+    ]);
+    assert_eq!(report[0]["particles"], 30, "{report}");
+    let run = datasets::runlog::read_run(
+        out.join("Particles.mcap"),
+        datasets::runlog::ReadMode::Strict,
+    )
+    .unwrap()
+    .run;
+    assert_eq!(run.poses.len(), 30);
+    assert_eq!(run.metadata.robots, vec![2]);
+    assert!((run.poses[0].x - 15.4894).abs() < 1e-9 && (run.poses[0].y - 2.0).abs() < 1e-9);
+    assert!((run.metadata.duration_s - 2.9).abs() < 1e-9);
+    // Travelling towards x = 0: upwind in the frame the import assumes,
+    // which the run's notes and the command's help state.
+    assert!(
+        run.metadata.notes.contains("Arena frame assumed"),
+        "{}",
+        run.metadata.notes
+    );
+    assert!((run.poses[0].heading - std::f64::consts::PI).abs() < 1e-9);
+    let help = plumelab(&["datasets", "import", "swistrack", "--help"]);
+    let help = String::from_utf8_lossy(&help.stdout);
+    assert!(
+        help.contains("Arena frame assumed") && help.contains("towards +x"),
+        "{help}"
+    );
+    // A bad line: exit 2, the file and line named.
+    std::fs::write(
+        &file,
+        "$STEP_START\n$FRAMENUMBER, 1\n$PARTICLE, 2, 1, 2, 0, 3\n$STEP_STOP\n",
+    )
+    .unwrap();
+    let bad = plumelab(&[
+        "datasets",
+        "import",
+        "swistrack",
+        s(&file),
+        "--layout",
+        "simulation-particles",
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+    let msg = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        msg.contains("Particles.txt:3") && msg.contains("5 fields"),
+        "{msg}"
+    );
+}

@@ -544,3 +544,197 @@ fn once_framed_a_particle_or_frame_outside_a_step_is_a_bad_line() {
         assert!(err.to_string().contains(what), "{err}");
     }
 }
+
+/// A simulation particle file as SwisTrack's NMEA writer prints one
+/// (`%f` numbers, ", " between fields, like its shipped example): per frame
+/// its number and `(id, x_image, y_image, orientation, x_world, y_world)`.
+fn write_simulation(frames: &[(u64, Vec<(u32, f64, f64, f64, f64, f64)>)]) -> String {
+    let mut text = String::new();
+    for (number, particles) in frames {
+        text += &format!("$STEP_START\n$FRAMENUMBER, {number}\n");
+        for (id, u, v, a, x, y) in particles {
+            text += &format!("$PARTICLE, {id}, {u:.6}, {v:.6}, {a:.6}, {x:.6}, {y:.6}\n");
+        }
+        text += "$STEP_STOP\n";
+    }
+    text
+}
+
+#[test]
+fn a_simulation_particle_file_is_read_with_its_world_positions_and_the_frame_it_assumes() {
+    let frames: Vec<_> = (1..=20u64)
+        .map(|f| {
+            let x = 14_500.0 - 10.6 * f as f64;
+            (
+                f,
+                vec![
+                    (4, 320.0, 240.5, 3.1, x, 2_000.0),
+                    (9, 10.0, 20.0, -1.5, 3_000.0, 1_000.0 + f as f64),
+                ],
+            )
+        })
+        .collect();
+    let options = SwisTrackOptions {
+        frame_rate_hz: 10.0,
+        world_unit_m: 0.001,
+        heading: HeadingSource::ImageAngle,
+        ..Default::default()
+    };
+    let r = parse_swistrack(
+        write_simulation(&frames).as_bytes(),
+        Path::new("sim/Particles.txt"),
+        &options,
+    )
+    .unwrap();
+    assert_eq!(r.format, "swistrack-simulation-particles");
+    assert_eq!((r.frames, r.particles), (20, 40));
+    assert_eq!(r.run.metadata.robots, vec![4, 9]);
+    let p = r.run.poses[0];
+    assert_eq!((p.robot, p.t, p.heading), (4, 0.0, 3.1));
+    assert!(
+        (p.x - 14.4894).abs() < 1e-12 && (p.y - 2.0).abs() < 1e-12,
+        "{p:?}"
+    );
+    let last = r.run.poses.last().unwrap();
+    assert_eq!((last.robot, last.t), (9, 1.9));
+    assert!((last.y - 1.02).abs() < 1e-12);
+    // The frame the coordinates are taken in, in the run's own notes.
+    let notes = &r.run.metadata.notes;
+    assert!(
+        notes.contains("Arena frame assumed") && notes.contains("towards +x"),
+        "{notes}"
+    );
+    assert_eq!(r.run.metadata.wind.direction_rad, 0.0);
+}
+
+#[test]
+fn swistracks_shipped_example_layout_four_fields_and_endframe_is_read() {
+    // The shape of Examples/ParticleSimulation/Particles.txt.
+    let mut text = String::new();
+    for f in 1..=5u64 {
+        text += &format!("$STEP_START\n$FRAMENUMBER, {f}\n");
+        text += &format!(
+            "$PARTICLE, 0, {:.6}, 4521.748170, 0.031240\n",
+            189.941449 + 60.0 * f as f64
+        );
+        text += "$PARTICLE, 7, 9595.000000, 195.177516, 1.570796\n$ENDFRAME\n";
+    }
+    let options = SwisTrackOptions {
+        world_unit_m: 0.001,
+        frame_rate_hz: 10.0,
+        heading: HeadingSource::ImageAngle,
+        ..Default::default()
+    };
+    let r = parse_swistrack(text.as_bytes(), Path::new("Particles.txt"), &options).unwrap();
+    assert_eq!(r.format, "swistrack-simulation-particles");
+    assert_eq!((r.frames, r.particles), (5, 10));
+    assert_eq!(r.run.metadata.robots, vec![0, 7]);
+    let p = r.run.poses[1];
+    assert_eq!(p.robot, 7);
+    assert!((p.x - 9.595).abs() < 1e-12 && (p.y - 0.195177516).abs() < 1e-12);
+}
+
+#[test]
+fn bad_simulation_particle_lines_name_the_file_and_line() {
+    let good = "$STEP_START\n$FRAMENUMBER, 1\n$PARTICLE, 1, 1.0, 2.0, 0.5, 3.0, 4.0\n$STEP_STOP\n";
+    let cases = [
+        // A particle with five fields after six-field ones.
+        (format!("{good}$STEP_START\n$FRAMENUMBER, 2\n$PARTICLE, 1, 1.0, 2.0, 0.5, 3.0\n$STEP_STOP\n"), 7, "has 5 fields"),
+        // Not a number.
+        (format!("{good}$STEP_START\n$FRAMENUMBER, 2\n$PARTICLE, 1, 1.0, 2.0, 0.5, x, 4.0\n$STEP_STOP\n"), 7, "x_world"),
+        // A particle outside a frame.
+        (format!("{good}$PARTICLE, 1, 1.0, 2.0, 0.5, 3.0, 4.0\n"), 5, "outside a frame"),
+        // A frame that never ends.
+        (format!("{good}$STEP_START\n$FRAMENUMBER, 2\n$PARTICLE, 1, 1.0, 2.0, 0.5, 3.0, 4.0\n"), 5, "no $STEP_STOP"),
+        // An end without a start.
+        (format!("{good}$STEP_STOP\n"), 5, "without a $STEP_START"),
+    ];
+    for (text, line, what) in cases {
+        let options = SwisTrackOptions::default();
+        let err =
+            parse_swistrack(text.as_bytes(), Path::new("runs/sim.txt"), &options).unwrap_err();
+        match &err {
+            ImportError::Line {
+                path,
+                line: l,
+                reason,
+            } => {
+                assert_eq!(
+                    (path.as_path(), *l),
+                    (Path::new("runs/sim.txt"), line),
+                    "{err}"
+                );
+                assert!(reason.contains(what), "{err}");
+            }
+            other => panic!("{other}"),
+        }
+        assert!(
+            err.to_string()
+                .starts_with(&format!("runs/sim.txt:{line}: ")),
+            "{err}"
+        );
+        // Skipping bad lines keeps the good frame.
+        let skip = SwisTrackOptions {
+            skip_bad_lines: true,
+            ..Default::default()
+        };
+        let r = parse_swistrack(text.as_bytes(), Path::new("runs/sim.txt"), &skip).unwrap();
+        assert_eq!((r.particles, r.skipped_lines.len()), (1, 1), "{what}");
+    }
+    // Forced, a file of another layout is refused naming its line.
+    let forced = SwisTrackOptions {
+        file_layout: FileLayout::SimulationParticles,
+        ..Default::default()
+    };
+    let err = parse_swistrack(b"$FRAMENUMBER,1\n", Path::new("log.nmea"), &forced).unwrap_err();
+    assert!(
+        err.to_string()
+            .starts_with("log.nmea:1: FRAMENUMBER outside a frame"),
+        "{err}"
+    );
+}
+
+proptest! {
+    /// Written as SwisTrack writes it and read back: the same robots, frames
+    /// and world positions (to the six decimals `%f` keeps).
+    #[test]
+    fn simulation_particle_files_round_trip(
+        frames in proptest::collection::vec(
+            proptest::collection::btree_map(0u32..50, (-1e4f64..1e4, -1e4f64..1e4, -3.2f64..3.2), 1..5),
+            1..15,
+        ),
+        first in 0u64..1000,
+    ) {
+        let frames: Vec<(u64, Vec<_>)> = frames
+            .iter()
+            .enumerate()
+            .map(|(k, particles)| {
+                let particles = particles
+                    .iter()
+                    .map(|(&id, &(x, y, a))| (id, 512.0, 384.0, a, x, y))
+                    .collect();
+                (first + k as u64, particles)
+            })
+            .collect();
+        let options = SwisTrackOptions {
+            frame_rate_hz: 4.0,
+            heading: HeadingSource::ImageAngle,
+            ..Default::default()
+        };
+        let r = parse_swistrack(write_simulation(&frames).as_bytes(), Path::new("p.txt"), &options).unwrap();
+        let mut expected: Vec<(u32, f64, f64, f64, f64)> = frames
+            .iter()
+            .flat_map(|(n, ps)| {
+                let t = (n - first) as f64 / 4.0;
+                ps.iter().map(move |&(id, _, _, a, x, y)| {
+                    let six = |v: f64| format!("{v:.6}").parse::<f64>().unwrap();
+                    (id, t, six(x), six(y), six(a))
+                })
+            })
+            .collect();
+        expected.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+        let got: Vec<_> = r.run.poses.iter().map(|p| (p.robot, p.t, p.x, p.y, p.heading)).collect();
+        prop_assert_eq!(got, expected);
+        prop_assert_eq!(r.frames, frames.len());
+    }
+}

@@ -85,7 +85,8 @@ pub struct ExportArgs {
 
 #[derive(Debug, Subcommand)]
 pub enum ImportCommand {
-    /// SwisTrack's NMEA logs, the lab's per-track files (2010) and particles files (2022).
+    /// SwisTrack's NMEA logs, the lab's per-track files (2010), particles files
+    /// (2022) and simulation particle files.
     Swistrack(SwisTrackArgs),
 }
 
@@ -103,6 +104,9 @@ pub enum LayoutArg {
     /// One particles.csv (2022, ComponentOutputParticlesToFile): frame, ISO 8601
     /// time, x/y image, x/y world, area, orientation, compactness; no ids
     Particles2022,
+    /// A simulation particle file (SimulationParticles' input): NMEA frames with
+    /// $PARTICLE,id,x_image,y_image,orientation,x_world,y_world
+    SimulationParticles,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -138,8 +142,10 @@ pub enum OutcomeArg {
 /// The per-track files of one recording (PREFIX_00000003.txt,
 /// PREFIX_00000007.txt, ... or their folder) become one run with robots 3,
 /// 7, ... on a common clock; a particles file without ids gets its robots
-/// by optimal assignment frame to frame; an NMEA log is one run.
+/// by optimal assignment frame to frame; an NMEA log or a simulation
+/// particle file is one run.
 #[derive(Debug, Args)]
+#[command(after_help = datasets::import::ASSUMED_FRAME)]
 pub struct SwisTrackArgs {
     /// SwisTrack files, or folders of them.
     #[arg(required = true)]
@@ -430,6 +436,7 @@ fn import_swistrack(args: SwisTrackArgs, out: &Output) -> anyhow::Result<ExitCod
         LayoutArg::NmeaOld => (FileLayout::Nmea, NmeaLayout::Old),
         LayoutArg::Tracks2010 => (FileLayout::Tracks2010, NmeaLayout::Auto),
         LayoutArg::Particles2022 => (FileLayout::Particles2022, NmeaLayout::Auto),
+        LayoutArg::SimulationParticles => (FileLayout::SimulationParticles, NmeaLayout::Auto),
     };
     let options = SwisTrackOptions {
         file_layout,

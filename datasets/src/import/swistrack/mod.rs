@@ -1,6 +1,6 @@
 //! SwisTrack's outputs, so a lab can bring its old recordings along.
 //!
-//! Three layouts, told apart by their first line (or forced), each read in
+//! Four layouts, told apart by their first lines (or forced), each read in
 //! its own file:
 //! - the NMEA log (`nmea_log.rs`: what SwisTrack sends on TCP port 3000,
 //!   often saved to a file): SwisTrack's core frames each step with
@@ -29,6 +29,17 @@
 //!   identities come from optimal assignment frame to frame
 //!   (`identities.rs`; one robot when there is never more than one particle
 //!   in a frame).
+//! - the simulation particle files (`simulation_particles.rs`: what
+//!   SwisTrack's `SimulationParticles` component replays): NMEA, framed by
+//!   `$STEP_START` ... `$STEP_STOP`, six fields
+//!   `$PARTICLE,id,x_image,y_image,orientation,x_world,y_world` (or, as its
+//!   shipped example, four `id,x,y,orientation` and `$ENDFRAME`); told from
+//!   an NMEA log by its first particle's six fields or an `$ENDFRAME`.
+//!
+//! The arena frame: SwisTrack's world coordinates are taken as they are,
+//! in the house's one arena frame ([`ASSUMED_FRAME`], also in every
+//! imported run's notes); a recording in another frame must be
+//! transformed before it is imported.
 //!
 //! Each file is read line by line into samples (`parser.rs`), and one
 //! file's (or one recording's) samples become one run (`run.rs`).
@@ -44,6 +55,7 @@ mod nmea_log;
 mod parser;
 mod particles_2022;
 mod run;
+mod simulation_particles;
 mod tracks_2010;
 
 use std::collections::BTreeMap;
@@ -77,7 +89,14 @@ pub enum FileLayout {
     Tracks2010,
     /// The current particles file (2022).
     Particles2022,
+    /// A simulation particle file (`SimulationParticles`' input).
+    SimulationParticles,
 }
+
+/// The arena frame an import assumes, stated in the imported runs' notes
+/// and the import command's help: SwisTrack's files carry world
+/// coordinates but not the frame they are in.
+pub const ASSUMED_FRAME: &str = "Arena frame assumed: the files' world coordinates are taken as they are in the one arena frame: origin at the tunnel's inlet (upwind) end, left corner seen from above; x along the tunnel, y across it, angles counter-clockwise from +x; the wind blowing towards +x (direction 0 rad) and the source near the inlet, robots released downwind of it (larger x). A recording in another frame must be transformed before import.";
 
 /// Where a pose's heading comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -206,7 +225,8 @@ pub struct ImportReport {
     /// The run built: poses only; robots and times from the files, the rest
     /// of its metadata from the options.
     pub run: Run,
-    /// The layout read: `swistrack-nmea`, `swistrack-tracks-2010` or `swistrack-particles-2022`.
+    /// The layout read: `swistrack-nmea`, `swistrack-tracks-2010`,
+    /// `swistrack-particles-2022` or `swistrack-simulation-particles`.
     pub format: &'static str,
     /// The files the run was made from.
     pub inputs: Vec<PathBuf>,
@@ -366,7 +386,7 @@ fn layout_of_header(line: &str) -> Option<FileLayout> {
     }
 }
 
-const EXPECTED_LAYOUTS: &str = "NMEA sentences ($FRAMENUMBER, $PARTICLE, ...), the 2010 per-track header '%Frame Number<TAB>x (image)<TAB>y (image)<TAB>x (world)<TAB>y (world)<TAB>Area<TAB>Orientation<TAB>Compactness<TAB>TimeStamp (ms)' or the 2022 particles header '% Frame number<TAB>Time<TAB>X (image)<TAB>Y (image)<TAB>X (world)<TAB>Y (world)<TAB>Area<TAB>Orientation<TAB>Compactness<TAB>' (force a layout with --layout)";
+const EXPECTED_LAYOUTS: &str = "NMEA sentences ($FRAMENUMBER, $PARTICLE, ...: a log or a simulation particle file), the 2010 per-track header '%Frame Number<TAB>x (image)<TAB>y (image)<TAB>x (world)<TAB>y (world)<TAB>Area<TAB>Orientation<TAB>Compactness<TAB>TimeStamp (ms)' or the 2022 particles header '% Frame number<TAB>Time<TAB>X (image)<TAB>Y (image)<TAB>X (world)<TAB>Y (world)<TAB>Area<TAB>Orientation<TAB>Compactness<TAB>' (force a layout with --layout)";
 
 fn parse_file(
     bytes: &[u8],
@@ -381,14 +401,22 @@ fn parse_file(
         });
     };
     let layout = match options.file_layout {
-        FileLayout::Auto => layout_of_header(line).ok_or_else(|| ImportError::Line {
-            path: path.into(),
-            line: line_no,
-            reason: format!(
-                "'{}' matches no SwisTrack layout: expected {EXPECTED_LAYOUTS}",
-                line.chars().take(80).collect::<String>()
-            ),
-        })?,
+        FileLayout::Auto => match layout_of_header(line) {
+            Some(FileLayout::Nmea) if simulation_particles::is_simulation_particles(&text) => {
+                FileLayout::SimulationParticles
+            }
+            Some(layout) => layout,
+            None => {
+                return Err(ImportError::Line {
+                    path: path.into(),
+                    line: line_no,
+                    reason: format!(
+                        "'{}' matches no SwisTrack layout: expected {EXPECTED_LAYOUTS}",
+                        line.chars().take(80).collect::<String>()
+                    ),
+                })
+            }
+        },
         forced => forced,
     };
     let mut parser = Parser::new(path, options);
@@ -396,6 +424,7 @@ fn parse_file(
         FileLayout::Nmea => parser.nmea(&text)?,
         FileLayout::Tracks2010 => parser.tracks_2010(&text)?,
         FileLayout::Particles2022 => parser.particles_2022(&text)?,
+        FileLayout::SimulationParticles => parser.simulation_particles(&text)?,
         FileLayout::Auto => unreachable!("decided above"),
     }
     Ok(parser.read)

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use chrono::{DateTime, Utc};
 
 use super::parser::{Clock, Parsed, Sample};
-use super::{HeadingSource, ImportError, ImportReport, SwisTrackOptions};
+use super::{HeadingSource, ImportError, ImportReport, SwisTrackOptions, ASSUMED_FRAME};
 use crate::model::*;
 
 /// Times on one clock, headings, metadata: the run of `parts`.
@@ -121,7 +121,7 @@ pub(super) fn build_run(
             hardware: Some(format!("SwisTrack ({format})")),
         },
         notes: format!(
-            "imported from {}; {heading}{clock}",
+            "imported from {}; {heading}{clock}. {ASSUMED_FRAME}",
             inputs
                 .iter()
                 .map(|p| p.display().to_string())
