@@ -609,7 +609,11 @@ algorithm = { kind = "surge-cast", d_cast_m = 0.4, d_lost_m = 0.614 }
 #[test]
 fn calib_tsai_fits_a_points_file_and_exports_swistrack_xml() {
     let dir = tempfile::tempdir().unwrap();
-    let camera = synth::tilted_lab_camera();
+    // A lens of one radial term: what SwisTrack's XML holds (the lab's
+    // have two, `calib_tsai_fits_two_radial_terms_...`).
+    let mut camera = synth::tilted_lab_camera();
+    camera.params.kappa2 = 0.0;
+    let height = format!("{}", camera.params.lens_height());
     let points = calib::synthetic::point_pairs(&camera, 600, 0.05, 0.5, 21);
     let mut text = String::from("x_image,y_image,x_world,y_world\n");
     for p in &points {
@@ -632,7 +636,7 @@ fn calib_tsai_fits_a_points_file_and_exports_swistrack_xml() {
         "--focal-mm",
         "1.8",
         "--camera-height-m",
-        "1.6",
+        &height,
         "--marker-height-m",
         "0.05",
         "--seed",
