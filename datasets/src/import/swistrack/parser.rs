@@ -141,6 +141,40 @@ impl<'a> Parser<'a> {
         })
     }
 
+    /// The NMEA sentences of a file, as parsed, with their line numbers;
+    /// its lines counted. Take each through [`Parser::sentence`], in order.
+    pub(super) fn sentences(
+        &mut self,
+        text: &str,
+    ) -> Vec<(usize, Result<nmea::Sentence, nmea::NmeaError>)> {
+        let parsed: Vec<_> = text
+            .lines()
+            .enumerate()
+            .map(|(n, raw)| (n + 1, raw.trim()))
+            .filter(|(_, line)| !line.is_empty())
+            .map(|(line_no, line)| {
+                (
+                    line_no,
+                    nmea::Sentence::parse(line, nmea::ChecksumPolicy::Optional),
+                )
+            })
+            .collect();
+        self.read.lines += parsed.len();
+        parsed
+    }
+
+    /// A line of [`Parser::sentences`]: its sentence, or (not one) a bad line.
+    pub(super) fn sentence(
+        &mut self,
+        line_no: usize,
+        parsed: Result<nmea::Sentence, nmea::NmeaError>,
+    ) -> Result<Option<nmea::Sentence>, ImportError> {
+        match parsed {
+            Ok(s) => Ok(Some(s)),
+            Err(e) => self.bad_line(line_no, e.to_string()).map(|()| None),
+        }
+    }
+
     /// Tab-separated fields of a data line (a trailing tab ends no field).
     fn fields(line: &str) -> Vec<&str> {
         let mut f: Vec<&str> = line.split('\t').map(str::trim).collect();

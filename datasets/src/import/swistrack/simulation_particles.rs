@@ -69,19 +69,9 @@ impl Parser<'_> {
         let mut width: Option<usize> = None;
         // The particles of ended frames, with their frame numbers.
         let mut kept: Vec<(u64, Particle)> = Vec::new();
-        for (n, raw) in text.lines().enumerate() {
-            let line_no = n + 1;
-            let line = raw.trim();
-            if line.is_empty() {
+        for (line_no, parsed) in self.sentences(text) {
+            let Some(sentence) = self.sentence(line_no, parsed)? else {
                 continue;
-            }
-            self.read.lines += 1;
-            let sentence = match nmea::Sentence::parse(line, nmea::ChecksumPolicy::Optional) {
-                Ok(s) => s,
-                Err(e) => {
-                    self.bad_line(line_no, e.to_string())?;
-                    continue;
-                }
             };
             match sentence.name.as_str() {
                 "STEP_START" => {
