@@ -277,11 +277,12 @@ fn bad_recordings_are_refused_naming_file_and_reason() {
 #[test]
 fn fixed_point_agrees_with_floating_point_on_many_boards() {
     use calib::wind::*;
-    use synth::{record_wind_board, BoardMotion, WindBoardPlan, BOARD_COMMENT};
+    use synth::{record_wind_board, BoardDesign, BoardMotion, WindBoardPlan, BOARD_COMMENT};
     let dir = tempfile::tempdir().unwrap();
     let to_recording = |samples: &[BoardSample], name: &str| {
         let path = dir.path().join(name);
-        write_wind_board_recording(&path, BOARD_COMMENT, samples).unwrap();
+        write_wind_board_recording(&path, BOARD_COMMENT, EstimatorOptions::default(), samples)
+            .unwrap();
         WindBoardRecording::read(&path).unwrap()
     };
     let (mut estimates, mut beyond) = (0usize, 0usize);
@@ -301,13 +302,14 @@ fn fixed_point_agrees_with_floating_point_on_many_boards() {
                     seconds_each: 10.0,
                 },
                 start_angle_deg: 0.0,
+                design: BoardDesign::SECOND_BOARD,
             })
             .unwrap(),
             "held.csv",
         );
         let truth = held.angle_deg.clone().unwrap();
-        let float = estimate_recording(&table, &held, Arithmetic::Float);
-        let fixed = estimate_recording(&table, &held, Arithmetic::Fixed);
+        let float = estimate_recording(&table, &held, Arithmetic::Float).unwrap();
+        let fixed = estimate_recording(&table, &held, Arithmetic::Fixed).unwrap();
         let rms = |e: &[EstimatedSample]| {
             (e.iter()
                 .zip(&truth)

@@ -60,7 +60,7 @@ fn main() {
     // The peer: no prior, no successive approximation, the whole circle.
     let estimator = WindEstimator::new(&table);
     let t = Instant::now();
-    let shares: Vec<[f64; 6]> = rec.raw.iter().map(normalise).collect();
+    let shares: Vec<Vec<f64>> = rec.raw.iter().map(|r| normalise(r)).collect();
     for q in &shares {
         let best = (0..1024)
             .map(|j| j as f64 * 360.0 / 1024.0)

@@ -191,16 +191,18 @@ fn exact_table(sigma: f64) -> WindTable {
     let share = |i: usize, a: f64| reading(i, a) / (0..6).map(|j| reading(j, a)).sum::<f64>();
     WindTable {
         format: FORMAT.into(),
+        sensors: 6,
         angles_deg: (0..TABLE_ANGLES)
             .map(|k| k as f64 * TABLE_STEP_DEG)
             .collect(),
         mu: (0..TABLE_ANGLES)
-            .map(|k| std::array::from_fn(|i| share(i, k as f64 * TABLE_STEP_DEG)))
+            .map(|k| (0..6).map(|i| share(i, k as f64 * TABLE_STEP_DEG)).collect())
             .collect(),
-        sigma: vec![[sigma; 6]; TABLE_ANGLES],
+        sigma: vec![vec![sigma; 6]; TABLE_ANGLES],
         samples: 0,
         turns: 0.0,
         created_by: "test".into(),
+        estimator: EstimatorOptions::default(),
     }
 }
 
@@ -247,7 +249,7 @@ fn both_estimators_find_the_minimum_a_fine_grid_finds() {
 fn the_estimators_follow_a_turning_board() {
     let table = fit_text(&recording_text(10.0, |_, _, _| {})).unwrap();
     let rec = parse(&recording_text(3.0, |_, _, _| {}));
-    let eval = evaluate(&table, &rec, rec.angle_deg.as_ref().unwrap());
+    let eval = evaluate(&table, &rec, rec.angle_deg.as_ref().unwrap()).unwrap();
     let summary = format!(
         "standard error {}, within 8 {}, fixed differs by {}",
         eval.standard_error_deg, eval.within_8_deg, eval.fixed_point_max_difference_deg

@@ -96,14 +96,22 @@ pub mod option_finite_or_tagged {
     }
 }
 
-/// `#[serde(with = "float::option_array6")]` for the six thermistor values of a wind reading.
-pub mod option_array6 {
+/// `#[serde(with = "float::option_raw")]` for the thermistor values of a
+/// wind reading (up to [`crate::MAX_WIND_RAW`]).
+pub mod option_raw {
     use super::*;
 
-    /// `None` as `null`, six values as an array of tagged numbers.
-    pub fn serialize<S: Serializer>(v: &Option<[f64; 6]>, s: S) -> Result<S::Ok, S::Error> {
+    /// `None` as `null`, the values as an array of tagged numbers; more
+    /// than [`crate::MAX_WIND_RAW`] are refused (a run writer's typed
+    /// encoding error names the file and the stream).
+    pub fn serialize<S: Serializer>(v: &Option<Vec<f64>>, s: S) -> Result<S::Ok, S::Error> {
         match v {
             None => s.serialize_none(),
+            Some(values) if values.len() > crate::MAX_WIND_RAW => {
+                Err(serde::ser::Error::custom(crate::TooManyRawValues {
+                    values: values.len(),
+                }))
+            }
             Some(values) => {
                 struct Item(f64);
                 impl serde::Serialize for Item {
@@ -111,7 +119,7 @@ pub mod option_array6 {
                         finite_or_tagged::serialize(&self.0, s)
                     }
                 }
-                let mut seq = s.serialize_seq(Some(6))?;
+                let mut seq = s.serialize_seq(Some(values.len()))?;
                 for v in values {
                     seq.serialize_element(&Item(*v))?;
                 }
@@ -120,10 +128,17 @@ pub mod option_array6 {
         }
     }
 
-    /// `null` as `None`, otherwise exactly six tagged numbers.
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 6]>, D::Error> {
+    /// `null` as `None`, otherwise up to [`crate::MAX_WIND_RAW`] tagged numbers.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec<f64>>, D::Error> {
         #[derive(Deserialize)]
         struct Item(#[serde(with = "finite_or_tagged")] f64);
-        Ok(Option::<[Item; 6]>::deserialize(d)?.map(|a| a.map(|i| i.0)))
+        let values: Option<Vec<f64>> =
+            Option::<Vec<Item>>::deserialize(d)?.map(|a| a.into_iter().map(|i| i.0).collect());
+        match values {
+            Some(v) if v.len() > crate::MAX_WIND_RAW => Err(serde::de::Error::custom(
+                crate::TooManyRawValues { values: v.len() },
+            )),
+            v => Ok(v),
+        }
     }
 }

@@ -92,5 +92,5 @@ pub use dataset::{Dataset, DatasetError, DatasetKind, LoadedRun};
 pub use model::{
     Arena, BehaviourChange, DeviceEvent, Direction, OdorBaseline, OdorReading, Outcome,
     OutcomeKind, ParameterValue, Pose, PoseOrigin, Provenance, Run, RunMetadata, Source, Stream,
-    ThresholdRule, Wind, WindReading,
+    ThresholdRule, TooManyRawValues, Wind, WindReading, MAX_WIND_RAW,
 };

@@ -409,8 +409,20 @@ pub struct OdorReading {
     pub value: f64,
 }
 
+/// The most raw sensor values a [`WindReading`] holds (the tables'
+/// `raw_1..raw_6` columns; the thesis's boards have 4 and 6 sensors).
+pub const MAX_WIND_RAW: usize = 6;
+
+/// A wind reading with more raw sensor values than [`MAX_WIND_RAW`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("a wind reading holds at most {MAX_WIND_RAW} raw sensor values, this one {values}")]
+pub struct TooManyRawValues {
+    /// Values the reading holds.
+    pub values: usize,
+}
+
 /// A wind-direction estimate from a robot's wind sensor.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WindReading {
     /// Seconds since the run's start.
     #[serde(with = "float::finite_or_tagged")]
@@ -424,13 +436,25 @@ pub struct WindReading {
     /// The estimator's confidence (the board's L_best; larger is better).
     #[serde(with = "float::finite_or_tagged")]
     pub confidence: f64,
-    /// The six thermistor values s_1..s_6, when the board sent them.
+    /// The board's thermistor values s_1..s_n, when it sent them (six on
+    /// the thesis's second board, four on its first; at most
+    /// [`MAX_WIND_RAW`]).
     #[serde(
         default,
         skip_serializing_if = "Option::is_none",
-        with = "float::option_array6"
+        with = "float::option_raw"
     )]
-    pub raw: Option<[f64; 6]>,
+    pub raw: Option<Vec<f64>>,
+}
+
+impl WindReading {
+    /// Refuses a reading with more raw values than the run format holds.
+    pub fn check_raw(&self) -> Result<(), TooManyRawValues> {
+        match &self.raw {
+            Some(r) if r.len() > MAX_WIND_RAW => Err(TooManyRawValues { values: r.len() }),
+            _ => Ok(()),
+        }
+    }
 }
 
 /// Direction of a device sentence, seen from the computer.

@@ -12,7 +12,8 @@ use serde::{Deserialize, Serialize};
 use sim::{plume_profile, run_sweep, Shard, Sweep, SweepOptions};
 use synth::{
     lab_cameras, random_walks, read_capture_manifest, record_wind_board, robot_paths,
-    simulate_rose, write_rose, write_videos, BoardMotion, RosePlan, VideoPlan, WindBoardPlan,
+    simulate_rose, write_rose, write_videos, BoardDesign, BoardMotion, RosePlan, VideoPlan,
+    WindBoardPlan,
     BOARD_COMMENT,
 };
 
@@ -26,7 +27,7 @@ pub enum SimCommand {
     Runs(RunsArgs),
     /// Measure the filament plume's cross-wind profile (time-averaged width, time in plume).
     Plume(PlumeArgs),
-    /// Record a synthetic wind-direction board (CSV t,s1..s6,angle_deg) for `calib wind`.
+    /// Record a synthetic wind-direction board (CSV t,s1..sN,angle_deg) for `calib wind`.
     Wind(WindArgs),
     /// Drive a synthetic rose pattern under the cameras: odometry, camera
     /// tracks, references and rose.toml for `calib rose`, with the truth.
@@ -110,8 +111,8 @@ pub struct RoseArgs {
 }
 
 /// The board turns at a constant rate in a laminar 1 m/s wind (or is held
-/// at fixed angles); its six sensors have their own gain, offset, noise and
-/// slow drift (see synth/README.md). The board's identity is --board; the
+/// at fixed angles); its sensors (six, or the first board's four) have
+/// their own gain, offset, noise and slow drift (see synth/README.md). The board's identity is --board; the
 /// recording's noise is --seed: record a board twice with two seeds for a
 /// calibration and an evaluation.
 #[derive(Debug, Args)]
@@ -140,6 +141,20 @@ pub struct WindArgs {
     /// The recording's noise.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Record the thesis's first board (2.1.4.2): 4 thermistors around a
+    /// star-shaped obstacle, its estimator at 10 degrees without the prior
+    /// term (the default is the second: 6 in tubes, 0.7 degrees, prior).
+    #[arg(long)]
+    pub first_board: bool,
+    /// The board's thermistors, 3..8 (instead of the design's).
+    #[arg(long)]
+    pub sensors: Option<usize>,
+    /// The board's estimator resolution, degrees (instead of the design's).
+    #[arg(long)]
+    pub resolution_deg: Option<f64>,
+    /// The board's estimator runs without the prior term.
+    #[arg(long)]
+    pub no_prior: bool,
 }
 
 /// A sweep file lists configurations (algorithm, parameters, plume model,
@@ -581,15 +596,31 @@ fn wind(args: WindArgs, out: &Output) -> anyhow::Result<ExitCode> {
             seconds_each: args.seconds_per_angle,
         }
     };
+    let mut design = if args.first_board {
+        BoardDesign::FIRST_BOARD
+    } else {
+        BoardDesign::SECOND_BOARD
+    };
+    design.sensors = args.sensors.unwrap_or(design.sensors);
+    design.estimator.resolution_deg = args
+        .resolution_deg
+        .unwrap_or(design.estimator.resolution_deg);
+    design.estimator.prior &= !args.no_prior;
     let recording = WindBoardPlan {
         board: args.board,
         seed: args.seed,
         sample_rate_hz: 10.0,
         motion,
         start_angle_deg: args.start_angle_deg,
+        design,
     };
     let samples = record_wind_board(&recording)?;
-    calib::wind::write_wind_board_recording(&args.out, BOARD_COMMENT, &samples)?;
+    calib::wind::write_wind_board_recording(
+        &args.out,
+        BOARD_COMMENT,
+        design.estimator,
+        &samples,
+    )?;
     let summary = SimWindSummary {
         out: args.out,
         samples: samples.len(),

@@ -14,7 +14,7 @@
 //! - [`RosePlan`], [`simulate_rose`], [`write_rose`]: a robot driving the
 //!   rose pattern, its odometry with a calibrated robot's errors, the
 //!   cameras' tracks, written as the files `calib rose` reads.
-//! - [`WindBoardPlan`], [`record_wind_board`]: a wind-direction board
+//! - [`WindBoardPlan`] ([`BoardDesign`]), [`record_wind_board`]: a wind-direction board
 //!   with its own gains, offsets, noise and drift, recorded turning or held
 //!   at fixed angles, as `calib wind` reads it.
 //!
@@ -64,4 +64,6 @@ pub use video::{
     random_walks, render_frame, render_live_frame, robot_paths, write_videos, RobotPath, VideoPlan,
     MAX_RANDOM_WALKS,
 };
-pub use wind_board::{record_wind_board, BoardMotion, WindBoardPlan, BOARD_COMMENT};
+pub use wind_board::{
+    record_wind_board, BoardDesign, BoardMotion, WindBoardPlan, BOARD_COMMENT,
+};

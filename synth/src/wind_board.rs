@@ -1,14 +1,21 @@
-//! Synthetic wind-direction boards and their recordings (thesis 2.1.4): six
-//! heated thermistors, each in a tube, tubes in a star 60 degrees apart;
-//! wind through a tube cools its thermistor, which reads higher (an NTC's
-//! resistance rises as it cools). Recorded as [`BoardSample`]s, which
+//! Synthetic wind-direction boards and their recordings (thesis 2.1.4): n
+//! heated thermistors 360/n degrees apart around the robot, six in tubes on
+//! the thesis's second board ([`BoardDesign::SECOND_BOARD`]), four around a
+//! star-shaped obstacle on its first ([`BoardDesign::FIRST_BOARD`],
+//! 2.1.4.2); wind over a thermistor cools it, and it reads higher (an
+//! NTC's resistance rises as it cools). Recorded as [`BoardSample`]s, which
 //! [`calib::wind::write_wind_board_recording`] writes as the CSV
-//! `t,s1,s2,s3,s4,s5,s6,angle_deg` that `calib wind` reads.
+//! `t,s1,...,sN,angle_deg` that `calib wind` reads, with the design's
+//! estimator options.
 //!
 //! What makes a board of realistic quality here:
-//! - the cooling of a sensor against the wind angle relative to its tube:
-//!   a lobe `0.15 + 0.85 max(0, cos d)^1.5` plus a small asymmetry
-//!   `0.04 sin 2d` (a tube's inlet is not perfectly round);
+//! - the cooling of a sensor against the wind angle relative to its
+//!   direction: a lobe `0.15 + 0.85 max(0, cos d)^1.5` plus a small
+//!   asymmetry `0.04 sin 2d` (a tube's inlet is not perfectly round);
+//! - on a board with an obstacle, the wake: a sensor downwind of it sees
+//!   the turbulence the obstacle sheds, extra noise of `wake_noise`
+//!   max(0, -cos d) of its signal (the thesis: "signals fluctuating much
+//!   more than the turbulence in the wind field would suggest");
 //! - per-sensor gain (sd 8 %) and offset (5-15 % of the signal): the
 //!   thermistors and heaters are not matched;
 //! - noise, 1 % of the signal per sample;
@@ -23,7 +30,7 @@
 
 use std::f64::consts::TAU;
 
-use calib::wind::BoardSample;
+use calib::wind::{check_sensors, BoardSample, EstimatorOptions};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal, StandardNormal};
@@ -46,6 +53,65 @@ pub struct WindBoardPlan {
     pub motion: BoardMotion,
     /// Wind angle of the first sample, degrees.
     pub start_angle_deg: f64,
+    /// The board's design: its sensors, their surroundings, its estimator.
+    pub design: BoardDesign,
+}
+
+/// What kind of board is recorded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoardDesign {
+    /// Thermistors, 360/n degrees apart (3..=8).
+    pub sensors: usize,
+    /// Extra noise of a sensor straight downwind of the board's obstacle,
+    /// a share of its signal (0: no obstacle, the sensors sit in tubes).
+    pub wake_noise: f64,
+    /// How the board's estimator runs (written into the recording).
+    pub estimator: EstimatorOptions,
+}
+
+impl BoardDesign {
+    /// The thesis's second board: six thermistors in tubes, the estimator
+    /// at 0.7 degrees with the prior.
+    pub const SECOND_BOARD: Self = BoardDesign {
+        sensors: 6,
+        wake_noise: 0.0,
+        estimator: EstimatorOptions::SECOND_BOARD,
+    };
+    /// The thesis's first board: four thermistors around a star-shaped
+    /// obstacle whose wake makes the downwind ones fluctuate (3 % of the
+    /// signal straight downwind, three times the sensors' own noise), the
+    /// estimator at 10 degrees without the prior term.
+    pub const FIRST_BOARD: Self = BoardDesign {
+        sensors: 4,
+        wake_noise: 0.03,
+        estimator: EstimatorOptions::FIRST_BOARD,
+    };
+
+    /// Checks the design: the error names the field and the values allowed.
+    pub fn validate(&self) -> Result<(), SynthError> {
+        const PLAN: &str = "wind-board design";
+        SynthError::check(
+            check_sensors(self.sensors).is_ok(),
+            PLAN,
+            "sensors",
+            "within 3..8",
+            self.sensors,
+        )?;
+        SynthError::check(
+            self.wake_noise.is_finite() && (0.0..=1.0).contains(&self.wake_noise),
+            PLAN,
+            "wake_noise",
+            "within 0..1",
+            self.wake_noise,
+        )?;
+        SynthError::check(
+            self.estimator.validate().is_ok(),
+            PLAN,
+            "estimator.resolution_deg",
+            "within 0.05..90",
+            self.estimator.resolution_deg,
+        )
+    }
 }
 
 /// The robot's motion during a recording.
@@ -69,8 +135,8 @@ pub enum BoardMotion {
 }
 
 impl WindBoardPlan {
-    /// A calibration recording as the thesis made it: about 10 slow turns
-    /// (6 degrees per second: a minute a turn) at 10 Hz.
+    /// A calibration recording of the second board as the thesis made it:
+    /// about 10 slow turns (6 degrees per second: a minute a turn) at 10 Hz.
     pub fn turning(board: u64, seed: u64, turns: f64) -> Self {
         WindBoardPlan {
             board,
@@ -81,6 +147,7 @@ impl WindBoardPlan {
                 rate_deg_s: 6.0,
             },
             start_angle_deg: 0.0,
+            design: BoardDesign::SECOND_BOARD,
         }
     }
 
@@ -96,6 +163,7 @@ impl WindBoardPlan {
             "an angle",
             self.start_angle_deg,
         )?;
+        self.design.validate()?;
         self.motion.validate()
     }
 }
@@ -129,43 +197,65 @@ impl BoardMotion {
 }
 
 struct Board {
-    gain: [f64; 6],
-    offset: [f64; 6],
-    drift_amplitude: [f64; 6],
-    drift_period_s: [f64; 6],
-    drift_phase: [f64; 6],
+    design: BoardDesign,
+    gain: Vec<f64>,
+    offset: Vec<f64>,
+    drift_amplitude: Vec<f64>,
+    drift_period_s: Vec<f64>,
+    drift_phase: Vec<f64>,
 }
 
 impl Board {
-    fn new(board: u64) -> Self {
+    fn new(board: u64, design: BoardDesign) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(board ^ 0x57_494e_4442_4f41);
         let gain_sd: Normal<f64> = Normal::new(1.0, 0.08).expect("valid sd");
+        let n = design.sensors;
+        let mut each = |f: &mut dyn FnMut(&mut ChaCha8Rng) -> f64| -> Vec<f64> {
+            (0..n).map(|_| f(&mut rng)).collect()
+        };
         Board {
-            gain: std::array::from_fn(|_| gain_sd.sample(&mut rng).max(0.6)),
-            offset: std::array::from_fn(|_| rng.random_range(0.05..0.15)),
-            drift_amplitude: std::array::from_fn(|_| rng.random_range(0.0..0.015)),
-            drift_period_s: std::array::from_fn(|_| rng.random_range(200.0..900.0)),
-            drift_phase: std::array::from_fn(|_| rng.random_range(0.0..TAU)),
+            design,
+            gain: each(&mut |r| gain_sd.sample(r).max(0.6)),
+            offset: each(&mut |r| r.random_range(0.05..0.15)),
+            drift_amplitude: each(&mut |r| r.random_range(0.0..0.015)),
+            drift_period_s: each(&mut |r| r.random_range(200.0..900.0)),
+            drift_phase: each(&mut |r| r.random_range(0.0..TAU)),
         }
     }
 
+    /// The angle between sensor i's direction and wind from `angle_deg`
+    /// (relative to the robot), radians.
+    fn offset_rad(&self, i: usize, angle_deg: f64) -> f64 {
+        (angle_deg - 360.0 / self.design.sensors as f64 * i as f64).to_radians()
+    }
+
     /// Sensor i's cooling by wind from `angle_deg` (relative to the robot).
-    fn cooling(i: usize, angle_deg: f64) -> f64 {
-        let d = (angle_deg - 60.0 * i as f64).to_radians();
+    fn cooling(&self, i: usize, angle_deg: f64) -> f64 {
+        let d = self.offset_rad(i, angle_deg);
         0.15 + 0.85 * d.cos().max(0.0).powf(1.5) + 0.04 * (2.0 * d).sin()
     }
 
-    fn read(&self, t: f64, wind_angle_deg: f64, rng: &mut ChaCha8Rng) -> [f64; 6] {
-        std::array::from_fn(|i| {
-            let drift = 1.0
-                + self.drift_amplitude[i]
-                    * (TAU * t / self.drift_period_s[i] + self.drift_phase[i]).sin();
-            let signal = 1000.0
-                * (self.gain[i] * drift * (1.0 + 0.6 * Self::cooling(i, wind_angle_deg))
-                    + self.offset[i]);
-            let n: f64 = StandardNormal.sample(rng);
-            (signal * (1.0 + 0.01 * n)).max(1.0)
-        })
+    fn read(&self, t: f64, wind_angle_deg: f64, rng: &mut ChaCha8Rng) -> Vec<f64> {
+        (0..self.design.sensors)
+            .map(|i| {
+                let drift = 1.0
+                    + self.drift_amplitude[i]
+                        * (TAU * t / self.drift_period_s[i] + self.drift_phase[i]).sin();
+                let signal = 1000.0
+                    * (self.gain[i] * drift * (1.0 + 0.6 * self.cooling(i, wind_angle_deg))
+                        + self.offset[i]);
+                let n: f64 = StandardNormal.sample(rng);
+                let mut noise = 0.01 * n;
+                // Drawn only on boards with an obstacle, so that a board
+                // without keeps its recordings' numbers.
+                if self.design.wake_noise > 0.0 {
+                    let downwind = (-self.offset_rad(i, wind_angle_deg).cos()).max(0.0);
+                    let w: f64 = StandardNormal.sample(rng);
+                    noise += self.design.wake_noise * downwind * w;
+                }
+                (signal * (1.0 + noise)).max(1.0)
+            })
+            .collect()
     }
 }
 
@@ -176,7 +266,7 @@ const WIND_TAU_S: f64 = 2.0;
 /// ([`WindBoardPlan::validate`]).
 pub fn record_wind_board(rec: &WindBoardPlan) -> Result<Vec<BoardSample>, SynthError> {
     rec.validate()?;
-    let board = Board::new(rec.board);
+    let board = Board::new(rec.board, rec.design);
     let mut rng = ChaCha8Rng::seed_from_u64(rec.seed);
     let dt = 1.0 / rec.sample_rate_hz;
     let nominal: Vec<f64> = match &rec.motion {

@@ -1,27 +1,38 @@
 //! The board's direction estimator in floating point (thesis 2.1.4, eq. 2.2
 //! with its squares restored): minimise over the angle a
 //!
-//! `L(a) = (a - a_prev)^2 / sigma_A^2 + sum_{i=1..5} (q_i - mu_i(a))^2 / sigma_i(a)^2`
+//! `L(a) = (a - a_prev)^2 / sigma_A^2 + sum_{i=1..n-1} (q_i - mu_i(a))^2 / sigma_i(a)^2`
 //!
-//! with sigma_A = 16 degrees, the table linearly interpolated. The search
+//! with sigma_A = 16 degrees, the table linearly interpolated, n the
+//! board's sensors (the last share is redundant: the shares sum to 1).
+//! The table's [`EstimatorOptions`] say whether the prior term is there
+//! and how fine the search goes. The second board's search
 //! (in [`super::search`], shared with the fixed-point estimator) looks
 //! within a_prev +- 45 degrees by successive approximation, the best of
 //! centre and centre +- h with h halved from 22.5 degrees until the
 //! estimate is resolved to 0.7 degrees, then places the minimum between
 //! grid points with a parabola; the first sample, and any sample whose best
 //! sensor term is poor (the wind turned faster than the prior allows), get
-//! a full-circle search. The confidence is L at the estimate: small is good.
+//! a full-circle search. Without the prior term every sample gets a
+//! full-circle search; at a resolution at least the table's spacing the
+//! whole lattice is evaluated (see [`super::search`]). The confidence is L
+//! at the estimate: small is good.
 
+use super::board::poor_fit;
+#[cfg(doc)]
+use super::board::EstimatorOptions;
 use super::recording::wrap_deg;
-use super::search::{search, Landscape};
+use super::search::{search, Grid, Landscape};
 use super::table::WindTable;
 
 /// The prior's standard deviation on the change between samples, degrees.
 pub const SIGMA_A_DEG: f64 = 16.0;
-/// The last step of the refinement (one search unit, 1/1024 of the circle).
+/// The last step of the second board's refinement (one search unit, 1/1024
+/// of the circle); [`EstimatorOptions::step_deg`] in general.
 pub const FINAL_STEP_DEG: f64 = 360.0 / 1024.0;
-/// A best sensor term above this (a chi-square of 5 degrees of freedom
-/// exceeds it with probability ~1e-4) sends the estimator round the circle.
+/// A best sensor term above this (a chi-square of 5 degrees of freedom,
+/// the second board's, exceeds it with probability ~1e-4) sends the
+/// estimator round the circle; [`super::board::poor_fit`] for other boards.
 pub const POOR_FIT: f64 = 25.0;
 
 /// One estimate.
@@ -37,14 +48,21 @@ pub struct Estimate {
 #[derive(Debug, Clone)]
 pub struct WindEstimator<'a> {
     table: &'a WindTable,
+    grid: Grid,
+    step_deg: f64,
+    poor_fit: f64,
     previous: Option<f64>,
 }
 
 impl<'a> WindEstimator<'a> {
-    /// An estimator that has seen no sample yet.
+    /// An estimator that has seen no sample yet, run as the table's
+    /// options say.
     pub fn new(table: &'a WindTable) -> Self {
         WindEstimator {
             table,
+            grid: Grid::new(&table.estimator),
+            step_deg: table.estimator.step_deg(),
+            poor_fit: poor_fit(table.sensors - 1),
             previous: None,
         }
     }
@@ -56,16 +74,25 @@ impl<'a> WindEstimator<'a> {
     }
 
     /// The sensor term of L at `a`: how well the normalised sample `q`
-    /// matches the table there (sensors 1..5; q_6 is redundant).
-    pub fn sensor_term(&self, q: &[f64; 6], a: f64) -> f64 {
-        let (mu, sigma) = self.table.at(a);
-        (0..5).map(|i| ((q[i] - mu[i]) / sigma[i]).powi(2)).sum()
+    /// matches the table there (sensors 1..n-1; q_n is redundant).
+    pub fn sensor_term(&self, q: &[f64], a: f64) -> f64 {
+        (0..self.table.sensors - 1)
+            .map(|i| {
+                let (mu, sigma) = self.table.at_sensor(a, i);
+                ((q[i] - mu) / sigma).powi(2)
+            })
+            .sum()
     }
 
     /// Estimates the wind angle of normalised sample `q` (shares summing
-    /// to 1), given the samples before it.
-    pub fn estimate(&mut self, q: &[f64; 6]) -> Estimate {
-        let (angle, confidence) = search(&FloatLandscape { estimator: self, q }, self.previous);
+    /// to 1, one per sensor of the table's board), given the samples
+    /// before it.
+    pub fn estimate(&mut self, q: &[f64]) -> Estimate {
+        let (angle, confidence) = search(
+            &FloatLandscape { estimator: self, q },
+            &self.grid,
+            self.previous,
+        );
         self.previous = Some(angle);
         Estimate {
             angle_deg: angle,
@@ -77,7 +104,7 @@ impl<'a> WindEstimator<'a> {
 /// One sample's cost in floating point.
 struct FloatLandscape<'e, 't> {
     estimator: &'e WindEstimator<'t>,
-    q: &'e [f64; 6],
+    q: &'e [f64],
 }
 
 impl Landscape for FloatLandscape<'_, '_> {
@@ -89,7 +116,7 @@ impl Landscape for FloatLandscape<'_, '_> {
     }
 
     fn moved(&self, a: f64, units: i32) -> f64 {
-        a + units as f64 * FINAL_STEP_DEG
+        a + units as f64 * self.estimator.step_deg
     }
 
     fn cost(&self, a: f64, prior: Option<f64>) -> f64 {
@@ -98,7 +125,7 @@ impl Landscape for FloatLandscape<'_, '_> {
     }
 
     fn poor(&self, a: f64) -> bool {
-        self.estimator.sensor_term(self.q, a) > POOR_FIT
+        self.estimator.sensor_term(self.q, a) > self.estimator.poor_fit
     }
 
     fn vertex(&self, centre: f64, left: f64, at: f64, right: f64) -> f64 {
@@ -108,6 +135,6 @@ impl Landscape for FloatLandscape<'_, '_> {
         } else {
             0.0
         };
-        (centre + offset * FINAL_STEP_DEG).rem_euclid(360.0)
+        (centre + offset * self.estimator.step_deg).rem_euclid(360.0)
     }
 }

@@ -31,13 +31,31 @@ pub enum Arithmetic {
     Fixed,
 }
 
-/// Every sample of `rec` estimated in order, as the board would.
+/// Refuses a recording of another board than the table's (another number
+/// of sensors), naming the recording.
+fn check_same_board(table: &WindTable, rec: &WindBoardRecording) -> Result<(), RecordingError> {
+    if rec.sensors == table.sensors {
+        return Ok(());
+    }
+    Err(RecordingError::Board {
+        path: rec.path.clone(),
+        reason: format!(
+            "the recording has {} sensors, the table's board {}: it is another board's recording",
+            rec.sensors, table.sensors
+        ),
+    })
+}
+
+/// Every sample of `rec` estimated in order, as the board would (with the
+/// table's estimator options); refuses a recording with another number of
+/// sensors than the table's.
 pub fn estimate_recording(
     table: &WindTable,
     rec: &WindBoardRecording,
     arithmetic: Arithmetic,
-) -> Vec<EstimatedSample> {
-    match arithmetic {
+) -> Result<Vec<EstimatedSample>, RecordingError> {
+    check_same_board(table, rec)?;
+    Ok(match arithmetic {
         Arithmetic::Float => {
             let mut est = WindEstimator::new(table);
             rec.t
@@ -69,7 +87,7 @@ pub fn estimate_recording(
                 })
                 .collect()
         }
-    }
+    })
 }
 
 /// Estimation speed of the two arithmetics.
@@ -112,13 +130,18 @@ pub struct WindEvaluation {
     pub errors: Vec<(f64, f64)>,
 }
 
-/// Judges `table` on `rec`, whose true angles are `truth` (degrees).
-pub fn evaluate(table: &WindTable, rec: &WindBoardRecording, truth: &[f64]) -> WindEvaluation {
+/// Judges `table` on `rec`, whose true angles are `truth` (degrees);
+/// refuses a recording with another number of sensors than the table's.
+pub fn evaluate(
+    table: &WindTable,
+    rec: &WindBoardRecording,
+    truth: &[f64],
+) -> Result<WindEvaluation, RecordingError> {
     let started = Instant::now();
-    let float = estimate_recording(table, rec, Arithmetic::Float);
+    let float = estimate_recording(table, rec, Arithmetic::Float)?;
     let float_s = started.elapsed().as_secs_f64();
     let started = Instant::now();
-    let fixed = estimate_recording(table, rec, Arithmetic::Fixed);
+    let fixed = estimate_recording(table, rec, Arithmetic::Fixed)?;
     let fixed_s = started.elapsed().as_secs_f64();
     let n = rec.len();
     let errors: Vec<(f64, f64)> = truth
@@ -138,7 +161,7 @@ pub fn evaluate(table: &WindTable, rec: &WindBoardRecording, truth: &[f64]) -> W
         bias_sum[k].0 += e;
         bias_sum[k].1 += 1;
     }
-    WindEvaluation {
+    Ok(WindEvaluation {
         samples: n,
         standard_error_deg: rms(&mut errors.iter().map(|e| e.1)),
         mean_error_deg: errors.iter().map(|e| e.1).sum::<f64>() / n as f64,
@@ -167,7 +190,7 @@ pub fn evaluate(table: &WindTable, rec: &WindBoardRecording, truth: &[f64]) -> W
             .zip(&fixed)
             .map(|(&a, e)| wrap_deg(e.angle_deg - a))),
         errors,
-    }
+    })
 }
 
 /// Writes a recording's estimates (`t,angle_deg,confidence`; the time as

@@ -4,8 +4,10 @@
 //! kernel-weighted mean and standard deviation of the samples around its
 //! angle, kernel N(angle, (360/64 deg)^2) over +-180 degrees (the
 //! anti-aliasing of eq. 2.5-2.6; the table holds the square root of the
-//! weighted variance).
+//! weighted variance). The table takes the recording's sensor count and
+//! estimator options.
 
+use super::board::{EstimatorOptions, DEFAULT_SENSORS};
 use super::recording::{normalise, wrap_deg, WindBoardRecording};
 use super::table::{WindTable, FORMAT, TABLE_ANGLES, TABLE_STEP_DEG};
 
@@ -140,8 +142,9 @@ pub fn fit_wind_table(
             (k + 1) as f64 * TABLE_STEP_DEG
         ));
     }
+    let sensors = rec.sensors;
     // Stuck and saturated sensors, from the raw values.
-    for i in 0..6 {
+    for i in 0..sensors {
         let values: Vec<f64> = rec.raw.iter().map(|s| s[i]).collect();
         let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let mean = values.iter().sum::<f64>() / values.len() as f64;
@@ -165,14 +168,15 @@ pub fn fit_wind_table(
     }
     // Dead sensors: their raw reading does not follow the wind direction
     // (their share still would, through the others' sum).
-    let means: [f64; 6] =
-        std::array::from_fn(|i| rec.raw.iter().map(|s| s[i]).sum::<f64>() / rec.len() as f64);
-    let relative: Vec<[f64; 6]> = rec
+    let means: Vec<f64> = (0..sensors)
+        .map(|i| rec.raw.iter().map(|s| s[i]).sum::<f64>() / rec.len() as f64)
+        .collect();
+    let relative: Vec<Vec<f64>> = rec
         .raw
         .iter()
-        .map(|s| std::array::from_fn(|i| s[i] / means[i]))
+        .map(|s| s.iter().zip(&means).map(|(v, m)| v / m).collect())
         .collect();
-    let response: Vec<f64> = (0..6)
+    let response: Vec<f64> = (0..sensors)
         .map(|i| {
             let curve: Vec<f64> = (0..TABLE_ANGLES)
                 .map(|k| kernel_mean_sd(&angles, &relative, k as f64 * TABLE_STEP_DEG, i).0)
@@ -185,8 +189,11 @@ pub fn fit_wind_table(
             hi - lo
         })
         .collect();
-    for i in 0..6 {
-        let mut others: Vec<f64> = (0..6).filter(|&j| j != i).map(|j| response[j]).collect();
+    for i in 0..sensors {
+        let mut others: Vec<f64> = (0..sensors)
+            .filter(|&j| j != i)
+            .map(|j| response[j])
+            .collect();
         others.sort_by(f64::total_cmp);
         let median = others[others.len() / 2];
         if response[i] < DEAD_RESPONSE * median {
@@ -199,15 +206,16 @@ pub fn fit_wind_table(
             ));
         }
     }
-    let q: Vec<[f64; 6]> = rec.raw.iter().map(normalise).collect();
-    let table = kernel_table(&angles, &q, rec.len(), turns);
+    let q: Vec<Vec<f64>> = rec.raw.iter().map(|r| normalise(r)).collect();
+    let mut table = kernel_table(&angles, &q, rec.len(), turns);
+    table.estimator = rec.estimator;
     Ok(table)
 }
 
 /// The kernel-weighted mean and standard deviation of column `i` of
 /// `values` around `centre` degrees: weights N(centre, (360/64 deg)^2) of
 /// each sample's angle, over +-180 degrees.
-fn kernel_mean_sd(angles: &[f64], values: &[[f64; 6]], centre: f64, i: usize) -> (f64, f64) {
+fn kernel_mean_sd(angles: &[f64], values: &[Vec<f64>], centre: f64, i: usize) -> (f64, f64) {
     let (mut w_sum, mut wv) = (0.0, 0.0);
     for (a, v) in angles.iter().zip(values) {
         let d = wrap_deg(a - centre) / TABLE_STEP_DEG;
@@ -225,18 +233,22 @@ fn kernel_mean_sd(angles: &[f64], values: &[[f64; 6]], centre: f64, i: usize) ->
 }
 
 /// The kernel-weighted table of normalised samples `q` at `angles` (degrees).
-fn kernel_table(angles: &[f64], q: &[[f64; 6]], samples: usize, turns: f64) -> WindTable {
+fn kernel_table(angles: &[f64], q: &[Vec<f64>], samples: usize, turns: f64) -> WindTable {
+    let sensors = q.first().map_or(DEFAULT_SENSORS, Vec::len);
     let mut mu = Vec::with_capacity(TABLE_ANGLES);
     let mut sigma = Vec::with_capacity(TABLE_ANGLES);
     for k in 0..TABLE_ANGLES {
         let centre = k as f64 * TABLE_STEP_DEG;
-        let entries: [(f64, f64); 6] =
-            std::array::from_fn(|i| kernel_mean_sd(angles, q, centre, i));
-        mu.push(entries.map(|e| e.0));
-        sigma.push(entries.map(|e| e.1.max(SIGMA_FLOOR)));
+        let entries: Vec<(f64, f64)> = (0..sensors)
+            .map(|i| kernel_mean_sd(angles, q, centre, i))
+            .collect();
+        mu.push(entries.iter().map(|e| e.0).collect());
+        sigma.push(entries.iter().map(|e| e.1.max(SIGMA_FLOOR)).collect());
     }
     WindTable {
         format: FORMAT.into(),
+        sensors,
+        estimator: EstimatorOptions::default(),
         angles_deg: (0..TABLE_ANGLES)
             .map(|k| k as f64 * TABLE_STEP_DEG)
             .collect(),

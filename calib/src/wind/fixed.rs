@@ -6,9 +6,11 @@
 //! - shares q_i and table means mu: Q24 (`u32`, 2^24 = 1.0);
 //! - table standard deviations sigma: Q28 (`u32`, 2^28 = 1.0), at least 1;
 //! - angles: binary angles (`u16`, 65536 = 360 degrees, 0.0055 degrees a
-//!   unit), so wrapping is the integers' own and every search step (22.5
-//!   degrees = 4096 down to 0.3515625 degrees = 64) is exact; the final
-//!   parabola's offset is rounded to a unit;
+//!   unit), so wrapping is the integers' own and every search step of the
+//!   second board (22.5 degrees = 4096 down to 0.3515625 degrees = 64) is
+//!   exact; the final parabola's offset is rounded to a unit (a lattice of
+//!   another number of steps than a power of two, such as the first
+//!   board's 36, rounds each lattice angle to the nearest unit);
 //! - the cost L: Q24 (`u64`), each term the square of a Q12 ratio (rounded
 //!   to nearest; clamped at 4096 sigma, hopeless anyway), summed with
 //!   saturation.
@@ -31,8 +33,9 @@
 //! costs differ by about 0.004. The 32-bit tables are 3 KB of the board's
 //! flash.
 
-use super::estimate::{POOR_FIT, SIGMA_A_DEG};
-use super::search::{search, Landscape};
+use super::board::{poor_fit, EstimatorOptions};
+use super::estimate::SIGMA_A_DEG;
+use super::search::{search, Grid, Landscape};
 use super::table::{WindTable, TABLE_ANGLES};
 
 /// One in Q24 (shares and means).
@@ -41,21 +44,25 @@ pub const Q24_ONE: f64 = (1u64 << 24) as f64;
 pub const Q28_ONE: f64 = (1u64 << 28) as f64;
 /// Binary-angle units per degree.
 pub const BAM_PER_DEG: f64 = 65536.0 / 360.0;
-/// Binary-angle units in one search unit (1/1024 of the circle).
-const SEARCH_UNIT: i32 = 64;
 /// sigma_A in binary-angle units (16 degrees).
 const SIGMA_A_BAM: i64 = (SIGMA_A_DEG * BAM_PER_DEG + 0.5) as i64;
 const COST_ONE: f64 = (1u64 << 24) as f64;
-const POOR_FIT_Q24: u64 = (POOR_FIT * COST_ONE) as u64;
 const RATIO_LIMIT: i64 = 1 << 24;
 
 /// The table as the firmware holds it.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct FixedTable {
-    /// Q24 means, `[angle][sensor]`.
-    pub mu: [[u32; 6]; TABLE_ANGLES],
+    /// The board's sensors, n.
+    pub sensors: usize,
+    /// Search units per circle ([`EstimatorOptions::units_per_circle`]:
+    /// 1024 on the second board, 36 on the first).
+    pub units_per_circle: u32,
+    /// Whether the cost holds the prior term.
+    pub prior: bool,
+    /// Q24 means, `[angle][sensor]`, 64 rows of n.
+    pub mu: Vec<Vec<u32>>,
     /// Q28 standard deviations, `[angle][sensor]`, at least 1.
-    pub sigma: [[u32; 6]; TABLE_ANGLES],
+    pub sigma: Vec<Vec<u32>>,
 }
 
 fn to_fixed(v: f64, one: f64) -> u32 {
@@ -65,20 +72,37 @@ fn to_fixed(v: f64, one: f64) -> u32 {
 impl FixedTable {
     /// The table rounded to the board's formats.
     pub fn from_table(table: &WindTable) -> Self {
+        let rows = |rows: &[Vec<f64>], one: f64, least: u32| -> Vec<Vec<u32>> {
+            rows.iter()
+                .map(|r| r.iter().map(|&v| to_fixed(v, one).max(least)).collect())
+                .collect()
+        };
         FixedTable {
-            mu: std::array::from_fn(|k| table.mu[k].map(|m| to_fixed(m, Q24_ONE))),
-            sigma: std::array::from_fn(|k| table.sigma[k].map(|s| to_fixed(s, Q28_ONE).max(1))),
+            sensors: table.sensors,
+            units_per_circle: table.estimator.units_per_circle(),
+            prior: table.estimator.prior,
+            mu: rows(&table.mu, Q24_ONE, 0),
+            sigma: rows(&table.sigma, Q28_ONE, 1),
         }
     }
 
-    /// The sensor term at binary angle `a`, Q24.
-    pub fn sensor_term(&self, q: &[u32; 6], a: u16) -> u64 {
+    /// The estimator's options this table runs with (the resolution as
+    /// its lattice's step).
+    pub fn estimator(&self) -> EstimatorOptions {
+        EstimatorOptions {
+            resolution_deg: 360.0 / self.units_per_circle as f64,
+            prior: self.prior,
+        }
+    }
+
+    /// The sensor term at binary angle `a`, Q24 (sensors 1..n-1).
+    pub fn sensor_term(&self, q: &[u32], a: u16) -> u64 {
         let k = (a >> 10) as usize;
         let n = (k + 1) % TABLE_ANGLES;
         let f = (a & 1023) as i64;
         let lerp = |x: u32, y: u32| ((x as i64) << 10) + (y as i64 - x as i64) * f;
         let mut sum = 0u64;
-        for i in 0..5 {
+        for i in 0..self.sensors - 1 {
             let mu = lerp(self.mu[k][i], self.mu[n][i]);
             let sigma = lerp(self.sigma[k][i], self.sigma[n][i]).max(1);
             let z = ratio_q12((((q[i] as i64) << 10) - mu) << 4, sigma);
@@ -101,17 +125,19 @@ fn ratio_q12(num: i64, den: i64) -> i64 {
     z.clamp(-RATIO_LIMIT, RATIO_LIMIT)
 }
 
-/// Q24 shares of six raw readings, as the board computes them from its ADC
-/// counts (rounded to nearest).
-pub fn normalise_fixed(raw: &[u32; 6]) -> [u32; 6] {
+/// Q24 shares of a board's raw readings, as the board computes them from
+/// its ADC counts (rounded to nearest).
+pub fn normalise_fixed(raw: &[u32]) -> Vec<u32> {
     let sum: u64 = raw.iter().map(|&v| v as u64).sum::<u64>().max(1);
-    raw.map(|v| ((((v as u64) << 24) + sum / 2) / sum) as u32)
+    raw.iter()
+        .map(|&v| ((((v as u64) << 24) + sum / 2) / sum) as u32)
+        .collect()
 }
 
 /// Floating-point shares rounded to Q24 (for recordings that hold the raw
 /// values in another unit than the board's ADC counts).
-pub fn quantise_shares(q: &[f64; 6]) -> [u32; 6] {
-    q.map(|v| to_fixed(v, Q24_ONE))
+pub fn quantise_shares(q: &[f64]) -> Vec<u32> {
+    q.iter().map(|&v| to_fixed(v, Q24_ONE)).collect()
 }
 
 /// One fixed-point estimate.
@@ -139,25 +165,31 @@ impl FixedEstimate {
 #[derive(Debug, Clone)]
 pub struct FixedEstimator<'a> {
     table: &'a FixedTable,
+    grid: Grid,
+    poor_fit_q24: u64,
     previous: Option<u16>,
 }
 
 impl<'a> FixedEstimator<'a> {
-    /// An estimator that has seen no sample yet.
+    /// An estimator that has seen no sample yet, run as the table says.
     pub fn new(table: &'a FixedTable) -> Self {
         FixedEstimator {
             table,
+            grid: Grid::new(&table.estimator()),
+            poor_fit_q24: (poor_fit(table.sensors - 1) * COST_ONE) as u64,
             previous: None,
         }
     }
 
-    /// Estimates the wind angle of Q24 shares `q`.
-    pub fn estimate(&mut self, q: &[u32; 6]) -> FixedEstimate {
+    /// Estimates the wind angle of Q24 shares `q` (one per sensor).
+    pub fn estimate(&mut self, q: &[u32]) -> FixedEstimate {
         let (angle, cost) = search(
             &FixedLandscape {
                 table: self.table,
                 q,
+                poor_fit_q24: self.poor_fit_q24,
             },
+            &self.grid,
             self.previous,
         );
         self.previous = Some(angle);
@@ -171,7 +203,15 @@ impl<'a> FixedEstimator<'a> {
 /// One sample's cost in the board's integers.
 struct FixedLandscape<'a> {
     table: &'a FixedTable,
-    q: &'a [u32; 6],
+    q: &'a [u32],
+    poor_fit_q24: u64,
+}
+
+impl FixedLandscape<'_> {
+    /// Binary-angle units in one search unit.
+    fn unit_bam(&self) -> f64 {
+        65536.0 / self.table.units_per_circle as f64
+    }
 }
 
 impl Landscape for FixedLandscape<'_> {
@@ -183,7 +223,9 @@ impl Landscape for FixedLandscape<'_> {
     }
 
     fn moved(&self, a: u16, units: i32) -> u16 {
-        a.wrapping_add((units * SEARCH_UNIT) as u16)
+        // Exact for a power of two of units per circle; otherwise the
+        // nearest binary angle (the search then only steps from 0).
+        a.wrapping_add((units as f64 * self.unit_bam()).round() as i64 as u16)
     }
 
     fn cost(&self, a: u16, prior: Option<u16>) -> u64 {
@@ -196,7 +238,7 @@ impl Landscape for FixedLandscape<'_> {
     }
 
     fn poor(&self, a: u16) -> bool {
-        self.table.sensor_term(self.q, a) > POOR_FIT_Q24
+        self.table.sensor_term(self.q, a) > self.poor_fit_q24
     }
 
     fn vertex(&self, centre: u16, left: u64, at: u64, right: u64) -> u16 {
@@ -205,7 +247,8 @@ impl Landscape for FixedLandscape<'_> {
         if curvature <= 0 {
             return centre;
         }
-        let num = SEARCH_UNIT as i128 * (left - right);
+        let unit = self.unit_bam() as i128;
+        let num = unit * (left - right);
         let den = 2 * curvature;
         let rounded = if num >= 0 {
             (num + den / 2) / den
@@ -213,6 +256,6 @@ impl Landscape for FixedLandscape<'_> {
             (num - den / 2) / den
         };
         centre
-            .wrapping_add_signed(rounded.clamp(-(SEARCH_UNIT as i128), SEARCH_UNIT as i128) as i16)
+            .wrapping_add_signed(rounded.clamp(-unit, unit) as i16)
     }
 }

@@ -1,10 +1,15 @@
 //! The board's search, written once for both arithmetics: successive
 //! approximation around the previous estimate, a parabola through the last
-//! three costs, and a full-circle search for the first sample and whenever
-//! the fit is poor. Steps are counted in search units of 1/1024 of the
-//! circle (0.3515625 degrees), which both the degrees of the floating-point
-//! estimator and the binary angles of the fixed-point one hold exactly, so
-//! that the two take the very same steps and differ only in arithmetic.
+//! three costs, and a full-circle search for the first sample, whenever
+//! the fit is poor, and for every sample of a board without the prior
+//! term. Steps are counted in search units, 1/1024 of the circle
+//! (0.3515625 degrees) for the second board's 0.7 degrees (in general the
+//! [`EstimatorOptions::units_per_circle`]), which both the degrees of the
+//! floating-point estimator and the binary angles of the fixed-point one
+//! hold exactly, so that the two take the very same steps and differ only
+//! in arithmetic. A resolution at least the table's spacing (the first
+//! board's 10 degrees) evaluates every angle of its lattice instead, with
+//! no refinement: what that board's main CPU did.
 //!
 //! The last step is 0.3515625 degrees: the one before, 0.703125, would leave
 //! estimates on a lattice just coarser than the 0.7 degrees asked for. The
@@ -15,13 +20,40 @@
 //! ones, two steps (0.70 degrees) apart. An estimate costs about 20
 //! evaluations, about 95 with a full-circle search.
 
+use super::board::EstimatorOptions;
 use super::table::TABLE_ANGLES;
 
-/// First step of the windowed search: 64 units, 22.5 degrees (the window
-/// reaches about +-45 degrees).
-pub(crate) const WINDOW_UNITS: i32 = 64;
-/// Table angles are 16 units apart.
-const TABLE_UNITS: i32 = 16;
+/// The lattice and the kind of search an estimator's options make.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Grid {
+    /// Search units per circle.
+    units: i32,
+    /// Evaluate the whole lattice (no refinement).
+    exhaustive: bool,
+    /// With the prior term (and the window around the previous estimate).
+    prior: bool,
+}
+
+impl Grid {
+    pub(crate) fn new(options: &EstimatorOptions) -> Self {
+        Grid {
+            units: options.units_per_circle() as i32,
+            exhaustive: options.exhaustive(),
+            prior: options.prior,
+        }
+    }
+
+    /// First step of the windowed search: 22.5 degrees (64 units of
+    /// 1024), so that the window reaches about +-45 degrees.
+    fn window_units(&self) -> i32 {
+        self.units / 16
+    }
+
+    /// Units between table angles (16 of 1024).
+    fn table_units(&self) -> i32 {
+        self.units / TABLE_ANGLES as i32
+    }
+}
 
 /// One sample's cost over the circle, in some arithmetic.
 pub(crate) trait Landscape {
@@ -73,27 +105,46 @@ fn refine<L: Landscape>(
     (angle, l.cost(angle, prior))
 }
 
-/// The best of the 64 table angles (no prior), refined.
-fn full_circle<L: Landscape>(l: &L) -> (L::Angle, L::Cost) {
-    let mut start = (l.zero(), l.cost(l.zero(), None));
-    for k in 1..TABLE_ANGLES as i32 {
-        let a = l.moved(l.zero(), k * TABLE_UNITS);
-        let c = l.cost(a, None);
-        if c < start.1 {
-            start = (a, c);
+/// The best of `count` angles `every` units apart from 0.
+fn best_of<L: Landscape>(
+    l: &L,
+    count: i32,
+    every: i32,
+    prior: Option<L::Angle>,
+) -> (L::Angle, L::Cost) {
+    let mut best = (l.zero(), l.cost(l.zero(), prior));
+    for k in 1..count {
+        let a = l.moved(l.zero(), k * every);
+        let c = l.cost(a, prior);
+        if c < best.1 {
+            best = (a, c);
         }
     }
-    refine(l, start.0, TABLE_UNITS / 2, None)
+    best
+}
+
+/// The best of the 64 table angles (no prior), refined.
+fn full_circle<L: Landscape>(l: &L, grid: &Grid) -> (L::Angle, L::Cost) {
+    let start = best_of(l, TABLE_ANGLES as i32, grid.table_units(), None);
+    refine(l, start.0, grid.table_units() / 2, None)
 }
 
 /// One estimate given the previous one.
-pub(crate) fn search<L: Landscape>(l: &L, previous: Option<L::Angle>) -> (L::Angle, L::Cost) {
+pub(crate) fn search<L: Landscape>(
+    l: &L,
+    grid: &Grid,
+    previous: Option<L::Angle>,
+) -> (L::Angle, L::Cost) {
+    let previous = previous.filter(|_| grid.prior);
+    if grid.exhaustive {
+        return best_of(l, grid.units, 1, previous);
+    }
     match previous {
-        None => full_circle(l),
+        None => full_circle(l, grid),
         Some(prev) => {
-            let (a, c) = refine(l, prev, WINDOW_UNITS, Some(prev));
+            let (a, c) = refine(l, prev, grid.window_units(), Some(prev));
             if l.poor(a) {
-                let (fa, fc) = full_circle(l);
+                let (fa, fc) = full_circle(l, grid);
                 if fc < c {
                     return (fa, fc);
                 }

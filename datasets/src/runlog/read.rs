@@ -340,8 +340,9 @@ fn decode_batch(batch: &Batch) -> (Samples, Option<(Stream, usize, String)>) {
                 s.t
             }),
             Stream::Wind => serde_json::from_slice(data).map(|s: crate::WindReading| {
+                let t = s.t;
                 out.wind.push(s);
-                s.t
+                t
             }),
             Stream::DeviceEvents => serde_json::from_slice(data).map(|s: crate::DeviceEvent| {
                 let t = s.t;

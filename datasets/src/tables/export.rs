@@ -118,7 +118,7 @@ impl TableExporter {
             part.w_angle.push(w.angle);
             part.w_confidence.push(w.confidence);
             for (k, column) in part.w_raw.iter_mut().enumerate() {
-                column.push(w.raw.map(|r| r[k]));
+                column.push(w.raw.as_ref().and_then(|r| r.get(k).copied()));
             }
         }
         for d in &run.device_events {

@@ -440,16 +440,18 @@ fn read_streams(root: &Path, runs: &mut [Run], by_id: &RunsById) -> Result<(), T
             .collect::<Result<_, _>>()?;
         for row in 0..df.height() {
             let values: Vec<Option<f64>> = raw.iter().map(|c| c[row]).collect();
-            let raw = if values.iter().all(Option::is_some) {
-                Some(std::array::from_fn(|k| values[k].expect("checked")))
-            } else if values.iter().all(Option::is_none) {
-                None
-            } else {
+            // A board of n sensors fills raw_1..raw_n.
+            let n = values.iter().take_while(|v| v.is_some()).count();
+            let raw = if values[n..].iter().any(Option::is_some) {
                 return Err(f.bad(
                     row,
                     "raw_1",
-                    "raw_1..raw_6 must be all present or all missing".into(),
+                    "raw_1..raw_6 must be present from raw_1 on, then missing".into(),
                 ));
+            } else if n == 0 {
+                None
+            } else {
+                Some(values[..n].iter().flatten().copied().collect())
             };
             let i = run_index(&f, &ids, row)?;
             runs[i].wind.push(WindReading {

@@ -105,12 +105,16 @@ pub fn run(configuration: usize, index: usize) -> Run {
                 robot: 1,
                 angle,
                 confidence: 0.8,
-                raw: Some(std::array::from_fn(|i| {
-                    1.0 + 0.5
-                        * (angle - i as f64 * std::f64::consts::TAU / 6.0)
-                            .cos()
-                            .max(0.0)
-                })),
+                raw: Some(
+                    (0..6)
+                        .map(|i| {
+                            1.0 + 0.5
+                                * (angle - i as f64 * std::f64::consts::TAU / 6.0)
+                                    .cos()
+                                    .max(0.0)
+                        })
+                        .collect(),
+                ),
             });
         }
         if (x - source.x).hypot(y - source.y) <= source.radius_m {

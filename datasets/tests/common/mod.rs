@@ -134,7 +134,8 @@ pub fn run() -> impl Strategy<Value = Run> {
         0u32..5,
         any_f64(),
         any_f64(),
-        proptest::option::of(proptest::array::uniform6(any_f64())),
+        // A board's 1..6 values (the tables' raw_1..raw_6 hold no empty list).
+        proptest::option::of(proptest::collection::vec(any_f64(), 1..=6)),
     )
         .prop_map(|(t, robot, angle, confidence, raw)| WindReading {
             t,

@@ -8,8 +8,8 @@ use std::time::Instant;
 use anyhow::{bail, Context};
 use calib::wind::{
     estimate_recording, evaluate, fit_wind_table, normalise, sample_angles, to_binary, to_c_header,
-    write_estimates, AngleSource, Arithmetic, FixedTable, WindBoardRecording, WindEvaluation,
-    WindTable, BINARY_LEN, TABLE_ANGLES,
+    binary_len, write_estimates, AngleSource, Arithmetic, EstimatorOptions, FixedTable,
+    WindBoardRecording, WindEvaluation, WindTable, TABLE_ANGLES,
 };
 use charts::{Figure, ScatterChart};
 use clap::{Args, Subcommand};
@@ -57,13 +57,15 @@ impl AngleArgs {
     }
 }
 
-/// A recording is CSV `t,s1,s2,s3,s4,s5,s6[,angle_deg]` (seconds, six raw
-/// sensor values, the wind angle relative to the robot in degrees
-/// counter-clockwise from its forward axis); `#` lines are comments.
+/// A recording is CSV `t,s1,...,sN[,angle_deg]` (seconds, the board's N
+/// raw sensor values, 3..8, the wind angle relative to the robot in
+/// degrees counter-clockwise from its forward axis); `#` lines are
+/// comments, but for `# board: resolution_deg=R prior=on|off`, the
+/// board's estimator options, which the table keeps.
 #[derive(Debug, Args)]
 pub struct FitArgs {
-    /// The turning recording: CSV t,s1,...,s6[,angle_deg] (seconds, six raw
-    /// values, the wind angle relative to the robot in degrees
+    /// The turning recording: CSV t,s1,...,sN[,angle_deg] (seconds, the N
+    /// raw values, the wind angle relative to the robot in degrees
     /// counter-clockwise from its forward axis); at least 3 full turns, the
     /// thesis's about 10.
     #[arg(long)]
@@ -77,6 +79,21 @@ pub struct FitArgs {
     /// angle (the thesis's Figure 2.7) into this folder.
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// The board's estimator resolution, degrees (instead of the
+    /// recording's `# board:` line, or the second board's 0.7).
+    #[arg(long)]
+    pub resolution_deg: Option<f64>,
+    /// The board's estimator with or without the prior term (instead of
+    /// the recording's `# board:` line, or on).
+    #[arg(long, value_enum)]
+    pub prior: Option<Switch>,
+}
+
+/// On or off.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Switch {
+    On,
+    Off,
 }
 
 #[derive(Debug, Args)]
@@ -135,8 +152,12 @@ struct FitSummary {
     out: PathBuf,
     samples: usize,
     turns: f64,
-    /// Mean standard deviation of the shares over the table (sensors 1..5).
+    /// Mean standard deviation of the shares over the table (sensors 1..n-1).
     mean_sigma: f64,
+    /// The board's sensors.
+    sensors: usize,
+    /// How its estimator runs (from the recording's board line, or the options given).
+    estimator: EstimatorOptions,
     seconds: f64,
     files: Vec<PathBuf>,
 }
@@ -145,7 +166,16 @@ fn fit(args: FitArgs, out: &Output) -> anyhow::Result<ExitCode> {
     let started = Instant::now();
     let rec = WindBoardRecording::read(&args.recording)?;
     let source = args.angles.source()?;
-    let table = fit_wind_table(&rec, source)?;
+    let mut table = fit_wind_table(&rec, source)?;
+    if let Some(r) = args.resolution_deg {
+        table.estimator.resolution_deg = r;
+    }
+    if let Some(prior) = args.prior {
+        table.estimator.prior = prior == Switch::On;
+    }
+    if let Err(reason) = table.estimator.validate() {
+        bail!("--resolution-deg: {reason}");
+    }
     table.write(&args.out)?;
     let mut files = vec![args.out.clone()];
     if let Some(dir) = &args.plot {
@@ -161,10 +191,12 @@ fn fit(args: FitArgs, out: &Output) -> anyhow::Result<ExitCode> {
         out: args.out,
         samples: table.samples,
         turns: table.turns,
+        sensors: table.sensors,
+        estimator: table.estimator,
         mean_sigma: table
             .sigma
             .iter()
-            .map(|s| s[..5].iter().sum::<f64>() / 5.0)
+            .map(|s| s[..s.len() - 1].iter().sum::<f64>() / (s.len() - 1) as f64)
             .sum::<f64>()
             / TABLE_ANGLES as f64,
         seconds: started.elapsed().as_secs_f64(),
@@ -172,12 +204,15 @@ fn fit(args: FitArgs, out: &Output) -> anyhow::Result<ExitCode> {
     };
     out.result(&summary, || {
         println!(
-            "{}: {} samples over {:.1} turns -> {} (mean share sd {:.5})",
+            "{}: {} samples over {:.1} turns of a {}-sensor board -> {} (mean share sd {:.5}; estimator {} deg, {})",
             summary.recording.display(),
             summary.samples,
             summary.turns,
+            summary.sensors,
             summary.out.display(),
-            summary.mean_sigma
+            summary.mean_sigma,
+            summary.estimator.resolution_deg,
+            if summary.estimator.prior { "with the prior" } else { "no prior" }
         );
         for f in &summary.files[1..] {
             println!("wrote {}", f.display());
@@ -196,7 +231,7 @@ fn plot_table(
 ) -> anyhow::Result<Vec<PathBuf>> {
     let every = (rec.len() / 3000).max(1);
     let mut files = Vec::new();
-    for i in 0..6 {
+    for i in 0..table.sensors {
         let points = rec
             .raw
             .iter()
@@ -216,7 +251,7 @@ fn plot_table(
                     i + 1
                 ),
                 x_label: "wind angle relative to the robot [deg]".into(),
-                y_label: format!("q{0} = s{0} / (s1 + ... + s6)", i + 1),
+                y_label: format!("q{0} = s{0} / (s1 + ... + s{1})", i + 1, table.sensors),
                 points,
                 segments,
                 x_range: Some((0.0, 360.0)),
@@ -245,7 +280,7 @@ fn estimate(args: EstimateArgs, out: &Output) -> anyhow::Result<ExitCode> {
         Arithmetic::Float
     };
     let started = Instant::now();
-    let estimates = estimate_recording(&table, &rec, arithmetic);
+    let estimates = estimate_recording(&table, &rec, arithmetic)?;
     let seconds = started.elapsed().as_secs_f64();
     write_estimates(&args.out, &estimates)?;
     let summary = EstimateSummary {
@@ -269,6 +304,12 @@ fn estimate(args: EstimateArgs, out: &Output) -> anyhow::Result<ExitCode> {
 pub struct EvalSummary {
     calibration: PathBuf,
     recording: PathBuf,
+    /// The board's sensors.
+    #[serde(default)]
+    sensors: usize,
+    /// How its estimator ran.
+    #[serde(default)]
+    estimator: EstimatorOptions,
     #[serde(flatten)]
     pub evaluation: WindEvaluation,
     files: Vec<PathBuf>,
@@ -278,7 +319,7 @@ fn eval(args: EvalArgs, out: &Output) -> anyhow::Result<ExitCode> {
     let table = WindTable::read(&args.calibration)?;
     let rec = WindBoardRecording::read(&args.recording)?;
     let truth = sample_angles(&rec, args.angles.source()?)?;
-    let evaluation = evaluate(&table, &rec, &truth);
+    let evaluation = evaluate(&table, &rec, &truth)?;
     let mut files = Vec::new();
     if let Some(dir) = &args.plot {
         let bias: Vec<(f64, f64)> = evaluation
@@ -304,6 +345,8 @@ fn eval(args: EvalArgs, out: &Output) -> anyhow::Result<ExitCode> {
         );
     }
     let summary = EvalSummary {
+        sensors: table.sensors,
+        estimator: table.estimator,
         calibration: args.calibration,
         recording: args.recording,
         evaluation,
@@ -311,7 +354,14 @@ fn eval(args: EvalArgs, out: &Output) -> anyhow::Result<ExitCode> {
     };
     out.result(&summary, || {
         let e = &summary.evaluation;
-        println!("{} samples of {}", e.samples, summary.recording.display());
+        println!(
+            "{} samples of {} ({}-sensor board, estimator {} deg, {})",
+            e.samples,
+            summary.recording.display(),
+            summary.sensors,
+            summary.estimator.resolution_deg,
+            if summary.estimator.prior { "with the prior" } else { "no prior" }
+        );
         println!(
             "  standard error {:.2} deg (fixed point {:.2}), mean error {:+.2} deg",
             e.standard_error_deg, e.fixed_point_standard_error_deg, e.mean_error_deg
@@ -347,14 +397,11 @@ fn export(args: ExportArgs, out: &Output) -> anyhow::Result<ExitCode> {
         .with_context(|| format!("cannot write {}", bin.display()))?;
     std::fs::write(&header, to_c_header(&fixed))
         .with_context(|| format!("cannot write {}", header.display()))?;
+    let bytes = binary_len(fixed.sensors);
     out.result(
-        &serde_json::json!({"binary": bin, "header": header, "binary_bytes": BINARY_LEN}),
+        &serde_json::json!({"binary": bin, "header": header, "binary_bytes": bytes, "sensors": fixed.sensors}),
         || {
-            println!(
-                "{} ({BINARY_LEN} bytes), {}",
-                bin.display(),
-                header.display()
-            );
+            println!("{} ({bytes} bytes), {}", bin.display(), header.display());
         },
     )?;
     Ok(ExitCode::SUCCESS)

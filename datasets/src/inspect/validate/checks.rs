@@ -233,7 +233,10 @@ pub(super) fn odor(c: &mut Collector, run: &Run) {
 /// The wind readings' values (angle, confidence, raw sensor values): finite.
 pub(super) fn wind(c: &mut Collector, run: &Run) {
     for (i, w) in run.wind.iter().enumerate() {
-        let raw = w.raw.into_iter().flatten();
+        if let Err(e) = w.check_raw() {
+            c.add(Error, "too_many_raw", Some(Stream::Wind), Some(i), e.to_string());
+        }
+        let raw = w.raw.iter().flatten().copied();
         for (name, v) in [("angle", w.angle), ("confidence", w.confidence)]
             .into_iter()
             .chain(raw.map(|v| ("raw", v)))
