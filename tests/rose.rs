@@ -255,17 +255,29 @@ fn bad_rose_recordings_are_refused_naming_the_file() {
         "{e}"
     );
     std::fs::write(rose.join("cam2.csv"), track).unwrap();
-    // Two references only.
+    // One reference only: it leaves the pattern free to turn about it.
     let refs = std::fs::read_to_string(rose.join("references.toml")).unwrap();
-    let two: String = refs
+    let one: String = refs
         .split("[[reference]]")
-        .take(3)
+        .take(2)
         .collect::<Vec<_>>()
         .join("[[reference]]");
-    std::fs::write(rose.join("references.toml"), two).unwrap();
+    std::fs::write(rose.join("references.toml"), one).unwrap();
     let e = fails(&["calib", "rose", "--session", s(&manifest), "--out", s(&out)]);
     assert!(
-        e.contains("references.toml") && e.contains("at least three"),
+        e.contains("references.toml")
+            && e.contains("fewer than two distinct points")
+            && e.contains("circle 0 at (2, 1)"),
+        "{e}"
+    );
+    // Two references at one marked point are one point.
+    let same = format!("{refs}\n[[reference]]\ncircle = 1\nx = 2.001\ny = 1\n");
+    let same = same.replacen("x = 9\ny = 3", "x = 2\ny = 1.001", 1);
+    let same = same.replacen("x = 16\ny = 1", "x = 2.005\ny = 1", 1);
+    std::fs::write(rose.join("references.toml"), same).unwrap();
+    let e = fails(&["calib", "rose", "--session", s(&manifest), "--out", s(&out)]);
+    assert!(
+        e.contains("references.toml") && e.contains("fewer than two distinct points"),
         "{e}"
     );
     assert!(!out.exists(), "nothing is written on failure");
@@ -311,6 +323,128 @@ fn a_two_term_lens_model_calibrates_the_cameras_without_swistrack_files() {
             file.parameters.kappa2
         );
     }
+}
+
+/// References where the robot's true track crosses the line y = `y` at
+/// about each of `xs`: (circle, t, x, y), from the truth and the odometry's
+/// circle spans alone (the reference's time must lie inside its circle).
+fn references_on_line(rose: &Path, y: &[f64], xs: &[f64]) -> Vec<(i64, f64, f64, f64)> {
+    let truth = csv(&rose.join("truth.csv"));
+    let odometry = csv(&rose.join("odometry.csv"));
+    let mut spans: std::collections::BTreeMap<i64, (f64, f64)> = Default::default();
+    for r in odometry.iter().filter(|r| r[1] >= 0.0) {
+        let span = spans.entry(r[1] as i64).or_insert((r[0], r[0]));
+        span.1 = r[0];
+    }
+    xs.iter()
+        .zip(y)
+        .map(|(&x_want, &y_line)| {
+            let mut best: Option<(i64, f64, f64, f64)> = None;
+            for w in truth.windows(2) {
+                let (a, b) = (&w[0], &w[1]);
+                if (a[2] - y_line) * (b[2] - y_line) > 0.0 || a[2] == b[2] {
+                    continue;
+                }
+                let f = (y_line - a[2]) / (b[2] - a[2]);
+                let (t, x) = (a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]));
+                // Well inside a circle, away from its ends.
+                let Some((&circle, _)) = spans
+                    .iter()
+                    .find(|(_, &(start, end))| t > start + 1.0 && t < end - 1.0)
+                else {
+                    continue;
+                };
+                if best.is_none_or(|b| (x - x_want).abs() < (b.2 - x_want).abs()) {
+                    best = Some((circle, t, x, y_line));
+                }
+            }
+            best.expect("the pattern crosses the line")
+        })
+        .collect()
+}
+
+fn write_references(path: &Path, refs: &[(i64, f64, f64, f64)]) {
+    let text: String = refs
+        .iter()
+        .map(|(c, t, x, y)| format!("[[reference]]\ncircle = {c}\nt = {t}\nx = {x}\ny = {y}\n\n"))
+        .collect();
+    std::fs::write(path, text).unwrap();
+}
+
+/// Three references on one line (the tunnel's centre line, y = 2 m) fix
+/// the pattern as well as three off it: two distinct points already fix
+/// its placement and scale. Both sets are taken from the truth the same
+/// way, so only their layout differs.
+#[test]
+fn references_on_one_line_reconstruct_the_pattern_as_well_as_references_off_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let rose = tmp.path().join("rose");
+    simulate(&rose, "4");
+    let xs = [3.0, 9.0, 15.0];
+    let on_line = references_on_line(&rose, &[2.0, 2.0, 2.0], &xs);
+    let off_line = references_on_line(&rose, &[1.0, 3.0, 1.0], &xs);
+    let calibrate = |name: &str, refs: &[(i64, f64, f64, f64)]| {
+        write_references(&rose.join("references.toml"), refs);
+        ok_json(&[
+            "calib",
+            "rose",
+            "--session",
+            s(&rose.join("rose.toml")),
+            "--out",
+            s(&tmp.path().join(name)),
+            "--truth",
+            s(&rose.join("truth.csv")),
+            "--json",
+        ])
+    };
+    let off = calibrate("off", &off_line);
+    let on = calibrate("on", &on_line);
+    for (summary, refs) in [(&off, &off_line), (&on, &on_line)] {
+        let agreement = &summary["reference_agreement"];
+        let listed = agreement["references"].as_array().unwrap();
+        assert_eq!(listed.len(), 3, "{agreement}");
+        for (r, want) in listed.iter().zip(refs.iter()) {
+            assert_eq!(r["circle"], want.0, "{agreement}");
+            // The marks are the truth: residuals of the crossings' noise.
+            assert!(r["residual_m"].as_f64().unwrap() < 0.005, "{agreement}");
+        }
+        assert_eq!(agreement["redundancy"], 2, "{agreement}");
+        let residuals: Vec<f64> = listed
+            .iter()
+            .map(|r| r["residual_m"].as_f64().unwrap())
+            .collect();
+        let rms = (residuals.iter().map(|r| r * r).sum::<f64>() / 3.0).sqrt();
+        assert!((rms - agreement["rms_m"].as_f64().unwrap()).abs() < 1e-9);
+    }
+    // As good as off the line: within a quarter of the off-line error, and
+    // a millimetre (a pixel's noise at the marker plane is about 4 mm).
+    let within = |on: f64, off: f64, what: &str| {
+        assert!(on <= 1.25 * off + 0.001, "{what}: on the line {on} m, off {off} m");
+    };
+    for key in ["global_error_mean_m", "global_error_max_m", "local_error_mean_m"] {
+        within(on[key].as_f64().unwrap(), off[key].as_f64().unwrap(), key);
+    }
+    let cameras = |summary: &Value| -> Vec<f64> {
+        summary["cameras"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["against_truth"]["max_world_error_m"].as_f64().unwrap())
+            .collect()
+    };
+    for (k, (a, b)) in cameras(&on).iter().zip(cameras(&off)).enumerate() {
+        within(*a, b, &format!("cam{} max world error", k + 1));
+    }
+    eprintln!(
+        "global error mean: on the line {}, off {}",
+        on["global_error_mean_m"], off["global_error_mean_m"]
+    );
+    // Two of the references are enough (the outer ones, 12 m apart), and
+    // say they check nothing: within the first test's 1 cm (thesis: 5 cm).
+    let two = calibrate("two", &[on_line[0], on_line[2]]);
+    assert_eq!(two["reference_agreement"]["redundancy"], 0, "{two}");
+    let mean = two["global_error_mean_m"].as_f64().unwrap();
+    assert!(mean <= 0.01, "two references: global error mean {mean} m");
 }
 
 /// A synthetic pattern's files as `sim rose` wrote them before its drive was

@@ -310,18 +310,32 @@ fn a_circle_nothing_crosses_is_named() {
 }
 
 #[test]
-fn references_must_be_three_distinct_existing_and_spread() {
+fn references_must_fix_the_placement_exist_and_lie_in_their_circles() {
     let p = drive(&small_pattern(), OdometryFactors::IDENTITY);
     let files = write_session(&p, &camera_over(1.6, 1.2));
-    files.write("references.toml", "[[reference]]\ncircle = 0\nx = 1\ny = 0.45\n[[reference]]\ncircle = 1\nx = 2.2\ny = 0.85\n");
+    // Two of the true references are enough; they fix it exactly.
+    let refs = std::fs::read_to_string(files.path("references.toml")).unwrap();
+    let two: Vec<&str> = refs.split("[[reference]]").take(3).collect();
+    files.write("references.toml", &two.join("[[reference]]"));
+    let rec = reconstruct_files(&files).unwrap();
+    let agreement = rec.reference_agreement();
+    assert_eq!((agreement.references.len(), agreement.redundancy), (2, 0));
+    assert!(agreement.rms_m < 1e-3, "{agreement:?}");
+    assert!(max_error(&rec, &p) < 0.01, "{}", max_error(&rec, &p));
+    files.write("references.toml", "[[reference]]\ncircle = 0\nx = 1\ny = 0.45\n");
     let e = error_of(&files);
     assert!(
-        e.contains("references.toml") && e.contains("2 reference(s); at least three"),
+        e.contains("references.toml")
+            && e.contains("1 reference(s) (circle 0 at (1, 0.45)) make fewer than two distinct points"),
         "{e}"
     );
-    files.write("references.toml", "[[reference]]\ncircle = 0\nx = 1\ny = 1\n[[reference]]\ncircle = 1\nx = 2\ny = 1\n[[reference]]\ncircle = 2\nx = 3\ny = 1\n");
+    files.write("references.toml", "[[reference]]\ncircle = 0\nx = 1\ny = 1\n[[reference]]\ncircle = 1\nx = 1.01\ny = 1\n");
     let e = error_of(&files);
-    assert!(e.contains("lie on one line"), "{e}");
+    assert!(e.contains("fewer than two distinct points"), "{e}");
+    // Two marks on one circle at the same time: one point of the circle.
+    files.write("references.toml", "[[reference]]\ncircle = 0\nx = 1\ny = 1\n[[reference]]\ncircle = 0\nx = 2\ny = 1\n");
+    let e = error_of(&files);
+    assert!(e.contains("all lie on circle 0 and at one point of it"), "{e}");
     files.write("references.toml", "[[reference]]\ncircle = 0\nx = 1\ny = 1\n[[reference]]\ncircle = 1\nx = 2\ny = 1\n[[reference]]\ncircle = 57\nx = 3\ny = 2\n");
     let e = error_of(&files);
     assert!(e.contains("reference 3 names circle 57, which is not in the odometry (the odometry has circles 0..8)"), "{e}");

@@ -47,7 +47,9 @@ pub enum RoseError {
         /// What is wrong.
         reason: String,
     },
-    /// Fewer than three references, or references that do not fix a plane.
+    /// References that cannot fix the pattern's placement: fewer than two
+    /// distinct points, or all at one point of one circle (named with
+    /// the references).
     #[error("{path}: {reason}")]
     References {
         /// The references file.

@@ -4,8 +4,9 @@
 //! A robot drives about 49 overlapping circles over the floor while its
 //! odometry records each circle's shape and the cameras record its image
 //! track. Where two circles' image tracks cross, both passages went over
-//! one physical point; those crossings, and three reference points, place
-//! every circle in the world and calibrate the odometry itself (a common
+//! one physical point; those crossings, and two or more reference points
+//! (the thesis marks three; on one line is as good), place every circle in
+//! the world and calibrate the odometry itself (a common
 //! scale and the right/left wheel imbalance, which bends circles). Every
 //! image sample then has a world position for each camera's Tsai fit.
 //!
@@ -37,7 +38,8 @@
 //! - [`reconstruct`] with [`RoseOptions`]: crossings ([`Crossing`]), the
 //!   linear start, the sparse Levenberg-Marquardt solve (`solver.rs`);
 //!   a [`Reconstruction`] with each circle's [`Placement`], the
-//!   [`OdometryFactors`] and the world positions of every sample.
+//!   [`OdometryFactors`], the world positions of every sample and how
+//!   well the references agree with it ([`ReferenceAgreement`]).
 //! - [`calibrate_cameras`]: each camera's Tsai fit from its samples;
 //!   [`refine_jointly`]: cameras and placements together, so that positions
 //!   in the cameras' overlaps agree.
@@ -74,6 +76,7 @@ pub use files::{
 pub use joint::{refine_jointly, JointReport};
 pub use odometry::{circles_of, Circle, LocalPoint, LocalTrack, OdometryFactors};
 pub use reconstruct::{
-    reconstruct, write_reconstruction, Placement, Reconstruction, ResolvedReference, RoseOptions,
-    CROSSING_SD_M, MAX_CIRCLES, REFERENCE_SD_M,
+    reconstruct, write_reconstruction, Placement, Reconstruction, ReferenceAgreement,
+    ReferenceResidual, ResolvedReference, RoseOptions, CROSSING_SD_M, MAX_CIRCLES,
+    MIN_REFERENCE_SEPARATION_M, REFERENCE_SD_M,
 };

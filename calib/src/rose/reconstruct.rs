@@ -15,7 +15,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use nalgebra::{DMatrix, DVector};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::crossings::{assign_to_circles, find_crossings, CircleSample, Crossing};
 use super::error::RoseError;
@@ -30,6 +30,13 @@ use crate::points::PointPair;
 pub const CROSSING_SD_M: f64 = 0.004;
 /// Standard deviation of a reference position (a marked point), metres.
 pub const REFERENCE_SD_M: f64 = 0.002;
+
+/// References closer together than this are one point to the
+/// reconstruction: ten times a reference's own standard deviation. Two
+/// marks 2 cm apart, each known to 2 mm, leave the pattern's heading
+/// uncertain by about 0.14 rad, metres at the far end of the tunnel:
+/// nearer marks do not fix it at all.
+pub const MIN_REFERENCE_SEPARATION_M: f64 = 10.0 * REFERENCE_SD_M;
 
 /// The most circles one reconstruction places (the start's null-space check
 /// is an eigen decomposition of a 4n x 4n matrix).
@@ -85,6 +92,38 @@ pub struct ResolvedReference {
     pub world: (f64, f64),
 }
 
+/// How well one reference agrees with the reconstruction.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ReferenceResidual {
+    /// The reference's circle (its id in the odometry).
+    pub circle: i64,
+    /// The odometry time of the reference, seconds.
+    pub t: f64,
+    /// The marked point, metres.
+    pub x: f64,
+    /// The marked point, metres.
+    pub y: f64,
+    /// Distance from the marked point to the reconstructed circle at `t`, metres.
+    pub residual_m: f64,
+}
+
+/// How well the references agree with the reconstruction.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ReferenceAgreement {
+    /// Each reference, in the file's order.
+    pub references: Vec<ReferenceResidual>,
+    /// Root mean square of the residuals, metres.
+    pub rms_m: f64,
+    /// The largest residual, metres.
+    pub max_m: f64,
+    /// Equations the references give beyond what fixing the placement
+    /// needs: two per reference, less 4 (position, heading and the
+    /// odometry's scale) or 3 with the odometry as recorded. At 0 the
+    /// references are matched exactly whatever their marks' errors: their
+    /// residuals check nothing.
+    pub redundancy: usize,
+}
+
 /// The reconstructed pattern.
 #[derive(Debug, Clone)]
 pub struct Reconstruction {
@@ -106,6 +145,10 @@ pub struct Reconstruction {
     pub crossing_residuals_m: Vec<f64>,
     /// Distance of each reference from the reconstructed circle, metres.
     pub reference_residuals_m: Vec<f64>,
+    /// Whether the odometry's scale and imbalance were estimated (then the
+    /// references fix a similarity: placement and scale; else a rigid
+    /// placement).
+    pub odometry_estimated: bool,
     /// Iterations of the nonlinear solve.
     pub iterations: usize,
     /// Wall time, seconds.
@@ -155,6 +198,30 @@ impl Reconstruction {
             .collect()
     }
 
+    /// Each reference's residual, their RMS and largest, and how many
+    /// equations beyond the placement's they give.
+    pub fn reference_agreement(&self) -> ReferenceAgreement {
+        let references: Vec<ReferenceResidual> = self
+            .references
+            .iter()
+            .zip(&self.reference_residuals_m)
+            .map(|(r, &residual_m)| ReferenceResidual {
+                circle: self.circles[r.circle].id,
+                t: r.t,
+                x: r.world.0,
+                y: r.world.1,
+                residual_m,
+            })
+            .collect();
+        let gauge = if self.odometry_estimated { 4 } else { 3 };
+        ReferenceAgreement {
+            rms_m: crate::tsai::solvers::rms(&self.reference_residuals_m),
+            max_m: self.reference_residuals_m.iter().copied().fold(0.0, f64::max),
+            redundancy: (2 * references.len()).saturating_sub(gauge),
+            references,
+        }
+    }
+
     /// Root mean square of the crossing and reference residuals, metres.
     pub fn residual_rms_m(&self) -> f64 {
         let all: Vec<f64> = self
@@ -167,22 +234,56 @@ impl Reconstruction {
     }
 }
 
+/// The references as the user wrote them, for messages.
+fn list_references(references: &[Reference]) -> String {
+    references
+        .iter()
+        .map(|r| format!("circle {} at ({}, {})", r.circle, r.x, r.y))
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// The largest distance between two of `points`, metres.
+fn largest_separation(points: &[(f64, f64)]) -> f64 {
+    let mut largest = 0.0f64;
+    for (i, a) in points.iter().enumerate() {
+        for b in &points[i + 1..] {
+            largest = largest.max((a.0 - b.0).hypot(a.1 - b.1));
+        }
+    }
+    largest
+}
+
 /// Checks the references and ties them to circles and times.
+///
+/// What the references must fix: the crossings tie the circles into one
+/// pattern, but leave it free as a whole to move, turn and (with the
+/// odometry's scale estimated) grow: a similarity of 4 unknowns, 3 without
+/// the scale. A reference gives two equations, its circle's point at its
+/// time equal to the marked point. Two references at distinct points give
+/// four, and fix the similarity: the vector between them fixes heading and
+/// scale, either one the position. Whether the points lie on one line
+/// matters not at all (two points always do). What does not fix it:
+/// - fewer than two distinct points: one point leaves the pattern free to
+///   turn about it (and to grow);
+/// - references that all lie on one circle are no less good in general:
+///   that circle's placement is fixed by two of its points, and the
+///   crossings carry it to the others. Degenerate only when they are one
+///   point of the circle, too (the circle passing the same place at
+///   their times, as where a circle closes on itself): then the circle's
+///   own two points coincide and the pattern turns about them. Checked
+///   here on the odometry as recorded (the factors change its shape by
+///   parts in a thousand, far below the separation asked for).
 fn resolve_references(
     references: &[Reference],
     circles: &[Circle],
+    wheel_base_m: f64,
     path: &std::path::Path,
 ) -> Result<Vec<ResolvedReference>, RoseError> {
     let bad = |reason: String| RoseError::References {
         path: path.to_path_buf(),
         reason,
     };
-    if references.len() < 3 {
-        return Err(bad(format!(
-            "{} reference(s); at least three (not on one line) fix the world frame",
-            references.len()
-        )));
-    }
     let mut out = Vec::new();
     for (i, r) in references.iter().enumerate() {
         let Some(k) = circles.iter().position(|c| c.id == r.circle) else {
@@ -212,12 +313,33 @@ fn resolve_references(
             world: (r.x, r.y),
         });
     }
-    // Less than 1 cm of spread across the line they lie on.
-    let (_, across) = crate::points::principal_spread(out.iter().map(|r| r.world));
-    if across.is_nan() || across < 1e-4 {
-        return Err(bad(
-            "the references lie on one line: they cannot fix the rotation; mark a reference point off that line".into(),
-        ));
+    let world: Vec<(f64, f64)> = out.iter().map(|r| r.world).collect();
+    if largest_separation(&world) < MIN_REFERENCE_SEPARATION_M {
+        return Err(bad(format!(
+            "{} reference(s) ({}) make fewer than two distinct points: at least two points \
+             more than {:.0} cm apart fix the pattern's placement (and its odometry's scale); \
+             mark a second reference point",
+            references.len(),
+            list_references(references),
+            MIN_REFERENCE_SEPARATION_M * 100.0
+        )));
+    }
+    if let Some(first) = out.first().filter(|f| out.iter().all(|r| r.circle == f.circle)) {
+        let circle = &circles[first.circle];
+        let track = circle.integrate(OdometryFactors::IDENTITY, wheel_base_m);
+        let local: Vec<(f64, f64)> = out
+            .iter()
+            .filter_map(|r| track.at(&circle.t, r.t).map(|p| (p.q[0], p.q[1])))
+            .collect();
+        if largest_separation(&local) < MIN_REFERENCE_SEPARATION_M {
+            return Err(bad(format!(
+                "the references ({}) all lie on circle {} and at one point of it (the circle \
+                 passes there at each of their times): the pattern could turn about that point; \
+                 mark a reference on another circle or elsewhere on this one",
+                list_references(references),
+                circle.id
+            )));
+        }
     }
     Ok(out)
 }
@@ -455,7 +577,12 @@ pub fn reconstruct(
             ),
         });
     }
-    let references = resolve_references(&session.references, &circles, &session.references_path)?;
+    let references = resolve_references(
+        &session.references,
+        &circles,
+        options.wheel_base_m,
+        &session.references_path,
+    )?;
     let (odo_start, odo_end) = (
         session.odometry[0].t,
         session.odometry.last().expect("non-empty").t,
@@ -557,6 +684,7 @@ pub fn reconstruct(
         camera_samples,
         crossing_residuals_m: Vec::new(),
         reference_residuals_m: Vec::new(),
+        odometry_estimated: options.estimate_odometry,
         iterations: solution.iterations,
         seconds: 0.0,
     };

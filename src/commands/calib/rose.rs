@@ -8,7 +8,7 @@ use anyhow::Context;
 use calib::rose::{
     calibrate_cameras, cameras_against_truth, compare_with_truth, read_truth, reconstruct,
     refine_jointly, write_camera_calibration, write_reconstruction, CameraCalibration, CameraTruth,
-    JointReport, Reconstruction, RoseOptions, RoseRecording, TruthComparison,
+    JointReport, Reconstruction, ReferenceAgreement, RoseOptions, RoseRecording, TruthComparison,
 };
 use charts::{Figure, FloorPlan};
 use clap::Args;
@@ -18,9 +18,10 @@ use crate::output::Output;
 
 /// A robot with calibrated odometry drives about 49 overlapping circles
 /// while the cameras record its image track. Where two circles' tracks
-/// cross in an image, both passed one point: the crossings and three
-/// reference points place every circle, and calibrate the odometry's scale
-/// and right/left wheel imbalance on the way. Every camera is then fitted
+/// cross in an image, both passed one point: the crossings and two or more
+/// reference points (on one line or not) place every circle, and calibrate
+/// the odometry's scale and right/left wheel imbalance on the way; how well
+/// the references agree with the result is reported per reference. Every camera is then fitted
 /// (Tsai) to its samples' reconstructed world positions.
 ///
 /// The manifest (format "plumelab.rose/1") names the odometry CSV
@@ -88,6 +89,8 @@ pub struct RoseSummary {
     pub circles: usize,
     pub crossings: usize,
     references: usize,
+    /// Each reference's residual against the reconstruction, RMS and largest.
+    reference_agreement: ReferenceAgreement,
     residual_rms_m: f64,
     reconstruction_seconds: f64,
     seconds: f64,
@@ -168,6 +171,7 @@ pub fn run(args: RoseArgs, out: &Output) -> anyhow::Result<ExitCode> {
         circles: rec.circles.len(),
         crossings: rec.crossings.len(),
         references: rec.references.len(),
+        reference_agreement: rec.reference_agreement(),
         residual_rms_m: rec.residual_rms_m(),
         reconstruction_seconds: rec.seconds,
         seconds: started.elapsed().as_secs_f64(),
@@ -202,6 +206,26 @@ fn print_summary(s: &RoseSummary, dir: &Path) {
         s.reconstruction_seconds,
         s.seconds
     );
+    let a = &s.reference_agreement;
+    println!(
+        "references against the reconstruction: rms {:.1} mm, max {:.1} mm{}",
+        a.rms_m * 1e3,
+        a.max_m * 1e3,
+        if a.redundancy == 0 {
+            " (they fix the placement exactly: no check)"
+        } else {
+            ""
+        }
+    );
+    for r in &a.references {
+        println!(
+            "  circle {:>3} at ({:.3}, {:.3}) m: {:.1} mm",
+            r.circle,
+            r.x,
+            r.y,
+            r.residual_m * 1e3
+        );
+    }
     let o = &s.odometry_calibration;
     if o.estimated {
         println!(
