@@ -419,9 +419,16 @@ fn references_on_one_line_reconstruct_the_pattern_as_well_as_references_off_it()
     // As good as off the line: within a quarter of the off-line error, and
     // a millimetre (a pixel's noise at the marker plane is about 4 mm).
     let within = |on: f64, off: f64, what: &str| {
-        assert!(on <= 1.25 * off + 0.001, "{what}: on the line {on} m, off {off} m");
+        assert!(
+            on <= 1.25 * off + 0.001,
+            "{what}: on the line {on} m, off {off} m"
+        );
     };
-    for key in ["global_error_mean_m", "global_error_max_m", "local_error_mean_m"] {
+    for key in [
+        "global_error_mean_m",
+        "global_error_max_m",
+        "local_error_mean_m",
+    ] {
         within(on[key].as_f64().unwrap(), off[key].as_f64().unwrap(), key);
     }
     let cameras = |summary: &Value| -> Vec<f64> {

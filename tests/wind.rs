@@ -353,20 +353,42 @@ fn the_first_four_sensor_board_is_calibrated_at_its_ten_degree_resolution() {
     let held = record(
         d,
         "held.csv",
-        &[&first[..], &["--seed", "2", "--turns", "3", "--start-angle-deg", "17"]].concat(),
+        &[
+            &first[..],
+            &["--seed", "2", "--turns", "3", "--start-angle-deg", "17"],
+        ]
+        .concat(),
     );
     let text = std::fs::read_to_string(&held).unwrap();
-    assert!(text.contains("\nt,s1,s2,s3,s4,angle_deg\n"), "{}", &text[..200]);
+    assert!(
+        text.contains("\nt,s1,s2,s3,s4,angle_deg\n"),
+        "{}",
+        &text[..200]
+    );
     let table = d.join("first.toml");
     let fit = ok_json(&[
-        "calib", "wind", "fit", "--recording", s(&cal), "--out", s(&table), "--json",
+        "calib",
+        "wind",
+        "fit",
+        "--recording",
+        s(&cal),
+        "--out",
+        s(&table),
+        "--json",
     ]);
     assert_eq!(fit["sensors"], 4, "{fit}");
     assert_eq!(fit["estimator"]["resolution_deg"], 10.0, "{fit}");
     assert_eq!(fit["estimator"]["prior"], false, "{fit}");
     let eval = |table: &Path| {
         ok_json(&[
-            "calib", "wind", "eval", "--calibration", s(table), "--recording", s(&held), "--json",
+            "calib",
+            "wind",
+            "eval",
+            "--calibration",
+            s(table),
+            "--recording",
+            s(&held),
+            "--json",
         ])
     };
     let coarse = eval(&table);
@@ -375,7 +397,11 @@ fn the_first_four_sensor_board_is_calibrated_at_its_ten_degree_resolution() {
     let fine_table = d.join("fine.toml");
     let toml = std::fs::read_to_string(&table).unwrap();
     assert!(toml.contains("resolution_deg = 10.0"), "{toml}");
-    std::fs::write(&fine_table, toml.replace("resolution_deg = 10.0", "resolution_deg = 0.7")).unwrap();
+    std::fs::write(
+        &fine_table,
+        toml.replace("resolution_deg = 10.0", "resolution_deg = 0.7"),
+    )
+    .unwrap();
     let fine = eval(&fine_table);
     let (se, se_fine) = (
         coarse["standard_error_deg"].as_f64().unwrap(),
@@ -383,7 +409,10 @@ fn the_first_four_sensor_board_is_calibrated_at_its_ten_degree_resolution() {
     );
     let expected = (se_fine.powi(2) + 100.0 / 12.0).sqrt();
     eprintln!("first board: {se} deg at 10 degrees, {se_fine} at 0.7, expected {expected}");
-    assert!(se <= 1.1 * expected && se >= 0.8 * expected, "{se} vs {expected}");
+    assert!(
+        se <= 1.1 * expected && se >= 0.8 * expected,
+        "{se} vs {expected}"
+    );
     // The thesis: about +-10 degrees.
     assert!(se < 10.0 && se_fine < 10.0, "{coarse}");
 
@@ -393,8 +422,16 @@ fn the_first_four_sensor_board_is_calibrated_at_its_ten_degree_resolution() {
     for fixed_point in [false, true] {
         let out = d.join("angles.csv");
         let mut args = vec![
-            "calib", "wind", "estimate", "--calibration", s(&table), "--recording", s(&held),
-            "--out", s(&out), "--json",
+            "calib",
+            "wind",
+            "estimate",
+            "--calibration",
+            s(&table),
+            "--recording",
+            s(&held),
+            "--out",
+            s(&out),
+            "--json",
         ];
         if fixed_point {
             args.push("--fixed-point");
@@ -410,38 +447,81 @@ fn the_first_four_sensor_board_is_calibrated_at_its_ten_degree_resolution() {
             let off = (a / 10.0 - (a / 10.0).round()).abs() * 10.0;
             assert!(off < 0.006, "{a} is not on the 10-degree lattice");
         }
-        let rms = (angles.iter().zip(&truth).map(|(a, t)| wrapped(a - t).powi(2)).sum::<f64>()
+        let rms = (angles
+            .iter()
+            .zip(&truth)
+            .map(|(a, t)| wrapped(a - t).powi(2))
+            .sum::<f64>()
             / truth.len() as f64)
             .sqrt();
-        let key = if fixed_point { "fixed_point_standard_error_deg" } else { "standard_error_deg" };
-        assert!((rms - coarse[key].as_f64().unwrap()).abs() < 1e-3, "{key}: {rms}");
+        let key = if fixed_point {
+            "fixed_point_standard_error_deg"
+        } else {
+            "standard_error_deg"
+        };
+        assert!(
+            (rms - coarse[key].as_f64().unwrap()).abs() < 1e-3,
+            "{key}: {rms}"
+        );
     }
 
     // The firmware files say the board's sensors and search.
     let fw = d.join("fw");
     let export = ok_json(&[
-        "calib", "wind", "export", "--calibration", s(&table), "--out", s(&fw), "--json",
+        "calib",
+        "wind",
+        "export",
+        "--calibration",
+        s(&table),
+        "--out",
+        s(&fw),
+        "--json",
     ]);
     assert_eq!(export["binary_bytes"], 12 + 2 * 4 * 64 * 4 + 4);
     let bin = std::fs::read(fw.join("wind_table.bin")).unwrap();
     assert_eq!(u16::from_le_bytes([bin[8], bin[9]]), 4);
     assert_eq!(u16::from_le_bytes([bin[10], bin[11]]), 0x8000 | 36);
     let back = calib::wind::from_binary(&bin).unwrap();
-    assert_eq!(back, calib::wind::FixedTable::from_table(&calib::wind::WindTable::read(&table).unwrap()));
+    assert_eq!(
+        back,
+        calib::wind::FixedTable::from_table(&calib::wind::WindTable::read(&table).unwrap())
+    );
     let header = std::fs::read_to_string(fw.join("wind_table.h")).unwrap();
     assert!(header.contains("#define PLUMELAB_WIND_SENSORS 4\n#define PLUMELAB_WIND_SEARCH_UNITS 36\n#define PLUMELAB_WIND_PRIOR 0\n"), "{header}");
 
     // Another board's recording is refused, naming it.
     let six = record(d, "six.csv", &["--turns", "1"]);
     let err = fails(&[
-        "calib", "wind", "eval", "--calibration", s(&table), "--recording", s(&six),
+        "calib",
+        "wind",
+        "eval",
+        "--calibration",
+        s(&table),
+        "--recording",
+        s(&six),
     ]);
-    assert!(err.contains("six.csv") && err.contains("6 sensors, the table's board 4"), "{err}");
+    assert!(
+        err.contains("six.csv") && err.contains("6 sensors, the table's board 4"),
+        "{err}"
+    );
     // A row with another count than its header, named with file and line.
     let short = d.join("short.csv");
-    std::fs::write(&short, "# board: resolution_deg=10 prior=off\nt,s1,s2,s3,s4\n0,1,2,3,4\n0.1,1,2,3\n").unwrap();
+    std::fs::write(
+        &short,
+        "# board: resolution_deg=10 prior=off\nt,s1,s2,s3,s4\n0,1,2,3,4\n0.1,1,2,3\n",
+    )
+    .unwrap();
     let err = fails(&[
-        "calib", "wind", "fit", "--recording", s(&short), "--out", s(&d.join("x.toml")),
+        "calib",
+        "wind",
+        "fit",
+        "--recording",
+        s(&short),
+        "--out",
+        s(&d.join("x.toml")),
     ]);
-    assert!(err.contains("short.csv:4") && err.contains("4 fields, the header has 5"), "{err}");
+    assert!(
+        err.contains("short.csv:4") && err.contains("4 fields, the header has 5"),
+        "{err}"
+    );
 }

@@ -322,20 +322,34 @@ fn references_must_fix_the_placement_exist_and_lie_in_their_circles() {
     assert_eq!((agreement.references.len(), agreement.redundancy), (2, 0));
     assert!(agreement.rms_m < 1e-3, "{agreement:?}");
     assert!(max_error(&rec, &p) < 0.01, "{}", max_error(&rec, &p));
-    files.write("references.toml", "[[reference]]\ncircle = 0\nx = 1\ny = 0.45\n");
+    files.write(
+        "references.toml",
+        "[[reference]]\ncircle = 0\nx = 1\ny = 0.45\n",
+    );
     let e = error_of(&files);
     assert!(
         e.contains("references.toml")
-            && e.contains("1 reference(s) (circle 0 at (1, 0.45)) make fewer than two distinct points"),
+            && e.contains(
+                "1 reference(s) (circle 0 at (1, 0.45)) make fewer than two distinct points"
+            ),
         "{e}"
     );
-    files.write("references.toml", "[[reference]]\ncircle = 0\nx = 1\ny = 1\n[[reference]]\ncircle = 1\nx = 1.01\ny = 1\n");
+    files.write(
+        "references.toml",
+        "[[reference]]\ncircle = 0\nx = 1\ny = 1\n[[reference]]\ncircle = 1\nx = 1.01\ny = 1\n",
+    );
     let e = error_of(&files);
     assert!(e.contains("fewer than two distinct points"), "{e}");
     // Two marks on one circle at the same time: one point of the circle.
-    files.write("references.toml", "[[reference]]\ncircle = 0\nx = 1\ny = 1\n[[reference]]\ncircle = 0\nx = 2\ny = 1\n");
+    files.write(
+        "references.toml",
+        "[[reference]]\ncircle = 0\nx = 1\ny = 1\n[[reference]]\ncircle = 0\nx = 2\ny = 1\n",
+    );
     let e = error_of(&files);
-    assert!(e.contains("all lie on circle 0 and at one point of it"), "{e}");
+    assert!(
+        e.contains("all lie on circle 0 and at one point of it"),
+        "{e}"
+    );
     files.write("references.toml", "[[reference]]\ncircle = 0\nx = 1\ny = 1\n[[reference]]\ncircle = 1\nx = 2\ny = 1\n[[reference]]\ncircle = 57\nx = 3\ny = 2\n");
     let e = error_of(&files);
     assert!(e.contains("reference 3 names circle 57, which is not in the odometry (the odometry has circles 0..8)"), "{e}");

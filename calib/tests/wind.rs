@@ -196,7 +196,11 @@ fn exact_table(sigma: f64) -> WindTable {
             .map(|k| k as f64 * TABLE_STEP_DEG)
             .collect(),
         mu: (0..TABLE_ANGLES)
-            .map(|k| (0..6).map(|i| share(i, k as f64 * TABLE_STEP_DEG)).collect())
+            .map(|k| {
+                (0..6)
+                    .map(|i| share(i, k as f64 * TABLE_STEP_DEG))
+                    .collect()
+            })
             .collect(),
         sigma: vec![vec![sigma; 6]; TABLE_ANGLES],
         samples: 0,

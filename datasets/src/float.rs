@@ -135,9 +135,11 @@ pub mod option_raw {
         let values: Option<Vec<f64>> =
             Option::<Vec<Item>>::deserialize(d)?.map(|a| a.into_iter().map(|i| i.0).collect());
         match values {
-            Some(v) if v.len() > crate::MAX_WIND_RAW => Err(serde::de::Error::custom(
-                crate::TooManyRawValues { values: v.len() },
-            )),
+            Some(v) if v.len() > crate::MAX_WIND_RAW => {
+                Err(serde::de::Error::custom(crate::TooManyRawValues {
+                    values: v.len(),
+                }))
+            }
             v => Ok(v),
         }
     }

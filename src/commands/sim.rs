@@ -13,8 +13,7 @@ use sim::{plume_profile, run_sweep, Shard, Sweep, SweepOptions};
 use synth::{
     lab_cameras, random_walks, read_capture_manifest, record_wind_board, robot_paths,
     simulate_rose, write_rose, write_videos, BoardDesign, BoardMotion, RosePlan, VideoPlan,
-    WindBoardPlan,
-    BOARD_COMMENT,
+    WindBoardPlan, BOARD_COMMENT,
 };
 
 use charts::{BarChart, Figure, LineChart, Series};
@@ -615,12 +614,7 @@ fn wind(args: WindArgs, out: &Output) -> anyhow::Result<ExitCode> {
         design,
     };
     let samples = record_wind_board(&recording)?;
-    calib::wind::write_wind_board_recording(
-        &args.out,
-        BOARD_COMMENT,
-        design.estimator,
-        &samples,
-    )?;
+    calib::wind::write_wind_board_recording(&args.out, BOARD_COMMENT, design.estimator, &samples)?;
     let summary = SimWindSummary {
         out: args.out,
         samples: samples.len(),

@@ -64,6 +64,4 @@ pub use video::{
     random_walks, render_frame, render_live_frame, robot_paths, write_videos, RobotPath, VideoPlan,
     MAX_RANDOM_WALKS,
 };
-pub use wind_board::{
-    record_wind_board, BoardDesign, BoardMotion, WindBoardPlan, BOARD_COMMENT,
-};
+pub use wind_board::{record_wind_board, BoardDesign, BoardMotion, WindBoardPlan, BOARD_COMMENT};

@@ -216,7 +216,11 @@ impl Reconstruction {
         let gauge = if self.odometry_estimated { 4 } else { 3 };
         ReferenceAgreement {
             rms_m: crate::tsai::solvers::rms(&self.reference_residuals_m),
-            max_m: self.reference_residuals_m.iter().copied().fold(0.0, f64::max),
+            max_m: self
+                .reference_residuals_m
+                .iter()
+                .copied()
+                .fold(0.0, f64::max),
             redundancy: (2 * references.len()).saturating_sub(gauge),
             references,
         }
@@ -324,7 +328,10 @@ fn resolve_references(
             MIN_REFERENCE_SEPARATION_M * 100.0
         )));
     }
-    if let Some(first) = out.first().filter(|f| out.iter().all(|r| r.circle == f.circle)) {
+    if let Some(first) = out
+        .first()
+        .filter(|f| out.iter().all(|r| r.circle == f.circle))
+    {
         let circle = &circles[first.circle];
         let track = circle.integrate(OdometryFactors::IDENTITY, wheel_base_m);
         let local: Vec<(f64, f64)> = out

@@ -255,7 +255,6 @@ impl Landscape for FixedLandscape<'_> {
         } else {
             (num - den / 2) / den
         };
-        centre
-            .wrapping_add_signed(rounded.clamp(-unit, unit) as i16)
+        centre.wrapping_add_signed(rounded.clamp(-unit, unit) as i16)
     }
 }

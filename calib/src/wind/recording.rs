@@ -66,7 +66,9 @@ pub fn write_wind_board_recording(
         path: path.to_path_buf(),
         reason,
     };
-    let sensors = samples.first().map_or(super::board::DEFAULT_SENSORS, |s| s.raw.len());
+    let sensors = samples
+        .first()
+        .map_or(super::board::DEFAULT_SENSORS, |s| s.raw.len());
     check_sensors(sensors).map_err(refuse)?;
     if let Some(k) = samples.iter().position(|s| s.raw.len() != sensors) {
         return Err(refuse(format!(

@@ -7,8 +7,8 @@ use std::time::Instant;
 
 use anyhow::{bail, Context};
 use calib::wind::{
-    estimate_recording, evaluate, fit_wind_table, normalise, sample_angles, to_binary, to_c_header,
-    binary_len, write_estimates, AngleSource, Arithmetic, EstimatorOptions, FixedTable,
+    binary_len, estimate_recording, evaluate, fit_wind_table, normalise, sample_angles, to_binary,
+    to_c_header, write_estimates, AngleSource, Arithmetic, EstimatorOptions, FixedTable,
     WindBoardRecording, WindEvaluation, WindTable, TABLE_ANGLES,
 };
 use charts::{Figure, ScatterChart};
@@ -360,7 +360,11 @@ fn eval(args: EvalArgs, out: &Output) -> anyhow::Result<ExitCode> {
             summary.recording.display(),
             summary.sensors,
             summary.estimator.resolution_deg,
-            if summary.estimator.prior { "with the prior" } else { "no prior" }
+            if summary.estimator.prior {
+                "with the prior"
+            } else {
+                "no prior"
+            }
         );
         println!(
             "  standard error {:.2} deg (fixed point {:.2}), mean error {:+.2} deg",

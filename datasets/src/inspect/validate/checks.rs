@@ -234,7 +234,13 @@ pub(super) fn odor(c: &mut Collector, run: &Run) {
 pub(super) fn wind(c: &mut Collector, run: &Run) {
     for (i, w) in run.wind.iter().enumerate() {
         if let Err(e) = w.check_raw() {
-            c.add(Error, "too_many_raw", Some(Stream::Wind), Some(i), e.to_string());
+            c.add(
+                Error,
+                "too_many_raw",
+                Some(Stream::Wind),
+                Some(i),
+                e.to_string(),
+            );
         }
         let raw = w.raw.iter().flatten().copied();
         for (name, v) in [("angle", w.angle), ("confidence", w.confidence)]
