@@ -35,6 +35,22 @@ fn simulate(dir: &Path, seed: &str) -> Value {
     ok_json(&["sim", "rose", "--out", s(dir), "--seed", seed, "--json"])
 }
 
+/// `calib rose --json` of the pattern in `rose` into `out`, with `extra` flags.
+fn calibrate(rose: &Path, out: &Path, extra: &[&str]) -> Value {
+    let manifest = rose.join("rose.toml");
+    let mut args = vec![
+        "calib",
+        "rose",
+        "--session",
+        s(&manifest),
+        "--out",
+        s(out),
+        "--json",
+    ];
+    args.extend_from_slice(extra);
+    ok_json(&args)
+}
+
 #[test]
 fn a_synthetic_pattern_calibrates_the_six_cameras_to_centimetres() {
     let tmp = tempfile::tempdir().unwrap();
@@ -165,15 +181,7 @@ fn a_synthetic_pattern_calibrates_the_six_cameras_to_centimetres() {
 
     // The same recording and seed give the same files.
     let again = tmp.path().join("again");
-    ok_json(&[
-        "calib",
-        "rose",
-        "--session",
-        s(&rose.join("rose.toml")),
-        "--out",
-        s(&again),
-        "--json",
-    ]);
+    calibrate(&rose, &again, &[]);
     for f in ["reconstruction.csv", "cam1.toml", "cam4.points", "cam6.xml"] {
         assert_eq!(
             std::fs::read(out.join(f)).unwrap(),
@@ -383,19 +391,10 @@ fn references_on_one_line_reconstruct_the_pattern_as_well_as_references_off_it()
     let xs = [3.0, 9.0, 15.0];
     let on_line = references_on_line(&rose, &[2.0, 2.0, 2.0], &xs);
     let off_line = references_on_line(&rose, &[1.0, 3.0, 1.0], &xs);
+    let truth = rose.join("truth.csv");
     let calibrate = |name: &str, refs: &[(i64, f64, f64, f64)]| {
         write_references(&rose.join("references.toml"), refs);
-        ok_json(&[
-            "calib",
-            "rose",
-            "--session",
-            s(&rose.join("rose.toml")),
-            "--out",
-            s(&tmp.path().join(name)),
-            "--truth",
-            s(&rose.join("truth.csv")),
-            "--json",
-        ])
+        calibrate(&rose, &tmp.path().join(name), &["--truth", s(&truth)])
     };
     let off = calibrate("off", &off_line);
     let on = calibrate("on", &on_line);

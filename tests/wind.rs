@@ -24,6 +24,63 @@ fn true_angles(path: &Path) -> Vec<f64> {
         .collect()
 }
 
+/// `calib wind estimate` of `recording` with `table` (in fixed point or
+/// not): the estimated angles read back from its file, and the RMS of
+/// their wrapped errors against `truth`.
+fn estimated(
+    table: &Path,
+    recording: &Path,
+    fixed_point: bool,
+    out: &Path,
+    truth: &[f64],
+) -> (Vec<f64>, f64) {
+    let mut args = vec![
+        "calib",
+        "wind",
+        "estimate",
+        "--calibration",
+        s(table),
+        "--recording",
+        s(recording),
+        "--out",
+        s(out),
+        "--json",
+    ];
+    if fixed_point {
+        args.push("--fixed-point");
+    }
+    ok_json(&args);
+    let text = std::fs::read_to_string(out).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t,angle_deg,confidence"));
+    let angles: Vec<f64> = lines
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(angles.len(), truth.len());
+    let rms = (angles
+        .iter()
+        .zip(truth)
+        .map(|(a, t)| wrapped(a - t).powi(2))
+        .sum::<f64>()
+        / truth.len() as f64)
+        .sqrt();
+    (angles, rms)
+}
+
+/// `calib wind fit` of a recording `name` in `dir` holding `text`, which must
+/// fail: its error text.
+fn fit_fails_on(dir: &Path, name: &str, text: &str) -> String {
+    let recording = dir.join(name);
+    std::fs::write(&recording, text).unwrap();
+    let table = dir.join("refused.toml");
+    calib_wind_fails(&["fit", "--recording", s(&recording), "--out", s(&table)])
+}
+
+/// `plumelab calib wind ARGS` that must fail: its error text.
+fn calib_wind_fails(args: &[&str]) -> String {
+    fails(&[&["calib", "wind"][..], args].concat())
+}
+
 fn record(dir: &Path, name: &str, args: &[&str]) -> std::path::PathBuf {
     let out = dir.join(name);
     let mut all = vec!["sim", "wind", "--out", s(&out), "--json"];
@@ -115,36 +172,7 @@ fn a_synthetic_board_is_calibrated_and_judged_on_held_out_recordings() {
             let truth = true_angles(recording);
             for fixed_point in [false, true] {
                 let out = d.join("angles.csv");
-                let mut args = vec![
-                    "calib",
-                    "wind",
-                    "estimate",
-                    "--calibration",
-                    s(&table),
-                    "--recording",
-                    s(recording),
-                    "--out",
-                    s(&out),
-                    "--json",
-                ];
-                if fixed_point {
-                    args.push("--fixed-point");
-                }
-                ok_json(&args);
-                let text = std::fs::read_to_string(&out).unwrap();
-                let mut lines = text.lines();
-                assert_eq!(lines.next(), Some("t,angle_deg,confidence"));
-                let angles: Vec<f64> = lines
-                    .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
-                    .collect();
-                assert_eq!(angles.len(), truth.len());
-                let rms = (angles
-                    .iter()
-                    .zip(&truth)
-                    .map(|(a, t)| wrapped(a - t).powi(2))
-                    .sum::<f64>()
-                    / truth.len() as f64)
-                    .sqrt();
+                let (_, rms) = estimated(&table, recording, fixed_point, &out, &truth);
                 let key = if fixed_point {
                     "fixed_point_standard_error_deg"
                 } else {
@@ -225,21 +253,11 @@ fn bad_recordings_are_refused_naming_file_and_reason() {
         "{err}"
     );
 
-    let bad = d.join("bad.csv");
-    std::fs::write(
-        &bad,
+    let err = fit_fails_on(
+        d,
+        "bad.csv",
         "t,s1,s2,s3,s4,s5,s6\n0,1,2,3,4,5,6\n0.1,1,2,-3,4,5,6\n",
-    )
-    .unwrap();
-    let err = fails(&[
-        "calib",
-        "wind",
-        "fit",
-        "--recording",
-        s(&bad),
-        "--out",
-        s(&d.join("w.toml")),
-    ]);
+    );
     assert!(
         err.contains("bad.csv:3") && err.contains("s3 is -3"),
         "{err}"
@@ -421,39 +439,11 @@ fn the_first_four_sensor_board_is_calibrated_at_its_ten_degree_resolution() {
     let truth = true_angles(&held);
     for fixed_point in [false, true] {
         let out = d.join("angles.csv");
-        let mut args = vec![
-            "calib",
-            "wind",
-            "estimate",
-            "--calibration",
-            s(&table),
-            "--recording",
-            s(&held),
-            "--out",
-            s(&out),
-            "--json",
-        ];
-        if fixed_point {
-            args.push("--fixed-point");
-        }
-        ok_json(&args);
-        let angles: Vec<f64> = std::fs::read_to_string(&out)
-            .unwrap()
-            .lines()
-            .skip(1)
-            .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
-            .collect();
+        let (angles, rms) = estimated(&table, &held, fixed_point, &out, &truth);
         for a in &angles {
             let off = (a / 10.0 - (a / 10.0).round()).abs() * 10.0;
             assert!(off < 0.006, "{a} is not on the 10-degree lattice");
         }
-        let rms = (angles
-            .iter()
-            .zip(&truth)
-            .map(|(a, t)| wrapped(a - t).powi(2))
-            .sum::<f64>()
-            / truth.len() as f64)
-            .sqrt();
         let key = if fixed_point {
             "fixed_point_standard_error_deg"
         } else {
@@ -491,35 +481,17 @@ fn the_first_four_sensor_board_is_calibrated_at_its_ten_degree_resolution() {
 
     // Another board's recording is refused, naming it.
     let six = record(d, "six.csv", &["--turns", "1"]);
-    let err = fails(&[
-        "calib",
-        "wind",
-        "eval",
-        "--calibration",
-        s(&table),
-        "--recording",
-        s(&six),
-    ]);
+    let err = calib_wind_fails(&["eval", "--calibration", s(&table), "--recording", s(&six)]);
     assert!(
         err.contains("six.csv") && err.contains("6 sensors, the table's board 4"),
         "{err}"
     );
     // A row with another count than its header, named with file and line.
-    let short = d.join("short.csv");
-    std::fs::write(
-        &short,
+    let err = fit_fails_on(
+        d,
+        "short.csv",
         "# board: resolution_deg=10 prior=off\nt,s1,s2,s3,s4\n0,1,2,3,4\n0.1,1,2,3\n",
-    )
-    .unwrap();
-    let err = fails(&[
-        "calib",
-        "wind",
-        "fit",
-        "--recording",
-        s(&short),
-        "--out",
-        s(&d.join("x.toml")),
-    ]);
+    );
     assert!(
         err.contains("short.csv:4") && err.contains("4 fields, the header has 5"),
         "{err}"

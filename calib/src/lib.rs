@@ -26,10 +26,11 @@
 //! - [`synthetic`]: point pairs from known parameters and a tilted camera to
 //!   take them with, for tests and benchmarks.
 //! - [`rose`]: the rose pattern: circles placed from their crossings and
-//!   three references, the odometry calibrated on the way, every camera
-//!   calibrated from the result.
-//! - [`wind`]: the wind-direction board: table fitting, the estimator in
-//!   floating and fixed point, the firmware export.
+//!   two or more references (on one line or not), the odometry calibrated
+//!   on the way, every camera calibrated from the result.
+//! - [`wind`]: the wind-direction boards (3..8 sensors, the estimator's
+//!   resolution and prior term part of the board): table fitting, the
+//!   estimator in floating and fixed point, the firmware export.
 
 pub mod points;
 #[deny(missing_docs)]

@@ -26,17 +26,9 @@ fn table(sensors: usize) -> impl Strategy<Value = WindTable> {
         0.0..50.0f64,
     )
         .prop_map(move |(mu, sigma, estimator, samples, turns)| WindTable {
-            format: FORMAT.into(),
-            sensors,
-            angles_deg: (0..TABLE_ANGLES)
-                .map(|k| k as f64 * TABLE_STEP_DEG)
-                .collect(),
-            mu,
-            sigma,
-            samples,
-            turns,
             created_by: "proptest".into(),
             estimator,
+            ..WindTable::new(mu, sigma, samples, turns)
         })
 }
 

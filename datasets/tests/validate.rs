@@ -129,3 +129,33 @@ fn bad_metadata() {
         "{checks:?}"
     );
 }
+
+#[test]
+fn wind_readings_of_up_to_six_raw_values_and_no_more() {
+    let mut run = clean();
+    // The thesis's first board: four values, valid.
+    run.wind[1].raw = Some(vec![1.0, 2.0, 3.0, 4.0]);
+    assert_eq!(errors(&run), vec![]);
+    run.wind[2].raw = Some(vec![1.0; 7]);
+    let e = errors(&run);
+    assert!(
+        e.iter().any(|f| f.check == "too_many_raw"
+            && f.stream == Some(Stream::Wind)
+            && f.index == Some(2)),
+        "{e:#?}"
+    );
+    // The run writer refuses it too, naming the stream.
+    let mut w = datasets::runlog::RunWriter::new(
+        std::io::Cursor::new(Vec::new()),
+        "<memory>",
+        run.metadata.clone(),
+        datasets::runlog::WriterOptions::default(),
+    )
+    .unwrap();
+    w.write_wind(&run.wind[1]).unwrap();
+    let err = w.write_wind(&run.wind[2]).unwrap_err().to_string();
+    assert!(
+        err.contains("at most 6 raw sensor values, this one 7"),
+        "{err}"
+    );
+}

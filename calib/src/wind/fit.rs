@@ -7,9 +7,9 @@
 //! weighted variance). The table takes the recording's sensor count and
 //! estimator options.
 
-use super::board::{EstimatorOptions, DEFAULT_SENSORS};
+use super::board::DEFAULT_SENSORS;
 use super::recording::{normalise, wrap_deg, WindBoardRecording};
-use super::table::{WindTable, FORMAT, TABLE_ANGLES, TABLE_STEP_DEG};
+use super::table::{WindTable, TABLE_ANGLES, TABLE_STEP_DEG};
 
 /// Where the samples' wind angles come from.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -245,17 +245,5 @@ fn kernel_table(angles: &[f64], q: &[Vec<f64>], samples: usize, turns: f64) -> W
         mu.push(entries.iter().map(|e| e.0).collect());
         sigma.push(entries.iter().map(|e| e.1.max(SIGMA_FLOOR)).collect());
     }
-    WindTable {
-        format: FORMAT.into(),
-        sensors,
-        estimator: EstimatorOptions::default(),
-        angles_deg: (0..TABLE_ANGLES)
-            .map(|k| k as f64 * TABLE_STEP_DEG)
-            .collect(),
-        mu,
-        sigma,
-        samples,
-        turns,
-        created_by: format!("plumelab {}", env!("CARGO_PKG_VERSION")),
-    }
+    WindTable::new(mu, sigma, samples, turns)
 }

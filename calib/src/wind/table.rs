@@ -108,6 +108,24 @@ pub enum TableError {
 }
 
 impl WindTable {
+    /// A table of the 64 angles from its rows (one value per sensor each),
+    /// written by this program, with the second board's estimator.
+    pub fn new(mu: Vec<Vec<f64>>, sigma: Vec<Vec<f64>>, samples: usize, turns: f64) -> Self {
+        WindTable {
+            format: FORMAT.into(),
+            sensors: mu.first().map_or(DEFAULT_SENSORS, Vec::len),
+            angles_deg: (0..TABLE_ANGLES)
+                .map(|k| k as f64 * TABLE_STEP_DEG)
+                .collect(),
+            mu,
+            sigma,
+            samples,
+            turns,
+            created_by: format!("plumelab {}", env!("CARGO_PKG_VERSION")),
+            estimator: EstimatorOptions::default(),
+        }
+    }
+
     /// The mean and standard deviation of every sensor at `angle_deg`,
     /// linearly interpolated between the two neighbouring table angles.
     pub fn at(&self, angle_deg: f64) -> (Vec<f64>, Vec<f64>) {
