@@ -44,10 +44,6 @@ fn fixture(dir: &Path, start_m: f64, time_limit_s: Option<f64>) -> PathBuf {
     }
     config["pump"]["settle_s"] = toml::Value::Float(0.5);
     config["baseline"]["duration_s"] = toml::Value::Float(1.0);
-    // The straight plume's robots still read 0 or 1 (no sensor units yet,
-    // issue 22 item 3): half a unit above fresh air is "in the plume".
-    // Drop this once they report what an odor board reports.
-    config["baseline"]["rule"] = toml::Value::Table(toml::toml! { delta = 0.5 });
     config["telemetry"]["listen"] = toml::Value::String("127.0.0.1:0".into());
     config["robot"][0]["address"] = toml::Value::String("127.0.0.1:9".into());
     config["simulate"]["seed"] = toml::Value::Integer(5);
@@ -146,6 +142,7 @@ fn a_rehearsed_run_reaches_the_source_with_everything_recorded() {
     assert!(run.poses.iter().all(|p| p.robot == 1));
     check_odometry(&camera, &odometry);
     check_baseline(&run, &summary);
+    check_ratio_in_plume(&run, &summary);
     // The wind that blew: the session's, towards +x.
     assert_eq!(
         (run.metadata.wind.speed_m_s, run.metadata.wind.direction_rad),
@@ -219,16 +216,56 @@ fn check_odometry(camera: &[&datasets::Pose], odometry: &[&datasets::Pose]) {
     }
 }
 
+/// Ratio in plume: the share of the robot's readings from its release on
+/// (recounted here against its recorded threshold) is above 0 for a robot
+/// that found the source, and `plumelab analyze` reports that share, from
+/// the recorded threshold.
+fn check_ratio_in_plume(run: &datasets::Run, summary: &Value) {
+    let b = &run.metadata.odor_baselines[0];
+    let released = run.poses.iter().map(|p| p.t).fold(f64::INFINITY, f64::min);
+    let searched: Vec<f64> = run
+        .odor
+        .iter()
+        .filter(|o| o.t >= released)
+        .map(|o| o.value)
+        .collect();
+    let ratio =
+        searched.iter().filter(|&&v| v > b.threshold).count() as f64 / searched.len() as f64;
+    assert!(ratio > 0.0, "no reading above {b:?}");
+    let file = summary["run_file"].as_str().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let analyzed = Command::new(env!("CARGO_BIN_EXE_plumelab"))
+        .args([
+            "analyze",
+            Path::new(file).parent().unwrap().to_str().unwrap(),
+            "--out",
+        ])
+        .arg(out.path())
+        .output()
+        .unwrap();
+    assert!(
+        analyzed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&analyzed.stderr)
+    );
+    let runs = common::runs_csv(&out.path().join("runs.csv"));
+    let row = runs.values().next().unwrap();
+    let reported: f64 = row["ratio_in_plume"].parse().unwrap();
+    assert!((reported - ratio).abs() < 1e-9, "{reported} vs {ratio}");
+    assert_eq!(row["threshold_source"], "recorded");
+}
+
 /// The fresh-air baseline: one per robot, from the odor readings it sent
 /// before its release (recounted here from the odor stream), the
-/// threshold by the fixture's rule (baseline + 0.5 units), and the
+/// threshold by the example's rule (baseline + 100 units), and the
 /// simulated robot took exactly that threshold.
 fn check_baseline(run: &datasets::Run, summary: &Value) {
     let baselines = &run.metadata.odor_baselines;
     assert_eq!(baselines.len(), 1, "{baselines:?}");
     let b = &baselines[0];
     assert_eq!(b.robot, 1);
-    assert_eq!(b.rule, datasets::ThresholdRule::Delta(0.5));
+    // The example's rule, the thesis's: 100 units above fresh air.
+    assert_eq!(b.rule, datasets::ThresholdRule::Delta(100.0));
     let released = run.poses.iter().map(|p| p.t).fold(f64::INFINITY, f64::min);
     let fresh: Vec<f64> = run
         .odor
@@ -243,7 +280,7 @@ fn check_baseline(run: &datasets::Run, summary: &Value) {
         (b.mean - mean).abs() <= 1e-9 * mean.abs().max(1.0),
         "{b:?} {mean}"
     );
-    assert!((b.threshold - (b.mean + 0.5)).abs() < 1e-9, "{b:?}");
+    assert!((b.threshold - (b.mean + 100.0)).abs() < 1e-9, "{b:?}");
     let told = &summary["simulated_robots_told"];
     assert_eq!(told[0][0], 1, "{summary}");
     assert_eq!(told[0][1].as_f64(), Some(b.threshold), "{summary}");

@@ -70,8 +70,8 @@ pub use input::{
     RunLocation, RunRecord, BATCH_ROWS, ODOR_COLUMNS, POSE_COLUMNS,
 };
 pub use metrics::{
-    robot_odor, robot_paths, robot_paths_frame, run_metrics, run_metrics_rows, MetricOptions,
-    RunMetrics, Smoothing, UpwindDistance, RUN_METRIC_COLUMNS,
+    odor_after_release, robot_odor, robot_paths, robot_paths_frame, run_metrics, run_metrics_rows,
+    MetricOptions, RunMetrics, Smoothing, UpwindDistance, RUN_METRIC_COLUMNS,
 };
 pub use outcomes::{FailureCause, FailureCounts};
 pub use pipeline::{compute_run_metrics, MetricQuery, RunMetricsFrame};

@@ -364,6 +364,29 @@ impl PathColumns {
     }
 }
 
+/// Odor readings (`run_id`, `robot`, `t`, `value`) from each robot's
+/// release on: those before its first pose (`poses`: `run_id`, `robot`,
+/// `t`) are dropped, because a session takes its fresh-air baseline there,
+/// before the robots start, and fresh air is no part of the search; a
+/// robot without poses keeps all its readings.
+pub fn odor_after_release(odor: LazyFrame, poses: LazyFrame) -> LazyFrame {
+    let released = poses
+        .group_by([col("run_id"), col("robot")])
+        .agg([col("t").min().alias("released_t")]);
+    odor.join(
+        released,
+        [col("run_id"), col("robot")],
+        [col("run_id"), col("robot")],
+        JoinArgs::new(JoinType::Left),
+    )
+    .filter(
+        col("released_t")
+            .is_null()
+            .or(col("t").gt_eq(col("released_t"))),
+    )
+    .drop(by_name(["released_t"], true, false))
+}
+
 /// Odor readings (`run_id`, `robot`, `t`, `value`) with the robots'
 /// thresholds ([`crate::thresholds_frame`]: `run_id`, `robot`,
 /// `plume_threshold`, `threshold_source`, `threshold_missing`) to one row

@@ -89,7 +89,9 @@ pub fn compute_run_metrics(
                     .filter(|t| t.source == ThresholdSource::Baseline)
                     .map(|t| ((t.run_id.clone(), t.robot), t)),
             );
-            let o = metrics::robot_odor(batch.odor.lazy(), frame.lazy())
+            let searched =
+                metrics::odor_after_release(batch.odor.lazy(), batch.poses.clone().lazy());
+            let o = metrics::robot_odor(searched, frame.lazy())
                 .collect()
                 .map_err(polars_error("odor"))?;
             odor.push(o.lazy());

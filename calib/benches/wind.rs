@@ -49,7 +49,10 @@ fn main() {
         let rounds = 20;
         let t = Instant::now();
         for _ in 0..rounds {
-            black_box(estimate_recording(&table, &rec, arithmetic));
+            black_box(
+                estimate_recording(&table, &rec, arithmetic)
+                    .expect("the recording has the table's sensors"),
+            );
         }
         let per_second = (rounds * rec.len()) as f64 / t.elapsed().as_secs_f64();
         println!(
