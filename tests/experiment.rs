@@ -341,7 +341,7 @@ fn robots_released_upwind_of_the_source_are_refused_naming_the_field() {
             toml::Value::Array(vec![0.5.into(), 0.5.into()])
     });
     assert!(
-        stderr.contains("simulate.world.team.start_x_m = 0.5 is not downwind of source.x_m = 1"),
+        stderr.contains("simulate.world.team.start_x_m = 0.5 is not downwind of the source's disc (source.x_m = 1,"),
         "{stderr}"
     );
 }

@@ -4,7 +4,9 @@
 -- poses (odometry poses only for a run that has no others), d_u to the
 -- source centre, each robot's plume threshold the one its run recorded
 -- (the `baselines` table, format plumelab.tables/3) else the run's
--- `threshold` parameter (no ratio in plume without either), the team's
+-- `threshold` parameter (no ratio in plume without either), counted from
+-- each robot's first pose on (a session's fresh-air baseline comes before
+-- it), the team's
 -- result the robot that ended closest to the source. Replace EXPORT with
 -- the export folder (or an s3:// URL). The rows
 -- of a robot are in time order in their file, so file_row_number orders them.
@@ -60,12 +62,19 @@ recorded AS (
     SELECT run_id, robot, threshold AS recorded_threshold
     FROM read_parquet('EXPORT/baselines/*/*.parquet', hive_partitioning = true)
 ),
+released AS (
+    SELECT run_id, robot, min(t) AS released_t
+    FROM poses
+    GROUP BY run_id, robot
+),
 odor AS (
     SELECT o.run_id, o.robot, o.value,
            coalesce(b.recorded_threshold, r.threshold) AS plume_threshold
     FROM read_parquet('EXPORT/odor/*/*.parquet', hive_partitioning = true) o
     JOIN runs r USING (run_id)
     LEFT JOIN recorded b USING (run_id, robot)
+    LEFT JOIN released rl USING (run_id, robot)
+    WHERE rl.released_t IS NULL OR o.t >= rl.released_t
 ),
 plume AS (
     SELECT run_id, robot, bool_or(NOT isfinite(value)) AS odor_non_finite,

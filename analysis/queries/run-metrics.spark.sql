@@ -27,7 +27,10 @@ CREATE OR REPLACE TEMPORARY VIEW odor AS
            coalesce(b.threshold, r.threshold) AS plume_threshold
     FROM parquet.`EXPORT/odor` o
     JOIN runs r ON r.run_id = o.run_id
-    LEFT JOIN parquet.`EXPORT/baselines` b ON b.run_id = o.run_id AND b.robot = o.robot;
+    LEFT JOIN parquet.`EXPORT/baselines` b ON b.run_id = o.run_id AND b.robot = o.robot
+    LEFT JOIN (SELECT run_id, robot, min(t) AS released_t FROM poses GROUP BY run_id, robot) rl
+        ON rl.run_id = o.run_id AND rl.robot = o.robot
+    WHERE rl.released_t IS NULL OR o.t >= rl.released_t;
 
 WITH
 steps AS (

@@ -204,7 +204,7 @@ fn record(m: &RunMetadata, group_by: Option<&str>, location: RunLocation) -> Run
 /// `outcome_time_s`, `duration_s`, `source_x`, `source_y`,
 /// `source_radius`, `team_size`, `odor_threshold` (the run's `threshold`
 /// parameter, null if it has none), `outcome_reason`, `failure` (a failed
-/// run's [`crate::FailureCause`], null otherwise) and `param_NAME` for
+/// run's [`datasets::FailureCause`], null otherwise) and `param_NAME` for
 /// every algorithm parameter (a number, a flag or text; null where a run
 /// does not have it).
 pub fn runs_frame(runs: &[RunRecord]) -> PolarsResult<DataFrame> {
@@ -250,7 +250,7 @@ pub fn runs_frame(runs: &[RunRecord]) -> PolarsResult<DataFrame> {
             "failure".into(),
             runs.iter()
                 .map(|r| {
-                    crate::FailureCause::of_run(r.outcome, &r.outcome_reason).map(|c| c.as_str())
+                    datasets::FailureCause::of_run(r.outcome, &r.outcome_reason).map(|c| c.as_str())
                 })
                 .collect::<Vec<_>>(),
         ),

@@ -49,7 +49,6 @@
 
 mod input;
 mod metrics;
-mod outcomes;
 mod pipeline;
 mod report;
 mod stats;
@@ -73,7 +72,6 @@ pub use metrics::{
     odor_after_release, robot_odor, robot_paths, robot_paths_frame, run_metrics, run_metrics_rows,
     MetricOptions, RunMetrics, Smoothing, UpwindDistance, RUN_METRIC_COLUMNS,
 };
-pub use outcomes::{FailureCause, FailureCounts};
 pub use pipeline::{compute_run_metrics, MetricQuery, RunMetricsFrame};
 pub use report::{
     write_report, Preamble, PreambleStep, PreambleSteps, ThesisRow, PREAMBLE_FORMAT,

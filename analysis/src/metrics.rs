@@ -136,7 +136,7 @@ pub struct RunMetrics {
     /// How the run ended, in words (its outcome's reason).
     pub outcome_reason: String,
     /// Why a failed run failed: `time limit`, `touched wall`, `gave up` or
-    /// `other` ([`crate::FailureCause`]); empty for a success.
+    /// `other` ([`datasets::FailureCause`]); empty for a success.
     pub failure: String,
     /// d_u over the run's time, metres per second.
     pub upwind_speed_m_s: Option<f64>,

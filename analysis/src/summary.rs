@@ -70,7 +70,7 @@ pub struct ConfigurationStatistics {
     pub success_rate: f64,
     /// The runs that did not succeed, by why: time limit, wall, gave up,
     /// other, and the aborted runs apart.
-    pub failures: crate::FailureCounts,
+    pub failures: datasets::FailureCounts,
     /// The success rate's Wilson score interval.
     pub success_rate_ci: Option<Interval>,
     /// The success rate's Clopper-Pearson (exact binomial) interval.
@@ -359,7 +359,7 @@ pub fn summarise(
                 runs: n,
                 successes,
                 success_rate: successes as f64 / n as f64,
-                failures: crate::FailureCounts {
+                failures: datasets::FailureCounts {
                     time_limit: causes[0][gi],
                     touched_wall: causes[1][gi],
                     gave_up: causes[2][gi],

@@ -681,7 +681,7 @@ fn failures_are_counted_by_cause_and_the_success_rate_counts_every_run() {
         let a = &result.configurations[0];
         assert_eq!(
             a.failures,
-            analysis::FailureCounts {
+            datasets::FailureCounts {
                 time_limit: 2,
                 touched_wall: 2,
                 gave_up: 1,
@@ -774,35 +774,4 @@ fn camera_and_odometry_poses_are_never_mixed() {
             c.problems
         );
     }
-}
-
-#[test]
-fn the_reasons_the_house_writes_have_their_cause() {
-    use analysis::FailureCause::{self, *};
-    for (reason, cause) in [
-        ("time limit", TimeLimit),
-        ("touched wall", TouchedWall),
-        ("robot 3 touched a wall", TouchedWall),
-        ("gave up: no odor on either cast", GaveUp),
-        (
-            "every robot stopped: touched wall; touched wall",
-            TouchedWall,
-        ),
-        (
-            "every robot stopped (robot 1: gave up: x; robot 2: gave up: y)",
-            GaveUp,
-        ),
-        ("every robot stopped: touched wall; gave up: no odor", Other),
-        ("", Other),
-    ] {
-        assert_eq!(FailureCause::of(reason), cause, "{reason}");
-    }
-    assert_eq!(
-        FailureCause::of_run(OutcomeKind::Success, "robot 0 reached the source"),
-        None
-    );
-    assert_eq!(
-        FailureCause::of_run(OutcomeKind::Aborted, "time limit"),
-        None
-    );
 }

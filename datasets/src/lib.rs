@@ -90,7 +90,7 @@ pub mod tables;
 pub use assignment::optimal_assignment;
 pub use dataset::{Dataset, DatasetError, DatasetKind, LoadedRun};
 pub use model::{
-    Arena, BehaviourChange, DeviceEvent, Direction, OdorBaseline, OdorReading, Outcome,
-    OutcomeKind, ParameterValue, Pose, PoseOrigin, Provenance, Run, RunMetadata, Source, Stream,
-    ThresholdRule, TooManyRawValues, Wind, WindReading, MAX_WIND_RAW,
+    Arena, BehaviourChange, DeviceEvent, Direction, FailureCause, FailureCounts, OdorBaseline,
+    OdorReading, Outcome, OutcomeKind, ParameterValue, Pose, PoseOrigin, Provenance, Run,
+    RunMetadata, Source, Stream, ThresholdRule, TooManyRawValues, Wind, WindReading, MAX_WIND_RAW,
 };

@@ -113,6 +113,24 @@ pub enum ThresholdRule {
 }
 
 impl ThresholdRule {
+    /// The thesis's margin above the fresh-air baseline, sensor units
+    /// (Figure 3.5: "100 units above the baseline").
+    pub const THESIS_DELTA: f64 = 100.0;
+
+    /// The thesis's rule: baseline + [`ThresholdRule::THESIS_DELTA`].
+    pub const THESIS: ThresholdRule = ThresholdRule::Delta(Self::THESIS_DELTA);
+
+    /// Whether the rule can give a threshold: its delta or k finite and
+    /// not negative; the reason otherwise.
+    pub fn check(&self) -> Result<(), String> {
+        let (ThresholdRule::Delta(v) | ThresholdRule::Sd(v)) = *self;
+        if v.is_finite() && v >= 0.0 {
+            Ok(())
+        } else {
+            Err(format!("{self}: the delta or sd must be finite and >= 0"))
+        }
+    }
+
     /// The threshold for a baseline of `mean` and `sd`.
     pub fn threshold(&self, mean: f64, sd: f64) -> f64 {
         match *self {
@@ -140,14 +158,13 @@ impl std::str::FromStr for ThresholdRule {
         };
         let (kind, value) = s.split_once(':').ok_or_else(bad)?;
         let value: f64 = value.trim().parse().map_err(|_| bad())?;
-        if !value.is_finite() || value < 0.0 {
-            return Err(bad());
-        }
-        match kind.trim() {
-            "delta" => Ok(ThresholdRule::Delta(value)),
-            "sd" => Ok(ThresholdRule::Sd(value)),
-            _ => Err(bad()),
-        }
+        let rule = match kind.trim() {
+            "delta" => ThresholdRule::Delta(value),
+            "sd" => ThresholdRule::Sd(value),
+            _ => return Err(bad()),
+        };
+        rule.check().map_err(|_| bad())?;
+        Ok(rule)
     }
 }
 
@@ -335,6 +352,22 @@ impl OutcomeKind {
 }
 
 impl Outcome {
+    /// The reason of a run that ran out of its time limit (simulator and
+    /// session alike).
+    pub const TIME_LIMIT: &'static str = "time limit";
+    /// Why a robot whose body touched a wall stopped (and the reason of a
+    /// single robot's run that ended so).
+    pub const TOUCHED_WALL: &'static str = "touched wall";
+    /// How a team's reason begins when every robot stopped; the robots'
+    /// reasons follow, `; ` apart.
+    pub const EVERY_ROBOT_STOPPED: &'static str = "every robot stopped: ";
+
+    /// Why the run failed; `None` unless it did (an aborted run is not the
+    /// algorithm's failure).
+    pub fn failure_cause(&self) -> Option<FailureCause> {
+        FailureCause::of_run(self.kind, &self.reason)
+    }
+
     /// The outcome stored when recording starts: if the file is cut before
     /// the final metadata is written, this is what a reader sees.
     pub fn unfinished() -> Self {
@@ -342,6 +375,114 @@ impl Outcome {
             kind: OutcomeKind::Aborted,
             reason: "recording did not finish".into(),
             time_s: None,
+        }
+    }
+}
+
+/// Why a failed run failed (3.2.1: a robot gives up, touches a wall or,
+/// where there is one, runs out of time). Run files say it only in words
+/// ([`Outcome::reason`]: [`Outcome::TIME_LIMIT`], [`Outcome::TOUCHED_WALL`],
+/// an algorithm's `gave up: ...`, older sessions' `robot N touched a wall`,
+/// a team's [`Outcome::EVERY_ROBOT_STOPPED`] and its robots' reasons), so
+/// the words are read here, in one place.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FailureCause {
+    /// The run's time limit ran out.
+    TimeLimit,
+    /// The robot touched a wall (every robot of a team did).
+    TouchedWall,
+    /// The algorithm gave up (every robot of a team did).
+    GaveUp,
+    /// Anything else: an unstated reason, or a team whose robots stopped
+    /// for different reasons.
+    Other,
+}
+
+impl FailureCause {
+    /// The cause of a failure whose outcome says `reason`: a team's is its
+    /// robots' common cause, [`FailureCause::Other`] when they differ.
+    pub fn of(reason: &str) -> FailureCause {
+        let one = |reason: &str| {
+            let reason = reason.to_lowercase();
+            if reason.contains(Outcome::TIME_LIMIT) {
+                FailureCause::TimeLimit
+            } else if reason.contains("gave up") || reason.contains("give up") {
+                // Before the wall: an algorithm may give up near one.
+                FailureCause::GaveUp
+            } else if reason.contains("wall") {
+                FailureCause::TouchedWall
+            } else {
+                FailureCause::Other
+            }
+        };
+        // Sessions before the shared words wrote `every robot stopped
+        // (robot 1: ...; robot 2: ...)`.
+        let team = reason
+            .strip_prefix(Outcome::EVERY_ROBOT_STOPPED)
+            .or_else(|| {
+                reason
+                    .strip_prefix("every robot stopped (")
+                    .and_then(|r| r.strip_suffix(')'))
+            });
+        match team {
+            None => one(reason),
+            Some(robots) => {
+                let mut causes = robots.split("; ").map(one);
+                let first = causes.next().unwrap_or(FailureCause::Other);
+                if causes.all(|c| c == first) {
+                    first
+                } else {
+                    FailureCause::Other
+                }
+            }
+        }
+    }
+
+    /// The cause of a run that ended `kind` for `reason`; `None` unless it
+    /// failed.
+    pub fn of_run(kind: OutcomeKind, reason: &str) -> Option<FailureCause> {
+        (kind == OutcomeKind::Failure).then(|| FailureCause::of(reason))
+    }
+
+    /// The cause as tables and summaries name it: `time limit`, `touched
+    /// wall`, `gave up`, `other`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            FailureCause::TimeLimit => Outcome::TIME_LIMIT,
+            FailureCause::TouchedWall => Outcome::TOUCHED_WALL,
+            FailureCause::GaveUp => "gave up",
+            FailureCause::Other => "other",
+        }
+    }
+}
+
+/// Runs that did not succeed, by why: the failures by [`FailureCause`],
+/// and the aborted runs apart (a success rate counts every run).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FailureCounts {
+    /// Failures at the time limit.
+    pub time_limit: usize,
+    /// Failures at a wall.
+    pub touched_wall: usize,
+    /// Failures where the algorithm gave up.
+    pub gave_up: usize,
+    /// Other failures.
+    pub other: usize,
+    /// Runs stopped or cut (not a result of the algorithm).
+    pub aborted: usize,
+}
+
+impl FailureCounts {
+    /// Counts the run that ended with `outcome` (a success counts nowhere).
+    pub fn add(&mut self, outcome: &Outcome) {
+        match (outcome.kind, outcome.failure_cause()) {
+            (OutcomeKind::Aborted, _) => self.aborted += 1,
+            (_, Some(FailureCause::TimeLimit)) => self.time_limit += 1,
+            (_, Some(FailureCause::TouchedWall)) => self.touched_wall += 1,
+            (_, Some(FailureCause::GaveUp)) => self.gave_up += 1,
+            (_, Some(FailureCause::Other)) => self.other += 1,
+            (_, None) => {}
         }
     }
 }

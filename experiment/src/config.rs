@@ -96,7 +96,8 @@ impl WindSection {
     pub fn wind(&self) -> datasets::Wind {
         datasets::Wind {
             speed_m_s: self.speed_m_s,
-            direction_rad: self.direction_rad,
+            // The frame's direction however it was written (0, 2 pi): 0.
+            direction_rad: self.direction_rad.sin().atan2(self.direction_rad.cos()),
         }
     }
 }
@@ -216,7 +217,7 @@ pub enum FrameError {
         width_m: f64,
     },
     /// A robot starts upwind of (or at) the source.
-    #[error("{field} = {start_x_m} is not downwind of source.x_m = {source_x_m}: the robots are released downwind of the source (larger x), the wind blowing towards +x")]
+    #[error("{field} = {start_x_m} is not downwind of the source's disc (source.x_m = {source_x_m}, source.radius_m = {radius_m}): the robots are released downwind of the source (larger x), the wind blowing towards +x")]
     StartUpwind {
         /// The field of the start (`simulate.world.team.start_x_m`).
         field: String,
@@ -224,6 +225,8 @@ pub enum FrameError {
         start_x_m: f64,
         /// `source.x_m`.
         source_x_m: f64,
+        /// `source.radius_m`.
+        radius_m: f64,
     },
 }
 
@@ -294,7 +297,7 @@ mod defaults {
         10.0
     }
     pub fn baseline_rule() -> datasets::ThresholdRule {
-        datasets::ThresholdRule::Delta(100.0)
+        datasets::ThresholdRule::THESIS
     }
 }
 
@@ -336,15 +339,11 @@ impl ExperimentConfig {
             positive("run.time_limit_s", limit)?;
         }
         positive("baseline.duration_s", config.baseline.duration_s)?;
-        match config.baseline.rule {
-            datasets::ThresholdRule::Delta(v) | datasets::ThresholdRule::Sd(v)
-                if v.is_finite() && v >= 0.0 => {}
-            rule => {
-                return Err(invalid(format!(
-                    "baseline.rule {rule}: the delta or sd must be finite and >= 0"
-                )))
-            }
-        }
+        config
+            .baseline
+            .rule
+            .check()
+            .map_err(|why| invalid(format!("baseline.rule {why}")))?;
         positive("arena.length_m", config.arena.length_m)?;
         positive("arena.width_m", config.arena.width_m)?;
         positive("source.radius_m", config.source.radius_m)?;
@@ -407,11 +406,13 @@ impl ExperimentConfig {
         if let Some(simulate) = &self.simulate {
             // The first robot of the team starts nearest the source.
             let start = simulate.world.team.start_x_m[0];
-            if !(start > source.x_m) {
+            // Downwind of the source's disc, not on it.
+            if !(start > source.x_m + source.radius_m) {
                 return Err(FrameError::StartUpwind {
                     field: "simulate.world.team.start_x_m".into(),
                     start_x_m: start,
                     source_x_m: source.x_m,
+                    radius_m: source.radius_m,
                 });
             }
         }

@@ -390,13 +390,6 @@ fn record_telemetry(
     Ok(stopped)
 }
 
-/// The outcome reason of a run that ran out of its `run.time_limit_s`
-/// (the simulator's word for it too).
-const TIME_LIMIT: &str = "time limit";
-/// The outcome reason of a run whose robot's body touched a wall (apart
-/// from [`TIME_LIMIT`]; the simulator's word too).
-const TOUCHED_WALL: &str = "touched wall";
-
 /// Why the run ended.
 struct Ending {
     kind: OutcomeKind,
@@ -459,7 +452,7 @@ impl RunChecks<'_> {
             // group alike; which robot it was is in the poses.
             return Some(Ending {
                 kind: OutcomeKind::Failure,
-                reason: TOUCHED_WALL.into(),
+                reason: Outcome::TOUCHED_WALL.into(),
             });
         }
         if !self.robots.is_empty()
@@ -475,7 +468,7 @@ impl RunChecks<'_> {
                 .collect();
             return Some(Ending {
                 kind: OutcomeKind::Failure,
-                reason: format!("every robot stopped ({})", reasons.join("; ")),
+                reason: format!("{}{}", Outcome::EVERY_ROBOT_STOPPED, reasons.join("; ")),
             });
         }
         None
@@ -490,7 +483,7 @@ impl RecordChecks for RunChecks<'_> {
         let limit = Duration::from_secs_f64(self.config.run.time_limit_s?);
         (self.robots_started.elapsed() >= limit).then(|| Ending {
             kind: OutcomeKind::Failure,
-            reason: TIME_LIMIT.into(),
+            reason: Outcome::TIME_LIMIT.into(),
         })
     }
 
@@ -601,6 +594,18 @@ impl<'a> ExperimentRun<'a> {
         events: &mut dyn FnMut(ExperimentEvent),
     ) -> Result<Option<Ending>, ExperimentError> {
         let baseline = self.config.baseline;
+        // Fresh air means the pump off: one left running by the last run
+        // (`after = "keep"`) is stopped, or every threshold would sit on odor.
+        let pump = &mut self.devices.pump;
+        let pump_port = &self.devices.pump_port;
+        let state = pump.status().map_err(|e| pump_fault(pump_port, e))?;
+        if state.running {
+            pump.stop().map_err(|e| pump_fault(pump_port, e))?;
+            events(ExperimentEvent::Step(
+                "the pump was running (kept from the last run): stopped for the fresh-air baseline"
+                    .into(),
+            ));
+        }
         events(ExperimentEvent::Step(format!(
             "fresh-air baseline: {} s of the robots' odor readings, the pump off",
             baseline.duration_s
@@ -635,11 +640,14 @@ impl<'a> ExperimentRun<'a> {
             }
             std::thread::sleep(Duration::from_millis(20));
         }
-        let silent: Vec<u32> = readings
-            .iter()
-            .filter(|(_, v)| v.is_empty())
-            .map(|(id, _)| *id)
-            .collect();
+        let mut baselines = Vec::new();
+        let mut silent = Vec::new();
+        for (id, values) in &readings {
+            match OdorBaseline::from_readings(*id, values, baseline.rule) {
+                Some(b) => baselines.push(b),
+                None => silent.push(*id),
+            }
+        }
         if !silent.is_empty() {
             return Err(ExperimentError::NoBaseline {
                 robots: silent,
@@ -647,10 +655,6 @@ impl<'a> ExperimentRun<'a> {
                 run_file: self.run_file.clone(),
             });
         }
-        let baselines: Vec<OdorBaseline> = readings
-            .iter()
-            .filter_map(|(id, v)| OdorBaseline::from_readings(*id, v, baseline.rule))
-            .collect();
         self.recorder.set_odor_baselines(baselines.clone())?;
         self.baselines = baselines.clone();
         let socket = UdpSocket::bind("0.0.0.0:0").map_err(|source| ExperimentError::Network {

@@ -202,39 +202,39 @@ impl RobotSentence {
                     what: what.into(),
                 })
         };
+        // A NaN or infinite number would poison a baseline, a threshold
+        // or a pose: refused like a field that does not parse.
+        let finite = |i: usize, what: &'static str| -> Result<f64, TelemetryError> {
+            let value: f64 = s.field(i, what)?;
+            if value.is_finite() {
+                Ok(value)
+            } else {
+                Err(TelemetryError::NotFinite {
+                    sentence: s.name.clone(),
+                    what,
+                    value,
+                })
+            }
+        };
         Ok(match s.name.as_str() {
             "ODOR" => RobotSentence::Odor {
                 robot,
                 seq,
-                value: s.field(2, "value")?,
+                value: finite(2, "value")?,
             },
             "WIND" => RobotSentence::Wind {
                 robot,
                 seq,
-                angle: s.field(2, "angle")?,
-                confidence: s.field(3, "confidence")?,
+                angle: finite(2, "angle")?,
+                confidence: finite(3, "confidence")?,
             },
-            "ODOMETRY" => {
-                let finite = |i: usize, what: &'static str| -> Result<f64, TelemetryError> {
-                    let value: f64 = s.field(i, what)?;
-                    if value.is_finite() {
-                        Ok(value)
-                    } else {
-                        Err(TelemetryError::NotFinite {
-                            sentence: s.name.clone(),
-                            what,
-                            value,
-                        })
-                    }
-                };
-                RobotSentence::Odometry {
-                    robot,
-                    seq,
-                    x: finite(2, "x")?,
-                    y: finite(3, "y")?,
-                    heading: finite(4, "heading")?,
-                }
-            }
+            "ODOMETRY" => RobotSentence::Odometry {
+                robot,
+                seq,
+                x: finite(2, "x")?,
+                y: finite(3, "y")?,
+                heading: finite(4, "heading")?,
+            },
             "BEHAVIOUR" => RobotSentence::Behaviour {
                 robot,
                 seq,

@@ -242,7 +242,7 @@ pub struct OdorSensorConfig {
     /// the baseline is recorded as it is.
     pub baseline: f64,
     /// Counts per unit of the plume model's concentration; `None`: the
-    /// thesis's threshold margin ([`OdorSensorConfig::THRESHOLD_DELTA`],
+    /// thesis's threshold margin ([`datasets::ThresholdRule::THESIS_DELTA`],
     /// 100 counts) at the concentration the plume model calls "in plume"
     /// by default ([`crate::Plume::default_threshold`]: the one that makes
     /// the filament plume the 35 cm of Table 3.2). The thesis tuned both by
@@ -276,11 +276,6 @@ pub struct OdorSensorConfig {
     pub forward_offset_m: f64,
 }
 
-impl OdorSensorConfig {
-    /// The thesis's plume threshold above the baseline, counts (Figure 3.5).
-    pub const THRESHOLD_DELTA: f64 = 100.0;
-}
-
 impl Default for OdorSensorConfig {
     fn default() -> Self {
         OdorSensorConfig {
@@ -289,7 +284,7 @@ impl Default for OdorSensorConfig {
             noise_sd: 2.0,
             rise_t90_s: 0.1,
             recovery_t90_s: 1.0,
-            threshold_rule: datasets::ThresholdRule::Delta(Self::THRESHOLD_DELTA),
+            threshold_rule: datasets::ThresholdRule::THESIS,
             baseline_s: 2.0,
             forward_offset_m: 0.0,
         }
@@ -679,9 +674,9 @@ impl OdorSensorConfig {
         non_negative("noise_sd", self.noise_sd)?;
         within("rise_t90_s", self.rise_t90_s, 0.0, 60.0)?;
         within("recovery_t90_s", self.recovery_t90_s, 0.0, 60.0)?;
-        let (datasets::ThresholdRule::Delta(v) | datasets::ThresholdRule::Sd(v)) =
-            self.threshold_rule;
-        non_negative("threshold_rule", v)?;
+        self.threshold_rule
+            .check()
+            .map_err(|why| Invalid::new("threshold_rule", why))?;
         positive("baseline_s", self.baseline_s)?;
         within("baseline_s", self.baseline_s, 0.0, 3_600.0)?;
         within("forward_offset_m", self.forward_offset_m, 0.0, 1.0)?;
@@ -692,8 +687,10 @@ impl OdorSensorConfig {
 impl WindSensorConfig {
     fn check(&self) -> Result<(), Invalid> {
         non_negative("sigma_a_m_s", self.sigma_a_m_s)?;
-        refuse(!(3..=16).contains(&self.sensors), "sensors", || {
-            format!("must be 3 to 16 thermistors, got {}", self.sensors)
+        // calib::wind's board limits (MIN_SENSORS..=MAX_SENSORS), which
+        // the simulator core cannot name: it stands below calib.
+        refuse(!(3..=8).contains(&self.sensors), "sensors", || {
+            format!("must be 3 to 8 thermistors, got {}", self.sensors)
         })?;
         within("resolution_deg", self.resolution_deg, 0.0, 90.0)
     }

@@ -7,7 +7,7 @@ use chrono::{DateTime, Utc};
 
 use crate::config::{AlgorithmConfig, SimConfig};
 use crate::error::SimError;
-use crate::world::{Tunnel, TunnelEvent, TunnelRobot, TOUCHED_WALL};
+use crate::world::{Tunnel, TunnelEvent, TunnelRobot};
 use datasets::{
     Arena, BehaviourChange, OdorReading, Outcome, ParameterValue, Pose, PoseOrigin, Provenance,
     Run, RunMetadata, Wind, WindReading,
@@ -108,7 +108,7 @@ fn record(run: &mut Run, tunnel: &Tunnel, events: &[TunnelEvent], logged: bool) 
                     t,
                     robot: id,
                     behaviour: "stopped".into(),
-                    reason: TOUCHED_WALL.into(),
+                    reason: Outcome::TOUCHED_WALL.into(),
                 });
             }
         }

@@ -77,7 +77,7 @@ pub use plume::{FilamentPlume, Plume, StraightPlume};
 pub use profile::{concentration_trace, plume_profile, ConcentrationTrace, PlumeProfile};
 pub use robot::{Body, KHEPERA3_RADIUS_M, KHEPERA3_WHEEL_BASE_M};
 pub use sweep::{
-    run_path, run_seed, run_sweep, ConfigurationSummary, FailureTally, PlannedRun, Shard, Sweep,
-    SweepOptions, SweepSummary, UnknownConfiguration, UnknownRun,
+    run_path, run_seed, run_sweep, ConfigurationSummary, PlannedRun, Shard, Sweep, SweepOptions,
+    SweepSummary, UnknownConfiguration, UnknownRun,
 };
 pub use wind::{wrap_angle, WindField, WindMeasurement, WindSensor};

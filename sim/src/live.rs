@@ -10,9 +10,11 @@
 //! cameras. Nor does it end the run: the session judges success and
 //! failure from the tracked poses, as the lab's supervisor does.
 
+use datasets::Outcome;
+
 use crate::config::SimConfig;
 use crate::error::SimError;
-use crate::world::{Tunnel, TunnelEvent, TOUCHED_WALL};
+use crate::world::{Tunnel, TunnelEvent};
 
 /// What a robot reports during a step.
 #[derive(Debug, Clone, PartialEq)]
@@ -83,7 +85,7 @@ impl From<TunnelEvent> for Telemetry {
             },
             TunnelEvent::TouchedWall { robot, .. } => Telemetry::Stopped {
                 robot,
-                reason: TOUCHED_WALL.into(),
+                reason: Outcome::TOUCHED_WALL.into(),
             },
         }
     }

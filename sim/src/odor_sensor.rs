@@ -45,7 +45,7 @@ impl OdorSensor {
             baseline: config.baseline,
             gain: config
                 .gain
-                .unwrap_or(OdorSensorConfig::THRESHOLD_DELTA / plume_threshold),
+                .unwrap_or(datasets::ThresholdRule::THESIS_DELTA / plume_threshold),
             noise_sd: config.noise_sd,
             rise_per_step: per_step(config.rise_t90_s),
             recovery_per_step: per_step(config.recovery_t90_s),

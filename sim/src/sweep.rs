@@ -41,9 +41,8 @@ use serde::Deserialize;
 use crate::config::SimConfig;
 use crate::engine::{run_notes, simulate_run, RunContext};
 use crate::error::SimError;
-use crate::world::Failure;
 use datasets::runlog;
-use datasets::{Outcome, OutcomeKind};
+use datasets::{FailureCounts, Outcome, OutcomeKind};
 
 /// A parsed sweep: its configurations expanded.
 #[derive(Debug, Clone)]
@@ -445,31 +444,7 @@ pub struct ConfigurationSummary {
     /// Mean run duration (successes and failures), seconds.
     pub mean_duration_s: f64,
     /// Its failed runs by why they failed.
-    pub failures: FailureTally,
-}
-
-/// A configuration's failed runs by why they failed (3.2.1: a run fails
-/// when the robot gives up, touches a wall or, where there is one, runs
-/// out of time).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, Deserialize)]
-pub struct FailureTally {
-    /// Runs that reached the configuration's `time_limit_s`.
-    pub time_limit: usize,
-    /// Runs whose robot touched a wall (a team's: every robot).
-    pub touched_wall: usize,
-    /// Runs whose robot gave up (a team's: every robot stopped, one at
-    /// least not at a wall).
-    pub gave_up: usize,
-}
-
-impl FailureTally {
-    fn add(&mut self, failure: Failure) {
-        match failure {
-            Failure::TimeLimit => self.time_limit += 1,
-            Failure::TouchedWall => self.touched_wall += 1,
-            Failure::GaveUp => self.gave_up += 1,
-        }
-    }
+    pub failures: FailureCounts,
 }
 
 /// Where planned run `run` of `sweep` is written below `out_dir`.
@@ -513,8 +488,8 @@ pub fn run_sweep(
             Ok(done)
         })
         .collect();
-    let mut per_config: Vec<(usize, usize, f64, FailureTally)> =
-        vec![(0, 0, 0.0, FailureTally::default()); sweep.configurations.len()];
+    let mut per_config: Vec<(usize, usize, f64, FailureCounts)> =
+        vec![(0, 0, 0.0, FailureCounts::default()); sweep.configurations.len()];
     let (mut simulated, mut kept, mut redone) = (0, 0, 0);
     for r in results {
         let done = r?;
@@ -522,9 +497,7 @@ pub fn run_sweep(
         e.0 += 1;
         e.1 += (done.outcome.kind == OutcomeKind::Success) as usize;
         e.2 += done.duration_s;
-        if let Some(failure) = Failure::of(&done.outcome) {
-            e.3.add(failure);
-        }
+        e.3.add(&done.outcome);
         match done.how {
             How::Simulated => simulated += 1,
             How::Kept => kept += 1,

@@ -41,47 +41,12 @@ const ODOR_STREAM: u64 = 1;
 /// Robots closer than this (centre to centre, beyond their bodies) steer apart.
 const AVOIDANCE_GAP_M: f64 = 0.1;
 
-/// Why a robot whose body left the arena stopped.
-pub(crate) const TOUCHED_WALL: &str = "touched wall";
-
-/// Why a run that ran out of time failed.
-const TIME_LIMIT: &str = "time limit";
-
-/// How a team's failure reason begins (the robots' reasons follow, `; ` apart).
-const EVERY_ROBOT_STOPPED: &str = "every robot stopped: ";
-
-/// Why a run failed, as a sweep's summary tallies it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Failure {
-    /// The configuration's time limit ran out.
-    TimeLimit,
-    /// The robot (every robot of a team) touched a wall.
-    TouchedWall,
-    /// The robot gave up (in a team: every robot stopped, one at least
-    /// not at a wall).
-    GaveUp,
-}
-
-impl Failure {
-    /// Why the run of `outcome` failed, from the reason [`Tunnel::step`]
-    /// gave it; `None` for a run that did not fail.
-    pub(crate) fn of(outcome: &Outcome) -> Option<Failure> {
-        if outcome.kind != OutcomeKind::Failure {
-            return None;
-        }
-        let reason = outcome.reason.as_str();
-        let robots = reason.strip_prefix(EVERY_ROBOT_STOPPED);
-        Some(if reason == TIME_LIMIT {
-            Failure::TimeLimit
-        } else if robots.map_or(reason == TOUCHED_WALL, |r| {
-            r.split("; ").all(|r| r == TOUCHED_WALL)
-        }) {
-            Failure::TouchedWall
-        } else {
-            Failure::GaveUp
-        })
-    }
-}
+/// A run without a time limit that has not ended after this many simulated
+/// seconds is aborted: every algorithm's run should end at the source, a
+/// wall or a give-up within minutes (the thesis's runs took one to five),
+/// so an hour means a configuration that never ends, and a sweep must not
+/// hang on it.
+const RUNAWAY_GUARD_S: f64 = 3_600.0;
 
 /// The confidence a simulated wind reading claims: the sensor model's
 /// error is all in its angle (eq. 2.14).
@@ -420,7 +385,7 @@ impl Tunnel {
                 .config
                 .arena_contains(r.body.x, r.body.y, r.body.radius())
             {
-                r.stopped = Some(TOUCHED_WALL.into());
+                r.stopped = Some(Outcome::TOUCHED_WALL.into());
                 events.push(TunnelEvent::TouchedWall { t, robot: r.id });
             }
         }
@@ -435,33 +400,41 @@ impl Tunnel {
         // it; a point robot must be on the disc.
         let reach_m = source.radius_m + self.config.source.reach_margin_m;
         let reach = |b: &Body| (b.x - source.x).hypot(b.y - source.y) <= reach_m + b.radius();
-        let (kind, reason) =
-            if let Some(r) = self.robots.iter().find(|r| r.running() && reach(&r.body)) {
-                (
-                    OutcomeKind::Success,
-                    format!("robot {} reached the source", r.id),
-                )
-            } else if self.robots.iter().all(|r| !r.running()) {
-                let reasons: Vec<String> = self
-                    .robots
-                    .iter()
-                    .map(|r| r.stopped.clone().unwrap_or_default())
-                    .collect();
-                let reason = if self.robots.len() == 1 {
-                    reasons[0].clone()
-                } else {
-                    format!("{EVERY_ROBOT_STOPPED}{}", reasons.join("; "))
-                };
-                (OutcomeKind::Failure, reason)
-            } else if self
-                .config
-                .time_limit_s
-                .is_some_and(|limit| self.steps >= (limit / self.config.dt_s).ceil() as u64)
-            {
-                (OutcomeKind::Failure, TIME_LIMIT.into())
+        let (kind, reason) = if let Some(r) =
+            self.robots.iter().find(|r| r.running() && reach(&r.body))
+        {
+            (
+                OutcomeKind::Success,
+                format!("robot {} reached the source", r.id),
+            )
+        } else if self.robots.iter().all(|r| !r.running()) {
+            let reasons: Vec<String> = self
+                .robots
+                .iter()
+                .map(|r| r.stopped.clone().unwrap_or_default())
+                .collect();
+            let reason = if self.robots.len() == 1 {
+                reasons[0].clone()
             } else {
-                return None;
+                format!("{}{}", Outcome::EVERY_ROBOT_STOPPED, reasons.join("; "))
             };
+            (OutcomeKind::Failure, reason)
+        } else if self
+            .config
+            .time_limit_s
+            .is_some_and(|limit| self.steps >= (limit / self.config.dt_s).ceil() as u64)
+        {
+            (OutcomeKind::Failure, Outcome::TIME_LIMIT.into())
+        } else if self.config.time_limit_s.is_none() && t >= RUNAWAY_GUARD_S {
+            (
+                    OutcomeKind::Aborted,
+                    format!(
+                        "no end after {RUNAWAY_GUARD_S} s simulated (the simulator's guard against a run that never ends; not a time limit of the algorithm)"
+                    ),
+                )
+        } else {
+            return None;
+        };
         Some(Outcome {
             kind,
             reason,
@@ -493,40 +466,5 @@ fn avoid(i: usize, heading: f64, robots: &[(f64, f64, f64, bool)]) -> f64 {
         vy.atan2(vx)
     } else {
         heading
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn failed(reason: &str) -> Outcome {
-        Outcome {
-            kind: OutcomeKind::Failure,
-            reason: reason.into(),
-            time_s: Some(1.0),
-        }
-    }
-
-    #[test]
-    fn a_team_failed_at_the_walls_only_if_every_robot_touched_one() {
-        let walls = format!("{EVERY_ROBOT_STOPPED}{TOUCHED_WALL}; {TOUCHED_WALL}");
-        let mixed = format!("{EVERY_ROBOT_STOPPED}{TOUCHED_WALL}; gave up: no odor on either cast");
-        assert_eq!(Failure::of(&failed(&walls)), Some(Failure::TouchedWall));
-        assert_eq!(Failure::of(&failed(&mixed)), Some(Failure::GaveUp));
-        assert_eq!(
-            Failure::of(&failed(TOUCHED_WALL)),
-            Some(Failure::TouchedWall)
-        );
-        assert_eq!(Failure::of(&failed(TIME_LIMIT)), Some(Failure::TimeLimit));
-        assert_eq!(
-            Failure::of(&failed("gave up: no odor on either cast")),
-            Some(Failure::GaveUp)
-        );
-        let success = Outcome {
-            kind: OutcomeKind::Success,
-            ..failed("robot 0 reached the source")
-        };
-        assert_eq!(Failure::of(&success), None);
     }
 }

@@ -648,7 +648,7 @@ fn a_sweep_tallies_its_failures_by_reason() {
             .unwrap();
         let f = c.failures;
         assert_eq!(
-            c.successes + f.time_limit + f.touched_wall + f.gave_up,
+            c.successes + f.time_limit + f.touched_wall + f.gave_up + f.other + f.aborted,
             c.runs
         );
         (f.time_limit, f.touched_wall, f.gave_up)

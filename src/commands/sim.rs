@@ -311,13 +311,13 @@ fn runs(args: RunsArgs, out: &Output) -> anyhow::Result<ExitCode> {
             );
         }
         println!(
-            "{:<20} {:>5} {:>9} {:>8} {:>12}  failures: time limit / wall / gave up",
+            "{:<20} {:>5} {:>9} {:>8} {:>12}  failures: time limit / wall / gave up / other, aborted",
             "configuration", "runs", "successes", "rate", "mean time s"
         );
         for c in &summary.configurations {
             let f = c.failures;
             println!(
-                "{:<20} {:>5} {:>9} {:>7.0}% {:>12.1}  {} / {} / {}",
+                "{:<20} {:>5} {:>9} {:>7.0}% {:>12.1}  {} / {} / {} / {}, {}",
                 c.configuration,
                 c.runs,
                 c.successes,
@@ -325,7 +325,9 @@ fn runs(args: RunsArgs, out: &Output) -> anyhow::Result<ExitCode> {
                 c.mean_duration_s,
                 f.time_limit,
                 f.touched_wall,
-                f.gave_up
+                f.gave_up,
+                f.other,
+                f.aborted
             );
         }
     })?;

@@ -83,7 +83,7 @@ pub use live::{
 };
 pub use merge::{merge_cameras, Detection};
 pub use pair::{pair_leds, LedPair};
-pub use pulse::{CameraPulses, MissedFrame, PairedPulse, PulsePairing, StalePulse};
+pub use pulse::{CameraPulses, MissedFrame, PairedPulse, PulseError, PulsePairing};
 pub use record::{
     record_tracking, CameraFiles, DroppedCamera, LiveLatency, NewRunFile, NmeaOut, OnDroppedCamera,
     PoseClock, RecordChecks, RecordConfig, RecordEnd, RecordError, RecordEvent, RecordSummary,

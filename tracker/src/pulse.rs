@@ -45,16 +45,27 @@ pub struct PairedPulse<T> {
     pub missed: Vec<usize>,
 }
 
-/// A frame given for a pulse already paired or given before.
+/// A frame the pairing cannot take.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("camera {camera}: a frame of pulse {pulse} after pulse {after} was paired")]
-pub struct StalePulse {
-    /// The camera (index).
-    pub camera: usize,
-    /// The frame's pulse.
-    pub pulse: u64,
-    /// The pulse already paired or given.
-    pub after: u64,
+pub enum PulseError {
+    /// A frame given for a pulse already paired or given before.
+    #[error("camera {camera}: a frame of pulse {pulse} after pulse {after} was paired")]
+    Stale {
+        /// The camera (index).
+        camera: usize,
+        /// The frame's pulse.
+        pulse: u64,
+        /// The pulse already paired or given.
+        after: u64,
+    },
+    /// A frame of a camera the pairing does not have.
+    #[error("camera index {camera} is not one of the {cameras} cameras")]
+    UnknownCamera {
+        /// The camera (index) given.
+        camera: usize,
+        /// How many cameras there are.
+        cameras: usize,
+    },
 }
 
 /// Cameras' frames, each with its pulse, paired pulse by pulse.
@@ -96,15 +107,20 @@ impl<T> PulsePairing<T> {
     /// Camera `camera`'s frame of `pulse`. Its frames come in the order of
     /// their pulses (a camera's own order); one for a pulse already paired,
     /// or not after its previous frame's, is refused.
-    pub fn push(&mut self, camera: usize, pulse: u64, frame: T) -> Result<(), StalePulse> {
-        let newest = self.cameras[camera].newest;
+    pub fn push(&mut self, camera: usize, pulse: u64, frame: T) -> Result<(), PulseError> {
+        let cameras = self.cameras.len();
+        let newest = self
+            .cameras
+            .get(camera)
+            .ok_or(PulseError::UnknownCamera { camera, cameras })?
+            .newest;
         let after = match newest {
             Some(n) if pulse <= n => Some(n),
             _ if pulse < self.next => Some(self.next - 1),
             _ => None,
         };
         if let Some(after) = after {
-            return Err(StalePulse {
+            return Err(PulseError::Stale {
                 camera,
                 pulse,
                 after,
@@ -274,7 +290,7 @@ mod tests {
         assert_eq!(pairing.cameras()[1].missed, [1]);
         assert_eq!(
             pairing.push(0, 1, ()),
-            Err(StalePulse {
+            Err(PulseError::Stale {
                 camera: 0,
                 pulse: 1,
                 after: 2
@@ -282,5 +298,12 @@ mod tests {
         );
         assert!(pairing.push(1, 2, ()).is_err(), "pulse 2 given twice");
         pairing.push(1, 3, ()).unwrap();
+        assert_eq!(
+            pairing.push(2, 4, ()),
+            Err(PulseError::UnknownCamera {
+                camera: 2,
+                cameras: 2
+            })
+        );
     }
 }

@@ -19,7 +19,7 @@ use crate::image::{BgrImage, Mask, Roi};
 use crate::input::{FrameSource, InputError};
 use crate::merge::{merge_cameras, Detection};
 use crate::pair::{pair_leds, LedPair};
-use crate::pulse::{CameraPulses, PairedPulse, PulsePairing, StalePulse};
+use crate::pulse::{CameraPulses, PairedPulse, PulseError, PulsePairing};
 use crate::world::{particles_in_world, Particle};
 
 /// What the tracker cannot start with, named.
@@ -471,7 +471,14 @@ impl Tracker {
     /// any grouping: a camera's own frames in the order of their pulses.
     /// Detection runs in parallel, one thread per frame; the frames wait
     /// to be paired by pulse ([`Tracker::paired_frame`]).
-    pub fn receive_images(&mut self, images: &[PulsedImage<'_>]) -> Result<(), StalePulse> {
+    pub fn receive_images(&mut self, images: &[PulsedImage<'_>]) -> Result<(), PulseError> {
+        let cameras = self.cameras.len();
+        if let Some(image) = images.iter().find(|i| i.camera >= cameras) {
+            return Err(PulseError::UnknownCamera {
+                camera: image.camera,
+                cameras,
+            });
+        }
         let marker = self.manifest.marker_height_m;
         let floor = self.options.floor_m;
         let cameras = &self.cameras;
