@@ -253,6 +253,31 @@ fn check_ratio_in_plume(run: &datasets::Run, summary: &Value) {
     let reported: f64 = row["ratio_in_plume"].parse().unwrap();
     assert!((reported - ratio).abs() < 1e-9, "{reported} vs {ratio}");
     assert_eq!(row["threshold_source"], "recorded");
+    // The report's trajectories say the wind the run recorded: towards +x.
+    let figures: Vec<String> = walk(out.path())
+        .into_iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "svg"))
+        .map(|p| std::fs::read_to_string(p).unwrap())
+        .collect();
+    assert!(
+        figures.iter().any(|f| f.contains("wind towards +x")),
+        "no figure labels the wind towards +x"
+    );
+    assert!(!figures.iter().any(|f| f.contains("towards x = 0")));
+}
+
+/// Every file below `dir`.
+fn walk(dir: &Path) -> Vec<PathBuf> {
+    let mut files = Vec::new();
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            files.extend(walk(&path));
+        } else {
+            files.push(path);
+        }
+    }
+    files
 }
 
 /// The fresh-air baseline: one per robot, from the odor readings it sent

@@ -567,7 +567,7 @@ pub struct OdorReading {
     pub t: f64,
     /// The robot whose sensor it is.
     pub robot: u32,
-    /// The reading, in the sensor's own units (a concentration in simulation).
+    /// The reading, in the sensor's own units (the odor board's counts, in simulation too).
     #[serde(with = "float::finite_or_tagged")]
     pub value: f64,
 }

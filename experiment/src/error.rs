@@ -36,7 +36,7 @@ pub enum ExperimentError {
         /// The configuration file.
         path: PathBuf,
         /// Which fields, and why.
-        error: crate::config::FrameError,
+        error: FrameError,
     },
     /// A robot sent no odor reading during the fresh-air baseline: the run
     /// cannot get its threshold (the run file says so, the devices are safe).
@@ -74,4 +74,42 @@ pub enum ExperimentError {
     /// The rehearsal could not be set up.
     #[error("--simulate: {0}")]
     Simulate(String),
+}
+
+/// A session that breaks the arena frame (wind towards +x, the source on
+/// the floor, the robots released downwind of it), by field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FrameError {
+    /// `wind.direction_rad` is not the frame's 0.
+    #[error("wind.direction_rad is {direction_rad}: the arena frame's wind blows towards +x (direction_rad = 0, the source at the inlet end, small x); put the tunnel's inlet at x = 0 instead")]
+    WindDirection {
+        /// The configured direction.
+        direction_rad: f64,
+    },
+    /// The source's disc is not on the arena.
+    #[error("source.x_m, source.y_m: the source ({x_m}, {y_m}) with source.radius_m {radius_m} does not lie on the {length_m} x {width_m} m arena (arena.length_m, arena.width_m)")]
+    SourceOffArena {
+        /// `source.x_m`.
+        x_m: f64,
+        /// `source.y_m`.
+        y_m: f64,
+        /// `source.radius_m`.
+        radius_m: f64,
+        /// `arena.length_m`.
+        length_m: f64,
+        /// `arena.width_m`.
+        width_m: f64,
+    },
+    /// A robot starts upwind of (or at) the source.
+    #[error("{field} = {start_x_m} is not downwind of the source's disc (source.x_m = {source_x_m}, source.radius_m = {radius_m}): the robots are released downwind of the source (larger x), the wind blowing towards +x")]
+    StartUpwind {
+        /// The field of the start (`simulate.world.team.start_x_m`).
+        field: String,
+        /// The start's x, metres.
+        start_x_m: f64,
+        /// `source.x_m`.
+        source_x_m: f64,
+        /// `source.radius_m`.
+        radius_m: f64,
+    },
 }

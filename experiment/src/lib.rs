@@ -43,11 +43,11 @@ mod telemetry;
 
 pub use cameras::{CameraRig, LabCameras};
 pub use config::{
-    ArenaSection, BaselineSection, ExperimentConfig, FrameError, PumpAfter, PumpSection,
-    RobotSection, RunSection, SimulateSection, SourceSection, TelemetrySection, TriggerSection,
-    WindSection, EXPERIMENT_FORMAT,
+    ArenaSection, BaselineSection, ExperimentConfig, PumpAfter, PumpSection, RobotSection,
+    RunSection, SimulateSection, SourceSection, TelemetrySection, TriggerSection, WindSection,
+    EXPERIMENT_FORMAT,
 };
-pub use error::ExperimentError;
+pub use error::{ExperimentError, FrameError};
 
 /// A complete, commented `EXPERIMENT.toml` (`experiment/EXPERIMENT.example.toml`),
 /// with a `[simulate]` section, to start from.

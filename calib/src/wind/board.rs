@@ -8,7 +8,15 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::table::{TABLE_ANGLES, TABLE_STEP_DEG};
+/// Table angles over the circle (the thesis's 64).
+pub const TABLE_ANGLES: usize = 64;
+/// Spacing of the table angles, degrees.
+pub const TABLE_STEP_DEG: f64 = 360.0 / TABLE_ANGLES as f64;
+
+/// A best sensor term above this (a chi-square of 5 degrees of freedom,
+/// the second board's, exceeds it with probability ~1e-4) sends the
+/// estimator round the circle; [`poor_fit`] for other boards.
+pub const POOR_FIT: f64 = 25.0;
 
 /// Fewest sensors a board may have: the shares of n sensors hold n - 1
 /// independent values, and one value over the circle takes each level at
@@ -126,5 +134,5 @@ pub fn check_sensors(sensors: usize) -> Result<(), String> {
 /// probability about 1e-4; its 1e-4 tail grows by about 2 per degree of
 /// freedom nearby (21.1 at 3, 27.9 at 6, 29.9 at 7).
 pub fn poor_fit(terms: usize) -> f64 {
-    super::estimate::POOR_FIT + 2.0 * (terms as f64 - 5.0)
+    POOR_FIT + 2.0 * (terms as f64 - 5.0)
 }

@@ -30,10 +30,6 @@ pub const SIGMA_A_DEG: f64 = 16.0;
 /// The last step of the second board's refinement (one search unit, 1/1024
 /// of the circle); [`EstimatorOptions::step_deg`] in general.
 pub const FINAL_STEP_DEG: f64 = 360.0 / 1024.0;
-/// A best sensor term above this (a chi-square of 5 degrees of freedom,
-/// the second board's, exceeds it with probability ~1e-4) sends the
-/// estimator round the circle; [`super::board::poor_fit`] for other boards.
-pub const POOR_FIT: f64 = 25.0;
 
 /// One estimate.
 #[derive(Debug, Clone, Copy, PartialEq)]

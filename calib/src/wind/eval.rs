@@ -6,10 +6,11 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+use super::board::{TABLE_ANGLES, TABLE_STEP_DEG};
 use super::estimate::WindEstimator;
 use super::fixed::{quantise_shares, FixedEstimator, FixedTable};
 use super::recording::{normalise, wrap_deg, RecordingError, WindBoardRecording};
-use super::table::{WindTable, TABLE_ANGLES, TABLE_STEP_DEG};
+use super::table::WindTable;
 
 /// One estimated sample.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

@@ -23,9 +23,9 @@
 //! the estimator's options as `PLUMELAB_WIND_SEARCH_UNITS` and
 //! `PLUMELAB_WIND_PRIOR`.
 
+use super::board::TABLE_ANGLES;
 use super::board::{check_sensors, EstimatorOptions, DEFAULT_SENSORS};
 use super::fixed::FixedTable;
-use super::table::TABLE_ANGLES;
 
 /// The file's magic bytes.
 pub const MAGIC: &[u8; 4] = b"PWND";

@@ -8,8 +8,9 @@
 //! estimator options.
 
 use super::board::DEFAULT_SENSORS;
+use super::board::{TABLE_ANGLES, TABLE_STEP_DEG};
 use super::recording::{normalise, wrap_deg, WindBoardRecording};
-use super::table::{WindTable, TABLE_ANGLES, TABLE_STEP_DEG};
+use super::table::WindTable;
 
 /// Where the samples' wind angles come from.
 #[derive(Debug, Clone, Copy, PartialEq)]

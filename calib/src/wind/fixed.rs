@@ -33,10 +33,11 @@
 //! costs differ by about 0.004. The 32-bit tables are 3 KB of the board's
 //! flash.
 
+use super::board::TABLE_ANGLES;
 use super::board::{poor_fit, EstimatorOptions};
 use super::estimate::SIGMA_A_DEG;
 use super::search::{search, Grid, Landscape};
-use super::table::{WindTable, TABLE_ANGLES};
+use super::table::WindTable;
 
 /// One in Q24 (shares and means).
 pub const Q24_ONE: f64 = (1u64 << 24) as f64;

@@ -61,9 +61,9 @@ mod table;
 
 pub use board::{
     check_sensors, poor_fit, EstimatorOptions, DEFAULT_SENSORS, MAX_RESOLUTION_DEG, MAX_SENSORS,
-    MIN_RESOLUTION_DEG, MIN_SENSORS,
+    MIN_RESOLUTION_DEG, MIN_SENSORS, POOR_FIT, TABLE_ANGLES, TABLE_STEP_DEG,
 };
-pub use estimate::{Estimate, WindEstimator, FINAL_STEP_DEG, POOR_FIT, SIGMA_A_DEG};
+pub use estimate::{Estimate, WindEstimator, FINAL_STEP_DEG, SIGMA_A_DEG};
 pub use eval::{
     estimate_recording, evaluate, write_estimates, Arithmetic, EstimatedSample, EstimatesPerSecond,
     WindEvaluation,
@@ -80,4 +80,4 @@ pub use recording::{
     normalise, wrap_deg, write_wind_board_recording, BoardSample, RecordingError,
     WindBoardRecording,
 };
-pub use table::{TableError, WindTable, FORMAT, TABLE_ANGLES, TABLE_STEP_DEG};
+pub use table::{TableError, WindTable, FORMAT};

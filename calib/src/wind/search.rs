@@ -21,7 +21,7 @@
 //! evaluations, about 95 with a full-circle search.
 
 use super::board::EstimatorOptions;
-use super::table::TABLE_ANGLES;
+use super::board::TABLE_ANGLES;
 
 /// The lattice and the kind of search an estimator's options make.
 #[derive(Debug, Clone, Copy)]

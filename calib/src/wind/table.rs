@@ -9,14 +9,12 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::board::{check_sensors, EstimatorOptions, DEFAULT_SENSORS};
+use super::board::{
+    check_sensors, EstimatorOptions, DEFAULT_SENSORS, TABLE_ANGLES, TABLE_STEP_DEG,
+};
 
 /// Format tag of the table file.
 pub const FORMAT: &str = "plumelab.wind/1";
-/// Table angles over the circle (the thesis's 64).
-pub const TABLE_ANGLES: usize = 64;
-/// Spacing of the table angles, degrees.
-pub const TABLE_STEP_DEG: f64 = 360.0 / TABLE_ANGLES as f64;
 
 /// One board's calibration table.
 #[derive(Debug, Clone, PartialEq, Serialize)]
