@@ -169,6 +169,8 @@ impl RosePlan {
             ("ticks_per_turn", self.ticks_per_turn),
             ("odometry_hz", self.odometry_hz),
             ("camera_hz", self.camera_hz),
+            ("floor_m.0", self.floor_m.0),
+            ("floor_m.1", self.floor_m.1),
         ];
         for (field, value) in positive {
             SynthError::check(
@@ -202,15 +204,6 @@ impl RosePlan {
             "within 0..1 m",
             self.marker_height_m,
         )?;
-        for (field, value) in [("floor_m.0", self.floor_m.0), ("floor_m.1", self.floor_m.1)] {
-            SynthError::check(
-                value.is_finite() && value > 0.0,
-                PLAN,
-                field,
-                "positive",
-                value,
-            )?;
-        }
         let fractions = [("slip_sd", self.slip_sd), ("dropout", self.dropout)];
         for (field, value) in fractions {
             SynthError::check(
