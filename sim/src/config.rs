@@ -8,7 +8,7 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 use crate::error::SimError;
-use crate::flow::{GridError, WindGrid};
+use crate::wind_grid::{GridError, WindGrid};
 
 /// One configuration of the simulator: arena, plume, sensors, robots and
 /// algorithm. Runs of a configuration differ only in their seed.
@@ -570,6 +570,15 @@ impl Default for WindSensorConfig {
     }
 }
 
+/// Khepera III wheel base (distance between the wheels' contact points).
+pub const KHEPERA3_WHEEL_BASE_M: f64 = 0.0884;
+/// Khepera III top wheel speed (about 30 cm/s, thesis 7.1).
+pub const KHEPERA3_TOP_SPEED_M_S: f64 = 0.3;
+/// Khepera III body radius (12 cm diameter).
+pub const KHEPERA3_RADIUS_M: f64 = 0.06;
+/// Khepera III nominal wheel diameter (what its odometry and motor
+/// commands assume).
+pub const KHEPERA3_WHEEL_DIAMETER_M: f64 = 0.041;
 /// Which robot drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -581,6 +590,14 @@ pub enum RobotKind {
 }
 
 impl RobotKind {
+    /// The body's radius (0 for the point).
+    pub fn radius_m(&self) -> f64 {
+        match self {
+            RobotKind::Khepera3 => KHEPERA3_RADIUS_M,
+            RobotKind::Point => 0.0,
+        }
+    }
+
     /// The kind's name as written in run metadata.
     pub fn name(&self) -> &'static str {
         match self {
@@ -746,6 +763,78 @@ impl TeamConfig {
     }
 }
 
+/// The force model's parameters (5.2), a sweep's
+/// `algorithm = { kind = "formation", r = 0.1225 }`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FormationParameters {
+    /// The mean forward speed s, m/s (the thesis's 7.1 cm/s).
+    #[serde(default = "formation_defaults::s_m_s")]
+    pub s_m_s: f64,
+    /// The constant upwind drag u (1).
+    #[serde(default = "formation_defaults::one")]
+    pub u: f64,
+    /// The weight a of the attractive force (1).
+    #[serde(default = "formation_defaults::one")]
+    pub a: f64,
+    /// The weight r of the repulsive force, m^2 (0.1225 for 3 robots,
+    /// 0.4225 for 5).
+    pub r: f64,
+    /// The forward speed's factor k_v (1).
+    #[serde(default = "formation_defaults::one")]
+    pub k_v: f64,
+    /// The differential speed's factor k_h (1).
+    #[serde(default = "formation_defaults::one")]
+    pub k_h: f64,
+}
+
+mod formation_defaults {
+    pub fn s_m_s() -> f64 {
+        0.071
+    }
+    pub fn one() -> f64 {
+        1.0
+    }
+}
+
+impl FormationParameters {
+    /// The thesis's parameters (5.2) with repulsion `r`.
+    pub fn thesis(r: f64) -> Self {
+        FormationParameters {
+            s_m_s: formation_defaults::s_m_s(),
+            u: 1.0,
+            a: 1.0,
+            r,
+            k_v: 1.0,
+            k_h: 1.0,
+        }
+    }
+
+    /// Checks every value; the error names the field.
+    pub(crate) fn check(&self) -> Result<(), (&'static str, String)> {
+        let fields = [
+            ("s_m_s", self.s_m_s),
+            ("u", self.u),
+            ("a", self.a),
+            ("r", self.r),
+            ("k_v", self.k_v),
+            ("k_h", self.k_h),
+        ];
+        for (field, v) in fields {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err((field, format!("must be zero or positive, got {v}")));
+            }
+        }
+        if !(self.s_m_s > 0.0 && self.s_m_s <= 5.0) {
+            return Err((
+                "s_m_s",
+                format!("must be within 0..5 m/s, got {}", self.s_m_s),
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// The plume-tracking algorithm and its parameters (3.1).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
@@ -776,7 +865,7 @@ pub enum AlgorithmConfig {
     /// The crosswind formation (chapter 5): every robot steers by virtual
     /// upwind and crosswind forces from its team mates' relative positions
     /// and shared odor readings (eqs. 5.1-5.8); a team of two or more.
-    Formation(crate::algorithms::FormationParameters),
+    Formation(FormationParameters),
     /// The robot-centric probabilistic algorithm (4.4): a particle filter
     /// of the source's position around the robot, and every loop the wheel
     /// turn towards the target that promises the most information. Every
@@ -1172,7 +1261,7 @@ impl SimConfig {
     /// Every robot released wholly on the floor and clear of the others
     /// (a crosswind line's spacing and size decide both).
     fn check_release(&self) -> Result<(), Invalid> {
-        let body = crate::robot::Body::new(&self.robot, 0.0, 0.0, 0.0).radius();
+        let body = self.robot.kind.radius_m();
         let release = self.release_points();
         for (i, &(x, y)) in release.iter().enumerate() {
             refuse(!self.arena_contains(x, y, body), "team", || {
@@ -1195,17 +1284,52 @@ impl SimConfig {
         Ok(())
     }
 
+    /// Why `obstacle` cannot be in this configuration's arena: its sizes, whether it
+    /// lies inside the arena, clear of the source's disc and of the bodies
+    /// (of `body_radius`) at the robots' `release` points.
+    fn obstacle_misplaced(
+        &self,
+        obstacle: &datasets::Obstacle,
+        release: &[(f64, f64)],
+        body_radius: f64,
+    ) -> Result<(), String> {
+        obstacle.check()?;
+        let (x0, y0, x1, y1) = obstacle.bounds();
+        let arena = self.arena;
+        if x0 < 0.0 || y0 < 0.0 || x1 > arena.length_m || y1 > arena.width_m {
+            return Err(format!(
+                "reaches ({x0:.3}, {y0:.3})..({x1:.3}, {y1:.3}), outside the {} x {} m arena",
+                arena.length_m, arena.width_m
+            ));
+        }
+        let source = self.source_disc();
+        if obstacle.distance(source.x, source.y) <= source.radius_m {
+            return Err(format!(
+                "covers the source's disc at ({}, {})",
+                source.x, source.y
+            ));
+        }
+        for (i, &(x, y)) in release.iter().enumerate() {
+            if obstacle.distance(x, y) <= body_radius {
+                return Err(format!(
+                    "covers robot {i}'s release point ({x:.3}, {y:.3}) (a body of {body_radius} m radius)"
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Every obstacle inside the arena, clear of the source's disc (along
     /// all of a moving source's stroke) and of every robot's release
     /// point; the field names the obstacle (`obstacles[1]`, counted from 0
     /// as in the run's metadata).
     fn check_obstacles(&self) -> Result<(), Invalid> {
         let release = self.release_points();
-        let body = crate::robot::Body::new(&self.robot, 0.0, 0.0, 0.0).radius();
+        let body = self.robot.kind.radius_m();
         let source = self.source_disc();
         for (i, obstacle) in self.obstacles.iter().enumerate() {
             let field = format!("obstacles[{i}]");
-            crate::obstacles::check(obstacle, self, &release, body)
+            self.obstacle_misplaced(obstacle, &release, body)
                 .map_err(|reason| Invalid::new(&field, reason))?;
             if let Some(motion) = self.source.motion {
                 // The stroke, sampled finer than the source's radius.
@@ -1557,5 +1681,36 @@ impl RobotCentricConfig {
         )?;
         non_negative("diffusion_m", self.diffusion_m)?;
         within("diffusion_m", self.diffusion_m, 0.0, 1.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use datasets::{Obstacle, ObstacleHeight};
+
+    #[test]
+    fn obstacles_on_the_source_or_a_release_point_are_refused() {
+        let config: SimConfig = toml::from_str(
+            r#"
+            label = "o"
+            algorithm = { kind = "surge-spiral", d_gap_m = 0.222, d_lost_m = 0.614 }
+            "#,
+        )
+        .unwrap();
+        let post = |x_m, y_m| Obstacle::Cylinder {
+            x_m,
+            y_m,
+            radius_m: 0.2,
+            height: ObstacleHeight::Tall,
+        };
+        let release = [(15.5, 2.0)];
+        assert!(config.obstacle_misplaced(&post(5.0, 2.0), &release, 0.06).is_ok());
+        let e = config.obstacle_misplaced(&post(1.2, 2.0), &release, 0.06).unwrap_err();
+        assert!(e.contains("source"), "{e}");
+        let e = config.obstacle_misplaced(&post(15.7, 2.0), &release, 0.06).unwrap_err();
+        assert!(e.contains("robot 0's release point"), "{e}");
+        let e = config.obstacle_misplaced(&post(5.0, 3.9), &release, 0.06).unwrap_err();
+        assert!(e.contains("outside"), "{e}");
     }
 }

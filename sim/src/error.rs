@@ -41,7 +41,7 @@ pub enum SimError {
         /// The configuration's label.
         configuration: String,
         /// What is wrong with the file.
-        source: crate::flow::GridError,
+        source: crate::wind_grid::GridError,
     },
     /// Writing a run file failed.
     #[error(transparent)]

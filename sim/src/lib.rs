@@ -59,6 +59,7 @@
 #![deny(missing_docs)]
 
 mod algorithms;
+mod angle;
 mod config;
 mod contact;
 mod engine;
@@ -77,22 +78,25 @@ mod robot;
 mod sweep;
 mod wind;
 mod wind_bias;
+mod wind_grid;
 mod world;
 
 pub use algorithms::{
-    plume_side, Algorithm, Casting, Decision, Formation, FormationForces, FormationParameters,
+    plume_side, Algorithm, Casting, Decision, Formation, FormationForces,
     Observation, PlumeLostFilter, RobotCentric, RobotIo, SurgeCast, SurgeSpiral, TeamMate, TARGETS,
 };
 pub use config::{
-    AlgorithmConfig, ArenaConfig, Avoidance, Contact, FormationStart, HitRule, LowConfidence,
+    AlgorithmConfig, ArenaConfig, Avoidance, Contact, FormationParameters, FormationStart, HitRule, LowConfidence,
     ObstacleHandling, OdorSensorConfig, OdorThreshold, PlumeConfig, RobotCentricConfig,
     RobotConfig, RobotKind, SimConfig, SourceConfig, StraightProfile, TeamConfig, WindConfig,
-    WindFieldConfig, WindGridFile, WindSensorBias, WindSensorConfig, MAX_RUNS_PER_CONFIGURATION,
+    WindFieldConfig, WindGridFile, WindSensorBias, WindSensorConfig, KHEPERA3_RADIUS_M,
+    KHEPERA3_TOP_SPEED_M_S, KHEPERA3_WHEEL_BASE_M, KHEPERA3_WHEEL_DIAMETER_M,
+    MAX_RUNS_PER_CONFIGURATION,
 };
 pub use contact::{separate_bodies, Disc, MAX_CONTACT_PASSES};
 pub use engine::{simulate_run, RunContext};
 pub use error::SimError;
-pub use flow::{CarriedPlume, GridError, GridSample, LocalAir, WindGrid};
+pub use flow::{CarriedPlume, LocalAir};
 pub use infrared::{ir_ambient, ir_value, InfraredRing, Surroundings, IR_ANGLES_DEG, IR_SENSORS};
 pub use live::{LiveWorld, Telemetry};
 pub use obstacle_handling::{Braitenberg, WallFollowing, AVOIDANCE_WEIGHTS};
@@ -101,12 +105,11 @@ pub use odor_threshold::AdaptiveThreshold;
 pub use plume::{FilamentPlume, Plume, StraightPlume};
 pub use probabilistic::{Belief, Particle};
 pub use profile::{concentration_trace, plume_profile, ConcentrationTrace, PlumeProfile};
-pub use robot::{
-    Body, KHEPERA3_RADIUS_M, KHEPERA3_TOP_SPEED_M_S, KHEPERA3_WHEEL_BASE_M,
-    KHEPERA3_WHEEL_DIAMETER_M,
-};
+pub use robot::Body;
 pub use sweep::{
     run_path, run_seed, run_sweep, ConfigurationSummary, PlannedRun, Shard, Sweep, SweepOptions,
     SweepSummary, UnknownConfiguration, UnknownRun,
 };
-pub use wind::{wrap_angle, WindField, WindMeasurement, WindSensor};
+pub use angle::wrap_angle;
+pub use wind::{WindField, WindMeasurement, WindSensor};
+pub use wind_grid::{GridError, GridSample, WindGrid};

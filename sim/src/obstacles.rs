@@ -10,43 +10,7 @@
 
 use datasets::Obstacle;
 
-use crate::config::SimConfig;
 use crate::robot::Body;
-
-/// Why `obstacle` cannot be in `config`'s arena: its sizes, whether it
-/// lies inside the arena, clear of the source's disc and of the bodies
-/// (of `body_radius`) at the robots' `release` points.
-pub(crate) fn check(
-    obstacle: &Obstacle,
-    config: &SimConfig,
-    release: &[(f64, f64)],
-    body_radius: f64,
-) -> Result<(), String> {
-    obstacle.check()?;
-    let (x0, y0, x1, y1) = obstacle.bounds();
-    let arena = config.arena;
-    if x0 < 0.0 || y0 < 0.0 || x1 > arena.length_m || y1 > arena.width_m {
-        return Err(format!(
-            "reaches ({x0:.3}, {y0:.3})..({x1:.3}, {y1:.3}), outside the {} x {} m arena",
-            arena.length_m, arena.width_m
-        ));
-    }
-    let source = config.source_disc();
-    if obstacle.distance(source.x, source.y) <= source.radius_m {
-        return Err(format!(
-            "covers the source's disc at ({}, {})",
-            source.x, source.y
-        ));
-    }
-    for (i, &(x, y)) in release.iter().enumerate() {
-        if obstacle.distance(x, y) <= body_radius {
-            return Err(format!(
-                "covers robot {i}'s release point ({x:.3}, {y:.3}) (a body of {body_radius} m radius)"
-            ));
-        }
-    }
-    Ok(())
-}
 
 /// Pushes `body` out of every obstacle it overlaps (see the module's
 /// docs); returns the first obstacle it touched, by index.
@@ -108,30 +72,5 @@ mod tests {
         let mut far = khepera(6.0, 2.0, 0.0);
         assert_eq!(push_out(&mut far, &[wall()]), None);
         assert_eq!((far.x, far.y), (6.0, 2.0));
-    }
-
-    #[test]
-    fn obstacles_on_the_source_or_a_release_point_are_refused() {
-        let config: SimConfig = toml::from_str(
-            r#"
-            label = "o"
-            algorithm = { kind = "surge-spiral", d_gap_m = 0.222, d_lost_m = 0.614 }
-            "#,
-        )
-        .unwrap();
-        let post = |x_m, y_m| Obstacle::Cylinder {
-            x_m,
-            y_m,
-            radius_m: 0.2,
-            height: ObstacleHeight::Tall,
-        };
-        let release = [(15.5, 2.0)];
-        assert!(check(&post(5.0, 2.0), &config, &release, 0.06).is_ok());
-        let e = check(&post(1.2, 2.0), &config, &release, 0.06).unwrap_err();
-        assert!(e.contains("source"), "{e}");
-        let e = check(&post(15.7, 2.0), &config, &release, 0.06).unwrap_err();
-        assert!(e.contains("robot 0's release point"), "{e}");
-        let e = check(&post(5.0, 3.9), &config, &release, 0.06).unwrap_err();
-        assert!(e.contains("outside"), "{e}");
     }
 }

@@ -1,18 +1,11 @@
 //! Robot bodies and how they move: a Khepera III (differential drive) or a
 //! holonomic point.
 
-use crate::config::{RobotConfig, RobotKind};
-use crate::wind::wrap_angle;
+use crate::config::{
+    RobotConfig, RobotKind, KHEPERA3_TOP_SPEED_M_S, KHEPERA3_WHEEL_BASE_M, KHEPERA3_WHEEL_DIAMETER_M,
+};
+use crate::angle::wrap_angle;
 
-/// Khepera III wheel base (distance between the wheels' contact points).
-pub const KHEPERA3_WHEEL_BASE_M: f64 = 0.0884;
-/// Khepera III top wheel speed (about 30 cm/s, thesis 7.1).
-pub const KHEPERA3_TOP_SPEED_M_S: f64 = 0.3;
-/// Khepera III body radius (12 cm diameter).
-pub const KHEPERA3_RADIUS_M: f64 = 0.06;
-/// Khepera III nominal wheel diameter (what its odometry and motor
-/// commands assume).
-pub const KHEPERA3_WHEEL_DIAMETER_M: f64 = 0.041;
 /// Heading-error gain of the Khepera's steering controller, 1/s.
 const STEERING_GAIN: f64 = 6.0;
 
@@ -59,10 +52,7 @@ impl Body {
 
     /// Radius of the body (0 for a point).
     pub fn radius(&self) -> f64 {
-        match self.kind {
-            RobotKind::Khepera3 => KHEPERA3_RADIUS_M,
-            RobotKind::Point => 0.0,
-        }
+        self.kind.radius_m()
     }
 
     /// Moves for `dt` towards `target_heading` (as its odometry sees

@@ -7,6 +7,7 @@ use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
+use crate::angle::wrap_angle;
 use crate::config::{SimConfig, WindConfig, WindSensorConfig};
 use crate::error::SimError;
 use crate::flow::{Flow, LocalAir};
@@ -246,17 +247,6 @@ impl WindSensor {
             upwind_world,
             confidence,
         }
-    }
-}
-
-/// An angle in (-pi, pi].
-pub fn wrap_angle(a: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    let r = a.rem_euclid(TAU);
-    if r > PI {
-        r - TAU
-    } else {
-        r
     }
 }
 

@@ -5,7 +5,7 @@
 //! ([`WindSensorBias`]).
 
 use crate::config::WindSensorBias;
-use crate::wind::wrap_angle;
+use crate::angle::wrap_angle;
 
 /// The error of a reading of the wind from `from_robot_frame` (radians in
 /// the robot's frame, counter-clockwise from its forward axis), radians.

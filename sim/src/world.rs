@@ -200,7 +200,7 @@ impl RobotIo for Io<'_> {
                 return if self.odometry_heading == self.heading {
                     m.upwind_world
                 } else {
-                    crate::wind::wrap_angle(m.from_robot_frame + self.odometry_heading)
+                    crate::angle::wrap_angle(m.from_robot_frame + self.odometry_heading)
                 };
             }
             repeats += 1;

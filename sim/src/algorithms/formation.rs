@@ -10,10 +10,9 @@
 //! weighted centre and pushes it away from each mate; the force, turned
 //! into its own frame by the measured wind angle, sets its wheel speeds.
 
-use serde::{Deserialize, Serialize};
-
 use super::{Decision, Observation, RobotIo};
-use crate::wind::wrap_angle;
+use crate::config::FormationParameters;
+use crate::angle::wrap_angle;
 
 /// A mate this close across the wind (metres) repels as if it were this
 /// far: eq. 5.4's 1/x_i has no bound, and two robots level across the wind
@@ -46,78 +45,6 @@ impl TeamMate {
             forward_m: dx * cos + dy * sin,
             left_m: -dx * sin + dy * cos,
         }
-    }
-}
-
-/// The force model's parameters (5.2), a sweep's
-/// `algorithm = { kind = "formation", r = 0.1225 }`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FormationParameters {
-    /// The mean forward speed s, m/s (the thesis's 7.1 cm/s).
-    #[serde(default = "defaults::s_m_s")]
-    pub s_m_s: f64,
-    /// The constant upwind drag u (1).
-    #[serde(default = "defaults::one")]
-    pub u: f64,
-    /// The weight a of the attractive force (1).
-    #[serde(default = "defaults::one")]
-    pub a: f64,
-    /// The weight r of the repulsive force, m^2 (0.1225 for 3 robots,
-    /// 0.4225 for 5).
-    pub r: f64,
-    /// The forward speed's factor k_v (1).
-    #[serde(default = "defaults::one")]
-    pub k_v: f64,
-    /// The differential speed's factor k_h (1).
-    #[serde(default = "defaults::one")]
-    pub k_h: f64,
-}
-
-mod defaults {
-    pub fn s_m_s() -> f64 {
-        0.071
-    }
-    pub fn one() -> f64 {
-        1.0
-    }
-}
-
-impl FormationParameters {
-    /// The thesis's parameters (5.2) with repulsion `r`.
-    pub fn thesis(r: f64) -> Self {
-        FormationParameters {
-            s_m_s: defaults::s_m_s(),
-            u: 1.0,
-            a: 1.0,
-            r,
-            k_v: 1.0,
-            k_h: 1.0,
-        }
-    }
-
-    /// Checks every value; the error names the field.
-    pub(crate) fn check(&self) -> Result<(), (&'static str, String)> {
-        let fields = [
-            ("s_m_s", self.s_m_s),
-            ("u", self.u),
-            ("a", self.a),
-            ("r", self.r),
-            ("k_v", self.k_v),
-            ("k_h", self.k_h),
-        ];
-        for (field, v) in fields {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err((field, format!("must be zero or positive, got {v}")));
-            }
-        }
-        if !(self.s_m_s > 0.0 && self.s_m_s <= 5.0) {
-            return Err((
-                "s_m_s",
-                format!("must be within 0..5 m/s, got {}", self.s_m_s),
-            ));
-        }
-        Ok(())
     }
 }
 

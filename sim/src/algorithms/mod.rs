@@ -17,7 +17,7 @@ mod surge_cast;
 mod surge_spiral;
 
 pub use casting::Casting;
-pub use formation::{Formation, FormationForces, FormationParameters, TeamMate};
+pub use formation::{Formation, FormationForces, TeamMate};
 pub use robot_centric::{RobotCentric, TARGETS};
 pub use surge_cast::SurgeCast;
 pub use surge_spiral::SurgeSpiral;
@@ -25,7 +25,7 @@ pub use surge_spiral::SurgeSpiral;
 use rand_chacha::ChaCha8Rng;
 
 use crate::config::AlgorithmConfig;
-use crate::wind::wrap_angle;
+use crate::angle::wrap_angle;
 
 /// What the algorithm knows at a step.
 #[derive(Debug, Clone, Copy)]

@@ -28,7 +28,6 @@
 //! behind it, a wind sensor that scatters there), not its detail.
 
 mod carried;
-mod grid;
 mod potential;
 mod wake;
 
@@ -39,7 +38,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 pub use carried::CarriedPlume;
-pub use grid::{GridError, GridSample, WindGrid};
+use crate::wind_grid::WindGrid;
 
 use crate::config::{SimConfig, WindFieldConfig};
 use crate::error::SimError;
