@@ -55,6 +55,7 @@ mod stats;
 mod summary;
 mod table;
 mod teams;
+pub mod theory;
 mod thresholds;
 mod trajectories;
 

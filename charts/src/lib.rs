@@ -35,6 +35,7 @@
 
 mod bar;
 mod box_plot;
+mod distribution;
 mod figure;
 mod floor;
 mod floor_plan;
@@ -46,6 +47,7 @@ mod trajectory;
 
 pub use bar::BarChart;
 pub use box_plot::{BoxPlot, BoxSummary};
+pub use distribution::{DistributionChart, DistributionGroup};
 pub use figure::{DrawError, Figure, FigureError};
 pub use floor_plan::FloorPlan;
 pub use histogram::{Histogram, HistogramChart};

@@ -223,6 +223,7 @@ pub(super) fn html_report(
     if let Some(thesis) = thesis_comparison(analysis) {
         h += &thesis;
     }
+    h += &super::theory::theory_section(analysis)?;
     h += &provenance(analysis);
     h += &thresholds(analysis);
     h += "<h2>Methods</h2><ul>\

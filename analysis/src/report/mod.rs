@@ -8,6 +8,7 @@ mod html;
 mod preamble;
 mod tables;
 mod thesis;
+mod theory;
 
 use std::path::{Path, PathBuf};
 

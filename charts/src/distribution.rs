@@ -1,0 +1,251 @@
+//! A theoretical distribution per group in grey with the measured runs over
+//! it: the thesis's Figures 3.13, 3.15 and 3.16.
+
+use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+
+use crate::box_plot::BoxSummary;
+use crate::figure::sealed::Draw;
+use crate::style::{draw_legend, finite_range, legend_line, series_color};
+use crate::DrawError;
+
+/// Groups side by side (one per configuration), each with a theory's
+/// distribution of a value shaded in grey (darker where likelier), the
+/// theory's mean (a solid black line through the groups), the value of
+/// an ideal case (dashed black), and the measured runs as dots with their
+/// box.
+#[derive(Debug, Clone)]
+pub struct DistributionChart {
+    /// The caption.
+    pub title: String,
+    /// The y axis' description.
+    pub y_label: String,
+    /// The groups, left to right.
+    pub groups: Vec<DistributionGroup>,
+    /// The axis starts here unless a value is lower (1 for a distance overhead).
+    pub y_floor: Option<f64>,
+}
+
+/// One group of a [`DistributionChart`].
+#[derive(Debug, Clone, Default)]
+pub struct DistributionGroup {
+    /// Written below the group.
+    pub name: String,
+    /// The theory's density: (value, density) at evenly spaced values,
+    /// ascending; empty: no theory for this group.
+    pub density: Vec<(f64, f64)>,
+    /// The theory's mean.
+    pub mean: Option<f64>,
+    /// The ideal case's value.
+    pub ideal: Option<f64>,
+    /// The measured runs' values.
+    pub runs: Vec<f64>,
+    /// Their box (quartiles, median, whiskers, outliers).
+    pub runs_box: Option<BoxSummary>,
+}
+
+/// Rows of the grey shading over the y axis.
+const SHADES: usize = 160;
+/// The shading goes up to the density's quantile of this (its long tail
+/// would squeeze the data).
+const SHOWN_MASS: f64 = 0.995;
+
+impl DistributionChart {
+    /// The figure's numbers as CSV: `group,kind,value,density`, a row per
+    /// density point (`density`), the `mean`, the `ideal` value and each
+    /// `run`.
+    pub fn data_csv(&self) -> String {
+        let mut csv = String::from("group,kind,value,density\n");
+        let name = |g: &DistributionGroup| {
+            if g.name.contains([',', '"']) {
+                format!("\"{}\"", g.name.replace('"', "\"\""))
+            } else {
+                g.name.clone()
+            }
+        };
+        for g in &self.groups {
+            let n = name(g);
+            for (v, d) in &g.density {
+                csv += &format!("{n},density,{v},{d}\n");
+            }
+            if let Some(m) = g.mean {
+                csv += &format!("{n},mean,{m},\n");
+            }
+            if let Some(i) = g.ideal {
+                csv += &format!("{n},ideal,{i},\n");
+            }
+            for r in &g.runs {
+                csv += &format!("{n},run,{r},\n");
+            }
+        }
+        csv
+    }
+
+    /// The y values the axis must show.
+    fn extent(&self) -> Option<(f64, f64)> {
+        finite_range(self.groups.iter().flat_map(|g| {
+            let shown = shown_top(&g.density);
+            g.runs
+                .iter()
+                .copied()
+                .chain(g.mean)
+                .chain(g.ideal)
+                .chain(g.density.first().map(|d| d.0))
+                .chain(shown)
+        }))
+    }
+}
+
+/// The value below which [`SHOWN_MASS`] of the density lies.
+fn shown_top(density: &[(f64, f64)]) -> Option<f64> {
+    let total: f64 = density.iter().map(|d| d.1).sum();
+    let mut sum = 0.0;
+    for (v, d) in density {
+        sum += d;
+        if sum >= SHOWN_MASS * total {
+            return Some(*v);
+        }
+    }
+    density.last().map(|d| d.0)
+}
+
+const NOTHING: &str = "no distribution and no runs";
+
+impl Draw for DistributionChart {
+    fn check(&self) -> Result<(), &'static str> {
+        self.extent().map(|_| ()).ok_or(NOTHING)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError> {
+        let n = self.groups.len();
+        let (lo, hi) = self.extent().ok_or(NOTHING)?;
+        let pad = (hi - lo) * 0.05;
+        let bottom = match self.y_floor {
+            Some(floor) if floor <= lo => floor,
+            _ => lo - pad,
+        };
+        let top = hi + pad;
+        root.fill(&WHITE)?;
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, ("sans-serif", 24))
+            .margin(12)
+            .x_label_area_size(90)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0f64..n as f64, bottom..top)?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(0)
+            .y_desc(&self.y_label)
+            .draw()?;
+        let row = (top - bottom) / SHADES as f64;
+        let mut shaded = false;
+        for (i, g) in self.groups.iter().enumerate() {
+            // The density averaged over each shading row, scaled to the
+            // group's darkest row.
+            let mut rows = vec![0.0; SHADES];
+            for (v, d) in &g.density {
+                let k = ((v - bottom) / row).floor();
+                if k >= 0.0 && (k as usize) < SHADES {
+                    rows[k as usize] += d;
+                }
+            }
+            let darkest = rows.iter().copied().fold(0.0, f64::max);
+            if darkest <= 0.0 {
+                continue;
+            }
+            let x = i as f64;
+            let cells = rows.iter().enumerate().filter_map(|(k, d)| {
+                let level = d / darkest;
+                (level > 0.01).then(|| {
+                    let grey = (255.0 - 175.0 * level).round() as u8;
+                    let y = bottom + k as f64 * row;
+                    Rectangle::new(
+                        [(x + 0.04, y), (x + 0.96, y + row)],
+                        RGBColor(grey, grey, grey).filled(),
+                    )
+                })
+            });
+            let series = chart.draw_series(cells)?;
+            if !shaded {
+                series.label("theory: distribution").legend(|(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 20, y + 5)], RGBColor(150, 150, 150).filled())
+                });
+                shaded = true;
+            }
+        }
+        let centre = |i: usize| i as f64 + 0.5;
+        let means: Vec<(f64, f64)> = self
+            .groups
+            .iter()
+            .enumerate()
+            .filter_map(|(i, g)| g.mean.map(|m| (centre(i), m)))
+            .collect();
+        if !means.is_empty() {
+            chart
+                .draw_series(LineSeries::new(means.clone(), BLACK.stroke_width(2)))?
+                .label("theory: mean")
+                .legend(legend_line(BLACK, 2));
+            chart.draw_series(means.iter().map(|p| Circle::new(*p, 3, BLACK.filled())))?;
+        }
+        let ideals: Vec<(f64, f64)> = self
+            .groups
+            .iter()
+            .enumerate()
+            .filter_map(|(i, g)| g.ideal.map(|m| (centre(i), m)))
+            .collect();
+        if !ideals.is_empty() {
+            // A single group's ideal value is a short dash across it.
+            let points = if ideals.len() == 1 {
+                let (x, y) = ideals[0];
+                vec![(x - 0.45, y), (x + 0.45, y)]
+            } else {
+                ideals
+            };
+            chart
+                .draw_series(DashedLineSeries::new(points, 8, 6, BLACK.stroke_width(2)))?
+                .label("ideal wind sensor")
+                .legend(|(x, y)| {
+                    DashedPathElement::new(vec![(x, y), (x + 20, y)], 5, 3, BLACK.stroke_width(2))
+                });
+        }
+        let runs = series_color(0);
+        let mut dots = false;
+        for (i, g) in self.groups.iter().enumerate() {
+            let c = centre(i);
+            if let Some(b) = &g.runs_box {
+                let style = runs.stroke_width(2);
+                chart.draw_series([
+                    PathElement::new(
+                        vec![(c - 0.25, b.q1), (c + 0.25, b.q1), (c + 0.25, b.q3), (c - 0.25, b.q3), (c - 0.25, b.q1)],
+                        style,
+                    ),
+                    PathElement::new(vec![(c - 0.25, b.median), (c + 0.25, b.median)], series_color(1).stroke_width(3)),
+                    PathElement::new(vec![(c, b.q3), (c, b.whisker_high)], style),
+                    PathElement::new(vec![(c, b.q1), (c, b.whisker_low)], style),
+                ])?;
+            }
+            // Spread across the group, in a fixed order, so that equal
+            // values stay apart.
+            let count = g.runs.len().max(1) as f64;
+            let series = chart.draw_series(g.runs.iter().enumerate().map(|(k, v)| {
+                let x = c - 0.3 + 0.6 * (k as f64 + 0.5) / count;
+                Circle::new((x, *v), 3, runs.mix(0.7).filled())
+            }))?;
+            if !dots && !g.runs.is_empty() {
+                series
+                    .label("runs (box: quartiles, median)")
+                    .legend(move |(x, y)| Circle::new((x + 10, y), 4, runs.filled()));
+                dots = true;
+            }
+            chart.draw_series([Text::new(
+                g.name.clone(),
+                (c - 0.3, bottom + (top - bottom) * 0.04),
+                ("sans-serif", 13),
+            )])?;
+        }
+        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+        Ok(())
+    }
+}
