@@ -23,6 +23,8 @@ pub struct DistributionChart {
     pub y_label: String,
     /// The groups, left to right.
     pub groups: Vec<DistributionGroup>,
+    /// The legend's words for the ideal case's dashed line.
+    pub ideal_label: String,
     /// The axis starts here unless a value is lower (1 for a distance overhead).
     pub y_floor: Option<f64>,
 }
@@ -49,7 +51,7 @@ pub struct DistributionGroup {
 const SHADES: usize = 160;
 /// The shading goes up to the density's quantile of this (its long tail
 /// would squeeze the data).
-const SHOWN_MASS: f64 = 0.995;
+const SHOWN_MASS: f64 = 0.99;
 
 impl DistributionChart {
     /// The figure's numbers as CSV: `group,kind,value,density`, a row per
@@ -97,6 +99,16 @@ impl DistributionChart {
     }
 }
 
+/// The density at `v`, linear between the points, 0 beyond them.
+fn interpolate(density: &[(f64, f64)], v: f64) -> f64 {
+    let k = density.partition_point(|d| d.0 < v);
+    if k == 0 || k == density.len() {
+        return 0.0;
+    }
+    let ((v0, d0), (v1, d1)) = (density[k - 1], density[k]);
+    d0 + (d1 - d0) * (v - v0) / (v1 - v0)
+}
+
 /// The value below which [`SHOWN_MASS`] of the density lies.
 fn shown_top(density: &[(f64, f64)]) -> Option<f64> {
     let total: f64 = density.iter().map(|d| d.1).sum();
@@ -130,7 +142,7 @@ impl Draw for DistributionChart {
         let mut chart = ChartBuilder::on(root)
             .caption(&self.title, ("sans-serif", 24))
             .margin(12)
-            .x_label_area_size(90)
+            .x_label_area_size(12)
             .y_label_area_size(70)
             .build_cartesian_2d(0f64..n as f64, bottom..top)?;
         chart
@@ -142,23 +154,20 @@ impl Draw for DistributionChart {
         let row = (top - bottom) / SHADES as f64;
         let mut shaded = false;
         for (i, g) in self.groups.iter().enumerate() {
-            // The density averaged over each shading row, scaled to the
-            // group's darkest row.
-            let mut rows = vec![0.0; SHADES];
-            for (v, d) in &g.density {
-                let k = ((v - bottom) / row).floor();
-                if k >= 0.0 && (k as usize) < SHADES {
-                    rows[k as usize] += d;
-                }
-            }
+            // The density at each shading row's centre (interpolated
+            // between the given points), scaled to the group's darkest row.
+            let rows: Vec<f64> = (0..SHADES)
+                .map(|k| interpolate(&g.density, bottom + (k as f64 + 0.5) * row))
+                .collect();
             let darkest = rows.iter().copied().fold(0.0, f64::max);
             if darkest <= 0.0 {
                 continue;
             }
             let x = i as f64;
             let cells = rows.iter().enumerate().filter_map(|(k, d)| {
-                let level = d / darkest;
-                (level > 0.01).then(|| {
+                // The square root keeps a long tail in sight beside its peak.
+                let level = (d / darkest).sqrt();
+                (level > 0.03).then(|| {
                     let grey = (255.0 - 175.0 * level).round() as u8;
                     let y = bottom + k as f64 * row;
                     Rectangle::new(
@@ -169,7 +178,7 @@ impl Draw for DistributionChart {
             });
             let series = chart.draw_series(cells)?;
             if !shaded {
-                series.label("theory: distribution").legend(|(x, y)| {
+                series.label("theory: distribution (darker: likelier)").legend(|(x, y)| {
                     Rectangle::new([(x, y - 5), (x + 20, y + 5)], RGBColor(150, 150, 150).filled())
                 });
                 shaded = true;
@@ -185,7 +194,7 @@ impl Draw for DistributionChart {
         if !means.is_empty() {
             chart
                 .draw_series(LineSeries::new(means.clone(), BLACK.stroke_width(2)))?
-                .label("theory: mean")
+                .label("theory: mean of the distribution")
                 .legend(legend_line(BLACK, 2));
             chart.draw_series(means.iter().map(|p| Circle::new(*p, 3, BLACK.filled())))?;
         }
@@ -205,7 +214,7 @@ impl Draw for DistributionChart {
             };
             chart
                 .draw_series(DashedLineSeries::new(points, 8, 6, BLACK.stroke_width(2)))?
-                .label("ideal wind sensor")
+                .label(self.ideal_label.as_str())
                 .legend(|(x, y)| {
                     DashedPathElement::new(vec![(x, y), (x + 20, y)], 5, 3, BLACK.stroke_width(2))
                 });

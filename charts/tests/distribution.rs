@@ -41,6 +41,7 @@ fn chart() -> DistributionChart {
             },
         ],
         y_floor: Some(1.0),
+        ideal_label: "ideal wind sensor (eq. 3.5)".into(),
     }
 }
 
@@ -51,7 +52,7 @@ fn the_density_is_shaded_darkest_at_its_peak() {
     let png = std::fs::read(&files[1]).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     let svg = std::fs::read_to_string(&files[0]).unwrap();
-    assert!(svg.contains("A-beta-05") && svg.contains("theory: mean"));
+    assert!(svg.contains("A-beta-05") && svg.contains("ideal wind sensor (eq. 3.5)"));
     // Grey fills (r = g = b < 255), the darkest (the peak's row) at 80.
     let greys: Vec<u8> = svg
         .match_indices("fill=\"#")
@@ -87,6 +88,7 @@ fn nothing_to_draw_is_refused() {
         y_label: "y".into(),
         groups: vec![DistributionGroup::default()],
         y_floor: None,
+        ideal_label: String::new(),
     };
     let e = empty.write(&dir.path().join("none")).unwrap_err();
     assert!(matches!(e, FigureError::Empty { .. }), "{e}");

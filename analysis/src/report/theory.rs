@@ -73,9 +73,8 @@ pub(super) fn theory_figures(
             })
             .collect();
         let chart = DistributionChart {
-            title: format!(
-                "{algorithm}: d_o of successful runs over the theory (grey; mean solid, ideal sensor {ideal} dashed)"
-            ),
+            title: format!("{algorithm}: successful runs over the theory (thesis 3.3)"),
+            ideal_label: format!("ideal wind sensor ({ideal})"),
             y_label: "distance overhead d_t / d_u".into(),
             groups,
             y_floor: Some(1.0),
