@@ -185,12 +185,12 @@ impl Draw for DistributionChart {
             }
         }
         let centre = |i: usize| i as f64 + 0.5;
-        let means: Vec<(f64, f64)> = self
-            .groups
-            .iter()
-            .enumerate()
-            .filter_map(|(i, g)| g.mean.map(|m| (centre(i), m)))
-            .collect();
+        // One point per group that has the value, at the group's centre.
+        let through = |value: fn(&DistributionGroup) -> Option<f64>| -> Vec<(f64, f64)> {
+            let at = |(i, g): (usize, &DistributionGroup)| value(g).map(|v| (centre(i), v));
+            self.groups.iter().enumerate().filter_map(at).collect()
+        };
+        let means = through(|g| g.mean);
         if !means.is_empty() {
             chart
                 .draw_series(LineSeries::new(means.clone(), BLACK.stroke_width(2)))?
@@ -198,12 +198,7 @@ impl Draw for DistributionChart {
                 .legend(legend_line(BLACK, 2));
             chart.draw_series(means.iter().map(|p| Circle::new(*p, 3, BLACK.filled())))?;
         }
-        let ideals: Vec<(f64, f64)> = self
-            .groups
-            .iter()
-            .enumerate()
-            .filter_map(|(i, g)| g.ideal.map(|m| (centre(i), m)))
-            .collect();
+        let ideals = through(|g| g.ideal);
         if !ideals.is_empty() {
             // A single group's ideal value is a short dash across it.
             let points = if ideals.len() == 1 {

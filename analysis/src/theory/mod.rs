@@ -13,6 +13,14 @@
 //!   a [`Grid`] ([`Grid::THESIS`]: the thesis's lattice);
 //! - [`ExponentialOverhead`]: an exponential Q_1 and its team's Q_N.
 //!
+//! The equations are the thesis's as printed, but for two of surge-cast's,
+//! which contradict its own ideal case (eq. 3.24): eq. 3.29 without its
+//! term `d_lost cos(alpha1)` (the surge's last `d_lost` counted twice),
+//! and eq. 3.30's wrong-side cast counted out and back (`2 d_cast`). The
+//! distribution's lattice is indexed by d_u and d_t - d_u (the same lattice
+//! points as the thesis's (d_t, d_u)), an iteration's point shared among
+//! its four nearest lattice points.
+//!
 //! ```
 //! use analysis::theory::{ideal_casting_overhead, Grid, LaminarModel, TheoryAlgorithm};
 //!
