@@ -81,7 +81,10 @@ fn the_noisy_sensor_as_the_thesis_describes_it() {
     assert!(mean > ideal && mean < ideal * 1.05, "5: {mean} vs {ideal}");
     for deg in [15.0, 25.0, 35.0] {
         let (mean, ideal) = casting(deg);
-        assert!(mean < ideal && mean > ideal * 0.95, "{deg}: {mean} vs {ideal}");
+        assert!(
+            mean < ideal && mean > ideal * 0.95,
+            "{deg}: {mean} vs {ideal}"
+        );
     }
     for algorithm in [
         TheoryAlgorithm::SurgeCast { d_cast_m: 0.27 },
@@ -104,7 +107,12 @@ fn the_report_grid_agrees_with_the_thesis_grid() {
     let model = LaminarModel::thesis(TheoryAlgorithm::SurgeCast { d_cast_m: 0.27 });
     let fine = model.distribution(&Grid::THESIS).unwrap();
     let coarse = model.distribution(&Grid::REPORT).unwrap();
-    assert!((fine.success - coarse.success).abs() < 2e-3, "{} {}", fine.success, coarse.success);
+    assert!(
+        (fine.success - coarse.success).abs() < 2e-3,
+        "{} {}",
+        fine.success,
+        coarse.success
+    );
     let (a, b) = (fine.mean.unwrap(), coarse.mean.unwrap());
     assert!((a - b).abs() < 3e-3, "{a} {b}");
     assert!(fine.unresolved < 1e-6);
@@ -170,9 +178,15 @@ fn check_against_monte_carlo(
     let (mean, success) = monte_carlo(20_000, seed, iteration);
     let (theory, s) = (d.mean.unwrap(), d.success);
     eprintln!("{algorithm:?}: grid {theory:.4} / {s:.4}, Monte Carlo {mean:.4} / {success:.4}");
-    assert!((theory - mean).abs() < 4e-3, "{algorithm:?}: {theory} vs {mean}");
+    assert!(
+        (theory - mean).abs() < 4e-3,
+        "{algorithm:?}: {theory} vs {mean}"
+    );
     // Binomial sd below 0.0035 at 20 000 runs.
-    assert!((s - success).abs() < 0.012, "{algorithm:?}: {s} vs {success}");
+    assert!(
+        (s - success).abs() < 0.012,
+        "{algorithm:?}: {s} vs {success}"
+    );
 }
 
 /// Eqs. (3.7)-(3.11), written out again.
@@ -197,18 +211,26 @@ fn casting_distribution_mean_matches_monte_carlo() {
 #[test]
 fn surge_cast_distribution_mean_matches_monte_carlo() {
     let d_cast = 0.27;
-    check_against_monte_carlo(TheoryAlgorithm::SurgeCast { d_cast_m: d_cast }, 2, &|a1, a2| {
-        let x = D_LOST * a1.abs().sin();
-        if x / a2.cos() >= d_cast {
-            return None;
-        }
-        let l = if a1 < 0.0 { D_LOST } else { W / a1.sin() + D_LOST };
-        let wrong = (a2 < a1 && a1 < 0.0) || (0.0 < a1 && a1 < a2);
-        Some((
-            l + x / a2.cos() + if wrong { 2.0 * d_cast } else { 0.0 },
-            l * a1.cos() + x * a2.tan(),
-        ))
-    });
+    check_against_monte_carlo(
+        TheoryAlgorithm::SurgeCast { d_cast_m: d_cast },
+        2,
+        &|a1, a2| {
+            let x = D_LOST * a1.abs().sin();
+            if x / a2.cos() >= d_cast {
+                return None;
+            }
+            let l = if a1 < 0.0 {
+                D_LOST
+            } else {
+                W / a1.sin() + D_LOST
+            };
+            let wrong = (a2 < a1 && a1 < 0.0) || (0.0 < a1 && a1 < a2);
+            Some((
+                l + x / a2.cos() + if wrong { 2.0 * d_cast } else { 0.0 },
+                l * a1.cos() + x * a2.tan(),
+            ))
+        },
+    );
 }
 
 /// Eqs. (3.19)-(3.23), the spiral driven in 1 mm steps as the simulator
@@ -229,12 +251,20 @@ fn surge_spiral_distribution_mean_matches_monte_carlo() {
             s += ds;
         }
     };
-    check_against_monte_carlo(TheoryAlgorithm::SurgeSpiral { d_gap_m: d_gap }, 3, &|a1, a2| {
-        let l = if a1 < 0.0 { D_LOST } else { W / a1.sin() + D_LOST };
-        let wrong = (a2 < a1 && a1 < 0.0) || (0.0 < a1 && a1 < a2);
-        let (r_l, r_y) = spiral(D_LOST * if wrong { -1.0 } else { 1.0 } * a1.abs().sin());
-        Some((l + r_l, l * a1.cos() + r_y))
-    });
+    check_against_monte_carlo(
+        TheoryAlgorithm::SurgeSpiral { d_gap_m: d_gap },
+        3,
+        &|a1, a2| {
+            let l = if a1 < 0.0 {
+                D_LOST
+            } else {
+                W / a1.sin() + D_LOST
+            };
+            let wrong = (a2 < a1 && a1 < 0.0) || (0.0 < a1 && a1 < a2);
+            let (r_l, r_y) = spiral(D_LOST * if wrong { -1.0 } else { 1.0 } * a1.abs().sin());
+            Some((l + r_l, l * a1.cos() + r_y))
+        },
+    );
 }
 
 /// Section 3.5.1.1: "If Q_1 is exponentially distributed with mean
@@ -251,11 +281,9 @@ fn closed_form_q_n_matches_monte_carlo() {
     let singles: Vec<Option<f64>> = (0..2000)
         .map(|_| Some(1.0 - (1.0 - rng.random::<f64>()).ln() / q1.rate))
         .collect();
-    let fitted = ExponentialOverhead::fit(
-        &singles.iter().map(|q| q.unwrap()).collect::<Vec<_>>(),
-        1.0,
-    )
-    .unwrap();
+    let fitted =
+        ExponentialOverhead::fit(&singles.iter().map(|q| q.unwrap()).collect::<Vec<_>>(), 1.0)
+            .unwrap();
     assert!((fitted.rate - q1.rate).abs() < 0.3, "{fitted:?}");
     for n in [2u32, 5] {
         let mc = analysis::expected_team(&singles, n, 100_000, 7).unwrap();
@@ -281,11 +309,19 @@ fn out_of_range_numbers_are_refused_by_name() {
     assert!(e.to_string().starts_with("d_gap_m = 0"), "{e}");
     model.algorithm = TheoryAlgorithm::SurgeSpiral { d_gap_m: 0.2 };
     model.sigma_rad = f64::NAN;
-    assert!(model.distribution(&Grid::REPORT).unwrap_err().to_string().starts_with("sigma_rad"));
+    assert!(model
+        .distribution(&Grid::REPORT)
+        .unwrap_err()
+        .to_string()
+        .starts_with("sigma_rad"));
     let grid = Grid {
         cell_m: -1.0,
         ..Grid::REPORT
     };
     model.sigma_rad = 0.1;
-    assert!(model.distribution(&grid).unwrap_err().to_string().starts_with("cell_m"));
+    assert!(model
+        .distribution(&grid)
+        .unwrap_err()
+        .to_string()
+        .starts_with("cell_m"));
 }

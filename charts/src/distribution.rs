@@ -178,9 +178,14 @@ impl Draw for DistributionChart {
             });
             let series = chart.draw_series(cells)?;
             if !shaded {
-                series.label("theory: distribution (darker: likelier)").legend(|(x, y)| {
-                    Rectangle::new([(x, y - 5), (x + 20, y + 5)], RGBColor(150, 150, 150).filled())
-                });
+                series
+                    .label("theory: distribution (darker: likelier)")
+                    .legend(|(x, y)| {
+                        Rectangle::new(
+                            [(x, y - 5), (x + 20, y + 5)],
+                            RGBColor(150, 150, 150).filled(),
+                        )
+                    });
                 shaded = true;
             }
         }
@@ -222,10 +227,19 @@ impl Draw for DistributionChart {
                 let style = runs.stroke_width(2);
                 chart.draw_series([
                     PathElement::new(
-                        vec![(c - 0.25, b.q1), (c + 0.25, b.q1), (c + 0.25, b.q3), (c - 0.25, b.q3), (c - 0.25, b.q1)],
+                        vec![
+                            (c - 0.25, b.q1),
+                            (c + 0.25, b.q1),
+                            (c + 0.25, b.q3),
+                            (c - 0.25, b.q3),
+                            (c - 0.25, b.q1),
+                        ],
                         style,
                     ),
-                    PathElement::new(vec![(c - 0.25, b.median), (c + 0.25, b.median)], series_color(1).stroke_width(3)),
+                    PathElement::new(
+                        vec![(c - 0.25, b.median), (c + 0.25, b.median)],
+                        series_color(1).stroke_width(3),
+                    ),
                     PathElement::new(vec![(c, b.q3), (c, b.whisker_high)], style),
                     PathElement::new(vec![(c, b.q1), (c, b.whisker_low)], style),
                 ])?;

@@ -72,7 +72,13 @@ fn its_numbers_are_csv() {
     let csv = chart().data_csv();
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines[0], "group,kind,value,density");
-    assert_eq!(lines.iter().filter(|l| l.starts_with("A-beta-05,density,")).count(), 40);
+    assert_eq!(
+        lines
+            .iter()
+            .filter(|l| l.starts_with("A-beta-05,density,"))
+            .count(),
+        40
+    );
     assert!(lines.contains(&"A-beta-05,mean,1.2,"));
     assert!(lines.contains(&"A-beta-05,ideal,1.18,"));
     assert!(lines.contains(&"A-beta-05,run,1.22,"));

@@ -127,17 +127,19 @@ fn covered(analysis: &Analysis) -> Result<Vec<Covered<'_>>, AnalysisError> {
     let order = analysis.figure_order();
     let mut models: Vec<(&ConfigurationStatistics, LaminarModel)> = Vec::new();
     for name in &order {
-        let Some(c) = analysis.configurations.iter().find(|c| &c.configuration == name) else {
+        let Some(c) = analysis
+            .configurations
+            .iter()
+            .find(|c| &c.configuration == name)
+        else {
             continue;
         };
         if let Some(model) = model_of(analysis, name) {
             models.push((c, model));
         }
     }
-    let distributions: Vec<Result<Arc<OverheadDistribution>, AnalysisError>> = models
-        .par_iter()
-        .map(|(_, m)| distribution(m))
-        .collect();
+    let distributions: Vec<Result<Arc<OverheadDistribution>, AnalysisError>> =
+        models.par_iter().map(|(_, m)| distribution(m)).collect();
     let mut covered = Vec::new();
     for ((statistics, model), d) in models.into_iter().zip(distributions) {
         let prefix = statistics
@@ -182,7 +184,8 @@ fn model_of(analysis: &Analysis, group: &str) -> Option<LaminarModel> {
         "obstacle_handling",
         "formation_start",
     ];
-    if unmodelled.iter().any(|k| p.contains_key(*k)) || number("team_size").is_some_and(|n| n != 1.0)
+    if unmodelled.iter().any(|k| p.contains_key(*k))
+        || number("team_size").is_some_and(|n| n != 1.0)
     {
         return None;
     }
@@ -218,9 +221,11 @@ fn distribution(model: &LaminarModel) -> Result<Arc<OverheadDistribution>, Analy
     if let Some(d) = cache.lock().expect("cache").get(&key) {
         return Ok(d.clone());
     }
-    let d = Arc::new(model.distribution(&GRID).map_err(|e| {
-        AnalysisError::Table(format!("theory: {e}"))
-    })?);
+    let d = Arc::new(
+        model
+            .distribution(&GRID)
+            .map_err(|e| AnalysisError::Table(format!("theory: {e}")))?,
+    );
     cache.lock().expect("cache").insert(key, d.clone());
     Ok(d)
 }
@@ -239,6 +244,12 @@ fn successful_overheads(analysis: &Analysis, group: &str) -> Vec<f64> {
 fn file_part(panel: &str) -> String {
     panel
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect()
 }

@@ -80,7 +80,11 @@ pub(super) fn surge_spiral_iteration(
     alpha2: f64,
 ) -> Iteration {
     let l = surge_length(d_lost, w, alpha1);
-    let b = if wrong_side(alpha1, alpha2) { -1.0 } else { 1.0 };
+    let b = if wrong_side(alpha1, alpha2) {
+        -1.0
+    } else {
+        1.0
+    };
     let spiral = spiral_reacquisition(d_gap, d_lost * b * alpha1.abs().sin());
     Iteration {
         travelled_m: l + spiral.length_m,
