@@ -337,6 +337,13 @@ pub enum PlumeConfig {
         /// Particles per filament (s).
         #[serde(default = "filament::particles")]
         particles: f64,
+        /// The plume's own sideways drift, metres across per metre
+        /// downwind, on top of the wind's (`wind.drift_per_m` turns the wind
+        /// the robots feel as well; this moves only the filaments): what a
+        /// fit to a tunnel scan finds (`plumelab tunnel fit`). 0 by
+        /// default, and then left out of the configuration's JSON.
+        #[serde(default, skip_serializing_if = "is_zero")]
+        drift_per_m: f64,
     },
     /// The theory's straight binary plume (3.3.1): concentration 1 within
     /// `width_m / 2` of the line from the source downwind, else 0.
@@ -400,6 +407,7 @@ impl Default for PlumeConfig {
             sigma_p_m_s: filament::sigma_p_m_s(),
             gamma_m2_s: filament::gamma_m2_s(),
             particles: filament::particles(),
+            drift_per_m: 0.0,
         }
     }
 }
@@ -410,6 +418,15 @@ impl PlumeConfig {
         match self {
             PlumeConfig::Filament { .. } => "filament",
             PlumeConfig::Straight { .. } => "straight",
+        }
+    }
+
+    /// The plume's own sideways drift per metre downwind (the filament
+    /// model's `drift_per_m`; 0 for the straight plume).
+    pub fn drift_per_m(&self) -> f64 {
+        match self {
+            PlumeConfig::Filament { drift_per_m, .. } => *drift_per_m,
+            PlumeConfig::Straight { .. } => 0.0,
         }
     }
 }
@@ -1033,10 +1050,16 @@ impl SimConfig {
     }
 
     /// Where a robot released at `x` starts across the wind: on the plume's
-    /// centre line (the source's y, drifted with the wind).
+    /// centre line (the source's y, drifted with the wind and the plume's own drift).
     pub fn release_y(&self, x: f64) -> f64 {
         let source = self.source_disc();
-        source.y + (x - source.x) * self.wind.drift_per_m
+        source.y + (x - source.x) * self.drift_per_m()
+    }
+
+    /// How far the plume's centre line moves across per metre downwind:
+    /// the wind's drift and the plume's own.
+    pub fn drift_per_m(&self) -> f64 {
+        self.wind.drift_per_m + self.plume.drift_per_m()
     }
 
     /// True if the robots drive on wheel speeds from their infrared ring
@@ -1406,8 +1429,12 @@ impl PlumeConfig {
                 sigma_p_m_s,
                 gamma_m2_s,
                 particles,
+                drift_per_m,
             } => {
                 positive("rate_hz", rate_hz)?;
+                refuse(!drift_per_m.is_finite() || drift_per_m.abs() > 0.5, "drift_per_m", || {
+                    format!("must be within -0.5..0.5 m per m, got {drift_per_m}")
+                })?;
                 positive("initial_width_m", initial_width_m)?;
                 positive("particles", particles)?;
                 non_negative("sigma_p_m_s", sigma_p_m_s)?;

@@ -74,6 +74,7 @@ mod plume;
 mod probabilistic;
 mod profile;
 mod robot;
+mod scan;
 mod sweep;
 mod wind;
 mod wind_bias;
@@ -104,6 +105,11 @@ pub use profile::{concentration_trace, plume_profile, ConcentrationTrace, PlumeP
 pub use robot::{
     Body, KHEPERA3_RADIUS_M, KHEPERA3_TOP_SPEED_M_S, KHEPERA3_WHEEL_BASE_M,
     KHEPERA3_WHEEL_DIAMETER_M,
+};
+pub use scan::{
+    fit_plume, plume_file_text, resolve_plume_from, resolve_plume_from_at, synthetic_scan,
+    wind_grid_text, FitError, FitOptions, FitParameter, FitResidual, FittedValue, GridAxis,
+    MeanPlume, PlumeFileError, PlumeFit, PlumeFitProblem, ScanGrid, ScanPlan, PLUME_FORMAT,
 };
 pub use sweep::{
     run_path, run_seed, run_sweep, ConfigurationSummary, PlannedRun, Shard, Sweep, SweepOptions,

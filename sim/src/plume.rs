@@ -63,6 +63,7 @@ impl Plume {
                 sigma_p_m_s,
                 gamma_m2_s,
                 particles,
+                drift_per_m,
             } => Plume::Filament(FilamentPlume {
                 filaments: VecDeque::new(),
                 source,
@@ -71,6 +72,7 @@ impl Plume {
                 walk_sd_per_step: sigma_p_m_s * dt,
                 gamma_m2_s,
                 particles,
+                drift_per_m,
                 dt,
                 step: 0,
                 due: 0.0,
@@ -136,6 +138,7 @@ pub(crate) struct FilamentParameters {
     pub(crate) walk_sd_per_step: f64,
     pub(crate) gamma_m2_s: f64,
     pub(crate) particles: f64,
+    pub(crate) drift_per_m: f64,
     pub(crate) dt: f64,
 }
 
@@ -196,6 +199,8 @@ pub struct FilamentPlume {
     walk_sd_per_step: f64,
     gamma_m2_s: f64,
     particles: f64,
+    /// The plume's own sideways drift per metre downwind.
+    drift_per_m: f64,
     dt: f64,
     step: u64,
     /// Filaments owed to the emission rate (fractional part carried over).
@@ -252,13 +257,26 @@ impl FilamentPlume {
             walk_sd_per_step: self.walk_sd_per_step,
             gamma_m2_s: self.gamma_m2_s,
             particles: self.particles,
+            drift_per_m: self.drift_per_m,
             dt: self.dt,
+        }
+    }
+
+    /// The displacement every filament shares since time 0: the air's,
+    /// and across the wind the plume's own drift along the air's x travel
+    /// (exactly the air's where there is none).
+    fn carried(&self, wind: &WindField) -> [f64; 2] {
+        let a = wind.advected();
+        if self.drift_per_m == 0.0 {
+            a
+        } else {
+            [a[0], a[1] + self.drift_per_m * a[0]]
         }
     }
 
     fn step(&mut self, wind: &WindField, rng: &mut ChaCha8Rng) {
         self.step += 1;
-        let a = wind.advected();
+        let a = self.carried(wind);
         while let Some(f) = self.filaments.front() {
             if f.key_x + a[0] > self.drop_beyond_x {
                 self.filaments.pop_front();
@@ -355,7 +373,7 @@ impl FilamentPlume {
         if range.is_empty() {
             return 0.0;
         }
-        let a = wind.advected();
+        let a = self.carried(wind);
         let (now, sd) = (self.step, self.walk_sd_per_step);
         // The oldest candidate is the first (birth order).
         self.extend_shapes(now - self.filaments[range.start].birth_step);
@@ -405,7 +423,7 @@ impl FilamentPlume {
         wind: &WindField,
         rng: &mut ChaCha8Rng,
     ) -> f64 {
-        let a = wind.advected();
+        let a = self.carried(wind);
         let (now, sd) = (self.step, self.walk_sd_per_step);
         let mut c = 0.0;
         for i in 0..self.filaments.len() {
@@ -435,7 +453,7 @@ impl FilamentPlume {
         out: &mut Vec<f64>,
     ) {
         let range = self.candidates(x, half_band_m, wind);
-        let a = wind.advected();
+        let a = self.carried(wind);
         let (now, sd) = (self.step, self.walk_sd_per_step);
         for i in range {
             let f = &mut self.filaments[i];

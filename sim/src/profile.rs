@@ -79,7 +79,7 @@ pub fn plume_profile(
         });
     };
     let x = source.x + downwind_m;
-    let centre_y = source.y + downwind_m * config.wind.drift_per_m;
+    let centre_y = source.y + downwind_m * config.drift_per_m();
     let offsets_m: Vec<f64> = (-40..=40).map(|k| k as f64 * PROFILE_SPACING_M).collect();
     let mut hits = vec![0usize; offsets_m.len()];
     let mut queries = 0usize;

@@ -111,14 +111,20 @@ impl Sweep {
     /// name (relative to its folder).
     pub fn from_file(path: &Path) -> Result<Self, SimError> {
         let text = std::fs::read_to_string(path).map_err(SimError::io(path))?;
-        let mut sweep = Self::parse(&text).map_err(|e| e.in_file(path))?;
         let folder = path.parent().unwrap_or(Path::new(""));
+        let mut sweep = Self::parse_in(&text, folder).map_err(|e| e.in_file(path))?;
         crate::config::load_wind_files(&mut sweep.configurations, folder)?;
         Ok(sweep)
     }
 
-    /// Parses sweep text (errors name the configuration and field).
+    /// Parses sweep text (errors name the configuration and field); plume
+    /// files (`plume = { from = ... }`) are read from the working directory.
     pub fn parse(text: &str) -> Result<Self, SimError> {
+        Self::parse_in(text, Path::new(""))
+    }
+
+    /// [`Sweep::parse`], plume files read relative to `base`.
+    fn parse_in(text: &str, base: &Path) -> Result<Self, SimError> {
         let file: SweepFile = toml::from_str(text).map_err(|e| SimError::Sweep {
             path: None,
             reason: e.to_string(),
@@ -134,7 +140,7 @@ impl Sweep {
                 reason: format!("configuration {} ({}): {reason}", i + 1, label_of(&merged)),
             };
             match vary {
-                None => configurations.push(to_config(merged.clone()).map_err(describe)?),
+                None => configurations.push(to_config(merged.clone(), base).map_err(describe)?),
                 Some(vary) => {
                     let vary: Vary = vary
                         .try_into()
@@ -156,7 +162,7 @@ impl Sweep {
                             None => label_of(&merged).replace("{}", &value_text(value)),
                         };
                         one.insert("label".into(), toml::Value::String(label));
-                        configurations.push(to_config(one).map_err(describe)?);
+                        configurations.push(to_config(one, base).map_err(describe)?);
                     }
                 }
             }
@@ -319,7 +325,8 @@ fn value_text(v: &toml::Value) -> String {
     }
 }
 
-fn to_config(table: toml::Table) -> Result<SimConfig, String> {
+fn to_config(mut table: toml::Table, base: &Path) -> Result<SimConfig, String> {
+    crate::scan::resolve_plume_from(&mut table, base).map_err(|e| format!("plume: {e}"))?;
     toml::Value::Table(table)
         .try_into()
         .map_err(|e: toml::de::Error| e.message().to_string())

@@ -131,6 +131,7 @@ impl CarriedPlume {
         self.step += 1;
         let dt = self.model.dt;
         let walk_variance = self.model.walk_sd_per_step.powi(2);
+        let drift = self.model.drift_per_m;
         let solids = &self.solids;
         for f in &mut self.filaments {
             let (air, diffusivity) = wind.air_and_diffusivity(f.xy[0], f.xy[1]);
@@ -140,6 +141,10 @@ impl CarriedPlume {
                 f.xy[0] + air.velocity[0] * dt,
                 f.xy[1] + air.velocity[1] * dt,
             ];
+            if drift != 0.0 {
+                // The plume's own drift: across per metre the air carries it along x.
+                next[1] += drift * air.velocity[0] * dt;
+            }
             if sd > 0.0 {
                 let nx: f64 = StandardNormal.sample(rng);
                 let ny: f64 = StandardNormal.sample(rng);

@@ -490,6 +490,18 @@ impl WindGrid {
         })
     }
 
+    /// The text of a grid file of nodes `(x, y, u, v)` (laminar), each
+    /// line of `comment` a `#` line before the header: how a measured wind
+    /// map is written for the simulator (`plumelab tunnel fit`).
+    pub fn csv_of(comment: &str, nodes: &[[f64; 4]]) -> String {
+        let mut text: String = comment.lines().map(|l| format!("# {l}\n")).collect();
+        text.push_str("x,y,u,v\n");
+        for [x, y, u, v] in nodes {
+            text.push_str(&format!("{x},{y},{u},{v}\n"));
+        }
+        text
+    }
+
     /// The file it was read from.
     pub fn path(&self) -> &Path {
         &self.path
