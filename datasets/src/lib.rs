@@ -69,6 +69,9 @@
 //!   `tables`, on by default: polars).
 //! - [`dataset`]: a folder of runs, whichever format it is in.
 //! - [`inspect`]: `info` (what is in a dataset) and `validate` (is it sane).
+//! - [`Scan`]: a tunnel scan (wind speed or odor over a grid, measured by
+//!   the traversing system), its CSV file and the import of the
+//!   traversing system's logs and plain grids.
 //! - [`import`]: legacy formats (SwisTrack's NMEA logs, per-track and particles files).
 //! - [`assignment`]: the optimal one-to-one matching with a gate that every
 //!   pairing of the suite uses (SwisTrack identities, the tracker).
@@ -87,6 +90,7 @@ pub mod inspect;
 mod model;
 mod obstacle;
 pub mod runlog;
+mod scan;
 mod source_motion;
 #[cfg(feature = "tables")]
 pub mod tables;
@@ -99,4 +103,8 @@ pub use model::{
     RunMetadata, Source, Stream, ThresholdRule, TooManyRawValues, Wind, WindReading, MAX_WIND_RAW,
 };
 pub use obstacle::{Obstacle, ObstacleHeight};
+pub use scan::{
+    Scan, ScanError, ScanMetadata, ScanPoint, ScanQuantity, ScanSource, SCAN_FORMAT,
+    TUNNEL_HEIGHT_M,
+};
 pub use source_motion::SourceMotion;
