@@ -279,9 +279,16 @@ impl ExperimentConfig {
             path: path.into(),
             reason,
         };
-        let mut config: ExperimentConfig =
-            toml::from_str(text).map_err(|e| invalid(e.to_string()))?;
-        config.base = path.parent().unwrap_or(Path::new("")).to_path_buf();
+        let base = path.parent().unwrap_or(Path::new(""));
+        // A plume file the rehearsal names (`plume = { from = ... }`) is read
+        // relative to this file, into the numbers the world is built from.
+        let resolved = sim::resolve_plume_from_at(text, &["simulate", "world"], base)
+            .map_err(|e| invalid(format!("simulate.world.plume: {e}")))?;
+        let mut config: ExperimentConfig = match resolved {
+            None => toml::from_str(text).map_err(|e| invalid(e.to_string()))?,
+            Some(table) => ExperimentConfig::deserialize(table).map_err(|e| invalid(e.to_string()))?,
+        };
+        config.base = base.to_path_buf();
         if config.format != EXPERIMENT_FORMAT {
             return Err(invalid(format!(
                 "format is '{}', expected '{EXPERIMENT_FORMAT}'",

@@ -26,6 +26,10 @@ pub enum SimCommand {
     Runs(RunsArgs),
     /// Measure the filament plume's cross-wind profile (time-averaged width, time in plume).
     Plume(PlumeArgs),
+    /// Scan a configuration's simulated tunnel as the traversing system
+    /// does (odor 30 x 5 cm, 20 s a point; wind 20 cm, 25 readings) into a
+    /// scan file, the known answer for `tunnel fit`.
+    Scan(ScanArgs),
     /// Record a synthetic wind-direction board (CSV t,s1..sN,angle_deg) for `calib wind`.
     Wind(WindArgs),
     /// Drive a synthetic rose pattern under the cameras: odometry, camera
@@ -225,10 +229,112 @@ pub fn run(cmd: SimCommand, out: &Output) -> anyhow::Result<ExitCode> {
     match cmd {
         SimCommand::Runs(args) => runs(args, out),
         SimCommand::Plume(args) => plume(args, out),
+        SimCommand::Scan(args) => scan(args, out),
         SimCommand::Wind(args) => wind(args, out),
         SimCommand::Rose(args) => rose(args, out),
         SimCommand::Video(args) => video(args, out),
     }
+}
+
+#[derive(Debug, Args)]
+pub struct ScanArgs {
+    /// The sweep file of the tunnel to scan.
+    #[arg(long)]
+    pub config: PathBuf,
+    /// The configuration (label); default: the first.
+    #[arg(long)]
+    pub configuration: Option<String>,
+    /// The scan file to write (plumelab.scan/1).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The odor grid, X0:X1:DX,Y0:Y1:DY in metres (default: the thesis's
+    /// 30 x 5 cm over 11 m downwind of the source, the whole width).
+    #[arg(long, value_name = "X0:X1:DX,Y0:Y1:DY")]
+    pub grid: Option<String>,
+    /// The anemometer's grid, the same way (default: 20 x 20 cm over 11 m).
+    #[arg(long, value_name = "X0:X1:DX,Y0:Y1:DY", conflicts_with = "no_wind")]
+    pub wind_grid: Option<String>,
+    /// No wind points.
+    #[arg(long)]
+    pub no_wind: bool,
+    /// Seconds averaged per odor point.
+    #[arg(long, default_value_t = 20.0)]
+    pub averaging_s: f64,
+    /// Seconds the probe waits at a point before averaging.
+    #[arg(long, default_value_t = 0.0)]
+    pub settle_s: f64,
+    /// Also record the wind's direction at each wind point.
+    #[arg(long)]
+    pub wind_direction: bool,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+/// `X0:X1:DX,Y0:Y1:DY` as a scan grid.
+fn parse_grid(text: &str) -> anyhow::Result<sim::ScanGrid> {
+    let axis = |part: &str| -> anyhow::Result<sim::GridAxis> {
+        let v: Vec<f64> = part
+            .split(':')
+            .map(|n| n.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .with_context(|| format!("grid axis '{part}': not numbers"))?;
+        let [from_m, to_m, step_m] = v[..] else {
+            bail!("grid axis '{part}': expected FROM:TO:STEP");
+        };
+        Ok(sim::GridAxis { from_m, to_m, step_m })
+    };
+    let Some((x, y)) = text.split_once(',') else {
+        bail!("grid '{text}': expected X0:X1:DX,Y0:Y1:DY");
+    };
+    Ok(sim::ScanGrid { x: axis(x)?, y: axis(y)? })
+}
+
+/// What `sim scan` wrote (`--json`).
+#[derive(Debug, Serialize)]
+pub struct SimScanSummary {
+    /// The scan file.
+    pub scan: PathBuf,
+    /// Odor points.
+    pub odor_points: usize,
+    /// Wind points (speed, and direction if asked).
+    pub wind_points: usize,
+}
+
+fn scan(args: ScanArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    let sweep = Sweep::from_file(&args.config)?;
+    let config = sweep
+        .configuration(args.configuration.as_deref())
+        .with_context(|| args.config.display().to_string())?;
+    let mut plan = sim::ScanPlan::thesis(config, args.seed);
+    if let Some(grid) = &args.grid {
+        plan.odor_grid = parse_grid(grid).context("--grid")?;
+    }
+    if let Some(grid) = &args.wind_grid {
+        plan.wind_grid = Some(parse_grid(grid).context("--wind-grid")?);
+    }
+    if args.no_wind {
+        plan.wind_grid = None;
+    }
+    plan.averaging_s = args.averaging_s;
+    plan.settle_s = args.settle_s;
+    plan.wind_direction = args.wind_direction;
+    let scan = sim::synthetic_scan(config, &plan)?;
+    scan.write(&args.out)?;
+    let odor_points = scan.points_of(datasets::ScanQuantity::Odor).count();
+    let summary = SimScanSummary {
+        scan: args.out.clone(),
+        odor_points,
+        wind_points: scan.points.len() - odor_points,
+    };
+    out.result(&summary, || {
+        println!(
+            "wrote {} ({} odor points, {} wind points)",
+            summary.scan.display(),
+            summary.odor_points,
+            summary.wind_points
+        );
+    })?;
+    Ok(ExitCode::SUCCESS)
 }
 
 #[derive(Serialize)]

@@ -238,14 +238,17 @@ impl PlumeFitProblem {
     /// The problem of `scan` under `options`; refuses a scan without odor
     /// points, without a source or a wind speed, or with too few points.
     pub fn new(scan: &Scan, options: &FitOptions) -> Result<Self, FitError> {
+        let source = scan.metadata.source.ok_or(FitError::NoSource)?;
+        // The plume is fitted in the source's plane: of a scan at several
+        // heights, the layer nearest the outlet.
         let points: Vec<[f64; 3]> = scan
-            .points_of(ScanQuantity::Odor)
+            .layer(ScanQuantity::Odor, nearest(&scan.heights(ScanQuantity::Odor), source.z_m))
+            .into_iter()
             .map(|p| [p.x_m, p.y_m, p.value])
             .collect();
         if points.is_empty() {
             return Err(FitError::NoOdor);
         }
-        let source = scan.metadata.source.ok_or(FitError::NoSource)?;
         let mut free = options.free.clone();
         free.sort();
         free.dedup();
@@ -580,6 +583,15 @@ impl PlumeFitProblem {
             covariance,
         })
     }
+}
+
+/// The height of `heights` nearest `z` (`z` itself for none).
+fn nearest(heights: &[f64], z: f64) -> f64 {
+    heights
+        .iter()
+        .copied()
+        .min_by(|a, b| (a - z).abs().total_cmp(&(b - z).abs()))
+        .unwrap_or(z)
 }
 
 /// Why two parameters act alike, where the model says.

@@ -10,7 +10,6 @@ mod fit;
 mod fit_lm;
 mod mean_field;
 mod plume_file;
-mod standin;
 mod synthetic;
 mod wind_map;
 
@@ -20,7 +19,7 @@ pub use plume_file::{
     plume_file_text, resolve_plume_from, resolve_plume_from_at, PlumeFileError,
     PLUME_FORMAT,
 };
-pub use standin::{Scan, ScanMetadata, ScanPoint, ScanQuantity, ScanSource};
+use datasets::{Scan, ScanMetadata, ScanPoint, ScanQuantity, ScanSource};
 pub use synthetic::{synthetic_scan, GridAxis, ScanGrid, ScanPlan};
 pub use wind_map::wind_grid_text;
 

@@ -1,0 +1,179 @@
+//! `plumelab tunnel fit`: the filament plume fitted to a scan.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::Context;
+use clap::Args;
+use datasets::Scan;
+use serde::Serialize;
+use sim::{fit_plume, plume_file_text, wind_grid_text, FitOptions, FitParameter, FittedValue};
+
+use crate::output::Output;
+
+#[derive(Debug, Args)]
+pub struct FitArgs {
+    /// The scan file (plumelab.scan/1) with odor points.
+    #[arg(long)]
+    pub scan: PathBuf,
+    /// The plume file to write (PLUME.toml); the residual map is written
+    /// beside it as PLUME.residuals.csv, the scan's wind map as
+    /// PLUME.wind.csv (when the scan has wind points).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The parameters to fit, comma-separated, of sigma_p_m_s, gamma_m2_s,
+    /// initial_width_m, drift_per_m, particles, baseline (the others keep
+    /// the shipped plume's values).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "sigma_p_m_s,drift_per_m,particles,baseline"
+    )]
+    pub free: Vec<String>,
+    /// The plume's width is reported this far downwind of the source, metres.
+    #[arg(long, default_value_t = 14.0)]
+    pub width_at_m: f64,
+}
+
+/// What `tunnel fit` found and wrote (`--json`).
+#[derive(Debug, Serialize)]
+pub struct FitSummary {
+    /// Every parameter, fitted (with its sd) or fixed.
+    pub parameters: Vec<FittedValue>,
+    /// The wind speed the fit used.
+    pub wind_speed: FittedValue,
+    /// The measured wind's own drift per metre, where the scan gave directions.
+    pub wind_drift_per_m: Option<f64>,
+    /// The plume's width (4 sd of its filaments) at `width_at_m`.
+    pub width_m: FittedValue,
+    /// Where the width is taken, metres downwind.
+    pub width_at_m: f64,
+    /// The residuals' standard deviation, counts.
+    pub residual_sd: f64,
+    /// Odor points fitted.
+    pub points: usize,
+    /// Files written.
+    pub files: Vec<PathBuf>,
+}
+
+/// `PLUME.toml` -> `PLUME.<suffix>` beside it.
+fn beside(out: &Path, suffix: &str) -> PathBuf {
+    let stem = out.file_stem().unwrap_or_default().to_string_lossy();
+    out.with_file_name(format!("{stem}.{suffix}"))
+}
+
+pub fn run(args: FitArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    let scan = Scan::read(&args.scan)?;
+    let free = args
+        .free
+        .iter()
+        .map(|name| {
+            FitParameter::from_name(name.trim()).with_context(|| {
+                let names: Vec<&str> = FitParameter::ALL.iter().map(|p| p.name()).collect();
+                format!("--free: no parameter '{name}' (one of {})", names.join(", "))
+            })
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let options = FitOptions {
+        free,
+        ..FitOptions::default()
+    };
+    let fit = fit_plume(&scan, &options).with_context(|| args.scan.display().to_string())?;
+    let width = fit.width_m(args.width_at_m);
+    let mut files = Vec::new();
+    let write = |path: PathBuf, text: String, files: &mut Vec<PathBuf>| -> anyhow::Result<()> {
+        std::fs::write(&path, text).with_context(|| path.display().to_string())?;
+        files.push(path);
+        Ok(())
+    };
+    let residuals = beside(&args.out, "residuals.csv");
+    let wind = beside(&args.out, "wind.csv");
+    let wind_text = wind_grid_text(
+        &scan,
+        &format!(
+            "The wind map of {} as a wind grid (plumelab tunnel fit):\n\
+             wind.field = {{ from = \"{}\" }}",
+            args.scan.display(),
+            wind.file_name().unwrap_or_default().to_string_lossy()
+        ),
+    )
+    .transpose()?;
+    let mut account = toml::Table::new();
+    let name_of = |p: &Path| p.file_name().unwrap_or_default().to_string_lossy().to_string();
+    account.insert("scan".into(), args.scan.display().to_string().into());
+    account.insert("points".into(), (fit.residuals.len() as i64).into());
+    account.insert("residual_sd_counts".into(), fit.residual_sd.into());
+    account.insert("residuals".into(), name_of(&residuals).into());
+    account.insert("wind_speed_m_s".into(), fit.wind_speed.value.into());
+    if let Some(sd) = fit.wind_speed.sd {
+        account.insert("wind_speed_sd_m_s".into(), sd.into());
+    }
+    if let Some(d) = fit.wind_drift_per_m {
+        account.insert("wind_drift_per_m".into(), d.into());
+    }
+    if wind_text.is_some() {
+        account.insert("wind_grid".into(), name_of(&wind).into());
+    }
+    let mut sd = toml::Table::new();
+    for p in &fit.parameters {
+        if let Some(v) = p.sd {
+            sd.insert(p.name.into(), v.into());
+        }
+    }
+    account.insert("sd".into(), toml::Value::Table(sd));
+    let baseline = fit.parameter("baseline").map_or(0.0, |b| b.value);
+    account.insert("baseline_counts".into(), baseline.into());
+    account.insert(
+        format!("width_at_{}_m", args.width_at_m),
+        toml::Value::Array(vec![width.value.into(), width.sd.unwrap_or(0.0).into()]),
+    );
+    let comment = format!(
+        "The filament plume fitted to the scan {} (plumelab tunnel fit):\n\
+         least squares over its {} odor points. A sweep configuration reads it as\n\
+         plume = {{ from = \"{}\" }}; the fit used the wind speed {:.3} m/s: set\n\
+         wind.speed_m_s to it (or wind.field to the wind grid beside) for the same plume.",
+        args.scan.display(),
+        fit.residuals.len(),
+        name_of(&args.out),
+        fit.wind_speed.value,
+    );
+    write(args.out.clone(), plume_file_text(&comment, &fit.plume, account), &mut files)?;
+    write(residuals, fit.residuals_csv(), &mut files)?;
+    if let Some(text) = wind_text {
+        write(wind, text, &mut files)?;
+    }
+    let summary = FitSummary {
+        parameters: fit.parameters.clone(),
+        wind_speed: fit.wind_speed,
+        wind_drift_per_m: fit.wind_drift_per_m,
+        width_m: width,
+        width_at_m: args.width_at_m,
+        residual_sd: fit.residual_sd,
+        points: fit.residuals.len(),
+        files,
+    };
+    out.result(&summary, || {
+        println!("{} odor points, residual sd {:.2} counts", summary.points, summary.residual_sd);
+        for p in &summary.parameters {
+            match p.sd {
+                Some(sd) => println!("  {:<16} {:.6e} +- {:.2e}", p.name, p.value, sd),
+                None => println!("  {:<16} {:.6e} (fixed)", p.name, p.value),
+            }
+        }
+        println!(
+            "  wind speed       {:.3} m/s{}",
+            summary.wind_speed.value,
+            summary.wind_speed.sd.map(|s| format!(" +- {s:.3}")).unwrap_or_default()
+        );
+        println!(
+            "  width at {} m    {:.3} +- {:.3} m",
+            summary.width_at_m,
+            summary.width_m.value,
+            summary.width_m.sd.unwrap_or(0.0)
+        );
+        for f in &summary.files {
+            println!("wrote {}", f.display());
+        }
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
