@@ -173,3 +173,44 @@ fn a_scan_that_cannot_tell_a_parameter_is_refused_naming_it() {
     let e = fit_plume(&scan, &FitOptions::default()).unwrap_err().to_string();
     assert!(e.contains("not identifiable") && e.contains("near zero"), "{e}");
 }
+
+#[test]
+fn a_sweep_reads_its_plume_from_a_plume_file_beside_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let plume = sim::PlumeConfig::Filament {
+        rate_hz: 100.0,
+        initial_width_m: 0.1,
+        sigma_p_m_s: 0.13,
+        gamma_m2_s: 4e-7,
+        particles: 9e9,
+        drift_per_m: 0.04,
+    };
+    let text = sim::plume_file_text("fitted", &plume, toml::Table::new());
+    std::fs::create_dir(dir.path().join("fits")).unwrap();
+    std::fs::write(dir.path().join("fits/PLUME.toml"), text).unwrap();
+    let sweep = dir.path().join("sweep.toml");
+    std::fs::write(
+        &sweep,
+        "name = \"s\"\nseed = 1\n[defaults]\nalgorithm = { kind = \"casting\", beta_deg = 10.0, d_lost_m = 0.5 }\n\
+         plume = { from = \"fits/PLUME.toml\" }\n\
+         [[configuration]]\nlabel = \"as-fitted\"\n\
+         [[configuration]]\nlabel = \"more\"\nplume = { particles = 1e10 }\n",
+    )
+    .unwrap();
+    let sweep = sim::Sweep::from_file(&sweep).unwrap();
+    assert_eq!(sweep.configurations[0].plume, plume);
+    let sim::PlumeConfig::Filament { particles, drift_per_m, .. } = sweep.configurations[1].plume
+    else {
+        unreachable!()
+    };
+    assert_eq!((particles, drift_per_m), (1e10, 0.04));
+    // The run's configuration JSON holds the numbers; a 0 drift is left out.
+    let json = serde_json::to_string(&sweep.configurations[0]).unwrap();
+    assert!(json.contains("\"drift_per_m\":0.04") && !json.contains("PLUME"), "{json}");
+    assert!(!serde_json::to_string(&sim::PlumeConfig::default()).unwrap().contains("drift"));
+
+    // A file that is not a plume file is refused, naming it.
+    std::fs::write(dir.path().join("fits/PLUME.toml"), "format = \"other\"\n").unwrap();
+    let e = sim::Sweep::from_file(&dir.path().join("sweep.toml")).unwrap_err().to_string();
+    assert!(e.contains("PLUME.toml") && e.contains("plumelab.plume/1"), "{e}");
+}
