@@ -50,6 +50,11 @@
 //!   [`WallFollowing`] drive the wheels from it ([`ObstacleHandling`],
 //!   3.4.2); [`AdaptiveThreshold`]: the odor threshold of eqs. 3.32-3.33.
 //! - [`plume_profile`]: the filament plume's cross-wind profile.
+//! - [`synthetic_scan`]: the tunnel's traversing system scanning a simulated
+//!   plume ([`ScanPlan`]); [`MeanPlume`]: the filament plume's time-averaged
+//!   concentration in closed form; [`fit_plume`]: its parameters fitted to a
+//!   scan ([`PlumeFitProblem`], [`PlumeFit`]), written as a plume file that
+//!   sweeps read (`plume = { from = "PLUME.toml" }`, [`resolve_plume_from`]).
 //! - [`LiveWorld`]: the same tunnel, the same step, driven on demand for a
 //!   rehearsed experiment session (robots' telemetry out, tracked headings
 //!   in).
