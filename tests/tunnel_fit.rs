@@ -101,3 +101,37 @@ fn a_parameter_the_scan_cannot_tell_is_refused_by_name() {
     assert!(e.contains("gamma_m2_s: not identifiable") && e.contains("sigma_p_m_s"), "{e}");
     assert!(!out.exists());
 }
+
+/// The rehearsal's world reads a plume file relative to the experiment file.
+#[test]
+fn a_rehearsal_reads_its_plume_from_a_plume_file_beside_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let plume = sim::PlumeConfig::Filament {
+        rate_hz: 100.0,
+        initial_width_m: 0.1,
+        sigma_p_m_s: 0.11,
+        gamma_m2_s: 4e-7,
+        particles: 9e9,
+        drift_per_m: 0.03,
+    };
+    std::fs::write(
+        dir.path().join("PLUME.toml"),
+        sim::plume_file_text("fitted", &plume, toml::Table::new()),
+    )
+    .unwrap();
+    let example = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("experiment/EXPERIMENT.example.toml"),
+    )
+    .unwrap();
+    let text = example.replace(
+        "plume = { model = \"straight\", width_m = 0.35 }",
+        "plume = { from = \"PLUME.toml\" }",
+    );
+    assert_ne!(text, example);
+    let path = dir.path().join("EXPERIMENT.toml");
+    let config = experiment::ExperimentConfig::parse(&text, &path).unwrap();
+    assert_eq!(config.simulate.unwrap().world.plume, plume);
+    let missing = text.replace("PLUME.toml", "NONE.toml");
+    let e = experiment::ExperimentConfig::parse(&missing, &path).unwrap_err().to_string();
+    assert!(e.contains("simulate.world.plume") && e.contains("NONE.toml"), "{e}");
+}

@@ -264,33 +264,18 @@ impl PlumeFitProblem {
             .dt_s
             .or_else(|| other("dt_s"))
             .unwrap_or(0.032);
-        let PlumeConfig::Filament {
-            rate_hz,
-            initial_width_m,
-            sigma_p_m_s,
-            gamma_m2_s,
-            particles,
-            drift_per_m,
-        } = options.start
-        else {
-            return Err(FitError::BadStart {
-                parameter: "model".into(),
-                value: f64::NAN,
-                reason: "the fit is of the filament model".into(),
-            });
-        };
-        let start = MeanPlume {
-            source_xy: [source.x_m, source.y_m],
-            source_radius_m: other("source_radius_m").unwrap_or(SourceConfig::default().radius_m),
-            wind_speed_m_s: wind_speed.0,
-            drift_per_m,
-            rate_hz,
-            initial_width_m,
-            sigma_p_m_s,
-            gamma_m2_s,
-            particles,
+        let start = MeanPlume::of_model(
+            &options.start,
+            [source.x_m, source.y_m],
+            other("source_radius_m").unwrap_or(SourceConfig::default().radius_m),
+            wind_speed.0,
             dt_s,
-        };
+        )
+        .ok_or_else(|| FitError::BadStart {
+            parameter: "model".into(),
+            value: f64::NAN,
+            reason: "the fit is of the filament model".into(),
+        })?;
         let mut problem = PlumeFitProblem {
             points,
             start,

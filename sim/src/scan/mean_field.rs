@@ -86,29 +86,50 @@ impl MeanPlume {
     /// The mean plume of a configuration with the filament plume; `None`
     /// for the straight plume (whose mean is itself).
     pub fn of(config: &SimConfig) -> Option<Self> {
+        let source = config.source_disc();
+        let mut mean = Self::of_model(
+            &config.plume,
+            [source.x, source.y],
+            source.radius_m,
+            config.wind.speed_m_s,
+            config.dt_s,
+        )?;
+        mean.drift_per_m = config.drift_per_m();
+        Some(mean)
+    }
+
+    /// The mean plume of the filament model `plume` (its own drift the
+    /// centre line's) from a source disc at `source_xy` in a wind of
+    /// `wind_speed_m_s`, stepped every `dt_s`; `None` for the straight plume.
+    pub fn of_model(
+        plume: &PlumeConfig,
+        source_xy: [f64; 2],
+        source_radius_m: f64,
+        wind_speed_m_s: f64,
+        dt_s: f64,
+    ) -> Option<Self> {
         let PlumeConfig::Filament {
             rate_hz,
             initial_width_m,
             sigma_p_m_s,
             gamma_m2_s,
             particles,
-            ..
-        } = config.plume
+            drift_per_m,
+        } = *plume
         else {
             return None;
         };
-        let source = config.source_disc();
         Some(MeanPlume {
-            source_xy: [source.x, source.y],
-            source_radius_m: source.radius_m,
-            wind_speed_m_s: config.wind.speed_m_s,
-            drift_per_m: config.drift_per_m(),
+            source_xy,
+            source_radius_m,
+            wind_speed_m_s,
+            drift_per_m,
             rate_hz,
             initial_width_m,
             sigma_p_m_s,
             gamma_m2_s,
             particles,
-            dt_s: config.dt_s,
+            dt_s,
         })
     }
 
@@ -216,15 +237,21 @@ mod tests {
         for (dx, dy) in [(14.0, 0.0), (14.0, 0.1), (8.0, -0.05)] {
             let (x, y) = (p.source_xy[0] + dx, p.source_xy[1] + dy);
             let tau = dx / p.wind_speed_m_s;
-            let s2z = p.puff_variance(tau);
-            let s2y = s2z + p.source_variance();
-            // Far downwind the disc's semicircle is as good as a Gaussian of
-            // its variance (S is well above R): compare to the Gaussian plume.
+            let s2 = p.puff_variance(tau);
+            // The disc's semicircle across, by a fine midpoint rule.
+            let (r, n) = (p.source_radius_m, 4000);
+            let across: f64 = (0..n)
+                .map(|k| {
+                    let y0 = -r + (k as f64 + 0.5) * 2.0 * r / n as f64;
+                    let density = 2.0 * (r * r - y0 * y0).sqrt() / (std::f64::consts::PI * r * r);
+                    density * (-(dy - y0).powi(2) / (2.0 * s2)).exp() * 2.0 * r / n as f64
+                })
+                .sum();
             let slender = p.rate_hz * p.particles * std::f64::consts::PI.sqrt()
-                / (2.0 * p.wind_speed_m_s * s2y.sqrt() * s2z.sqrt())
-                * (-dy * dy / (2.0 * s2y)).exp();
+                / (2.0 * p.wind_speed_m_s * s2)
+                * across;
             let c = p.concentration(x, y);
-            assert!((c / slender - 1.0).abs() < 5e-3, "{c} vs {slender}");
+            assert!((c / slender - 1.0).abs() < 2e-3, "{c} vs {slender}");
         }
     }
 

@@ -88,7 +88,7 @@ pub fn run(args: FitArgs, out: &Output) -> anyhow::Result<ExitCode> {
     };
     let residuals = beside(&args.out, "residuals.csv");
     let wind = beside(&args.out, "wind.csv");
-    let wind_text = wind_grid_text(
+    let wind_text = match wind_grid_text(
         &scan,
         &format!(
             "The wind map of {} as a wind grid (plumelab tunnel fit):\n\
@@ -96,8 +96,15 @@ pub fn run(args: FitArgs, out: &Output) -> anyhow::Result<ExitCode> {
             args.scan.display(),
             wind.file_name().unwrap_or_default().to_string_lossy()
         ),
-    )
-    .transpose()?;
+    ) {
+        None => None,
+        Some(Ok(text)) => Some(text),
+        // The plume's fit does not need it: say why there is no grid file.
+        Some(Err(e)) => {
+            eprintln!("warning: the scan's wind points are no wind grid the simulator reads ({e}): no {}", wind.display());
+            None
+        }
+    };
     let mut account = toml::Table::new();
     let name_of = |p: &Path| p.file_name().unwrap_or_default().to_string_lossy().to_string();
     account.insert("scan".into(), args.scan.display().to_string().into());
