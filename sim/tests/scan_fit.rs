@@ -214,3 +214,23 @@ fn a_sweep_reads_its_plume_from_a_plume_file_beside_it() {
     let e = sim::Sweep::from_file(&dir.path().join("sweep.toml")).unwrap_err().to_string();
     assert!(e.contains("PLUME.toml") && e.contains("plumelab.plume/1"), "{e}");
 }
+
+/// The plume's own drift moves the filaments, uniform wind or carried by a
+/// gridded one, by its metres per metre downwind.
+#[test]
+fn the_plume_drifts_by_its_own_drift_in_either_wind() {
+    let dir = tempfile::tempdir().unwrap();
+    let nodes: Vec<[f64; 4]> = [0.0, 16.0]
+        .iter()
+        .flat_map(|&x| [0.0, 4.0].map(|y| [x, y, 1.0, 0.0]))
+        .collect();
+    std::fs::write(dir.path().join("flat.csv"), sim::WindGrid::csv_of("uniform", &nodes)).unwrap();
+    for field in ["", "wind = { field = { from = \"flat.csv\" } }"] {
+        let mut config = config(&format!(
+            "plume = {{ model = \"filament\", drift_per_m = 0.05 }}\n{field}"
+        ));
+        config.load_wind_file(dir.path()).unwrap();
+        let profile = sim::plume_profile(&config, 2, 10.0, 60.0).unwrap();
+        assert!((profile.mean_offset_m - 0.5).abs() < 0.02, "{field}: {profile:?}");
+    }
+}
