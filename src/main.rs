@@ -59,6 +59,9 @@ enum Command {
     /// Run an experiment session in the tunnel (or rehearse it with --simulate).
     #[command(subcommand)]
     Experiment(commands::experiment::ExperimentCommand),
+    /// The tunnel as its traversing system measured it: scans of wind and odor, their maps.
+    #[command(subcommand)]
+    Tunnel(commands::tunnel::TunnelCommand),
 }
 
 fn main() -> ExitCode {
@@ -74,6 +77,7 @@ fn main() -> ExitCode {
         Command::Analyze(args) => commands::analyze::run(args, &out),
         Command::Track(args) => commands::track::run(args, &out),
         Command::Experiment(cmd) => commands::experiment::run(cmd, &out),
+        Command::Tunnel(cmd) => commands::tunnel::run(cmd, &out),
     };
     match result {
         Ok(code) => code,

@@ -57,6 +57,7 @@ mod table;
 mod teams;
 mod thresholds;
 mod trajectories;
+pub mod tunnel;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

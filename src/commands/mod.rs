@@ -7,3 +7,4 @@ pub mod devices;
 pub mod experiment;
 pub mod sim;
 pub mod track;
+pub mod tunnel;

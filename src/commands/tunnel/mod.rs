@@ -1,0 +1,30 @@
+//! `plumelab tunnel`: the tunnel as measured by its traversing system:
+//! scans imported into the scan format, their maps and figures.
+
+use std::process::ExitCode;
+
+use clap::Subcommand;
+
+use crate::output::Output;
+
+mod import;
+mod map;
+
+#[derive(Debug, Subcommand)]
+pub enum TunnelCommand {
+    /// Turn a traversing-system log (a point a line with its raw samples) or
+    /// a plain grid of values into a scan file (CSV x,y,z,quantity,value,sd,n
+    /// with `# key: value` metadata).
+    Import(import::ImportArgs),
+    /// Draw a scan's maps (wind speed, odor; per height) and work out the
+    /// wind's homogeneity and the plume's width, centre line and drift, into
+    /// DIR/index.html.
+    Map(map::MapArgs),
+}
+
+pub fn run(cmd: TunnelCommand, out: &Output) -> anyhow::Result<ExitCode> {
+    match cmd {
+        TunnelCommand::Import(args) => import::run(args, out),
+        TunnelCommand::Map(args) => map::run(args, out),
+    }
+}
