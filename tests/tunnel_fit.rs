@@ -55,7 +55,7 @@ fn a_scanned_drift_is_fitted_and_the_sweep_runs_in_the_fitted_plume() {
         assert!((value - known).abs() < 2.0 * sd, "{name}: {value} +- {sd}, known {known}");
     }
     assert!((fit["wind_speed"]["value"].as_f64().unwrap() - 1.0).abs() < 0.01, "{fit}");
-    for file in ["PLUME.toml", "PLUME.residuals.csv", "PLUME.wind.csv"] {
+    for file in ["PLUME.toml", "PLUME.residuals.csv", "PLUME.residuals.png", "PLUME.residuals.svg", "PLUME.wind.csv"] {
         assert!(dir.path().join("fit").join(file).is_file(), "{file}");
     }
     let residuals = std::fs::read_to_string(dir.path().join("fit/PLUME.residuals.csv")).unwrap();

@@ -4,12 +4,42 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context;
+use charts::Figure;
 use clap::Args;
 use datasets::Scan;
 use serde::Serialize;
 use sim::{fit_plume, plume_file_text, wind_grid_text, FitOptions, FitParameter, FittedValue};
 
 use crate::output::Output;
+
+/// The residual map: fitted minus measured at every odor point, on a
+/// colour scale symmetric about 0, the fitted centre line over it.
+fn residual_map(scan: &Scan, fit: &sim::PlumeFit) -> charts::ScanMap {
+    let cells: Vec<(f64, f64, f64)> = fit
+        .residuals
+        .iter()
+        .map(|r| (r.x_m, r.y_m, r.fitted - r.measured))
+        .collect();
+    let largest = cells.iter().map(|c| c.2.abs()).fold(0.0, f64::max).max(1e-9);
+    let (x0, x1) = cells
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| (lo.min(c.0), hi.max(c.0)));
+    let from = fit.mean.source_xy[0].min(x0);
+    charts::ScanMap {
+        title: format!("fitted - measured odor (residual sd {:.2} counts)", fit.residual_sd),
+        arena: scan.metadata.arena_or_lab(),
+        cells,
+        value_label: "fitted - measured [counts]".into(),
+        value_range: Some((-largest, largest)),
+        source: Some((fit.mean.source_xy[0], fit.mean.source_xy[1])),
+        obstacles: Vec::new(),
+        lines: vec![(
+            "fitted centre line".into(),
+            vec![(from, fit.mean.centre_y(from)), (x1, fit.mean.centre_y(x1))],
+        )],
+        show_points: false,
+    }
+}
 
 #[derive(Debug, Args)]
 pub struct FitArgs {
@@ -146,6 +176,7 @@ pub fn run(args: FitArgs, out: &Output) -> anyhow::Result<ExitCode> {
     );
     write(args.out.clone(), plume_file_text(&comment, &fit.plume, account), &mut files)?;
     write(residuals, fit.residuals_csv(), &mut files)?;
+    files.extend(residual_map(&scan, &fit).write(&beside(&args.out, "residuals.svg"))?);
     if let Some(text) = wind_text {
         write(wind, text, &mut files)?;
     }

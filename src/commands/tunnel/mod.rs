@@ -1,5 +1,6 @@
-//! `plumelab tunnel ...`: the tunnel's scans (the traversing system's wind
-//! and odor maps) and the simulated plume against them.
+//! `plumelab tunnel`: the tunnel as measured by its traversing system:
+//! scans imported into the scan format, their maps and figures, and the
+//! simulated plume fitted to them and compared with them.
 
 use std::process::ExitCode;
 
@@ -9,9 +10,19 @@ use crate::output::Output;
 
 mod compare;
 mod fit;
+mod import;
+mod map;
 
 #[derive(Debug, Subcommand)]
 pub enum TunnelCommand {
+    /// Turn a traversing-system log (a point a line with its raw samples) or
+    /// a plain grid of values into a scan file (CSV x,y,z,quantity,value,sd,n
+    /// with `# key: value` metadata).
+    Import(import::ImportArgs),
+    /// Draw a scan's maps (wind speed, odor; per height) and work out the
+    /// wind's homogeneity and the plume's width, centre line and drift, into
+    /// DIR/index.html.
+    Map(map::MapArgs),
     /// Fit the simulator's filament plume to an odor scan: PLUME.toml (read
     /// by sweeps as `plume = { from = "PLUME.toml" }`), its residual map,
     /// and the scan's wind map as a wind grid file.
@@ -23,6 +34,8 @@ pub enum TunnelCommand {
 
 pub fn run(cmd: TunnelCommand, out: &Output) -> anyhow::Result<ExitCode> {
     match cmd {
+        TunnelCommand::Import(args) => import::run(args, out),
+        TunnelCommand::Map(args) => map::run(args, out),
         TunnelCommand::Fit(args) => fit::run(args, out),
         TunnelCommand::Compare(args) => compare::run(args, out),
     }
