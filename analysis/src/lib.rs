@@ -58,6 +58,7 @@ mod teams;
 pub mod theory;
 mod thresholds;
 mod trajectories;
+pub mod tunnel;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -50,6 +50,11 @@
 //!   [`WallFollowing`] drive the wheels from it ([`ObstacleHandling`],
 //!   3.4.2); [`AdaptiveThreshold`]: the odor threshold of eqs. 3.32-3.33.
 //! - [`plume_profile`]: the filament plume's cross-wind profile.
+//! - [`synthetic_scan`]: the tunnel's traversing system scanning a simulated
+//!   plume ([`ScanPlan`]); [`MeanPlume`]: the filament plume's time-averaged
+//!   concentration in closed form; [`fit_plume`]: its parameters fitted to a
+//!   scan ([`PlumeFitProblem`], [`PlumeFit`]), written as a plume file that
+//!   sweeps read (`plume = { from = "PLUME.toml" }`, [`resolve_plume_from`]).
 //! - [`LiveWorld`]: the same tunnel, the same step, driven on demand for a
 //!   rehearsed experiment session (robots' telemetry out, tracked headings
 //!   in).
@@ -75,6 +80,7 @@ mod plume;
 mod probabilistic;
 mod profile;
 mod robot;
+mod scan;
 mod sweep;
 mod wind;
 mod wind_bias;
@@ -106,6 +112,11 @@ pub use plume::{FilamentPlume, Plume, StraightPlume};
 pub use probabilistic::{Belief, Particle};
 pub use profile::{concentration_trace, plume_profile, ConcentrationTrace, PlumeProfile};
 pub use robot::Body;
+pub use scan::{
+    fit_plume, plume_file_text, resolve_plume_from, resolve_plume_from_at, synthetic_scan,
+    wind_grid_text, FitError, FitOptions, FitParameter, FitResidual, FittedValue, GridAxis,
+    MeanPlume, PlumeFileError, PlumeFit, PlumeFitProblem, ScanGrid, ScanPlan, PLUME_FORMAT,
+};
 pub use sweep::{
     run_path, run_seed, run_sweep, ConfigurationSummary, PlannedRun, Shard, Sweep, SweepOptions,
     SweepSummary, UnknownConfiguration, UnknownRun,
