@@ -173,6 +173,9 @@ pub struct AnalysisOptions {
     /// Samples read per batch (0: [`BATCH_ROWS`]); the results do
     /// not depend on it.
     pub batch_rows: usize,
+    /// The runs the trajectory figure shows, by id (`--trajectories`);
+    /// empty: the first [`TRAJECTORY_RUNS`] of the first configuration.
+    pub trajectory_runs: Vec<String>,
 }
 
 impl AnalysisOptions {
@@ -267,7 +270,8 @@ pub struct Analysis {
     /// The datasets read.
     #[serde(skip)]
     pub sources: Vec<String>,
-    /// The first configuration's trajectories for the report's figure
+    /// The trajectories of the report's figure: the runs chosen by
+    /// [`AnalysisOptions::trajectory_runs`], else the first configuration's
     /// (their samples read once, when the analysis was made).
     #[serde(skip)]
     pub trajectories: Option<Trajectories>,
@@ -352,10 +356,19 @@ pub fn analyze_datasets(
     let configurations = summary::summarise(&computed.frame, &options.summary)?;
     let comparisons = summary::compare_all(&configurations, &options.summary);
     let team_checks = team_checks(&computed.runs, &configurations, &options.summary);
-    let trajectories = match figure_order(&configurations).first() {
-        Some(first) => {
-            trajectories::read_trajectories(first, &computed.runs, options.metrics.poses)?
-        }
+    let first = figure_order(&configurations).into_iter().next();
+    let choice = match (&options.trajectory_runs, &first) {
+        (ids, _) if !ids.is_empty() => Some(trajectories::TrajectoryChoice::Runs(ids)),
+        (_, Some(first)) => Some(trajectories::TrajectoryChoice::FirstOf(first)),
+        _ => None,
+    };
+    let trajectories = match choice {
+        Some(choice) => trajectories::read_trajectories(
+            choice,
+            &computed.runs,
+            &computed.thresholds,
+            options.metrics.poses,
+        )?,
         None => None,
     };
     let mut threshold_sources: BTreeMap<String, usize> = BTreeMap::new();

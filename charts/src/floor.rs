@@ -34,6 +34,15 @@ pub(crate) trait OnFloor {
         &self,
         chart: &mut FloorChart<'c, DB>,
     ) -> Result<(), DrawError>;
+    /// Draws under the floor, on the [`FloorFrame::below_px`] strip
+    /// (`plot_x`: the floor's plot area's pixel columns): a colour bar.
+    fn draw_below<DB: DrawingBackend>(
+        &self,
+        _area: &DrawingArea<DB, Shift>,
+        _plot_x: Range<i32>,
+    ) -> Result<(), DrawError> {
+        Ok(())
+    }
 }
 
 impl<T: OnFloor> Draw for T {
@@ -52,9 +61,49 @@ impl<T: OnFloor> Draw for T {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError> {
-        let mut chart = self.frame().draw(root)?;
-        self.draw_on(&mut chart)
+        let frame = self.frame();
+        let (_, height) = root.dim_in_pixel();
+        let (floor, below) = root.split_vertically(height.saturating_sub(frame.below_px));
+        root.fill(&WHITE)?;
+        let mut chart = frame.draw(&floor)?;
+        self.draw_on(&mut chart)?;
+        let plot_x = chart.plotting_area().get_pixel_range().0;
+        if frame.below_px > 0 {
+            self.draw_below(&below, plot_x)?;
+        }
+        Ok(())
     }
+}
+
+/// An obstacle as the floor draws it: its outline (a closed polygon,
+/// metres) and whether it is tall (the wind flows around it: filled dark)
+/// or a surface one (the wind passes over: filled light).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FloorObstacle {
+    /// The outline's corners in order, metres (not repeated at the end).
+    pub outline: Vec<(f64, f64)>,
+    /// Whether it is taller than the plume.
+    pub tall: bool,
+}
+
+/// Draws `obstacles` on the floor: tall ones dark grey, surface ones light
+/// grey, both outlined in black.
+pub(crate) fn draw_obstacles<'c, DB: DrawingBackend + 'c>(
+    chart: &mut FloorChart<'c, DB>,
+    obstacles: &[FloorObstacle],
+) -> Result<(), DrawError> {
+    for o in obstacles.iter().filter(|o| o.outline.len() >= 3) {
+        let fill = if o.tall {
+            RGBColor(90, 90, 90)
+        } else {
+            RGBColor(205, 205, 205)
+        };
+        chart.draw_series([Polygon::new(o.outline.clone(), fill.filled())])?;
+        let mut closed = o.outline.clone();
+        closed.push(o.outline[0]);
+        chart.draw_series([PathElement::new(closed, BLACK.stroke_width(1))])?;
+    }
+    Ok(())
 }
 
 /// A floor `floor.0` x `floor.1` metres (x along its length), drawn in
@@ -70,6 +119,9 @@ pub(crate) struct FloorFrame<'a> {
     /// counter-clockwise from +x, as recorded (none: no wind to show).
     /// Drawn as arrows above the floor and said on the x axis.
     pub wind_rad: &'a [f64],
+    /// Pixels under the floor's chart for the chart's own drawing
+    /// ([`OnFloor::draw_below`]); 0: none.
+    pub below_px: u32,
 }
 
 /// A chart in floor metres.
@@ -91,7 +143,7 @@ impl FloorFrame<'_> {
         let plot_w = (WIDTH_PX - LABELS.0 - margins) as f64;
         (
             WIDTH_PX,
-            (plot_w * extent.1 / extent.0) as u32 + LABELS.1 + margins + 40,
+            (plot_w * extent.1 / extent.0) as u32 + LABELS.1 + margins + 40 + self.below_px,
         )
     }
 

@@ -33,6 +33,7 @@ impl OnFloor for FloorPlan {
             floor: self.floor,
             x_label: "x [m]",
             wind_rad: &self.wind_rad,
+            below_px: 0,
         }
     }
 

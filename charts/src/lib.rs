@@ -42,6 +42,8 @@ mod histogram;
 mod line;
 mod scatter;
 mod style;
+mod sweep;
+mod team_arrows;
 mod trajectory;
 
 pub use bar::BarChart;
@@ -51,4 +53,7 @@ pub use floor_plan::FloorPlan;
 pub use histogram::{Histogram, HistogramChart};
 pub use line::{LineChart, Series};
 pub use scatter::ScatterChart;
-pub use trajectory::TrajectoryChart;
+pub use floor::FloorObstacle;
+pub use sweep::{MeanInterval, SweepChart, SweepPoint, SweepSeries};
+pub use team_arrows::{TeamArrow, TeamArrowChart, TeamArrowGroup};
+pub use trajectory::{Shading, TrajectoryChart};

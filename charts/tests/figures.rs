@@ -123,6 +123,7 @@ fn an_arena_is_drawn_in_equal_aspect_and_histograms_step() {
         source: (1.0, 2.0, 0.12),
         paths: vec![vec![(15.0, 2.0, 0.0), (8.0, 2.5, 0.5), (1.1, 2.0, 1.0)]],
         wind_rad: vec![0.0],
+        ..Default::default()
     };
     let files = chart.write(&dir.path().join("arena")).unwrap();
     // Measured in the drawing, not from the figure's own size formula: the

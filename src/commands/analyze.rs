@@ -130,12 +130,17 @@ pub struct AnalyzeArgs {
     /// report renders.
     #[arg(long, value_name = "FILE")]
     pub preamble: Option<PathBuf>,
+    /// The runs the trajectory figure shows, by id, comma separated
+    /// (default: the first configuration's first five).
+    #[arg(long, value_name = "RUN_ID,...", value_delimiter = ',')]
+    pub trajectories: Vec<String>,
 }
 
 pub fn run(args: AnalyzeArgs, out: &Output) -> anyhow::Result<ExitCode> {
     let mut options = AnalysisOptions {
         group_by: args.group_by.clone(),
         selection: args.selection.clone(),
+        trajectory_runs: args.trajectories.clone(),
         ..Default::default()
     };
     options.metrics.smoothing = args.smoothing;

@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use charts::{BarChart, BoxPlot, Figure, Histogram, HistogramChart, TrajectoryChart};
+use charts::{BarChart, BoxPlot, Figure, Histogram, HistogramChart};
 
 use crate::{Analysis, AnalysisError, ConfigurationStatistics};
 
@@ -28,6 +28,8 @@ pub(super) fn draw_figures(analysis: &Analysis, dir: &Path) -> Result<Vec<PathBu
     files.extend(distance_overhead_boxes(analysis, &order, dir)?);
     files.extend(team_histograms(analysis, dir)?);
     files.extend(trajectories(analysis, dir)?);
+    files.extend(super::sweep::sweep_figures(analysis, dir)?);
+    files.extend(super::team_arrows::team_arrows(analysis, dir)?);
     Ok(files)
 }
 
@@ -175,22 +177,12 @@ fn team_histograms(analysis: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, Anal
     .write(&dir.join("teams"))?)
 }
 
-/// The first configuration's trajectories shaded by odor.
+/// The chosen runs' trajectories shaded by odor, with their colour bar.
 fn trajectories(analysis: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, AnalysisError> {
     let Some(shown) = &analysis.trajectories else {
         return Ok(Vec::new());
     };
-    Ok(TrajectoryChart {
-        title: format!(
-            "{}: trajectories shaded by odor (grey none, red most)",
-            shown.configuration
-        ),
-        arena: shown.arena,
-        source: shown.source,
-        paths: shown.paths.clone(),
-        wind_rad: shown.wind_directions_rad.clone(),
-    }
-    .write(&dir.join("trajectories"))?)
+    Ok(shown.chart().write(&dir.join("trajectories"))?)
 }
 
 /// A distance-overhead axis from 1 (or below, if a value is) to a little

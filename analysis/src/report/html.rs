@@ -270,7 +270,9 @@ pub(super) fn html_report(
             if c.differs { "yes" } else { "no" }
         );
     }
-    h += "</table>\n<h2>Figures</h2>\n";
+    h += "</table>\n";
+    h += &super::sweep::sweep_notes(analysis);
+    h += "<h2>Figures</h2>\n";
     for svg in figures
         .iter()
         .filter(|p| p.extension().is_some_and(|e| e == "svg"))

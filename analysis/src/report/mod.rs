@@ -6,7 +6,9 @@
 mod figures;
 mod html;
 mod preamble;
+mod sweep;
 mod tables;
+mod team_arrows;
 mod thesis;
 
 use std::path::{Path, PathBuf};
