@@ -154,7 +154,7 @@ impl RunRecord {
     }
 }
 
-fn parameter_text(v: &ParameterValue) -> String {
+pub(crate) fn parameter_text(v: &ParameterValue) -> String {
     match v {
         ParameterValue::Number(x) => format!("{x}"),
         ParameterValue::Flag(b) => b.to_string(),

@@ -88,38 +88,11 @@ impl Trajectories {
     }
 }
 
-/// An obstacle's outline for the floor: a cylinder as a 48-gon, a
-/// rectangle by its turned corners.
+/// An obstacle for the floor: its outline (a cylinder as a 48-gon) and
+/// whether it is tall.
 fn floor_obstacle(o: &Obstacle) -> charts::FloorObstacle {
-    let outline = match *o {
-        Obstacle::Cylinder {
-            x_m, y_m, radius_m, ..
-        } => (0..48)
-            .map(|k| {
-                let a = k as f64 / 48.0 * std::f64::consts::TAU;
-                (x_m + radius_m * a.cos(), y_m + radius_m * a.sin())
-            })
-            .collect(),
-        Obstacle::Rectangle {
-            x_m,
-            y_m,
-            length_m,
-            width_m,
-            angle_deg,
-            ..
-        } => {
-            let (s, c) = angle_deg.to_radians().sin_cos();
-            [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
-                .iter()
-                .map(|(u, v)| {
-                    let (a, b) = (u * length_m / 2.0, v * width_m / 2.0);
-                    (x_m + a * c - b * s, y_m + a * s + b * c)
-                })
-                .collect()
-        }
-    };
     charts::FloorObstacle {
-        outline,
+        outline: o.outline(48),
         tall: o.height() == datasets::ObstacleHeight::Tall,
     }
 }

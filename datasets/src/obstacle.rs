@@ -149,6 +149,50 @@ impl Obstacle {
         Ok(())
     }
 
+    /// Its outline as a polygon, corners counter-clockwise and not
+    /// repeated at the end: a rectangle's four turned corners, a
+    /// cylinder's circle as `segments` corners (what a figure draws).
+    ///
+    /// ```
+    /// use datasets::{Obstacle, ObstacleHeight};
+    /// let wall = Obstacle::Rectangle { x_m: 5.0, y_m: 2.0, length_m: 2.0, width_m: 1.0, angle_deg: 90.0, height: ObstacleHeight::Surface };
+    /// let corners = wall.outline(48);
+    /// assert_eq!(corners.len(), 4);
+    /// // Turned a quarter: 1 m along x, 2 m along y.
+    /// assert!((corners[0].0 - 5.5).abs() < 1e-12 && (corners[0].1 - 1.0).abs() < 1e-12);
+    /// let post = Obstacle::Cylinder { x_m: 0.0, y_m: 0.0, radius_m: 0.5, height: ObstacleHeight::Tall };
+    /// assert!(post.outline(8).iter().all(|(x, y)| (x.hypot(*y) - 0.5).abs() < 1e-12));
+    /// ```
+    pub fn outline(&self, segments: usize) -> Vec<(f64, f64)> {
+        match *self {
+            Obstacle::Cylinder {
+                x_m, y_m, radius_m, ..
+            } => (0..segments.max(3))
+                .map(|k| {
+                    let a = k as f64 / segments.max(3) as f64 * std::f64::consts::TAU;
+                    (x_m + radius_m * a.cos(), y_m + radius_m * a.sin())
+                })
+                .collect(),
+            Obstacle::Rectangle {
+                x_m,
+                y_m,
+                length_m,
+                width_m,
+                angle_deg,
+                ..
+            } => {
+                let (s, c) = angle_deg.to_radians().sin_cos();
+                [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+                    .iter()
+                    .map(|(u, v)| {
+                        let (a, b) = (u * length_m / 2.0, v * width_m / 2.0);
+                        (x_m + a * c - b * s, y_m + a * s + b * c)
+                    })
+                    .collect()
+            }
+        }
+    }
+
     /// The smallest axis-aligned box holding it: (x_min, y_min, x_max, y_max).
     pub fn bounds(&self) -> (f64, f64, f64, f64) {
         match *self {

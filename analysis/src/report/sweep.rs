@@ -23,6 +23,7 @@ use charts::{Figure, MeanInterval, SweepChart, SweepPoint, SweepSeries};
 use datasets::ParameterValue;
 
 use super::html::html_escape;
+use crate::input::parameter_text;
 use crate::{Analysis, AnalysisError, ConfigurationStatistics};
 
 /// A configuration with fewer successful runs (with a distance overhead)
@@ -94,14 +95,6 @@ fn settings(analysis: &Analysis) -> BTreeMap<&str, Setting> {
             (group, s)
         })
         .collect()
-}
-
-fn parameter_text(v: &ParameterValue) -> String {
-    match v {
-        ParameterValue::Number(x) => format!("{x}"),
-        ParameterValue::Flag(b) => b.to_string(),
-        ParameterValue::Text(t) => t.clone(),
-    }
 }
 
 /// A configuration's label with its numbers taken out (`D-dgap-0.05`:
