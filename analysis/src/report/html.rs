@@ -271,7 +271,7 @@ pub(super) fn html_report(
         );
     }
     h += "</table>\n";
-    h += &super::sweep::sweep_notes(analysis);
+    h += &super::sweep::sweep_notes(analysis, html_escape);
     h += "<h2>Figures</h2>\n";
     for svg in figures
         .iter()

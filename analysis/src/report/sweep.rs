@@ -22,7 +22,6 @@ use std::path::{Path, PathBuf};
 use charts::{Figure, MeanInterval, SweepChart, SweepPoint, SweepSeries};
 use datasets::ParameterValue;
 
-use super::html::html_escape;
 use crate::input::parameter_text;
 use crate::{Analysis, AnalysisError, ConfigurationStatistics};
 
@@ -396,8 +395,10 @@ pub(super) fn sweep_figures(analysis: &Analysis, dir: &Path) -> Result<Vec<PathB
 }
 
 /// The report's words on its sweep figures: which sweeps were found, how,
-/// and the rule for the d_o left out; empty without a sweep.
-pub(super) fn sweep_notes(analysis: &Analysis) -> String {
+/// and the rule for the d_o left out, as HTML with names made safe by
+/// `html_escape` (the page's, passed in: the page includes these words);
+/// empty without a sweep.
+pub(super) fn sweep_notes(analysis: &Analysis, html_escape: fn(&str) -> String) -> String {
     let sweeps = find_sweeps(analysis);
     if sweeps.is_empty() {
         return String::new();
