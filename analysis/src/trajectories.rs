@@ -23,7 +23,7 @@ pub const TRAJECTORY_RUNS: usize = 5;
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectories {
     /// The configurations (the `--group-by` values) the shown runs belong
-    /// to, each once, in the runs' order.
+    /// to, each once in the runs' order, joined by ", ".
     pub configuration: String,
     /// The shown runs' ids, in order (one path each).
     pub run_ids: Vec<String>,
