@@ -44,6 +44,8 @@ mod line;
 mod scan_map;
 mod scatter;
 mod style;
+mod sweep;
+mod team_arrows;
 mod trajectory;
 
 pub use bar::BarChart;
@@ -55,4 +57,7 @@ pub use histogram::{Histogram, HistogramChart};
 pub use line::{LineChart, Series};
 pub use scan_map::ScanMap;
 pub use scatter::ScatterChart;
-pub use trajectory::TrajectoryChart;
+pub use floor::FloorObstacle;
+pub use sweep::{MeanInterval, SweepChart, SweepPoint, SweepSeries};
+pub use team_arrows::{TeamArrow, TeamArrowChart, TeamArrowGroup};
+pub use trajectory::{Shading, TrajectoryChart};
