@@ -18,6 +18,8 @@ use crate::AnalysisError;
 pub const POSE_COLUMNS: [&str; 5] = ["run_id", "robot", "t", "x", "y"];
 /// The odor columns the metrics read.
 pub const ODOR_COLUMNS: [&str; 4] = ["run_id", "robot", "t", "value"];
+/// The behaviour columns the metrics read (collisions, wall following).
+pub const BEHAVIOUR_COLUMNS: [&str; 4] = ["run_id", "robot", "t", "behaviour"];
 
 /// The pose columns read from an exported table: [`POSE_COLUMNS`] and the
 /// poses' `origin`, which [`PoseSource`] chooses by.
@@ -133,6 +135,10 @@ pub struct RunRecord {
     pub wind_direction_rad: f64,
     /// Each robot's recorded fresh-air baseline and plume threshold.
     pub odor_baselines: Vec<OdorBaseline>,
+    /// The obstacles on the floor (none: empty).
+    pub obstacles: Vec<datasets::Obstacle>,
+    /// How the source moved (thesis 5.3; `None`: it stood still).
+    pub source_motion: Option<datasets::SourceMotion>,
 }
 
 /// Where a run's samples are stored.
@@ -162,11 +168,57 @@ fn parameter_text(v: &ParameterValue) -> String {
     }
 }
 
+/// A run's obstacle configuration in words, the `obstacles` field of the
+/// runs table and of `--group-by`: `none`, or each obstacle's shape, size,
+/// centre and height, ` + ` between two (for example `cylinder r 0.25 at
+/// (5, 2) tall`), so that runs with the same obstacles share the text.
+pub fn obstacles_text(obstacles: &[datasets::Obstacle]) -> String {
+    use datasets::{Obstacle, ObstacleHeight};
+    let height = |h: &ObstacleHeight| match h {
+        ObstacleHeight::Tall => "tall",
+        ObstacleHeight::Surface => "surface",
+    };
+    if obstacles.is_empty() {
+        return "none".into();
+    }
+    let each: Vec<String> = obstacles
+        .iter()
+        .map(|o| match o {
+            Obstacle::Cylinder {
+                x_m,
+                y_m,
+                radius_m,
+                height: h,
+            } => format!("cylinder r {radius_m} at ({x_m}, {y_m}) {}", height(h)),
+            Obstacle::Rectangle {
+                x_m,
+                y_m,
+                length_m,
+                width_m,
+                angle_deg,
+                height: h,
+            } => {
+                let turned = if *angle_deg == 0.0 {
+                    String::new()
+                } else {
+                    format!(" turned {angle_deg} deg")
+                };
+                format!(
+                    "rectangle {length_m} x {width_m}{turned} at ({x_m}, {y_m}) {}",
+                    height(h)
+                )
+            }
+        })
+        .collect();
+    each.join(" + ")
+}
+
 fn record(m: &RunMetadata, group_by: Option<&str>, location: RunLocation) -> RunRecord {
     let group = match group_by {
         None | Some("configuration") => m.configuration.clone(),
         Some("algorithm") => m.algorithm.clone(),
         Some("campaign") => m.campaign.clone(),
+        Some("obstacles") => obstacles_text(&m.obstacles),
         Some(name) => m
             .parameters
             .get(name)
@@ -195,6 +247,8 @@ fn record(m: &RunMetadata, group_by: Option<&str>, location: RunLocation) -> Run
         outcome_reason: m.outcome.reason.clone(),
         wind_direction_rad: m.wind.direction_rad,
         odor_baselines: m.odor_baselines.clone(),
+        obstacles: m.obstacles.clone(),
+        source_motion: m.source_motion,
     }
 }
 
@@ -204,7 +258,10 @@ fn record(m: &RunMetadata, group_by: Option<&str>, location: RunLocation) -> Run
 /// `outcome_time_s`, `duration_s`, `source_x`, `source_y`,
 /// `source_radius`, `team_size`, `odor_threshold` (the run's `threshold`
 /// parameter, null if it has none), `outcome_reason`, `failure` (a failed
-/// run's [`datasets::FailureCause`], null otherwise) and `param_NAME` for
+/// run's [`datasets::FailureCause`], null otherwise), `obstacles` (the
+/// obstacle configuration, [`obstacles_text`]), `source_crosswind_m` and
+/// `source_speed_m_s` (a moving source's stroke and speed, null for a
+/// still one) and `param_NAME` for
 /// every algorithm parameter (a number, a flag or text; null where a run
 /// does not have it).
 pub fn runs_frame(runs: &[RunRecord]) -> PolarsResult<DataFrame> {
@@ -252,6 +309,24 @@ pub fn runs_frame(runs: &[RunRecord]) -> PolarsResult<DataFrame> {
                 .map(|r| {
                     datasets::FailureCause::of_run(r.outcome, &r.outcome_reason).map(|c| c.as_str())
                 })
+                .collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "obstacles".into(),
+            runs.iter()
+                .map(|r| obstacles_text(&r.obstacles))
+                .collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "source_crosswind_m".into(),
+            runs.iter()
+                .map(|r| r.source_motion.map(|m| m.crosswind_m))
+                .collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "source_speed_m_s".into(),
+            runs.iter()
+                .map(|r| r.source_motion.map(|m| m.speed_m_s))
                 .collect::<Vec<_>>(),
         ),
     ];
@@ -336,6 +411,8 @@ pub struct Batch {
     pub poses: DataFrame,
     /// Odor readings, one row per sample ([`ODOR_COLUMNS`]).
     pub odor: DataFrame,
+    /// Behaviour changes, one row per change ([`BEHAVIOUR_COLUMNS`]).
+    pub behaviour: DataFrame,
     /// The records of the runs with samples in the batch.
     pub runs: Vec<RunRecord>,
     /// Per run with poses in the batch: run id and what its path is
@@ -479,7 +556,7 @@ pub fn read_batches(
             .filter(|(r, k)| **k && r.location == RunLocation::Tables(root.clone()))
             .map(|(r, _)| partition_name(&r.configuration))
             .collect();
-        for stream in [Stream::Poses, Stream::Odor] {
+        for stream in [Stream::Poses, Stream::Odor, Stream::Behaviour] {
             for path in datasets::tables::stream_partition_files(root, stream)? {
                 let partition = path
                     .parent()
@@ -523,11 +600,13 @@ pub fn read_batches(
         let filter_all = table_keep.iter().any(|k| !k);
         let empty_odor = empty_frame(&ODOR_COLUMNS);
         let empty_poses = empty_frame(&POSE_COLUMNS);
+        let empty_behaviour = empty_frame(&BEHAVIOUR_COLUMNS);
         let by_id: HashMap<&str, &RunRecord> =
             runs.iter().map(|r| (r.run_id.as_str(), r)).collect();
         for (path, stream, rows) in &files {
             let columns: &[&str] = match stream {
                 Stream::Poses => &POSE_TABLE_COLUMNS,
+                Stream::Behaviour => &BEHAVIOUR_COLUMNS,
                 _ => &ODOR_COLUMNS,
             };
             let mut carry: Option<DataFrame> = None;
@@ -567,13 +646,22 @@ pub fn read_batches(
                             Batch {
                                 poses: frame,
                                 odor: empty_odor.clone(),
+                                behaviour: empty_behaviour.clone(),
                                 runs: records,
                                 pose_origins,
                             }
                         }
+                        Stream::Behaviour => Batch {
+                            poses: empty_poses.clone(),
+                            odor: empty_odor.clone(),
+                            behaviour: frame,
+                            runs: records,
+                            pose_origins: Vec::new(),
+                        },
                         _ => Batch {
                             poses: empty_poses.clone(),
                             odor: frame,
+                            behaviour: empty_behaviour.clone(),
                             runs: records,
                             pose_origins: Vec::new(),
                         },
@@ -649,12 +737,12 @@ fn table_error(path: &Path, e: PolarsError) -> AnalysisError {
     AnalysisError::Table(format!("{}: {e}", path.display()))
 }
 
-/// A frame of no rows with the sample columns `columns` (of [`POSE_COLUMNS`]
-/// or [`ODOR_COLUMNS`]).
+/// A frame of no rows with the sample columns `columns` (of [`POSE_COLUMNS`],
+/// [`ODOR_COLUMNS`] or [`BEHAVIOUR_COLUMNS`]).
 pub(crate) fn empty_frame(columns: &[&str]) -> DataFrame {
     let column = |name: &str| -> Column {
         match name {
-            "run_id" => Column::new(name.into(), Vec::<&str>::new()),
+            "run_id" | "behaviour" => Column::new(name.into(), Vec::<&str>::new()),
             "robot" => Column::new(name.into(), Vec::<u32>::new()),
             _ => Column::new(name.into(), Vec::<f64>::new()),
         }
@@ -705,6 +793,16 @@ struct BatchBuilder {
     pose_origins: Vec<(String, String)>,
     poses: SampleColumns,
     odor: SampleColumns,
+    behaviour: BehaviourColumns,
+}
+
+/// Behaviour changes as columns, filled run by run.
+#[derive(Debug, Default)]
+struct BehaviourColumns {
+    run: Vec<u32>,
+    robot: Vec<u32>,
+    t: Vec<f64>,
+    behaviour: Vec<String>,
 }
 
 impl BatchBuilder {
@@ -731,6 +829,13 @@ impl BatchBuilder {
             c.t.push(o.t);
             c.a.push(o.value);
         }
+        for b in &run.behaviour {
+            let c = &mut self.behaviour;
+            c.run.push(i);
+            c.robot.push(b.robot);
+            c.t.push(b.t);
+            c.behaviour.push(b.behaviour.clone());
+        }
     }
 
     fn take(&mut self) -> Batch {
@@ -753,9 +858,24 @@ impl BatchBuilder {
             }
             DataFrame::new(n, columns).expect("columns of one length")
         };
+        let b = taken.behaviour;
+        let behaviour = DataFrame::new(
+            b.run.len(),
+            vec![
+                Column::new(
+                    BEHAVIOUR_COLUMNS[0].into(),
+                    b.run.iter().map(|&i| ids[i as usize]).collect::<Vec<_>>(),
+                ),
+                Column::new(BEHAVIOUR_COLUMNS[1].into(), b.robot),
+                Column::new(BEHAVIOUR_COLUMNS[2].into(), b.t),
+                Column::new(BEHAVIOUR_COLUMNS[3].into(), b.behaviour),
+            ],
+        )
+        .expect("columns of one length");
         Batch {
             poses: frame(taken.poses, &POSE_COLUMNS),
             odor: frame(taken.odor, &ODOR_COLUMNS),
+            behaviour,
             pose_origins: taken.pose_origins,
             runs: taken.records,
         }

@@ -47,6 +47,7 @@
 
 #![deny(missing_docs)]
 
+mod annotations;
 mod input;
 mod metrics;
 mod pipeline;
@@ -64,13 +65,16 @@ use std::path::{Path, PathBuf};
 use polars::prelude::DataFrame;
 use serde::Serialize;
 
+pub use annotations::{Annotations, AnnotationsError, LeftOutRun, ANNOTATIONS_HEADER};
 pub use input::{
-    read_batches, read_runs_samples, runs_frame, select_runs, Batch, PoseSource, Progress,
-    RunLocation, RunRecord, BATCH_ROWS, ODOR_COLUMNS, POSE_COLUMNS,
+    obstacles_text, read_batches, read_runs_samples, runs_frame, select_runs, Batch, PoseSource,
+    Progress, RunLocation, RunRecord, BATCH_ROWS, BEHAVIOUR_COLUMNS, ODOR_COLUMNS, POSE_COLUMNS,
 };
 pub use metrics::{
-    odor_after_release, robot_odor, robot_odor_frame, robot_paths, robot_paths_frame, run_metrics,
-    run_metrics_rows, MetricOptions, RunMetrics, Smoothing, UpwindDistance, RUN_METRIC_COLUMNS,
+    odor_after_release, robot_behaviour_frame, robot_metrics, robot_metrics_rows, robot_odor,
+    robot_odor_frame, robot_paths, robot_paths_frame, run_metrics, run_metrics_rows,
+    MetricOptions, RobotMetrics, RunMetrics, Smoothing, UpwindDistance, COLLISION_BEHAVIOUR,
+    ROBOT_METRIC_COLUMNS, RUN_METRIC_COLUMNS, WALL_FOLLOWING_BEHAVIOUR,
 };
 pub use pipeline::{compute_run_metrics, MetricQuery, MetricSeconds, RunMetricsFrame};
 pub use report::{
@@ -85,7 +89,7 @@ pub use summary::{
     compare_all, group_table, summarise, Comparison, ConfigurationStatistics, IntervalMethods,
     SummaryOptions, Unavailable,
 };
-pub use teams::{expected_team, expected_team_success, TeamExpectation};
+pub use teams::{expected_team, expected_team_success, robot_places, TeamExpectation};
 pub use thresholds::{
     measure_baselines, stated_thresholds, thresholds_frame, RobotThreshold, ThresholdFallback,
     ThresholdSource,
@@ -106,7 +110,7 @@ pub enum AnalysisError {
     #[error("table: {0}")]
     Table(String),
     /// A `--where` condition that cannot be evaluated on the runs table.
-    #[error("--where '{condition}': {reason} (the runs table has run_id, campaign, configuration, algorithm, group, outcome, success, outcome_time_s, duration_s, source_x, source_y, source_radius, team_size, odor_threshold and param_NAME per algorithm parameter)")]
+    #[error("--where '{condition}': {reason} (the runs table has run_id, campaign, configuration, algorithm, group, outcome, success, outcome_time_s, duration_s, source_x, source_y, source_radius, team_size, odor_threshold, outcome_reason, failure, obstacles, source_crosswind_m, source_speed_m_s and param_NAME per algorithm parameter)")]
     Selection {
         /// The condition as given.
         condition: String,
@@ -140,6 +144,10 @@ pub enum AnalysisError {
         /// What is wrong, e.g. serde's message with line and column.
         reason: String,
     },
+    /// An annotations file (`--annotations`) that cannot be read or is
+    /// not one (with its path and line).
+    #[error(transparent)]
+    Annotations(#[from] AnnotationsError),
     /// Nothing to analyse.
     #[error("{0}")]
     Empty(String),
@@ -157,7 +165,8 @@ pub enum AnalysisError {
 #[derive(Debug, Clone, Default)]
 pub struct AnalysisOptions {
     /// Group runs by this field: `configuration` (the default when `None`),
-    /// `algorithm`, `campaign` or an algorithm parameter's name.
+    /// `algorithm`, `campaign`, `obstacles` (the obstacle configuration,
+    /// [`obstacles_text`]) or an algorithm parameter's name.
     pub group_by: Option<String>,
     /// Only the runs this SQL condition selects (polars SQL over the runs
     /// table, see [`runs_frame`]).
@@ -173,6 +182,10 @@ pub struct AnalysisOptions {
     /// Samples read per batch (0: [`BATCH_ROWS`]); the results do
     /// not depend on it.
     pub batch_rows: usize,
+    /// Runs the experimenter leaves out (`--annotations FILE`, thesis
+    /// 3.3.3.3: detrimental wind readings), after the selection; the
+    /// report lists those it left out.
+    pub annotations: Option<Annotations>,
 }
 
 impl AnalysisOptions {
@@ -277,6 +290,25 @@ pub struct Analysis {
     pub preamble: Preamble,
     /// Wall-clock time of the analysis, seconds.
     pub seconds: f64,
+    /// The annotated runs left out (read and selected, then left out by
+    /// [`AnalysisOptions::annotations`]), in reading order; not in the
+    /// JSON while none are.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub left_out: Vec<LeftOutRun>,
+    /// The annotations file the runs were left out by, if any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub annotations: Option<std::path::PathBuf>,
+    /// Annotated run ids that are in none of the analysed datasets (or
+    /// that the selection left out): listed so that a typo is seen.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub annotations_unmatched: Vec<String>,
+    /// One row per analysed run and robot ([`robot_metrics`]:
+    /// [`ROBOT_METRIC_COLUMNS`], `robots.csv`).
+    #[serde(skip)]
+    pub robots: DataFrame,
+    /// Its rows as structs.
+    #[serde(skip)]
+    pub robot_metrics: Vec<RobotMetrics>,
 }
 
 impl Analysis {
@@ -333,6 +365,11 @@ pub fn analyze_datasets(
         selection: options.selection.clone(),
         path_aggregates: options.path_aggregates.clone(),
         batch_rows: options.batch_rows,
+        left_out: options
+            .annotations
+            .iter()
+            .flat_map(|a| a.runs.iter().map(|r| r.run_id.clone()))
+            .collect(),
     };
     let computed = pipeline::compute_run_metrics(datasets, &query, progress)?;
     if computed.runs.is_empty() {
@@ -349,6 +386,25 @@ pub fn analyze_datasets(
     }
     let run_metrics = metrics::run_metrics_rows(&computed.frame)
         .map_err(|e| AnalysisError::Table(format!("metrics: {e}")))?;
+    let robot_metrics = metrics::robot_metrics_rows(&computed.robots)
+        .map_err(|e| AnalysisError::Table(format!("robots: {e}")))?;
+    let (left_out, annotations_unmatched) = match &options.annotations {
+        None => (Vec::new(), Vec::new()),
+        Some(a) => {
+            let out: Vec<LeftOutRun> = computed
+                .left_out
+                .iter()
+                .filter_map(|id| a.runs.iter().find(|r| &r.run_id == id).cloned())
+                .collect();
+            let unmatched = a
+                .runs
+                .iter()
+                .filter(|r| !computed.left_out.contains(&r.run_id))
+                .map(|r| r.run_id.clone())
+                .collect();
+            (out, unmatched)
+        }
+    };
     let configurations = summary::summarise(&computed.frame, &options.summary)?;
     let comparisons = summary::compare_all(&configurations, &options.summary);
     let team_checks = team_checks(&computed.runs, &configurations, &options.summary);
@@ -390,6 +446,11 @@ pub fn analyze_datasets(
         trajectories,
         preamble: Preamble::None,
         seconds: started.elapsed().as_secs_f64(),
+        left_out,
+        annotations: options.annotations.as_ref().map(|a| a.origin.clone()),
+        annotations_unmatched,
+        robots: computed.robots,
+        robot_metrics,
     })
 }
 

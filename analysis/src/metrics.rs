@@ -144,10 +144,23 @@ pub struct RunMetrics {
     pub mean_speed_m_s: Option<f64>,
     /// Why a metric is missing (reported, never silently averaged).
     pub problems: Vec<String>,
+    /// The run's obstacle configuration ([`crate::obstacles_text`]; `none`).
+    pub obstacles: String,
+    /// The result robot's collisions with obstacles (its `collision`
+    /// behaviour events); `None` if it recorded no behaviour at all.
+    pub collisions: Option<u32>,
+    /// Seconds the result robot spent wall following (from each
+    /// `wall-following` behaviour to its next behaviour, or the run's
+    /// end); `None` if it recorded no behaviour at all.
+    pub wall_following_s: Option<f64>,
+    /// A moving source's centre across the wind (y) when the result
+    /// robot's path ended, metres: where d_u is measured to (see
+    /// [`UpwindDistance`]); `None` for a still source.
+    pub source_y_at_end_m: Option<f64>,
 }
 
 /// The per-run metrics frame's columns, in order.
-pub const RUN_METRIC_COLUMNS: [&str; 18] = [
+pub const RUN_METRIC_COLUMNS: [&str; 22] = [
     "run_id",
     "configuration",
     "group",
@@ -166,6 +179,10 @@ pub const RUN_METRIC_COLUMNS: [&str; 18] = [
     "outcome_reason",
     "failure",
     "problems",
+    "obstacles",
+    "collisions",
+    "wall_following_s",
+    "source_y_at_end_m",
 ];
 
 /// Poses (`run_id`, `robot`, `t`, `x`, `y`; rows of a robot in time order)
@@ -513,7 +530,7 @@ pub fn robot_odor_frame(
 
 /// Each (run, robot)'s first pose time (the smallest `t`, NaN only if all
 /// are; a robot whose times are all null has none), for [`robot_odor_frame`].
-fn release_times(poses: &DataFrame) -> PolarsResult<std::collections::HashMap<(&str, u32), f64>> {
+pub(crate) fn release_times(poses: &DataFrame) -> PolarsResult<std::collections::HashMap<(&str, u32), f64>> {
     let mut out: std::collections::HashMap<(&str, u32), f64> = Default::default();
     if poses.height() == 0 {
         return Ok(out);
@@ -628,12 +645,16 @@ pub fn run_metrics(
     odor: LazyFrame,
     options: &MetricOptions,
 ) -> LazyFrame {
-    let sources = runs
-        .clone()
-        .select([col("run_id"), col("source_x"), col("source_y")]);
+    let sources = runs.clone().select([
+        col("run_id"),
+        col("source_x"),
+        col("source_y"),
+        col("source_crosswind_m"),
+        col("source_speed_m_s"),
+    ]);
     let end_distance = hypot(
         col("x_last") - col("source_x"),
-        col("y_last") - col("source_y"),
+        col("y_last") - col("source_y_end"),
     );
     // The team's result: the robot that ended closest to the source; a
     // robot with no finite pose only if no robot has one.
@@ -644,6 +665,7 @@ pub fn run_metrics(
             [col("run_id")],
             JoinArgs::new(JoinType::Inner),
         )
+        .with_column(source_y_at(col("t_last")).alias("source_y_end"))
         .with_column(end_distance.alias("end_distance"))
         .sort_by_exprs(
             [col("run_id"), col("end_distance"), col("robot")],
@@ -651,24 +673,17 @@ pub fn run_metrics(
         )
         .group_by([col("run_id")])
         .agg([all().exclude_cols(["run_id"]).as_expr().first()])
-        .drop(by_name(["source_x", "source_y"], true, false));
-    let reach = match options.upwind_distance {
-        UpwindDistance::ToSource => lit(0.0),
-        UpwindDistance::ToTargetEdge { robot_radius_m } => {
-            col("source_radius") + lit(robot_radius_m)
-        }
-    };
+        .drop(by_name(
+            [
+                "source_x",
+                "source_y",
+                "source_crosswind_m",
+                "source_speed_m_s",
+            ],
+            true,
+            false,
+        ));
     let success = col("success");
-    let start_distance = hypot(
-        col("x_first") - col("source_x"),
-        col("y_first") - col("source_y"),
-    );
-    let end = when(success.clone()).then(lit(0.0)).otherwise({
-        let beyond = col("end_distance") - reach.clone();
-        when(beyond.clone().gt(lit(0.0)))
-            .then(beyond)
-            .otherwise(lit(0.0))
-    });
     let robot_text = || col("robot").cast(DataType::String);
     let path_problem = {
         let mut p = when(col("robot").is_null())
@@ -771,10 +786,10 @@ pub fn run_metrics(
     )
     .with_columns([
         path_problem.alias("path_problem"),
-        start_distance.alias("start_distance"),
+        start_distance().alias("start_distance"),
         time.alias("time"),
     ])
-    .with_column(((col("start_distance") - reach) - end).alias("upwind"))
+    .with_column(upwind(success.clone(), options).alias("upwind"))
     .with_columns([
         only(valid_path.clone(), progress_problem).alias("progress_problem"),
         only(valid_path.clone(), odor_problem).alias("odor_problem"),
@@ -809,8 +824,60 @@ pub fn run_metrics(
             true,
         )
         .alias("problems"),
+        only(
+            col("source_crosswind_m").is_not_null(),
+            col("source_y_end"),
+        )
+        .alias("source_y_at_end_m"),
     ])
     .sort(["run_index"], Default::default())
+}
+
+/// Where a moving source's centre was across the wind at time `t` (a
+/// column of seconds): [`datasets::SourceMotion::offset_at`] on the runs
+/// table's `source_crosswind_m` and `source_speed_m_s` added to
+/// `source_y`; `source_y` itself for a still source (those null).
+fn source_y_at(t: Expr) -> Expr {
+    let (stroke, speed) = (col("source_crosswind_m"), col("source_speed_m_s"));
+    // Distance along the stroke from its -y end, folded at the ends.
+    let elapsed = when(t.clone().gt(lit(0.0))).then(t).otherwise(lit(0.0));
+    let s = (speed.clone() * elapsed + stroke.clone() / lit(2.0)) % (lit(2.0) * stroke.clone());
+    let along = when(s.clone().lt_eq(stroke.clone()))
+        .then(s.clone())
+        .otherwise(lit(2.0) * stroke.clone() - s);
+    let moving = stroke.clone().gt(lit(0.0)).and(speed.gt(lit(0.0)));
+    when(moving.fill_null(lit(false)))
+        .then(col("source_y") + along - stroke / lit(2.0))
+        .otherwise(col("source_y"))
+}
+
+/// |first pose - source| over `x_first`, `y_first`, `source_x` and
+/// `source_y_end` (the source where it was when the robot's path ended).
+fn start_distance() -> Expr {
+    hypot(
+        col("x_first") - col("source_x"),
+        col("y_first") - col("source_y_end"),
+    )
+}
+
+/// The upwind distance d_u over `start_distance` and `end_distance`: the
+/// start's distance less the end's, the end's 0 where `reached` (the
+/// robot reached the source), both measured to where
+/// [`MetricOptions::upwind_distance`] says.
+fn upwind(reached: Expr, options: &MetricOptions) -> Expr {
+    let reach = match options.upwind_distance {
+        UpwindDistance::ToSource => lit(0.0),
+        UpwindDistance::ToTargetEdge { robot_radius_m } => {
+            col("source_radius") + lit(robot_radius_m)
+        }
+    };
+    let end = when(reached).then(lit(0.0)).otherwise({
+        let beyond = col("end_distance") - reach.clone();
+        when(beyond.clone().gt(lit(0.0)))
+            .then(beyond)
+            .otherwise(lit(0.0))
+    });
+    (col("start_distance") - reach) - end
 }
 
 /// sqrt(a^2 + b^2) (polars has no hypot).
@@ -849,6 +916,15 @@ pub fn run_metrics_rows(frame: &DataFrame) -> PolarsResult<Vec<RunMetrics>> {
         text("failure")?,
     );
     let plume_threshold = number("plume_threshold")?;
+    let (wall_following_s, source_y_at_end_m) =
+        (number("wall_following_s")?, number("source_y_at_end_m")?);
+    let obstacles = text("obstacles")?;
+    let collisions: Vec<Option<u32>> = frame
+        .column("collisions")?
+        .cast(&DataType::UInt32)?
+        .u32()?
+        .iter()
+        .collect();
     let success: Vec<bool> = frame
         .column("success")?
         .bool()?
@@ -887,6 +963,305 @@ pub fn run_metrics_rows(frame: &DataFrame) -> PolarsResult<Vec<RunMetrics>> {
                 .filter(|p| !p.is_empty())
                 .map(str::to_string)
                 .collect(),
+            obstacles: obstacles[i].clone(),
+            collisions: collisions[i],
+            wall_following_s: wall_following_s[i],
+            source_y_at_end_m: source_y_at_end_m[i],
+        })
+        .collect())
+}
+
+/// The behaviour a collision with an obstacle is recorded as: an event
+/// (the algorithm goes on as it was), so counted, never a mode (the
+/// simulator's `sim::engine` records it so).
+pub const COLLISION_BEHAVIOUR: &str = "collision";
+/// The behaviour a robot is in while it follows an obstacle's edge
+/// (3.4.2; the simulator's `sim::obstacle_handling`), until its next
+/// behaviour change.
+pub const WALL_FOLLOWING_BEHAVIOUR: &str = "wall-following";
+
+/// Behaviour changes (`run_id`, `robot`, `t`, `behaviour`; rows of a run
+/// contiguous and in time order, as in our files) of the runs `runs` to
+/// one row per run and robot with any: `collisions` (its
+/// [`COLLISION_BEHAVIOUR`] events) and `wall_following_s` (the time from
+/// each [`WALL_FOLLOWING_BEHAVIOUR`] change to the robot's next change
+/// that is not a collision, or to the run's end: its outcome's time, else
+/// its duration).
+pub fn robot_behaviour_frame(
+    behaviour: &DataFrame,
+    runs: &[crate::RunRecord],
+) -> PolarsResult<DataFrame> {
+    let ends: std::collections::HashMap<&str, f64> = runs
+        .iter()
+        .map(|r| {
+            (
+                r.run_id.as_str(),
+                r.outcome_time_s.unwrap_or(r.duration_s),
+            )
+        })
+        .collect();
+    let robots = behaviour.column("robot")?.u32()?;
+    let t = behaviour.column("t")?.f64()?;
+    let names = behaviour.column("behaviour")?.str()?;
+    let (mut ids, mut robot_ids, mut collisions, mut following) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for (run, start, end) in crate::input::run_spans(behaviour)? {
+        // Per robot in order of appearance: collisions, seconds so far,
+        // and since when it follows an edge.
+        let mut open: Vec<(u32, u32, f64, Option<f64>)> = Vec::new();
+        for i in start..end {
+            let (Some(robot), Some(t)) = (robots.get(i), t.get(i)) else {
+                continue;
+            };
+            let k = match open.iter().position(|o| o.0 == robot) {
+                Some(k) => k,
+                None => {
+                    open.push((robot, 0, 0.0, None));
+                    open.len() - 1
+                }
+            };
+            let state = &mut open[k];
+            match names.get(i) {
+                Some(COLLISION_BEHAVIOUR) => state.1 += 1,
+                Some(WALL_FOLLOWING_BEHAVIOUR) => {
+                    state.3.get_or_insert(t);
+                }
+                _ => {
+                    if let Some(since) = state.3.take() {
+                        state.2 += t - since;
+                    }
+                }
+            }
+        }
+        let run_end = ends.get(run).copied();
+        for (robot, n, mut seconds, since) in open {
+            if let (Some(since), Some(end)) = (since, run_end) {
+                seconds += (end - since).max(0.0);
+            }
+            ids.push(run.to_string());
+            robot_ids.push(robot);
+            collisions.push(n);
+            following.push(seconds);
+        }
+    }
+    DataFrame::new(
+        ids.len(),
+        vec![
+            Column::new("run_id".into(), ids),
+            Column::new("robot".into(), robot_ids),
+            Column::new("collisions".into(), collisions),
+            Column::new("wall_following_s".into(), following),
+        ],
+    )
+}
+
+/// The per-robot metrics frame's columns, in order (`robots.csv`): each
+/// robot of each run, the team's result robot marked, with its place in
+/// the team ([`crate::teams::robot_places`]).
+pub const ROBOT_METRIC_COLUMNS: [&str; 15] = [
+    "run_id",
+    "configuration",
+    "group",
+    "success",
+    "robot",
+    "result",
+    "formation_start",
+    "place_index",
+    "place",
+    "travelled_distance_m",
+    "upwind_distance_m",
+    "distance_overhead",
+    "collisions",
+    "wall_following_s",
+    "start_left_m",
+];
+
+/// One robot's path in a run against the source, for every robot of a
+/// team (thesis Figure 5.4: each robot's distance overhead by its place in
+/// the formation): the runs table, the paths of [`robot_paths`] (with the
+/// behaviour columns of [`robot_behaviour_frame`] joined on) and the
+/// per-run frame of [`run_metrics`] (its `robot`, the result robot) to one
+/// row per run and robot with `result` (the team's result robot),
+/// `travelled_distance_m`, `upwind_distance_m` and `distance_overhead`.
+/// d_u is the run's definition: the end term is 0 for the result robot of
+/// a successful run only (the others stopped where the run stopped); a
+/// path too short or not finite, or without upwind progress, has no d_o.
+pub fn robot_metrics(
+    runs: LazyFrame,
+    paths: LazyFrame,
+    results: LazyFrame,
+    options: &MetricOptions,
+) -> LazyFrame {
+    let shortest = match options.smoothing {
+        Smoothing::None => 2u32,
+        Smoothing::MovingAverage(k) => (k as u32 + 1).max(2),
+    };
+    let valid = col("non_finite")
+        .not()
+        .and(col("samples").gt_eq(lit(shortest)));
+    let only = |condition: Expr, value: Expr| when(condition).then(value).otherwise(lit(NULL));
+    paths
+        .join(
+            runs.select([
+                col("run_id"),
+                col("run_index"),
+                col("configuration"),
+                col("group"),
+                col("success"),
+                col("source_x"),
+                col("source_y"),
+                col("source_radius"),
+                col("source_crosswind_m"),
+                col("source_speed_m_s"),
+            ]),
+            [col("run_id")],
+            [col("run_id")],
+            JoinArgs::new(JoinType::Inner),
+        )
+        .join(
+            results.select([col("run_id"), col("robot").alias("result_robot")]),
+            [col("run_id")],
+            [col("run_id")],
+            JoinArgs::new(JoinType::Left),
+        )
+        .with_columns([
+            col("robot")
+                .eq(col("result_robot"))
+                .fill_null(lit(false))
+                .alias("result"),
+            source_y_at(col("t_last")).alias("source_y_end"),
+        ])
+        .with_columns([
+            start_distance().alias("start_distance"),
+            hypot(
+                col("x_last") - col("source_x"),
+                col("y_last") - col("source_y_end"),
+            )
+            .alias("end_distance"),
+        ])
+        .with_column(upwind(col("success").and(col("result")), options).alias("upwind"))
+        .with_columns([
+            only(valid.clone(), col("path_length_m")).alias("travelled_distance_m"),
+            only(valid.clone(), col("upwind")).alias("upwind_distance_m"),
+            only(
+                valid.and(col("upwind").gt(lit(1e-9))),
+                col("path_length_m") / col("upwind"),
+            )
+            .alias("distance_overhead"),
+        ])
+        .sort(["run_index", "robot"], Default::default())
+}
+
+/// One row of the per-robot metrics frame ([`robot_metrics`] with
+/// [`crate::teams::robot_places`]): one robot of one run.
+#[derive(Debug, Clone, Serialize)]
+pub struct RobotMetrics {
+    /// The run's id.
+    pub run_id: String,
+    /// The run's configuration.
+    pub configuration: String,
+    /// The run's `--group-by` value.
+    pub group: String,
+    /// The run (the team) reached the source.
+    pub success: bool,
+    /// The robot's id.
+    pub robot: u32,
+    /// It is the team's result robot (the run's row in `runs.csv`).
+    pub result: bool,
+    /// The run's `formation_start` (`left`, `middle`, `right`), if it
+    /// released a crosswind line.
+    pub formation_start: Option<String>,
+    /// Its place in the team from where it started, 0 first
+    /// ([`crate::teams::robot_places`]).
+    pub place_index: Option<u32>,
+    /// That place in words (`left`, `middle`, `right`, ...).
+    pub place: String,
+    /// Its path length d_t, metres.
+    pub travelled_distance_m: Option<f64>,
+    /// Its upwind distance d_u, metres.
+    pub upwind_distance_m: Option<f64>,
+    /// Its d_t / d_u.
+    pub distance_overhead: Option<f64>,
+    /// Its collisions with obstacles.
+    pub collisions: Option<u32>,
+    /// Its seconds of wall following.
+    pub wall_following_s: Option<f64>,
+    /// How far left of the source (facing upwind) it started, metres.
+    pub start_left_m: Option<f64>,
+}
+
+/// The per-robot metrics frame's rows as structs.
+pub fn robot_metrics_rows(frame: &DataFrame) -> PolarsResult<Vec<RobotMetrics>> {
+    let text = |name: &str| -> PolarsResult<Vec<Option<String>>> {
+        Ok(frame
+            .column(name)?
+            .str()?
+            .iter()
+            .map(|v| v.map(str::to_string))
+            .collect())
+    };
+    let number = |name: &str| -> PolarsResult<Vec<Option<f64>>> {
+        Ok(frame
+            .column(name)?
+            .cast(&DataType::Float64)?
+            .f64()?
+            .iter()
+            .collect())
+    };
+    let count = |name: &str| -> PolarsResult<Vec<Option<u32>>> {
+        Ok(frame
+            .column(name)?
+            .cast(&DataType::UInt32)?
+            .u32()?
+            .iter()
+            .collect())
+    };
+    let flag = |name: &str| -> PolarsResult<Vec<bool>> {
+        Ok(frame
+            .column(name)?
+            .bool()?
+            .iter()
+            .map(|v| v.unwrap_or(false))
+            .collect())
+    };
+    let (run_id, configuration, group, formation_start, place) = (
+        text("run_id")?,
+        text("configuration")?,
+        text("group")?,
+        text("formation_start")?,
+        text("place")?,
+    );
+    let (success, result) = (flag("success")?, flag("result")?);
+    let (robot, place_index, collisions) =
+        (count("robot")?, count("place_index")?, count("collisions")?);
+    let numbers: Vec<Vec<Option<f64>>> = [
+        "travelled_distance_m",
+        "upwind_distance_m",
+        "distance_overhead",
+        "wall_following_s",
+        "start_left_m",
+    ]
+    .iter()
+    .map(|c| number(c))
+    .collect::<PolarsResult<_>>()?;
+    let owned = |v: &Option<String>| v.clone().unwrap_or_default();
+    Ok((0..frame.height())
+        .map(|i| RobotMetrics {
+            run_id: owned(&run_id[i]),
+            configuration: owned(&configuration[i]),
+            group: owned(&group[i]),
+            success: success[i],
+            robot: robot[i].unwrap_or(u32::MAX),
+            result: result[i],
+            formation_start: formation_start[i].clone(),
+            place_index: place_index[i],
+            place: owned(&place[i]),
+            travelled_distance_m: numbers[0][i],
+            upwind_distance_m: numbers[1][i],
+            distance_overhead: numbers[2][i],
+            collisions: collisions[i],
+            wall_following_s: numbers[3][i],
+            start_left_m: numbers[4][i],
         })
         .collect())
 }

@@ -38,6 +38,9 @@ pub struct MetricQuery {
     pub path_aggregates: Vec<Expr>,
     /// Samples per batch (0: [`crate::BATCH_ROWS`]).
     pub batch_rows: usize,
+    /// Runs left out by id (an annotations file's,
+    /// [`crate::Annotations`]), after the selection.
+    pub left_out: Vec<String>,
 }
 
 /// The per-run metrics of a set of datasets.
@@ -50,6 +53,12 @@ pub struct RunMetricsFrame {
     pub frame: DataFrame,
     /// Every selected run's robots' plume thresholds, run by run.
     pub thresholds: Vec<RobotThreshold>,
+    /// One row per selected run and robot ([`metrics::robot_metrics`]
+    /// with [`crate::teams::robot_places`]: [`metrics::ROBOT_METRIC_COLUMNS`]).
+    pub robots: DataFrame,
+    /// The runs of [`MetricQuery::left_out`] that were read and selected
+    /// (and so left out), by id in reading order.
+    pub left_out: Vec<String>,
     /// Where the time went.
     pub seconds: MetricSeconds,
 }
@@ -86,10 +95,22 @@ pub fn compute_run_metrics(
     // Thresholds measured over a --baseline-window, by run and robot.
     let mut measured: HashMap<(String, u32), RobotThreshold> = HashMap::new();
     let mut pose_origins: HashMap<String, String> = HashMap::new();
+    // Each (run, robot)'s release (its first pose time), kept from the pose
+    // batches: an exported folder's odor arrives in batches of its own,
+    // after the poses and without them.
+    let mut released: HashMap<String, Vec<(u32, f64)>> = HashMap::new();
+    let mut behaviours: Vec<LazyFrame> = Vec::new();
     let started = Instant::now();
     let (mut paths_s, mut odor_s) = (0.0, 0.0);
     let mut on_batch = |batch: input::Batch| -> Result<(), AnalysisError> {
         pose_origins.extend(batch.pose_origins);
+        if batch.behaviour.height() > 0 {
+            behaviours.push(
+                metrics::robot_behaviour_frame(&batch.behaviour, &batch.runs)
+                    .map_err(polars_error("behaviour"))?
+                    .lazy(),
+            );
+        }
         if batch.poses.height() > 0 {
             let t = Instant::now();
             let parts = in_parallel(&batch.poses, |part| {
@@ -97,6 +118,11 @@ pub fn compute_run_metrics(
             })
             .map_err(polars_error("poses"))?;
             paths.extend(parts.into_iter().map(DataFrame::lazy));
+            for ((run, robot), t) in
+                metrics::release_times(&batch.poses).map_err(polars_error("poses"))?
+            {
+                released.entry(run.to_string()).or_default().push((robot, t));
+            }
             paths_s += t.elapsed().as_secs_f64();
         }
         if batch.odor.height() > 0 {
@@ -108,8 +134,9 @@ pub fn compute_run_metrics(
                 .collect();
             thresholds::measure_baselines(&mut stated, &batch.odor, &options.threshold)
                 .map_err(polars_error("odor"))?;
+            let releases = release_frame(&batch.runs, &released).map_err(polars_error("odor"))?;
             let parts = in_parallel(&batch.odor, |part| {
-                metrics::robot_odor_frame(part, &batch.poses, &stated)
+                metrics::robot_odor_frame(part, &releases, &stated)
             })
             .map_err(polars_error("odor"))?;
             odor.extend(parts.into_iter().map(DataFrame::lazy));
@@ -138,10 +165,20 @@ pub fn compute_run_metrics(
     )?;
     let read = started.elapsed().as_secs_f64();
     let joined = Instant::now();
+    let leave_out: std::collections::HashSet<&str> =
+        query.left_out.iter().map(String::as_str).collect();
+    let mut left_out = Vec::new();
     let runs: Vec<RunRecord> = runs
         .into_iter()
         .zip(keep)
-        .filter_map(|(r, k)| k.then_some(r))
+        .filter(|(r, k)| {
+            let listed = *k && leave_out.contains(r.run_id.as_str());
+            if listed {
+                left_out.push(r.run_id.clone());
+            }
+            *k && !listed
+        })
+        .map(|(r, _)| r)
         .collect();
     let runs_frame = input::runs_frame(&runs).map_err(polars_error("runs"))?;
     if paths.is_empty() {
@@ -198,18 +235,47 @@ pub fn compute_run_metrics(
         .and_then(|lf| lf.collect())
         .map_err(polars_error("poses"))?;
     check_contiguous(&paths)?;
+    if behaviours.is_empty() {
+        let none = input::empty_frame(&input::BEHAVIOUR_COLUMNS);
+        behaviours.push(
+            metrics::robot_behaviour_frame(&none, &[])
+                .map_err(polars_error("behaviour"))?
+                .lazy(),
+        );
+    }
+    let paths = paths
+        .lazy()
+        .join(
+            concat(behaviours, UnionArgs::default()).map_err(polars_error("behaviour"))?,
+            [col("run_id"), col("robot")],
+            [col("run_id"), col("robot")],
+            JoinArgs::new(JoinType::Left),
+        )
+        .collect()
+        .map_err(polars_error("behaviour"))?;
     let frame = metrics::run_metrics(
-        runs_frame.lazy(),
-        paths.lazy(),
+        runs_frame.clone().lazy(),
+        paths.clone().lazy(),
         concat(odor, UnionArgs::default()).map_err(polars_error("odor"))?,
         &options,
     )
     .collect()
     .map_err(polars_error("metrics"))?;
+    let robots = metrics::robot_metrics(
+        runs_frame.lazy(),
+        paths.lazy(),
+        frame.clone().lazy(),
+        &options,
+    )
+    .collect()
+    .and_then(|robots| crate::teams::robot_places(&robots, &runs))
+    .map_err(polars_error("robots"))?;
     Ok(RunMetricsFrame {
         runs,
         frame,
         thresholds,
+        robots,
+        left_out,
         seconds: MetricSeconds {
             reading: read - paths_s - odor_s,
             paths: paths_s,
@@ -217,6 +283,32 @@ pub fn compute_run_metrics(
             join: joined.elapsed().as_secs_f64(),
         },
     })
+}
+
+/// The release times of `runs`' robots as a pose frame (`run_id`,
+/// `robot`, `t`: one row per robot with poses), which
+/// [`metrics::robot_odor_frame`] takes the releases from as it would from
+/// all the poses.
+fn release_frame(
+    runs: &[RunRecord],
+    released: &HashMap<String, Vec<(u32, f64)>>,
+) -> PolarsResult<DataFrame> {
+    let (mut ids, mut robots, mut times) = (Vec::new(), Vec::new(), Vec::new());
+    for r in runs {
+        for &(robot, t) in released.get(&r.run_id).into_iter().flatten() {
+            ids.push(r.run_id.as_str());
+            robots.push(robot);
+            times.push(t);
+        }
+    }
+    DataFrame::new(
+        ids.len(),
+        vec![
+            Column::new("run_id".into(), ids),
+            Column::new("robot".into(), robots),
+            Column::new("t".into(), times),
+        ],
+    )
 }
 
 /// `aggregate` over pieces of `samples` cut at run boundaries, one piece per

@@ -68,13 +68,15 @@ pub struct AnalyzeArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// Group runs by this field: configuration (default), algorithm,
-    /// campaign, or an algorithm parameter's name (for sweeps).
+    /// campaign, obstacles (the obstacle configuration), or an algorithm
+    /// parameter's name (for sweeps).
     #[arg(long)]
     pub group_by: Option<String>,
     /// Only the runs this condition selects, in SQL over the runs table:
     /// run_id, campaign, configuration, algorithm, group, outcome, success,
     /// outcome_time_s, duration_s, source_x, source_y, source_radius,
-    /// team_size, odor_threshold and param_NAME per algorithm parameter
+    /// team_size, odor_threshold, obstacles, source_crosswind_m,
+    /// source_speed_m_s and param_NAME per algorithm parameter
     /// (Parquet partitions of no selected run are not read), for example
     /// "algorithm = 'casting' AND param_beta_deg > 20".
     #[arg(long = "where", value_name = "CONDITION")]
@@ -130,6 +132,11 @@ pub struct AnalyzeArgs {
     /// report renders.
     #[arg(long, value_name = "FILE")]
     pub preamble: Option<PathBuf>,
+    /// Leave out the runs this file lists (a CSV `run_id,reason`: runs
+    /// whose wind readings the experimenter marks as detrimental, thesis
+    /// 3.3.3.3); the report lists those left out and why.
+    #[arg(long, value_name = "FILE")]
+    pub annotations: Option<PathBuf>,
 }
 
 pub fn run(args: AnalyzeArgs, out: &Output) -> anyhow::Result<ExitCode> {
@@ -166,8 +173,14 @@ pub fn run(args: AnalyzeArgs, out: &Output) -> anyhow::Result<ExitCode> {
     options.summary.team_sizes = args.teams.clone();
     options.summary.team_samples = args.team_samples;
     options.validate()?;
-    // Read first, so that a bad preamble is refused before any data is read.
+    // Read first, so that a bad preamble or annotations file is refused
+    // before any data is read.
     let preamble = args.preamble.as_deref().map(Preamble::read).transpose()?;
+    options.annotations = args
+        .annotations
+        .as_deref()
+        .map(analysis::Annotations::read)
+        .transpose()?;
     let bar = out.progress(None, "reading");
     let result = analyze_datasets(&args.dataset, &options, &mut |p| {
         if bar.length() != Some(p.total) {
@@ -194,6 +207,12 @@ pub fn run(args: AnalyzeArgs, out: &Output) -> anyhow::Result<ExitCode> {
     }
     if let Some(n) = result.threshold_sources.get("none") {
         eprintln!("note: {n} robot(s) have no odor threshold, so no ratio in plume (their runs record no baseline and state no threshold parameter): give --threshold VALUE, or --baseline RULE with --baseline-window START:END");
+    }
+    if !result.left_out.is_empty() {
+        eprintln!(
+            "note: {} annotated run(s) left out (report.html, left-out.csv)",
+            result.left_out.len()
+        );
     }
     let problems: usize = result.configurations.iter().map(|c| c.problems.len()).sum();
     if problems > 0 {

@@ -27,6 +27,7 @@ pub(super) fn draw_figures(analysis: &Analysis, dir: &Path) -> Result<Vec<PathBu
     files.extend(success_rate_bars(analysis.level, &order, dir)?);
     files.extend(distance_overhead_boxes(analysis, &order, dir)?);
     files.extend(team_histograms(analysis, dir)?);
+    files.extend(super::teams::robot_places(analysis, dir)?);
     files.extend(trajectories(analysis, dir)?);
     Ok(files)
 }

@@ -156,7 +156,7 @@ fn thresholds(analysis: &Analysis) -> String {
 }
 
 /// `v` with `d` decimals, `-` when missing (the report's tables).
-fn fixed(v: Option<f64>, d: usize) -> String {
+pub(super) fn fixed(v: Option<f64>, d: usize) -> String {
     v.map(|x| format!("{x:.d$}")).unwrap_or_else(|| "-".into())
 }
 
@@ -224,6 +224,7 @@ pub(super) fn html_report(
         h += &thesis;
     }
     h += &provenance(analysis);
+    h += &super::teams::sections(analysis);
     h += &thresholds(analysis);
     h += "<h2>Methods</h2><ul>\
 <li><b>t</b>: mean +- t(1 - a/2, n - 1) s / sqrt(n), for normal data.</li>\

@@ -7,6 +7,7 @@ mod figures;
 mod html;
 mod preamble;
 mod tables;
+mod teams;
 mod thesis;
 
 use std::path::{Path, PathBuf};

@@ -7,7 +7,8 @@ use crate::table::{Cell, Table};
 use crate::{Analysis, AnalysisError};
 
 /// Writes `runs.{csv,parquet}`, `configurations.{csv,parquet}`,
-/// `comparisons.csv`, `teams.csv`, `thresholds.csv` and `analysis.json`
+/// `comparisons.csv`, `teams.csv`, `thresholds.csv`, `robots.csv`,
+/// `left-out.csv` (when annotations left runs out) and `analysis.json`
 /// into `out`; returns the files in that order.
 pub(super) fn write_tables(analysis: &Analysis, out: &Path) -> Result<Vec<PathBuf>, AnalysisError> {
     let mut files = Vec::new();
@@ -16,6 +17,10 @@ pub(super) fn write_tables(analysis: &Analysis, out: &Path) -> Result<Vec<PathBu
     files.push(comparisons_table(analysis).write_csv(out, "comparisons")?);
     files.push(teams_table(analysis).write_csv(out, "teams")?);
     files.push(thresholds_table(analysis).write_csv(out, "thresholds")?);
+    files.push(robots_table(analysis).write_csv(out, "robots")?);
+    if analysis.annotations.is_some() {
+        files.push(left_out_table(analysis).write_csv(out, "left-out")?);
+    }
     let path = out.join("analysis.json");
     super::write(
         &path,
@@ -23,6 +28,7 @@ pub(super) fn write_tables(analysis: &Analysis, out: &Path) -> Result<Vec<PathBu
             "summary": analysis,
             "runs": analysis.run_metrics,
             "thresholds": analysis.thresholds,
+            "robots": analysis.robot_metrics,
         }))
         .expect("analysis is JSON"),
     )?;
@@ -53,9 +59,52 @@ fn runs_table(analysis: &Analysis) -> Table {
             Cell::Text(r.outcome_reason.clone()),
             Cell::Text(r.failure.clone()),
             Cell::Text(r.problems.join("; ")),
+            Cell::Text(r.obstacles.clone()),
+            Cell::Count(r.collisions.map(u64::from)),
+            Cell::Number(r.wall_following_s),
+            Cell::Number(r.source_y_at_end_m),
         ]);
     }
     runs
+}
+
+/// `robots.csv`: one row per run and robot, its own path against the
+/// source and its place in the team ([`crate::ROBOT_METRIC_COLUMNS`]).
+fn robots_table(analysis: &Analysis) -> Table {
+    let mut robots = Table::new(&crate::metrics::ROBOT_METRIC_COLUMNS);
+    for r in &analysis.robot_metrics {
+        robots.push(vec![
+            Cell::Text(r.run_id.clone()),
+            Cell::Text(r.configuration.clone()),
+            Cell::Text(r.group.clone()),
+            Cell::Flag(r.success),
+            Cell::Count(Some(u64::from(r.robot))),
+            Cell::Flag(r.result),
+            Cell::Text(r.formation_start.clone().unwrap_or_default()),
+            Cell::Count(r.place_index.map(u64::from)),
+            Cell::Text(r.place.clone()),
+            Cell::Number(r.travelled_distance_m),
+            Cell::Number(r.upwind_distance_m),
+            Cell::Number(r.distance_overhead),
+            Cell::Count(r.collisions.map(u64::from)),
+            Cell::Number(r.wall_following_s),
+            Cell::Number(r.start_left_m),
+        ]);
+    }
+    robots
+}
+
+/// `left-out.csv`: the runs an annotations file left out, and why (the
+/// file's own format, [`crate::Annotations`]).
+fn left_out_table(analysis: &Analysis) -> Table {
+    let mut table = Table::new(&["run_id", "reason"]);
+    for r in &analysis.left_out {
+        table.push(vec![
+            Cell::Text(r.run_id.clone()),
+            Cell::Text(r.reason.clone()),
+        ]);
+    }
+    table
 }
 
 /// `configurations.csv`: one row per configuration and interval (and per
