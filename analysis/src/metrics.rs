@@ -11,7 +11,15 @@
 //!   last pose, path length (raw or smoothed), plus any extra aggregation;
 //! - [`robot_odor`]: odor readings to one row per (run, robot): readings and
 //!   the share above the robot's plume threshold ([`crate::thresholds_frame`]);
-//! - [`run_metrics`]: the runs table with those to one row per run.
+//! - [`run_metrics`]: the runs table with those to one row per run;
+//! - [`robot_metrics`]: the same per robot of a team (Figure 5.4), with
+//!   [`robot_behaviour_frame`]'s collisions and wall-following time.
+//!
+//! A moving source's d_u is measured to where the source was when the
+//! robot's path ended (thesis 5.3 leaves d_o undefined for one): the
+//! straight line from the start to where a successful robot met the
+//! source is the shortest path that catches it, so d_o = 1 stays the
+//! straight path.
 //!
 //! The first two only aggregate, so they run batch by batch over data
 //! larger than memory ([`crate::pipeline`]) and their outputs are
@@ -887,22 +895,9 @@ fn hypot(a: Expr, b: Expr) -> Expr {
 
 /// The per-run metrics frame's rows as structs.
 pub fn run_metrics_rows(frame: &DataFrame) -> PolarsResult<Vec<RunMetrics>> {
-    let text = |name: &str| -> PolarsResult<Vec<String>> {
-        Ok(frame
-            .column(name)?
-            .str()?
-            .iter()
-            .map(|v| v.unwrap_or("").to_string())
-            .collect())
-    };
-    let number = |name: &str| -> PolarsResult<Vec<Option<f64>>> {
-        Ok(frame
-            .column(name)?
-            .cast(&DataType::Float64)?
-            .f64()?
-            .iter()
-            .collect())
-    };
+    let reader = ColumnReader(frame);
+    let text = |name: &str| reader.text(name);
+    let number = |name: &str| reader.numbers(name);
     let (run_id, configuration, group, problems) = (
         text("run_id")?,
         text("configuration")?,
@@ -919,18 +914,8 @@ pub fn run_metrics_rows(frame: &DataFrame) -> PolarsResult<Vec<RunMetrics>> {
     let (wall_following_s, source_y_at_end_m) =
         (number("wall_following_s")?, number("source_y_at_end_m")?);
     let obstacles = text("obstacles")?;
-    let collisions: Vec<Option<u32>> = frame
-        .column("collisions")?
-        .cast(&DataType::UInt32)?
-        .u32()?
-        .iter()
-        .collect();
-    let success: Vec<bool> = frame
-        .column("success")?
-        .bool()?
-        .iter()
-        .map(|v| v.unwrap_or(false))
-        .collect();
+    let collisions = reader.counts("collisions")?;
+    let success = reader.flags("success")?;
     let robot: Vec<Option<u32>> = frame.column("robot")?.u32()?.iter().collect();
     let columns: Vec<Vec<Option<f64>>> = RUN_METRIC_COLUMNS[5..12]
         .iter()
@@ -1192,46 +1177,22 @@ pub struct RobotMetrics {
 
 /// The per-robot metrics frame's rows as structs.
 pub fn robot_metrics_rows(frame: &DataFrame) -> PolarsResult<Vec<RobotMetrics>> {
-    let text = |name: &str| -> PolarsResult<Vec<Option<String>>> {
-        Ok(frame
-            .column(name)?
-            .str()?
-            .iter()
-            .map(|v| v.map(str::to_string))
-            .collect())
-    };
-    let number = |name: &str| -> PolarsResult<Vec<Option<f64>>> {
-        Ok(frame
-            .column(name)?
-            .cast(&DataType::Float64)?
-            .f64()?
-            .iter()
-            .collect())
-    };
-    let count = |name: &str| -> PolarsResult<Vec<Option<u32>>> {
-        Ok(frame
-            .column(name)?
-            .cast(&DataType::UInt32)?
-            .u32()?
-            .iter()
-            .collect())
-    };
-    let flag = |name: &str| -> PolarsResult<Vec<bool>> {
-        Ok(frame
-            .column(name)?
-            .bool()?
-            .iter()
-            .map(|v| v.unwrap_or(false))
-            .collect())
-    };
-    let (run_id, configuration, group, formation_start, place) = (
+    let reader = ColumnReader(frame);
+    let text = |name: &str| reader.text(name);
+    let (run_id, configuration, group, place) = (
         text("run_id")?,
         text("configuration")?,
         text("group")?,
-        text("formation_start")?,
         text("place")?,
     );
-    let (success, result) = (flag("success")?, flag("result")?);
+    let formation_start: Vec<Option<String>> = frame
+        .column("formation_start")?
+        .str()?
+        .iter()
+        .map(|v| v.map(str::to_string))
+        .collect();
+    let (success, result) = (reader.flags("success")?, reader.flags("result")?);
+    let count = |name: &str| reader.counts(name);
     let (robot, place_index, collisions) =
         (count("robot")?, count("place_index")?, count("collisions")?);
     let numbers: Vec<Vec<Option<f64>>> = [
@@ -1242,20 +1203,19 @@ pub fn robot_metrics_rows(frame: &DataFrame) -> PolarsResult<Vec<RobotMetrics>> 
         "start_left_m",
     ]
     .iter()
-    .map(|c| number(c))
+    .map(|c| reader.numbers(c))
     .collect::<PolarsResult<_>>()?;
-    let owned = |v: &Option<String>| v.clone().unwrap_or_default();
     Ok((0..frame.height())
         .map(|i| RobotMetrics {
-            run_id: owned(&run_id[i]),
-            configuration: owned(&configuration[i]),
-            group: owned(&group[i]),
+            run_id: run_id[i].clone(),
+            configuration: configuration[i].clone(),
+            group: group[i].clone(),
             success: success[i],
             robot: robot[i].unwrap_or(u32::MAX),
             result: result[i],
             formation_start: formation_start[i].clone(),
             place_index: place_index[i],
-            place: owned(&place[i]),
+            place: place[i].clone(),
             travelled_distance_m: numbers[0][i],
             upwind_distance_m: numbers[1][i],
             distance_overhead: numbers[2][i],
@@ -1264,4 +1224,53 @@ pub fn robot_metrics_rows(frame: &DataFrame) -> PolarsResult<Vec<RobotMetrics>> 
             start_left_m: numbers[4][i],
         })
         .collect())
+}
+
+/// A frame's columns as vectors, for the rows-as-structs functions.
+struct ColumnReader<'a>(&'a DataFrame);
+
+impl ColumnReader<'_> {
+    /// A text column, empty where null.
+    fn text(&self, name: &str) -> PolarsResult<Vec<String>> {
+        Ok(self
+            .0
+            .column(name)?
+            .str()?
+            .iter()
+            .map(|v| v.unwrap_or("").to_string())
+            .collect())
+    }
+
+    /// A numeric column as f64.
+    fn numbers(&self, name: &str) -> PolarsResult<Vec<Option<f64>>> {
+        Ok(self
+            .0
+            .column(name)?
+            .cast(&DataType::Float64)?
+            .f64()?
+            .iter()
+            .collect())
+    }
+
+    /// An integer column as u32.
+    fn counts(&self, name: &str) -> PolarsResult<Vec<Option<u32>>> {
+        Ok(self
+            .0
+            .column(name)?
+            .cast(&DataType::UInt32)?
+            .u32()?
+            .iter()
+            .collect())
+    }
+
+    /// A boolean column, false where null.
+    fn flags(&self, name: &str) -> PolarsResult<Vec<bool>> {
+        Ok(self
+            .0
+            .column(name)?
+            .bool()?
+            .iter()
+            .map(|v| v.unwrap_or(false))
+            .collect())
+    }
 }
