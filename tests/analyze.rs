@@ -135,3 +135,45 @@ fn a_run_without_a_threshold_is_said_and_the_wind_is_labelled_as_recorded() {
     );
     assert_eq!(result["threshold_sources"]["--baseline"], 2, "{result}");
 }
+
+#[test]
+fn annotated_runs_are_left_out_and_a_bad_annotations_file_names_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let runs = dir.path().join("runs");
+    std::fs::create_dir_all(&runs).unwrap();
+    for id in ["kept", "misread"] {
+        let r = run(id, 0.0);
+        runlog::write_run(runs.join(format!("{id}.mcap")), &r, Default::default()).unwrap();
+    }
+    let notes = dir.path().join("left-out.csv");
+    std::fs::write(
+        &notes,
+        "run_id,reason\nmisread,wind readings detrimental in front of the source\n",
+    )
+    .unwrap();
+    let out = dir.path().join("annotated");
+    let result = analyze(&runs, &out, &["--annotations", s(&notes)]);
+    assert_eq!(result["runs"], 1, "{result}");
+    assert_eq!(result["left_out"][0]["run_id"], "misread", "{result}");
+    let page = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(page.contains("1 run(s) left out"));
+    // Without the flag the JSON has no such field (as before).
+    let plain = analyze(&runs, &dir.path().join("plain"), &[]);
+    assert!(plain.get("left_out").is_none(), "{plain}");
+
+    std::fs::write(&notes, "run_id,reason\nmisread\n").unwrap();
+    let out = plumelab(&[
+        "analyze",
+        s(&runs),
+        "--out",
+        s(&dir.path().join("bad")),
+        "--annotations",
+        s(&notes),
+    ]);
+    assert!(!out.status.success());
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        said.contains(&format!("{}:2:", notes.display())) && said.contains("no reason"),
+        "{said}"
+    );
+}
