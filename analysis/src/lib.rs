@@ -72,9 +72,9 @@ pub use input::{
 };
 pub use metrics::{
     odor_after_release, robot_behaviour_frame, robot_metrics, robot_metrics_rows, robot_odor,
-    robot_odor_frame, robot_paths, robot_paths_frame, run_metrics, run_metrics_rows,
-    MetricOptions, RobotMetrics, RunMetrics, Smoothing, UpwindDistance, COLLISION_BEHAVIOUR,
-    ROBOT_METRIC_COLUMNS, RUN_METRIC_COLUMNS, WALL_FOLLOWING_BEHAVIOUR,
+    robot_odor_frame, robot_paths, robot_paths_frame, run_metrics, run_metrics_rows, MetricOptions,
+    RobotMetrics, RunMetrics, Smoothing, UpwindDistance, COLLISION_BEHAVIOUR, ROBOT_METRIC_COLUMNS,
+    RUN_METRIC_COLUMNS, WALL_FOLLOWING_BEHAVIOUR,
 };
 pub use pipeline::{compute_run_metrics, MetricQuery, MetricSeconds, RunMetricsFrame};
 pub use report::{

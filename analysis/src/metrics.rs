@@ -538,7 +538,9 @@ pub fn robot_odor_frame(
 
 /// Each (run, robot)'s first pose time (the smallest `t`, NaN only if all
 /// are; a robot whose times are all null has none), for [`robot_odor_frame`].
-pub(crate) fn release_times(poses: &DataFrame) -> PolarsResult<std::collections::HashMap<(&str, u32), f64>> {
+pub(crate) fn release_times(
+    poses: &DataFrame,
+) -> PolarsResult<std::collections::HashMap<(&str, u32), f64>> {
     let mut out: std::collections::HashMap<(&str, u32), f64> = Default::default();
     if poses.height() == 0 {
         return Ok(out);
@@ -832,11 +834,8 @@ pub fn run_metrics(
             true,
         )
         .alias("problems"),
-        only(
-            col("source_crosswind_m").is_not_null(),
-            col("source_y_end"),
-        )
-        .alias("source_y_at_end_m"),
+        only(col("source_crosswind_m").is_not_null(), col("source_y_end"))
+            .alias("source_y_at_end_m"),
     ])
     .sort(["run_index"], Default::default())
 }
@@ -978,12 +977,7 @@ pub fn robot_behaviour_frame(
 ) -> PolarsResult<DataFrame> {
     let ends: std::collections::HashMap<&str, f64> = runs
         .iter()
-        .map(|r| {
-            (
-                r.run_id.as_str(),
-                r.outcome_time_s.unwrap_or(r.duration_s),
-            )
-        })
+        .map(|r| (r.run_id.as_str(), r.outcome_time_s.unwrap_or(r.duration_s)))
         .collect();
     let robots = behaviour.column("robot")?.u32()?;
     let t = behaviour.column("t")?.f64()?;

@@ -121,7 +121,10 @@ pub fn compute_run_metrics(
             for ((run, robot), t) in
                 metrics::release_times(&batch.poses).map_err(polars_error("poses"))?
             {
-                released.entry(run.to_string()).or_default().push((robot, t));
+                released
+                    .entry(run.to_string())
+                    .or_default()
+                    .push((robot, t));
             }
             paths_s += t.elapsed().as_secs_f64();
         }

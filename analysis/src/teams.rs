@@ -66,8 +66,8 @@ pub fn expected_team(
 /// parameter) its rank across the wind, 0 the leftmost facing upwind;
 /// otherwise its rank along the wind, 0 the nearest the source. Adds
 /// `formation_start` (the parameter, null without), `place_index`,
-/// `place` (`single`; on a line `left`, `middle`, `right` or `K of N from
-/// the left`; along the wind `K of N from upwind`) and `start_left_m` (how
+/// `place` (`single`; on a line `left`, `middle`, `right` or `K of N`
+/// counted from the left; along the wind `K of N` counted from upwind) and `start_left_m` (how
 /// far left of the source it started, facing upwind) to the per-robot
 /// frame of [`crate::robot_metrics`] and keeps [`crate::ROBOT_METRIC_COLUMNS`].
 pub fn robot_places(
@@ -78,7 +78,10 @@ pub fn robot_places(
     let by_id: std::collections::HashMap<&str, &crate::RunRecord> =
         runs.iter().map(|r| (r.run_id.as_str(), r)).collect();
     let n = robots.height();
-    let (x, y) = (robots.column("x_first")?.f64()?, robots.column("y_first")?.f64()?);
+    let (x, y) = (
+        robots.column("x_first")?.f64()?,
+        robots.column("y_first")?.f64()?,
+    );
     let mut formation: Vec<Option<String>> = vec![None; n];
     let mut index: Vec<Option<u32>> = vec![None; n];
     let mut place: Vec<Option<String>> = vec![None; n];
@@ -128,10 +131,10 @@ pub fn robot_places(
 fn place_name(k: usize, size: usize, crosswind: bool) -> String {
     match (size, crosswind) {
         (1, _) => "single".into(),
-        (_, false) => format!("{} of {size} from upwind", k + 1),
+        (_, false) => format!("{} of {size}", k + 1),
         _ if k == 0 => "left".into(),
         _ if k + 1 == size => "right".into(),
         _ if size % 2 == 1 && k == size / 2 => "middle".into(),
-        _ => format!("{} of {size} from the left", k + 1),
+        _ => format!("{} of {size}", k + 1),
     }
 }

@@ -17,11 +17,14 @@ mod annotations;
 use annotations::{Annotations, AnnotationsError};
 
 fuzz_target!(|data: &[u8]| {
-    let Ok(text) = std::str::from_utf8(data) else { return };
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
     let origin = Path::new("fuzz.csv");
     match Annotations::parse(text, origin) {
         Ok(parsed) => {
-            let again = Annotations::parse(&parsed.to_csv(), origin).expect("written text reads back");
+            let again =
+                Annotations::parse(&parsed.to_csv(), origin).expect("written text reads back");
             assert_eq!(again, parsed);
             for r in &parsed.runs {
                 assert_eq!(parsed.reason(&r.run_id), Some(r.reason.as_str()));

@@ -55,13 +55,15 @@ fn overheads(robots: &[&RobotMetrics]) -> Vec<f64> {
 /// Figure 5.4: every robot's distance overhead in the successful runs of
 /// teams, by configuration and the robot's place (left, middle, right on a
 /// crosswind line), as Tukey box plots.
-pub(super) fn robot_places(
-    analysis: &Analysis,
-    dir: &Path,
-) -> Result<Vec<PathBuf>, AnalysisError> {
+pub(super) fn robot_places(analysis: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, AnalysisError> {
     let groups: Vec<(String, Option<charts::BoxSummary>)> = robots_by_place(analysis)
         .iter()
-        .map(|(c, place, rs)| (format!("{c}: {place}"), crate::stats::tukey_box(&overheads(rs))))
+        .map(|(c, place, rs)| {
+            (
+                format!("{c}: {place}"),
+                crate::stats::tukey_box(&overheads(rs)),
+            )
+        })
         .collect();
     if groups.iter().all(|g| g.1.is_none()) {
         return Ok(Vec::new());
@@ -134,7 +136,7 @@ fn teams(analysis: &Analysis) -> String {
     if groups.is_empty() {
         return String::new();
     }
-    let mut h = String::from("<h2>Each robot of a team (Figure 5.4)</h2>\n<p>Every robot's own distance overhead d_t / d_u in the team's successful runs, by its place in the team where it started: across the wind (left, middle, right facing upwind) for a crosswind line, else along the wind (from upwind). Its d_u ends at its own last pose (0 for the robot that reached the source, the team's result robot). <code>robots.csv</code> has every robot of every run.</p>\n<table><tr><th>configuration</th><th>place</th><th>robots</th><th>mean d_o</th><th>lowest</th><th>highest</th><th>result robot of</th></tr>\n");
+    let mut h = String::from("<h2>Each robot of a team (Figure 5.4)</h2>\n<p>Every robot's own distance overhead d_t / d_u in the team's successful runs, by its place in the team where it started: across the wind for a crosswind line (left, middle, right facing upwind; K of N counted from the left), else along the wind (K of N counted from upwind). Its d_u ends at its own last pose (the end term 0 for the robot that reached the source, the team's result robot). <code>robots.csv</code> has every robot of every run.</p>\n<table><tr><th>configuration</th><th>place</th><th>robots</th><th>mean d_o</th><th>lowest</th><th>highest</th><th>result robot of</th></tr>\n");
     for (configuration, place, robots) in &groups {
         let d = overheads(robots);
         let results = robots.iter().filter(|r| r.result && r.success).count();
