@@ -6,12 +6,13 @@
 //! before a robot's release dropped alike from run files and from their
 //! Parquet export.
 
-use std::collections::BTreeMap;
 use std::path::Path;
 
 use analysis::{analyze, AnalysisOptions, Annotations, RobotMetrics, RunMetrics};
-use chrono::TimeZone;
 use datasets::*;
+
+#[path = "common/samples.rs"]
+mod samples;
 
 /// A run of `robots` (id, straight path of (t, x, y) poses) in a tunnel
 /// with the source at (1, 2), wind along +x, threshold 0.5.
@@ -22,47 +23,10 @@ fn run(
     end_s: f64,
     robots: &[(u32, &[(f64, f64, f64)])],
 ) -> Run {
-    let mut run = Run::new(RunMetadata {
-        run_id: id.into(),
-        campaign: "experiments".into(),
-        configuration: configuration.into(),
-        algorithm: "formation".into(),
-        parameters: BTreeMap::from([("threshold".to_string(), ParameterValue::Number(0.5))]),
-        arena: Arena::THESIS,
-        source: Source {
-            x: 1.0,
-            y: 2.0,
-            radius_m: 0.12,
-        },
-        wind: Wind {
-            speed_m_s: 1.0,
-            direction_rad: 0.0,
-        },
-        robots: robots.iter().map(|r| r.0).collect(),
-        start_time: chrono::Utc.with_ymd_and_hms(2010, 1, 1, 0, 0, 0).unwrap(),
-        duration_s: end_s,
-        outcome: Outcome {
-            kind: if success {
-                OutcomeKind::Success
-            } else {
-                OutcomeKind::Failure
-            },
-            reason: if success {
-                "reached the source".into()
-            } else {
-                "time limit".into()
-            },
-            time_s: Some(end_s),
-        },
-        provenance: Provenance {
-            seed: None,
-            hardware: None,
-        },
-        notes: String::new(),
-        odor_baselines: Vec::new(),
-        obstacles: Vec::new(),
-        source_motion: None,
-    });
+    let mut metadata = samples::metadata(id, configuration, success, end_s);
+    metadata.algorithm = "formation".into();
+    metadata.robots = robots.iter().map(|r| r.0).collect();
+    let mut run = Run::new(metadata);
     for &(robot, poses) in robots {
         for &(t, x, y) in poses {
             run.poses.push(Pose {

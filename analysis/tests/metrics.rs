@@ -1,54 +1,13 @@
 //! Per-run metrics against a second, deliberately simple implementation on
 //! generated runs with known answers, through run files and Parquet.
 
-use std::collections::BTreeMap;
-
 use analysis::{analyze, AnalysisOptions, RunMetrics, Smoothing};
-use chrono::TimeZone;
 use datasets::*;
 
 #[path = "common/samples.rs"]
 mod samples;
 
-fn metadata(id: &str, configuration: &str, success: bool, time: f64) -> RunMetadata {
-    RunMetadata {
-        run_id: id.into(),
-        campaign: "test".into(),
-        configuration: configuration.into(),
-        algorithm: "casting".into(),
-        parameters: BTreeMap::from([("threshold".to_string(), ParameterValue::Number(0.5))]),
-        arena: Arena::THESIS,
-        source: Source {
-            x: 1.0,
-            y: 2.0,
-            radius_m: 0.12,
-        },
-        wind: Wind {
-            speed_m_s: 1.0,
-            direction_rad: 0.0,
-        },
-        robots: vec![0],
-        start_time: chrono::Utc.with_ymd_and_hms(2010, 1, 1, 0, 0, 0).unwrap(),
-        duration_s: time,
-        outcome: Outcome {
-            kind: if success {
-                OutcomeKind::Success
-            } else {
-                OutcomeKind::Failure
-            },
-            reason: "test".into(),
-            time_s: Some(time),
-        },
-        provenance: Provenance {
-            seed: None,
-            hardware: None,
-        },
-        notes: String::new(),
-        odor_baselines: Vec::new(),
-        obstacles: Vec::new(),
-        source_motion: None,
-    }
-}
+use samples::metadata;
 
 fn run_from(
     id: &str,
