@@ -15,6 +15,11 @@
 //!   smoothed, d_u, d_o, time, ratio in plume, speeds and the problems that
 //!   stopped a metric; [`compute_run_metrics`] runs them over datasets batch
 //!   by batch (data larger than memory), with a `--where` selection;
+//! - every robot of a team by its place in it ([`robot_metrics`],
+//!   `robots.csv`: the thesis's Figure 5.4), a moving source's d_u to
+//!   where it was at arrival, collisions and wall-following time, and
+//!   runs left out by the experimenter's [`Annotations`]
+//!   (`analyze --annotations FILE`);
 //! - the intervals ([`t_interval`], [`exponential_interval`],
 //!   [`bootstrap_bca`], [`wilson`], ...) and the team expectations
 //!   ([`expected_team`]) are plain functions over samples.

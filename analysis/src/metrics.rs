@@ -1036,7 +1036,7 @@ pub fn robot_behaviour_frame(
 
 /// The per-robot metrics frame's columns, in order (`robots.csv`): each
 /// robot of each run, the team's result robot marked, with its place in
-/// the team ([`crate::teams::robot_places`]).
+/// the team ([`crate::robot_places`]).
 pub const ROBOT_METRIC_COLUMNS: [&str; 15] = [
     "run_id",
     "configuration",
@@ -1132,7 +1132,7 @@ pub fn robot_metrics(
 }
 
 /// One row of the per-robot metrics frame ([`robot_metrics`] with
-/// [`crate::teams::robot_places`]): one robot of one run.
+/// [`crate::robot_places`]): one robot of one run.
 #[derive(Debug, Clone, Serialize)]
 pub struct RobotMetrics {
     /// The run's id.
@@ -1151,7 +1151,7 @@ pub struct RobotMetrics {
     /// released a crosswind line.
     pub formation_start: Option<String>,
     /// Its place in the team from where it started, 0 first
-    /// ([`crate::teams::robot_places`]).
+    /// ([`crate::robot_places`]).
     pub place_index: Option<u32>,
     /// That place in words (`left`, `middle`, `right`, ...).
     pub place: String,

@@ -54,7 +54,7 @@ pub struct RunMetricsFrame {
     /// Every selected run's robots' plume thresholds, run by run.
     pub thresholds: Vec<RobotThreshold>,
     /// One row per selected run and robot ([`metrics::robot_metrics`]
-    /// with [`crate::teams::robot_places`]: [`metrics::ROBOT_METRIC_COLUMNS`]).
+    /// with [`crate::robot_places`]: [`metrics::ROBOT_METRIC_COLUMNS`]).
     pub robots: DataFrame,
     /// The runs of [`MetricQuery::left_out`] that were read and selected
     /// (and so left out), by id in reading order.
