@@ -167,10 +167,12 @@ pub(super) fn html_escape(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
-/// `report.html`: the tables, the methods and the figures' SVG inline.
+/// `report.html`: the tables, the methods and the figures' SVG inline;
+/// `sections` (HTML) after the provenance.
 pub(super) fn html_report(
     analysis: &Analysis,
     figures: &[PathBuf],
+    sections: &str,
 ) -> Result<String, AnalysisError> {
     let f = fixed;
     let mut h = String::from("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>plumelab analysis</title><style>body{font-family:sans-serif;max-width:1100px;margin:2em auto}table{border-collapse:collapse}td,th{border:1px solid #999;padding:3px 6px;text-align:right}th{background:#eee}td:first-child{text-align:left}</style></head><body>\n");
@@ -224,7 +226,7 @@ pub(super) fn html_report(
         h += &thesis;
     }
     h += &provenance(analysis);
-    h += &super::teams::sections(analysis);
+    h += sections;
     h += &thresholds(analysis);
     h += "<h2>Methods</h2><ul>\
 <li><b>t</b>: mean +- t(1 - a/2, n - 1) s / sqrt(n), for normal data.</li>\

@@ -36,7 +36,7 @@ pub fn write_report(analysis: &Analysis, out: &Path) -> Result<Vec<PathBuf>, Ana
     })?;
     let mut files = tables::write_tables(analysis, out)?;
     let figures = figures::draw_figures(analysis, &figures_dir)?;
-    let page = html::html_report(analysis, &figures)?;
+    let page = html::html_report(analysis, &figures, &teams::sections(analysis))?;
     let path = out.join("report.html");
     write(&path, &page)?;
     files.extend(figures);
