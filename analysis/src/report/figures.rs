@@ -28,6 +28,7 @@ pub(super) fn draw_figures(analysis: &Analysis, dir: &Path) -> Result<Vec<PathBu
     files.extend(distance_overhead_boxes(analysis, &order, dir)?);
     files.extend(team_histograms(analysis, dir)?);
     files.extend(super::theory::theory_figures(analysis, dir)?);
+    files.extend(super::teams::robot_places(analysis, dir)?);
     files.extend(trajectories(analysis, dir)?);
     files.extend(super::sweep::sweep_figures(analysis, dir)?);
     files.extend(super::team_arrows::team_arrows(analysis, dir)?);
