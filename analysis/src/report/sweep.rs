@@ -91,6 +91,12 @@ fn settings(analysis: &Analysis) -> BTreeMap<&str, Setting> {
                     }
                 }
             }
+            // Configurations that differ only in their obstacles are
+            // different settings, not points of one series.
+            if runs.iter().all(|r| r.obstacles == first.obstacles) {
+                s.texts
+                    .insert("obstacles".into(), crate::obstacles_text(&first.obstacles));
+            }
             (group, s)
         })
         .collect()
