@@ -26,6 +26,9 @@ const CHART_MARGIN_PX: u32 = 12;
 /// Caption height, pixels.
 const CAPTION_PX: u32 = 40;
 
+/// Grid points closer than this on the figure are not dotted, pixels.
+const MIN_DOT_SPACING_PX: f64 = 8.0;
+
 /// Viridis (matplotlib's default map: perceptually uniform, readable in
 /// grey and by colour-blind readers), eight stops.
 const VIRIDIS: [(u8, u8, u8); 8] = [
@@ -69,9 +72,11 @@ pub struct ScanMap {
     /// Obstacles' outlines, closed polygons drawn in black.
     pub obstacles: Vec<Vec<(f64, f64)>>,
     /// Lines over the map (a plume's centre line, its edges), coloured in
-    /// turn, with their legend text.
+    /// turn, with their legend text; a line with empty text has the
+    /// colour of the one before and no legend entry (a band's other edge).
     pub lines: Vec<(String, Vec<(f64, f64)>)>,
-    /// Whether each grid point is marked with a dot (Figure 2.10).
+    /// Whether each grid point is marked with a dot (Figure 2.10); left
+    /// out where they would be closer than a few pixels.
     pub show_points: bool,
 }
 
@@ -192,7 +197,9 @@ impl Draw for ScanMap {
                 viridis((v - lo) / span).filled(),
             )
         }))?;
-        if self.show_points {
+        // Dots closer than a few pixels would hide the colours.
+        let px_per_m = plot.0 as f64 / (xe.1 - xe.0);
+        if self.show_points && dx.min(dy) * px_per_m >= MIN_DOT_SPACING_PX {
             chart.draw_series(
                 self.drawn()
                     .map(|&(x, y, _)| Circle::new((x, y), 2, BLACK.filled())),
@@ -208,8 +215,17 @@ impl Draw for ScanMap {
             closed.extend(outline.first().copied());
             chart.draw_series([PathElement::new(closed, BLACK.stroke_width(3))])?;
         }
-        for (k, (label, points)) in self.lines.iter().enumerate() {
+        // A line without text takes the colour of the one before it (a
+        // band's second edge) and no legend entry.
+        let mut k = 0;
+        for (label, points) in &self.lines {
+            if label.is_empty() {
+                let color = series_color(k.max(1) - 1);
+                chart.draw_series([PathElement::new(points.clone(), color.stroke_width(2))])?;
+                continue;
+            }
             let color = series_color(k);
+            k += 1;
             chart
                 .draw_series([PathElement::new(points.clone(), color.stroke_width(2))])?
                 .label(label.clone())
@@ -253,6 +269,8 @@ impl ScanMap {
             .y_labels(0)
             .x_labels(6)
             .x_label_formatter(&|v| axis_number(*v))
+            .x_label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 16))
             .x_desc(self.value_label.as_str())
             .draw()?;
         const STEPS: usize = 128;

@@ -265,3 +265,21 @@ proptest! {
         prop_assert_eq!(back.to_csv(), scan.to_csv());
     }
 }
+
+#[test]
+fn scans_are_stored_beside_the_runs_and_read_back_exactly() {
+    use datasets::tables::{read_scans, write_scans, StoredScan};
+    let grid = Scan::parse("# sensor: MiCS-5521\n# source: 1, 2, 0.05\nx,y,z,quantity,value,sd,n\n2,1.9,0.05,odor,310,3.5,200\n2,2.1,0.05,odor,330,,\n", origin()).unwrap();
+    let wind = Scan::parse(&format!("# arena: 16, 4\n{HEADER}2,1.9,0.1,wind_speed_m_s,1.02\n"), origin()).unwrap();
+    let stored = vec![
+        StoredScan { scan_id: "odor-A".into(), configuration: "obstacle A".into(), scan: grid },
+        StoredScan { scan_id: "wind".into(), configuration: String::new(), scan: wind },
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    let files = write_scans(dir.path(), &stored).unwrap();
+    assert!(files.iter().any(|f| f.ends_with("scan_points/configuration=obstacle%20A/part-0.parquet")), "{files:?}");
+    let mut back = read_scans(dir.path()).unwrap();
+    back.sort_by(|a, b| a.scan_id.cmp(&b.scan_id));
+    assert_eq!(back, stored);
+    assert!(read_scans(&dir.path().join("none")).unwrap().is_empty());
+}

@@ -6,6 +6,8 @@ use std::process::{Command, Output};
 
 use serde_json::Value;
 
+pub mod chromium;
+
 /// Runs `plumelab ARGS` to completion.
 pub fn plumelab(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_plumelab"))

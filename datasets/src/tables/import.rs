@@ -17,12 +17,12 @@ pub fn looks_like_tables(dir: &Path) -> bool {
 }
 
 /// One partition's file of one table.
-struct PartFile {
-    configuration: String,
-    path: PathBuf,
+pub(super) struct PartFile {
+    pub(super) configuration: String,
+    pub(super) path: PathBuf,
 }
 
-fn partition_files(root: &Path, table: &str) -> Result<Vec<PartFile>, TablesError> {
+pub(super) fn partition_files(root: &Path, table: &str) -> Result<Vec<PartFile>, TablesError> {
     let dir = root.join(table);
     if !dir.is_dir() {
         return Ok(vec![]);
@@ -65,7 +65,7 @@ fn partition_files(root: &Path, table: &str) -> Result<Vec<PartFile>, TablesErro
     Ok(out)
 }
 
-fn read_frame(path: &Path) -> Result<DataFrame, TablesError> {
+pub(super) fn read_frame(path: &Path) -> Result<DataFrame, TablesError> {
     let file = File::open(path).map_err(|source| TablesError::Read {
         path: path.into(),
         source,
@@ -76,9 +76,9 @@ fn read_frame(path: &Path) -> Result<DataFrame, TablesError> {
 }
 
 /// Typed access to a frame's columns, with errors that name file and column.
-struct Frame<'a> {
-    df: &'a DataFrame,
-    path: &'a Path,
+pub(super) struct Frame<'a> {
+    pub(super) df: &'a DataFrame,
+    pub(super) path: &'a Path,
 }
 
 impl<'a> Frame<'a> {
@@ -91,7 +91,7 @@ impl<'a> Frame<'a> {
             })
     }
 
-    fn typed<T>(
+    pub(super) fn typed<T>(
         &self,
         name: &str,
         expected: &'static str,
@@ -106,11 +106,11 @@ impl<'a> Frame<'a> {
         })
     }
 
-    fn f64(&self, name: &str) -> Result<Vec<Option<f64>>, TablesError> {
+    pub(super) fn f64(&self, name: &str) -> Result<Vec<Option<f64>>, TablesError> {
         Ok(self.typed(name, "f64", |c| c.f64())?.iter().collect())
     }
 
-    fn req_f64(&self, name: &str) -> Result<Vec<f64>, TablesError> {
+    pub(super) fn req_f64(&self, name: &str) -> Result<Vec<f64>, TablesError> {
         self.f64(name)?
             .into_iter()
             .enumerate()
@@ -118,7 +118,7 @@ impl<'a> Frame<'a> {
             .collect()
     }
 
-    fn u32(&self, name: &str) -> Result<Vec<u32>, TablesError> {
+    pub(super) fn u32(&self, name: &str) -> Result<Vec<u32>, TablesError> {
         self.typed(name, "u32", |c| c.u32())?
             .iter()
             .enumerate()
@@ -126,11 +126,11 @@ impl<'a> Frame<'a> {
             .collect()
     }
 
-    fn str(&self, name: &str) -> Result<Vec<Option<&'a str>>, TablesError> {
+    pub(super) fn str(&self, name: &str) -> Result<Vec<Option<&'a str>>, TablesError> {
         Ok(self.typed(name, "string", |c| c.str())?.iter().collect())
     }
 
-    fn req_str(&self, name: &str) -> Result<Vec<&'a str>, TablesError> {
+    pub(super) fn req_str(&self, name: &str) -> Result<Vec<&'a str>, TablesError> {
         self.str(name)?
             .into_iter()
             .enumerate()
@@ -163,7 +163,7 @@ impl<'a> Frame<'a> {
         self.bad(row, column, "value is missing (null)".into())
     }
 
-    fn bad(&self, row: usize, column: &str, reason: String) -> TablesError {
+    pub(super) fn bad(&self, row: usize, column: &str, reason: String) -> TablesError {
         TablesError::BadValue {
             path: self.path.into(),
             row,

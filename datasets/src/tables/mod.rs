@@ -11,6 +11,13 @@
 //! | `device_events` | run_id, configuration, t, device, direction, sentence |
 //! | `behaviour` | run_id, configuration, robot, t, behaviour, reason |
 //! | `baselines` | run_id, configuration, robot, mean, sd, samples, rule, threshold |
+//! | `scans` | scan_id, configuration, date, sensor, averaging_s, wind_speed_m_s, source_x, source_y, source_z, metadata_json |
+//! | `scan_points` | scan_id, configuration, x, y, z, quantity, value, sd, n |
+//!
+//! `scans` and `scan_points` hold tunnel scans ([`crate::Scan`]) stored
+//! beside the runs by [`write_scans`] (not by the run export), partitioned
+//! by the configuration they characterise; [`read_scans`] reads them back
+//! exactly, the metadata from `metadata_json`.
 //!
 //! `baselines` holds each robot's fresh-air odor baseline and the plume
 //! threshold derived from it ([`crate::OdorBaseline`]; `rule` as its text,
@@ -50,6 +57,7 @@
 
 mod export;
 mod import;
+mod scans;
 
 use std::path::PathBuf;
 
@@ -58,6 +66,7 @@ pub use import::{
     looks_like_tables, partition_rows, read_parquet_tables, read_partition_columns,
     read_partition_slice, read_run_metadata, stream_partition_files,
 };
+pub use scans::{read_scans, write_scans, StoredScan, SCANS_TABLE, SCAN_POINTS_TABLE};
 
 use crate::model::Stream;
 
