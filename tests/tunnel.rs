@@ -69,20 +69,41 @@ fn scans_are_imported_mapped_and_their_page_renders() {
     std::fs::write(d.join("hotwire.log"), hot_wire_log()).unwrap();
     std::fs::write(d.join("odor.txt"), odor_grid()).unwrap();
     let wind = ok_json(&[
-        "tunnel", "import", "--log", s(&d.join("hotwire.log")), "--quantity", "wind_speed_m_s",
-        "--meta", "arena=16,4", "--out", s(&d.join("wind.csv")), "--json",
+        "tunnel",
+        "import",
+        "--log",
+        s(&d.join("hotwire.log")),
+        "--quantity",
+        "wind_speed_m_s",
+        "--meta",
+        "arena=16,4",
+        "--out",
+        s(&d.join("wind.csv")),
+        "--json",
     ]);
     assert_eq!(wind["points"], 260, "{wind}");
     for z in ["0.05", "0.3"] {
         ok_json(&[
-            "tunnel", "import", "--grid", s(&d.join("odor.txt")), "--quantity", "odor", "--z", z,
-            "--meta", "arena=16,4", "--out", s(&d.join(format!("odor-{z}.csv"))), "--json",
+            "tunnel",
+            "import",
+            "--grid",
+            s(&d.join("odor.txt")),
+            "--quantity",
+            "odor",
+            "--z",
+            z,
+            "--meta",
+            "arena=16,4",
+            "--out",
+            s(&d.join(format!("odor-{z}.csv"))),
+            "--json",
         ]);
     }
     // One scan of both quantities and both odor heights.
     let mut scan = Scan::read(&d.join("odor-0.05.csv")).unwrap();
     for other in ["odor-0.3.csv", "wind.csv"] {
-        scan.points.extend(Scan::read(&d.join(other)).unwrap().points);
+        scan.points
+            .extend(Scan::read(&d.join(other)).unwrap().points);
     }
     let wind_scan = Scan::read(&d.join("wind.csv")).unwrap();
     assert_eq!(wind_scan.metadata.samples_per_point, Some(25));
@@ -90,7 +111,15 @@ fn scans_are_imported_mapped_and_their_page_renders() {
     scan.write(&d.join("tunnel.csv")).unwrap();
 
     let out = d.join("map");
-    let report = ok_json(&["tunnel", "map", "--scan", s(&d.join("tunnel.csv")), "--out", s(&out), "--json"]);
+    let report = ok_json(&[
+        "tunnel",
+        "map",
+        "--scan",
+        s(&d.join("tunnel.csv")),
+        "--out",
+        s(&out),
+        "--json",
+    ]);
     // The wind: the points' mean, sd and range as the closed form gives them.
     let h = &report["homogeneity"][0];
     let speeds: Vec<f64> = (0..26)
@@ -98,30 +127,77 @@ fn scans_are_imported_mapped_and_their_page_renders() {
         .collect();
     let mean = speeds.iter().sum::<f64>() / speeds.len() as f64;
     assert!((h["mean_m_s"].as_f64().unwrap() - mean).abs() < 1e-9, "{h}");
-    assert!((h["range_m_s"].as_f64().unwrap() - 0.1 * 3.6 / 4.0).abs() < 1e-9, "{h}");
+    assert!(
+        (h["range_m_s"].as_f64().unwrap() - 0.1 * 3.6 / 4.0).abs() < 1e-9,
+        "{h}"
+    );
     // The plume, at both heights: the drift and each row's width.
     assert_eq!(report["plume"].as_array().unwrap().len(), 2);
     for p in report["plume"].as_array().unwrap() {
         let line = &p["centre_line"];
-        assert!((line["slope"].as_f64().unwrap() - 0.05).abs() < 1e-6, "{line}");
-        assert!((line["at_reference"].as_f64().unwrap() - 2.0).abs() < 1e-5, "{line}");
+        assert!(
+            (line["slope"].as_f64().unwrap() - 0.05).abs() < 1e-6,
+            "{line}"
+        );
+        assert!(
+            (line["at_reference"].as_f64().unwrap() - 2.0).abs() < 1e-5,
+            "{line}"
+        );
         for section in p["sections"].as_array().unwrap() {
             let x = section["x_m"].as_f64().unwrap();
             let width = section["fit"]["width_m"].as_f64().unwrap();
-            assert!((width - 4.0 * (0.06 + 0.004 * (x - 1.0))).abs() < 1e-6, "{section}");
+            assert!(
+                (width - 4.0 * (0.06 + 0.004 * (x - 1.0))).abs() < 1e-6,
+                "{section}"
+            );
         }
     }
-    for file in ["wind_speed_m_s-z10cm", "odor-z5cm", "odor-z30cm", "plume-centre-z5cm", "plume-width-z30cm"] {
+    for file in [
+        "wind_speed_m_s-z10cm",
+        "odor-z5cm",
+        "odor-z30cm",
+        "plume-centre-z5cm",
+        "plume-width-z30cm",
+    ] {
         let png = std::fs::read(out.join(format!("{file}.png"))).unwrap();
         assert!(png.starts_with(b"\x89PNG"), "{file}");
-        assert!(std::fs::read_to_string(out.join(format!("{file}.svg"))).unwrap().starts_with("<svg"));
+        assert!(std::fs::read_to_string(out.join(format!("{file}.svg")))
+            .unwrap()
+            .starts_with("<svg"));
     }
     let data = std::fs::read_to_string(out.join("odor-z5cm.csv")).unwrap();
     assert_eq!(data.lines().count(), 1 + 37 * 61);
     let page = out.join("index.html");
     let dom = renders_cleanly(&page, 7);
-    assert!(dom.contains("sideways drift [cm/m]") && dom.contains("5.00 ± 0.00"), "drift on the page");
+    assert!(
+        dom.contains("sideways drift [cm/m]") && dom.contains("5.00 ± 0.00"),
+        "drift on the page"
+    );
     assert!(dom.contains("Wind homogeneity"));
+
+    // Stored beside a campaign's runs, twice (the second replaces the first).
+    let export = d.join("export");
+    for configuration in ["A", "B"] {
+        let stored = ok_json(&[
+            "tunnel",
+            "store",
+            "--scan",
+            s(&d.join("tunnel.csv")),
+            "--export",
+            s(&export),
+            "--configuration",
+            configuration,
+            "--json",
+        ]);
+        assert_eq!(stored["scans_stored"], 1, "{stored}");
+    }
+    let back = datasets::tables::read_scans(&export).unwrap();
+    assert_eq!(back.len(), 1);
+    assert_eq!(
+        (back[0].scan_id.as_str(), back[0].configuration.as_str()),
+        ("tunnel", "B")
+    );
+    assert_eq!(back[0].scan, Scan::read(&d.join("tunnel.csv")).unwrap());
 }
 
 #[test]
@@ -130,16 +206,63 @@ fn refusals_name_the_file_and_line() {
     let d = dir.path();
     let log = d.join("cut.log");
     std::fs::write(&log, "2 1 0.1 1.0 1.1\n2 1.2 0.1 1.0 l.1\n").unwrap();
-    let err = fails(&["tunnel", "import", "--log", s(&log), "--quantity", "wind_speed_m_s", "--out", s(&d.join("w.csv"))]);
-    assert!(err.contains("cut.log:2: sample 2 'l.1' is not a number"), "{err}");
+    let err = fails(&[
+        "tunnel",
+        "import",
+        "--log",
+        s(&log),
+        "--quantity",
+        "wind_speed_m_s",
+        "--out",
+        s(&d.join("w.csv")),
+    ]);
+    assert!(
+        err.contains("cut.log:2: sample 2 'l.1' is not a number"),
+        "{err}"
+    );
     assert!(!d.join("w.csv").exists());
     let holed = d.join("holed.csv");
-    std::fs::write(&holed, "x,y,z,quantity,value\n2,1,0.1,odor,300\n2,1.2,0.1,odor,300\n3,1,0.1,odor,300\n").unwrap();
-    let err = fails(&["tunnel", "map", "--scan", s(&holed), "--out", s(&d.join("map"))]);
-    assert!(err.contains("holed.csv:4: the odor grid at z = 0.1 m has no point at x = 3 m, y = 1.2 m"), "{err}");
-    let err = fails(&["tunnel", "import", "--grid", s(&holed), "--quantity", "odor", "--out", s(&d.join("g.csv"))]);
+    std::fs::write(
+        &holed,
+        "x,y,z,quantity,value\n2,1,0.1,odor,300\n2,1.2,0.1,odor,300\n3,1,0.1,odor,300\n",
+    )
+    .unwrap();
+    let err = fails(&[
+        "tunnel",
+        "map",
+        "--scan",
+        s(&holed),
+        "--out",
+        s(&d.join("map")),
+    ]);
+    assert!(
+        err.contains("holed.csv:4: the odor grid at z = 0.1 m has no point at x = 3 m, y = 1.2 m"),
+        "{err}"
+    );
+    let err = fails(&[
+        "tunnel",
+        "import",
+        "--grid",
+        s(&holed),
+        "--quantity",
+        "odor",
+        "--out",
+        s(&d.join("g.csv")),
+    ]);
     assert!(err.contains("--z"), "{err}");
-    let quantity = fails(&["tunnel", "import", "--log", s(&log), "--quantity", "smell", "--out", s(&d.join("w.csv"))]);
+    let quantity = fails(&[
+        "tunnel",
+        "import",
+        "--log",
+        s(&log),
+        "--quantity",
+        "smell",
+        "--out",
+        s(&d.join("w.csv")),
+    ]);
     assert!(quantity.contains("no scan quantity"), "{quantity}");
-    assert!(Path::new(&d.join("map")).read_dir().is_err(), "nothing written for a refused scan");
+    assert!(
+        Path::new(&d.join("map")).read_dir().is_err(),
+        "nothing written for a refused scan"
+    );
 }

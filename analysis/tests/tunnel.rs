@@ -39,7 +39,12 @@ fn odor_scan(noise: f64, seed: u64) -> Scan {
         let x = 2.0 + 0.3 * i as f64;
         for j in 0..=60 {
             let y = 0.5 + 0.05 * j as f64;
-            let value = reading(x, y) + if noise > 0.0 { mean_noise.sample(&mut rng) } else { 0.0 };
+            let value = reading(x, y)
+                + if noise > 0.0 {
+                    mean_noise.sample(&mut rng)
+                } else {
+                    0.0
+                };
             points.push(ScanPoint {
                 x_m: x,
                 y_m: y,
@@ -52,7 +57,11 @@ fn odor_scan(noise: f64, seed: u64) -> Scan {
         }
     }
     let metadata = ScanMetadata {
-        source: Some(ScanSource { x_m: SOURCE_X, y_m: SOURCE_Y, z_m: 0.05 }),
+        source: Some(ScanSource {
+            x_m: SOURCE_X,
+            y_m: SOURCE_Y,
+            z_m: 0.05,
+        }),
         arena: Some((16.0, 4.0)),
         ..ScanMetadata::default()
     };
@@ -67,17 +76,30 @@ fn an_exact_plume_gives_its_width_centre_and_drift() {
     let e = &estimates[0];
     assert_eq!(e.sections.len(), 37);
     for s in &e.sections {
-        let fit = s.fit.as_ref().unwrap_or_else(|| panic!("x = {}: {:?}", s.x_m, s.unavailable));
-        assert!((fit.width_m - 4.0 * sigma(s.x_m)).abs() < 1e-6, "x = {}: {fit:?}", s.x_m);
+        let fit = s
+            .fit
+            .as_ref()
+            .unwrap_or_else(|| panic!("x = {}: {:?}", s.x_m, s.unavailable));
+        assert!(
+            (fit.width_m - 4.0 * sigma(s.x_m)).abs() < 1e-6,
+            "x = {}: {fit:?}",
+            s.x_m
+        );
         assert!((fit.centre_y_m - (SOURCE_Y + DRIFT * (s.x_m - SOURCE_X))).abs() < 1e-6);
         assert!((fit.baseline - BASELINE).abs() < 1e-6);
         // Above baseline + 100: 2 s sqrt(2 ln(A / 100)).
         let a = PEAK * sigma(2.0) / sigma(s.x_m);
         let expected = 2.0 * sigma(s.x_m) * (2.0 * (a / 100.0).ln()).sqrt();
-        assert!((fit.above_threshold_m.unwrap() - expected).abs() < 1e-6, "{fit:?}");
+        assert!(
+            (fit.above_threshold_m.unwrap() - expected).abs() < 1e-6,
+            "{fit:?}"
+        );
     }
     let (drift, drift_sd) = e.drift_per_m().unwrap();
-    assert!((drift - DRIFT).abs() < 1e-8 && drift_sd < 1e-6, "{drift} +- {drift_sd}");
+    assert!(
+        (drift - DRIFT).abs() < 1e-8 && drift_sd < 1e-6,
+        "{drift} +- {drift_sd}"
+    );
     let centre = e.centre_line.unwrap();
     assert!((centre.at_reference - SOURCE_Y).abs() < 1e-7);
 }
@@ -89,14 +111,20 @@ fn a_noisy_plume_gives_its_width_and_drift_within_their_uncertainty() {
     let (drift, drift_sd) = e.drift_per_m().unwrap();
     // Informative (a tenth of the drift) and honest (within 2 sd).
     assert!(drift_sd > 0.0 && drift_sd < 0.005, "drift sd {drift_sd}");
-    assert!((drift - DRIFT).abs() < 2.0 * drift_sd, "drift {drift} +- {drift_sd}");
+    assert!(
+        (drift - DRIFT).abs() < 2.0 * drift_sd,
+        "drift {drift} +- {drift_sd}"
+    );
     // Each row's width: about two thirds within one sd of the truth, nearly
     // all within two (the sds are neither too small nor too large).
     let errors: Vec<f64> = e
         .sections
         .iter()
         .map(|s| {
-            let fit = s.fit.as_ref().unwrap_or_else(|| panic!("x = {}: {:?}", s.x_m, s.unavailable));
+            let fit = s
+                .fit
+                .as_ref()
+                .unwrap_or_else(|| panic!("x = {}: {:?}", s.x_m, s.unavailable));
             assert!(fit.width_sd_m > 0.0 && fit.width_sd_m < 0.02, "{fit:?}");
             (fit.width_m - 4.0 * sigma(s.x_m)).abs() / fit.width_sd_m
         })
@@ -106,7 +134,10 @@ fn a_noisy_plume_gives_its_width_and_drift_within_their_uncertainty() {
     assert!(within(2.0) >= 0.88, "{errors:?}");
     // The width line at 12 m against the known width there.
     let (w, w_sd) = e.width_at(12.0).unwrap();
-    assert!((w - 4.0 * sigma(12.0)).abs() < 2.0 * w_sd.max(0.01), "{w} +- {w_sd}");
+    assert!(
+        (w - 4.0 * sigma(12.0)).abs() < 2.0 * w_sd.max(0.01),
+        "{w} +- {w_sd}"
+    );
 }
 
 #[test]
@@ -120,17 +151,36 @@ fn rows_without_a_plume_or_too_coarse_say_why() {
     let far = e.sections.iter().filter(|s| s.x_m > 8.0);
     for s in far {
         assert!(s.fit.is_none(), "x = {}: {:?}", s.x_m, s.fit);
-        assert!(s.unavailable.as_deref().unwrap().contains("no plume"), "{:?}", s.unavailable);
+        assert!(
+            s.unavailable.as_deref().unwrap().contains("no plume"),
+            "{:?}",
+            s.unavailable
+        );
     }
     assert!(e.drift_per_m().is_some());
     // Readings 50 cm apart across a section of sd 4 to 10 cm.
     let mut coarse = odor_scan(0.0, 0);
-    coarse.points.retain(|p| ((p.y_m - 0.5) / 0.05).round() as i64 % 10 == 0);
+    coarse
+        .points
+        .retain(|p| ((p.y_m - 0.5) / 0.05).round() as i64 % 10 == 0);
     let e = &plume_estimates(&coarse, &PlumeOptions::default())[0];
     assert!(e.sections.iter().all(|s| s.fit.is_none()));
-    assert!(e.unavailable.as_deref().unwrap().contains("0 of 37"), "{:?}", e.unavailable);
-    let reasons: Vec<_> = e.sections.iter().filter_map(|s| s.unavailable.clone()).collect();
-    assert!(reasons.iter().any(|r| r.contains("too coarse") || r.contains("readings across")), "{reasons:?}");
+    assert!(
+        e.unavailable.as_deref().unwrap().contains("0 of 37"),
+        "{:?}",
+        e.unavailable
+    );
+    let reasons: Vec<_> = e
+        .sections
+        .iter()
+        .filter_map(|s| s.unavailable.clone())
+        .collect();
+    assert!(
+        reasons
+            .iter()
+            .any(|r| r.contains("too coarse") || r.contains("readings across")),
+        "{reasons:?}"
+    );
 }
 
 #[test]
@@ -151,12 +201,18 @@ fn the_wind_is_as_homogeneous_as_its_points() {
             });
         }
     }
-    let scan = Scan { metadata: ScanMetadata::default(), points };
+    let scan = Scan {
+        metadata: ScanMetadata::default(),
+        points,
+    };
     let h = &wind_homogeneity(&scan, None)[0];
     assert_eq!(h.points, 55);
     assert!((h.mean_m_s - 1.0).abs() < 1e-12 && (h.range_m_s - 0.2).abs() < 1e-12);
     // sd of 0.9 + 0.02 i over i = 0..10 (each 5 times), n - 1 = 54.
-    let var: f64 = (0..=10).map(|i| (0.02 * (i as f64 - 5.0)).powi(2) * 5.0).sum::<f64>() / 54.0;
+    let var: f64 = (0..=10)
+        .map(|i| (0.02 * (i as f64 - 5.0)).powi(2) * 5.0)
+        .sum::<f64>()
+        / 54.0;
     assert!((h.sd_m_s - var.sqrt()).abs() < 1e-12);
     assert!((h.mean_sd_m_s - var.sqrt() / 55f64.sqrt()).abs() < 1e-12);
     assert!((h.range_sd_m_s.unwrap() - (0.01f64 * 0.01 * 2.0).sqrt()).abs() < 1e-12);

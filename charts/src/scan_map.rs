@@ -44,7 +44,11 @@ const VIRIDIS: [(u8, u8, u8); 8] = [
 
 /// The colour of `t` in [0, 1] (clamped) on [`VIRIDIS`].
 fn viridis(t: f64) -> RGBColor {
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let scaled = t * (VIRIDIS.len() - 1) as f64;
     let k = (scaled.floor() as usize).min(VIRIDIS.len() - 2);
     let f = scaled - k as f64;
@@ -304,7 +308,9 @@ mod tests {
     #[test]
     fn a_map_draws_its_cells_and_says_its_data() {
         let cells: Vec<_> = (0..5)
-            .flat_map(|i| (0..3).map(move |j| (2.0 + 0.2 * i as f64, 1.0 + 0.2 * j as f64, i as f64)))
+            .flat_map(|i| {
+                (0..3).map(move |j| (2.0 + 0.2 * i as f64, 1.0 + 0.2 * j as f64, i as f64))
+            })
             .collect();
         let map = ScanMap {
             title: "wind speed".into(),
@@ -318,7 +324,10 @@ mod tests {
             show_points: true,
         };
         let (dx, dy) = map.cell_size();
-        assert!((dx - 0.2).abs() < 1e-9 && (dy - 0.2).abs() < 1e-9, "{dx} {dy}");
+        assert!(
+            (dx - 0.2).abs() < 1e-9 && (dy - 0.2).abs() < 1e-9,
+            "{dx} {dy}"
+        );
         let csv = map.data_csv();
         assert_eq!(csv.lines().count(), 16);
         assert!(csv.starts_with("x_m,y_m,value\n2,1,0\n"));
@@ -326,7 +335,10 @@ mod tests {
         let files = map.write(&dir.path().join("map")).unwrap();
         let svg = std::fs::read_to_string(&files[0]).unwrap();
         assert!(svg.contains("wind speed [m/s]") && svg.contains("source"));
-        let empty = ScanMap { cells: vec![], ..map };
+        let empty = ScanMap {
+            cells: vec![],
+            ..map
+        };
         assert!(empty.write(&dir.path().join("none")).is_err());
     }
 }

@@ -9,12 +9,15 @@ use datasets::{Scan, ScanQuantity};
 use libfuzzer_sys::fuzz_target;
 
 fn round_trips(scan: &Scan) {
-    let again = Scan::parse(&scan.to_csv(), Path::new("again")).expect("a scan read writes a readable file");
+    let again = Scan::parse(&scan.to_csv(), Path::new("again"))
+        .expect("a scan read writes a readable file");
     assert_eq!(&again, scan);
 }
 
 fuzz_target!(|data: &[u8]| {
-    let Ok(text) = std::str::from_utf8(data) else { return };
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
     let path = Path::new("fuzz");
     if let Ok(scan) = Scan::parse(text, path) {
         if scan.check(path).is_ok() && scan.write(Path::new("/dev/null")).is_ok() {

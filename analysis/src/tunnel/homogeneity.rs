@@ -52,12 +52,15 @@ pub fn wind_homogeneity(scan: &Scan, area: Option<WorkingArea>) -> Vec<WindHomog
         } else {
             0.0
         };
-        let by_value = |a: &&&datasets::ScanPoint, b: &&&datasets::ScanPoint| a.value.total_cmp(&b.value);
+        let by_value =
+            |a: &&&datasets::ScanPoint, b: &&&datasets::ScanPoint| a.value.total_cmp(&b.value);
         let (lo, hi) = (
             points.iter().min_by(by_value).copied(),
             points.iter().max_by(by_value).copied(),
         );
-        let (Some(lo), Some(hi)) = (lo, hi) else { continue };
+        let (Some(lo), Some(hi)) = (lo, hi) else {
+            continue;
+        };
         let standard_error = |p: &datasets::ScanPoint| Some(p.sd? / f64::from(p.n?).sqrt());
         out.push(WindHomogeneity {
             z_m: z,
@@ -65,7 +68,11 @@ pub fn wind_homogeneity(scan: &Scan, area: Option<WorkingArea>) -> Vec<WindHomog
             mean_m_s: mean,
             mean_sd_m_s: sd / n.sqrt(),
             sd_m_s: sd,
-            sd_sd_m_s: if points.len() > 1 { sd / (2.0 * (n - 1.0)).sqrt() } else { 0.0 },
+            sd_sd_m_s: if points.len() > 1 {
+                sd / (2.0 * (n - 1.0)).sqrt()
+            } else {
+                0.0
+            },
             min_m_s: lo.value,
             max_m_s: hi.value,
             range_m_s: hi.value - lo.value,

@@ -69,7 +69,10 @@ pub(super) fn solve(problem: &CrossWindProblem) -> Result<Solution, String> {
         .with_patience(400)
         .minimize(adapter);
     if !report.termination.was_successful() {
-        return Err(format!("the fit did not converge ({:?})", report.termination));
+        return Err(format!(
+            "the fit did not converge ({:?})",
+            report.termination
+        ));
     }
     let mut p = [0.0; PARAMETERS];
     p.copy_from_slice(adapter.p.as_slice());

@@ -151,7 +151,9 @@ fn estimate_layer(
 ) -> PlumeEstimate {
     let mut rows: BTreeMap<i64, Vec<&ScanPoint>> = BTreeMap::new();
     for p in layer {
-        rows.entry((p.x_m * 1e6).round() as i64).or_default().push(p);
+        rows.entry((p.x_m * 1e6).round() as i64)
+            .or_default()
+            .push(p);
     }
     let sections: Vec<CrossSection> = rows
         .into_values()

@@ -66,13 +66,19 @@ impl CrossWindProblem {
     /// readings' spacing.
     pub fn start(&self) -> [f64; PARAMETERS] {
         let base = self.values.iter().copied().fold(f64::INFINITY, f64::min);
-        let peak = self.values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let peak = self
+            .values
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
         let excess: Vec<f64> = self.values.iter().map(|v| v - base).collect();
         let total: f64 = excess.iter().sum();
         let (lo, hi) = self
             .ys
             .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &y| (l.min(y), h.max(y)));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &y| {
+                (l.min(y), h.max(y))
+            });
         let spacing = (hi - lo) / (self.ys.len().max(2) - 1) as f64;
         if total <= 0.0 {
             return [base, 0.0, (lo + hi) / 2.0, (hi - lo).max(spacing) / 4.0];

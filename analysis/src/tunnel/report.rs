@@ -132,7 +132,10 @@ fn plume_lines(plume: &PlumeEstimate) -> Vec<(String, Vec<(f64, f64)>)> {
         ));
     }
     if !fits.is_empty() {
-        for (name, side) in [(format!("width ({WIDTH_IN_SD} sd)"), 0.5), (String::new(), -0.5)] {
+        for (name, side) in [
+            (format!("width ({WIDTH_IN_SD} sd)"), 0.5),
+            (String::new(), -0.5),
+        ] {
             lines.push((
                 name,
                 fits.iter()
@@ -245,7 +248,11 @@ pub fn write_scan_report(
             let map = ScanMap {
                 title: title.clone(),
                 arena,
-                cells: scan.layer(q, z).iter().map(|p| (p.x_m, p.y_m, p.value)).collect(),
+                cells: scan
+                    .layer(q, z)
+                    .iter()
+                    .map(|p| (p.x_m, p.y_m, p.value))
+                    .collect(),
                 value_label: value_label(q).into(),
                 value_range: None,
                 source,
@@ -275,7 +282,10 @@ pub fn write_scan_report(
                 "width",
                 along_chart(
                     p,
-                    format!("plume width ({WIDTH_IN_SD} sd) at z = {} m (+- 1 sd)", p.z_m),
+                    format!(
+                        "plume width ({WIDTH_IN_SD} sd) at z = {} m (+- 1 sd)",
+                        p.z_m
+                    ),
                     "width [m]",
                     |f| (f.width_m, f.width_sd_m),
                     p.width_line,
@@ -290,7 +300,11 @@ pub fn write_scan_report(
             files.extend(chart.write(&stem)?);
             figures.push((chart.title.clone(), stem));
         }
-        write(dir.join(format!("plume-{h}.csv")), &plume_csv(p), &mut files)?;
+        write(
+            dir.join(format!("plume-{h}.csv")),
+            &plume_csv(p),
+            &mut files,
+        )?;
     }
     let page = dir.join("index.html");
     let mut report = ScanReport {
@@ -355,17 +369,34 @@ fn html(
     let (l, w) = m.arena_or_lab();
     row(
         "arena",
-        format!("{l} m x {w} m{}", if m.arena.is_none() { " (the lab's floor: no arena in the scan)" } else { "" }),
+        format!(
+            "{l} m x {w} m{}",
+            if m.arena.is_none() {
+                " (the lab's floor: no arena in the scan)"
+            } else {
+                ""
+            }
+        ),
     );
     let texts = [
         ("date", m.date.clone()),
         ("sensor", m.sensor.clone()),
         ("averaging", m.averaging_s.map(|s| format!("{s} s a point"))),
-        ("samples per point", m.samples_per_point.map(|n| n.to_string())),
-        ("source", m.source.map(|s| format!("x = {} m, y = {} m, z = {} m", s.x_m, s.y_m, s.z_m))),
+        (
+            "samples per point",
+            m.samples_per_point.map(|n| n.to_string()),
+        ),
+        (
+            "source",
+            m.source
+                .map(|s| format!("x = {} m, y = {} m, z = {} m", s.x_m, s.y_m, s.z_m)),
+        ),
         ("flow", m.flow.clone()),
         ("nominal wind", m.wind_speed_m_s.map(|v| format!("{v} m/s"))),
-        ("obstacles", (!m.obstacles.is_empty()).then(|| m.obstacles.len().to_string())),
+        (
+            "obstacles",
+            (!m.obstacles.is_empty()).then(|| m.obstacles.len().to_string()),
+        ),
     ];
     for (k, v) in texts {
         if let Some(v) = v {
@@ -378,7 +409,10 @@ fn html(
     h += "</table>\n";
     if !report.homogeneity.is_empty() {
         let area = match options.wind_area {
-            Some(a) => format!("x {} to {} m, y {} to {} m", a.x_min_m, a.x_max_m, a.y_min_m, a.y_max_m),
+            Some(a) => format!(
+                "x {} to {} m, y {} to {} m",
+                a.x_min_m, a.x_max_m, a.y_min_m, a.y_max_m
+            ),
             None => "every point of the scan".into(),
         };
         let _ = writeln!(h, "<h2>Wind homogeneity</h2>\n<p>Over the working area ({}). The thesis (2.1.7): about 1 m/s, within 0.2 m/s between the fastest and the slowest point. Uncertainties are one standard error: of the mean sd/&radic;N, of the sd sd/&radic;(2(N-1)), of the range from the two extreme points' own sd/&radic;n.</p>", escape(&area));
@@ -413,24 +447,49 @@ fn html(
         match (p.centre_line, p.width_line) {
             (Some(c), w) => {
                 h += "<table>";
-                let _ = writeln!(h, "<tr><td>sideways drift [cm/m]</td><td>{}</td></tr>", pm(c.slope, c.slope_sd, 100.0, 2));
-                let _ = writeln!(h, "<tr><td>centre line at x = {} m [m]</td><td>{}</td></tr>", c.reference_x_m, pm(c.at_reference, c.at_reference_sd, 1.0, 3));
+                let _ = writeln!(
+                    h,
+                    "<tr><td>sideways drift [cm/m]</td><td>{}</td></tr>",
+                    pm(c.slope, c.slope_sd, 100.0, 2)
+                );
+                let _ = writeln!(
+                    h,
+                    "<tr><td>centre line at x = {} m [m]</td><td>{}</td></tr>",
+                    c.reference_x_m,
+                    pm(c.at_reference, c.at_reference_sd, 1.0, 3)
+                );
                 if let Some(r) = c.reduced_chi2 {
                     let _ = writeln!(h, "<tr><td>centres' scatter about the line (reduced &chi;&sup2;)</td><td>{r:.2}</td></tr>");
                 }
                 if let Some(w) = w {
-                    let _ = writeln!(h, "<tr><td>width growth [cm/m]</td><td>{}</td></tr>", pm(w.slope, w.slope_sd, 100.0, 2));
+                    let _ = writeln!(
+                        h,
+                        "<tr><td>width growth [cm/m]</td><td>{}</td></tr>",
+                        pm(w.slope, w.slope_sd, 100.0, 2)
+                    );
                 }
-                let _ = writeln!(h, "<tr><td>rows fitted</td><td>{} of {}</td></tr>", c.points, p.sections.len());
+                let _ = writeln!(
+                    h,
+                    "<tr><td>rows fitted</td><td>{} of {}</td></tr>",
+                    c.points,
+                    p.sections.len()
+                );
                 h += "</table>\n";
             }
             (None, _) => {
-                let _ = writeln!(h, "<p>{}</p>", escape(p.unavailable.as_deref().unwrap_or("no centre line")));
+                let _ = writeln!(
+                    h,
+                    "<p>{}</p>",
+                    escape(p.unavailable.as_deref().unwrap_or("no centre line"))
+                );
             }
         }
         h += "<table><tr><th>x [m]</th><th>downwind [m]</th><th>readings</th><th>centre y [m]</th><th>width [cm]</th><th>above threshold [cm]</th><th>baseline</th><th>peak above it</th><th>residual rms</th></tr>\n";
         for s in &p.sections {
-            let down = s.downwind_m.map(|d| format!("{d:.2}")).unwrap_or_else(|| "-".into());
+            let down = s
+                .downwind_m
+                .map(|d| format!("{d:.2}"))
+                .unwrap_or_else(|| "-".into());
             match &s.fit {
                 Some(f) => {
                     let above = match (f.above_threshold_m, f.above_threshold_sd_m) {

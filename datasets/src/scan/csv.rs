@@ -86,7 +86,12 @@ fn header(fields: &[&str], line: usize, origin: &Path) -> Result<usize, ScanErro
     })
 }
 
-fn point(fields: &[&str], width: usize, line: usize, origin: &Path) -> Result<ScanPoint, ScanError> {
+fn point(
+    fields: &[&str],
+    width: usize,
+    line: usize,
+    origin: &Path,
+) -> Result<ScanPoint, ScanError> {
     let bad = |reason: String| ScanError::Line {
         path: origin.to_path_buf(),
         line,
@@ -144,7 +149,11 @@ pub(super) fn to_csv(scan: &Scan) -> String {
     out += &COLUMNS[..width].join(",");
     out.push('\n');
     for p in &scan.points {
-        let _ = write!(out, "{},{},{},{},{}", p.x_m, p.y_m, p.z_m, p.quantity, p.value);
+        let _ = write!(
+            out,
+            "{},{},{},{},{}",
+            p.x_m, p.y_m, p.z_m, p.quantity, p.value
+        );
         if spread {
             let sd = p.sd.map(|v| v.to_string()).unwrap_or_default();
             let n = p.n.map(|v| v.to_string()).unwrap_or_default();

@@ -94,9 +94,8 @@ pub(super) fn log(
 fn mean_sd(samples: &[f64]) -> (f64, Option<f64>) {
     let n = samples.len() as f64;
     let mean = samples.iter().sum::<f64>() / n;
-    let sd = (samples.len() > 1).then(|| {
-        (samples.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
-    });
+    let sd = (samples.len() > 1)
+        .then(|| (samples.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt());
     (mean, sd)
 }
 

@@ -59,7 +59,11 @@ pub(super) fn read(
             continue;
         };
         if let Some(&(_, first)) = seen.iter().find(|(k, _)| *k == key) {
-            return Err(bad(line, key, format!("given again (first on line {first})")));
+            return Err(bad(
+                line,
+                key,
+                format!("given again (first on line {first})"),
+            ));
         }
         seen.push((key, line));
         if key == FORMAT_KEY {
@@ -228,12 +232,18 @@ impl ScanMetadata {
         let named = texts.into_iter().filter_map(|(k, v)| Some((k, v?)));
         for (key, value) in named.chain(self.other.iter().map(|(k, v)| (k.as_str(), v.as_str()))) {
             if value.contains(['\r', '\n']) || value.trim() != value {
-                return Err(bad(key, "a value is one line without leading or trailing spaces"));
+                return Err(bad(
+                    key,
+                    "a value is one line without leading or trailing spaces",
+                ));
             }
         }
         for key in self.other.keys() {
             if !is_key(key) || key == FORMAT_KEY || NAMED_KEYS.contains(&key.as_str()) {
-                return Err(bad(key, "not a key of its own: a word that names no field of the metadata"));
+                return Err(bad(
+                    key,
+                    "not a key of its own: a word that names no field of the metadata",
+                ));
             }
         }
         Ok(())

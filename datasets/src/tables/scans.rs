@@ -32,9 +32,16 @@ pub struct StoredScan {
 }
 
 /// Writes `scans` into the export folder `out_dir` (created if missing),
-/// one part per configuration; a configuration's earlier scans are
-/// replaced. Returns the files written.
+/// one part per configuration, in place of the scans stored there before
+/// (to add one, read them with [`read_scans`] and write them all). Returns
+/// the files written.
 pub fn write_scans(out_dir: &Path, scans: &[StoredScan]) -> Result<Vec<PathBuf>, TablesError> {
+    for table in [SCANS_TABLE, SCAN_POINTS_TABLE] {
+        let dir = out_dir.join(table);
+        if dir.is_dir() {
+            fs::remove_dir_all(&dir).map_err(|source| TablesError::Write { path: dir, source })?;
+        }
+    }
     let mut configurations: Vec<&str> = scans.iter().map(|s| s.configuration.as_str()).collect();
     configurations.sort_unstable();
     configurations.dedup();
@@ -45,7 +52,10 @@ pub fn write_scans(out_dir: &Path, scans: &[StoredScan]) -> Result<Vec<PathBuf>,
             .filter(|s| s.configuration == configuration)
             .collect();
         let [mut scans_df, mut points_df] = frames(&these).map_err(|e| polars_err(out_dir, e))?;
-        for (table, df) in [(SCANS_TABLE, &mut scans_df), (SCAN_POINTS_TABLE, &mut points_df)] {
+        for (table, df) in [
+            (SCANS_TABLE, &mut scans_df),
+            (SCAN_POINTS_TABLE, &mut points_df),
+        ] {
             let dir = out_dir.join(table).join(format!(
                 "{PARTITION_COLUMN}={}",
                 escape_partition_value(configuration)
@@ -70,16 +80,30 @@ pub fn write_scans(out_dir: &Path, scans: &[StoredScan]) -> Result<Vec<PathBuf>,
 }
 
 fn frames(scans: &[&StoredScan]) -> PolarsResult<[DataFrame; 2]> {
-    let m = |f: fn(&ScanMetadata) -> Option<f64>| scans.iter().map(|s| f(&s.scan.metadata)).collect::<Vec<_>>();
+    let m = |f: fn(&ScanMetadata) -> Option<f64>| {
+        scans
+            .iter()
+            .map(|s| f(&s.scan.metadata))
+            .collect::<Vec<_>>()
+    };
     let scans_df = DataFrame::new_infer_height(vec![
-        Column::new("scan_id".into(), scans.iter().map(|s| s.scan_id.as_str()).collect::<Vec<_>>()),
+        Column::new(
+            "scan_id".into(),
+            scans.iter().map(|s| s.scan_id.as_str()).collect::<Vec<_>>(),
+        ),
         Column::new(
             "date".into(),
-            scans.iter().map(|s| s.scan.metadata.date.as_deref()).collect::<Vec<_>>(),
+            scans
+                .iter()
+                .map(|s| s.scan.metadata.date.as_deref())
+                .collect::<Vec<_>>(),
         ),
         Column::new(
             "sensor".into(),
-            scans.iter().map(|s| s.scan.metadata.sensor.as_deref()).collect::<Vec<_>>(),
+            scans
+                .iter()
+                .map(|s| s.scan.metadata.sensor.as_deref())
+                .collect::<Vec<_>>(),
         ),
         Column::new("averaging_s".into(), m(|m| m.averaging_s)),
         Column::new("wind_speed_m_s".into(), m(|m| m.wind_speed_m_s)),
@@ -99,20 +123,35 @@ fn frames(scans: &[&StoredScan]) -> PolarsResult<[DataFrame; 2]> {
         .flat_map(|s| s.scan.points.iter().map(move |p| (s.scan_id.as_str(), p)))
         .collect();
     let col = |name: &str, f: fn(&ScanPoint) -> f64| {
-        Column::new(name.into(), points.iter().map(|(_, p)| f(p)).collect::<Vec<_>>())
+        Column::new(
+            name.into(),
+            points.iter().map(|(_, p)| f(p)).collect::<Vec<_>>(),
+        )
     };
     let points_df = DataFrame::new_infer_height(vec![
-        Column::new("scan_id".into(), points.iter().map(|(id, _)| *id).collect::<Vec<_>>()),
+        Column::new(
+            "scan_id".into(),
+            points.iter().map(|(id, _)| *id).collect::<Vec<_>>(),
+        ),
         col("x", |p| p.x_m),
         col("y", |p| p.y_m),
         col("z", |p| p.z_m),
         Column::new(
             "quantity".into(),
-            points.iter().map(|(_, p)| p.quantity.as_str()).collect::<Vec<_>>(),
+            points
+                .iter()
+                .map(|(_, p)| p.quantity.as_str())
+                .collect::<Vec<_>>(),
         ),
         col("value", |p| p.value),
-        Column::new("sd".into(), points.iter().map(|(_, p)| p.sd).collect::<Vec<_>>()),
-        Column::new("n".into(), points.iter().map(|(_, p)| p.n).collect::<Vec<_>>()),
+        Column::new(
+            "sd".into(),
+            points.iter().map(|(_, p)| p.sd).collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "n".into(),
+            points.iter().map(|(_, p)| p.n).collect::<Vec<_>>(),
+        ),
     ])?;
     Ok([scans_df, points_df])
 }
@@ -123,7 +162,10 @@ pub fn read_scans(root: &Path) -> Result<Vec<StoredScan>, TablesError> {
     let mut out: Vec<StoredScan> = Vec::new();
     for part in partition_files(root, SCANS_TABLE)? {
         let df = read_frame(&part.path)?;
-        let f = Frame { df: &df, path: &part.path };
+        let f = Frame {
+            df: &df,
+            path: &part.path,
+        };
         let ids = f.req_str("scan_id")?;
         for (row, (id, json)) in ids.iter().zip(f.req_str("metadata_json")?).enumerate() {
             let metadata: ScanMetadata = serde_json::from_str(json)
@@ -131,22 +173,41 @@ pub fn read_scans(root: &Path) -> Result<Vec<StoredScan>, TablesError> {
             out.push(StoredScan {
                 scan_id: id.to_string(),
                 configuration: part.configuration.clone(),
-                scan: Scan { metadata, points: Vec::new() },
+                scan: Scan {
+                    metadata,
+                    points: Vec::new(),
+                },
             });
         }
     }
     for part in partition_files(root, SCAN_POINTS_TABLE)? {
         let df = read_frame(&part.path)?;
-        let f = Frame { df: &df, path: &part.path };
-        let (x, y, z, value) = (f.req_f64("x")?, f.req_f64("y")?, f.req_f64("z")?, f.req_f64("value")?);
+        let f = Frame {
+            df: &df,
+            path: &part.path,
+        };
+        let (x, y, z, value) = (
+            f.req_f64("x")?,
+            f.req_f64("y")?,
+            f.req_f64("z")?,
+            f.req_f64("value")?,
+        );
         let (sd, quantity, ids) = (f.f64("sd")?, f.req_str("quantity")?, f.req_str("scan_id")?);
         let n: Vec<Option<u32>> = f.typed("n", "u32", |c| c.u32())?.iter().collect();
         for row in 0..df.height() {
             let stored = out
                 .iter_mut()
                 .find(|s| s.scan_id == ids[row] && s.configuration == part.configuration)
-                .ok_or_else(|| f.bad(row, "scan_id", format!("'{}' is not in the {SCANS_TABLE} table", ids[row])))?;
-            let quantity: ScanQuantity = quantity[row].parse().map_err(|e| f.bad(row, "quantity", e))?;
+                .ok_or_else(|| {
+                    f.bad(
+                        row,
+                        "scan_id",
+                        format!("'{}' is not in the {SCANS_TABLE} table", ids[row]),
+                    )
+                })?;
+            let quantity: ScanQuantity = quantity[row]
+                .parse()
+                .map_err(|e| f.bad(row, "quantity", e))?;
             stored.scan.points.push(ScanPoint {
                 x_m: x[row],
                 y_m: y[row],

@@ -55,7 +55,11 @@ struct Imported {
 }
 
 pub fn run(args: ImportArgs, out: &Output) -> anyhow::Result<ExitCode> {
-    let input = args.log.as_ref().or(args.grid.as_ref()).expect("clap requires one");
+    let input = args
+        .log
+        .as_ref()
+        .or(args.grid.as_ref())
+        .expect("clap requires one");
     let text = std::fs::read_to_string(input)
         .with_context(|| format!("cannot read {}", input.display()))?;
     let scan = match (&args.log, args.z) {

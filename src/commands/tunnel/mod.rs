@@ -9,6 +9,7 @@ use crate::output::Output;
 
 mod import;
 mod map;
+mod store;
 
 #[derive(Debug, Subcommand)]
 pub enum TunnelCommand {
@@ -20,11 +21,15 @@ pub enum TunnelCommand {
     /// wind's homogeneity and the plume's width, centre line and drift, into
     /// DIR/index.html.
     Map(map::MapArgs),
+    /// Store a scan beside a campaign's exported runs (Parquet tables scans
+    /// and scan_points in the export's Hive layout, by configuration).
+    Store(store::StoreArgs),
 }
 
 pub fn run(cmd: TunnelCommand, out: &Output) -> anyhow::Result<ExitCode> {
     match cmd {
         TunnelCommand::Import(args) => import::run(args, out),
         TunnelCommand::Map(args) => map::run(args, out),
+        TunnelCommand::Store(args) => store::run(args, out),
     }
 }
