@@ -59,7 +59,7 @@ enum Command {
     /// Run an experiment session in the tunnel (or rehearse it with --simulate).
     #[command(subcommand)]
     Experiment(commands::experiment::ExperimentCommand),
-    /// The tunnel as its traversing system measured it: scans of wind and odor, their maps.
+    /// The tunnel as its traversing system measured it: scans of wind and odor, their maps, the simulated plume fitted to them and compared with them.
     #[command(subcommand)]
     Tunnel(commands::tunnel::TunnelCommand),
 }

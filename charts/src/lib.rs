@@ -35,6 +35,7 @@
 
 mod bar;
 mod box_plot;
+mod distribution;
 mod figure;
 mod floor;
 mod floor_plan;
@@ -43,14 +44,20 @@ mod line;
 mod scan_map;
 mod scatter;
 mod style;
+mod sweep;
+mod team_arrows;
 mod trajectory;
 
 pub use bar::BarChart;
 pub use box_plot::{BoxPlot, BoxSummary};
+pub use distribution::{DistributionChart, DistributionGroup};
 pub use figure::{DrawError, Figure, FigureError};
 pub use floor_plan::FloorPlan;
 pub use histogram::{Histogram, HistogramChart};
 pub use line::{LineChart, Series};
 pub use scan_map::ScanMap;
 pub use scatter::ScatterChart;
-pub use trajectory::TrajectoryChart;
+pub use floor::FloorObstacle;
+pub use sweep::{MeanInterval, SweepChart, SweepPoint, SweepSeries};
+pub use team_arrows::{TeamArrow, TeamArrowChart, TeamArrowGroup};
+pub use trajectory::{Shading, TrajectoryChart};

@@ -50,6 +50,11 @@
 //!   [`WallFollowing`] drive the wheels from it ([`ObstacleHandling`],
 //!   3.4.2); [`AdaptiveThreshold`]: the odor threshold of eqs. 3.32-3.33.
 //! - [`plume_profile`]: the filament plume's cross-wind profile.
+//! - [`synthetic_scan`]: the tunnel's traversing system scanning a simulated
+//!   plume ([`ScanPlan`]); [`MeanPlume`]: the filament plume's time-averaged
+//!   concentration in closed form; [`fit_plume`]: its parameters fitted to a
+//!   scan ([`PlumeFitProblem`], [`PlumeFit`]), written as a plume file that
+//!   sweeps read (`plume = { from = "PLUME.toml" }`, [`resolve_plume_from`]).
 //! - [`LiveWorld`]: the same tunnel, the same step, driven on demand for a
 //!   rehearsed experiment session (robots' telemetry out, tracked headings
 //!   in).
@@ -59,6 +64,7 @@
 #![deny(missing_docs)]
 
 mod algorithms;
+mod angle;
 mod config;
 mod contact;
 mod engine;
@@ -74,25 +80,29 @@ mod plume;
 mod probabilistic;
 mod profile;
 mod robot;
+mod scan;
 mod sweep;
 mod wind;
 mod wind_bias;
+mod wind_grid;
 mod world;
 
 pub use algorithms::{
-    plume_side, Algorithm, Casting, Decision, Formation, FormationForces, FormationParameters,
+    plume_side, Algorithm, Casting, Decision, Formation, FormationForces,
     Observation, PlumeLostFilter, RobotCentric, RobotIo, SurgeCast, SurgeSpiral, TeamMate, TARGETS,
 };
 pub use config::{
-    AlgorithmConfig, ArenaConfig, Avoidance, Contact, FormationStart, HitRule, LowConfidence,
+    AlgorithmConfig, ArenaConfig, Avoidance, Contact, FormationParameters, FormationStart, HitRule, LowConfidence,
     ObstacleHandling, OdorSensorConfig, OdorThreshold, PlumeConfig, RobotCentricConfig,
     RobotConfig, RobotKind, SimConfig, SourceConfig, StraightProfile, TeamConfig, WindConfig,
-    WindFieldConfig, WindGridFile, WindSensorBias, WindSensorConfig, MAX_RUNS_PER_CONFIGURATION,
+    WindFieldConfig, WindGridFile, WindSensorBias, WindSensorConfig, KHEPERA3_RADIUS_M,
+    KHEPERA3_TOP_SPEED_M_S, KHEPERA3_WHEEL_BASE_M, KHEPERA3_WHEEL_DIAMETER_M,
+    MAX_RUNS_PER_CONFIGURATION,
 };
 pub use contact::{separate_bodies, Disc, MAX_CONTACT_PASSES};
 pub use engine::{simulate_run, RunContext};
 pub use error::SimError;
-pub use flow::{CarriedPlume, GridError, GridSample, LocalAir, WindGrid};
+pub use flow::{CarriedPlume, LocalAir};
 pub use infrared::{ir_ambient, ir_value, InfraredRing, Surroundings, IR_ANGLES_DEG, IR_SENSORS};
 pub use live::{LiveWorld, Telemetry};
 pub use obstacle_handling::{Braitenberg, WallFollowing, AVOIDANCE_WEIGHTS};
@@ -101,12 +111,16 @@ pub use odor_threshold::AdaptiveThreshold;
 pub use plume::{FilamentPlume, Plume, StraightPlume};
 pub use probabilistic::{Belief, Particle};
 pub use profile::{concentration_trace, plume_profile, ConcentrationTrace, PlumeProfile};
-pub use robot::{
-    Body, KHEPERA3_RADIUS_M, KHEPERA3_TOP_SPEED_M_S, KHEPERA3_WHEEL_BASE_M,
-    KHEPERA3_WHEEL_DIAMETER_M,
+pub use robot::Body;
+pub use scan::{
+    fit_plume, plume_file_text, resolve_plume_from, resolve_plume_from_at, synthetic_scan,
+    wind_grid_text, FitError, FitOptions, FitParameter, FitResidual, FittedValue, GridAxis,
+    MeanPlume, PlumeFileError, PlumeFit, PlumeFitProblem, ScanGrid, ScanPlan, PLUME_FORMAT,
 };
 pub use sweep::{
     run_path, run_seed, run_sweep, ConfigurationSummary, PlannedRun, Shard, Sweep, SweepOptions,
     SweepSummary, UnknownConfiguration, UnknownRun,
 };
-pub use wind::{wrap_angle, WindField, WindMeasurement, WindSensor};
+pub use angle::wrap_angle;
+pub use wind::{WindField, WindMeasurement, WindSensor};
+pub use wind_grid::{GridError, GridSample, WindGrid};

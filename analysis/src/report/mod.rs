@@ -6,8 +6,11 @@
 mod figures;
 mod html;
 mod preamble;
+mod sweep;
 mod tables;
+mod team_arrows;
 mod thesis;
+mod theory;
 
 use std::path::{Path, PathBuf};
 

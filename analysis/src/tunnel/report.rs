@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use charts::{Figure, ScanMap, ScatterChart};
-use datasets::{Obstacle, Scan, ScanQuantity};
+use datasets::{Scan, ScanQuantity};
 use serde::Serialize;
 
 use super::{plume_estimates, wind_homogeneity, PlumeEstimate, PlumeOptions, WindHomogeneity};
@@ -76,38 +76,6 @@ fn value_label(q: ScanQuantity) -> &'static str {
         ScanQuantity::WindSpeed => "wind speed [m/s]",
         ScanQuantity::WindDirection => "wind direction [rad from +x]",
         ScanQuantity::Odor => "odor [sensor counts]",
-    }
-}
-
-/// An obstacle's outline on the floor: a 48-gon for a cylinder, the
-/// turned corners of a rectangle.
-fn outline(o: &Obstacle) -> Vec<(f64, f64)> {
-    match *o {
-        Obstacle::Cylinder {
-            x_m, y_m, radius_m, ..
-        } => (0..48)
-            .map(|k| {
-                let a = std::f64::consts::TAU * k as f64 / 48.0;
-                (x_m + radius_m * a.cos(), y_m + radius_m * a.sin())
-            })
-            .collect(),
-        Obstacle::Rectangle {
-            x_m,
-            y_m,
-            length_m,
-            width_m,
-            angle_deg,
-            ..
-        } => {
-            let (s, c) = angle_deg.to_radians().sin_cos();
-            [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
-                .into_iter()
-                .map(|(u, v)| {
-                    let (u, v) = (u * length_m / 2.0, v * width_m / 2.0);
-                    (x_m + u * c - v * s, y_m + u * s + v * c)
-                })
-                .collect()
-        }
     }
 }
 
@@ -232,7 +200,7 @@ pub fn write_scan_report(
     let mut figures: Vec<(String, PathBuf)> = Vec::new();
     let arena = scan.metadata.arena_or_lab();
     let source = scan.metadata.source.map(|s| (s.x_m, s.y_m));
-    let obstacles: Vec<_> = scan.metadata.obstacles.iter().map(outline).collect();
+    let obstacles: Vec<_> = scan.metadata.obstacles.iter().map(|o| o.outline(48)).collect();
     for q in ScanQuantity::ALL {
         for z in scan.heights(q) {
             let stem = dir.join(format!("{q}-{}", height_stem(z)));
