@@ -17,6 +17,11 @@ fn parse_err(text: &str) -> ScanError {
     Scan::parse(text, origin()).expect_err("refused")
 }
 
+/// The refusal of a plain grid at 5 cm named `g`.
+fn grid_err(text: &str) -> ScanError {
+    Scan::import_grid(text, Path::new("g"), ScanQuantity::Odor, 0.05, &[]).expect_err("refused")
+}
+
 const HEADER: &str = "x,y,z,quantity,value\n";
 
 /// A 2 x 2 odor grid at z = 0.05 (lines 2-5 after the header on line 1).
@@ -280,47 +285,19 @@ fn a_plain_grid_is_read_with_its_headers() {
             .len(),
         2
     );
-    let err = Scan::import_grid(
-        "y\\x,2,2.3\n1.9,300,\n",
-        Path::new("g"),
-        ScanQuantity::Odor,
-        0.05,
-        &[],
-    )
-    .unwrap_err();
+    let err = grid_err("y\\x,2,2.3\n1.9,300,\n");
     assert!(
         matches!(err, ScanError::MissingPoint { line: 2, .. }),
         "{err}"
     );
-    let err = Scan::import_grid(
-        "y\\x,2,2.3\n1.9,300,3o1\n",
-        Path::new("g"),
-        ScanQuantity::Odor,
-        0.05,
-        &[],
-    )
-    .unwrap_err();
+    let err = grid_err("y\\x,2,2.3\n1.9,300,3o1\n");
     assert_eq!(
         err.to_string(),
         "g:2: value of column 3 '3o1' is not a number"
     );
-    let err = Scan::import_grid(
-        "y\\x,2,2.3\n1.9,300\n",
-        Path::new("g"),
-        ScanQuantity::Odor,
-        0.05,
-        &[],
-    )
-    .unwrap_err();
+    let err = grid_err("y\\x,2,2.3\n1.9,300\n");
     assert_eq!(err.line(), Some(2));
-    let err = Scan::import_grid(
-        "y\\x,2,2\n1.9,300,301\n",
-        Path::new("g"),
-        ScanQuantity::Odor,
-        0.05,
-        &[],
-    )
-    .unwrap_err();
+    let err = grid_err("y\\x,2,2\n1.9,300,301\n");
     assert!(
         matches!(
             err,

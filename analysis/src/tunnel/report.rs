@@ -200,7 +200,12 @@ pub fn write_scan_report(
     let mut figures: Vec<(String, PathBuf)> = Vec::new();
     let arena = scan.metadata.arena_or_lab();
     let source = scan.metadata.source.map(|s| (s.x_m, s.y_m));
-    let obstacles: Vec<_> = scan.metadata.obstacles.iter().map(|o| o.outline(48)).collect();
+    let obstacles: Vec<_> = scan
+        .metadata
+        .obstacles
+        .iter()
+        .map(|o| o.outline(48))
+        .collect();
     for q in ScanQuantity::ALL {
         for z in scan.heights(q) {
             let stem = dir.join(format!("{q}-{}", height_stem(z)));
