@@ -26,6 +26,9 @@ const CHART_MARGIN_PX: u32 = 12;
 /// Caption height, pixels.
 const CAPTION_PX: u32 = 40;
 
+/// Grid points closer than this on the figure are not dotted, pixels.
+const MIN_DOT_SPACING_PX: f64 = 8.0;
+
 /// Viridis (matplotlib's default map: perceptually uniform, readable in
 /// grey and by colour-blind readers), eight stops.
 const VIRIDIS: [(u8, u8, u8); 8] = [
@@ -41,7 +44,11 @@ const VIRIDIS: [(u8, u8, u8); 8] = [
 
 /// The colour of `t` in [0, 1] (clamped) on [`VIRIDIS`].
 fn viridis(t: f64) -> RGBColor {
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let scaled = t * (VIRIDIS.len() - 1) as f64;
     let k = (scaled.floor() as usize).min(VIRIDIS.len() - 2);
     let f = scaled - k as f64;
@@ -69,9 +76,11 @@ pub struct ScanMap {
     /// Obstacles' outlines, closed polygons drawn in black.
     pub obstacles: Vec<Vec<(f64, f64)>>,
     /// Lines over the map (a plume's centre line, its edges), coloured in
-    /// turn, with their legend text.
+    /// turn, with their legend text; a line with empty text has the
+    /// colour of the one before and no legend entry (a band's other edge).
     pub lines: Vec<(String, Vec<(f64, f64)>)>,
-    /// Whether each grid point is marked with a dot (Figure 2.10).
+    /// Whether each grid point is marked with a dot (Figure 2.10); left
+    /// out where they would be closer than a few pixels.
     pub show_points: bool,
 }
 
@@ -192,7 +201,9 @@ impl Draw for ScanMap {
                 viridis((v - lo) / span).filled(),
             )
         }))?;
-        if self.show_points {
+        // Dots closer than a few pixels would hide the colours.
+        let px_per_m = plot.0 as f64 / (xe.1 - xe.0);
+        if self.show_points && dx.min(dy) * px_per_m >= MIN_DOT_SPACING_PX {
             chart.draw_series(
                 self.drawn()
                     .map(|&(x, y, _)| Circle::new((x, y), 2, BLACK.filled())),
@@ -208,8 +219,17 @@ impl Draw for ScanMap {
             closed.extend(outline.first().copied());
             chart.draw_series([PathElement::new(closed, BLACK.stroke_width(3))])?;
         }
-        for (k, (label, points)) in self.lines.iter().enumerate() {
+        // A line without text takes the colour of the one before it (a
+        // band's second edge) and no legend entry.
+        let mut k = 0;
+        for (label, points) in &self.lines {
+            if label.is_empty() {
+                let color = series_color(k.max(1) - 1);
+                chart.draw_series([PathElement::new(points.clone(), color.stroke_width(2))])?;
+                continue;
+            }
             let color = series_color(k);
+            k += 1;
             chart
                 .draw_series([PathElement::new(points.clone(), color.stroke_width(2))])?
                 .label(label.clone())
@@ -253,6 +273,8 @@ impl ScanMap {
             .y_labels(0)
             .x_labels(6)
             .x_label_formatter(&|v| axis_number(*v))
+            .x_label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 16))
             .x_desc(self.value_label.as_str())
             .draw()?;
         const STEPS: usize = 128;
@@ -286,7 +308,9 @@ mod tests {
     #[test]
     fn a_map_draws_its_cells_and_says_its_data() {
         let cells: Vec<_> = (0..5)
-            .flat_map(|i| (0..3).map(move |j| (2.0 + 0.2 * i as f64, 1.0 + 0.2 * j as f64, i as f64)))
+            .flat_map(|i| {
+                (0..3).map(move |j| (2.0 + 0.2 * i as f64, 1.0 + 0.2 * j as f64, i as f64))
+            })
             .collect();
         let map = ScanMap {
             title: "wind speed".into(),
@@ -300,7 +324,10 @@ mod tests {
             show_points: true,
         };
         let (dx, dy) = map.cell_size();
-        assert!((dx - 0.2).abs() < 1e-9 && (dy - 0.2).abs() < 1e-9, "{dx} {dy}");
+        assert!(
+            (dx - 0.2).abs() < 1e-9 && (dy - 0.2).abs() < 1e-9,
+            "{dx} {dy}"
+        );
         let csv = map.data_csv();
         assert_eq!(csv.lines().count(), 16);
         assert!(csv.starts_with("x_m,y_m,value\n2,1,0\n"));
@@ -308,7 +335,10 @@ mod tests {
         let files = map.write(&dir.path().join("map")).unwrap();
         let svg = std::fs::read_to_string(&files[0]).unwrap();
         assert!(svg.contains("wind speed [m/s]") && svg.contains("source"));
-        let empty = ScanMap { cells: vec![], ..map };
+        let empty = ScanMap {
+            cells: vec![],
+            ..map
+        };
         assert!(empty.write(&dir.path().join("none")).is_err());
     }
 }

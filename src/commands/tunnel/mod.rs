@@ -12,6 +12,7 @@ mod compare;
 mod fit;
 mod import;
 mod map;
+mod store;
 
 #[derive(Debug, Subcommand)]
 pub enum TunnelCommand {
@@ -23,6 +24,9 @@ pub enum TunnelCommand {
     /// wind's homogeneity and the plume's width, centre line and drift, into
     /// DIR/index.html.
     Map(map::MapArgs),
+    /// Store a scan beside a campaign's exported runs (Parquet tables scans
+    /// and scan_points in the export's Hive layout, by configuration).
+    Store(store::StoreArgs),
     /// Fit the simulator's filament plume to an odor scan: PLUME.toml (read
     /// by sweeps as `plume = { from = "PLUME.toml" }`), its residual map,
     /// and the scan's wind map as a wind grid file.
@@ -36,6 +40,7 @@ pub fn run(cmd: TunnelCommand, out: &Output) -> anyhow::Result<ExitCode> {
     match cmd {
         TunnelCommand::Import(args) => import::run(args, out),
         TunnelCommand::Map(args) => map::run(args, out),
+        TunnelCommand::Store(args) => store::run(args, out),
         TunnelCommand::Fit(args) => fit::run(args, out),
         TunnelCommand::Compare(args) => compare::run(args, out),
     }
