@@ -4,10 +4,12 @@
 # Both install what is missing (as root; otherwise they print the command).
 
 CARGO ?= cargo
-SYSTEM_PACKAGES := libopencv-dev clang libclang-dev libudev-dev pkg-config gstreamer1.0-plugins-base
+# fonts-dejavu-core: the figures' one font (PNG text, and the PDF embeds it).
+SYSTEM_PACKAGES := libopencv-dev clang libclang-dev libudev-dev pkg-config gstreamer1.0-plugins-base fonts-dejavu-core
 # What the tests need beyond the build: headless Chromium opens the demo's
-# report; a Java runtime runs the local Spark session of the Spark query's test.
-TEST_PACKAGES := chromium openjdk-17-jre-headless
+# and the sweeps' reports; a Java runtime runs the local Spark session of the
+# Spark query's test; poppler-utils' pdfinfo and pdffonts open the PDF figures.
+TEST_PACKAGES := chromium openjdk-17-jre-headless poppler-utils
 DEMO_OUT ?= demo-out
 
 .PHONY: demo test system-deps test-deps bench fuzz fmt check-tools

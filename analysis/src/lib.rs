@@ -9,7 +9,10 @@
 //!   [`TeamCheck`]s;
 //! - [`write_report`] writes it as CSV, Parquet, JSON, figures (SVG/PNG,
 //!   drawn by `charts`) and `report.html`, which opens with a [`Preamble`]
-//!   and sets a Table 3.1 sweep beside [`THESIS_TABLE_3_1`];
+//!   and sets a Table 3.1 sweep beside [`THESIS_TABLE_3_1`]; each figure
+//!   beside the CSV of its data; [`write_figures`] writes the figures
+//!   alone, for a manuscript, in the [`FigureFormat`]s asked (PDF with its
+//!   fonts embedded);
 //! - the per-run metrics are `LazyFrame` to `LazyFrame` functions
 //!   ([`robot_paths`], [`robot_odor`], [`run_metrics`]): d_t raw or
 //!   smoothed, d_u, d_o, time, ratio in plume, speeds and the problems that
@@ -73,9 +76,10 @@ pub use metrics::{
     run_metrics_rows, MetricOptions, RunMetrics, Smoothing, UpwindDistance, RUN_METRIC_COLUMNS,
 };
 pub use pipeline::{compute_run_metrics, MetricQuery, MetricSeconds, RunMetricsFrame};
+pub use charts::FigureFormat;
 pub use report::{
-    write_report, Preamble, PreambleStep, PreambleSteps, ThesisRow, PREAMBLE_FORMAT,
-    THESIS_CAMPAIGN, THESIS_TABLE_3_1,
+    write_figures, write_report, Preamble, PreambleStep, PreambleSteps, ThesisRow,
+    PREAMBLE_FORMAT, THESIS_CAMPAIGN, THESIS_TABLE_3_1,
 };
 pub use stats::{
     bootstrap_bca, bootstrap_difference, bootstrap_percentile, chi_square_quantile,

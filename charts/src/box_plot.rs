@@ -3,8 +3,12 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::data::{Csv, Field};
 use crate::figure::sealed::Draw;
-use crate::style::{finite_range, PALETTE};
+use crate::style::{
+    axis_number, category_chart_size, chart_builder, finite_range, journal_mesh, plot_width, tick_labels, titled,
+    y_label_area, CategoryNames, PALETTE,
+};
 use crate::DrawError;
 
 /// Box plots, one per group, side by side. The numbers are the caller's
@@ -17,8 +21,9 @@ pub struct BoxPlot {
     pub title: String,
     /// The y axis' description.
     pub y_label: String,
-    /// Each group's name (written below its box) and box; `None` (a group
-    /// without data) keeps its place, empty.
+    /// Each group's name (written below its box: horizontal, wrapped onto
+    /// lines where the names fit, else turned) and box; `None` (a group
+    /// without data) keeps its place, empty, and its name is not written.
     pub groups: Vec<(String, Option<BoxSummary>)>,
     /// The axis starts here unless a value is lower (1 for distance
     /// overheads, whose scale starts at the straight path).
@@ -67,6 +72,10 @@ impl Draw for BoxPlot {
             .ok_or(NO_BOXES)
     }
 
+    fn size(&self) -> (u32, u32) {
+        category_chart_size(self.groups.len())
+    }
+
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError> {
         let n = self.groups.len();
         let (lo, hi) = finite_range(self.boxes().flat_map(BoxSummary::extremes)).ok_or(NO_BOXES)?;
@@ -75,30 +84,41 @@ impl Draw for BoxPlot {
             Some(floor) if floor <= lo => floor,
             _ => lo - pad,
         };
+        let (y0, y1) = (bottom, hi + pad);
         root.fill(&WHITE)?;
-        let mut chart = ChartBuilder::on(root)
-            .caption(&self.title, ("sans-serif", 24))
-            .margin(12)
-            .x_label_area_size(90)
-            .y_label_area_size(70)
-            .build_cartesian_2d(0f64..n as f64, bottom..(hi + pad))?;
-        chart
-            .configure_mesh()
+        let area = titled(root, &self.title)?;
+        let y_ticks = tick_labels(&plotters::coord::types::RangedCoordf64::from(y0..y1), axis_number);
+        let y_area = y_label_area(&area, y_ticks.into_iter())?;
+        let plot_w = plot_width(&area, y_area) as f64;
+        // Only the groups with a box are named.
+        let named: Vec<(usize, String)> = self
+            .groups
+            .iter()
+            .enumerate()
+            .filter(|g| g.1 .1.is_some())
+            .map(|(i, g)| (i, g.0.clone()))
+            .collect();
+        let texts: Vec<String> = named.iter().map(|g| g.1.clone()).collect();
+        let names = CategoryNames::layout(&area, &texts, plot_w / n as f64)?;
+        let mut chart = chart_builder(&area, names.height(), y_area)
+            .build_cartesian_2d(0f64..n as f64, y0..y1)?;
+        journal_mesh(&mut chart.configure_mesh())
             .disable_x_mesh()
             .x_labels(0)
+            .y_label_formatter(&|v| axis_number(*v))
             .y_desc(&self.y_label)
             .draw()?;
-        for (i, (name, b)) in self.groups.iter().enumerate() {
+        for (i, (_, b)) in self.groups.iter().enumerate() {
             let Some(b) = b else {
                 continue;
             };
             let c = i as f64 + 0.5;
-            let style = PALETTE[0].stroke_width(2);
+            let style = PALETTE[0].stroke_width(3);
             chart.draw_series([Rectangle::new([(c - 0.3, b.q1), (c + 0.3, b.q3)], style)])?;
             chart.draw_series([
                 PathElement::new(
                     vec![(c - 0.3, b.median), (c + 0.3, b.median)],
-                    PALETTE[1].stroke_width(3),
+                    PALETTE[1].stroke_width(4),
                 ),
                 PathElement::new(vec![(c, b.q3), (c, b.whisker_high)], style),
                 PathElement::new(vec![(c, b.q1), (c, b.whisker_low)], style),
@@ -114,14 +134,39 @@ impl Draw for BoxPlot {
             chart.draw_series(
                 b.outliers
                     .iter()
-                    .map(|y| Cross::new((c, *y), 4, PALETTE[1].stroke_width(2))),
+                    .map(|y| Cross::new((c, *y), 6, PALETTE[1].stroke_width(2))),
             )?;
-            chart.draw_series([Text::new(
-                name.clone(),
-                (c - 0.3, lo - pad * 0.5),
-                ("sans-serif", 13),
-            )])?;
         }
-        Ok(())
+        let base = root.get_base_pixel();
+        names.draw(
+            root,
+            named.iter().map(|(i, _)| {
+                let (x, y) = chart.backend_coord(&(*i as f64 + 0.5, y0));
+                (x - base.0, y - base.1)
+            }),
+        )
+    }
+
+    fn data_csv(&self) -> String {
+        let mut csv = Csv::new(&["group", "statistic", "value"]);
+        for (name, b) in &self.groups {
+            let Some(b) = b else {
+                continue;
+            };
+            let five = [
+                ("whisker_low", b.whisker_low),
+                ("q1", b.q1),
+                ("median", b.median),
+                ("q3", b.q3),
+                ("whisker_high", b.whisker_high),
+            ];
+            for (statistic, v) in five
+                .into_iter()
+                .chain(b.outliers.iter().map(|&v| ("outlier", v)))
+            {
+                csv.row([Field::Text(name), Field::Text(statistic), Field::Number(v)]);
+            }
+        }
+        csv.finish()
     }
 }

@@ -8,16 +8,18 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::figure::sealed::Draw;
+use crate::style::{axis_number, font, journal_mesh, series_color, titled, PAGE_WIDTH_PX, TICK_PT};
 use crate::DrawError;
 
 /// Margin around the floor, metres: paths along a wall stay visible.
 const MARGIN_M: f64 = 0.5;
 
-/// Figure width, pixels: a 16 m floor wants room along its length.
-const WIDTH_PX: u32 = 1600;
+/// Figure width, pixels: a 16 m floor wants room along its length, a full
+/// page (17.8 cm printed).
+const WIDTH_PX: u32 = PAGE_WIDTH_PX;
 
-/// The label areas, pixels: y labels, x labels.
-const LABELS: (u32, u32) = (60, 44);
+/// The label areas, pixels: y labels, x labels (the style's fonts).
+const LABELS: (u32, u32) = (90, 76);
 
 /// Chart margins on each side, pixels.
 const CHART_MARGIN_PX: u32 = 12;
@@ -34,6 +36,8 @@ pub(crate) trait OnFloor {
         &self,
         chart: &mut FloorChart<'c, DB>,
     ) -> Result<(), DrawError>;
+    /// The data drawn on the floor, as CSV (the figure's data).
+    fn data_csv(&self) -> String;
 }
 
 impl<T: OnFloor> Draw for T {
@@ -54,6 +58,10 @@ impl<T: OnFloor> Draw for T {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError> {
         let mut chart = self.frame().draw(root)?;
         self.draw_on(&mut chart)
+    }
+
+    fn data_csv(&self) -> String {
+        OnFloor::data_csv(self)
     }
 }
 
@@ -104,7 +112,7 @@ impl FloorFrame<'_> {
         let (w, h) = self.floor;
         let m = MARGIN_M;
         root.fill(&WHITE)?;
-        let area = root.titled(self.title, ("sans-serif", 24))?;
+        let area = titled(root, self.title)?;
         let (xr, yr) = equal_aspect_ranges(area.dim_in_pixel(), (-m, w + m), (-m, h + m));
         let mut chart = ChartBuilder::on(&area)
             .margin(CHART_MARGIN_PX)
@@ -116,8 +124,11 @@ impl FloorFrame<'_> {
             Some(wind) => format!("{}; {wind}", self.x_label),
             None => self.x_label.to_string(),
         };
-        chart
-            .configure_mesh()
+        journal_mesh(&mut chart.configure_mesh())
+            // A tick every metre or two along the floor.
+            .x_labels(12)
+            .x_label_formatter(&|v| axis_number(*v))
+            .y_label_formatter(&|v| axis_number(*v))
             .x_desc(x_desc)
             .y_desc("y [m]")
             .draw()?;
@@ -131,12 +142,12 @@ impl FloorFrame<'_> {
             let centre = (0.4 + ARROW_SPACING_M * i as f64, h + m / 2.0);
             chart.draw_series([PathElement::new(
                 arrow(centre, a, ARROW_M),
-                BLUE.stroke_width(3),
+                series_color(0).stroke_width(3),
             )])?;
             chart.draw_series([Text::new(
                 format!("wind towards {}", direction_text(a)),
                 (centre.0 + ARROW_M, centre.1 + m / 4.0),
-                ("sans-serif", 16).into_font(),
+                font(TICK_PT),
             )])?;
         }
         Ok(chart)

@@ -2,6 +2,7 @@
 
 use plotters::prelude::*;
 
+use crate::data::{Csv, Field};
 use crate::floor::{FloorChart, FloorFrame, OnFloor};
 use crate::style::{draw_legend, legend_line, series_color};
 use crate::DrawError;
@@ -70,5 +71,28 @@ impl OnFloor for FloorPlan {
             draw_legend(chart, SeriesLabelPosition::UpperRight)?;
         }
         Ok(())
+    }
+
+    fn data_csv(&self) -> String {
+        let mut csv = Csv::new(&["kind", "index", "label", "x_m", "y_m"]);
+        let mut rows = |kind: &str, k: usize, label: &str, points: &[(f64, f64)]| {
+            for &(x, y) in points {
+                csv.row([
+                    Field::Text(kind),
+                    Field::Whole(k),
+                    Field::Text(label),
+                    Field::Number(x),
+                    Field::Number(y),
+                ]);
+            }
+        };
+        for (k, path) in self.paths.iter().enumerate() {
+            rows("path", k, "", path);
+        }
+        for (k, (label, outline)) in self.outlines.iter().enumerate() {
+            rows("outline", k, label, outline);
+        }
+        rows("mark", 0, "", &self.marks);
+        csv.finish()
     }
 }

@@ -3,8 +3,9 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::data::{Csv, Field};
 use crate::figure::sealed::Draw;
-use crate::style::{axis_number, draw_legend, finite_range, legend_line, series_color};
+use crate::style::{draw_legend, finite_range, legend_line, plain_chart, series_color};
 use crate::DrawError;
 
 /// Equal-width histogram of the finite `values` over [lo, hi] (the last
@@ -77,20 +78,14 @@ impl Draw for HistogramChart {
             Some(floor) if floor <= lo => floor,
             _ => lo,
         };
-        root.fill(&WHITE)?;
-        let mut chart = ChartBuilder::on(root)
-            .caption(&self.title, ("sans-serif", 22))
-            .margin(12)
-            .x_label_area_size(44)
-            .y_label_area_size(60)
-            .build_cartesian_2d(left..hi.max(left + 1e-9), 0.0..(top * 1.08).max(1e-9))?;
-        chart
-            .configure_mesh()
-            .x_desc(&self.x_label)
-            .y_desc(&self.y_label)
-            .x_label_formatter(&|v| axis_number(*v))
-            .y_label_formatter(&|v| axis_number(*v))
-            .draw()?;
+        let labels = (self.x_label.as_str(), self.y_label.as_str());
+        let mut chart = plain_chart(
+            root,
+            &self.title,
+            labels,
+            left..hi.max(left + 1e-9),
+            0.0..(top * 1.08).max(1e-9),
+        )?;
         for (k, (name, bins)) in self.series.iter().enumerate() {
             let color = series_color(k);
             chart
@@ -103,10 +98,25 @@ impl Draw for HistogramChart {
                 outline.extend([(a, 0.0), (a, d), (b, d), (b, 0.0)]);
             }
             chart
-                .draw_series([PathElement::new(outline, color.stroke_width(2))])?
+                .draw_series([PathElement::new(outline, color.stroke_width(3))])?
                 .label(name)
-                .legend(legend_line(color, 2));
+                .legend(legend_line(color, 3));
         }
-        draw_legend(&mut chart, SeriesLabelPosition::MiddleRight)
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)
+    }
+
+    fn data_csv(&self) -> String {
+        let mut csv = Csv::new(&["series", "lower", "upper", "density"]);
+        for (name, bins) in &self.series {
+            for &(a, b, d) in bins {
+                csv.row([
+                    Field::Text(name),
+                    Field::Number(a),
+                    Field::Number(b),
+                    Field::Number(d),
+                ]);
+            }
+        }
+        csv.finish()
     }
 }

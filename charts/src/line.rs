@@ -3,6 +3,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::data::{Csv, Field};
 use crate::figure::sealed::Draw;
 use crate::style::{draw_legend, finite_range, legend_line, plain_chart, series_color};
 use crate::DrawError;
@@ -81,16 +82,16 @@ impl Draw for LineChart {
                                 .iter()
                                 .copied()
                                 .filter(|p| p.0.is_finite() && self.keep(p.1)),
-                            color.stroke_width(2),
+                            color.stroke_width(3),
                         ))?
                         .label(&s.name)
-                        .legend(legend_line(color, 2));
+                        .legend(legend_line(color, 3));
                 }
                 if let Some((name, y)) = &self.horizontal_line {
                     chart
-                        .draw_series(LineSeries::new([(x0, *y), (x1, *y)], BLACK.stroke_width(1)))?
+                        .draw_series(LineSeries::new([(x0, *y), (x1, *y)], BLACK.stroke_width(2)))?
                         .label(name)
-                        .legend(legend_line(BLACK, 1));
+                        .legend(legend_line(BLACK, 2));
                 }
                 draw_legend(&mut chart, SeriesLabelPosition::MiddleRight)
             }};
@@ -101,5 +102,22 @@ impl Draw for LineChart {
             let pad = (y1 - y0) * 0.05;
             draw_with!((y0 - pad)..(y1 + pad))
         }
+    }
+
+    fn data_csv(&self) -> String {
+        let mut csv = Csv::new(&["series", "x", "y"]);
+        for s in &self.series {
+            for &(x, y) in &s.points {
+                if x.is_finite() && self.keep(y) {
+                    csv.row([Field::Text(&s.name), Field::Number(x), Field::Number(y)]);
+                }
+            }
+        }
+        if let (Some((name, y)), Ok(((x0, x1), _))) = (&self.horizontal_line, self.ranges()) {
+            for x in [x0, x1] {
+                csv.row([Field::Text(name), Field::Number(x), Field::Number(*y)]);
+            }
+        }
+        csv.finish()
     }
 }

@@ -3,6 +3,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::data::{Csv, Field};
 use crate::figure::sealed::Draw;
 use crate::style::{finite_range, plain_chart, PALETTE};
 use crate::DrawError;
@@ -59,7 +60,7 @@ impl Draw for ScatterChart {
             self.points
                 .iter()
                 .filter(|p| p.0.is_finite() && p.1.is_finite())
-                .map(|p| Circle::new(*p, 2, PALETTE[0].filled())),
+                .map(|p| Circle::new(*p, 3, PALETTE[0].filled())),
         )?;
         chart.draw_series(
             self.segments
@@ -67,5 +68,32 @@ impl Draw for ScatterChart {
                 .map(|(a, b)| PathElement::new(vec![*a, *b], PALETTE[1].stroke_width(2))),
         )?;
         Ok(())
+    }
+
+    fn data_csv(&self) -> String {
+        let mut csv = Csv::new(&["kind", "x", "y", "x_end", "y_end"]);
+        for &(x, y) in self
+            .points
+            .iter()
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+        {
+            csv.row([
+                Field::Text("point"),
+                Field::Number(x),
+                Field::Number(y),
+                Field::Empty,
+                Field::Empty,
+            ]);
+        }
+        for &((x, y), (x_end, y_end)) in &self.segments {
+            csv.row([
+                Field::Text("segment"),
+                Field::Number(x),
+                Field::Number(y),
+                Field::Number(x_end),
+                Field::Number(y_end),
+            ]);
+        }
+        csv.finish()
     }
 }

@@ -2,6 +2,7 @@
 
 use plotters::prelude::*;
 
+use crate::data::{Csv, Field};
 use crate::floor::{FloorChart, FloorFrame, OnFloor};
 use crate::DrawError;
 
@@ -70,5 +71,20 @@ impl OnFloor for TrajectoryChart {
             BLACK.stroke_width(2),
         )])?;
         Ok(())
+    }
+
+    fn data_csv(&self) -> String {
+        let mut csv = Csv::new(&["path", "x_m", "y_m", "shade"]);
+        for (k, path) in self.paths.iter().enumerate() {
+            for &(x, y, s) in path {
+                csv.row([
+                    Field::Whole(k),
+                    Field::Number(x),
+                    Field::Number(y),
+                    Field::Number(s),
+                ]);
+            }
+        }
+        csv.finish()
     }
 }

@@ -14,6 +14,7 @@ fn charts_are_written_as_svg_and_png() {
         y_label: "rate".into(),
         bars: vec![("casting-beta-05".into(), 0.42), ("B".into(), 0.9)],
         whiskers: vec![],
+        dots: vec![],
         y_range: Some((0.0, 1.0)),
     };
     let files = bars.write(&dir.path().join("sub/rate")).unwrap();
@@ -64,6 +65,7 @@ fn nothing_to_draw_is_an_error_naming_the_file() {
         y_label: "y".into(),
         bars: vec![],
         whiskers: vec![],
+        dots: vec![],
         y_range: None,
     };
     assert!(bars.write(&dir.path().join("none")).is_err());
@@ -88,7 +90,7 @@ fn box_plots_draw_the_given_numbers() {
     }
     .write(&dir.path().join("boxes"))
     .unwrap();
-    assert_eq!(files.len(), 2);
+    assert_eq!(files.len(), 3);
     let svg = std::fs::read_to_string(&files[0]).unwrap();
     // The names are text lines of their own; an empty group's is not drawn.
     let text = |name: &str| svg.lines().any(|l| l.trim() == name);
@@ -163,7 +165,7 @@ fn an_arena_is_drawn_in_equal_aspect_and_histograms_step() {
         series: vec![("Q_1".into(), vec![(1.0, 1.1, 2.0), (1.1, 1.2, 8.0)])],
         x_floor: Some(1.0),
     };
-    assert_eq!(hist.write(&dir.path().join("q")).unwrap().len(), 2);
+    assert_eq!(hist.write(&dir.path().join("q")).unwrap().len(), 3);
 }
 
 /// Width over height, in pixels, of the first closed five-point polyline
@@ -188,4 +190,151 @@ fn outline_aspect(svg: &str) -> f64 {
     let width = span(outline.iter().map(|p| p.0).collect());
     let height = span(outline.iter().map(|p| p.1).collect());
     width / height
+}
+
+/// The text elements of an SVG (plotters writes each text's content on a
+/// line of its own after its opening tag), with whether each is turned.
+fn texts(svg: &str) -> Vec<(String, bool)> {
+    let lines: Vec<&str> = svg.lines().collect();
+    lines
+        .windows(2)
+        .filter(|w| w[0].starts_with("<text"))
+        .map(|w| (w[1].trim().to_string(), w[0].contains("rotate(")))
+        .collect()
+}
+
+#[test]
+fn names_wrap_onto_lines_where_they_fit_else_turn() {
+    let dir = tempfile::tempdir().unwrap();
+    let chart = |names: Vec<String>| BarChart {
+        title: "d_o".into(),
+        y_label: "d_o".into(),
+        bars: names.into_iter().map(|n| (n, 1.2)).collect(),
+        whiskers: vec![],
+        dots: vec![],
+        y_range: None,
+    };
+    // Three wide slots: each name horizontal, broken after its dashes.
+    let few = chart(vec![
+        "surge-spiral-gap-0.22".into(),
+        "surge-cast-0.40".into(),
+        "casting".into(),
+    ]);
+    let files = few.write(&dir.path().join("few")).unwrap();
+    let texts_of_few = texts(&std::fs::read_to_string(&files[0]).unwrap());
+    let names: Vec<&(String, bool)> = texts_of_few
+        .iter()
+        .filter(|t| t.0.starts_with("surge") || t.0.contains("0.") || t.0 == "casting")
+        .collect();
+    assert!(names.iter().all(|t| !t.1), "{texts_of_few:?}");
+    assert!(names.iter().any(|t| t.0 == "casting"), "{texts_of_few:?}");
+    assert!(
+        !names.iter().any(|t| t.0 == "surge-spiral-gap-0.22"),
+        "wrapped onto lines: {texts_of_few:?}"
+    );
+    // Ten to a column: no name fits its slot, and every name is turned.
+    let many = chart((0..10).map(|k| format!("configuration{k}")).collect());
+    let files = many.write(&dir.path().join("many")).unwrap();
+    let turned: Vec<(String, bool)> = texts(&std::fs::read_to_string(&files[0]).unwrap())
+        .into_iter()
+        .filter(|t| t.0.starts_with("configuration"))
+        .collect();
+    assert_eq!(turned.len(), 10, "{turned:?}");
+    assert!(turned.iter().all(|t| t.1), "{turned:?}");
+}
+
+#[test]
+fn each_figure_writes_the_data_it_draws() {
+    let dir = tempfile::tempdir().unwrap();
+    let bars = BarChart {
+        title: "d_o".into(),
+        y_label: "d_o".into(),
+        bars: vec![("A, first".into(), 1.1), ("B".into(), 1.3)],
+        whiskers: vec![(1.0, 1.2), (f64::NAN, f64::NAN)],
+        dots: vec![vec![1.05, 1.15], vec![]],
+        y_range: None,
+    };
+    let files = bars.write(&dir.path().join("bars")).unwrap();
+    assert_eq!(
+        std::fs::read_to_string(&files[2]).unwrap(),
+        "bar,height,whisker_low,whisker_high,dot\n\
+         \"A, first\",1.1,1,1.2,1.05\n\"A, first\",1.1,1,1.2,1.15\nB,1.3,,,\n"
+    );
+    let boxes = BoxPlot {
+        title: "boxes".into(),
+        y_label: "d_o".into(),
+        groups: vec![(
+            "A".into(),
+            Some(BoxSummary {
+                q1: 2.0,
+                median: 3.0,
+                q3: 4.0,
+                whisker_low: 1.0,
+                whisker_high: 5.0,
+                outliers: vec![9.0],
+            }),
+        )],
+        y_floor: None,
+    };
+    let files = boxes.write(&dir.path().join("boxes")).unwrap();
+    assert_eq!(
+        std::fs::read_to_string(&files[2]).unwrap(),
+        "group,statistic,value\nA,whisker_low,1\nA,q1,2\nA,median,3\nA,q3,4\nA,whisker_high,5\nA,outlier,9\n"
+    );
+    let trajectory = TrajectoryChart {
+        title: "arena".into(),
+        arena: (16.0, 4.0),
+        source: (1.0, 2.0, 0.12),
+        paths: vec![vec![(15.0, 2.0, 0.0)], vec![(8.0, 2.5, 0.5)]],
+        wind_rad: vec![0.0],
+    };
+    let files = trajectory.write(&dir.path().join("arena")).unwrap();
+    assert_eq!(
+        std::fs::read_to_string(&files[2]).unwrap(),
+        "path,x_m,y_m,shade\n0,15,2,0\n1,8,2.5,0.5\n"
+    );
+    // A stem with a dot in its name keeps it.
+    let files = bars.write(&dir.path().join("D-dgap-0.05")).unwrap();
+    assert!(files[0].ends_with("D-dgap-0.05.svg"), "{files:?}");
+}
+
+#[test]
+fn a_pdf_figure_is_at_print_size_with_its_font_embedded() {
+    let dir = tempfile::tempdir().unwrap();
+    let files = BarChart {
+        title: "success rate".into(),
+        y_label: "rate".into(),
+        bars: vec![("A".into(), 0.9), ("B".into(), 0.4)],
+        whiskers: vec![],
+        dots: vec![],
+        y_range: Some((0.0, 1.0)),
+    }
+    .write(&dir.path().join("rate"))
+    .unwrap();
+    // The SVG names a fallback for viewers without the figures' font.
+    let svg = std::fs::read_to_string(&files[0]).unwrap();
+    assert!(svg.contains("font-family=\"DejaVu Sans, sans-serif\""));
+    let pdf = dir.path().join("rate.pdf");
+    charts::svg_to_pdf(&files[0], &pdf).unwrap();
+    let bytes = std::fs::read(&pdf).unwrap();
+    let text = String::from_utf8_lossy(&bytes);
+    assert!(text.starts_with("%PDF-"));
+    // 720 px at 3 px a point: 240 pt (8.47 cm) wide.
+    let media = text
+        .split("/MediaBox [")
+        .nth(1)
+        .and_then(|m| m.split(']').next())
+        .unwrap();
+    let numbers: Vec<f64> = media.split_whitespace().map(|v| v.parse().unwrap()).collect();
+    assert!((numbers[2] - 240.0).abs() < 0.5, "{media}");
+    // The font as a TrueType program in the file, and its name.
+    assert!(text.contains("/FontFile2") && text.contains("DejaVuSans"));
+    // An SVG that is not one is an error naming it.
+    let bad = dir.path().join("bad.svg");
+    std::fs::write(&bad, "<svg").unwrap();
+    let err = charts::svg_to_pdf(&bad, &dir.path().join("bad.pdf")).unwrap_err();
+    assert!(
+        matches!(err, FigureError::Pdf { .. }) && err.to_string().contains("bad.svg"),
+        "{err}"
+    );
 }

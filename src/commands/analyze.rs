@@ -1,11 +1,11 @@
-//! `plumelab analyze DATASET --out DIR`
+//! `plumelab analyze DATASET --out DIR`, `plumelab analyze DATASET --figures DIR --format pdf`
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use analysis::{
-    analyze_datasets, write_report, AnalysisOptions, IntervalMethods, PoseSource, Preamble,
-    Smoothing, ThresholdFallback, UpwindDistance,
+    analyze_datasets, write_figures, write_report, AnalysisOptions, FigureFormat,
+    IntervalMethods, PoseSource, Preamble, Smoothing, ThresholdFallback, UpwindDistance,
 };
 use clap::{Args, ValueEnum};
 use datasets::ThresholdRule;
@@ -43,6 +43,27 @@ fn window(text: &str) -> Result<(f64, f64), String> {
     }
 }
 
+/// A format of `--figures`.
+#[derive(Debug, Clone, Copy, PartialEq, ValueEnum)]
+pub enum FormatArg {
+    /// Vector, at print size (a column figure 8.5 cm wide), its fonts embedded.
+    Pdf,
+    /// Vector; its text in the viewer's fonts (DejaVu Sans, else sans-serif).
+    Svg,
+    /// 216 dpi at print size.
+    Png,
+}
+
+impl From<FormatArg> for FigureFormat {
+    fn from(f: FormatArg) -> FigureFormat {
+        match f {
+            FormatArg::Pdf => FigureFormat::Pdf,
+            FormatArg::Svg => FigureFormat::Svg,
+            FormatArg::Png => FigureFormat::Png,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum CiArg {
     /// Student t (normal data).
@@ -64,9 +85,19 @@ pub enum CiArg {
 pub struct AnalyzeArgs {
     #[arg(required = true, num_args = 1..)]
     pub dataset: Vec<PathBuf>,
-    /// Output folder: report.html, CSV and JSON tables, figures/.
-    #[arg(long)]
-    pub out: PathBuf,
+    /// Output folder: report.html, CSV and JSON tables, figures/ (each
+    /// figure as SVG and PNG, with the CSV of its data).
+    #[arg(long, required_unless_present = "figures")]
+    pub out: Option<PathBuf>,
+    /// Write the figures alone into this folder, for a manuscript: no
+    /// report, no tables; each figure in every --format, beside the CSV of
+    /// the data it was drawn from. With --out too, both are written.
+    #[arg(long, value_name = "DIR")]
+    pub figures: Option<PathBuf>,
+    /// The formats of --figures: pdf, svg, png; repeat the flag or give a
+    /// comma-separated list (`--format pdf,png`).
+    #[arg(long = "format", value_enum, value_delimiter = ',', default_value = "pdf", requires = "figures")]
+    pub formats: Vec<FormatArg>,
     /// Group runs by this field: configuration (default), algorithm,
     /// campaign, or an algorithm parameter's name (for sweeps).
     #[arg(long)]
@@ -180,9 +211,17 @@ pub fn run(args: AnalyzeArgs, out: &Output) -> anyhow::Result<ExitCode> {
     if let Some(preamble) = preamble {
         result.preamble = preamble;
     }
-    bar.set_message("writing the report");
-    std::fs::create_dir_all(&args.out)?;
-    let files = write_report(&result, &args.out)?;
+    let mut files = Vec::new();
+    if let Some(dir) = &args.out {
+        bar.set_message("writing the report");
+        std::fs::create_dir_all(dir)?;
+        files.extend(write_report(&result, dir)?);
+    }
+    if let Some(dir) = &args.figures {
+        bar.set_message("writing the figures");
+        let formats: Vec<FigureFormat> = args.formats.iter().map(|&f| f.into()).collect();
+        files.extend(write_figures(&result, dir, &formats)?);
+    }
     bar.finish_and_clear();
     for c in &result.configurations {
         for u in &c.distance_overhead_ci_unavailable {
@@ -200,12 +239,18 @@ pub fn run(args: AnalyzeArgs, out: &Output) -> anyhow::Result<ExitCode> {
         eprintln!("warning: {problems} run(s) have metrics that could not be computed; see report.html or runs.csv");
     }
     out.result(&result, || {
+        let wrote: Vec<String> = args
+            .out
+            .iter()
+            .map(|d| format!("report: {}", d.join("report.html").display()))
+            .chain(args.figures.iter().map(|d| format!("figures: {}", d.display())))
+            .collect();
         println!(
-            "{} runs in {:.2} s ({}); report: {}",
+            "{} runs in {:.2} s ({}); {}",
             result.runs,
             result.seconds,
             result.smoothing,
-            args.out.join("report.html").display()
+            wrote.join("; ")
         );
         println!(
             "{:<16} {:>5} {:>8} {:>10} {:>22} {:>9} {:>8} {:>19}",

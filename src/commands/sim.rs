@@ -289,6 +289,7 @@ fn runs(args: RunsArgs, out: &Output) -> anyhow::Result<ExitCode> {
                 .map(|c| (c.configuration.clone(), c.success_rate))
                 .collect(),
             whiskers: vec![],
+            dots: vec![],
             y_range: Some((0.0, 1.0)),
         };
         for f in chart.write(&dir.join("success-rate"))? {

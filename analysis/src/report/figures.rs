@@ -1,6 +1,7 @@
 //! The report's figures, one function per figure family, each drawn by
 //! `charts` from the [`Analysis`] in memory (no samples are read here: the
-//! trajectories come from [`Analysis::trajectories`]).
+//! trajectories come from [`Analysis::trajectories`]), each written as SVG
+//! and PNG with the CSV of the data it was drawn from.
 
 use std::path::{Path, PathBuf};
 
@@ -8,8 +9,8 @@ use charts::{BarChart, BoxPlot, Figure, Histogram, HistogramChart, TrajectoryCha
 
 use crate::{Analysis, AnalysisError, ConfigurationStatistics};
 
-/// Draws every figure into `dir` (SVG and PNG each); returns the files in
-/// the order the report shows them.
+/// Draws every figure into `dir` (SVG, PNG and its data's CSV each);
+/// returns the files in the order the report shows them.
 pub(super) fn draw_figures(analysis: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, AnalysisError> {
     let order: Vec<&ConfigurationStatistics> = analysis
         .figure_order()
@@ -23,7 +24,7 @@ pub(super) fn draw_figures(analysis: &Analysis, dir: &Path) -> Result<Vec<PathBu
         })
         .collect();
     let mut files = Vec::new();
-    files.extend(distance_overhead_bars(analysis.level, &order, dir)?);
+    files.extend(distance_overhead_bars(analysis, &order, dir)?);
     files.extend(success_rate_bars(analysis.level, &order, dir)?);
     files.extend(distance_overhead_boxes(analysis, &order, dir)?);
     files.extend(team_histograms(analysis, dir)?);
@@ -31,14 +32,27 @@ pub(super) fn draw_figures(analysis: &Analysis, dir: &Path) -> Result<Vec<PathBu
     Ok(files)
 }
 
+/// The successful runs' distance overheads of configuration `c` (what its
+/// bar's mean and box are made of).
+fn successful_overheads(analysis: &Analysis, c: &ConfigurationStatistics) -> Vec<f64> {
+    analysis
+        .run_metrics
+        .iter()
+        .filter(|r| r.group == c.configuration && r.success)
+        .filter_map(|r| r.distance_overhead)
+        .collect()
+}
+
 /// The thesis's Figure 3.4: the mean distance overhead with its t interval
-/// ("for normal data") per configuration that has one; a configuration
-/// without an interval (a single run) has no whisker.
+/// ("for normal data") per configuration that has one, each successful
+/// run's value a dot over its bar (as Figures 4.26-4.30 draw them); a
+/// configuration without an interval (a single run) has no whisker.
 fn distance_overhead_bars(
-    level: f64,
+    analysis: &Analysis,
     order: &[&ConfigurationStatistics],
     dir: &Path,
 ) -> Result<Vec<PathBuf>, AnalysisError> {
+    let level = analysis.level;
     let t_of = |c: &ConfigurationStatistics| {
         c.distance_overhead_ci
             .iter()
@@ -54,22 +68,32 @@ fn distance_overhead_bars(
     if with_do.is_empty() {
         return Ok(Vec::new());
     }
+    let dots: Vec<Vec<f64>> = with_do
+        .iter()
+        .map(|c| successful_overheads(analysis, c))
+        .collect();
     Ok(BarChart {
         title: format!(
-            "distance overhead (mean, {:.0} % t interval; successful runs)",
+            "distance overhead (mean, {:.0} % t interval; dots: successful runs)",
             level * 100.0
         ),
-        y_label: "distance overhead d_t / d_u".into(),
+        y_label: "d_o = d_t / d_u".into(),
         bars: with_do
             .iter()
             .map(|c| (c.configuration.clone(), c.distance_overhead_mean.unwrap()))
             .collect(),
         whiskers: with_do.iter().map(|c| t_of(c)).collect(),
         // d_o = 1 is the straight path: the scale starts there.
-        y_range: Some(overhead_axis(with_do.iter().map(|c| {
-            let (lo, hi) = t_of(c);
-            (c.distance_overhead_mean.unwrap_or(1.0), lo, hi)
-        }))),
+        y_range: Some(overhead_axis(
+            with_do
+                .iter()
+                .map(|c| {
+                    let (lo, hi) = t_of(c);
+                    (c.distance_overhead_mean.unwrap_or(1.0), lo, hi)
+                })
+                .chain(dots.iter().flatten().map(|&v| (v, v, v))),
+        )),
+        dots,
     }
     .write(&dir.join("distance-overhead"))?)
 }
@@ -96,6 +120,7 @@ fn success_rate_bars(
                     .unwrap_or((f64::NAN, f64::NAN))
             })
             .collect(),
+        dots: Vec::new(),
         y_range: Some((0.0, 1.0)),
     }
     .write(&dir.join("success-rate"))?)
@@ -111,12 +136,7 @@ fn distance_overhead_boxes(
     let groups: Vec<(String, Option<charts::BoxSummary>)> = order
         .iter()
         .map(|c| {
-            let overheads: Vec<f64> = analysis
-                .run_metrics
-                .iter()
-                .filter(|r| r.group == c.configuration && r.success)
-                .filter_map(|r| r.distance_overhead)
-                .collect();
+            let overheads = successful_overheads(analysis, c);
             (c.configuration.clone(), crate::stats::tukey_box(&overheads))
         })
         .collect();

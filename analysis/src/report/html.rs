@@ -1,8 +1,10 @@
 //! `report.html`: one self-contained page (inline SVG, the tables, each
-//! interval's method stated, where the numbers come from).
+//! interval's method stated, where the numbers come from). Every figure is
+//! fitted to the page's width (never wider: no sideways scrolling, the
+//! 16 m arena included) and links its files and the CSV of its data.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use super::thesis::{THESIS_CAMPAIGN, THESIS_TABLE_3_1};
 use crate::{Analysis, AnalysisError};
@@ -167,13 +169,73 @@ pub(super) fn html_escape(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
+/// The page's style: a readable column, every figure (inline SVG, or an
+/// image) scaled to the column's width, a table wider than the page
+/// scrolling inside itself rather than the page.
+const STYLE: &str = "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}\
+table{border-collapse:collapse;display:block;max-width:100%;overflow-x:auto}\
+td,th{border:1px solid #999;padding:3px 6px;text-align:right}th{background:#eee}td:first-child{text-align:left}\
+figure.figure{margin:1.5em 0}figure.figure>svg,figure.figure>img{display:block;width:100%;height:auto}\
+figcaption{font-size:90%;color:#333}";
+
+/// The figures, each its SVG inline at the page's width with a caption
+/// linking its files (SVG, PNG, PDF where written) and the CSV of its data.
+fn figures_html(figures: &[PathBuf]) -> Result<String, AnalysisError> {
+    let mut h = String::new();
+    let svgs = figures
+        .iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "svg"));
+    for (k, svg) in svgs.enumerate() {
+        let text = std::fs::read_to_string(svg).map_err(|source| AnalysisError::Write {
+            path: svg.clone(),
+            source,
+        })?;
+        let body = text.find("<svg").map(|i| &text[i..]).unwrap_or(&text);
+        let stem = svg.file_stem().and_then(|s| s.to_str()).unwrap_or_default();
+        let sibling = |ext: &str| {
+            let path = svg.with_extension(ext);
+            figures.contains(&path).then(|| figure_link(&path))
+        };
+        let mut links: Vec<String> = ["svg", "png", "pdf"]
+            .into_iter()
+            .filter_map(|ext| sibling(ext).map(|href| format!("<a href=\"{href}\">{}</a>", ext.to_uppercase())))
+            .collect();
+        if let Some(href) = sibling("csv") {
+            links.push(format!("<a href=\"{href}\">data (CSV)</a>"));
+        }
+        let _ = writeln!(
+            h,
+            "<figure class=\"figure\" id=\"figure-{}\">{body}<figcaption>Figure {}, <code>{}</code>: {}</figcaption></figure>",
+            html_escape(stem),
+            k + 1,
+            html_escape(stem),
+            links.join(" &middot; ")
+        );
+    }
+    Ok(h)
+}
+
+/// A figure's file as the page links it: `figures/NAME` (the page sits
+/// beside the figures' folder).
+fn figure_link(path: &Path) -> String {
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or_default();
+    let folder = path
+        .parent()
+        .and_then(|p| p.file_name())
+        .and_then(|n| n.to_str())
+        .unwrap_or("figures");
+    html_escape(&format!("{folder}/{name}")).replace('"', "&quot;")
+}
+
 /// `report.html`: the tables, the methods and the figures' SVG inline.
 pub(super) fn html_report(
     analysis: &Analysis,
     figures: &[PathBuf],
 ) -> Result<String, AnalysisError> {
     let f = fixed;
-    let mut h = String::from("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>plumelab analysis</title><style>body{font-family:sans-serif;max-width:1100px;margin:2em auto}table{border-collapse:collapse}td,th{border:1px solid #999;padding:3px 6px;text-align:right}th{background:#eee}td:first-child{text-align:left}</style></head><body>\n");
+    let mut h = String::from("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><meta name=\"viewport\" content=\"width=device-width\"><title>plumelab analysis</title><style>");
+    h += STYLE;
+    h += "</style></head><body>\n";
     let _ = writeln!(h, "<h1>Analysis of {} runs</h1>", analysis.runs);
     h += &analysis.preamble.html();
     let _ = writeln!(h, "<p>Path length: {}. Means other than the success rate are over successful runs only, as in the thesis's Table 3.1. Interval level {:.0} %.</p>", html_escape(&analysis.smoothing), analysis.level * 100.0);
@@ -271,17 +333,7 @@ pub(super) fn html_report(
         );
     }
     h += "</table>\n<h2>Figures</h2>\n";
-    for svg in figures
-        .iter()
-        .filter(|p| p.extension().is_some_and(|e| e == "svg"))
-    {
-        let text = std::fs::read_to_string(svg).map_err(|source| AnalysisError::Write {
-            path: svg.clone(),
-            source,
-        })?;
-        let body = text.find("<svg").map(|i| &text[i..]).unwrap_or(&text);
-        let _ = writeln!(h, "<div class=\"figure\">{body}</div>");
-    }
+    h += &figures_html(figures)?;
     let problems: Vec<&String> = analysis
         .configurations
         .iter()
@@ -296,7 +348,7 @@ pub(super) fn html_report(
     }
     // A check any browser runs: every figure has drawn something (what the
     // headless-browser test reads back), and a console error if not.
-    h += "<script>window.addEventListener('load',function(){var f=document.querySelectorAll('div.figure > svg'),n=0;f.forEach(function(s,i){var b=s.getBBox();if(b.width>0&&b.height>0){n++}else{console.error('figure '+(i+1)+' did not render')}});document.body.setAttribute('data-figures-rendered',n+' of '+f.length)});</script>\n";
+    h += "<script>window.addEventListener('load',function(){var f=document.querySelectorAll('figure.figure > svg'),n=0;f.forEach(function(s,i){var b=s.getBBox();if(b.width>0&&b.height>0){n++}else{console.error('figure '+(i+1)+' did not render')}});document.body.setAttribute('data-figures-rendered',n+' of '+f.length)});</script>\n";
     h += "</body></html>\n";
     Ok(h)
 }

@@ -400,6 +400,7 @@ fn plots(
                 .map(|(a, b, c)| (format!("{a:.2}-{b:.2} cm"), c as f64))
                 .collect(),
             whiskers: vec![],
+            dots: vec![],
             y_range: None,
         }
         .write(&dir.join("error-histogram"))?,
