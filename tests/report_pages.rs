@@ -18,7 +18,9 @@ use common::{ok_json, s, simulate};
 /// The shipped sweep `name` with `runs` runs per configuration, simulated
 /// into `dir/runs`.
 fn simulated(name: &str, runs: usize, dir: &Path) -> PathBuf {
-    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("sim/sweeps").join(name);
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("sim/sweeps")
+        .join(name);
     let text = std::fs::read_to_string(shipped).unwrap();
     let line = text
         .lines()
@@ -107,7 +109,11 @@ fn fits_the_page(browser: &str, out: &Path, width: u32) -> usize {
     let page = std::fs::read_to_string(out.join("report.html")).unwrap();
     // Beside the report, so that its links resolve alike.
     let measured = out.join("report-measured.html");
-    std::fs::write(&measured, page.replace("</body>", &format!("{MEASURE}</body>"))).unwrap();
+    std::fs::write(
+        &measured,
+        page.replace("</body>", &format!("{MEASURE}</body>")),
+    )
+    .unwrap();
     let profile = tempfile::tempdir().unwrap();
     let run = Command::new(browser)
         .args([
@@ -128,7 +134,11 @@ fn fits_the_page(browser: &str, out: &Path, width: u32) -> usize {
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(run.status.success(), "{stderr}");
     let console: Vec<&str> = stderr.lines().filter(|l| l.contains(":CONSOLE")).collect();
-    assert!(console.is_empty(), "{}: console: {console:?}", out.display());
+    assert!(
+        console.is_empty(),
+        "{}: console: {console:?}",
+        out.display()
+    );
     let dom = String::from_utf8_lossy(&run.stdout);
     let rendered = dom
         .split("data-figures-rendered=\"")
@@ -165,7 +175,10 @@ fn fits_the_page(browser: &str, out: &Path, width: u32) -> usize {
         );
     }
     // Each figure as wide as the page's column: none left at its own size.
-    let widths: Vec<f64> = figures.iter().map(|f| f["width"].as_f64().unwrap()).collect();
+    let widths: Vec<f64> = figures
+        .iter()
+        .map(|f| f["width"].as_f64().unwrap())
+        .collect();
     assert!(
         widths.iter().all(|w| (w - widths[0]).abs() < 1.0),
         "{widths:?}"
@@ -226,7 +239,10 @@ fn label_problems(svg: &Path, fonts: &Arc<usvg::fontdb::Database>) -> Vec<String
     let mut problems = Vec::new();
     for l in &labels {
         if !(l.x.0 >= -1.0 && l.x.1 <= w + 1.0 && l.y.0 >= -1.0 && l.y.1 <= h + 1.0) {
-            problems.push(format!("{name}: '{}' leaves the {w} x {h} figure: {l:?}", l.text));
+            problems.push(format!(
+                "{name}: '{}' leaves the {w} x {h} figure: {l:?}",
+                l.text
+            ));
         }
     }
     for (i, a) in labels.iter().enumerate() {
@@ -290,7 +306,10 @@ fn the_label_check_finds_overlapping_and_cut_labels() {
     .unwrap();
     let problems = label_problems(&svg, &fonts());
     assert_eq!(problems.len(), 2, "{problems:#?}");
-    assert!(problems[0].contains("'F-sigma-0.80' leaves"), "{problems:#?}");
+    assert!(
+        problems[0].contains("'F-sigma-0.80' leaves"),
+        "{problems:#?}"
+    );
     assert!(
         problems[1].contains("'D-dgap-0.05' and 'D-dgap-0.10' overlap"),
         "{problems:#?}"
@@ -321,7 +340,10 @@ fn report_is_printable(sweep: &str, runs: usize) {
     let page = std::fs::read_to_string(out.join("report.html")).unwrap();
     for stem in ["distance-overhead", "success-rate", "trajectories"] {
         assert!(out.join(format!("figures/{stem}.csv")).is_file(), "{stem}");
-        assert!(page.contains(&format!("href=\"figures/{stem}.csv\"")), "{stem}");
+        assert!(
+            page.contains(&format!("href=\"figures/{stem}.csv\"")),
+            "{stem}"
+        );
     }
     if let Some(browser) = chromium() {
         for width in [1280, 720] {
@@ -354,10 +376,18 @@ fn figures_for_a_manuscript_are_pdfs_at_print_size_with_their_fonts_embedded() {
     names.sort();
     // The figure set alone: no report, no tables, no SVG (not asked for);
     // each figure as PDF and PNG beside its data.
-    assert!(!names.iter().any(|n| n.ends_with(".svg") || n.ends_with(".html")), "{names:?}");
+    assert!(
+        !names
+            .iter()
+            .any(|n| n.ends_with(".svg") || n.ends_with(".html")),
+        "{names:?}"
+    );
     for stem in ["distance-overhead", "success-rate", "trajectories"] {
         for ext in ["pdf", "png", "csv"] {
-            assert!(names.contains(&format!("{stem}.{ext}")), "{stem}.{ext}: {names:?}");
+            assert!(
+                names.contains(&format!("{stem}.{ext}")),
+                "{stem}.{ext}: {names:?}"
+            );
         }
     }
     let pdf = figures.join("success-rate.pdf");
@@ -382,7 +412,11 @@ fn figures_for_a_manuscript_are_pdfs_at_print_size_with_their_fonts_embedded() {
             // name type [encoding] emb sub uni object ID: emb is the
             // fifth column from the end.
             let columns: Vec<&str> = row.split_whitespace().collect();
-            assert_eq!(columns[columns.len() - 5], "yes", "{stem}: not embedded: {fonts}");
+            assert_eq!(
+                columns[columns.len() - 5],
+                "yes",
+                "{stem}: not embedded: {fonts}"
+            );
         }
     }
 }

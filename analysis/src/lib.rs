@@ -67,6 +67,7 @@ use std::path::{Path, PathBuf};
 use polars::prelude::DataFrame;
 use serde::Serialize;
 
+pub use charts::FigureFormat;
 pub use input::{
     read_batches, read_runs_samples, runs_frame, select_runs, Batch, PoseSource, Progress,
     RunLocation, RunRecord, BATCH_ROWS, ODOR_COLUMNS, POSE_COLUMNS,
@@ -76,10 +77,9 @@ pub use metrics::{
     run_metrics_rows, MetricOptions, RunMetrics, Smoothing, UpwindDistance, RUN_METRIC_COLUMNS,
 };
 pub use pipeline::{compute_run_metrics, MetricQuery, MetricSeconds, RunMetricsFrame};
-pub use charts::FigureFormat;
 pub use report::{
-    write_figures, write_report, Preamble, PreambleStep, PreambleSteps, ThesisRow,
-    PREAMBLE_FORMAT, THESIS_CAMPAIGN, THESIS_TABLE_3_1,
+    write_figures, write_report, Preamble, PreambleStep, PreambleSteps, ThesisRow, PREAMBLE_FORMAT,
+    THESIS_CAMPAIGN, THESIS_TABLE_3_1,
 };
 pub use stats::{
     bootstrap_bca, bootstrap_difference, bootstrap_percentile, chi_square_quantile,

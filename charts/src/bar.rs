@@ -7,8 +7,8 @@ use plotters::prelude::*;
 use crate::data::{Csv, Field};
 use crate::figure::sealed::Draw;
 use crate::style::{
-    axis_number, category_chart_size, chart_builder, finite_range, journal_mesh, plot_width, tick_labels, titled,
-    y_label_area, CategoryNames, PX_PER_PT,
+    axis_number, category_chart_size, chart_builder, finite_range, journal_mesh, plot_width,
+    tick_labels, titled, y_label_area, CategoryNames, PX_PER_PT,
 };
 use crate::DrawError;
 
@@ -81,7 +81,10 @@ impl Draw for BarChart {
         let n = self.bars.len();
         root.fill(&WHITE)?;
         let area = titled(root, &self.title)?;
-        let y_ticks = tick_labels(&plotters::coord::types::RangedCoordf64::from(y0..y1), axis_number);
+        let y_ticks = tick_labels(
+            &plotters::coord::types::RangedCoordf64::from(y0..y1),
+            axis_number,
+        );
         let y_area = y_label_area(&area, y_ticks.into_iter())?;
         let plot_w = plot_width(&area, y_area) as f64;
         let names: Vec<String> = self.bars.iter().map(|b| b.0.clone()).collect();
@@ -155,8 +158,19 @@ impl Draw for BarChart {
     fn data_csv(&self) -> String {
         let mut csv = Csv::new(&["bar", "height", "whisker_low", "whisker_high", "dot"]);
         for (i, (name, height)) in self.bars.iter().enumerate() {
-            let (lo, hi) = self.whiskers.get(i).copied().unwrap_or((f64::NAN, f64::NAN));
-            let bar = || [Field::Text(name), Field::Number(*height), Field::Number(lo), Field::Number(hi)];
+            let (lo, hi) = self
+                .whiskers
+                .get(i)
+                .copied()
+                .unwrap_or((f64::NAN, f64::NAN));
+            let bar = || {
+                [
+                    Field::Text(name),
+                    Field::Number(*height),
+                    Field::Number(lo),
+                    Field::Number(hi),
+                ]
+            };
             let dots: Vec<f64> = self.dots_of(i).collect();
             if dots.is_empty() {
                 csv.row(bar().into_iter().chain([Field::Empty]));

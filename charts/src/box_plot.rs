@@ -6,8 +6,8 @@ use plotters::prelude::*;
 use crate::data::{Csv, Field};
 use crate::figure::sealed::Draw;
 use crate::style::{
-    axis_number, category_chart_size, chart_builder, finite_range, journal_mesh, plot_width, tick_labels, titled,
-    y_label_area, CategoryNames, PALETTE,
+    axis_number, category_chart_size, chart_builder, finite_range, journal_mesh, plot_width,
+    tick_labels, titled, y_label_area, CategoryNames, PALETTE,
 };
 use crate::DrawError;
 
@@ -87,7 +87,10 @@ impl Draw for BoxPlot {
         let (y0, y1) = (bottom, hi + pad);
         root.fill(&WHITE)?;
         let area = titled(root, &self.title)?;
-        let y_ticks = tick_labels(&plotters::coord::types::RangedCoordf64::from(y0..y1), axis_number);
+        let y_ticks = tick_labels(
+            &plotters::coord::types::RangedCoordf64::from(y0..y1),
+            axis_number,
+        );
         let y_area = y_label_area(&area, y_ticks.into_iter())?;
         let plot_w = plot_width(&area, y_area) as f64;
         // Only the groups with a box are named.

@@ -325,7 +325,10 @@ fn a_pdf_figure_is_at_print_size_with_its_font_embedded() {
         .nth(1)
         .and_then(|m| m.split(']').next())
         .unwrap();
-    let numbers: Vec<f64> = media.split_whitespace().map(|v| v.parse().unwrap()).collect();
+    let numbers: Vec<f64> = media
+        .split_whitespace()
+        .map(|v| v.parse().unwrap())
+        .collect();
     assert!((numbers[2] - 240.0).abs() < 0.5, "{media}");
     // The font as a TrueType program in the file, and its name.
     assert!(text.contains("/FontFile2") && text.contains("DejaVuSans"));

@@ -4,8 +4,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use analysis::{
-    analyze_datasets, write_figures, write_report, AnalysisOptions, FigureFormat,
-    IntervalMethods, PoseSource, Preamble, Smoothing, ThresholdFallback, UpwindDistance,
+    analyze_datasets, write_figures, write_report, AnalysisOptions, FigureFormat, IntervalMethods,
+    PoseSource, Preamble, Smoothing, ThresholdFallback, UpwindDistance,
 };
 use clap::{Args, ValueEnum};
 use datasets::ThresholdRule;
@@ -96,7 +96,13 @@ pub struct AnalyzeArgs {
     pub figures: Option<PathBuf>,
     /// The formats of --figures: pdf, svg, png; repeat the flag or give a
     /// comma-separated list (`--format pdf,png`).
-    #[arg(long = "format", value_enum, value_delimiter = ',', default_value = "pdf", requires = "figures")]
+    #[arg(
+        long = "format",
+        value_enum,
+        value_delimiter = ',',
+        default_value = "pdf",
+        requires = "figures"
+    )]
     pub formats: Vec<FormatArg>,
     /// Group runs by this field: configuration (default), algorithm,
     /// campaign, or an algorithm parameter's name (for sweeps).
@@ -243,7 +249,11 @@ pub fn run(args: AnalyzeArgs, out: &Output) -> anyhow::Result<ExitCode> {
             .out
             .iter()
             .map(|d| format!("report: {}", d.join("report.html").display()))
-            .chain(args.figures.iter().map(|d| format!("figures: {}", d.display())))
+            .chain(
+                args.figures
+                    .iter()
+                    .map(|d| format!("figures: {}", d.display())),
+            )
             .collect();
         println!(
             "{} runs in {:.2} s ({}); {}",

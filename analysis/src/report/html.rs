@@ -198,7 +198,9 @@ fn figures_html(figures: &[PathBuf]) -> Result<String, AnalysisError> {
         };
         let mut links: Vec<String> = ["svg", "png", "pdf"]
             .into_iter()
-            .filter_map(|ext| sibling(ext).map(|href| format!("<a href=\"{href}\">{}</a>", ext.to_uppercase())))
+            .filter_map(|ext| {
+                sibling(ext).map(|href| format!("<a href=\"{href}\">{}</a>", ext.to_uppercase()))
+            })
             .collect();
         if let Some(href) = sibling("csv") {
             links.push(format!("<a href=\"{href}\">data (CSV)</a>"));
@@ -218,7 +220,10 @@ fn figures_html(figures: &[PathBuf]) -> Result<String, AnalysisError> {
 /// A figure's file as the page links it: `figures/NAME` (the page sits
 /// beside the figures' folder).
 fn figure_link(path: &Path) -> String {
-    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .unwrap_or_default();
     let folder = path
         .parent()
         .and_then(|p| p.file_name())
