@@ -7,8 +7,8 @@ use plotters::prelude::*;
 use crate::data::{Csv, Field};
 use crate::figure::sealed::Draw;
 use crate::style::{
-    axis_number, category_chart_size, chart_builder, finite_range, journal_mesh, plot_width,
-    tick_labels, titled, y_label_area, CategoryNames, PX_PER_PT,
+    axis_number, category_chart_size, category_frame, chart_builder, finite_range, journal_mesh,
+    CategoryNames, PX_PER_PT,
 };
 use crate::DrawError;
 
@@ -79,16 +79,9 @@ impl Draw for BarChart {
             }
         };
         let n = self.bars.len();
-        root.fill(&WHITE)?;
-        let area = titled(root, &self.title)?;
-        let y_ticks = tick_labels(
-            &plotters::coord::types::RangedCoordf64::from(y0..y1),
-            axis_number,
-        );
-        let y_area = y_label_area(&area, y_ticks.into_iter())?;
-        let plot_w = plot_width(&area, y_area) as f64;
+        let (area, y_area, slot) = category_frame(root, &self.title, (y0, y1), n)?;
         let names: Vec<String> = self.bars.iter().map(|b| b.0.clone()).collect();
-        let names = CategoryNames::layout(&area, &names, plot_w / n as f64)?;
+        let names = CategoryNames::layout(&area, &names, slot)?;
         let mut chart = chart_builder(&area, names.height(), y_area)
             .build_cartesian_2d((0..n - 1).into_segmented(), y0..y1)?;
         journal_mesh(&mut chart.configure_mesh())
@@ -100,7 +93,7 @@ impl Draw for BarChart {
             .y_desc(&self.y_label)
             .draw()?;
         // A fifth of each slot between neighbours.
-        let gap = (plot_w / n as f64 * 0.1).round().max(2.0) as u32;
+        let gap = (slot * 0.1).round().max(2.0) as u32;
         chart.draw_series(self.bars.iter().enumerate().map(|(i, (_, v))| {
             let mut bar = Rectangle::new(
                 [
@@ -114,7 +107,7 @@ impl Draw for BarChart {
         }))?;
         // Each value a hollow dot (overlapping runs stay countable),
         // spread across the bar's middle half in the given order.
-        let spread = plot_w / n as f64 * 0.5;
+        let spread = slot * 0.5;
         for i in 0..n {
             let values: Vec<f64> = self.dots_of(i).collect();
             let last = values.len().saturating_sub(1).max(1) as f64;
@@ -139,7 +132,7 @@ impl Draw for BarChart {
                 style,
             )])?;
             // Caps across the whisker's ends (dots are the runs').
-            let cap = (plot_w / n as f64 * 0.15).clamp(3.0, 12.0) as i32;
+            let cap = (slot * 0.15).clamp(3.0, 12.0) as i32;
             chart.draw_series([*lo, *hi].map(|y| {
                 EmptyElement::at((mid.clone(), y))
                     + PathElement::new(vec![(-cap, 0), (cap, 0)], style)

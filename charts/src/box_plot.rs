@@ -6,8 +6,8 @@ use plotters::prelude::*;
 use crate::data::{Csv, Field};
 use crate::figure::sealed::Draw;
 use crate::style::{
-    axis_number, category_chart_size, chart_builder, finite_range, journal_mesh, plot_width,
-    tick_labels, titled, y_label_area, CategoryNames, PALETTE,
+    axis_number, category_chart_size, category_frame, chart_builder, finite_range, journal_mesh,
+    CategoryNames, PALETTE,
 };
 use crate::DrawError;
 
@@ -85,14 +85,7 @@ impl Draw for BoxPlot {
             _ => lo - pad,
         };
         let (y0, y1) = (bottom, hi + pad);
-        root.fill(&WHITE)?;
-        let area = titled(root, &self.title)?;
-        let y_ticks = tick_labels(
-            &plotters::coord::types::RangedCoordf64::from(y0..y1),
-            axis_number,
-        );
-        let y_area = y_label_area(&area, y_ticks.into_iter())?;
-        let plot_w = plot_width(&area, y_area) as f64;
+        let (area, y_area, slot) = category_frame(root, &self.title, (y0, y1), n)?;
         // Only the groups with a box are named.
         let named: Vec<(usize, String)> = self
             .groups
@@ -102,7 +95,7 @@ impl Draw for BoxPlot {
             .map(|(i, g)| (i, g.0.clone()))
             .collect();
         let texts: Vec<String> = named.iter().map(|g| g.1.clone()).collect();
-        let names = CategoryNames::layout(&area, &texts, plot_w / n as f64)?;
+        let names = CategoryNames::layout(&area, &texts, slot)?;
         let mut chart = chart_builder(&area, names.height(), y_area)
             .build_cartesian_2d(0f64..n as f64, y0..y1)?;
         journal_mesh(&mut chart.configure_mesh())

@@ -283,6 +283,23 @@ pub(crate) fn plot_width<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, y_ar
         .max(1)
 }
 
+/// The frame of a chart of `n` categories (bars, boxes) over the y range
+/// `y`: `root` filled white and titled. Returns the area below the title,
+/// the y label area's width and each category's slot width, pixels.
+pub(crate) fn category_frame<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    (y0, y1): (f64, f64),
+    n: usize,
+) -> Result<(DrawingArea<DB, Shift>, u32, f64), DrawError> {
+    root.fill(&WHITE)?;
+    let area = titled(root, title)?;
+    let ticks = tick_labels(&RangedCoordf64::from(y0..y1), axis_number);
+    let y_area = y_label_area(&area, ticks.into_iter())?;
+    let slot = plot_width(&area, y_area) as f64 / n.max(1) as f64;
+    Ok((area, y_area, slot))
+}
+
 /// A chart builder on `area` with the style's margins and label areas.
 pub(crate) fn chart_builder<'a, 'b, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
