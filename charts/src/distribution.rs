@@ -125,6 +125,10 @@ fn shown_top(density: &[(f64, f64)]) -> Option<f64> {
 const NOTHING: &str = "no distribution and no runs";
 
 impl Draw for DistributionChart {
+    fn data_csv(&self) -> String {
+        DistributionChart::data_csv(self)
+    }
+
     fn check(&self) -> Result<(), &'static str> {
         self.extent().map(|_| ()).ok_or(NOTHING)
     }

@@ -149,6 +149,10 @@ fn same_scale(px: (u32, u32), x: (f64, f64), y: (f64, f64)) -> (Range<f64>, Rang
 }
 
 impl Draw for ScanMap {
+    fn data_csv(&self) -> String {
+        ScanMap::data_csv(self)
+    }
+
     fn check(&self) -> Result<(), &'static str> {
         if !(self.arena.0 > 0.0 && self.arena.1 > 0.0) {
             return Err("no arena");

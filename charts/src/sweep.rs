@@ -224,6 +224,10 @@ fn whisker(x: f64, (lo, hi): (f64, f64), cap: f64) -> Vec<(f64, f64)> {
 const NO_POINTS: &str = "no configurations with a finite x";
 
 impl Draw for SweepChart {
+    fn data_csv(&self) -> String {
+        SweepChart::data_csv(self)
+    }
+
     fn check(&self) -> Result<(), &'static str> {
         self.x_range().map(|_| ()).ok_or(NO_POINTS)
     }

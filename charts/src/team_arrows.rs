@@ -107,6 +107,10 @@ fn slots(groups: &[&TeamArrowGroup]) -> Vec<(f64, Vec<f64>)> {
 }
 
 impl Draw for TeamArrowChart {
+    fn data_csv(&self) -> String {
+        TeamArrowChart::data_csv(self)
+    }
+
     fn check(&self) -> Result<(), &'static str> {
         if self.drawable().is_empty() {
             return Err("no team with both an expected and a measured distance overhead");

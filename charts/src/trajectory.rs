@@ -4,6 +4,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::data::{Csv, Field};
 use crate::floor::{draw_obstacles, FloorChart, FloorFrame, FloorObstacle, OnFloor};
 use crate::style::axis_number;
 use crate::sweep::{csv_number, csv_row};
@@ -174,6 +175,10 @@ impl OnFloor for TrajectoryChart {
             BLACK.stroke_width(2),
         )])?;
         Ok(())
+    }
+
+    fn data_csv(&self) -> String {
+        TrajectoryChart::data_csv(self)
     }
 
     fn draw_below<DB: DrawingBackend>(
