@@ -48,7 +48,15 @@ fn tiny_sweep(
     let config = dir.join(format!("{name}.toml"));
     std::fs::write(&config, lines.join("\n")).unwrap();
     let out = dir.join("runs");
-    ok_json(&["sim", "runs", "--config", s(&config), "--out", s(&out), "--json"]);
+    ok_json(&[
+        "sim",
+        "runs",
+        "--config",
+        s(&config),
+        "--out",
+        s(&out),
+        "--json",
+    ]);
     out
 }
 
@@ -71,7 +79,9 @@ fn analyze(runs: &Path, out: &Path, extra: &[&str]) -> serde_json::Value {
 /// The text of the report's "Parameter sweeps" section.
 fn sweep_section(out: &Path) -> String {
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
-    let start = html.find("<h2>Parameter sweeps</h2>").expect("a sweep section");
+    let start = html
+        .find("<h2>Parameter sweeps</h2>")
+        .expect("a sweep section");
     let end = html[start..].find("</ul>").unwrap() + start;
     html[start..end].to_string()
 }
@@ -91,8 +101,9 @@ fn the_figure_3_8_sweep_is_found_over_its_three_parameters() {
         ("d-lost", "plume lost distance d_lost [m]", "E-dlost-*"),
         ("sigma-a", "wind sensor noise sigma_a [m/s]", "F-sigma-*"),
     ] {
-        let svg = std::fs::read_to_string(out.join(format!("figures/sweep-surge-spiral-{stem}.svg")))
-            .unwrap_or_else(|e| panic!("sweep-surge-spiral-{stem}.svg: {e}"));
+        let svg =
+            std::fs::read_to_string(out.join(format!("figures/sweep-surge-spiral-{stem}.svg")))
+                .unwrap_or_else(|e| panic!("sweep-surge-spiral-{stem}.svg: {e}"));
         assert!(svg.contains(axis), "{stem}: the x axis names {axis}");
         assert!(svg.contains(series), "{stem}: the series {series}");
         assert!(
@@ -118,10 +129,13 @@ fn the_figure_3_8_sweep_is_found_over_its_three_parameters() {
     for c in json["configurations"].as_array().unwrap() {
         let name = c["configuration"].as_str().unwrap();
         let few = c["distance_overhead_n"].as_u64().unwrap() < 3;
-        let named = section
-            .split("d_o left out of ")
-            .skip(1)
-            .any(|rest| rest.split("</li>").next().unwrap().split(", ").any(|n| n == name));
+        let named = section.split("d_o left out of ").skip(1).any(|rest| {
+            rest.split("</li>")
+                .next()
+                .unwrap()
+                .split(", ")
+                .any(|n| n == name)
+        });
         // The centre configurations of E and F at d_gap 0.222 are only in
         // their own sweeps, so each name appears at most under one.
         assert_eq!(few, named, "{name}: {section}");
@@ -144,7 +158,8 @@ fn the_figure_3_22_sweep_has_a_series_per_obstacle_and_trajectories_show_them() 
         section.contains("over <b>adaptive threshold beta</b>: A-beta-* (2 configurations), B-beta-* (2 configurations), none-beta-* (2 configurations)"),
         "{section}"
     );
-    let svg = std::fs::read_to_string(out.join("figures/sweep-surge-spiral-threshold-beta.svg")).unwrap();
+    let svg =
+        std::fs::read_to_string(out.join("figures/sweep-surge-spiral-threshold-beta.svg")).unwrap();
     assert!(svg.contains("none-beta-*") && svg.contains("adaptive threshold beta"));
     // Every run failed within a minute: no d_o drawn, the left-out mark
     // in the legend.
@@ -166,7 +181,10 @@ fn the_figure_3_22_sweep_has_a_series_per_obstacle_and_trajectories_show_them() 
         "--trajectories",
         "A-beta-0.1-001,no-such-run",
     ]);
-    assert!(err.contains("--trajectories") && err.contains("no-such-run"), "{err}");
+    assert!(
+        err.contains("--trajectories") && err.contains("no-such-run"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -36,26 +36,63 @@ fn a_scanned_drift_is_fitted_and_the_sweep_runs_in_the_fitted_plume() {
     std::fs::write(&tunnel, TUNNEL).unwrap();
     let scan = dir.path().join("scan.csv");
     let scanned = ok_json(&[
-        "--json", "sim", "scan", "--config", s(&tunnel), "--out", s(&scan),
-        "--grid", "3:15:1.5,1.3:3.5:0.05", "--wind-grid", "2:14:2,0.5:3.5:0.5", "--seed", "7",
+        "--json",
+        "sim",
+        "scan",
+        "--config",
+        s(&tunnel),
+        "--out",
+        s(&scan),
+        "--grid",
+        "3:15:1.5,1.3:3.5:0.05",
+        "--wind-grid",
+        "2:14:2,0.5:3.5:0.5",
+        "--seed",
+        "7",
     ]);
     assert_eq!(scanned["odor_points"], 9 * 45);
     assert_eq!(scanned["wind_points"], 7 * 7);
 
     std::fs::create_dir(dir.path().join("fit")).unwrap();
     let plume = dir.path().join("fit/PLUME.toml");
-    let fit = ok_json(&["--json", "tunnel", "fit", "--scan", s(&scan), "--out", s(&plume)]);
+    let fit = ok_json(&[
+        "--json",
+        "tunnel",
+        "fit",
+        "--scan",
+        s(&scan),
+        "--out",
+        s(&plume),
+    ]);
     let parameter = |name: &str| {
-        let p = fit["parameters"].as_array().unwrap().iter().find(|p| p["name"] == name).unwrap();
+        let p = fit["parameters"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["name"] == name)
+            .unwrap();
         (p["value"].as_f64().unwrap(), p["sd"].as_f64())
     };
     for (name, known) in [("drift_per_m", 0.05), ("sigma_p_m_s", 0.12)] {
         let (value, sd) = parameter(name);
         let sd = sd.expect("fitted");
-        assert!((value - known).abs() < 2.0 * sd, "{name}: {value} +- {sd}, known {known}");
+        assert!(
+            (value - known).abs() < 2.0 * sd,
+            "{name}: {value} +- {sd}, known {known}"
+        );
     }
-    assert!((fit["wind_speed"]["value"].as_f64().unwrap() - 1.0).abs() < 0.01, "{fit}");
-    for file in ["PLUME.toml", "PLUME.residuals.csv", "PLUME.residuals.png", "PLUME.residuals.svg", "PLUME.wind.csv"] {
+    assert!(
+        (fit["wind_speed"]["value"].as_f64().unwrap() - 1.0).abs() < 0.01,
+        "{fit}"
+    );
+    for file in [
+        "PLUME.toml",
+        "PLUME.residuals.csv",
+        "PLUME.residual-map.png",
+        "PLUME.residual-map.svg",
+        "PLUME.residual-map.csv",
+        "PLUME.wind.csv",
+    ] {
         assert!(dir.path().join("fit").join(file).is_file(), "{file}");
     }
     let residuals = std::fs::read_to_string(dir.path().join("fit/PLUME.residuals.csv")).unwrap();
@@ -65,21 +102,48 @@ fn a_scanned_drift_is_fitted_and_the_sweep_runs_in_the_fitted_plume() {
     let fitted = dir.path().join("fitted.toml");
     std::fs::write(&fitted, FITTED).unwrap();
     let runs = dir.path().join("runs");
-    ok_json(&["--json", "sim", "runs", "--config", s(&fitted), "--out", s(&runs)]);
+    ok_json(&[
+        "--json",
+        "sim",
+        "runs",
+        "--config",
+        s(&fitted),
+        "--out",
+        s(&runs),
+    ]);
     let run = &sweep_runs(&runs, "fitted")[0];
     let (_, configuration) = run.metadata.notes.split_once("configuration: ").unwrap();
     let notes: serde_json::Value = serde_json::from_str(configuration).unwrap();
     let drift = notes["plume"]["drift_per_m"].as_f64().unwrap();
-    assert!((drift - parameter("drift_per_m").0).abs() < 1e-12, "{notes}");
+    assert!(
+        (drift - parameter("drift_per_m").0).abs() < 1e-12,
+        "{notes}"
+    );
     assert!(!run.metadata.notes.contains("PLUME.toml"));
 
     let compare = dir.path().join("compare");
     let compared = ok_json(&[
-        "--json", "tunnel", "compare", "--scan", s(&scan), "--config", s(&fitted),
-        "--at", "2,11", "--averaging-s", "10", "--out", s(&compare),
+        "--json",
+        "tunnel",
+        "compare",
+        "--scan",
+        s(&scan),
+        "--config",
+        s(&fitted),
+        "--at",
+        "2,11",
+        "--averaging-s",
+        "10",
+        "--out",
+        s(&compare),
     ]);
     assert_eq!(compared["sections"].as_array().unwrap().len(), 2);
-    for f in ["compare-2m.svg", "compare-2m.png", "compare-11m.png", "compare.csv"] {
+    for f in [
+        "compare-2m.svg",
+        "compare-2m.png",
+        "compare-11m.png",
+        "compare.csv",
+    ] {
         assert!(compare.join(f).is_file(), "{f}");
     }
 }
@@ -91,14 +155,34 @@ fn a_parameter_the_scan_cannot_tell_is_refused_by_name() {
     std::fs::write(&tunnel, TUNNEL).unwrap();
     let scan = dir.path().join("scan.csv");
     ok_json(&[
-        "--json", "sim", "scan", "--config", s(&tunnel), "--out", s(&scan),
-        "--grid", "4:13:3,1.5:3.4:0.1", "--no-wind", "--averaging-s", "5",
+        "--json",
+        "sim",
+        "scan",
+        "--config",
+        s(&tunnel),
+        "--out",
+        s(&scan),
+        "--grid",
+        "4:13:3,1.5:3.4:0.1",
+        "--no-wind",
+        "--averaging-s",
+        "5",
     ]);
     let out = dir.path().join("PLUME.toml");
     let e = fails(&[
-        "tunnel", "fit", "--scan", s(&scan), "--out", s(&out), "--free", "sigma_p_m_s,gamma_m2_s,particles",
+        "tunnel",
+        "fit",
+        "--scan",
+        s(&scan),
+        "--out",
+        s(&out),
+        "--free",
+        "sigma_p_m_s,gamma_m2_s,particles",
     ]);
-    assert!(e.contains("gamma_m2_s: not identifiable") && e.contains("sigma_p_m_s"), "{e}");
+    assert!(
+        e.contains("gamma_m2_s: not identifiable") && e.contains("sigma_p_m_s"),
+        "{e}"
+    );
     assert!(!out.exists());
 }
 
@@ -132,6 +216,11 @@ fn a_rehearsal_reads_its_plume_from_a_plume_file_beside_it() {
     let config = experiment::ExperimentConfig::parse(&text, &path).unwrap();
     assert_eq!(config.simulate.unwrap().world.plume, plume);
     let missing = text.replace("PLUME.toml", "NONE.toml");
-    let e = experiment::ExperimentConfig::parse(&missing, &path).unwrap_err().to_string();
-    assert!(e.contains("simulate.world.plume") && e.contains("NONE.toml"), "{e}");
+    let e = experiment::ExperimentConfig::parse(&missing, &path)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("simulate.world.plume") && e.contains("NONE.toml"),
+        "{e}"
+    );
 }

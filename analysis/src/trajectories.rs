@@ -76,7 +76,10 @@ impl Trajectories {
             format!("{} runs", self.run_ids.len())
         };
         charts::TrajectoryChart {
-            title: format!("{}: {runs}, trajectories shaded by odor", self.configuration),
+            title: format!(
+                "{}: {runs}, trajectories shaded by odor",
+                self.configuration
+            ),
             arena: self.arena,
             source: self.source,
             paths: self.paths.clone(),
@@ -148,10 +151,7 @@ pub(crate) fn read_trajectories(
         .and_then(|c| Ok(c.f64()?.clone()))
         .map_err(failed)?;
     let finite = || odor.iter().map(|o| o.2).filter(|v| v.is_finite());
-    let odor_range = match (
-        finite().reduce(f64::min),
-        finite().reduce(f64::max),
-    ) {
+    let odor_range = match (finite().reduce(f64::min), finite().reduce(f64::max)) {
         (Some(lo), Some(hi)) => (lo, hi),
         _ => (f64::NAN, f64::NAN),
     };
@@ -224,7 +224,11 @@ pub(crate) fn read_trajectories(
 /// Where a moving source's centre was over a run of `duration_s`, every
 /// second (and at the end).
 fn source_path(motion: &SourceMotion, m: &RunMetadata, duration_s: f64) -> Vec<(f64, f64)> {
-    let end = if duration_s.is_finite() { duration_s.max(0.0) } else { 0.0 };
+    let end = if duration_s.is_finite() {
+        duration_s.max(0.0)
+    } else {
+        0.0
+    };
     let steps = end.ceil() as usize;
     (0..=steps)
         .map(|k| motion.position_at(&m.source, (k as f64).min(end)))

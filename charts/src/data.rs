@@ -36,10 +36,7 @@ impl Csv {
         let fields: Vec<String> = fields
             .into_iter()
             .map(|f| match f {
-                Field::Text(t) if t.contains([',', '"', '\n', '\r']) => {
-                    format!("\"{}\"", t.replace('"', "\"\""))
-                }
-                Field::Text(t) => t.to_string(),
+                Field::Text(t) => quoted(t),
                 Field::Number(v) if v.is_finite() => format!("{v}"),
                 Field::Number(_) | Field::Empty => String::new(),
                 Field::Whole(n) => n.to_string(),
@@ -54,6 +51,28 @@ impl Csv {
     pub(crate) fn finish(self) -> String {
         self.text
     }
+}
+
+/// A text field, quoted where it holds a comma, a quote or a line break.
+fn quoted(t: &str) -> String {
+    if t.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", t.replace('"', "\"\""))
+    } else {
+        t.to_string()
+    }
+}
+
+/// One CSV line of text fields (for charts that build their rows as text).
+pub(crate) fn csv_row<S: AsRef<str>>(fields: &[S]) -> String {
+    let quoted: Vec<String> = fields.iter().map(|f| quoted(f.as_ref())).collect();
+    quoted.join(",") + "\n"
+}
+
+/// A number for a CSV cell: empty when missing or not finite.
+pub(crate) fn csv_number(v: Option<f64>) -> String {
+    v.filter(|v| v.is_finite())
+        .map(|v| v.to_string())
+        .unwrap_or_default()
 }
 
 #[cfg(test)]

@@ -6,6 +6,7 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use crate::box_plot::BoxSummary;
+use crate::data::{Csv, Field};
 use crate::figure::sealed::Draw;
 use crate::style::{draw_legend, finite_range, legend_line, series_color};
 use crate::DrawError;
@@ -58,30 +59,30 @@ impl DistributionChart {
     /// density point (`density`), the `mean`, the `ideal` value and each
     /// `run`.
     pub fn data_csv(&self) -> String {
-        let mut csv = String::from("group,kind,value,density\n");
-        let name = |g: &DistributionGroup| {
-            if g.name.contains([',', '"']) {
-                format!("\"{}\"", g.name.replace('"', "\"\""))
-            } else {
-                g.name.clone()
-            }
-        };
+        let mut csv = Csv::new(&["group", "kind", "value", "density"]);
         for g in &self.groups {
-            let n = name(g);
-            for (v, d) in &g.density {
-                csv += &format!("{n},density,{v},{d}\n");
+            let row = |csv: &mut Csv, kind, value, density| {
+                csv.row([
+                    Field::Text(&g.name),
+                    Field::Text(kind),
+                    Field::Number(value),
+                    density,
+                ])
+            };
+            for &(v, d) in &g.density {
+                row(&mut csv, "density", v, Field::Number(d));
             }
             if let Some(m) = g.mean {
-                csv += &format!("{n},mean,{m},\n");
+                row(&mut csv, "mean", m, Field::Empty);
             }
             if let Some(i) = g.ideal {
-                csv += &format!("{n},ideal,{i},\n");
+                row(&mut csv, "ideal", i, Field::Empty);
             }
-            for r in &g.runs {
-                csv += &format!("{n},run,{r},\n");
+            for &r in &g.runs {
+                row(&mut csv, "run", r, Field::Empty);
             }
         }
-        csv
+        csv.finish()
     }
 
     /// The y values the axis must show.

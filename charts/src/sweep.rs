@@ -5,6 +5,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::data::{csv_number, csv_row};
 use crate::figure::sealed::Draw;
 use crate::style::{axis_number, draw_legend, legend_line, series_color};
 use crate::DrawError;
@@ -72,30 +73,6 @@ pub struct MeanInterval {
     pub lower: f64,
     /// The interval's upper end.
     pub upper: f64,
-}
-
-/// One CSV line of `fields`, each quoted where it holds a comma, a quote
-/// or a line break (RFC 4180), ended by a newline.
-pub(crate) fn csv_row<S: AsRef<str>>(fields: &[S]) -> String {
-    let quoted: Vec<String> = fields
-        .iter()
-        .map(|f| {
-            let f = f.as_ref();
-            if f.contains([',', '"', '\n', '\r']) {
-                format!("\"{}\"", f.replace('"', "\"\""))
-            } else {
-                f.to_string()
-            }
-        })
-        .collect();
-    quoted.join(",") + "\n"
-}
-
-/// A number for a CSV cell: empty when missing or not finite.
-pub(crate) fn csv_number(v: Option<f64>) -> String {
-    v.filter(|v| v.is_finite())
-        .map(|v| v.to_string())
-        .unwrap_or_default()
 }
 
 impl SweepChart {
@@ -194,7 +171,11 @@ impl SweepChart {
             .filter(|v| v.is_finite())
             .fold((1.0f64, 1.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
         let top = hi + 0.12 * (hi - lo).max(0.05);
-        let bottom = if lo < 1.0 { lo - 0.05 * (top - lo) } else { 1.0 };
+        let bottom = if lo < 1.0 {
+            lo - 0.05 * (top - lo)
+        } else {
+            1.0
+        };
         // The left-out crosses sit just above the floor: room for them.
         (bottom - 0.04 * (top - bottom), top)
     }
@@ -319,16 +300,18 @@ impl Draw for SweepChart {
                 any_left_out = true;
                 let floor = d0 + 0.03 * (d1 - d0);
                 top.draw_series(
-                    left_out
-                        .iter()
-                        .map(|x| Cross::new((*x, floor), 5, RGBColor(110, 110, 110).stroke_width(2))),
+                    left_out.iter().map(|x| {
+                        Cross::new((*x, floor), 5, RGBColor(110, 110, 110).stroke_width(2))
+                    }),
                 )?;
             }
         }
         if any_left_out && !self.left_out.is_empty() {
             top.draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?
                 .label(self.left_out.clone())
-                .legend(|(x, y)| Cross::new((x + 10, y), 5, RGBColor(110, 110, 110).stroke_width(2)));
+                .legend(|(x, y)| {
+                    Cross::new((x + 10, y), 5, RGBColor(110, 110, 110).stroke_width(2))
+                });
         }
         draw_legend(&mut top, SeriesLabelPosition::UpperLeft)?;
 

@@ -7,9 +7,9 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::data::{csv_number, csv_row};
 use crate::figure::sealed::Draw;
 use crate::style::{axis_number, series_color};
-use crate::sweep::{csv_number, csv_row};
 use crate::DrawError;
 
 /// Teams against their expectation: one group per single-robot
@@ -190,7 +190,11 @@ impl Draw for TeamArrowChart {
             root.draw(&Text::new("1", (px, py + 6), centred.clone()))?;
             for (t, x) in g.teams.iter().zip(team_xs) {
                 let (px, py) = chart.backend_coord(&(*x, y0));
-                root.draw(&Text::new(t.team_size.to_string(), (px, py + 6), centred.clone()))?;
+                root.draw(&Text::new(
+                    t.team_size.to_string(),
+                    (px, py + 6),
+                    centred.clone(),
+                ))?;
             }
             let (px, py) = chart.backend_coord(&((single_x + end) / 2.0, y0));
             root.draw(&Text::new(g.name.clone(), (px, py + 26), centred.clone()))?;
@@ -222,7 +226,11 @@ impl Draw for TeamArrowChart {
         let mut x = 90;
         let items: [(&str, RGBColor, u32); 3] = [
             ("single robot: mean d_o", BLACK, 0),
-            ("thin: to the expected mean Q_N (robots not interfering)", thin, 1),
+            (
+                "thin: to the expected mean Q_N (robots not interfering)",
+                thin,
+                1,
+            ),
             ("thick: on to the measured team", thick, 4),
         ];
         for (text, color, width) in items {

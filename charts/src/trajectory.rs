@@ -4,10 +4,9 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::data::{Csv, Field};
+use crate::data::{csv_number, csv_row};
 use crate::floor::{draw_obstacles, FloorChart, FloorFrame, FloorObstacle, OnFloor};
 use crate::style::axis_number;
-use crate::sweep::{csv_number, csv_row};
 use crate::DrawError;
 
 /// Robot paths over the arena, each point shaded by a value (odor), with
@@ -83,7 +82,11 @@ impl Shading {
 
 /// The colour of a shade in [0, 1]: grey (no odor) to red (most).
 fn shade_color(s: f64) -> RGBColor {
-    let s = if s.is_finite() { s.clamp(0.0, 1.0) } else { 0.0 };
+    let s = if s.is_finite() {
+        s.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     RGBColor(
         (120.0 + 135.0 * s) as u8,
         (120.0 * (1.0 - s)) as u8,
@@ -147,17 +150,20 @@ impl OnFloor for TrajectoryChart {
     ) -> Result<(), DrawError> {
         draw_obstacles(chart, &self.obstacles)?;
         for path in &self.paths {
-            chart.draw_series(
-                path.iter()
-                    .map(|&(x, y, v)| Circle::new((x, y), 1, shade_color(self.shade(v)).filled())),
-            )?;
+            chart
+                .draw_series(path.iter().map(|&(x, y, v)| {
+                    Circle::new((x, y), 1, shade_color(self.shade(v)).filled())
+                }))?;
         }
         if self.source_path.len() >= 2 {
             chart.draw_series([PathElement::new(
                 self.source_path.clone(),
                 RGBColor(0, 114, 178).stroke_width(3),
             )])?;
-            let (first, last) = (self.source_path[0], self.source_path[self.source_path.len() - 1]);
+            let (first, last) = (
+                self.source_path[0],
+                self.source_path[self.source_path.len() - 1],
+            );
             chart.draw_series(
                 [first, last]
                     .into_iter()

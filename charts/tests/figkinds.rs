@@ -214,7 +214,14 @@ fn shaded_trajectories_have_a_colour_bar_obstacles_and_the_source_path() {
     let svg_plain = std::fs::read_to_string(&files[0]).unwrap();
     assert!(!svg_plain.contains("odor [counts]"));
     let height = |svg: &str| -> u32 {
-        svg.split("height=\"").nth(1).unwrap().split('"').next().unwrap().parse().unwrap()
+        svg.split("height=\"")
+            .nth(1)
+            .unwrap()
+            .split('"')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
     };
     assert!(height(&svg) > height(&svg_plain));
 }

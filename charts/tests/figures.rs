@@ -288,11 +288,12 @@ fn each_figure_writes_the_data_it_draws() {
         source: (1.0, 2.0, 0.12),
         paths: vec![vec![(15.0, 2.0, 0.0)], vec![(8.0, 2.5, 0.5)]],
         wind_rad: vec![0.0],
+        ..Default::default()
     };
     let files = trajectory.write(&dir.path().join("arena")).unwrap();
     assert_eq!(
         std::fs::read_to_string(&files[2]).unwrap(),
-        "path,x_m,y_m,shade\n0,15,2,0\n1,8,2.5,0.5\n"
+        "path,x_m,y_m,value,shade\n0,15,2,0,0\n1,8,2.5,0.5,0.5\n"
     );
     // A stem with a dot in its name keeps it.
     let files = bars.write(&dir.path().join("D-dgap-0.05")).unwrap();

@@ -286,7 +286,9 @@ impl ExperimentConfig {
             .map_err(|e| invalid(format!("simulate.world.plume: {e}")))?;
         let mut config: ExperimentConfig = match resolved {
             None => toml::from_str(text).map_err(|e| invalid(e.to_string()))?,
-            Some(table) => ExperimentConfig::deserialize(table).map_err(|e| invalid(e.to_string()))?,
+            Some(table) => {
+                ExperimentConfig::deserialize(table).map_err(|e| invalid(e.to_string()))?
+            }
         };
         config.base = base.to_path_buf();
         if config.format != EXPERIMENT_FORMAT {

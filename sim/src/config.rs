@@ -1556,9 +1556,11 @@ impl PlumeConfig {
                 drift_per_m,
             } => {
                 positive("rate_hz", rate_hz)?;
-                refuse(!drift_per_m.is_finite() || drift_per_m.abs() > 0.5, "drift_per_m", || {
-                    format!("must be within -0.5..0.5 m per m, got {drift_per_m}")
-                })?;
+                refuse(
+                    !drift_per_m.is_finite() || drift_per_m.abs() > 0.5,
+                    "drift_per_m",
+                    || format!("must be within -0.5..0.5 m per m, got {drift_per_m}"),
+                )?;
                 positive("initial_width_m", initial_width_m)?;
                 positive("particles", particles)?;
                 non_negative("sigma_p_m_s", sigma_p_m_s)?;
@@ -1732,12 +1734,20 @@ mod tests {
             height: ObstacleHeight::Tall,
         };
         let release = [(15.5, 2.0)];
-        assert!(config.obstacle_misplaced(&post(5.0, 2.0), &release, 0.06).is_ok());
-        let e = config.obstacle_misplaced(&post(1.2, 2.0), &release, 0.06).unwrap_err();
+        assert!(config
+            .obstacle_misplaced(&post(5.0, 2.0), &release, 0.06)
+            .is_ok());
+        let e = config
+            .obstacle_misplaced(&post(1.2, 2.0), &release, 0.06)
+            .unwrap_err();
         assert!(e.contains("source"), "{e}");
-        let e = config.obstacle_misplaced(&post(15.7, 2.0), &release, 0.06).unwrap_err();
+        let e = config
+            .obstacle_misplaced(&post(15.7, 2.0), &release, 0.06)
+            .unwrap_err();
         assert!(e.contains("robot 0's release point"), "{e}");
-        let e = config.obstacle_misplaced(&post(5.0, 3.9), &release, 0.06).unwrap_err();
+        let e = config
+            .obstacle_misplaced(&post(5.0, 3.9), &release, 0.06)
+            .unwrap_err();
         assert!(e.contains("outside"), "{e}");
     }
 }

@@ -88,15 +88,16 @@ mod wind_grid;
 mod world;
 
 pub use algorithms::{
-    plume_side, Algorithm, Casting, Decision, Formation, FormationForces,
-    Observation, PlumeLostFilter, RobotCentric, RobotIo, SurgeCast, SurgeSpiral, TeamMate, TARGETS,
+    plume_side, Algorithm, Casting, Decision, Formation, FormationForces, Observation,
+    PlumeLostFilter, RobotCentric, RobotIo, SurgeCast, SurgeSpiral, TeamMate, TARGETS,
 };
+pub use angle::wrap_angle;
 pub use config::{
-    AlgorithmConfig, ArenaConfig, Avoidance, Contact, FormationParameters, FormationStart, HitRule, LowConfidence,
-    ObstacleHandling, OdorSensorConfig, OdorThreshold, PlumeConfig, RobotCentricConfig,
-    RobotConfig, RobotKind, SimConfig, SourceConfig, StraightProfile, TeamConfig, WindConfig,
-    WindFieldConfig, WindGridFile, WindSensorBias, WindSensorConfig, KHEPERA3_RADIUS_M,
-    KHEPERA3_TOP_SPEED_M_S, KHEPERA3_WHEEL_BASE_M, KHEPERA3_WHEEL_DIAMETER_M,
+    AlgorithmConfig, ArenaConfig, Avoidance, Contact, FormationParameters, FormationStart, HitRule,
+    LowConfidence, ObstacleHandling, OdorSensorConfig, OdorThreshold, PlumeConfig,
+    RobotCentricConfig, RobotConfig, RobotKind, SimConfig, SourceConfig, StraightProfile,
+    TeamConfig, WindConfig, WindFieldConfig, WindGridFile, WindSensorBias, WindSensorConfig,
+    KHEPERA3_RADIUS_M, KHEPERA3_TOP_SPEED_M_S, KHEPERA3_WHEEL_BASE_M, KHEPERA3_WHEEL_DIAMETER_M,
     MAX_RUNS_PER_CONFIGURATION,
 };
 pub use contact::{separate_bodies, Disc, MAX_CONTACT_PASSES};
@@ -121,6 +122,5 @@ pub use sweep::{
     run_path, run_seed, run_sweep, ConfigurationSummary, PlannedRun, Shard, Sweep, SweepOptions,
     SweepSummary, UnknownConfiguration, UnknownRun,
 };
-pub use angle::wrap_angle;
 pub use wind::{WindField, WindMeasurement, WindSensor};
 pub use wind_grid::{GridError, GridSample, WindGrid};

@@ -1,10 +1,11 @@
 //! Robot bodies and how they move: a Khepera III (differential drive) or a
 //! holonomic point.
 
-use crate::config::{
-    RobotConfig, RobotKind, KHEPERA3_TOP_SPEED_M_S, KHEPERA3_WHEEL_BASE_M, KHEPERA3_WHEEL_DIAMETER_M,
-};
 use crate::angle::wrap_angle;
+use crate::config::{
+    RobotConfig, RobotKind, KHEPERA3_TOP_SPEED_M_S, KHEPERA3_WHEEL_BASE_M,
+    KHEPERA3_WHEEL_DIAMETER_M,
+};
 
 /// Heading-error gain of the Khepera's steering controller, 1/s.
 const STEERING_GAIN: f64 = 6.0;

@@ -4,8 +4,8 @@
 //! (unlike eq. 2.14's noise). Configured as `wind_sensor.bias`
 //! ([`WindSensorBias`]).
 
-use crate::config::WindSensorBias;
 use crate::angle::wrap_angle;
+use crate::config::WindSensorBias;
 
 /// The error of a reading of the wind from `from_robot_frame` (radians in
 /// the robot's frame, counter-clockwise from its forward axis), radians.

@@ -22,8 +22,16 @@ fn plan(config: &SimConfig, seed: u64) -> ScanPlan {
     let (xs, ys) = (config.source.x_m, config.source_y());
     let mut plan = ScanPlan::thesis(config, seed);
     plan.odor_grid = ScanGrid {
-        x: GridAxis { from_m: xs + 2.0, to_m: xs + 14.0, step_m: 1.0 },
-        y: GridAxis { from_m: ys - 0.8, to_m: ys + 0.8, step_m: 0.05 },
+        x: GridAxis {
+            from_m: xs + 2.0,
+            to_m: xs + 14.0,
+            step_m: 1.0,
+        },
+        y: GridAxis {
+            from_m: ys - 0.8,
+            to_m: ys + 0.8,
+            step_m: 0.05,
+        },
     };
     plan.wind_grid = None;
     plan
@@ -58,7 +66,10 @@ fn the_mean_plume_is_the_long_simulations_average() {
     for (k, &(x, y)) in points.iter().enumerate() {
         let simulated = sums[k] / steps as f64;
         let closed = mean.concentration(x, y);
-        assert!((simulated / closed - 1.0).abs() < 0.03, "({x}, {y}): {simulated} vs {closed}");
+        assert!(
+            (simulated / closed - 1.0).abs() < 0.03,
+            "({x}, {y}): {simulated} vs {closed}"
+        );
     }
 }
 
@@ -89,7 +100,12 @@ fn the_fit_recovers_a_synthetic_scans_plume() {
     let fit = fit_plume(&scan, &FitOptions::default()).unwrap();
     assert_recovered(
         &fit,
-        &[("sigma_p_m_s", 0.14), ("particles", 1.2e10), ("drift_per_m", 0.0), ("baseline", 200.0)],
+        &[
+            ("sigma_p_m_s", 0.14),
+            ("particles", 1.2e10),
+            ("drift_per_m", 0.0),
+            ("baseline", 200.0),
+        ],
     );
     // The fixed ones are as the fit started, without an sd.
     let gamma = fit.parameter("gamma_m2_s").unwrap();
@@ -103,14 +119,20 @@ fn a_drift_of_5_cm_per_m_is_recovered() {
     ));
     let mut plan = plan(&truth, 12);
     // The plume leaves the source's line by 70 cm at 14 m: scan where it goes.
-    plan.odor_grid.y = GridAxis { from_m: 1.5, to_m: 3.4, step_m: 0.05 };
+    plan.odor_grid.y = GridAxis {
+        from_m: 1.5,
+        to_m: 3.4,
+        step_m: 0.05,
+    };
     let scan = synthetic_scan(&truth, &plan).unwrap();
     let fit = fit_plume(&scan, &FitOptions::default()).unwrap();
     assert_recovered(&fit, &[("drift_per_m", 0.05), ("sigma_p_m_s", 0.1)]);
     let sd = fit.parameter("drift_per_m").unwrap().sd.unwrap();
     assert!(sd < 0.002, "{sd}");
     // The fitted plume drifts by it in the simulator too.
-    let sim::PlumeConfig::Filament { drift_per_m, .. } = fit.plume else { unreachable!() };
+    let sim::PlumeConfig::Filament { drift_per_m, .. } = fit.plume else {
+        unreachable!()
+    };
     assert!((drift_per_m - 0.05).abs() < 2.0 * sd);
 }
 
@@ -135,14 +157,21 @@ fn the_thesis_tunnels_scan_gives_a_35_cm_plume_at_14_m() {
     let mut plan = ScanPlan::thesis(&truth, 3);
     let ys = truth.source_y();
     plan.odor_grid = ScanGrid::thesis(&truth, 0.3, 0.05, 14.0);
-    plan.odor_grid.y = GridAxis { from_m: ys - 1.0, to_m: ys + 1.0, step_m: 0.05 };
+    plan.odor_grid.y = GridAxis {
+        from_m: ys - 1.0,
+        to_m: ys + 1.0,
+        step_m: 0.05,
+    };
     let scan = synthetic_scan(&truth, &plan).unwrap();
     let fit = fit_plume(&scan, &FitOptions::default()).unwrap();
     let width = fit.width_m(14.0);
     assert!((width.value - 0.354).abs() < 0.015, "{width:?}");
     // The wind's speed is the anemometer's, within its sd of the tunnel's.
     let u = fit.wind_speed;
-    assert!((u.value - 1.0).abs() < 3.0 * u.sd.unwrap().max(1e-3), "{u:?}");
+    assert!(
+        (u.value - 1.0).abs() < 3.0 * u.sd.unwrap().max(1e-3),
+        "{u:?}"
+    );
 }
 
 #[test]
@@ -151,27 +180,54 @@ fn a_scan_that_cannot_tell_a_parameter_is_refused_naming_it() {
     let scan = synthetic_scan(&truth, &plan(&truth, 4)).unwrap();
     // gamma and sigma_p widen the mean plume alike.
     let both = FitOptions {
-        free: vec![sim::FitParameter::SigmaP, sim::FitParameter::Gamma, sim::FitParameter::Particles],
+        free: vec![
+            sim::FitParameter::SigmaP,
+            sim::FitParameter::Gamma,
+            sim::FitParameter::Particles,
+        ],
         ..FitOptions::default()
     };
     let e = fit_plume(&scan, &both).unwrap_err().to_string();
-    assert!(e.starts_with("gamma_m2_s: not identifiable") && e.contains("sigma_p_m_s"), "{e}");
+    assert!(
+        e.starts_with("gamma_m2_s: not identifiable") && e.contains("sigma_p_m_s"),
+        "{e}"
+    );
     // One cross-section cannot tell the width at the source from the walk.
     let mut one = plan(&truth, 4);
-    one.odor_grid.x = GridAxis { from_m: 9.0, to_m: 9.0, step_m: 1.0 };
+    one.odor_grid.x = GridAxis {
+        from_m: 9.0,
+        to_m: 9.0,
+        step_m: 1.0,
+    };
     let scan = synthetic_scan(&truth, &one).unwrap();
     let widths = FitOptions {
-        free: vec![sim::FitParameter::SigmaP, sim::FitParameter::InitialWidth, sim::FitParameter::Particles],
+        free: vec![
+            sim::FitParameter::SigmaP,
+            sim::FitParameter::InitialWidth,
+            sim::FitParameter::Particles,
+        ],
         ..FitOptions::default()
     };
     let e = fit_plume(&scan, &widths).unwrap_err().to_string();
-    assert!(e.contains("not identifiable") && e.contains("initial_width_m"), "{e}");
+    assert!(
+        e.contains("not identifiable") && e.contains("initial_width_m"),
+        "{e}"
+    );
     // A scan that misses the plume sees no spread.
     let mut aside = plan(&truth, 4);
-    aside.odor_grid.y = GridAxis { from_m: 0.1, to_m: 0.6, step_m: 0.05 };
+    aside.odor_grid.y = GridAxis {
+        from_m: 0.1,
+        to_m: 0.6,
+        step_m: 0.05,
+    };
     let scan = synthetic_scan(&truth, &aside).unwrap();
-    let e = fit_plume(&scan, &FitOptions::default()).unwrap_err().to_string();
-    assert!(e.contains("not identifiable") && e.contains("near zero"), "{e}");
+    let e = fit_plume(&scan, &FitOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("not identifiable") && e.contains("near zero"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -199,20 +255,34 @@ fn a_sweep_reads_its_plume_from_a_plume_file_beside_it() {
     .unwrap();
     let sweep = sim::Sweep::from_file(&sweep).unwrap();
     assert_eq!(sweep.configurations[0].plume, plume);
-    let sim::PlumeConfig::Filament { particles, drift_per_m, .. } = sweep.configurations[1].plume
+    let sim::PlumeConfig::Filament {
+        particles,
+        drift_per_m,
+        ..
+    } = sweep.configurations[1].plume
     else {
         unreachable!()
     };
     assert_eq!((particles, drift_per_m), (1e10, 0.04));
     // The run's configuration JSON holds the numbers; a 0 drift is left out.
     let json = serde_json::to_string(&sweep.configurations[0]).unwrap();
-    assert!(json.contains("\"drift_per_m\":0.04") && !json.contains("PLUME"), "{json}");
-    assert!(!serde_json::to_string(&sim::PlumeConfig::default()).unwrap().contains("drift"));
+    assert!(
+        json.contains("\"drift_per_m\":0.04") && !json.contains("PLUME"),
+        "{json}"
+    );
+    assert!(!serde_json::to_string(&sim::PlumeConfig::default())
+        .unwrap()
+        .contains("drift"));
 
     // A file that is not a plume file is refused, naming it.
     std::fs::write(dir.path().join("fits/PLUME.toml"), "format = \"other\"\n").unwrap();
-    let e = sim::Sweep::from_file(&dir.path().join("sweep.toml")).unwrap_err().to_string();
-    assert!(e.contains("PLUME.toml") && e.contains("plumelab.plume/1"), "{e}");
+    let e = sim::Sweep::from_file(&dir.path().join("sweep.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("PLUME.toml") && e.contains("plumelab.plume/1"),
+        "{e}"
+    );
 }
 
 /// The plume's own drift moves the filaments, uniform wind or carried by a
@@ -224,13 +294,20 @@ fn the_plume_drifts_by_its_own_drift_in_either_wind() {
         .iter()
         .flat_map(|&x| [0.0, 4.0].map(|y| [x, y, 1.0, 0.0]))
         .collect();
-    std::fs::write(dir.path().join("flat.csv"), sim::WindGrid::csv_of("uniform", &nodes)).unwrap();
+    std::fs::write(
+        dir.path().join("flat.csv"),
+        sim::WindGrid::csv_of("uniform", &nodes),
+    )
+    .unwrap();
     for field in ["", "wind = { field = { from = \"flat.csv\" } }"] {
         let mut config = config(&format!(
             "plume = {{ model = \"filament\", drift_per_m = 0.05 }}\n{field}"
         ));
         config.load_wind_file(dir.path()).unwrap();
         let profile = sim::plume_profile(&config, 2, 10.0, 60.0).unwrap();
-        assert!((profile.mean_offset_m - 0.5).abs() < 0.02, "{field}: {profile:?}");
+        assert!(
+            (profile.mean_offset_m - 0.5).abs() < 0.02,
+            "{field}: {profile:?}"
+        );
     }
 }

@@ -198,7 +198,7 @@ pub struct RunsArgs {
     /// The N shards together are the whole sweep, file for file.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<Shard>,
-    /// Also draw the success rate per configuration into this folder (SVG and PNG).
+    /// Also draw the success rate per configuration into this folder (SVG, PNG and the data as CSV).
     #[arg(long)]
     pub plot: Option<PathBuf>,
 }
@@ -281,12 +281,19 @@ fn parse_grid(text: &str) -> anyhow::Result<sim::ScanGrid> {
         let [from_m, to_m, step_m] = v[..] else {
             bail!("grid axis '{part}': expected FROM:TO:STEP");
         };
-        Ok(sim::GridAxis { from_m, to_m, step_m })
+        Ok(sim::GridAxis {
+            from_m,
+            to_m,
+            step_m,
+        })
     };
     let Some((x, y)) = text.split_once(',') else {
         bail!("grid '{text}': expected X0:X1:DX,Y0:Y1:DY");
     };
-    Ok(sim::ScanGrid { x: axis(x)?, y: axis(y)? })
+    Ok(sim::ScanGrid {
+        x: axis(x)?,
+        y: axis(y)?,
+    })
 }
 
 /// What `sim scan` wrote (`--json`).

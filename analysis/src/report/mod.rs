@@ -12,8 +12,8 @@ mod sweep;
 mod tables;
 mod team_arrows;
 mod teams;
-mod thesis;
 mod theory;
+mod thesis;
 
 use std::path::{Path, PathBuf};
 

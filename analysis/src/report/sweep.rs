@@ -134,7 +134,10 @@ pub(crate) fn find_sweeps(analysis: &Analysis) -> Vec<Sweep> {
     let order = analysis.figure_order();
     let mut by_algorithm: BTreeMap<&str, Vec<&str>> = BTreeMap::new();
     for name in &order {
-        if let Some(a) = settings.get(name.as_str()).and_then(|s| s.algorithm.as_deref()) {
+        if let Some(a) = settings
+            .get(name.as_str())
+            .and_then(|s| s.algorithm.as_deref())
+        {
             by_algorithm.entry(a).or_default().push(name.as_str());
         }
     }
@@ -212,7 +215,8 @@ fn split_repeats(mut members: Vec<(f64, &str)>) -> Vec<(String, Vec<(f64, &str)>
 }
 
 /// Names the series of one figure: by the parameters that tell them apart
-/// (`team_size = 2`), else by their label patterns, else the algorithm.
+/// (`team_size = 2`; their label patterns where only the obstacles
+/// differ), else by their label patterns, else the algorithm.
 fn name_series(
     series: &mut [(String, Vec<(f64, String)>)],
     settings: &BTreeMap<&str, Setting>,
@@ -236,6 +240,19 @@ fn name_series(
                 }
             }
         }
+    }
+    // Obstacles in words are long for a legend: where they are all that
+    // differs and the labels tell the series apart, the labels name them.
+    let patterns: Vec<String> = series.iter().map(|s| label_pattern(&s.1[0].1)).collect();
+    if differing.len() == 1
+        && differing.contains("obstacles")
+        && patterns.iter().collect::<BTreeSet<_>>().len() == patterns.len()
+    {
+        for (s, name) in series.iter_mut().zip(patterns) {
+            s.0 = name;
+        }
+        series.sort_by(|a, b| a.0.cmp(&b.0));
+        return;
     }
     let names: Vec<String> = series
         .iter()
@@ -388,11 +405,18 @@ fn stem(sweep: &Sweep) -> String {
             .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
             .collect::<String>()
     };
-    format!("sweep-{}-{}", safe(&sweep.algorithm), safe(&sweep.parameter))
+    format!(
+        "sweep-{}-{}",
+        safe(&sweep.algorithm),
+        safe(&sweep.parameter)
+    )
 }
 
 /// Every sweep's figure (`sweep-ALGORITHM-PARAMETER`).
-pub(super) fn sweep_figures(analysis: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, AnalysisError> {
+pub(super) fn sweep_figures(
+    analysis: &Analysis,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, AnalysisError> {
     let mut files = Vec::new();
     for sweep in find_sweeps(analysis) {
         files.extend(sweep_chart(analysis, &sweep).write(&dir.join(stem(&sweep)))?);
@@ -485,11 +509,21 @@ mod tests {
         let d = parts.iter().find(|p| p.0 == "D-dgap-*").unwrap();
         assert_eq!(
             d.1,
-            vec![(0.1, "D-dgap-0.10"), (0.222, "D-dgap-0.22"), (0.3, "D-dgap-0.30")]
+            vec![
+                (0.1, "D-dgap-0.10"),
+                (0.222, "D-dgap-0.22"),
+                (0.3, "D-dgap-0.30")
+            ]
         );
-        assert!(parts.iter().filter(|p| p.0 != "D-dgap-*").all(|p| p.1.len() == 1));
+        assert!(parts
+            .iter()
+            .filter(|p| p.0 != "D-dgap-*")
+            .all(|p| p.1.len() == 1));
         // Without a repeat, the class stays whole whatever the labels.
         let parts = split_repeats(vec![(0.2, "B"), (0.1, "A"), (0.3, "C")]);
-        assert_eq!(parts, vec![(String::new(), vec![(0.1, "A"), (0.2, "B"), (0.3, "C")])]);
+        assert_eq!(
+            parts,
+            vec![(String::new(), vec![(0.1, "A"), (0.2, "B"), (0.3, "C")])]
+        );
     }
 }

@@ -46,8 +46,9 @@ pub(crate) fn team_arrow_chart(analysis: &Analysis) -> TeamArrowChart {
         });
     }
     TeamArrowChart {
-        title: "teams without collaboration: single robot -> expected Q_N -> measured team (mean d_o)"
-            .into(),
+        title:
+            "teams without collaboration: single robot -> expected Q_N -> measured team (mean d_o)"
+                .into(),
         groups,
     }
 }

@@ -11,8 +11,8 @@
 //! into its own frame by the measured wind angle, sets its wheel speeds.
 
 use super::{Decision, Observation, RobotIo};
-use crate::config::FormationParameters;
 use crate::angle::wrap_angle;
+use crate::config::FormationParameters;
 
 /// A mate this close across the wind (metres) repels as if it were this
 /// far: eq. 5.4's 1/x_i has no bound, and two robots level across the wind

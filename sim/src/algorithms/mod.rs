@@ -24,8 +24,8 @@ pub use surge_spiral::SurgeSpiral;
 
 use rand_chacha::ChaCha8Rng;
 
-use crate::config::AlgorithmConfig;
 use crate::angle::wrap_angle;
+use crate::config::AlgorithmConfig;
 
 /// What the algorithm knows at a step.
 #[derive(Debug, Clone, Copy)]

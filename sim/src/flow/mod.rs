@@ -37,8 +37,8 @@ use datasets::ObstacleHeight;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-pub use carried::CarriedPlume;
 use crate::wind_grid::WindGrid;
+pub use carried::CarriedPlume;
 
 use crate::config::{SimConfig, WindFieldConfig};
 use crate::error::SimError;

@@ -126,7 +126,9 @@ pub enum FitError {
     #[error("the scan has no odor points: nothing to fit the plume to")]
     NoOdor,
     /// The plume's origin is not a fitted quantity.
-    #[error("the scan's metadata names no source (`# source: x,y,z`): the fit places the plume at it")]
+    #[error(
+        "the scan's metadata names no source (`# source: x,y,z`): the fit places the plume at it"
+    )]
     NoSource,
     /// The wind's speed is needed and not known.
     #[error(
@@ -136,7 +138,9 @@ pub enum FitError {
     )]
     NoWindSpeed,
     /// Fewer points than parameters (and one to spare for the residual variance).
-    #[error("{points} odor points cannot fit {parameters} parameters (and their sds): scan more points")]
+    #[error(
+        "{points} odor points cannot fit {parameters} parameters (and their sds): scan more points"
+    )]
     TooFewPoints {
         /// Odor points in the scan.
         points: usize,
@@ -242,7 +246,10 @@ impl PlumeFitProblem {
         // The plume is fitted in the source's plane: of a scan at several
         // heights, the layer nearest the outlet.
         let points: Vec<[f64; 3]> = scan
-            .layer(ScanQuantity::Odor, nearest(&scan.heights(ScanQuantity::Odor), source.z_m))
+            .layer(
+                ScanQuantity::Odor,
+                nearest(&scan.heights(ScanQuantity::Odor), source.z_m),
+            )
             .into_iter()
             .map(|p| [p.x_m, p.y_m, p.value])
             .collect();
@@ -259,11 +266,13 @@ impl PlumeFitProblem {
             });
         }
         let wind_speed = wind_speed(scan).ok_or(FitError::NoWindSpeed)?;
-        let other = |key: &str| scan.metadata.other.get(key).and_then(|v| v.parse::<f64>().ok());
-        let dt_s = options
-            .dt_s
-            .or_else(|| other("dt_s"))
-            .unwrap_or(0.032);
+        let other = |key: &str| {
+            scan.metadata
+                .other
+                .get(key)
+                .and_then(|v| v.parse::<f64>().ok())
+        };
+        let dt_s = options.dt_s.or_else(|| other("dt_s")).unwrap_or(0.032);
         let start = MeanPlume::of_model(
             &options.start,
             [source.x_m, source.y_m],
@@ -290,7 +299,12 @@ impl PlumeFitProblem {
         problem.scale = problem
             .free
             .iter()
-            .map(|&p| problem.value_of(&problem.start, problem.start_baseline, p).abs().max(p.typical()))
+            .map(|&p| {
+                problem
+                    .value_of(&problem.start, problem.start_baseline, p)
+                    .abs()
+                    .max(p.typical())
+            })
             .collect();
         Ok(problem)
     }
@@ -475,10 +489,18 @@ impl PlumeFitProblem {
         let s2 = rss / (m - n) as f64;
         let jac = nalgebra::DMatrix::from_row_slice(m, n, &self.jacobian(theta));
         let jtj = jac.transpose() * &jac;
-        let inverse = jtj.clone().try_inverse().ok_or_else(|| FitError::NotIdentifiable {
-            parameter: self.free.iter().map(|p| p.name()).collect::<Vec<_>>().join(", "),
-            reason: "J^T J at the optimum is singular".into(),
-        })?;
+        let inverse = jtj
+            .clone()
+            .try_inverse()
+            .ok_or_else(|| FitError::NotIdentifiable {
+                parameter: self
+                    .free
+                    .iter()
+                    .map(|p| p.name())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                reason: "J^T J at the optimum is singular".into(),
+            })?;
         // The sandwich (White's HC1): a point's residual stands for its own
         // variance. A scan's in-plume points scatter far more than its
         // fresh-air ones (a 20 s mean of an intermittent plume against the

@@ -13,13 +13,14 @@ mod plume_file;
 mod synthetic;
 mod wind_map;
 
-pub use fit::{FitError, FitOptions, FitParameter, FitResidual, FittedValue, PlumeFit, PlumeFitProblem};
+use datasets::{Scan, ScanMetadata, ScanPoint, ScanQuantity, ScanSource};
+pub use fit::{
+    FitError, FitOptions, FitParameter, FitResidual, FittedValue, PlumeFit, PlumeFitProblem,
+};
 pub use mean_field::MeanPlume;
 pub use plume_file::{
-    plume_file_text, resolve_plume_from, resolve_plume_from_at, PlumeFileError,
-    PLUME_FORMAT,
+    plume_file_text, resolve_plume_from, resolve_plume_from_at, PlumeFileError, PLUME_FORMAT,
 };
-use datasets::{Scan, ScanMetadata, ScanPoint, ScanQuantity, ScanSource};
 pub use synthetic::{synthetic_scan, GridAxis, ScanGrid, ScanPlan};
 pub use wind_map::wind_grid_text;
 

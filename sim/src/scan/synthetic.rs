@@ -28,7 +28,9 @@ impl GridAxis {
     /// The lines, rounded to the micrometre (a scan's coordinates as the
     /// traversing system's controller would print them).
     pub fn lines(&self) -> Vec<f64> {
-        let n = ((self.to_m - self.from_m) / self.step_m + 1e-9).floor().max(0.0) as usize;
+        let n = ((self.to_m - self.from_m) / self.step_m + 1e-9)
+            .floor()
+            .max(0.0) as usize;
         (0..=n)
             .map(|k| ((self.from_m + k as f64 * self.step_m) * 1e6).round() / 1e6)
             .collect()
@@ -308,13 +310,11 @@ fn metadata(config: &SimConfig, plan: &ScanPlan) -> ScanMetadata {
             y_m: source.y,
             z_m: 0.0,
         }),
-        flow: Some(
-            match &config.wind.field {
-                WindFieldConfig::Uniform => "uniform".to_string(),
-                WindFieldConfig::AroundObstacles => "around-obstacles".to_string(),
-                WindFieldConfig::File(file) => format!("from {}", file.from.display()),
-            },
-        ),
+        flow: Some(match &config.wind.field {
+            WindFieldConfig::Uniform => "uniform".to_string(),
+            WindFieldConfig::AroundObstacles => "around-obstacles".to_string(),
+            WindFieldConfig::File(file) => format!("from {}", file.from.display()),
+        }),
         wind_speed_m_s: Some(config.wind.speed_m_s),
         arena: Some((config.arena.length_m, config.arena.width_m)),
         obstacles: config.obstacles.clone(),

@@ -79,24 +79,41 @@ pub fn run(args: CompareArgs, out: &Output) -> anyhow::Result<ExitCode> {
     xs.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
     std::fs::create_dir_all(&args.out).with_context(|| args.out.display().to_string())?;
     let mut compared = Vec::new();
-    let mut summary = CompareSummary { sections: Vec::new(), files: Vec::new() };
+    let mut summary = CompareSummary {
+        sections: Vec::new(),
+        files: Vec::new(),
+    };
     for &d in &args.at {
         let x = xs
             .iter()
             .copied()
-            .min_by(|a, b| (a - source_x - d).abs().total_cmp(&(b - source_x - d).abs()))
+            .min_by(|a, b| {
+                (a - source_x - d)
+                    .abs()
+                    .total_cmp(&(b - source_x - d).abs())
+            })
             .expect("a scan with odor points has a cross-section");
         let mut section: Vec<_> = odor.iter().filter(|p| (p.x_m - x).abs() < 1e-6).collect();
         section.sort_by(|a, b| a.y_m.total_cmp(&b.y_m));
         let ys: Vec<f64> = section.iter().map(|p| p.y_m).collect();
         let mut plan = ScanPlan::thesis(config, args.seed);
         plan.wind_grid = None;
-        plan.averaging_s = args.averaging_s.or(scan.metadata.averaging_s).unwrap_or(20.0);
+        plan.averaging_s = args
+            .averaging_s
+            .or(scan.metadata.averaging_s)
+            .unwrap_or(20.0);
         // The measured section's y lines (a scan's grid is regular: its
         // smallest gap is its step).
-        let step = ys.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+        let step = ys
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(f64::INFINITY, f64::min);
         plan.odor_grid = ScanGrid {
-            x: GridAxis { from_m: x, to_m: x, step_m: 1.0 },
+            x: GridAxis {
+                from_m: x,
+                to_m: x,
+                step_m: 1.0,
+            },
             y: GridAxis {
                 from_m: ys[0],
                 to_m: ys[ys.len() - 1],
@@ -146,7 +163,9 @@ pub fn run(args: CompareArgs, out: &Output) -> anyhow::Result<ExitCode> {
             horizontal_line: Some(("0".into(), 0.0)),
             log_y: false,
         };
-        summary.files.extend(chart.write(&args.out.join(format!("compare-{d}m")))?);
+        summary
+            .files
+            .extend(chart.write(&args.out.join(format!("compare-{d}m")))?);
         compared.extend(points);
     }
     let mut csv = String::from("downwind_m,x_m,y_m,measured,simulated,difference\n");

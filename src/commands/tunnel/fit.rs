@@ -20,13 +20,22 @@ fn residual_map(scan: &Scan, fit: &sim::PlumeFit) -> charts::ScanMap {
         .iter()
         .map(|r| (r.x_m, r.y_m, r.fitted - r.measured))
         .collect();
-    let largest = cells.iter().map(|c| c.2.abs()).fold(0.0, f64::max).max(1e-9);
+    let largest = cells
+        .iter()
+        .map(|c| c.2.abs())
+        .fold(0.0, f64::max)
+        .max(1e-9);
     let (x0, x1) = cells
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| (lo.min(c.0), hi.max(c.0)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| {
+            (lo.min(c.0), hi.max(c.0))
+        });
     let from = fit.mean.source_xy[0].min(x0);
     charts::ScanMap {
-        title: format!("fitted - measured odor (residual sd {:.2} counts)", fit.residual_sd),
+        title: format!(
+            "fitted - measured odor (residual sd {:.2} counts)",
+            fit.residual_sd
+        ),
         arena: scan.metadata.arena_or_lab(),
         cells,
         value_label: "fitted - measured [counts]".into(),
@@ -46,8 +55,9 @@ pub struct FitArgs {
     /// The scan file (plumelab.scan/1) with odor points.
     #[arg(long)]
     pub scan: PathBuf,
-    /// The plume file to write (PLUME.toml); the residual map is written
-    /// beside it as PLUME.residuals.csv, the scan's wind map as
+    /// The plume file to write (PLUME.toml); the residuals are written
+    /// beside it as PLUME.residuals.csv and drawn as PLUME.residual-map.svg
+    /// and .png, the scan's wind map as
     /// PLUME.wind.csv (when the scan has wind points).
     #[arg(long)]
     pub out: PathBuf,
@@ -100,7 +110,10 @@ pub fn run(args: FitArgs, out: &Output) -> anyhow::Result<ExitCode> {
         .map(|name| {
             FitParameter::from_name(name.trim()).with_context(|| {
                 let names: Vec<&str> = FitParameter::ALL.iter().map(|p| p.name()).collect();
-                format!("--free: no parameter '{name}' (one of {})", names.join(", "))
+                format!(
+                    "--free: no parameter '{name}' (one of {})",
+                    names.join(", ")
+                )
             })
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
@@ -131,12 +144,20 @@ pub fn run(args: FitArgs, out: &Output) -> anyhow::Result<ExitCode> {
         Some(Ok(text)) => Some(text),
         // The plume's fit does not need it: say why there is no grid file.
         Some(Err(e)) => {
-            eprintln!("warning: the scan's wind points are no wind grid the simulator reads ({e}): no {}", wind.display());
+            eprintln!(
+                "warning: the scan's wind points are no wind grid the simulator reads ({e}): no {}",
+                wind.display()
+            );
             None
         }
     };
     let mut account = toml::Table::new();
-    let name_of = |p: &Path| p.file_name().unwrap_or_default().to_string_lossy().to_string();
+    let name_of = |p: &Path| {
+        p.file_name()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .to_string()
+    };
     account.insert("scan".into(), args.scan.display().to_string().into());
     account.insert("points".into(), (fit.residuals.len() as i64).into());
     account.insert("residual_sd_counts".into(), fit.residual_sd.into());
@@ -174,9 +195,13 @@ pub fn run(args: FitArgs, out: &Output) -> anyhow::Result<ExitCode> {
         name_of(&args.out),
         fit.wind_speed.value,
     );
-    write(args.out.clone(), plume_file_text(&comment, &fit.plume, account), &mut files)?;
+    write(
+        args.out.clone(),
+        plume_file_text(&comment, &fit.plume, account),
+        &mut files,
+    )?;
     write(residuals, fit.residuals_csv(), &mut files)?;
-    files.extend(residual_map(&scan, &fit).write(&beside(&args.out, "residuals.svg"))?);
+    files.extend(residual_map(&scan, &fit).write(&beside(&args.out, "residual-map"))?);
     if let Some(text) = wind_text {
         write(wind, text, &mut files)?;
     }
@@ -191,7 +216,10 @@ pub fn run(args: FitArgs, out: &Output) -> anyhow::Result<ExitCode> {
         files,
     };
     out.result(&summary, || {
-        println!("{} odor points, residual sd {:.2} counts", summary.points, summary.residual_sd);
+        println!(
+            "{} odor points, residual sd {:.2} counts",
+            summary.points, summary.residual_sd
+        );
         for p in &summary.parameters {
             match p.sd {
                 Some(sd) => println!("  {:<16} {:.6e} +- {:.2e}", p.name, p.value, sd),
@@ -201,7 +229,11 @@ pub fn run(args: FitArgs, out: &Output) -> anyhow::Result<ExitCode> {
         println!(
             "  wind speed       {:.3} m/s{}",
             summary.wind_speed.value,
-            summary.wind_speed.sd.map(|s| format!(" +- {s:.3}")).unwrap_or_default()
+            summary
+                .wind_speed
+                .sd
+                .map(|s| format!(" +- {s:.3}"))
+                .unwrap_or_default()
         );
         println!(
             "  width at {} m    {:.3} +- {:.3} m",
