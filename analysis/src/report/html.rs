@@ -6,6 +6,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use super::text::{fixed, html_escape};
 use super::thesis::{THESIS_CAMPAIGN, THESIS_TABLE_3_1};
 use crate::{Analysis, AnalysisError};
 
@@ -155,18 +156,6 @@ fn thresholds(analysis: &Analysis) -> String {
         );
     }
     h
-}
-
-/// `v` with `d` decimals, `-` when missing (the report's tables).
-pub(super) fn fixed(v: Option<f64>, d: usize) -> String {
-    v.map(|x| format!("{x:.d$}")).unwrap_or_else(|| "-".into())
-}
-
-/// Text safe inside HTML.
-pub(super) fn html_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
 }
 
 /// The page's style: a readable column, every figure (inline SVG, or an
@@ -342,7 +331,7 @@ pub(super) fn html_report(
         );
     }
     h += "</table>\n";
-    h += &super::sweep::sweep_notes(analysis, html_escape);
+    h += &super::sweep::sweep_notes(analysis);
     h += "<h2>Figures</h2>\n";
     h += &figures_html(figures)?;
     let problems: Vec<&String> = analysis

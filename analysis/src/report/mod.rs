@@ -12,6 +12,7 @@ mod sweep;
 mod tables;
 mod team_arrows;
 mod teams;
+mod text;
 mod theory;
 mod thesis;
 

@@ -9,7 +9,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::html::html_escape;
+use super::text::html_escape;
 use crate::AnalysisError;
 
 /// The `format` of a preamble steps file.

@@ -22,6 +22,7 @@ use std::path::{Path, PathBuf};
 use charts::{Figure, MeanInterval, SweepChart, SweepPoint, SweepSeries};
 use datasets::ParameterValue;
 
+use super::text::html_escape;
 use crate::input::parameter_text;
 use crate::{Analysis, AnalysisError, ConfigurationStatistics};
 
@@ -425,10 +426,8 @@ pub(super) fn sweep_figures(
 }
 
 /// The report's words on its sweep figures: which sweeps were found, how,
-/// and the rule for the d_o left out, as HTML with names made safe by
-/// `html_escape` (the page's, passed in: the page includes these words);
-/// empty without a sweep.
-pub(super) fn sweep_notes(analysis: &Analysis, html_escape: fn(&str) -> String) -> String {
+/// and the rule for the d_o left out, as HTML; empty without a sweep.
+pub(super) fn sweep_notes(analysis: &Analysis) -> String {
     let sweeps = find_sweeps(analysis);
     if sweeps.is_empty() {
         return String::new();

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use charts::{BoxPlot, Figure};
 
-use super::html::{fixed, html_escape};
+use super::text::{fixed, html_escape};
 use crate::{Analysis, AnalysisError, RobotMetrics};
 
 /// How d_u of a moving-source run is measured, in words (the report and

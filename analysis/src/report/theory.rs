@@ -13,7 +13,7 @@ use charts::{DistributionChart, DistributionGroup, Figure};
 use datasets::ParameterValue;
 use rayon::prelude::*;
 
-use super::html::html_escape;
+use super::text::html_escape;
 use crate::theory::{Grid, LaminarModel, OverheadDistribution, TheoryAlgorithm};
 use crate::{Analysis, AnalysisError, ConfigurationStatistics};
 
