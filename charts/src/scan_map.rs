@@ -10,7 +10,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::figure::sealed::Draw;
-use crate::style::{axis_number, draw_legend, finite_range, legend_line, series_color};
+use crate::style::{axis_number, draw_legend, finite_range, legend_line, series_color, viridis};
 use crate::DrawError;
 
 /// Figure width, pixels (a 16 m arena wants room along its length).
@@ -28,34 +28,6 @@ const CAPTION_PX: u32 = 40;
 
 /// Grid points closer than this on the figure are not dotted, pixels.
 const MIN_DOT_SPACING_PX: f64 = 8.0;
-
-/// Viridis (matplotlib's default map: perceptually uniform, readable in
-/// grey and by colour-blind readers), eight stops.
-const VIRIDIS: [(u8, u8, u8); 8] = [
-    (68, 1, 84),
-    (70, 50, 127),
-    (54, 92, 141),
-    (39, 127, 143),
-    (31, 162, 136),
-    (74, 194, 110),
-    (160, 219, 57),
-    (254, 232, 37),
-];
-
-/// The colour of `t` in [0, 1] (clamped) on [`VIRIDIS`].
-fn viridis(t: f64) -> RGBColor {
-    let t = if t.is_finite() {
-        t.clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let scaled = t * (VIRIDIS.len() - 1) as f64;
-    let k = (scaled.floor() as usize).min(VIRIDIS.len() - 2);
-    let f = scaled - k as f64;
-    let mix = |a: u8, b: u8| (a as f64 + (b as f64 - a as f64) * f).round() as u8;
-    let (a, b) = (VIRIDIS[k], VIRIDIS[k + 1]);
-    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
-}
 
 /// A scan's values over the arena, one coloured cell per grid point.
 #[derive(Debug, Clone)]
@@ -298,16 +270,6 @@ impl ScanMap {
 mod tests {
     use super::*;
     use crate::Figure;
-
-    #[test]
-    fn viridis_runs_from_purple_to_yellow() {
-        assert_eq!(viridis(0.0), RGBColor(68, 1, 84));
-        assert_eq!(viridis(1.0), RGBColor(254, 232, 37));
-        assert_eq!(viridis(2.0), viridis(1.0));
-        assert_eq!(viridis(f64::NAN), viridis(0.0));
-        // Half way between the 4th and 5th stops.
-        assert_eq!(viridis(3.5 / 7.0), RGBColor(35, 145, 140));
-    }
 
     #[test]
     fn a_map_draws_its_cells_and_says_its_data() {

@@ -459,9 +459,47 @@ impl CategoryNames {
     }
 }
 
+/// Viridis (matplotlib's default map: perceptually uniform, readable in
+/// grey and by colour-blind readers), eight stops.
+pub(crate) const VIRIDIS: [(u8, u8, u8); 8] = [
+    (68, 1, 84),
+    (70, 50, 127),
+    (54, 92, 141),
+    (39, 127, 143),
+    (31, 162, 136),
+    (74, 194, 110),
+    (160, 219, 57),
+    (254, 232, 37),
+];
+
+/// The colour of `t` in [0, 1] (clamped) on [`VIRIDIS`].
+pub(crate) fn viridis(t: f64) -> RGBColor {
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let scaled = t * (VIRIDIS.len() - 1) as f64;
+    let k = (scaled.floor() as usize).min(VIRIDIS.len() - 2);
+    let f = scaled - k as f64;
+    let mix = |a: u8, b: u8| (a as f64 + (b as f64 - a as f64) * f).round() as u8;
+    let (a, b) = (VIRIDIS[k], VIRIDIS[k + 1]);
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn viridis_runs_from_purple_to_yellow() {
+        assert_eq!(viridis(0.0), RGBColor(68, 1, 84));
+        assert_eq!(viridis(1.0), RGBColor(254, 232, 37));
+        assert_eq!(viridis(2.0), viridis(1.0));
+        assert_eq!(viridis(f64::NAN), viridis(0.0));
+        // Half way between the 4th and 5th stops.
+        assert_eq!(viridis(3.5 / 7.0), RGBColor(35, 145, 140));
+    }
 
     #[test]
     fn tick_labels_are_short() {

@@ -6,7 +6,7 @@ use plotters::prelude::*;
 
 use crate::data::{csv_number, csv_row};
 use crate::floor::{draw_obstacles, FloorChart, FloorFrame, FloorObstacle, OnFloor};
-use crate::style::axis_number;
+use crate::style::{axis_number, viridis};
 use crate::DrawError;
 
 /// Robot paths over the arena, each point shaded by a value (odor), with
@@ -80,18 +80,17 @@ impl Shading {
     }
 }
 
-/// The colour of a shade in [0, 1]: grey (no odor) to red (most).
+/// The colour of a shade in [0, 1]: light green (no odor) to dark purple (most).
 fn shade_color(s: f64) -> RGBColor {
     let s = if s.is_finite() {
         s.clamp(0.0, 1.0)
     } else {
         0.0
     };
-    RGBColor(
-        (120.0 + 135.0 * s) as u8,
-        (120.0 * (1.0 - s)) as u8,
-        (120.0 * (1.0 - s)) as u8,
-    )
+    // Viridis run backwards from its light green (no odor) to its dark
+    // purple (most): readable by colour-blind readers and in grey, and
+    // never as light as the white floor (its yellow end is left out).
+    viridis(0.8 * (1.0 - s))
 }
 
 /// Pixels under the floor for the colour bar.
