@@ -82,7 +82,8 @@ fn scans_are_imported_mapped_and_their_page_renders() {
         "--json",
     ]);
     assert_eq!(wind["points"], 260, "{wind}");
-    for z in ["0.05", "0.3"] {
+    // The second height off the centimetre (34.5 cm): names with a dot.
+    for z in ["0.05", "0.345"] {
         ok_json(&[
             "tunnel",
             "import",
@@ -101,7 +102,7 @@ fn scans_are_imported_mapped_and_their_page_renders() {
     }
     // One scan of both quantities and both odor heights.
     let mut scan = Scan::read(&d.join("odor-0.05.csv")).unwrap();
-    for other in ["odor-0.3.csv", "wind.csv"] {
+    for other in ["odor-0.345.csv", "wind.csv"] {
         scan.points
             .extend(Scan::read(&d.join(other)).unwrap().points);
     }
@@ -155,9 +156,9 @@ fn scans_are_imported_mapped_and_their_page_renders() {
     for file in [
         "wind_speed_m_s-z10cm",
         "odor-z5cm",
-        "odor-z30cm",
+        "odor-z34.5cm",
         "plume-centre-z5cm",
-        "plume-width-z30cm",
+        "plume-width-z34.5cm",
     ] {
         let png = std::fs::read(out.join(format!("{file}.png"))).unwrap();
         assert!(png.starts_with(b"\x89PNG"), "{file}");
@@ -166,6 +167,8 @@ fn scans_are_imported_mapped_and_their_page_renders() {
             .starts_with("<svg"));
     }
     let data = std::fs::read_to_string(out.join("odor-z5cm.csv")).unwrap();
+    assert_eq!(data.lines().count(), 1 + 37 * 61);
+    let data = std::fs::read_to_string(out.join("odor-z34.5cm.csv")).unwrap();
     assert_eq!(data.lines().count(), 1 + 37 * 61);
     let page = out.join("index.html");
     let dom = renders_cleanly(&page, 7);

@@ -105,6 +105,8 @@ impl Annotations {
         let mut runs: Vec<LeftOutRun> = Vec::new();
         let mut listed: BTreeMap<String, usize> = BTreeMap::new();
         let mut header = false;
+        // A spreadsheet's "CSV UTF-8" starts with a byte-order mark.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         for (i, raw) in text.lines().enumerate() {
             let number = i + 1;
             let line = raw.trim();

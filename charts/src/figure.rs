@@ -106,7 +106,7 @@ impl FigureFormat {
 
 /// `STEM.EXTENSION`: the extension appended, so that a stem with a dot in
 /// its name (`D-dgap-0.05`) keeps it.
-pub(crate) fn with_extension(stem: &Path, extension: &str) -> PathBuf {
+pub fn figure_file(stem: &Path, extension: &str) -> PathBuf {
     let mut name = stem.as_os_str().to_owned();
     name.push(".");
     name.push(extension);
@@ -130,9 +130,9 @@ pub trait Figure: sealed::Draw {
                 reason: reason.into(),
             });
         }
-        let svg = with_extension(stem, "svg");
-        let png = with_extension(stem, "png");
-        let csv = with_extension(stem, "csv");
+        let svg = figure_file(stem, "svg");
+        let png = figure_file(stem, "png");
+        let csv = figure_file(stem, "csv");
         if let Some(dir) = stem.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|source| FigureError::Folder {
                 path: dir.to_path_buf(),

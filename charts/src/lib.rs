@@ -69,7 +69,7 @@ mod trajectory;
 pub use bar::BarChart;
 pub use box_plot::{BoxPlot, BoxSummary};
 pub use distribution::{DistributionChart, DistributionGroup};
-pub use figure::{DrawError, Figure, FigureError, FigureFormat};
+pub use figure::{figure_file, DrawError, Figure, FigureError, FigureFormat};
 pub use floor::FloorObstacle;
 pub use floor_plan::FloorPlan;
 pub use histogram::{Histogram, HistogramChart};

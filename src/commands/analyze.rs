@@ -1,6 +1,6 @@
 //! `plumelab analyze DATASET --out DIR`, `plumelab analyze DATASET --figures DIR --format pdf`
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use analysis::{
@@ -181,6 +181,20 @@ pub struct AnalyzeArgs {
 }
 
 pub fn run(args: AnalyzeArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    if let (Some(report), Some(figures)) = (&args.out, &args.figures) {
+        // The figure set removes the formats not asked for and writes each
+        // figure's data CSV: in the report's folders it would delete the
+        // report's figures or overwrite its tables.
+        let absolute = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+        let (report, figures) = (absolute(report), absolute(figures));
+        if figures == report || figures == report.join("figures") {
+            anyhow::bail!(
+                "--figures {} is the report's own folder (--out {}): give the figure set a folder of its own",
+                figures.display(),
+                report.display()
+            );
+        }
+    }
     let mut options = AnalysisOptions {
         group_by: args.group_by.clone(),
         selection: args.selection.clone(),

@@ -45,6 +45,14 @@ pub enum TunnelError {
     /// A figure that cannot be drawn.
     #[error(transparent)]
     Figure(#[from] charts::FigureError),
+    /// A figure just written that cannot be read back into the page.
+    #[error("cannot read {path}: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// What the operating system said.
+        source: std::io::Error,
+    },
     /// A file of the report that cannot be written.
     #[error("cannot write {path}: {source}")]
     Write {
@@ -234,7 +242,6 @@ pub fn write_scan_report(
                 show_points: true,
             };
             files.extend(map.write(&stem)?);
-            write(stem.with_extension("csv"), &map.data_csv(), &mut files)?;
             figures.push((title, stem));
         }
     }
@@ -483,14 +490,14 @@ fn html(
     }
     h += "<h2>Maps and figures</h2>\n<p>Each map: the grid points' values as colour (viridis), the grid points as dots, the arena's outline, the source (ringed dot) and obstacles; an odor map also shows the fitted centre line and the width band. PNG beside each SVG; the drawn values in the CSV of the same name.</p>\n";
     for (caption, stem) in figures {
-        let svg = stem.with_extension("svg");
-        let text = std::fs::read_to_string(&svg).map_err(|source| TunnelError::Write {
+        let svg = charts::figure_file(&stem, "svg");
+        let text = std::fs::read_to_string(&svg).map_err(|source| TunnelError::Read {
             path: svg.clone(),
             source,
         })?;
         let body = text.find("<svg").map_or(text.as_str(), |i| &text[i..]);
         let file = |ext: &str| {
-            stem.with_extension(ext)
+            svg.with_extension(ext)
                 .file_name()
                 .map(|f| f.to_string_lossy().into_owned())
                 .unwrap_or_default()

@@ -137,6 +137,15 @@ pub enum FitError {
          per metre as `sigma_p_m_s` does): add the anemometer's points or `# wind_speed_m_s`"
     )]
     NoWindSpeed,
+    /// A wind that carries no plume downwind.
+    #[error(
+        "wind speed: {speed_m_s} m/s (the mean of the scan's wind points, or its `# wind_speed_m_s`): \
+         the plume model needs a wind above 0 to carry the odor downwind"
+    )]
+    StillWind {
+        /// The speed found.
+        speed_m_s: f64,
+    },
     /// Fewer points than parameters (and one to spare for the residual variance).
     #[error(
         "{points} odor points cannot fit {parameters} parameters (and their sds): scan more points"
@@ -266,6 +275,11 @@ impl PlumeFitProblem {
             });
         }
         let wind_speed = wind_speed(scan).ok_or(FitError::NoWindSpeed)?;
+        if !(wind_speed.0 > 0.0 && wind_speed.0.is_finite()) {
+            return Err(FitError::StillWind {
+                speed_m_s: wind_speed.0,
+            });
+        }
         let other = |key: &str| {
             scan.metadata
                 .other

@@ -57,7 +57,8 @@ pub struct FitArgs {
     pub scan: PathBuf,
     /// The plume file to write (PLUME.toml); the residuals are written
     /// beside it as PLUME.residuals.csv and drawn as PLUME.residual-map.svg
-    /// and .png, the scan's wind map as
+    /// and .png (with the drawn values in PLUME.residual-map.csv), the
+    /// scan's wind map as
     /// PLUME.wind.csv (when the scan has wind points).
     #[arg(long)]
     pub out: PathBuf,
