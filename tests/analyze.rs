@@ -2,15 +2,13 @@
 //! threshold of a run that records none is asked for, never assumed; the
 //! trajectory figure labels the wind as the runs recorded it.
 
-use std::path::Path;
-
 use chrono::TimeZone;
 use datasets::*;
 
 mod common;
 #[path = "../analysis/tests/common/samples.rs"]
 mod samples;
-use common::{ok_json, plumelab, s};
+use common::{analyze_quickly as analyze, plumelab, s};
 
 /// A run of 40 samples 0.5 s apart along a straight line, odor readings
 /// 0, 1, ..., 9 repeating, no threshold parameter, no baseline; the wind
@@ -44,22 +42,6 @@ fn run(id: &str, wind_rad: f64) -> Run {
     });
     samples::straight_with_odor_ramp(&mut run, 40);
     run
-}
-
-fn analyze(runs: &Path, out: &Path, extra: &[&str]) -> serde_json::Value {
-    let mut args = vec![
-        "analyze",
-        s(runs),
-        "--out",
-        s(out),
-        "--resamples",
-        "199",
-        "--team-samples",
-        "1000",
-        "--json",
-    ];
-    args.extend_from_slice(extra);
-    ok_json(&args)
 }
 
 #[test]

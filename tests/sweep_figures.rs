@@ -8,7 +8,7 @@
 use std::path::Path;
 
 mod common;
-use common::{fails, ok_json, s};
+use common::{analyze_quickly as analyze, fails, ok_json, s};
 
 /// The shipped sweep `name` with fewer runs per configuration (and, given,
 /// a shorter time limit; only its first `configurations`), simulated into
@@ -58,22 +58,6 @@ fn tiny_sweep(
         "--json",
     ]);
     out
-}
-
-fn analyze(runs: &Path, out: &Path, extra: &[&str]) -> serde_json::Value {
-    let mut args = vec![
-        "analyze",
-        s(runs),
-        "--out",
-        s(out),
-        "--resamples",
-        "199",
-        "--team-samples",
-        "1000",
-        "--json",
-    ];
-    args.extend_from_slice(extra);
-    ok_json(&args)
 }
 
 /// The text of the report's "Parameter sweeps" section.

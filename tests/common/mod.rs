@@ -16,6 +16,25 @@ pub fn plumelab(args: &[&str]) -> Output {
         .expect("plumelab runs")
 }
 
+/// `plumelab analyze RUNS --out OUT --json EXTRA...` with few bootstrap
+/// resamples and team samples (the tests check what is found, not the
+/// intervals' last digit), which must succeed.
+pub fn analyze_quickly(runs: &Path, out: &Path, extra: &[&str]) -> Value {
+    let mut args = vec![
+        "analyze",
+        s(runs),
+        "--out",
+        s(out),
+        "--resamples",
+        "199",
+        "--team-samples",
+        "1000",
+        "--json",
+    ];
+    args.extend_from_slice(extra);
+    ok_json(&args)
+}
+
 /// Runs `plumelab ARGS`, which must succeed and print JSON on stdout.
 pub fn ok_json(args: &[&str]) -> Value {
     json_output(plumelab(args), &format!("plumelab {args:?}"))
