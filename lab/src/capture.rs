@@ -14,8 +14,14 @@
 //! calibration = "cam1.toml"   # plumelab.tsai/1 or SwisTrack XML, relative to this file
 //! input = "cam1.mkv"          # video file | "frames/%06d.png" | "v4l2:/dev/video0" | "gst:<pipeline>"
 //! ```
-//! Optional per camera: `threshold`, `roi = [x, y, w, h]`, `mask` (an image;
-//! black = ignore).
+//! Optional per camera: `threshold`, `min_area_px`, `max_area_px`,
+//! `min_compactness`, `roi = [x, y, w, h]`, `mask` (an image; black =
+//! ignore).
+//!
+//! [`CaptureManifest::save`] writes a manifest back in the same format
+//! with a backup of the file it replaces (the setup page's "save"); the
+//! file's comments are not kept (TOML is read into the fields above and
+//! written from them).
 
 use std::path::{Path, PathBuf};
 
@@ -45,7 +51,7 @@ pub struct CaptureManifest {
 }
 
 /// One camera of a capture manifest.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CaptureCamera {
     /// Its name.
@@ -59,12 +65,48 @@ pub struct CaptureCamera {
     /// Colour threshold of the LED detection.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub threshold: Option<f64>,
+    /// Blobs of fewer pixels are noise [default: the tracker's].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_area_px: Option<u32>,
+    /// Blobs of more pixels are not an LED [default: the tracker's].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_area_px: Option<u32>,
+    /// Blobs less compact than this (sqrt of the minor over the major
+    /// second moment; 1 = round) are streaks [default: the tracker's].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_compactness: Option<f64>,
     /// Region of interest, pixels: x, y, width, height.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub roi: Option<[u32; 4]>,
     /// A mask image, relative to the manifest: black pixels are ignored.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mask: Option<PathBuf>,
+}
+
+/// Copies the file at `path` to the first free of `NAME.bak`,
+/// `NAME.1.bak`, `NAME.2.bak`, ... beside it and returns the copy's path;
+/// `None` when there is no file at `path`. For the manifest and the mask
+/// images a save replaces.
+pub fn back_up(path: &Path) -> Result<Option<PathBuf>, CaptureManifestError> {
+    if !path.is_file() {
+        return Ok(None);
+    }
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let backup = (0..)
+        .map(|n| match n {
+            0 => path.with_file_name(format!("{name}.bak")),
+            n => path.with_file_name(format!("{name}.{n}.bak")),
+        })
+        .find(|p| !p.exists())
+        .expect("a free backup name");
+    std::fs::copy(path, &backup).map_err(|source| CaptureManifestError::Write {
+        path: backup.clone(),
+        source,
+    })?;
+    Ok(Some(backup))
 }
 
 /// A capture manifest that cannot be used.
@@ -121,6 +163,31 @@ impl CaptureManifest {
             path: path.to_path_buf(),
             source,
         })
+    }
+
+    /// Replaces the manifest at `path` with this one (written as
+    /// [`CaptureManifest::write`] does: the old file's comments are lost),
+    /// keeping the old file as a backup: `NAME.bak` beside it, or when
+    /// that exists already `NAME.1.bak`, `NAME.2.bak`, ... (a backup is
+    /// never overwritten, so `NAME.bak` is always the first manifest).
+    /// Returns the backup's path (`None` when there was no file to keep).
+    /// Checked as [`CaptureManifest::read`] checks before anything is
+    /// written; the new file is written beside and renamed over the old, so
+    /// a failed write leaves the old manifest in place.
+    pub fn save(&self, path: &Path) -> Result<Option<PathBuf>, CaptureManifestError> {
+        let text = toml::to_string_pretty(self).expect("a capture manifest is TOML");
+        Self::parse(&text, path)?;
+        let backup = back_up(path)?;
+        let written = |source| CaptureManifestError::Write {
+            path: path.to_path_buf(),
+            source,
+        };
+        let mut partial = path.as_os_str().to_owned();
+        partial.push(".partial");
+        let partial = PathBuf::from(partial);
+        std::fs::write(&partial, text).map_err(written)?;
+        std::fs::rename(&partial, path).map_err(written)?;
+        Ok(backup)
     }
 
     /// The same cameras, each calibrated by `calibrations/NAME.toml` (the
@@ -184,6 +251,22 @@ impl CaptureManifest {
                     "camera name '{}' is empty or used twice",
                     c.name
                 )));
+            }
+            if let Some(t) = c.min_compactness {
+                if !(0.0..=1.0).contains(&t) {
+                    return Err(invalid(format!(
+                        "camera {}: min_compactness = {t} must be from 0 to 1",
+                        c.name
+                    )));
+                }
+            }
+            if let (Some(min), Some(max)) = (c.min_area_px, c.max_area_px) {
+                if min > max {
+                    return Err(invalid(format!(
+                        "camera {}: min_area_px = {min} is above max_area_px = {max}",
+                        c.name
+                    )));
+                }
             }
             if let Some([_, _, w, h]) = c.roi {
                 if w == 0 || h == 0 {

@@ -18,9 +18,7 @@
 //!             name: LAB_CAMERAS.name(k),
 //!             calibration: format!("{}.toml", LAB_CAMERAS.name(k)).into(),
 //!             input: format!("{}.mkv", LAB_CAMERAS.name(k)),
-//!             threshold: None,
-//!             roi: None,
-//!             mask: None,
+//!             ..CaptureCamera::default() // detector settings: the tracker's defaults
 //!         })
 //!         .collect(),
 //! };
@@ -49,5 +47,7 @@
 mod capture;
 mod layout;
 
-pub use capture::{CaptureCamera, CaptureManifest, CaptureManifestError, CAPTURE_MANIFEST_FORMAT};
+pub use capture::{
+    back_up, CaptureCamera, CaptureManifest, CaptureManifestError, CAPTURE_MANIFEST_FORMAT,
+};
 pub use layout::{CameraLayout, LAB_CAMERAS};

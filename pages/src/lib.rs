@@ -9,6 +9,10 @@
 //!   localhost.
 //! - [`EventChannel`]: events published by a loop (never blocking it) to
 //!   every open page.
+//! - [`SetupSession`] and [`setup_router`]: the cameras' setup page
+//!   (`plumelab track setup`): each camera's frames with the LEDs and the
+//!   blobs turned away drawn, the detector's settings and masks edited,
+//!   the manifest saved with a backup.
 //!
 //! ```
 //! use std::io::{Read, Write};
@@ -29,6 +33,11 @@
 
 mod events;
 mod server;
+mod setup;
 
 pub use events::EventChannel;
 pub use server::{view_address, PageError, PageServer};
+pub use setup::{
+    setup_router, BlobView, CameraSummary, DetectorSettings, FrameBlobs, MaskShape, Saved,
+    SetupError, SetupSession,
+};

@@ -199,9 +199,7 @@ pub fn write_capture_manifest(
             name: c.name.clone(),
             calibration: format!("{}.toml", c.name).into(),
             input: input(&c.name),
-            threshold: None,
-            roi: None,
-            mask: None,
+            ..CaptureCamera::default()
         });
     }
     let path = dir.join("session.toml");

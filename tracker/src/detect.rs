@@ -194,15 +194,23 @@ impl Components {
         }
     }
 
-    fn blobs(mut self, colour: LedColour, config: &DetectorConfig, out: &mut Vec<Blob>) {
+    /// Each component's sums, in the order of its first run.
+    fn totals(mut self) -> Vec<Moments> {
         let n = self.runs.len();
         let mut total = vec![Moments::default(); n];
         for i in 0..n {
             let r = root(&mut self.runs, i);
             total[r].merge(&self.moments[i]);
         }
-        for (i, m) in total.iter().enumerate() {
-            if self.runs[i].parent != i || m.area < config.min_area || m.area > config.max_area {
+        (0..n)
+            .filter(|&i| self.runs[i].parent == i)
+            .map(|i| total[i])
+            .collect()
+    }
+
+    fn blobs(self, colour: LedColour, config: &DetectorConfig, out: &mut Vec<Blob>) {
+        for m in self.totals() {
+            if m.area < config.min_area || m.area > config.max_area {
                 continue;
             }
             let blob = m.blob(colour);
@@ -211,6 +219,94 @@ impl Components {
             }
         }
     }
+
+    /// Every component as a blob, with the limit it fails, if any.
+    fn judged(self, colour: LedColour, config: &DetectorConfig) -> Vec<(Blob, Option<Rejection>)> {
+        self.totals()
+            .iter()
+            .map(|m| {
+                let blob = m.blob(colour);
+                (blob, limit_failed(&blob, config))
+            })
+            .collect()
+    }
+}
+
+/// The area or compactness limit `blob` fails, in the order
+/// [`detect_blobs`] tests them.
+fn limit_failed(blob: &Blob, config: &DetectorConfig) -> Option<Rejection> {
+    if blob.area < config.min_area {
+        Some(Rejection::TooSmall)
+    } else if blob.area > config.max_area {
+        Some(Rejection::TooLarge)
+    } else if blob.compactness < config.min_compactness {
+        Some(Rejection::NotCompact)
+    } else {
+        None
+    }
+}
+
+/// Why a lit blob is not an LED.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Rejection {
+    /// Fewer pixels than `min_area` (noise).
+    TooSmall,
+    /// More pixels than `max_area` (a lamp, sunlight).
+    TooLarge,
+    /// Less compact than `min_compactness` (a streak: a wall's reflection).
+    NotCompact,
+    /// An LED by its limits, but its centroid lies outside the ROI.
+    OutsideRoi,
+    /// An LED by its limits, but the mask hides its centroid.
+    Masked,
+}
+
+impl Rejection {
+    /// A short name: `too_small`, `too_large`, `not_compact`,
+    /// `outside_roi`, `masked`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Rejection::TooSmall => "too_small",
+            Rejection::TooLarge => "too_large",
+            Rejection::NotCompact => "not_compact",
+            Rejection::OutsideRoi => "outside_roi",
+            Rejection::Masked => "masked",
+        }
+    }
+}
+
+impl std::fmt::Display for Rejection {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Rejection::TooSmall => "area below the minimum",
+            Rejection::TooLarge => "area above the maximum",
+            Rejection::NotCompact => "not compact enough",
+            Rejection::OutsideRoi => "outside the region of interest",
+            Rejection::Masked => "under the mask",
+        })
+    }
+}
+
+/// A lit blob the detector did not take, and why.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RejectedBlob {
+    /// The blob as the detector measured it (over the whole frame, for one
+    /// outside the ROI or under the mask).
+    pub blob: Blob,
+    /// Why it is not an LED.
+    pub reason: Rejection,
+}
+
+/// What [`explain_blobs`] found: the LEDs and what was turned away.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ExplainedBlobs {
+    /// Exactly [`detect_blobs`]'s result.
+    pub accepted: Vec<Blob>,
+    /// The other lit blobs, reds first: every component inside the ROI
+    /// that fails an area or compactness limit, and every one outside the
+    /// ROI or under the mask that passes them (one that also fails a limit
+    /// would be turned away anyway and is not listed).
+    pub rejected: Vec<RejectedBlob>,
 }
 
 /// Whether any of the 24 bytes (8 BGR pixels) exceeds `t`: the SWAR test
@@ -245,21 +341,84 @@ fn step(comps: &mut Components, open: &mut Option<usize>, excess: i16, x: usize,
 /// Every red and green blob of `image` that passes the limits, reds first,
 /// each colour in order of its first pixel (top to bottom).
 pub fn detect_blobs(image: &BgrImage, config: &DetectorConfig) -> Vec<Blob> {
-    let roi = config.roi.unwrap_or(Roi {
+    let (red, green) = components(image, config, true);
+    let mut out = Vec::new();
+    red.blobs(LedColour::Red, config, &mut out);
+    green.blobs(LedColour::Green, config, &mut out);
+    out
+}
+
+/// [`detect_blobs`] with the blobs it turned away and why (for tuning the
+/// limits, the ROI and the mask by eye): a second scan of the whole frame
+/// without ROI or mask finds what they hide. Slower than [`detect_blobs`];
+/// not for the tracking loop.
+pub fn explain_blobs(image: &BgrImage, config: &DetectorConfig) -> ExplainedBlobs {
+    let (red, green) = components(image, config, true);
+    let mut explained = ExplainedBlobs::default();
+    let mut limited = Vec::new();
+    for (comps, colour) in [(red, LedColour::Red), (green, LedColour::Green)] {
+        for (blob, failed) in comps.judged(colour, config) {
+            match failed {
+                None => explained.accepted.push(blob),
+                Some(reason) => limited.push(RejectedBlob { blob, reason }),
+            }
+        }
+    }
+    let mut hidden = Vec::new();
+    if config.roi.is_some() || config.mask.is_some() {
+        let (red, green) = components(image, config, false);
+        let mask = usable_mask(image, config);
+        for (comps, colour) in [(red, LedColour::Red), (green, LedColour::Green)] {
+            for (blob, failed) in comps.judged(colour, config) {
+                if failed.is_some() {
+                    continue;
+                }
+                let (px, py) = (blob.x.floor() as usize, blob.y.floor() as usize);
+                let reason = if config.roi.is_some_and(|r| {
+                    !((r.x..r.x + r.width).contains(&px) && (r.y..r.y + r.height).contains(&py))
+                }) {
+                    Rejection::OutsideRoi
+                } else if mask.is_some_and(|m| !m.allows(px.min(m.width - 1), py.min(m.height - 1))) {
+                    Rejection::Masked
+                } else {
+                    // Inside and unmasked: the first scan saw it.
+                    continue;
+                };
+                hidden.push(RejectedBlob { blob, reason });
+            }
+        }
+    }
+    explained.rejected = limited.into_iter().chain(hidden).collect();
+    // Reds first, as the accepted ones (a stable sort keeps each colour's order).
+    explained.rejected.sort_by_key(|r| r.blob.colour);
+    explained
+}
+
+/// The mask when it fits the image (one of another size is ignored, as
+/// [`detect_blobs`] ignores it).
+fn usable_mask<'a>(image: &BgrImage, config: &'a DetectorConfig) -> Option<&'a Mask> {
+    config
+        .mask
+        .as_ref()
+        .filter(|m| m.width == image.width && m.height == image.height)
+}
+
+/// Both colours' connected components of lit pixels, inside the ROI and
+/// the mask when `restricted` (else over the whole frame).
+fn components(image: &BgrImage, config: &DetectorConfig, restricted: bool) -> (Components, Components) {
+    let whole = Roi {
         x: 0,
         y: 0,
         width: image.width,
         height: image.height,
-    });
+    };
+    let roi = config.roi.filter(|_| restricted).unwrap_or(whole);
     let (x0, y0) = (roi.x.min(image.width), roi.y.min(image.height));
     let (x1, y1) = (
         (roi.x + roi.width).min(image.width),
         (roi.y + roi.height).min(image.height),
     );
-    let mask = config
-        .mask
-        .as_ref()
-        .filter(|m| m.width == image.width && m.height == image.height);
+    let mask = usable_mask(image, config).filter(|_| restricted);
     let t = config.threshold as i16;
     let mut red = Components::new();
     let mut green = Components::new();
@@ -310,15 +469,81 @@ pub fn detect_blobs(image: &BgrImage, config: &DetectorConfig) -> Vec<Blob> {
             green.close_run(i, x1);
         }
     }
-    let mut out = Vec::new();
-    red.blobs(LedColour::Red, config, &mut out);
-    green.blobs(LedColour::Green, config, &mut out);
-    out
+    (red, green)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::any_byte_above;
+    use super::*;
+
+    /// A dark frame with red squares (x, y, side) and one red streak.
+    fn frame(w: usize, h: usize, squares: &[(usize, usize, usize)]) -> Vec<u8> {
+        let mut px = vec![12u8; 3 * w * h];
+        let mut paint = |x: usize, y: usize| px[3 * (y * w + x)..3 * (y * w + x) + 3].copy_from_slice(&[20, 30, 230]);
+        for &(x0, y0, side) in squares {
+            for y in y0..y0 + side {
+                for x in x0..x0 + side {
+                    paint(x, y);
+                }
+            }
+        }
+        // A streak: 30 x 1 pixels.
+        for x in 5..35 {
+            paint(x, 70);
+        }
+        px
+    }
+
+    #[test]
+    fn the_rejected_blobs_are_named_and_the_accepted_are_detect_blobs() {
+        let (w, h) = (120, 80);
+        // A 1-pixel speck, a 40x40 flood, two LEDs (one at x 90, outside the
+        // ROI below), one LED under the mask.
+        let px = frame(w, h, &[(2, 2, 1), (60, 2, 40), (10, 20, 3), (90, 50, 3), (30, 50, 3)]);
+        let image = BgrImage::new(w, h, &px).unwrap();
+        let mut mask = Mask {
+            width: w,
+            height: h,
+            data: vec![255; w * h],
+        };
+        for y in 45..60 {
+            for x in 25..40 {
+                mask.data[y * w + x] = 0;
+            }
+        }
+        let config = DetectorConfig {
+            min_area: 4,
+            max_area: 500,
+            roi: Some(Roi { x: 0, y: 0, width: 80, height: 80 }),
+            mask: Some(mask),
+            ..DetectorConfig::default()
+        };
+        let explained = explain_blobs(&image, &config);
+        assert_eq!(explained.accepted, detect_blobs(&image, &config));
+        assert_eq!(explained.accepted.len(), 1);
+        assert!((explained.accepted[0].x - 11.5).abs() < 1e-9);
+        let mut reasons: Vec<(Rejection, i64)> = explained
+            .rejected
+            .iter()
+            .map(|r| (r.reason, r.blob.x.floor() as i64))
+            .collect();
+        reasons.sort();
+        // The flood is cut by the ROI (x < 80) to 20 x 40 = 800 px, above
+        // the maximum; over the whole frame it is too large as well, so it
+        // is not listed again as outside the ROI.
+        assert_eq!(
+            reasons,
+            [
+                (Rejection::TooSmall, 2),
+                (Rejection::TooLarge, 70),
+                (Rejection::NotCompact, 20),
+                (Rejection::OutsideRoi, 91),
+                (Rejection::Masked, 31),
+            ]
+        );
+        // Reds only here, in the order of detect_blobs's colours.
+        assert!(explained.rejected.iter().all(|r| r.blob.colour == LedColour::Red));
+    }
 
     #[test]
     fn the_word_test_agrees_with_looking_at_every_byte() {

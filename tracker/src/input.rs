@@ -103,6 +103,13 @@ impl FrameSource {
         )
     }
 
+    /// The frames a file or an image sequence holds, as its container
+    /// says (`None` when it says nothing, as a device does).
+    pub fn frame_count(&self) -> Option<u64> {
+        let n = self.capture.get(videoio::CAP_PROP_FRAME_COUNT).unwrap_or(0.0);
+        (n.is_finite() && n >= 1.0).then_some(n as u64)
+    }
+
     /// Frames read so far.
     pub fn frames_read(&self) -> u64 {
         self.frames_read

@@ -28,7 +28,9 @@
 //! - [`BgrImage`], [`Roi`], [`Mask`]: the frames the detector reads.
 //! - [`detect_blobs`] with [`DetectorConfig`]: [`Blob`]s by channel
 //!   differences, run-length connected components, area and compactness
-//!   limits, intensity-weighted centroids.
+//!   limits, intensity-weighted centroids; [`explain_blobs`]: the same
+//!   and the blobs turned away, each with its [`Rejection`] (for tuning by
+//!   eye); [`camera_detector`]: a manifest camera's settings.
 //! - [`pair_leds`]: [`LedPair`]s by least-total-distance assignment.
 //! - [`particles_in_world`]: a camera's pairs as world [`Particle`]s
 //!   through its Tsai model (both LEDs mapped), with the accuracy expected
@@ -73,7 +75,10 @@ mod world;
 
 pub use accuracy::{read_video_truth, tracking_accuracy, TrackingAccuracy, TruePose, TruthError};
 pub use annotate::Annotator;
-pub use detect::{detect_blobs, Blob, DetectorConfig, LedColour};
+pub use detect::{
+    detect_blobs, explain_blobs, Blob, DetectorConfig, ExplainedBlobs, LedColour, RejectedBlob,
+    Rejection,
+};
 pub use identity::{IdentityConfig, IdentityTracker, TrackedRobot};
 pub use image::{BgrImage, ImageSizeError, Mask, Roi};
 pub use input::{FrameSource, InputError};
@@ -90,6 +95,7 @@ pub use record::{
     Recorder, FLUSH_INTERVAL,
 };
 pub use tracking::{
-    CameraFrame, CameraState, FrameOutput, PulsedImage, TrackError, Tracker, TrackingOptions,
+    camera_detector, CameraFrame, CameraState, FrameOutput, PulsedImage, TrackError, Tracker,
+    TrackingOptions,
 };
 pub use world::{particles_in_world, Particle, CENTRE_SD_M, CORNER_SD_M};

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use calib::tsai::TsaiCamera;
-use lab::{CaptureManifest, CaptureManifestError};
+use lab::{CaptureCamera, CaptureManifest, CaptureManifestError};
 
 use crate::detect::{detect_blobs, DetectorConfig};
 use crate::identity::{IdentityConfig, IdentityTracker, TrackedRobot};
@@ -216,6 +216,33 @@ fn camera_frame(
     }
 }
 
+/// A manifest camera's detector: its threshold, area and compactness
+/// limits (the defaults where it names none), ROI and mask (read from its
+/// image, relative to `base`, which must be `size` pixels).
+pub fn camera_detector(
+    camera: &CaptureCamera,
+    base: &Path,
+    size: (u32, u32),
+) -> Result<DetectorConfig, TrackError> {
+    let mut detector = DetectorConfig::default();
+    if let Some(t) = camera.threshold {
+        detector.threshold = t.clamp(1.0, 254.0) as u8;
+    }
+    detector.min_area = camera.min_area_px.unwrap_or(detector.min_area);
+    detector.max_area = camera.max_area_px.unwrap_or(detector.max_area);
+    detector.min_compactness = camera.min_compactness.unwrap_or(detector.min_compactness);
+    detector.roi = camera.roi.map(|[x, y, width, height]| Roi {
+        x: x as usize,
+        y: y as usize,
+        width: width as usize,
+        height: height as usize,
+    });
+    if let Some(mask) = &camera.mask {
+        detector.mask = Some(load_mask(&camera.name, &base.join(mask), size)?);
+    }
+    Ok(detector)
+}
+
 fn load_mask(camera: &str, path: &Path, size: (u32, u32)) -> Result<Mask, TrackError> {
     use opencv::prelude::*;
     let bad = |reason: String| TrackError::Mask {
@@ -314,19 +341,7 @@ impl Tracker {
                 }
                 None => video_size,
             };
-            let mut detector = DetectorConfig::default();
-            if let Some(t) = c.threshold {
-                detector.threshold = t.clamp(1.0, 254.0) as u8;
-            }
-            detector.roi = c.roi.map(|[x, y, width, height]| Roi {
-                x: x as usize,
-                y: y as usize,
-                width: width as usize,
-                height: height as usize,
-            });
-            if let Some(mask) = &c.mask {
-                detector.mask = Some(load_mask(&c.name, &base.join(mask), size)?);
-            }
+            let detector = camera_detector(c, base, size)?;
             // The LEDs' image distance at the image centre, from the lens's
             // scale there; pairs up to twice that (tilt, distortion) are
             // taken. Uncalibrated: the lab's cameras' (about 13 px).

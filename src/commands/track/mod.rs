@@ -16,6 +16,8 @@ use tracker::{
 
 use crate::output::Output;
 
+mod setup;
+
 /// Reads every camera of a capture manifest (plumelab.session/1:
 /// frame rate, marker height, per camera its calibration and input: a
 /// video file, an image sequence, v4l2:/dev/videoN or gst:<pipeline>),
@@ -24,11 +26,16 @@ use crate::output::Output;
 /// robots' identities; writes the run file (poses from the cameras) and
 /// can stream SwisTrack's NMEA over TCP and positions to the robots over
 /// UDP while it runs (tracker/PROTOCOL.md).
+///
+/// `plumelab track setup` serves the cameras' setup page instead.
 #[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct TrackArgs {
+    #[command(subcommand)]
+    pub command: Option<TrackCommand>,
     /// The capture manifest.
-    #[arg(long)]
-    pub session: PathBuf,
+    #[arg(long, required = true)]
+    pub session: Option<PathBuf>,
     /// The run file to write (MCAP); optional with --image-only.
     #[arg(long, required_unless_present = "image_only")]
     pub out: Option<PathBuf>,
@@ -75,7 +82,17 @@ pub struct TrackArgs {
     pub truth: Option<PathBuf>,
 }
 
+/// What `plumelab track` does besides tracking.
+#[derive(Debug, clap::Subcommand)]
+pub enum TrackCommand {
+    Setup(setup::SetupArgs),
+}
+
 pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
+    if let Some(TrackCommand::Setup(setup)) = args.command {
+        return setup::run(setup, out);
+    }
+    let session_path = args.session.clone().context("--session is required")?;
     let arena = args.arena.unwrap_or(Arena::LAB);
     // Read before tracking: a bad truth file should not cost a whole run.
     let truth = args.truth.as_deref().map(read_video_truth).transpose()?;
@@ -89,8 +106,8 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
         calibrations_optional: args.image_only.is_some(),
         ..Default::default()
     };
-    let mut session = Tracker::open(&args.session, options)
-        .with_context(|| format!("{}: cannot start tracking", args.session.display()))?;
+    let mut session = Tracker::open(&session_path, options)
+        .with_context(|| format!("{}: cannot start tracking", session_path.display()))?;
     for c in session.cameras.iter().filter(|c| c.camera.is_none()) {
         eprintln!(
             "note: camera {} has no calibration: image positions only",
@@ -122,7 +139,7 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
                 seed: None,
                 hardware: Some(format!("plumelab track, {} cameras", session.cameras.len())),
             },
-            notes: format!("tracked from {}", args.session.display()),
+            notes: format!("tracked from {}", session_path.display()),
             odor_baselines: Vec::new(),
             obstacles: Vec::new(),
             source_motion: None,
