@@ -264,7 +264,7 @@ fn the_setup_page_shows_the_blobs_changes_them_and_saves_the_manifest() {
         let dom = chromium_page(browser, &page, None);
         let section = camera_section(&dom, k);
         assert!(section.contains(&format!("data-red=\"{}\"", changed["red"])), "{section}");
-        assert!(section.contains("value=\"200\""), "the page shows the threshold: {section}");
+        assert!(section.contains("data-threshold=\"200\""), "the page shows the threshold: {section}");
     }
     // Bad settings are refused by name.
     let mut bad = settings.clone();

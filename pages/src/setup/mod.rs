@@ -139,10 +139,12 @@ pub struct FrameBlobs {
     pub accepted: Vec<BlobView>,
     /// The blobs turned away.
     pub rejected: Vec<BlobView>,
+    /// The settings they were found with.
+    pub settings: DetectorSettings,
 }
 
 impl FrameBlobs {
-    fn of(camera: usize, frame: u64, blobs: &ExplainedBlobs) -> Self {
+    fn of(camera: usize, frame: u64, blobs: &ExplainedBlobs, settings: DetectorSettings) -> Self {
         let view = |b: &tracker::Blob, reason: Option<tracker::Rejection>| BlobView {
             colour: match b.colour {
                 tracker::LedColour::Red => "red",
@@ -163,6 +165,7 @@ impl FrameBlobs {
             green: count(tracker::LedColour::Green),
             accepted: blobs.accepted.iter().map(|b| view(b, None)).collect(),
             rejected: blobs.rejected.iter().map(|r| view(&r.blob, Some(r.reason))).collect(),
+            settings,
         }
     }
 }
@@ -238,8 +241,9 @@ impl SetupSession {
 
     /// Camera `index`'s blobs in frame `frame` with its settings now.
     pub fn blobs(&mut self, index: usize, frame: u64) -> Result<FrameBlobs, SetupError> {
-        let (shown, explained) = self.camera(index)?.explain(frame)?;
-        Ok(FrameBlobs::of(index, shown, &explained))
+        let camera = self.camera(index)?;
+        let (shown, explained) = camera.explain(frame)?;
+        Ok(FrameBlobs::of(index, shown, &explained, camera.settings()))
     }
 
     /// Camera `index`'s frame `frame` with its blobs, ROI and mask drawn,

@@ -56,7 +56,10 @@ function showBlobs(camera, blobs) {
   counts.dataset.red = blobs.red;
   counts.dataset.green = blobs.green;
   counts.dataset.rejected = blobs.rejected.length;
-  counts.textContent = `frame ${blobs.frame}: ${blobs.red} red, ${blobs.green} green LEDs; `
+  const s = blobs.settings;
+  counts.dataset.threshold = s.threshold;
+  counts.textContent = `frame ${blobs.frame}, threshold ${s.threshold}, `
+    + `${s.min_area_px}-${s.max_area_px} px, compactness ${s.min_compactness}: ${blobs.red} red, ${blobs.green} green LEDs; `
     + `${blobs.rejected.length} turned away${reasons ? ` (${reasons})` : ''}`;
   const rows = blobs.accepted.concat(blobs.rejected).map((b) => {
     const tr = document.createElement('tr');
