@@ -8,7 +8,10 @@ use clap::Args;
 
 use crate::output::Output;
 
-/// Serves the cameras' setup page (what SwisTrack's GUI gave): per camera
+/// Serves the cameras' setup page: each camera's image with its blobs, the
+/// detector's settings and masks edited and saved into the manifest.
+///
+/// What SwisTrack's GUI gave: per camera
 /// of the capture manifest its image (a recording frame by frame with a
 /// slider and step buttons; a v4l2:/gst: device live) with the red and
 /// green LEDs circled and every blob turned away boxed with why (area
