@@ -1,5 +1,6 @@
 //! The report pages as a reader and a journal see them, on the shipped
-//! figure-3-8 and formation sweeps with a few runs each: in headless
+//! figure-3-8, formation and obstacles-figure-3-22 sweeps with a few runs
+//! each (the last two with a category panel): in headless
 //! Chromium every figure fits the page (none wider than it, no sideways
 //! scrolling, at a desktop's and at a narrow window's width) and renders;
 //! no two labels of any figure overlap or leave the figure (each figure's
@@ -15,9 +16,9 @@ use std::sync::Arc;
 mod common;
 use common::{ok_json, s, simulate};
 
-/// The shipped sweep `name` with `runs` runs per configuration, simulated
-/// into `dir/runs`.
-fn simulated(name: &str, runs: usize, dir: &Path) -> PathBuf {
+/// The shipped sweep `name` with `runs` runs per configuration (each
+/// ended after `time_limit_s`, given), simulated into `dir/runs`.
+fn simulated(name: &str, runs: usize, time_limit_s: Option<f64>, dir: &Path) -> PathBuf {
     let shipped = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("sim/sweeps")
         .join(name);
@@ -27,12 +28,22 @@ fn simulated(name: &str, runs: usize, dir: &Path) -> PathBuf {
         .find(|l| l.starts_with("runs_per_configuration"))
         .unwrap()
         .to_string();
+    let mut text = text.replace(&line, &format!("runs_per_configuration = {runs}"));
+    if let Some(limit) = time_limit_s {
+        text = text
+            .lines()
+            .map(|l| {
+                if l.starts_with("time_limit_s") {
+                    format!("time_limit_s = {limit:?}")
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+    }
     let sweep = dir.join(name);
-    std::fs::write(
-        &sweep,
-        text.replace(&line, &format!("runs_per_configuration = {runs}")),
-    )
-    .unwrap();
+    std::fs::write(&sweep, text).unwrap();
     let out = dir.join("runs");
     simulate(&sweep, &out);
     out
@@ -329,9 +340,9 @@ fn output_of(tool: &str, args: &[&str]) -> String {
 
 /// The report of `sweep` (a few runs per configuration): every figure fits
 /// the page at two widths, and no figure's labels overlap.
-fn report_is_printable(sweep: &str, runs: usize) {
+fn report_is_printable(sweep: &str, runs: usize, time_limit_s: Option<f64>) {
     let dir = tempfile::tempdir().unwrap();
-    let runs = simulated(sweep, runs, dir.path());
+    let runs = simulated(sweep, runs, time_limit_s, dir.path());
     let out = dir.path().join("report");
     analyze(&runs, &["--out", s(&out)]);
     let drawn = labels_are_apart(&out.join("figures"));
@@ -355,18 +366,26 @@ fn report_is_printable(sweep: &str, runs: usize) {
 
 #[test]
 fn the_figure_3_8_report_fits_the_page_and_no_labels_overlap() {
-    report_is_printable("figure-3-8.toml", 2);
+    report_is_printable("figure-3-8.toml", 2, None);
 }
 
 #[test]
 fn the_formation_report_fits_the_page_and_no_labels_overlap() {
-    report_is_printable("formation.toml", 3);
+    report_is_printable("formation.toml", 3, None);
+}
+
+#[test]
+fn the_obstacle_report_with_its_category_panel_fits_the_page_and_no_labels_overlap() {
+    // Obstacles A and B and none, two betas each: the category panel's
+    // long obstacle names wrapped under their groups (short runs: the
+    // layout does not depend on success).
+    report_is_printable("obstacles-figure-3-22.toml", 2, Some(120.0));
 }
 
 #[test]
 fn figures_for_a_manuscript_are_pdfs_at_print_size_with_their_fonts_embedded() {
     let dir = tempfile::tempdir().unwrap();
-    let runs = simulated("formation.toml", 2, dir.path());
+    let runs = simulated("formation.toml", 2, None, dir.path());
     let figures = dir.path().join("manuscript");
     analyze(&runs, &["--figures", s(&figures), "--format", "pdf,png"]);
     let mut names: Vec<String> = std::fs::read_dir(&figures)
@@ -382,7 +401,13 @@ fn figures_for_a_manuscript_are_pdfs_at_print_size_with_their_fonts_embedded() {
             .any(|n| n.ends_with(".svg") || n.ends_with(".html")),
         "{names:?}"
     );
-    for stem in ["distance-overhead", "success-rate", "trajectories"] {
+    for stem in [
+        "distance-overhead",
+        "success-rate",
+        "trajectories",
+        // By formation start (left, middle, right).
+        "categories-formation-start",
+    ] {
         for ext in ["pdf", "png", "csv"] {
             assert!(
                 names.contains(&format!("{stem}.{ext}")),

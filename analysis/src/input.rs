@@ -133,6 +133,9 @@ pub struct RunRecord {
     pub outcome_reason: String,
     /// The direction the wind blew towards, radians counter-clockwise from +x.
     pub wind_direction_rad: f64,
+    /// The mean wind speed the run records, m/s (the theory's eq. 3.4
+    /// turns the wind sensor's noise into an angle with it).
+    pub wind_speed_m_s: f64,
     /// Each robot's recorded fresh-air baseline and plume threshold.
     pub odor_baselines: Vec<OdorBaseline>,
     /// The obstacles on the floor (none: empty).
@@ -246,6 +249,7 @@ fn record(m: &RunMetadata, group_by: Option<&str>, location: RunLocation) -> Run
         },
         outcome_reason: m.outcome.reason.clone(),
         wind_direction_rad: m.wind.direction_rad,
+        wind_speed_m_s: m.wind.speed_m_s,
         odor_baselines: m.odor_baselines.clone(),
         obstacles: m.obstacles.clone(),
         source_motion: m.source_motion,

@@ -19,6 +19,10 @@
 //!   and each run's value as a dot),
 //!   [`ScatterChart`] (points and segments), [`BoxPlot`] (of given
 //!   [`BoxSummary`]s), [`HistogramChart`] (bins counted by [`Histogram`]);
+//! - [`SweepChart`] (a parameter sweep on a numeric axis) and
+//!   [`CategoryPanelChart`] (configurations grouped by a category, d_o and
+//!   the success rate in one panel with group means), each drawing a
+//!   [`ConfigurationResult`] per configuration;
 //! - [`TrajectoryChart`] (robot paths over the arena) and [`FloorPlan`]
 //!   (paths, outlines and marks over a floor): both on one floor frame, the
 //!   floor to scale with its walls.
@@ -51,6 +55,7 @@
 
 mod bar;
 mod box_plot;
+mod category_panel;
 mod data;
 mod distribution;
 mod figure;
@@ -68,6 +73,7 @@ mod trajectory;
 
 pub use bar::BarChart;
 pub use box_plot::{BoxPlot, BoxSummary};
+pub use category_panel::{CategoryGroup, CategoryPanelChart};
 pub use distribution::{DistributionChart, DistributionGroup};
 pub use figure::{figure_file, DrawError, Figure, FigureError, FigureFormat};
 pub use floor::FloorObstacle;
@@ -77,6 +83,6 @@ pub use line::{LineChart, Series};
 pub use pdf::svg_to_pdf;
 pub use scan_map::ScanMap;
 pub use scatter::ScatterChart;
-pub use sweep::{MeanInterval, SweepChart, SweepPoint, SweepSeries};
+pub use sweep::{ConfigurationResult, MeanInterval, SweepChart, SweepPoint, SweepSeries};
 pub use team_arrows::{TeamArrow, TeamArrowChart, TeamArrowGroup};
 pub use trajectory::{Shading, TrajectoryChart};

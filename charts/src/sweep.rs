@@ -45,12 +45,20 @@ pub struct SweepSeries {
     pub group_mean: Option<MeanInterval>,
 }
 
-/// One configuration of a sweep.
+/// One configuration of a sweep: its result at the swept value.
 #[derive(Debug, Clone, Default)]
 pub struct SweepPoint {
     /// The swept parameter's value.
     pub x: f64,
-    /// The configuration's name (for the data).
+    /// The configuration's runs, success rate and d_o.
+    pub result: ConfigurationResult,
+}
+
+/// What a sweep or category figure draws of one configuration: its
+/// success rate with its interval, and its d_o with its interval.
+#[derive(Debug, Clone, Default)]
+pub struct ConfigurationResult {
+    /// The configuration's name.
     pub configuration: String,
     /// Its runs.
     pub runs: usize,
@@ -97,17 +105,17 @@ impl SweepChart {
         ]);
         for s in &self.series {
             for p in &s.points {
-                let d = p.distance_overhead;
+                let d = p.result.distance_overhead;
                 out += &csv_row(&[
                     "point".to_string(),
                     s.name.clone(),
-                    p.configuration.clone(),
+                    p.result.configuration.clone(),
                     csv_number(Some(p.x)),
-                    p.runs.to_string(),
-                    p.successes.to_string(),
-                    csv_number(Some(p.success_rate)),
-                    csv_number(p.success_interval.map(|i| i.0)),
-                    csv_number(p.success_interval.map(|i| i.1)),
+                    p.result.runs.to_string(),
+                    p.result.successes.to_string(),
+                    csv_number(Some(p.result.success_rate)),
+                    csv_number(p.result.success_interval.map(|i| i.0)),
+                    csv_number(p.result.success_interval.map(|i| i.1)),
                     csv_number(d.map(|d| d.mean)),
                     csv_number(d.map(|d| d.lower)),
                     csv_number(d.map(|d| d.upper)),
@@ -120,10 +128,10 @@ impl SweepChart {
                     s.name.clone(),
                     String::new(),
                     String::new(),
-                    s.points.iter().map(|p| p.runs).sum::<usize>().to_string(),
+                    s.points.iter().map(|p| p.result.runs).sum::<usize>().to_string(),
                     s.points
                         .iter()
-                        .map(|p| p.successes)
+                        .map(|p| p.result.successes)
                         .sum::<usize>()
                         .to_string(),
                     String::new(),
@@ -157,27 +165,14 @@ impl SweepChart {
         Some((lo - pad, hi + pad))
     }
 
-    /// The d_o axis: from 1 (or below, if a value is) to a little above
-    /// the largest mean, interval end or group band.
+    /// The d_o axis ([`overhead_range`]) of every drawn point and group band.
     fn overhead_range(&self) -> (f64, f64) {
-        let values = self.series.iter().flat_map(|s| {
+        overhead_range(self.series.iter().flat_map(|s| {
             s.points
                 .iter()
-                .filter_map(|p| p.distance_overhead)
+                .filter_map(|p| p.result.distance_overhead)
                 .chain(s.group_mean)
-                .flat_map(|d| [d.mean, d.lower, d.upper])
-        });
-        let (lo, hi) = values
-            .filter(|v| v.is_finite())
-            .fold((1.0f64, 1.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
-        let top = hi + 0.12 * (hi - lo).max(0.05);
-        let bottom = if lo < 1.0 {
-            lo - 0.05 * (top - lo)
-        } else {
-            1.0
-        };
-        // The left-out crosses sit just above the floor: room for them.
-        (bottom - 0.04 * (top - bottom), top)
+        }))
     }
 
     /// Each series' horizontal offset, x units: series at the same x are
@@ -190,8 +185,26 @@ impl SweepChart {
     }
 }
 
+/// A d_o axis: from 1 (or below, if a value is) to a little above the
+/// largest mean, interval end or group band, with room above its floor
+/// for the marks of the configurations left out.
+pub(crate) fn overhead_range(values: impl Iterator<Item = MeanInterval>) -> (f64, f64) {
+    let (lo, hi) = values
+        .flat_map(|d| [d.mean, d.lower, d.upper])
+        .filter(|v| v.is_finite())
+        .fold((1.0f64, 1.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    let top = hi + 0.12 * (hi - lo).max(0.05);
+    let bottom = if lo < 1.0 {
+        lo - 0.05 * (top - lo)
+    } else {
+        1.0
+    };
+    // The left-out crosses sit just above the floor: room for them.
+    (bottom - 0.04 * (top - bottom), top)
+}
+
 /// A vertical whisker from `lo` to `hi` at `x` with caps `cap` x units wide.
-fn whisker(x: f64, (lo, hi): (f64, f64), cap: f64) -> Vec<(f64, f64)> {
+pub(crate) fn whisker(x: f64, (lo, hi): (f64, f64), cap: f64) -> Vec<(f64, f64)> {
     vec![
         (x - cap, lo),
         (x + cap, lo),
@@ -267,7 +280,7 @@ impl Draw for SweepChart {
                 .points
                 .iter()
                 .filter(|p| p.x.is_finite())
-                .filter_map(|p| p.distance_overhead.map(|d| (p.x + dx, d)))
+                .filter_map(|p| p.result.distance_overhead.map(|d| (p.x + dx, d)))
                 .filter(|(_, d)| d.mean.is_finite())
                 .collect();
             drawn.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -293,7 +306,7 @@ impl Draw for SweepChart {
             let left_out: Vec<f64> = s
                 .points
                 .iter()
-                .filter(|p| p.x.is_finite() && p.distance_overhead.is_none())
+                .filter(|p| p.x.is_finite() && p.result.distance_overhead.is_none())
                 .map(|p| p.x + dx)
                 .collect();
             if !left_out.is_empty() {
@@ -335,11 +348,11 @@ impl Draw for SweepChart {
                 s.points.iter().filter(|p| p.x.is_finite()).collect();
             points.sort_by(|a, b| a.x.total_cmp(&b.x));
             bottom.draw_series(LineSeries::new(
-                points.iter().map(|p| (p.x + dx, p.success_rate)),
+                points.iter().map(|p| (p.x + dx, p.result.success_rate)),
                 color.stroke_width(1),
             ))?;
             for p in &points {
-                if let Some((lo, hi)) = p.success_interval {
+                if let Some((lo, hi)) = p.result.success_interval {
                     bottom.draw_series([PathElement::new(
                         whisker(p.x + dx, (lo, hi), cap),
                         color.stroke_width(2),
@@ -349,7 +362,7 @@ impl Draw for SweepChart {
             // Squares (the upper panel's d_o are dots): a reader of a
             // grey print tells the two panels' marks apart.
             bottom.draw_series(points.iter().map(|p| {
-                EmptyElement::at((p.x + dx, p.success_rate))
+                EmptyElement::at((p.x + dx, p.result.success_rate))
                     + Rectangle::new([(-4, -4), (4, 4)], color.filled())
             }))?;
         }

@@ -2,14 +2,20 @@
 //! data CSV has a row per drawn value, and what it marks is in the SVG.
 
 use charts::{
-    Figure, FloorObstacle, MeanInterval, Shading, SweepChart, SweepPoint, SweepSeries, TeamArrow,
+    CategoryGroup, CategoryPanelChart, ConfigurationResult, Figure, FloorObstacle, MeanInterval, Shading, SweepChart, SweepPoint, SweepSeries, TeamArrow,
     TeamArrowChart, TeamArrowGroup, TrajectoryChart,
 };
 
 fn point(x: f64, successes: usize, d_o: Option<f64>) -> SweepPoint {
     SweepPoint {
         x,
-        configuration: format!("c-{x}"),
+        result: result(&format!("c-{x}"), successes, d_o),
+    }
+}
+
+fn result(configuration: &str, successes: usize, d_o: Option<f64>) -> ConfigurationResult {
+    ConfigurationResult {
+        configuration: configuration.into(),
         runs: 10,
         successes,
         success_rate: successes as f64 / 10.0,
@@ -76,7 +82,7 @@ fn a_sweep_draws_both_panels_and_its_data() {
 
     // Nothing left out: no left-out mark in the legend.
     let mut all = sweep();
-    all.series[1].points[0].distance_overhead = Some(MeanInterval {
+    all.series[1].points[0].result.distance_overhead = Some(MeanInterval {
         mean: 1.3,
         lower: f64::NAN,
         upper: f64::NAN,
@@ -224,4 +230,78 @@ fn shaded_trajectories_have_a_colour_bar_obstacles_and_the_source_path() {
             .unwrap()
     };
     assert!(height(&svg) > height(&svg_plain));
+}
+
+fn by_obstacle() -> CategoryPanelChart {
+    CategoryPanelChart {
+        title: "surge-spiral by obstacles".into(),
+        groups: vec![
+            CategoryGroup {
+                name: "none".into(),
+                configurations: vec![
+                    result("none-beta-0.1", 9, Some(1.3)),
+                    result("none-beta-0.4", 8, Some(1.2)),
+                ],
+                group_mean: Some(MeanInterval {
+                    mean: 1.25,
+                    lower: 1.1,
+                    upper: 1.4,
+                }),
+            },
+            CategoryGroup {
+                name: "cylinder r 0.2 at (5, 2.18) tall".into(),
+                configurations: vec![result("A-beta-0.1", 2, None)],
+                group_mean: None,
+            },
+        ],
+        left_out: "d_o left out: fewer than 3 successful runs".into(),
+    }
+}
+
+#[test]
+fn a_category_panel_draws_both_bars_its_groups_and_its_data() {
+    let dir = tempfile::tempdir().unwrap();
+    let chart = by_obstacle();
+    let files = chart.write(&dir.path().join("categories")).unwrap();
+    let svg = std::fs::read_to_string(&files[0]).unwrap();
+    for text in [
+        "success rate",
+        "distance overhead d_o",
+        "group mean d_o (interval)",
+        "d_o left out: fewer than 3 successful runs",
+        // The group's name wrapped onto lines under its bar.
+        "cylinder r",
+        "tall",
+    ] {
+        assert!(svg.contains(text), "{text}");
+    }
+    let csv = chart.data_csv();
+    let lines: Vec<&str> = csv.lines().collect();
+    // Header, three configurations, one group mean.
+    assert_eq!(lines.len(), 5, "{csv}");
+    assert_eq!(
+        lines[1],
+        "configuration,none,none-beta-0.1,10,9,0.9,0.1,0.9,1.3,1.05,1.55,true"
+    );
+    assert_eq!(lines[3], "group_mean,none,,20,17,,,,1.25,1.1,1.4,true");
+    assert_eq!(
+        lines[4],
+        "configuration,\"cylinder r 0.2 at (5, 2.18) tall\",A-beta-0.1,10,2,0.2,0.1,0.9,,,,false"
+    );
+    // Nothing left out and no group mean: neither in the legend.
+    let mut plain = by_obstacle();
+    plain.groups[0].group_mean = None;
+    plain.groups[1].configurations[0].distance_overhead = Some(MeanInterval {
+        mean: 1.5,
+        lower: f64::NAN,
+        upper: f64::NAN,
+    });
+    let files = plain.write(&dir.path().join("plain")).unwrap();
+    let svg = std::fs::read_to_string(&files[0]).unwrap();
+    assert!(!svg.contains("d_o left out") && !svg.contains("group mean"));
+    let empty = CategoryPanelChart {
+        groups: vec![],
+        ..by_obstacle()
+    };
+    assert!(empty.write(&dir.path().join("empty")).is_err());
 }

@@ -32,6 +32,7 @@ pub(super) fn draw_figures(analysis: &Analysis, dir: &Path) -> Result<Vec<PathBu
     files.extend(super::teams::robot_places(analysis, dir)?);
     files.extend(trajectories(analysis, dir)?);
     files.extend(super::sweep::sweep_figures(analysis, dir)?);
+    files.extend(super::categories::category_figures(analysis, dir)?);
     files.extend(super::team_arrows::team_arrows(analysis, dir)?);
     Ok(files)
 }

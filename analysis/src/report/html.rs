@@ -332,6 +332,7 @@ pub(super) fn html_report(
     }
     h += "</table>\n";
     h += &super::sweep::sweep_notes(analysis);
+    h += &super::categories::category_notes(analysis);
     h += "<h2>Figures</h2>\n";
     h += &figures_html(figures)?;
     let problems: Vec<&String> = analysis

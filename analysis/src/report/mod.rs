@@ -5,6 +5,7 @@
 //! ([`THESIS_TABLE_3_1`]); or the figures alone, in the formats a
 //! manuscript wants ([`write_figures`]).
 
+mod categories;
 mod figures;
 mod html;
 mod preamble;

@@ -19,7 +19,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use charts::{Figure, MeanInterval, SweepChart, SweepPoint, SweepSeries};
+use charts::{ConfigurationResult, Figure, MeanInterval, SweepChart, SweepPoint, SweepSeries};
 use datasets::ParameterValue;
 
 use super::text::html_escape;
@@ -54,16 +54,19 @@ pub(crate) struct Sweep {
 /// A configuration's setting: its algorithm and the parameters all its
 /// runs agree on.
 #[derive(Debug, Clone, Default)]
-struct Setting {
-    algorithm: Option<String>,
-    numbers: BTreeMap<String, f64>,
-    texts: BTreeMap<String, String>,
+pub(super) struct Setting {
+    /// The algorithm, `None` where the runs ran several.
+    pub(super) algorithm: Option<String>,
+    /// The numeric parameters, in their recorded units.
+    pub(super) numbers: BTreeMap<String, f64>,
+    /// The other parameters in words, and `obstacles` ([`crate::obstacles_text`]).
+    pub(super) texts: BTreeMap<String, String>,
 }
 
 /// Each configuration's setting, from the analysed runs' records: a
 /// parameter is part of it where every run of the configuration records
 /// it with the same value.
-fn settings(analysis: &Analysis) -> BTreeMap<&str, Setting> {
+pub(super) fn settings(analysis: &Analysis) -> BTreeMap<&str, Setting> {
     let mut runs_of: BTreeMap<&str, Vec<&crate::RunRecord>> = BTreeMap::new();
     for r in &analysis.records {
         runs_of.entry(r.group.as_str()).or_default().push(r);
@@ -336,6 +339,42 @@ fn drawn_overhead(c: &ConfigurationStatistics) -> Option<MeanInterval> {
     })
 }
 
+/// What a figure draws of configuration `c`: its success rate with its
+/// Wilson interval, its d_o with its t interval unless left out.
+pub(super) fn drawn_result(c: &ConfigurationStatistics) -> ConfigurationResult {
+    ConfigurationResult {
+        configuration: c.configuration.clone(),
+        runs: c.runs,
+        successes: c.successes,
+        success_rate: c.success_rate,
+        success_interval: c.success_rate_ci.as_ref().map(|i| (i.lower, i.upper)),
+        distance_overhead: drawn_overhead(c),
+    }
+}
+
+/// The group mean of related configurations (the thesis's Figure 3.22):
+/// the mean d_o of the pooled successful runs of those whose d_o is drawn,
+/// with its t interval; `None` where none is drawn.
+pub(super) fn group_mean(
+    analysis: &Analysis,
+    configurations: &[&ConfigurationStatistics],
+) -> Option<MeanInterval> {
+    let pooled: Vec<f64> = configurations
+        .iter()
+        .filter(|c| drawn_overhead(c).is_some())
+        .flat_map(|c| c.distance_overheads.iter().copied())
+        .collect();
+    if pooled.is_empty() {
+        return None;
+    }
+    let t = crate::stats::t_interval(&pooled, analysis.level);
+    Some(MeanInterval {
+        mean: crate::stats::mean(&pooled),
+        lower: t.as_ref().map_or(f64::NAN, |i| i.lower),
+        upper: t.as_ref().map_or(f64::NAN, |i| i.upper),
+    })
+}
+
 /// A sweep's chart: each configuration's point; with several series, each
 /// one's group mean (the pooled successful runs of its drawn
 /// configurations, with their t interval).
@@ -355,31 +394,20 @@ pub(crate) fn sweep_chart(analysis: &Analysis, sweep: &Sweep) -> SweepChart {
                 .iter()
                 .filter_map(|(x, n)| find(n).map(|c| (*x, c)))
                 .collect();
-            let pooled: Vec<f64> = configurations
-                .iter()
-                .filter(|(_, c)| drawn_overhead(c).is_some())
-                .flat_map(|(_, c)| c.distance_overheads.iter().copied())
-                .collect();
-            let group_mean = (sweep.series.len() > 1 && !pooled.is_empty()).then(|| {
-                let t = crate::stats::t_interval(&pooled, analysis.level);
-                MeanInterval {
-                    mean: crate::stats::mean(&pooled),
-                    lower: t.as_ref().map_or(f64::NAN, |i| i.lower),
-                    upper: t.as_ref().map_or(f64::NAN, |i| i.upper),
-                }
-            });
+            let statistics: Vec<&ConfigurationStatistics> =
+                configurations.iter().map(|(_, c)| *c).collect();
+            let group_mean = if sweep.series.len() > 1 {
+                group_mean(analysis, &statistics)
+            } else {
+                None
+            };
             SweepSeries {
                 name: name.clone(),
                 points: configurations
                     .iter()
                     .map(|(x, c)| SweepPoint {
                         x: x * scale,
-                        configuration: c.configuration.clone(),
-                        runs: c.runs,
-                        successes: c.successes,
-                        success_rate: c.success_rate,
-                        success_interval: c.success_rate_ci.as_ref().map(|i| (i.lower, i.upper)),
-                        distance_overhead: drawn_overhead(c),
+                        result: drawn_result(c),
                     })
                     .collect(),
                 group_mean,
@@ -395,8 +423,13 @@ pub(crate) fn sweep_chart(analysis: &Analysis, sweep: &Sweep) -> SweepChart {
         ),
         x_label,
         series,
-        left_out: format!("d_o left out: fewer than {MIN_SUCCESSES} successful runs"),
+        left_out: left_out_rule(),
     }
+}
+
+/// The legend's words for a configuration whose d_o is left out.
+pub(super) fn left_out_rule() -> String {
+    format!("d_o left out: fewer than {MIN_SUCCESSES} successful runs")
 }
 
 /// The file stem of a sweep's figure.

@@ -19,9 +19,6 @@ use crate::{Analysis, AnalysisError, ConfigurationStatistics};
 
 /// The lattice the report computes on.
 const GRID: Grid = Grid::REPORT;
-/// The wind speed that turns the recorded sigma_a (m/s) into an angle
-/// (eq. 3.4): the tunnel's, as every simulated sweep has it.
-const WIND_M_S: f64 = datasets::Wind::TUNNEL.speed_m_s;
 /// The largest wind angle error the theory is drawn for: a third of the
 /// grid's cut-off (beyond, eq. 3.4's small-angle Gaussian and the cut-off
 /// no longer describe the sensor).
@@ -33,6 +30,8 @@ const SHADE_BIN: f64 = 0.005;
 struct Covered<'a> {
     statistics: &'a ConfigurationStatistics,
     model: LaminarModel,
+    /// The wind speed its runs record, m/s (eq. 3.4's, sigma_a over it).
+    wind_m_s: f64,
     distribution: Arc<OverheadDistribution>,
     /// Which figure it goes in (its algorithm and the label's first part,
     /// `A` of `A-beta-05`, the thesis's panels).
@@ -87,13 +86,14 @@ pub(super) fn theory_figures(
 /// The report's section: the rule, the table; empty where nothing is covered.
 pub(super) fn theory_section(analysis: &Analysis) -> Result<String, AnalysisError> {
     let covered = covered(analysis)?;
-    if covered.is_empty() {
+    let disagreeing = wind_disagreements(analysis);
+    if covered.is_empty() && disagreeing.is_empty() {
         return Ok(String::new());
     }
     let mut h = String::from("<h2>Beside the theory (thesis 3.3)</h2>\n");
     let _ = writeln!(
         h,
-        "<p>The theory's point robot in a straight plume of width w (the run's, else Table 3.2's {w} m) in laminar wind, each wind reading off by an angle N(0, sigma^2), sigma = sigma_a / {WIND_M_S} m/s (eq. 3.4), the basic pattern repeated until {up} m upwind (eq. 3.17). Ideal: a perfect wind sensor (eqs. 3.5, 3.18, 3.24). Theory: the distribution of whole runs computed on a lattice of {cell} m and angles every {step:.2} degrees cut off at {cut:.0} degrees (the thesis's: 0.01 m and 0.02 degrees). Drawn for single robots running casting, surge-spiral or surge-cast with sigma up to {max:.3} rad and no wind sensor resolution or uniform error; surge-cast's eqs. 3.29-3.30 as read in <code>analysis::theory</code>.</p>",
+        "<p>The theory's point robot in a straight plume of width w (the run's, else Table 3.2's {w} m) in laminar wind, each wind reading off by an angle N(0, sigma^2), sigma = sigma_a / U (eq. 3.4), U the mean wind speed the configuration's runs record, the basic pattern repeated until {up} m upwind (eq. 3.17). Ideal: a perfect wind sensor (eqs. 3.5, 3.18, 3.24). Theory: the distribution of whole runs computed on a lattice of {cell} m and angles every {step:.2} degrees cut off at {cut:.0} degrees (the thesis's: 0.01 m and 0.02 degrees). Drawn for single robots running casting, surge-spiral or surge-cast with sigma up to {max:.3} rad and no wind sensor resolution or uniform error; surge-cast's eqs. 3.29-3.30 as read in <code>analysis::theory</code>.</p>",
         w = LaminarModel::THESIS_PLUME_WIDTH_M,
         up = LaminarModel::THESIS_UPWIND_M,
         cell = GRID.cell_m,
@@ -101,14 +101,15 @@ pub(super) fn theory_section(analysis: &Analysis) -> Result<String, AnalysisErro
         cut = GRID.angle_cutoff_rad.to_degrees(),
         max = MAX_SIGMA_RAD,
     );
-    h += "<table><tr><th>configuration</th><th>algorithm</th><th>sigma [rad]</th><th>ideal d_o</th><th>theory: mean d_o</th><th>measured mean d_o</th><th>theory: success</th><th>measured success</th></tr>\n";
+    h += "<table><tr><th>configuration</th><th>algorithm</th><th>wind U [m/s]</th><th>sigma [rad]</th><th>ideal d_o</th><th>theory: mean d_o</th><th>measured mean d_o</th><th>theory: success</th><th>measured success</th></tr>\n";
     let f = |v: Option<f64>, d: usize| v.map(|x| format!("{x:.d$}")).unwrap_or_else(|| "-".into());
     for c in &covered {
         let _ = writeln!(
             h,
-            "<tr><td>{}</td><td>{}</td><td>{:.3}</td><td>{:.4}</td><td>{}</td><td>{}</td><td>{:.3}</td><td>{:.3}</td></tr>",
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.3}</td><td>{:.4}</td><td>{}</td><td>{}</td><td>{:.3}</td><td>{:.3}</td></tr>",
             html_escape(&c.statistics.configuration),
             c.model.algorithm.name(),
+            c.wind_m_s,
             c.model.sigma_rad,
             c.model.ideal_overhead(),
             f(c.distribution.mean, 4),
@@ -118,6 +119,22 @@ pub(super) fn theory_section(analysis: &Analysis) -> Result<String, AnalysisErro
         );
     }
     h += "</table>\n";
+    if !disagreeing.is_empty() {
+        h += "<p>Not set beside the theory: the runs of ";
+        let each: Vec<String> = disagreeing
+            .iter()
+            .map(|(group, speeds)| {
+                let speeds: Vec<String> = speeds.iter().map(|v| format!("{v}")).collect();
+                format!(
+                    "<b>{}</b> record different wind speeds ({} m/s)",
+                    html_escape(group),
+                    speeds.join(", ")
+                )
+            })
+            .collect();
+        h += &each.join("; ");
+        h += ", so that no one sigma stands for them.</p>\n";
+    }
     Ok(h)
 }
 
@@ -125,7 +142,7 @@ pub(super) fn theory_section(analysis: &Analysis) -> Result<String, AnalysisErro
 /// distributions computed (once per model in this process).
 fn covered(analysis: &Analysis) -> Result<Vec<Covered<'_>>, AnalysisError> {
     let order = analysis.figure_order();
-    let mut models: Vec<(&ConfigurationStatistics, LaminarModel)> = Vec::new();
+    let mut models: Vec<(&ConfigurationStatistics, LaminarModel, f64)> = Vec::new();
     for name in &order {
         let Some(c) = analysis
             .configurations
@@ -134,14 +151,14 @@ fn covered(analysis: &Analysis) -> Result<Vec<Covered<'_>>, AnalysisError> {
         else {
             continue;
         };
-        if let Some(model) = model_of(analysis, name) {
-            models.push((c, model));
+        if let Some((model, wind_m_s)) = model_of(analysis, name) {
+            models.push((c, model, wind_m_s));
         }
     }
     let distributions: Vec<Result<Arc<OverheadDistribution>, AnalysisError>> =
-        models.par_iter().map(|(_, m)| distribution(m)).collect();
+        models.par_iter().map(|(_, m, _)| distribution(m)).collect();
     let mut covered = Vec::new();
-    for ((statistics, model), d) in models.into_iter().zip(distributions) {
+    for ((statistics, model, wind_m_s), d) in models.into_iter().zip(distributions) {
         let prefix = statistics
             .configuration
             .split_once('-')
@@ -150,6 +167,7 @@ fn covered(analysis: &Analysis) -> Result<Vec<Covered<'_>>, AnalysisError> {
         covered.push(Covered {
             statistics,
             model,
+            wind_m_s,
             distribution: d?,
             panel: if prefix.is_empty() {
                 model.algorithm.name().to_string()
@@ -161,9 +179,45 @@ fn covered(analysis: &Analysis) -> Result<Vec<Covered<'_>>, AnalysisError> {
     Ok(covered)
 }
 
+/// The wind speeds the runs of `group` record, each once, in order.
+fn wind_speeds(analysis: &Analysis, group: &str) -> Vec<f64> {
+    let mut speeds: Vec<f64> = analysis
+        .records
+        .iter()
+        .filter(|r| r.group == group)
+        .map(|r| r.wind_speed_m_s)
+        .collect();
+    speeds.sort_by(f64::total_cmp);
+    speeds.dedup_by(|a, b| a.to_bits() == b.to_bits());
+    speeds
+}
+
+/// The groups the theory would cover but for their runs recording
+/// different wind speeds, with those speeds.
+fn wind_disagreements(analysis: &Analysis) -> Vec<(String, Vec<f64>)> {
+    analysis
+        .figure_order()
+        .into_iter()
+        .filter_map(|group| {
+            let speeds = wind_speeds(analysis, &group);
+            (speeds.len() > 1 && speeds.iter().any(|&u| model_at(analysis, &group, u).is_some()))
+                .then_some((group, speeds))
+        })
+        .collect()
+}
+
 /// The model of a group whose runs all ran one configuration the theory
-/// covers; `None` otherwise.
-fn model_of(analysis: &Analysis, group: &str) -> Option<LaminarModel> {
+/// covers in one wind, with that wind's speed (m/s); `None` otherwise.
+fn model_of(analysis: &Analysis, group: &str) -> Option<(LaminarModel, f64)> {
+    match wind_speeds(analysis, group)[..] {
+        [wind_m_s] => model_at(analysis, group, wind_m_s).map(|m| (m, wind_m_s)),
+        _ => None,
+    }
+}
+
+/// The model of a group whose runs all ran one configuration the theory
+/// covers, at wind speed `wind_m_s`; `None` otherwise.
+fn model_at(analysis: &Analysis, group: &str, wind_m_s: f64) -> Option<LaminarModel> {
     let mut records = analysis.records.iter().filter(|r| r.group == group);
     let first = records.next()?;
     let same = records.all(|r| r.algorithm == first.algorithm && r.parameters == first.parameters);
@@ -205,7 +259,7 @@ fn model_of(analysis: &Analysis, group: &str) -> Option<LaminarModel> {
         algorithm,
         d_lost_m: number("d_lost")?,
         plume_width_m: number("plume_width").unwrap_or(LaminarModel::THESIS_PLUME_WIDTH_M),
-        sigma_rad: number("sigma_a")? / WIND_M_S,
+        sigma_rad: number("sigma_a")? / wind_m_s,
         upwind_m: LaminarModel::THESIS_UPWIND_M,
     };
     (model.validate().is_ok() && model.sigma_rad <= MAX_SIGMA_RAD).then_some(model)
