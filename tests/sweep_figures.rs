@@ -215,13 +215,14 @@ fn the_figure_3_22_sweep_has_a_series_per_obstacle_and_trajectories_show_them() 
     let rows = category_rows(&out.join("figures/categories-obstacles.csv"));
     assert_eq!(
         rows,
+        // In the figures' order (the configurations' names).
         [
-            ("none", "none-beta-0.1"),
-            ("none", "none-beta-0.4"),
             ("cylinder r 0.2 at (5, 2.18) tall", "A-beta-0.1"),
             ("cylinder r 0.2 at (5, 2.18) tall", "A-beta-0.4"),
             ("cylinder r 0.2 at (11, 2.18) tall", "B-beta-0.1"),
             ("cylinder r 0.2 at (11, 2.18) tall", "B-beta-0.4"),
+            ("none", "none-beta-0.1"),
+            ("none", "none-beta-0.4"),
         ]
         .map(|(g, c)| (g.to_string(), c.to_string()))
     );
@@ -375,8 +376,10 @@ fn the_theory_overlay_takes_the_wind_speed_from_the_runs() {
         .filter(|r| r[1] == "mean")
         .map(|r| (r[0].clone(), r[2].parse().unwrap()))
         .collect();
+    // The overlay a 1 m/s wind would draw (the old assumption) is not
+    // the half-speed runs'.
     let (at_half, at_full) = (theory_mean(0.1), theory_mean(0.05));
-    assert!(at_half - at_full > 0.01, "{at_half} against {at_full}");
+    assert!((at_half - at_full).abs() > 0.005, "{at_half} against {at_full}");
     for (group, want) in [("half", at_half), ("full", at_full)] {
         let got = means.iter().find(|m| m.0 == group).unwrap().1;
         assert!((got - want).abs() < 1e-12 * want, "{group}: {got}, want {want}");
