@@ -338,9 +338,10 @@ fn output_of(tool: &str, args: &[&str]) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
-/// The report of `sweep` (a few runs per configuration): every figure fits
-/// the page at two widths, and no figure's labels overlap.
-fn report_is_printable(sweep: &str, runs: usize, time_limit_s: Option<f64>) {
+/// The report of `sweep` (a few runs per configuration): the figures
+/// `stems` drawn, every figure fits the page at two widths, and no
+/// figure's labels overlap.
+fn report_is_printable(sweep: &str, runs: usize, time_limit_s: Option<f64>, stems: &[&str]) {
     let dir = tempfile::tempdir().unwrap();
     let runs = simulated(sweep, runs, time_limit_s, dir.path());
     let out = dir.path().join("report");
@@ -349,7 +350,7 @@ fn report_is_printable(sweep: &str, runs: usize, time_limit_s: Option<f64>) {
     assert!(drawn >= 4, "{sweep}: {drawn} figures");
     // Each figure's data beside it, linked from the page.
     let page = std::fs::read_to_string(out.join("report.html")).unwrap();
-    for stem in ["distance-overhead", "success-rate", "trajectories"] {
+    for stem in stems {
         assert!(out.join(format!("figures/{stem}.csv")).is_file(), "{stem}");
         assert!(
             page.contains(&format!("href=\"figures/{stem}.csv\"")),
@@ -364,22 +365,35 @@ fn report_is_printable(sweep: &str, runs: usize, time_limit_s: Option<f64>) {
     }
 }
 
+/// Figures every report of runs with successes has.
+const SOME_FIGURES: &[&str] = &["distance-overhead", "success-rate", "trajectories"];
+
 #[test]
 fn the_figure_3_8_report_fits_the_page_and_no_labels_overlap() {
-    report_is_printable("figure-3-8.toml", 2, None);
+    report_is_printable("figure-3-8.toml", 2, None, SOME_FIGURES);
 }
 
 #[test]
 fn the_formation_report_fits_the_page_and_no_labels_overlap() {
-    report_is_printable("formation.toml", 3, None);
+    report_is_printable(
+        "formation.toml",
+        3,
+        None,
+        &[SOME_FIGURES, &["categories-formation-start"]].concat(),
+    );
 }
 
 #[test]
 fn the_obstacle_report_with_its_category_panel_fits_the_page_and_no_labels_overlap() {
     // Obstacles A and B and none, two betas each: the category panel's
     // long obstacle names wrapped under their groups (short runs: the
-    // layout does not depend on success).
-    report_is_printable("obstacles-figure-3-22.toml", 2, Some(120.0));
+    // layout does not depend on success; without one, no d_o figure).
+    report_is_printable(
+        "obstacles-figure-3-22.toml",
+        2,
+        Some(120.0),
+        &["success-rate", "trajectories", "categories-obstacles"],
+    );
 }
 
 #[test]
