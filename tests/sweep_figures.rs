@@ -209,7 +209,8 @@ fn the_figure_3_22_sweep_has_a_series_per_obstacle_and_trajectories_show_them() 
         "{section}"
     );
     assert!(
-        section.contains("<li><b>cylinder r 0.2 at (11, 2.18) tall</b>: B-beta-0.1, B-beta-0.4</li>"),
+        section
+            .contains("<li><b>cylinder r 0.2 at (11, 2.18) tall</b>: B-beta-0.1, B-beta-0.4</li>"),
         "{section}"
     );
     let rows = category_rows(&out.join("figures/categories-obstacles.csv"));
@@ -290,7 +291,9 @@ fn obstacle_handlings_are_grouped_across_obstacle_positions() {
         "{section}"
     );
     let mut groups: std::collections::BTreeMap<String, Vec<String>> = Default::default();
-    for (group, configuration) in category_rows(&out.join("figures/categories-obstacle-handling.csv")) {
+    for (group, configuration) in
+        category_rows(&out.join("figures/categories-obstacle-handling.csv"))
+    {
         groups.entry(group).or_default().push(configuration);
     }
     for members in groups.values_mut() {
@@ -379,10 +382,16 @@ fn the_theory_overlay_takes_the_wind_speed_from_the_runs() {
     // The overlay a 1 m/s wind would draw (the old assumption) is not
     // the half-speed runs'.
     let (at_half, at_full) = (theory_mean(0.1), theory_mean(0.05));
-    assert!((at_half - at_full).abs() > 0.005, "{at_half} against {at_full}");
+    assert!(
+        (at_half - at_full).abs() > 0.005,
+        "{at_half} against {at_full}"
+    );
     for (group, want) in [("half", at_half), ("full", at_full)] {
         let got = means.iter().find(|m| m.0 == group).unwrap().1;
-        assert!((got - want).abs() < 1e-12 * want, "{group}: {got}, want {want}");
+        assert!(
+            (got - want).abs() < 1e-12 * want,
+            "{group}: {got}, want {want}"
+        );
     }
     // One group of runs in two winds: no one sigma, said so.
     let grouped = dir.path().join("grouped");

@@ -148,13 +148,15 @@ impl CategoryPanelChart {
     fn legend(&self) -> Vec<(Mark, String)> {
         let mut entries = vec![
             (Mark::Bar(D_O), "mean d_o (interval)".to_string()),
-            (Mark::Bar(SUCCESS), "success rate (interval, right axis)".to_string()),
+            (
+                Mark::Bar(SUCCESS),
+                "success rate (interval, right axis)".to_string(),
+            ),
         ];
         if self.groups.iter().any(|g| g.group_mean.is_some()) {
             entries.push((Mark::Band, "group mean d_o (interval)".to_string()));
         }
-        if !self.left_out.is_empty()
-            && self.configurations().any(|c| c.distance_overhead.is_none())
+        if !self.left_out.is_empty() && self.configurations().any(|c| c.distance_overhead.is_none())
         {
             entries.push((Mark::Cross, self.left_out.clone()));
         }
@@ -191,7 +193,10 @@ fn draw_legend_rows<DB: DrawingBackend>(
         let y = 4 + row * line + line / 2;
         match m {
             Mark::Bar(color) => {
-                area.draw(&Rectangle::new([(x, y - 8), (x + mark, y + 8)], color.filled()))?;
+                area.draw(&Rectangle::new(
+                    [(x, y - 8), (x + mark, y + 8)],
+                    color.filled(),
+                ))?;
             }
             Mark::Band => {
                 area.draw(&Rectangle::new(
@@ -279,7 +284,7 @@ impl Draw for CategoryPanelChart {
             .x_labels(0)
             .x_label_formatter(&|_| String::new())
             .y_label_formatter(&|v| axis_number(*v))
-            .y_desc("distance overhead d_o (successful runs)")
+            .y_desc("d_o of successful runs")
             .draw()?;
         chart
             .configure_secondary_axes()

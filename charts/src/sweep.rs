@@ -128,7 +128,11 @@ impl SweepChart {
                     s.name.clone(),
                     String::new(),
                     String::new(),
-                    s.points.iter().map(|p| p.result.runs).sum::<usize>().to_string(),
+                    s.points
+                        .iter()
+                        .map(|p| p.result.runs)
+                        .sum::<usize>()
+                        .to_string(),
                     s.points
                         .iter()
                         .map(|p| p.result.successes)

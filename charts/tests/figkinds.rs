@@ -2,8 +2,9 @@
 //! data CSV has a row per drawn value, and what it marks is in the SVG.
 
 use charts::{
-    CategoryGroup, CategoryPanelChart, ConfigurationResult, Figure, FloorObstacle, MeanInterval, Shading, SweepChart, SweepPoint, SweepSeries, TeamArrow,
-    TeamArrowChart, TeamArrowGroup, TrajectoryChart,
+    CategoryGroup, CategoryPanelChart, ConfigurationResult, Figure, FloorObstacle, MeanInterval,
+    Shading, SweepChart, SweepPoint, SweepSeries, TeamArrow, TeamArrowChart, TeamArrowGroup,
+    TrajectoryChart,
 };
 
 fn point(x: f64, successes: usize, d_o: Option<f64>) -> SweepPoint {
@@ -266,7 +267,7 @@ fn a_category_panel_draws_both_bars_its_groups_and_its_data() {
     let svg = std::fs::read_to_string(&files[0]).unwrap();
     for text in [
         "success rate",
-        "distance overhead d_o",
+        "d_o of successful runs",
         "group mean d_o (interval)",
         "d_o left out: fewer than 3 successful runs",
         // The group's name wrapped onto lines under its bar.

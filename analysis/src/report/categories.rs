@@ -19,7 +19,9 @@ use std::path::{Path, PathBuf};
 
 use charts::{CategoryGroup, CategoryPanelChart, Figure};
 
-use super::sweep::{drawn_result, group_mean, left_out_rule, settings, Setting, MIN_SUCCESSES};
+use super::sweep::{
+    drawn_result, file_part, group_mean, left_out_rule, settings, Setting, MIN_SUCCESSES,
+};
 use super::text::html_escape;
 use crate::{Analysis, AnalysisError, ConfigurationStatistics};
 
@@ -141,12 +143,7 @@ pub(crate) fn category_chart(analysis: &Analysis, categories: &Categories) -> Ca
 
 /// The file stem of the figure (`categories-FIELD`).
 fn stem(categories: &Categories) -> String {
-    let field: String = categories
-        .field
-        .chars()
-        .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
-        .collect();
-    format!("categories-{field}")
+    format!("categories-{}", file_part(&categories.field))
 }
 
 /// The category figure, where the configurations differ by a category.

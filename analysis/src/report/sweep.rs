@@ -432,17 +432,20 @@ pub(super) fn left_out_rule() -> String {
     format!("d_o left out: fewer than {MIN_SUCCESSES} successful runs")
 }
 
+/// `name` as part of a figure's file name: letters and digits kept, any
+/// other character a `-`.
+pub(super) fn file_part(name: &str) -> String {
+    name.chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
+        .collect()
+}
+
 /// The file stem of a sweep's figure.
 fn stem(sweep: &Sweep) -> String {
-    let safe = |s: &str| {
-        s.chars()
-            .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
-            .collect::<String>()
-    };
     format!(
         "sweep-{}-{}",
-        safe(&sweep.algorithm),
-        safe(&sweep.parameter)
+        file_part(&sweep.algorithm),
+        file_part(&sweep.parameter)
     )
 }
 

@@ -200,8 +200,11 @@ fn wind_disagreements(analysis: &Analysis) -> Vec<(String, Vec<f64>)> {
         .into_iter()
         .filter_map(|group| {
             let speeds = wind_speeds(analysis, &group);
-            (speeds.len() > 1 && speeds.iter().any(|&u| model_at(analysis, &group, u).is_some()))
-                .then_some((group, speeds))
+            (speeds.len() > 1
+                && speeds
+                    .iter()
+                    .any(|&u| model_at(analysis, &group, u).is_some()))
+            .then_some((group, speeds))
         })
         .collect()
 }
