@@ -8,7 +8,8 @@
 //!   calibrations with the capture manifest that names them.
 //! - [`VideoPlan`], [`RobotPath`] (a run's: [`robot_paths`]; or
 //!   [`random_walks`]), [`write_videos`]: camera video of robots'
-//!   LEDs through those models (noise, bloom, wall reflections), as FFV1
+//!   LEDs through those models (noise, bloom, wall reflections, static
+//!   [`FloorReflection`]s), as FFV1
 //!   MKV with the truth; [`render_frame`] one frame, [`render_live_frame`]
 //!   a rehearsed session's frame of the simulated robots.
 //! - [`RosePlan`], [`simulate_rose`], [`write_rose`]: a robot driving the
@@ -61,7 +62,7 @@ pub use cameras::{
 pub use error::SynthError;
 pub use rose::{simulate_rose, write_rose, RosePlan, SimulatedRose};
 pub use video::{
-    random_walks, render_frame, render_live_frame, robot_paths, write_videos, RobotPath, VideoPlan,
-    MAX_RANDOM_WALKS,
+    random_walks, render_frame, render_live_frame, robot_paths, write_videos, FloorReflection,
+    RobotPath, VideoPlan, MAX_RANDOM_WALKS,
 };
 pub use wind_board::{record_wind_board, BoardDesign, BoardMotion, WindBoardPlan, BOARD_COMMENT};

@@ -14,7 +14,10 @@
 //!   them: a dimmer, smeared false blob at the LED's mirror image, to be
 //!   rejected by the tracker;
 //! - the cameras overlapping, so that robots are seen twice near the
-//!   borders.
+//!   borders;
+//! - optionally, static reflections on the floor ([`FloorReflection`]): a
+//!   red or green spot that does not move, as a lamp or a lit wall leaves
+//!   on a glossy floor, for the tracker to tell from a robot's LED.
 
 use std::collections::BTreeMap;
 use std::f64::consts::TAU;
@@ -98,6 +101,22 @@ pub struct VideoPlan {
     pub reflections: bool,
     /// The floor (walls at y = 0 and y = floor.1).
     pub floor_m: (f64, f64),
+    /// Static reflections on the floor (none in the lab's plan).
+    pub floor_reflections: Vec<FloorReflection>,
+}
+
+/// A static reflection on the floor: a round spot of one LED colour that
+/// stays where it is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FloorReflection {
+    /// World position on the floor (z = 0), metres.
+    pub x: f64,
+    /// World position on the floor, metres.
+    pub y: f64,
+    /// Red (else green).
+    pub red: bool,
+    /// Brightness as a share of an LED's core, (0, 1].
+    pub strength: f64,
 }
 
 impl VideoPlan {
@@ -113,6 +132,7 @@ impl VideoPlan {
             noise_sd: 2.5,
             reflections: true,
             floor_m: (Arena::LAB.length_m, Arena::LAB.width_m),
+            floor_reflections: Vec::new(),
         }
     }
 
@@ -127,6 +147,22 @@ impl VideoPlan {
         const PLAN: &str = "video plan";
         SynthError::check_up_to(PLAN, "fps", self.fps, 200.0)?;
         SynthError::check_up_to(PLAN, "seconds", self.seconds, 3600.0)?;
+        for r in &self.floor_reflections {
+            SynthError::check(
+                r.strength > 0.0 && r.strength <= 1.0,
+                PLAN,
+                "floor_reflections.strength",
+                "in (0, 1]",
+                r.strength,
+            )?;
+            SynthError::check(
+                r.x.is_finite() && r.y.is_finite(),
+                PLAN,
+                "floor_reflections.x, y",
+                "finite",
+                format!("({}, {})", r.x, r.y),
+            )?;
+        }
         SynthError::check(
             self.noise_sd.is_finite() && self.noise_sd >= 0.0,
             PLAN,
@@ -240,6 +276,12 @@ pub fn render_frame(
     );
     let noise = Normal::new(8.0, plan.noise_sd.max(0.0)).expect("finite noise");
     let mut frame: Vec<f32> = (0..3 * w * h).map(|_| noise.sample(rng) as f32).collect();
+    for r in &plan.floor_reflections {
+        if let Some(p) = camera.world_to_image(r.x, r.y, 0.0) {
+            let colour = if r.red { RED } else { GREEN };
+            add_spot(&mut frame, w, h, p, (1.3, 1.3, 0.0), colour.map(|c| r.strength * c));
+        }
+    }
     let z = plan.marker_height_m;
     for path in robots {
         let Some((x, y, heading)) = path.at(t) else {
@@ -383,11 +425,15 @@ pub fn render_live_frame(
         camera.sensor.width_px as f64,
         camera.sensor.height_px as f64,
     );
-    let seen = poses.iter().any(|&(_, x, y, _)| {
+    let in_view = |x: f64, y: f64, z: f64| {
         camera
-            .world_to_image(x, y, plan.marker_height_m)
+            .world_to_image(x, y, z)
             .is_some_and(|(u, v)| u > -20.0 && v > -20.0 && u < w + 20.0 && v < h + 20.0)
-    });
+    };
+    let seen = poses
+        .iter()
+        .any(|&(_, x, y, _)| in_view(x, y, plan.marker_height_m))
+        || plan.floor_reflections.iter().any(|r| in_view(r.x, r.y, 0.0));
     if !seen {
         return vec![8; 3 * w as usize * h as usize];
     }

@@ -29,14 +29,22 @@
 //! - [`detect_blobs`] with [`DetectorConfig`]: [`Blob`]s by channel
 //!   differences, run-length connected components, area and compactness
 //!   limits, intensity-weighted centroids.
-//! - [`pair_leds`]: [`LedPair`]s by least-total-distance assignment.
+//! - [`pair_leds`]: [`LedPair`]s by least-total-distance assignment;
+//!   [`pair_leds_known`] with what is known of a calibrated camera
+//!   ([`PairingPrior`]): only pairs the LED spacing apart on the marker
+//!   plane, costs from the robots' [`PredictedMarker`]s, blobs on the floor
+//!   taken only where a robot is predicted.
+//! - [`StaticBlobs`] with [`StaticBlobConfig`]: blobs that stay put while
+//!   robots pass (floor reflections), learned over the first seconds or
+//!   from a background frame.
 //! - [`particles_in_world`]: a camera's pairs as world [`Particle`]s
 //!   through its Tsai model (both LEDs mapped), with the accuracy expected
 //!   where they were seen.
 //! - [`merge_cameras`]: one [`Detection`] per robot from overlapping
 //!   cameras (closest first, within 13 cm, never two of one camera).
 //! - [`IdentityTracker`]: robot ids across frames (constant velocity,
-//!   optimal assignment, births and ends with limits).
+//!   optimal assignment, births and ends with limits, the heading held
+//!   through a one-frame jump; [`IdentityTracker::predict`] for the pairing).
 //! - [`Tracker`]: a capture manifest's cameras frame by
 //!   frame (decoded and detected in parallel), dropping a camera whose
 //!   stream ends or fails; its frames paired by the trigger pulse they
@@ -68,6 +76,7 @@ mod merge;
 mod pair;
 mod pulse;
 mod record;
+mod reflections;
 mod tracking;
 mod world;
 
@@ -82,14 +91,18 @@ pub use live::{
     IMAGE_ONLY_HEADER,
 };
 pub use merge::{merge_cameras, Detection};
-pub use pair::{pair_leds, LedPair};
+pub use pair::{
+    pair_leds, pair_leds_known, LedPair, PairingPrior, PredictedMarker, PREDICTION_REACH_M,
+    SPACING_TOLERANCE_PER_M,
+};
 pub use pulse::{CameraPulses, MissedFrame, PairedPulse, PulseError, PulsePairing};
 pub use record::{
     record_tracking, CameraFiles, DroppedCamera, LiveLatency, NewRunFile, NmeaOut, OnDroppedCamera,
     PoseClock, RecordChecks, RecordConfig, RecordEnd, RecordError, RecordEvent, RecordSummary,
     Recorder, FLUSH_INTERVAL,
 };
+pub use reflections::{StaticBlobConfig, StaticBlobs};
 pub use tracking::{
     CameraFrame, CameraState, FrameOutput, PulsedImage, TrackError, Tracker, TrackingOptions,
 };
-pub use world::{particles_in_world, Particle, CENTRE_SD_M, CORNER_SD_M};
+pub use world::{expected_sd_m, particles_in_world, Particle, CENTRE_SD_M, CORNER_SD_M};

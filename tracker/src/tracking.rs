@@ -7,6 +7,7 @@
 //! not by arrival), their particles merged and given identities. A camera
 //! whose stream ends or fails is reported and dropped; the others go on.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -18,8 +19,9 @@ use crate::identity::{IdentityConfig, IdentityTracker, TrackedRobot};
 use crate::image::{BgrImage, Mask, Roi};
 use crate::input::{FrameSource, InputError};
 use crate::merge::{merge_cameras, Detection};
-use crate::pair::{pair_leds, LedPair};
+use crate::pair::{pair_leds, pair_leds_known, LedPair, PairingPrior};
 use crate::pulse::{CameraPulses, PairedPulse, PulseError, PulsePairing};
+use crate::reflections::{StaticBlobConfig, StaticBlobs};
 use crate::world::{particles_in_world, Particle};
 
 /// What the tracker cannot start with, named.
@@ -42,6 +44,16 @@ pub enum TrackError {
         calibration_size: (u32, u32),
         /// Width and height of the input's frames.
         video_size: (u32, u32),
+    },
+    /// A background frame that cannot be used.
+    #[error("camera {camera}: background frame {path}: {reason}")]
+    Background {
+        /// The camera.
+        camera: String,
+        /// The image file.
+        path: PathBuf,
+        /// Why.
+        reason: String,
     },
     /// A mask image that cannot be used.
     #[error("camera {camera}: mask {path}: {reason}")]
@@ -73,6 +85,13 @@ pub struct TrackingOptions {
     /// the rose pattern, which calibrates them); they give no world
     /// particles.
     pub calibrations_optional: bool,
+    /// How each camera learns the blobs that stay put while robots pass
+    /// (floor, not robot: `reflections.rs`).
+    pub static_blobs: StaticBlobConfig,
+    /// Background frames (the floor without robots) by camera name: image
+    /// files, relative to the manifest's folder; their blobs are floor from
+    /// the first frame.
+    pub background_frames: BTreeMap<String, PathBuf>,
 }
 
 impl Default for TrackingOptions {
@@ -84,6 +103,8 @@ impl Default for TrackingOptions {
             default_led_spacing_m: 0.05,
             keep_images: false,
             calibrations_optional: false,
+            static_blobs: StaticBlobConfig::default(),
+            background_frames: BTreeMap::new(),
         }
     }
 }
@@ -101,6 +122,7 @@ pub struct CameraState {
     source: Option<FrameSource>,
     detector: DetectorConfig,
     max_separation_px: f64,
+    floor_blobs: StaticBlobs,
     /// Why it was dropped, if it was.
     pub dropped: Option<String>,
 }
@@ -159,6 +181,8 @@ pub struct Tracker {
     dropped: Vec<(String, String)>,
     /// The pulse of [`Tracker::process_images`]'s next frame.
     next_image_pulse: u64,
+    /// The manifest's LED spacing, or the options' default.
+    led_spacing_m: f64,
 }
 
 /// A camera's frame that arrived in memory, with the pulse it was exposed
@@ -177,19 +201,50 @@ pub struct PulsedImage<'a> {
 /// twice the LEDs' distance in the lab's cameras.
 const UNCALIBRATED_MAX_SEPARATION_PX: f64 = 26.0;
 
-/// Detection, pairing and mapping of one camera's frame.
+/// What every camera's frame of one session is paired and mapped with.
+#[derive(Clone, Copy)]
+struct FrameSetting<'a> {
+    marker_height_m: f64,
+    led_spacing_m: f64,
+    floor: Option<(f64, f64)>,
+    frame_rate_hz: f64,
+    /// Where the robots are expected (their tracks so far).
+    identity: &'a IdentityTracker,
+}
+
+/// Detection, pairing and mapping of one camera's frame of `pulse`: a
+/// calibrated camera's LEDs paired by what is known (the LED spacing on
+/// the plane, the robots' predicted markers, its floor spots), an
+/// uncalibrated one's by image distance alone.
+#[allow(clippy::too_many_arguments)]
 fn camera_frame(
     k: usize,
     camera: Option<&TsaiCamera>,
     detector: &DetectorConfig,
     max_separation_px: f64,
-    marker_height_m: f64,
-    floor: Option<(f64, f64)>,
+    floor_blobs: &mut StaticBlobs,
+    setting: FrameSetting,
+    pulse: u64,
     image: &BgrImage,
 ) -> CameraFrame {
     let started = Instant::now();
+    let (marker_height_m, floor) = (setting.marker_height_m, setting.floor);
     let blobs = detect_blobs(image, detector);
-    let (image_pairs, _) = pair_leds(&blobs, max_separation_px);
+    let t = pulse as f64 / setting.frame_rate_hz;
+    let on_floor = floor_blobs.observe(t, &blobs);
+    let (image_pairs, _) = match camera {
+        Some(camera) => {
+            let predictions = setting.identity.predict(t);
+            let prior = PairingPrior {
+                camera,
+                marker_height_m,
+                led_spacing_m: setting.led_spacing_m,
+                predictions: &predictions,
+            };
+            pair_leds_known(&blobs, &on_floor, &prior)
+        }
+        None => pair_leds(&blobs, max_separation_px),
+    };
     let mut pairs = Vec::new();
     let mut particles = Vec::new();
     if let Some(camera) = camera {
@@ -214,6 +269,62 @@ fn camera_frame(
         detect: started.elapsed(),
         image: None,
     }
+}
+
+/// The session's setting of every camera's frames.
+fn frame_setting<'a>(
+    manifest: &CaptureManifest,
+    options: &TrackingOptions,
+    led_spacing_m: f64,
+    identity: &'a IdentityTracker,
+) -> FrameSetting<'a> {
+    FrameSetting {
+        marker_height_m: manifest.marker_height_m,
+        led_spacing_m,
+        floor: options.floor_m,
+        frame_rate_hz: manifest.frame_rate_hz,
+        identity,
+    }
+}
+
+/// The blobs of camera `camera`'s background frame at `path` (the floor
+/// without robots), found as its frames' are.
+fn background_blobs(
+    camera: &str,
+    path: &Path,
+    size: (u32, u32),
+    detector: &DetectorConfig,
+) -> Result<Vec<crate::detect::Blob>, TrackError> {
+    use opencv::prelude::*;
+    let bad = |reason: String| TrackError::Background {
+        camera: camera.into(),
+        path: path.into(),
+        reason,
+    };
+    let image = opencv::imgcodecs::imread(
+        path.to_str().unwrap_or_default(),
+        opencv::imgcodecs::IMREAD_COLOR,
+    )
+    .map_err(|e| bad(e.to_string()))?;
+    if image.empty() {
+        return Err(bad("cannot be read as an image".into()));
+    }
+    let (w, h) = (image.cols() as u32, image.rows() as u32);
+    if (w, h) != size {
+        return Err(bad(format!(
+            "{w}x{h} pixels, the camera's images are {}x{}",
+            size.0, size.1
+        )));
+    }
+    let mut data = Vec::with_capacity(3 * (w * h) as usize);
+    for y in 0..h as i32 {
+        let row = image
+            .at_row::<opencv::core::Vec3b>(y)
+            .map_err(|e| bad(e.to_string()))?;
+        data.extend(row.iter().flat_map(|p| p.0));
+    }
+    let frame = BgrImage::new(w as usize, h as usize, &data).map_err(|e| bad(e.to_string()))?;
+    Ok(detect_blobs(&frame, detector))
 }
 
 fn load_mask(camera: &str, path: &Path, size: (u32, u32)) -> Result<Mask, TrackError> {
@@ -327,6 +438,13 @@ impl Tracker {
             if let Some(mask) = &c.mask {
                 detector.mask = Some(load_mask(&c.name, &base.join(mask), size)?);
             }
+            let floor_blobs = match options.background_frames.get(&c.name) {
+                Some(path) => StaticBlobs::with_background(
+                    options.static_blobs.clone(),
+                    &background_blobs(&c.name, &base.join(path), size, &detector)?,
+                ),
+                None => StaticBlobs::new(options.static_blobs.clone()),
+            };
             // The LEDs' image distance at the image centre, from the lens's
             // scale there; pairs up to twice that (tilt, distortion) are
             // taken. Uncalibrated: the lab's cameras' (about 13 px).
@@ -346,12 +464,14 @@ impl Tracker {
                 source,
                 detector,
                 max_separation_px: max_separation_px.max(4.0),
+                floor_blobs,
                 dropped: None,
             });
         }
         let identity = IdentityTracker::new(options.identity.clone());
         let pairing = PulsePairing::new(cameras.len());
         Ok(Tracker {
+            led_spacing_m: spacing,
             manifest,
             cameras,
             identity,
@@ -374,8 +494,8 @@ impl Tracker {
             if let Some(paired) = self.pairing.next_paired() {
                 return Some(self.combine(paired));
             }
-            let marker = self.manifest.marker_height_m;
-            let floor = self.options.floor_m;
+            let setting =
+                frame_setting(&self.manifest, &self.options, self.led_spacing_m, &self.identity);
             let keep = self.options.keep_images;
             let pairing = &self.pairing;
             let results: Vec<Option<Result<(u64, CameraFrame), String>>> =
@@ -394,6 +514,9 @@ impl Tracker {
                                 }
                                 let source = cam.source.as_mut()?;
                                 let started = Instant::now();
+                                // The input's frame index is its pulse: an
+                                // input numbers its frames by count.
+                                let pulse = source.frames_read();
                                 let image = match source.next_frame() {
                                     Ok(Some(image)) => image,
                                     Ok(None) => {
@@ -410,8 +533,9 @@ impl Tracker {
                                     cam.camera.as_ref(),
                                     &cam.detector,
                                     cam.max_separation_px,
-                                    marker,
-                                    floor,
+                                    &mut cam.floor_blobs,
+                                    setting,
+                                    pulse,
                                     &image,
                                 );
                                 frame.decode = decode;
@@ -422,9 +546,7 @@ impl Tracker {
                                             .collect(),
                                     );
                                 }
-                                // The input's frame index is its pulse: an
-                                // input numbers its frames by count.
-                                Some(Ok((source.frames_read() - 1, frame)))
+                                Some(Ok((pulse, frame)))
                             })
                         })
                         .collect();
@@ -479,37 +601,53 @@ impl Tracker {
                 cameras,
             });
         }
-        let marker = self.manifest.marker_height_m;
-        let floor = self.options.floor_m;
-        let cameras = &self.cameras;
-        let detected: Vec<CameraFrame> = std::thread::scope(|scope| {
-            let handles: Vec<_> = images
-                .iter()
-                .map(|image| {
-                    let cam = &cameras[image.camera];
+        let setting = frame_setting(&self.manifest, &self.options, self.led_spacing_m, &self.identity);
+        let mut detected: Vec<Option<CameraFrame>> = vec![None; images.len()];
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = self
+                .cameras
+                .iter_mut()
+                .enumerate()
+                .map(|(k, cam)| {
                     // Only what detection needs crosses into the threads (an
-                    // OpenCV capture is not to be shared).
-                    let (camera, detector, max_separation_px) =
-                        (cam.camera.as_ref(), &cam.detector, cam.max_separation_px);
+                    // OpenCV capture is not to be shared); a camera's frames
+                    // in their order, as its floor spots learn from them.
+                    let (camera, detector, max_separation_px, floor_blobs) = (
+                        cam.camera.as_ref(),
+                        &cam.detector,
+                        cam.max_separation_px,
+                        &mut cam.floor_blobs,
+                    );
                     scope.spawn(move || {
-                        camera_frame(
-                            image.camera,
-                            camera,
-                            detector,
-                            max_separation_px,
-                            marker,
-                            floor,
-                            &image.image,
-                        )
+                        images
+                            .iter()
+                            .enumerate()
+                            .filter(|(_, image)| image.camera == k)
+                            .map(|(i, image)| {
+                                let frame = camera_frame(
+                                    k,
+                                    camera,
+                                    detector,
+                                    max_separation_px,
+                                    floor_blobs,
+                                    setting,
+                                    image.pulse,
+                                    &image.image,
+                                );
+                                (i, frame)
+                            })
+                            .collect::<Vec<_>>()
                     })
                 })
                 .collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().expect("a camera thread does not panic"))
-                .collect()
+            for h in handles {
+                for (i, frame) in h.join().expect("a camera thread does not panic") {
+                    detected[i] = Some(frame);
+                }
+            }
         });
         for (image, frame) in images.iter().zip(detected) {
+            let frame = frame.expect("every image's camera was detected");
             self.pairing.push(image.camera, image.pulse, frame)?;
         }
         Ok(())

@@ -38,6 +38,19 @@ pub const CENTRE_SD_M: f64 = 0.02;
 /// See [`CENTRE_SD_M`].
 pub const CORNER_SD_M: f64 = 0.08;
 
+/// The position accuracy expected of a marker seen at image point (u, v)
+/// of `camera`, metres: [`CENTRE_SD_M`] at the image centre growing with
+/// the squared radius to [`CORNER_SD_M`] at the corner.
+pub fn expected_sd_m(camera: &TsaiCamera, (u, v): (f64, f64)) -> f64 {
+    let (w, h) = (
+        camera.sensor.width_px as f64,
+        camera.sensor.height_px as f64,
+    );
+    let corner2 = (w / 2.0).powi(2) + (h / 2.0).powi(2);
+    let r2 = ((u - w / 2.0).powi(2) + (v - h / 2.0).powi(2)) / corner2;
+    CENTRE_SD_M + (CORNER_SD_M - CENTRE_SD_M) * r2.min(1.0)
+}
+
 /// The world particles of one camera's LED pairs (pairs whose LEDs do not
 /// map onto the plane are left out).
 pub fn particles_in_world(
@@ -46,18 +59,12 @@ pub fn particles_in_world(
     marker_height_m: f64,
     pairs: &[LedPair],
 ) -> Vec<Particle> {
-    let (w, h) = (
-        camera.sensor.width_px as f64,
-        camera.sensor.height_px as f64,
-    );
-    let corner2 = (w / 2.0).powi(2) + (h / 2.0).powi(2);
     pairs
         .iter()
         .filter_map(|p| {
             let red = camera.image_to_world(p.red.x, p.red.y, marker_height_m)?;
             let green = camera.image_to_world(p.green.x, p.green.y, marker_height_m)?;
             let image = p.image_position();
-            let r2 = ((image.0 - w / 2.0).powi(2) + (image.1 - h / 2.0).powi(2)) / corner2;
             Some(Particle {
                 camera: camera_index,
                 x: (red.0 + green.0) / 2.0,
@@ -65,7 +72,7 @@ pub fn particles_in_world(
                 heading: (green.1 - red.1).atan2(green.0 - red.0),
                 image,
                 image_angle: p.image_angle(),
-                sd_m: CENTRE_SD_M + (CORNER_SD_M - CENTRE_SD_M) * r2.min(1.0),
+                sd_m: expected_sd_m(camera, image),
                 area: p.red.area + p.green.area,
                 compactness: p.red.compactness.min(p.green.compactness),
             })

@@ -3,10 +3,19 @@
 //! which loses one pulse, handed over as they would arrive (each camera's
 //! next frame together), come out with the robot where it was at each
 //! pulse, not one pulse off after the loss.
+//!
+//! And the pairing of one frame's blobs with what is known: a red
+//! reflection 3 cm from a robot's green LED, which the plain least-distance
+//! pairing takes for the robot's red LED, is refused by the LED spacing; one
+//! that lies the spacing away, by the robot's predicted heading or because
+//! it is known to be floor.
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use tracker::{BgrImage, PulsedImage, Tracker, TrackingOptions};
+use tracker::{
+    pair_leds, pair_leds_known, BgrImage, Blob, LedColour, PairingPrior, PredictedMarker,
+    PulsedImage, Tracker, TrackingOptions,
+};
 
 /// The robot's true place at `pulse`: along the tunnel under cam1
 /// (x = 1.5 m), 2 cm a pulse.
@@ -86,4 +95,128 @@ fn frames_after_a_lost_one_meet_the_frames_of_their_own_pulse() {
         (11, &[lost][..])
     );
     assert_eq!((counts[1].frames, counts[1].missed.len()), (11, 0));
+}
+
+const MARKER_M: f64 = 0.1;
+const SPACING_M: f64 = 0.05;
+
+/// A blob of `colour` where `camera` sees world point (x, y) at the
+/// marker height.
+fn seen(camera: &calib::tsai::TsaiCamera, colour: LedColour, x: f64, y: f64) -> Blob {
+    let (u, v) = camera.world_to_image(x, y, MARKER_M).unwrap();
+    Blob {
+        colour,
+        x: u,
+        y: v,
+        area: 9,
+        compactness: 0.9,
+        intensity: 500.0,
+    }
+}
+
+/// A robot at (x, y) heading `heading`: its red and green LED blobs.
+fn robot(camera: &calib::tsai::TsaiCamera, x: f64, y: f64, heading: f64) -> [Blob; 2] {
+    let (dx, dy) = (SPACING_M / 2.0 * heading.cos(), SPACING_M / 2.0 * heading.sin());
+    [
+        seen(camera, LedColour::Red, x - dx, y - dy),
+        seen(camera, LedColour::Green, x + dx, y + dy),
+    ]
+}
+
+#[test]
+fn a_reflection_beside_the_green_led_does_not_steal_the_robots_pair() {
+    let camera = synth::lab_cameras()[0].camera;
+    // Robot heading +x at (1.8, 2.3): green LED at (1.825, 2.3).
+    let [red, green] = robot(&camera, 1.8, 2.3, 0.0);
+    // A red reflection 3 cm from the green LED, across the robot's path.
+    let reflection = seen(&camera, LedColour::Red, 1.825, 2.33);
+    let blobs = [reflection, green, red];
+    // The plain pairing takes the nearer red blob: the reflection.
+    let (plain, _) = pair_leds(&blobs, 26.0);
+    assert_eq!(plain.len(), 1);
+    assert_eq!(plain[0].red, reflection, "the trap: least distance takes the reflection");
+    let prior = PairingPrior {
+        camera: &camera,
+        marker_height_m: MARKER_M,
+        led_spacing_m: SPACING_M,
+        predictions: &[],
+    };
+    let (pairs, alone) = pair_leds_known(&blobs, &[false; 3], &prior);
+    assert_eq!(pairs.len(), 1);
+    assert_eq!((pairs[0].red, pairs[0].green), (red, green));
+    assert_eq!(alone, [reflection]);
+
+    // A reflection the spacing away (5 cm from the green LED, 45 degrees
+    // off the robot's axis): the spacing cannot tell...
+    let (gx, gy) = (1.825, 2.3);
+    let (c, s) = (135f64.to_radians().cos(), 135f64.to_radians().sin());
+    let spaced = seen(&camera, LedColour::Red, gx + SPACING_M * c, gy + SPACING_M * s);
+    let blobs = [spaced, green, red];
+    // ...the robot's predicted marker can: it is heading +x.
+    let predictions = [PredictedMarker {
+        x: 1.8 - 0.002,
+        y: 2.3,
+        heading: 0.02,
+    }];
+    let prior = PairingPrior {
+        predictions: &predictions,
+        ..prior
+    };
+    let (pairs, alone) = pair_leds_known(&blobs, &[false; 3], &prior);
+    assert_eq!((pairs[0].red, alone.as_slice()), (red, &[spaced][..]));
+    // Ordered the other way round, the same.
+    let blobs = [red, green, spaced];
+    let (pairs, _) = pair_leds_known(&blobs, &[false; 3], &prior);
+    assert_eq!(pairs[0].red, red);
+    // Without a prediction (a robot just come into view) a blob known to be
+    // floor is not taken either...
+    let unpredicted = PairingPrior {
+        predictions: &[],
+        ..prior
+    };
+    let (pairs, _) = pair_leds_known(&blobs, &[false, false, true], &unpredicted);
+    assert_eq!(pairs[0].red, red);
+    // ...nor alone: a robot whose red LED is hidden has no pair rather
+    // than one with the floor.
+    let (pairs, alone) = pair_leds_known(&[green, spaced], &[false, true], &unpredicted);
+    assert!(pairs.is_empty() && alone.len() == 2, "{pairs:?}");
+    // Where the prediction says a robot is, a blob on the floor spot is its
+    // LED (a robot driving over the spot).
+    let (pairs, _) = pair_leds_known(&[red, green], &[true, false], &prior);
+    assert_eq!(pairs.len(), 1);
+    // Two floor blobs the spacing apart: a robot that stood still from the
+    // start, not floor.
+    let (pairs, _) = pair_leds_known(&[red, green], &[true, true], &unpredicted);
+    assert_eq!(pairs.len(), 1);
+}
+
+#[test]
+fn the_led_spacing_holds_at_the_image_border_through_the_calibration() {
+    let camera = synth::lab_cameras()[0].camera;
+    let prior = PairingPrior {
+        camera: &camera,
+        marker_height_m: MARKER_M,
+        led_spacing_m: SPACING_M,
+        predictions: &[],
+    };
+    // A robot near the image corner: its LEDs fewer pixels apart than at
+    // the centre (the lens), still 5 cm on the plane.
+    let (x, y) = camera.image_to_world(30.0, 30.0, MARKER_M).unwrap();
+    let corner = robot(&camera, x, y, 0.7);
+    let centre = robot(&camera, 1.5, 2.0, 0.7);
+    let px = |[r, g]: [Blob; 2]| (r.x - g.x).hypot(r.y - g.y);
+    assert!(px(corner) < 0.9 * px(centre), "{} {}", px(corner), px(centre));
+    let (pairs, _) = pair_leds_known(&corner, &[false; 2], &prior);
+    assert_eq!(pairs.len(), 1);
+    // LEDs 8 cm or 2 cm apart are no robot, at the centre and the border.
+    for (x, y) in [(1.5, 2.0), (x, y)] {
+        for d in [0.08, 0.02] {
+            let far = [
+                seen(&camera, LedColour::Red, x, y),
+                seen(&camera, LedColour::Green, x + d, y),
+            ];
+            let (pairs, alone) = pair_leds_known(&far, &[false; 2], &prior);
+            assert!(pairs.is_empty() && alone.len() == 2, "{d} m at ({x}, {y})");
+        }
+    }
 }
