@@ -279,7 +279,14 @@ pub fn render_frame(
     for r in &plan.floor_reflections {
         if let Some(p) = camera.world_to_image(r.x, r.y, 0.0) {
             let colour = if r.red { RED } else { GREEN };
-            add_spot(&mut frame, w, h, p, (1.3, 1.3, 0.0), colour.map(|c| r.strength * c));
+            add_spot(
+                &mut frame,
+                w,
+                h,
+                p,
+                (1.3, 1.3, 0.0),
+                colour.map(|c| r.strength * c),
+            );
         }
     }
     let z = plan.marker_height_m;
@@ -433,7 +440,10 @@ pub fn render_live_frame(
     let seen = poses
         .iter()
         .any(|&(_, x, y, _)| in_view(x, y, plan.marker_height_m))
-        || plan.floor_reflections.iter().any(|r| in_view(r.x, r.y, 0.0));
+        || plan
+            .floor_reflections
+            .iter()
+            .any(|r| in_view(r.x, r.y, 0.0));
     if !seen {
         return vec![8; 3 * w as usize * h as usize];
     }

@@ -133,7 +133,7 @@ impl StaticBlobs {
                         first_t: t,
                         seen: 0,
                         frames: 0,
-                    floor: false,
+                        floor: false,
                     });
                     seen.push(true);
                 }

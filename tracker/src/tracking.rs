@@ -301,30 +301,40 @@ fn background_blobs(
         path: path.into(),
         reason,
     };
-    let image = opencv::imgcodecs::imread(
-        path.to_str().unwrap_or_default(),
-        opencv::imgcodecs::IMREAD_COLOR,
-    )
-    .map_err(|e| bad(e.to_string()))?;
-    if image.empty() {
-        return Err(bad("cannot be read as an image".into()));
-    }
-    let (w, h) = (image.cols() as u32, image.rows() as u32);
-    if (w, h) != size {
-        return Err(bad(format!(
-            "{w}x{h} pixels, the camera's images are {}x{}",
-            size.0, size.1
-        )));
-    }
-    let mut data = Vec::with_capacity(3 * (w * h) as usize);
-    for y in 0..h as i32 {
+    let image = read_camera_image(path, size, opencv::imgcodecs::IMREAD_COLOR).map_err(bad)?;
+    let mut data = Vec::with_capacity(3 * (size.0 * size.1) as usize);
+    for y in 0..size.1 as i32 {
         let row = image
             .at_row::<opencv::core::Vec3b>(y)
             .map_err(|e| bad(e.to_string()))?;
         data.extend(row.iter().flat_map(|p| p.0));
     }
-    let frame = BgrImage::new(w as usize, h as usize, &data).map_err(|e| bad(e.to_string()))?;
+    let frame =
+        BgrImage::new(size.0 as usize, size.1 as usize, &data).map_err(|e| bad(e.to_string()))?;
     Ok(detect_blobs(&frame, detector))
+}
+
+/// An image file of a camera's size, read as OpenCV's `flags` say; the
+/// error says why it cannot be used.
+fn read_camera_image(
+    path: &Path,
+    size: (u32, u32),
+    flags: i32,
+) -> Result<opencv::core::Mat, String> {
+    use opencv::prelude::*;
+    let image = opencv::imgcodecs::imread(path.to_str().unwrap_or_default(), flags)
+        .map_err(|e| e.to_string())?;
+    if image.empty() {
+        return Err("cannot be read as an image".into());
+    }
+    let (w, h) = (image.cols() as u32, image.rows() as u32);
+    if (w, h) != size {
+        return Err(format!(
+            "{w}x{h} pixels, the camera's images are {}x{}",
+            size.0, size.1
+        ));
+    }
+    Ok(image)
 }
 
 fn load_mask(camera: &str, path: &Path, size: (u32, u32)) -> Result<Mask, TrackError> {
@@ -334,21 +344,8 @@ fn load_mask(camera: &str, path: &Path, size: (u32, u32)) -> Result<Mask, TrackE
         path: path.into(),
         reason,
     };
-    let image = opencv::imgcodecs::imread(
-        path.to_str().unwrap_or_default(),
-        opencv::imgcodecs::IMREAD_GRAYSCALE,
-    )
-    .map_err(|e| bad(e.to_string()))?;
-    if image.empty() {
-        return Err(bad("cannot be read as an image".into()));
-    }
-    let (w, h) = (image.cols() as u32, image.rows() as u32);
-    if (w, h) != size {
-        return Err(bad(format!(
-            "{w}x{h} pixels, the camera's images are {}x{}",
-            size.0, size.1
-        )));
-    }
+    let image = read_camera_image(path, size, opencv::imgcodecs::IMREAD_GRAYSCALE).map_err(bad)?;
+    let (w, h) = size;
     let mut data = Vec::with_capacity((w * h) as usize);
     for y in 0..h as i32 {
         let row = image.at_row::<u8>(y).map_err(|e| bad(e.to_string()))?;
@@ -494,8 +491,12 @@ impl Tracker {
             if let Some(paired) = self.pairing.next_paired() {
                 return Some(self.combine(paired));
             }
-            let setting =
-                frame_setting(&self.manifest, &self.options, self.led_spacing_m, &self.identity);
+            let setting = frame_setting(
+                &self.manifest,
+                &self.options,
+                self.led_spacing_m,
+                &self.identity,
+            );
             let keep = self.options.keep_images;
             let pairing = &self.pairing;
             let results: Vec<Option<Result<(u64, CameraFrame), String>>> =
@@ -601,7 +602,12 @@ impl Tracker {
                 cameras,
             });
         }
-        let setting = frame_setting(&self.manifest, &self.options, self.led_spacing_m, &self.identity);
+        let setting = frame_setting(
+            &self.manifest,
+            &self.options,
+            self.led_spacing_m,
+            &self.identity,
+        );
         let mut detected: Vec<Option<CameraFrame>> = vec![None; images.len()];
         std::thread::scope(|scope| {
             let handles: Vec<_> = self

@@ -116,7 +116,10 @@ fn seen(camera: &calib::tsai::TsaiCamera, colour: LedColour, x: f64, y: f64) -> 
 
 /// A robot at (x, y) heading `heading`: its red and green LED blobs.
 fn robot(camera: &calib::tsai::TsaiCamera, x: f64, y: f64, heading: f64) -> [Blob; 2] {
-    let (dx, dy) = (SPACING_M / 2.0 * heading.cos(), SPACING_M / 2.0 * heading.sin());
+    let (dx, dy) = (
+        SPACING_M / 2.0 * heading.cos(),
+        SPACING_M / 2.0 * heading.sin(),
+    );
     [
         seen(camera, LedColour::Red, x - dx, y - dy),
         seen(camera, LedColour::Green, x + dx, y + dy),
@@ -134,7 +137,10 @@ fn a_reflection_beside_the_green_led_does_not_steal_the_robots_pair() {
     // The plain pairing takes the nearer red blob: the reflection.
     let (plain, _) = pair_leds(&blobs, 26.0);
     assert_eq!(plain.len(), 1);
-    assert_eq!(plain[0].red, reflection, "the trap: least distance takes the reflection");
+    assert_eq!(
+        plain[0].red, reflection,
+        "the trap: least distance takes the reflection"
+    );
     let prior = PairingPrior {
         camera: &camera,
         marker_height_m: MARKER_M,
@@ -150,7 +156,12 @@ fn a_reflection_beside_the_green_led_does_not_steal_the_robots_pair() {
     // off the robot's axis): the spacing cannot tell...
     let (gx, gy) = (1.825, 2.3);
     let (c, s) = (135f64.to_radians().cos(), 135f64.to_radians().sin());
-    let spaced = seen(&camera, LedColour::Red, gx + SPACING_M * c, gy + SPACING_M * s);
+    let spaced = seen(
+        &camera,
+        LedColour::Red,
+        gx + SPACING_M * c,
+        gy + SPACING_M * s,
+    );
     let blobs = [spaced, green, red];
     // ...the robot's predicted marker can: it is heading +x.
     let predictions = [PredictedMarker {
@@ -205,7 +216,12 @@ fn the_led_spacing_holds_at_the_image_border_through_the_calibration() {
     let corner = robot(&camera, x, y, 0.7);
     let centre = robot(&camera, 1.5, 2.0, 0.7);
     let px = |[r, g]: [Blob; 2]| (r.x - g.x).hypot(r.y - g.y);
-    assert!(px(corner) < 0.9 * px(centre), "{} {}", px(corner), px(centre));
+    assert!(
+        px(corner) < 0.9 * px(centre),
+        "{} {}",
+        px(corner),
+        px(centre)
+    );
     let (pairs, _) = pair_leds_known(&corner, &[false; 2], &prior);
     assert_eq!(pairs.len(), 1);
     // LEDs 8 cm or 2 cm apart are no robot, at the centre and the border.

@@ -62,15 +62,16 @@ fn render(dir: &Path) {
     synth::write_videos(dir, &cameras, &paths(), &plan, |_, _| {}).unwrap();
 }
 
-/// Per (frame, robot) the true (x, y, heading) of `truth.csv`.
-fn truth(dir: &Path) -> BTreeMap<(u64, u32), (f64, f64, f64)> {
-    std::fs::read_to_string(dir.join("truth.csv"))
-        .unwrap()
-        .lines()
-        .skip(1)
-        .map(|l| {
-            let f: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
-            ((f[0] as u64, f[2] as u32), (f[3], f[4], f[5]))
+/// Per (frame, robot) the true (x, y, heading): the rendered paths at
+/// each frame's time (10 Hz).
+fn truth() -> BTreeMap<(u64, u32), (f64, f64, f64)> {
+    let paths = paths();
+    (0..(SECONDS * 10.0) as u64)
+        .flat_map(|frame| {
+            paths.iter().filter_map(move |p| {
+                p.at(frame as f64 / 10.0)
+                    .map(|pose| ((frame, p.robot), pose))
+            })
         })
         .collect()
 }
@@ -104,7 +105,9 @@ impl NearSpot {
             .copied()
             .unwrap();
         let error = (tx - x).hypot(ty - y);
-        let turn = ((heading - th + PI).rem_euclid(2.0 * PI) - PI).abs().to_degrees();
+        let turn = ((heading - th + PI).rem_euclid(2.0 * PI) - PI)
+            .abs()
+            .to_degrees();
         self.worst_m = self.worst_m.max(error);
         if (tx - SPOT.0).hypot(ty - SPOT.1) < 0.15 {
             self.seen += 1;
@@ -116,7 +119,7 @@ impl NearSpot {
 }
 
 fn tracked(dir: &Path, static_blobs: StaticBlobConfig) -> NearSpot {
-    let truth = truth(dir);
+    let truth = truth();
     let options = TrackingOptions {
         floor_m: Some((datasets::Arena::LAB.length_m, datasets::Arena::LAB.width_m)),
         static_blobs,
@@ -131,7 +134,13 @@ fn tracked(dir: &Path, static_blobs: StaticBlobConfig) -> NearSpot {
         }
         // Both robots, from their birth to the end.
         if frame.frame >= 3 {
-            assert_eq!(frame.robots.len(), 2, "frame {}: {:?}", frame.frame, frame.robots);
+            assert_eq!(
+                frame.robots.len(),
+                2,
+                "frame {}: {:?}",
+                frame.frame,
+                frame.robots
+            );
         }
         frames += 1;
     }
@@ -144,7 +153,7 @@ fn tracked(dir: &Path, static_blobs: StaticBlobConfig) -> NearSpot {
 /// distance at the image centre, 26 px here), identities without holding
 /// the heading.
 fn tracked_by_least_distance(dir: &Path) -> NearSpot {
-    let truth = truth(dir);
+    let truth = truth();
     let session_path = dir.join("session.toml");
     let session = lab::CaptureManifest::read(&session_path).unwrap();
     let c = &session.camera[0];
@@ -197,4 +206,63 @@ fn a_static_reflection_that_two_robots_pass_steals_no_pair() {
         assert!(near.wrong.is_empty(), "{what}: {near:?}");
         assert!(near.worst_m < 0.01, "{what}: {near:?}");
     }
+}
+
+/// A 1024 x 768 dark frame with 3 x 3 pixel spots (BGR) where `camera`
+/// sees these world points at the LEDs' height.
+fn spots_frame(camera: &calib::tsai::TsaiCamera, spots: &[((f64, f64), [u8; 3])]) -> Vec<u8> {
+    let (w, h) = (1024, 768);
+    let mut pixels = vec![8u8; 3 * w * h];
+    for &((x, y), bgr) in spots {
+        let (u, v) = camera.world_to_image(x, y, 0.1).unwrap();
+        for y in v as usize - 1..=v as usize + 1 {
+            for x in u as usize - 1..=u as usize + 1 {
+                pixels[3 * (y * w + x)..3 * (y * w + x) + 3].copy_from_slice(&bgr);
+            }
+        }
+    }
+    pixels
+}
+
+#[test]
+fn a_background_frame_makes_its_blobs_floor_from_the_first_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    let cameras: Vec<_> = synth::lab_cameras().into_iter().take(1).collect();
+    let camera = cameras[0].camera;
+    synth::write_capture_manifest(dir.path(), &cameras, 10.0, 0.1, |n| format!("{n}.mkv"))
+        .unwrap();
+    let (red, green) = ([20, 30, 240], [30, 230, 20]);
+    // The floor: a red spot. A robot whose red LED is hidden stands with its
+    // green one the LED spacing from the spot: a false robot, unless the
+    // spot is known to be floor.
+    let spot = ((1.7, 2.2), red);
+    let background = spots_frame(&camera, &[spot]);
+    // The background as a binary PPM (RGB), which OpenCV reads.
+    let mut ppm = b"P6\n1024 768\n255\n".to_vec();
+    ppm.extend(background.chunks(3).flat_map(|p| [p[2], p[1], p[0]]));
+    std::fs::write(dir.path().join("background.ppm"), ppm).unwrap();
+    let frame = spots_frame(&camera, &[spot, ((1.75, 2.2), green)]);
+    let image = tracker::BgrImage::new(1024, 768, &frame).unwrap();
+    let robots_with = |backgrounds: &[(&str, &str)]| {
+        let options = TrackingOptions {
+            static_blobs: StaticBlobConfig {
+                learn_s: 0.0,
+                ..StaticBlobConfig::default()
+            },
+            background_frames: backgrounds
+                .iter()
+                .map(|(c, f)| (c.to_string(), f.into()))
+                .collect(),
+            ..TrackingOptions::default()
+        };
+        let mut tracker = Tracker::for_images(&dir.path().join("session.toml"), options)?;
+        let robots: usize = (0..10)
+            .map(|_| tracker.process_images(&[Some(image.clone())]).robots.len())
+            .sum();
+        Ok::<usize, tracker::TrackError>(robots)
+    };
+    assert_eq!(robots_with(&[]).unwrap(), 8, "without the background: a false robot from frame 3");
+    assert_eq!(robots_with(&[("cam1", "background.ppm")]).unwrap(), 0);
+    let e = robots_with(&[("cam1", "gone.ppm")]).unwrap_err().to_string();
+    assert!(e.contains("camera cam1") && e.contains("gone.ppm"), "{e}");
 }
