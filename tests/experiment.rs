@@ -17,34 +17,7 @@ use datasets::OutcomeKind;
 use serde_json::Value;
 
 mod common;
-use common::{rehearsal_lab, s};
-
-/// A rehearsal's files: the lab's six cameras (true calibrations), a pump
-/// calibration, and `EXPERIMENT.toml` with a straight plume and one robot
-/// released `start_m` downwind of the source.
-fn fixture(dir: &Path, start_m: f64, time_limit_s: Option<f64>) -> PathBuf {
-    rehearsal_lab(dir);
-    // The shipped example, rehearsal-sized: the robot `start_m` downwind,
-    // half a second of settling, loopback addresses.
-    let table: toml::Table = toml::from_str(experiment::EXAMPLE_CONFIG).unwrap();
-    let mut config = toml::Value::Table(table);
-    let x = 1.0 + start_m;
-    if let Some(limit) = time_limit_s {
-        let run = config["run"].as_table_mut().unwrap();
-        run.insert("time_limit_s".into(), toml::Value::Float(limit));
-    }
-    config["pump"]["settle_s"] = toml::Value::Float(0.5);
-    config["baseline"]["duration_s"] = toml::Value::Float(1.0);
-    config["telemetry"]["listen"] = toml::Value::String("127.0.0.1:0".into());
-    config["robot"][0]["address"] = toml::Value::String("127.0.0.1:9".into());
-    config["simulate"]["seed"] = toml::Value::Integer(5);
-    config["simulate"]["world"]["team"]["start_x_m"] =
-        toml::Value::Array(vec![toml::Value::Float(x), toml::Value::Float(x)]);
-    let config = toml::to_string(&config).unwrap();
-    let path = dir.join("EXPERIMENT.toml");
-    std::fs::write(&path, config).unwrap();
-    path
-}
+use common::{rehearsal_fixture, s, send_signal};
 
 fn spawn(config: &Path, extra: &[&str]) -> Child {
     Command::new(env!("CARGO_BIN_EXE_plumelab"))
@@ -116,7 +89,7 @@ fn check_run(summary: &Value, outcome: OutcomeKind) -> datasets::Run {
 #[test]
 fn a_rehearsed_run_reaches_the_source_with_everything_recorded() {
     let dir = tempfile::tempdir().unwrap();
-    let config = fixture(dir.path(), 1.0, Some(60.0));
+    let config = rehearsal_fixture(dir.path(), 1.0, Some(60.0));
     let (summary, stderr) = finish(spawn(&config, &[]));
     eprintln!("{summary:#}");
     assert_eq!(summary["outcome"], "success", "{summary}\n{stderr}");
@@ -306,7 +279,7 @@ fn check_baseline(run: &datasets::Run, summary: &Value) {
 #[test]
 fn a_run_out_of_its_time_limit_fails_for_that_reason() {
     let dir = tempfile::tempdir().unwrap();
-    let config = fixture(dir.path(), 6.0, Some(2.0));
+    let config = rehearsal_fixture(dir.path(), 6.0, Some(2.0));
     let (summary, stderr) = finish(spawn(&config, &[]));
     assert_eq!(summary["outcome"], "failure", "{summary}\n{stderr}");
     assert_eq!(summary["reason"], "time limit", "{summary}");
@@ -317,7 +290,7 @@ fn a_run_out_of_its_time_limit_fails_for_that_reason() {
 /// `EXPERIMENT.toml` with one field of the fixture's changed.
 fn refused(change: impl FnOnce(&mut toml::Value)) -> String {
     let dir = tempfile::tempdir().unwrap();
-    let path = fixture(dir.path(), 2.0, None);
+    let path = rehearsal_fixture(dir.path(), 2.0, None);
     let mut config: toml::Value =
         toml::Value::Table(toml::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap());
     change(&mut config);
@@ -365,14 +338,14 @@ fn robots_released_upwind_of_the_source_are_refused_naming_the_field() {
 #[test]
 fn ctrl_c_aborts_the_run_and_leaves_the_devices_safe() {
     let dir = tempfile::tempdir().unwrap();
-    let config = fixture(dir.path(), 6.0, Some(120.0));
+    let config = rehearsal_fixture(dir.path(), 6.0, Some(120.0));
     let mut child = spawn(&config, &[]);
     let stderr = child.stderr.take().unwrap();
     let mut lines = BufReader::new(stderr).lines().map_while(Result::ok);
     wait_for(&mut lines, "tracking the robots", Duration::from_secs(60)).expect("the run starts");
     wait_for(&mut lines, "recorded up to", Duration::from_secs(30)).expect("it records");
     std::thread::sleep(Duration::from_millis(1500));
-    nix_kill(&child, "INT");
+    send_signal(&child, "INT");
     let rest: Vec<String> = lines.collect();
     let (summary, _) = finish(child);
     assert_eq!(summary["outcome"], "aborted", "{summary}\n{rest:?}");
@@ -384,7 +357,7 @@ fn ctrl_c_aborts_the_run_and_leaves_the_devices_safe() {
 #[test]
 fn an_unplugged_pump_ends_the_run_as_a_device_fault_with_the_trigger_disabled() {
     let dir = tempfile::tempdir().unwrap();
-    let config = fixture(dir.path(), 6.0, Some(120.0));
+    let config = rehearsal_fixture(dir.path(), 6.0, Some(120.0));
     // Setting the flow and its check take a few commands, then one status
     // poll a second: the pump goes after about 5 s of the run.
     let child = spawn(&config, &["--pump-faults", "unplug-after=8"]);
@@ -402,7 +375,7 @@ fn an_unplugged_pump_ends_the_run_as_a_device_fault_with_the_trigger_disabled() 
 #[test]
 fn a_recording_killed_with_sigkill_is_recovered_but_for_the_last_second() {
     let dir = tempfile::tempdir().unwrap();
-    let config = fixture(dir.path(), 6.0, Some(120.0));
+    let config = rehearsal_fixture(dir.path(), 6.0, Some(120.0));
     let mut child = spawn(&config, &[]);
     let stderr = child.stderr.take().unwrap();
     let mut lines = BufReader::new(stderr).lines().map_while(Result::ok);
@@ -415,7 +388,7 @@ fn a_recording_killed_with_sigkill_is_recovered_but_for_the_last_second() {
         flushed = wait_for(&mut lines, "recorded up to", Duration::from_secs(10)).or(flushed);
     }
     let flushed = flushed.expect("it reports flushes");
-    nix_kill(&child, "KILL");
+    send_signal(&child, "KILL");
     let _ = child.wait();
     let flushed_t: f64 = flushed
         .split("t = ")
@@ -450,19 +423,10 @@ fn a_recording_killed_with_sigkill_is_recovered_but_for_the_last_second() {
     assert!(run.poses.len() > 10 && run.device_events.len() > 4);
 }
 
-/// Sends `signal` (INT, KILL) to the child by its pid.
-fn nix_kill(child: &Child, signal: &str) {
-    let status = Command::new("kill")
-        .args([format!("-{signal}"), child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
-}
-
 #[test]
 fn a_missing_device_is_named_and_leaves_no_run_file() {
     let dir = tempfile::tempdir().unwrap();
-    let config = fixture(dir.path(), 2.0, None);
+    let config = rehearsal_fixture(dir.path(), 2.0, None);
     // Not rehearsed: the configured ports (/dev/ttyACM0 ...) do not exist here.
     let out = Command::new(env!("CARGO_BIN_EXE_plumelab"))
         .args(["experiment", "run", "--config", s(&config)])
@@ -484,7 +448,7 @@ fn a_missing_device_is_named_and_leaves_no_run_file() {
 #[test]
 fn a_rehearsed_run_with_an_obstacle_records_it() {
     let dir = tempfile::tempdir().unwrap();
-    let path = fixture(dir.path(), 1.0, Some(60.0));
+    let path = rehearsal_fixture(dir.path(), 1.0, Some(60.0));
     let mut config: toml::Value = toml::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     let post: toml::Value = toml::from_str(
         r#"shape = "cylinder"

@@ -31,9 +31,10 @@ use std::time::{Duration, Instant};
 
 use datasets::*;
 use devices::{FlowCalibration, LinkOptions, Pump, SafeState, SentenceLog, TriggerBox};
+use pages::{DeviceStates, LiveCamera, LiveFeed, LivePump, LiveScene, LiveTrigger};
 use serde::{Deserialize, Serialize};
 use tracker::{
-    FrameOutput, NewRunFile, OnDroppedCamera, PoseClock, RecordChecks, RecordConfig, RecordEnd,
+    FrameObserver, FrameOutput, NewRunFile, OnDroppedCamera, PoseClock, RecordChecks, RecordConfig, RecordEnd,
     RecordError, RecordEvent, Recorder, FLUSH_INTERVAL,
 };
 
@@ -193,12 +194,16 @@ struct Devices {
     pump_port: String,
     calibration: FlowCalibration,
     queue: SentenceQueue,
+    /// The live page, told each state read or set.
+    live: Option<Arc<LiveFeed>>,
+    states: DeviceStates,
 }
 
 impl Devices {
     fn open(
         config: &ExperimentConfig,
         rig: &Rig,
+        live: Option<Arc<LiveFeed>>,
         events: &mut dyn FnMut(ExperimentEvent),
     ) -> Result<Devices, ExperimentError> {
         let queue: SentenceQueue = Arc::default();
@@ -232,7 +237,38 @@ impl Devices {
             pump_port: rig.pump_port.clone(),
             calibration,
             queue,
+            live,
+            states: DeviceStates::default(),
         })
+    }
+
+    /// The pump as read or set (`flow_l_min`: the flow it was set to).
+    fn saw_pump(&mut self, state: &devices::PumpState, flow_l_min: Option<f64>) {
+        let flow_l_min = match self.states.pump {
+            _ if !state.running => None,
+            Some(LivePump { flow_l_min: kept, .. }) if flow_l_min.is_none() => kept,
+            _ => flow_l_min,
+        };
+        self.states.pump = Some(LivePump {
+            running: state.running,
+            speed_percent: state.speed_percent(),
+            flow_l_min,
+        });
+        if let Some(live) = &self.live {
+            live.devices(self.states);
+        }
+    }
+
+    /// The trigger box as read.
+    fn saw_trigger(&mut self, state: &devices::TriggerState) {
+        self.states.trigger = Some(LiveTrigger {
+            enabled: state.enabled,
+            interval_ms: state.interval_ms,
+            pulses: u64::from(state.frames),
+        });
+        if let Some(live) = &self.live {
+            live.devices(self.states);
+        }
     }
 
     /// The devices' sentences since the last call into the run file.
@@ -264,9 +300,12 @@ impl Devices {
             .trigger
             .status()
             .map_err(|e| trigger_fault(&self.trigger_port, e))?;
-        self.pump
+        let pump = self
+            .pump
             .status()
             .map_err(|e| pump_fault(&self.pump_port, e))?;
+        self.saw_trigger(&trigger);
+        self.saw_pump(&pump, None);
         Ok(u64::from(trigger.frames))
     }
 
@@ -280,28 +319,34 @@ impl Devices {
             PumpAfter::Keep => self.pump.keep_state(),
         }
         let trigger_after = match self.trigger.status() {
-            Ok(s) => DeviceAfter {
+            Ok(s) => {
+                self.saw_trigger(&s);
+                DeviceAfter {
                 state: format!(
                     "{} at {} ms",
                     if s.enabled { "enabled" } else { "disabled" },
                     s.interval_ms
                 ),
                 safe: Some(!s.enabled),
-            },
+            }
+            }
             Err(e) => DeviceAfter {
                 state: format!("cannot be read: {e}"),
                 safe: None,
             },
         };
         let pump_after = match self.pump.status() {
-            Ok(s) => DeviceAfter {
+            Ok(s) => {
+                self.saw_pump(&s, None);
+                DeviceAfter {
                 state: if s.running {
                     format!("running at {} %", s.speed_percent())
                 } else {
                     "stopped".into()
                 },
                 safe: Some(s.running == (after == PumpAfter::Keep)),
-            },
+            }
+            }
             Err(e) => DeviceAfter {
                 state: format!("cannot be read: {e}"),
                 safe: None,
@@ -333,25 +378,36 @@ fn record_telemetry(
     recorder: &mut Recorder,
     sentences: Vec<RobotSentence>,
     t: f64,
+    live: Option<&LiveFeed>,
 ) -> Result<Vec<(u32, String)>, RecordError> {
     let mut stopped = Vec::new();
     for s in sentences {
         match s {
             RobotSentence::Odor { robot, value, .. } => {
-                recorder.write_odor(&OdorReading { t, robot, value })?
+                let reading = OdorReading { t, robot, value };
+                if let Some(live) = live {
+                    live.odor(&reading);
+                }
+                recorder.write_odor(&reading)?
             }
             RobotSentence::Wind {
                 robot,
                 angle,
                 confidence,
                 ..
-            } => recorder.write_wind(&WindReading {
-                t,
-                robot,
-                angle,
-                confidence,
-                raw: None,
-            })?,
+            } => {
+                let reading = WindReading {
+                    t,
+                    robot,
+                    angle,
+                    confidence,
+                    raw: None,
+                };
+                if let Some(live) = live {
+                    live.wind(&reading);
+                }
+                recorder.write_wind(&reading)?
+            }
             RobotSentence::Behaviour {
                 robot,
                 behaviour,
@@ -526,7 +582,8 @@ impl RecordChecks for RunChecks<'_> {
         let sentences = self.telemetry.drain();
         let t = seconds(self.started, Instant::now());
         self.relay_team_odor(&sentences);
-        for (robot, reason) in record_telemetry(recorder, sentences, t)? {
+        let live = self.devices.live.clone();
+        for (robot, reason) in record_telemetry(recorder, sentences, t, live.as_deref())? {
             self.stopped.insert(robot, reason);
         }
         self.devices.record_sentences(recorder, self.started)?;
@@ -568,6 +625,7 @@ impl<'a> ExperimentRun<'a> {
     fn start(
         config: &'a ExperimentConfig,
         rig: Rig,
+        live: Option<Arc<LiveFeed>>,
         events: &mut dyn FnMut(ExperimentEvent),
     ) -> Result<Self, ExperimentError> {
         let started = Instant::now();
@@ -577,7 +635,7 @@ impl<'a> ExperimentRun<'a> {
             config.run.configuration,
             now.format("%Y%m%dT%H%M%S%.3f")
         );
-        let devices = Devices::open(config, &rig, events)?;
+        let devices = Devices::open(config, &rig, live.clone(), events)?;
         let out_dir = config.resolve(&config.run.out);
         std::fs::create_dir_all(&out_dir).map_err(|source| ExperimentError::Write {
             path: out_dir.clone(),
@@ -585,6 +643,13 @@ impl<'a> ExperimentRun<'a> {
         })?;
         let run_file = out_dir.join(datasets::runlog::run_file_name(&run_id));
         let metadata = config.run_metadata(&run_id, now, &rig.hardware);
+        if let Some(live) = &live {
+            let cameras = rig.cameras.names().into_iter();
+            live.set_scene(LiveScene::of_run(
+                &metadata,
+                cameras.map(|name| LiveCamera { name, size: None }).collect(),
+            ));
+        }
         let recorder = Recorder::start(
             RecordConfig {
                 run_file: Some(NewRunFile {
@@ -597,6 +662,7 @@ impl<'a> ExperimentRun<'a> {
                 flush_interval: FLUSH_INTERVAL,
                 udp: rig.robots.iter().map(|(_, a)| a.to_string()).collect(),
                 keep_paths: true,
+                observer: live.map(|l| l as Arc<dyn FrameObserver>),
                 ..RecordConfig::default()
             },
             &mut |_| {},
@@ -628,16 +694,22 @@ impl<'a> ExperimentRun<'a> {
         let baseline = self.config.baseline;
         // Fresh air means the pump off: one left running by the last run
         // (`after = "keep"`) is stopped, or every threshold would sit on odor.
-        let pump = &mut self.devices.pump;
-        let pump_port = &self.devices.pump_port;
-        let state = pump.status().map_err(|e| pump_fault(pump_port, e))?;
+        let devices = &mut self.devices;
+        let mut state = devices
+            .pump
+            .status()
+            .map_err(|e| pump_fault(&devices.pump_port, e))?;
         if state.running {
-            pump.stop().map_err(|e| pump_fault(pump_port, e))?;
+            state = devices
+                .pump
+                .stop()
+                .map_err(|e| pump_fault(&devices.pump_port, e))?;
             events(ExperimentEvent::Step(
                 "the pump was running (kept from the last run): stopped for the fresh-air baseline"
                     .into(),
             ));
         }
+        devices.saw_pump(&state, None);
         events(ExperimentEvent::Step(format!(
             "fresh-air baseline: {} s of the robots' odor readings, the pump off",
             baseline.duration_s
@@ -660,7 +732,12 @@ impl<'a> ExperimentRun<'a> {
                 }
             }
             // A robot's `$STOPPED` before its run is kept, not judged.
-            record_telemetry(&mut self.recorder, sentences, t)?;
+            record_telemetry(
+                &mut self.recorder,
+                sentences,
+                t,
+                self.devices.live.as_deref(),
+            )?;
             self.devices
                 .record_sentences(&mut self.recorder, self.started)?;
             self.recorder.flush_if_due(&mut flushed(events))?;
@@ -722,10 +799,11 @@ impl<'a> ExperimentRun<'a> {
             pump.flow_l_min, pump.settle_s
         )));
         let devices = &mut self.devices;
-        devices
+        let state = devices
             .pump
             .set_flow(pump.flow_l_min, &devices.calibration)
             .map_err(|e| pump_fault(&devices.pump_port, e))?;
+        devices.saw_pump(&state, Some(pump.flow_l_min));
         let settle_until = Instant::now() + Duration::from_secs_f64(pump.settle_s);
         while Instant::now() < settle_until {
             devices.record_sentences(&mut self.recorder, self.started)?;
@@ -757,6 +835,14 @@ impl<'a> ExperimentRun<'a> {
         self.rig
             .cameras
             .triggered(Duration::from_millis(trigger.interval_ms as u64));
+        if self.devices.live.is_some() {
+            let state = self
+                .devices
+                .trigger
+                .status()
+                .map_err(|e| trigger_fault(&self.devices.trigger_port, e))?;
+            self.devices.saw_trigger(&state);
+        }
         self.devices
             .record_sentences(&mut self.recorder, self.started)?;
         Ok(())
@@ -897,7 +983,27 @@ pub fn run_experiment(
     stop: &AtomicBool,
     events: &mut dyn FnMut(ExperimentEvent),
 ) -> Result<ExperimentSummary, ExperimentError> {
-    let mut run = ExperimentRun::start(config, rig, events)?;
+    run_experiment_watched(config, rig, stop, None, events)
+}
+
+/// [`run_experiment`] watched by a live page (`--view`): the robots and
+/// the cameras' frames, the robots' odor and wind readings, the devices'
+/// states and each step of the workflow on `live`.
+pub fn run_experiment_watched(
+    config: &ExperimentConfig,
+    rig: Rig,
+    stop: &AtomicBool,
+    live: Option<Arc<LiveFeed>>,
+    events: &mut dyn FnMut(ExperimentEvent),
+) -> Result<ExperimentSummary, ExperimentError> {
+    let steps = live.clone();
+    let events = &mut |event: ExperimentEvent| {
+        if let (ExperimentEvent::Step(step), Some(live)) = (&event, &steps) {
+            live.status(step);
+        }
+        events(event)
+    };
+    let mut run = ExperimentRun::start(config, rig, live, events)?;
     let ending = match run.fresh_air_baseline(stop, events) {
         Ok(None) => match run.pump_and_settle(stop, events) {
             Ok(None) => run

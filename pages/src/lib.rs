@@ -9,6 +9,9 @@
 //!   localhost.
 //! - [`EventChannel`]: events published by a loop (never blocking it) to
 //!   every open page.
+//! - [`LivePage`]: the live page of a run (`--view ADDR` of
+//!   `plumelab track` and `plumelab experiment run`), fed by a
+//!   [`LiveFeed`] that watches the recording loop.
 //!
 //! ```
 //! use std::io::{Read, Write};
@@ -28,7 +31,11 @@
 #![deny(missing_docs)]
 
 mod events;
+mod live;
 mod server;
 
 pub use events::EventChannel;
+pub use live::{
+    DeviceStates, LiveCamera, LiveFeed, LivePage, LivePump, LiveScene, LiveTrigger,
+};
 pub use server::{view_address, PageError, PageServer};

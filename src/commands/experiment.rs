@@ -9,11 +9,12 @@ use anyhow::Context;
 use clap::{Args, Subcommand};
 use devices::Faults;
 use experiment::{
-    run_experiment, CameraFaults, ExperimentConfig, ExperimentEvent, ExperimentSummary, Rehearsal,
+    run_experiment_watched, CameraFaults, ExperimentConfig, ExperimentEvent, ExperimentSummary, Rehearsal,
     RehearsalFaults, Rig,
 };
 use serde::Serialize;
 
+use super::view::ViewArgs;
 use crate::output::Output;
 
 #[derive(Debug, Subcommand)]
@@ -50,6 +51,8 @@ pub struct RunArgs {
     /// its frame of pulse 37 is lost); repeatable, one camera each.
     #[arg(long, value_name = "FAULTS", requires = "simulate")]
     pub camera_faults: Vec<CameraFaults>,
+    #[command(flatten)]
+    pub view: ViewArgs,
 }
 
 pub fn run(cmd: ExperimentCommand, out: &Output) -> anyhow::Result<ExitCode> {
@@ -80,7 +83,10 @@ fn run_one(args: RunArgs, out: &Output) -> anyhow::Result<ExitCode> {
     // On a terminal the recording's progress is one line, rewritten; in a
     // log, a line per flush (what a supervisor or a test reads).
     let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let summary = run_experiment(&config, rig, &stop, &mut |event| match event {
+    // The run's own scene (arena, source, obstacles, cameras) comes once it starts.
+    let page = args.view.serve(pages::LiveScene::default())?;
+    let live = page.as_ref().map(|p| p.feed());
+    let summary = run_experiment_watched(&config, rig, &stop, live, &mut |event| match event {
         ExperimentEvent::Step(what) => eprintln!("{what}"),
         ExperimentEvent::Flushed { t, poses } if terminal => {
             eprint!("\rrecorded up to t = {t:.1} s ({poses} poses)   ")
@@ -98,6 +104,11 @@ fn run_one(args: RunArgs, out: &Output) -> anyhow::Result<ExitCode> {
         eprintln!();
     }
     let told = rehearsal.map(|r| r.finish().thresholds);
+    let finished = match &summary {
+        Ok(s) => format!("finished: {} ({})", s.outcome, s.reason),
+        Err(e) => format!("failed: {e}"),
+    };
+    args.view.hold(page, &finished, &stop);
     let summary = summary?;
     let result = Reported {
         summary: &summary,

@@ -8,3 +8,4 @@ pub mod experiment;
 pub mod sim;
 pub mod track;
 pub mod tunnel;
+mod view;

@@ -9,11 +9,13 @@ use std::time::Duration;
 use anyhow::Context;
 use clap::Args;
 use datasets::{Arena, Outcome, Provenance, RunMetadata, Source, Wind};
+use pages::{LiveCamera, LiveScene};
 use tracker::{
     read_video_truth, record_tracking, CameraFiles, IdentityConfig, NewRunFile, NmeaOut,
     RecordConfig, RecordEvent, Tracker, TrackingOptions,
 };
 
+use super::view::ViewArgs;
 use crate::output::Output;
 
 /// Reads every camera of a capture manifest (plumelab.session/1:
@@ -23,7 +25,8 @@ use crate::output::Output;
 /// floor through each camera's calibration, merges cameras and keeps the
 /// robots' identities; writes the run file (poses from the cameras) and
 /// can stream SwisTrack's NMEA over TCP and positions to the robots over
-/// UDP while it runs (tracker/PROTOCOL.md).
+/// UDP while it runs (tracker/PROTOCOL.md); with --view, a live page of
+/// the run in a browser.
 #[derive(Debug, Args)]
 pub struct TrackArgs {
     /// The capture manifest.
@@ -73,6 +76,8 @@ pub struct TrackArgs {
     /// adds how far each true robot was tracked, frame by frame.
     #[arg(long)]
     pub truth: Option<PathBuf>,
+    #[command(flatten)]
+    pub view: ViewArgs,
 }
 
 pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
@@ -85,7 +90,8 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
             ..Default::default()
         },
         floor_m: Some((arena.length_m, arena.width_m)),
-        keep_images: args.annotate.is_some(),
+        // The live page's thumbnails are the frames kept.
+        keep_images: args.annotate.is_some() || args.view.view.is_some(),
         calibrations_optional: args.image_only.is_some(),
         ..Default::default()
     };
@@ -97,6 +103,10 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
             c.name
         );
     }
+    let source = Source {
+        y: arena.width_m / 2.0,
+        ..Source::THESIS
+    };
     let run_file = args.out.as_ref().map(|path| NewRunFile {
         path: path.clone(),
         metadata: RunMetadata {
@@ -109,10 +119,7 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
             algorithm: args.algorithm.clone(),
             parameters: Default::default(),
             arena,
-            source: Source {
-                y: arena.width_m / 2.0,
-                ..Source::THESIS
-            },
+            source,
             wind: Wind::TUNNEL,
             robots: args.robots.clone(),
             start_time: chrono::Utc::now(),
@@ -128,6 +135,20 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
             source_motion: None,
         },
     });
+    let page = args.view.serve(LiveScene {
+        title: format!("tracking {}", args.session.display()),
+        arena,
+        source: Some(source),
+        obstacles: Vec::new(),
+        cameras: session
+            .cameras
+            .iter()
+            .map(|c| LiveCamera {
+                name: c.name.clone(),
+                size: Some(c.size),
+            })
+            .collect(),
+    })?;
     let config = RecordConfig {
         run_file,
         nmea: args.nmea_tcp.map(|address| NmeaOut {
@@ -139,6 +160,9 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
         udp: args.udp.clone().into_iter().collect(),
         camera_files: CameraFiles::of(&session, args.image_only.clone(), args.annotate.clone()),
         truth,
+        observer: page
+            .as_ref()
+            .map(|p| p.feed() as Arc<dyn tracker::FrameObserver>),
         ..RecordConfig::default()
     };
     // Ctrl-C ends the recording with its run file finished.
@@ -169,6 +193,11 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
         RecordEvent::Flushed { .. } => {}
     });
     bar.finish_and_clear();
+    let finished = match &summary {
+        Ok(s) => format!("finished: {} frames", s.frames),
+        Err(e) => format!("failed: {e}"),
+    };
+    args.view.hold(page, &finished, &stop);
     let summary = summary?;
     out.result(&summary, || {
         println!(

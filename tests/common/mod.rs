@@ -2,7 +2,8 @@
 #![allow(dead_code)]
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::path::PathBuf;
+use std::process::{Child, Command, Output};
 
 use serde_json::Value;
 
@@ -189,4 +190,40 @@ pub fn sweep_runs(out: &Path, configuration: &str) -> Vec<datasets::Run> {
                 .run
         })
         .collect()
+}
+
+/// A rehearsal's files: the lab's six cameras (true calibrations), a pump
+/// calibration, and `EXPERIMENT.toml` with a straight plume and one robot
+/// released `start_m` downwind of the source.
+pub fn rehearsal_fixture(dir: &Path, start_m: f64, time_limit_s: Option<f64>) -> PathBuf {
+    rehearsal_lab(dir);
+    // The shipped example, rehearsal-sized: the robot `start_m` downwind,
+    // half a second of settling, loopback addresses.
+    let table: toml::Table = toml::from_str(experiment::EXAMPLE_CONFIG).unwrap();
+    let mut config = toml::Value::Table(table);
+    let x = 1.0 + start_m;
+    if let Some(limit) = time_limit_s {
+        let run = config["run"].as_table_mut().unwrap();
+        run.insert("time_limit_s".into(), toml::Value::Float(limit));
+    }
+    config["pump"]["settle_s"] = toml::Value::Float(0.5);
+    config["baseline"]["duration_s"] = toml::Value::Float(1.0);
+    config["telemetry"]["listen"] = toml::Value::String("127.0.0.1:0".into());
+    config["robot"][0]["address"] = toml::Value::String("127.0.0.1:9".into());
+    config["simulate"]["seed"] = toml::Value::Integer(5);
+    config["simulate"]["world"]["team"]["start_x_m"] =
+        toml::Value::Array(vec![toml::Value::Float(x), toml::Value::Float(x)]);
+    let config = toml::to_string(&config).unwrap();
+    let path = dir.join("EXPERIMENT.toml");
+    std::fs::write(&path, config).unwrap();
+    path
+}
+
+/// Sends `signal` (INT, KILL) to the child by its pid.
+pub fn send_signal(child: &Child, signal: &str) {
+    let status = Command::new("kill")
+        .args([format!("-{signal}"), child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
 }

@@ -47,7 +47,8 @@
 //! - [`Recorder`] with [`RecordConfig`], and [`record_tracking`]: the
 //!   recording loop, frames into a run file and out live, per-camera files
 //!   (image-only rows, annotated video), cameras that drop out, statistics
-//!   ([`RecordSummary`]); `plumelab track` and an experiment run both drive it.
+//!   ([`RecordSummary`]); `plumelab track` and an experiment run both drive it;
+//!   a [`FrameObserver`] (the live page) watches it.
 //! - [`nmea_frame`], [`NmeaServer`]: SwisTrack's NMEA stream over TCP;
 //!   [`udp_datagram`], [`UdpSender`]: positions to the robots
 //!   (`tracker/PROTOCOL.md`).
@@ -85,7 +86,7 @@ pub use merge::{merge_cameras, Detection};
 pub use pair::{pair_leds, LedPair};
 pub use pulse::{CameraPulses, MissedFrame, PairedPulse, PulseError, PulsePairing};
 pub use record::{
-    record_tracking, CameraFiles, DroppedCamera, LiveLatency, NewRunFile, NmeaOut, OnDroppedCamera,
+    record_tracking, CameraFiles, DroppedCamera, FrameObserver, LiveLatency, NewRunFile, NmeaOut, OnDroppedCamera,
     PoseClock, RecordChecks, RecordConfig, RecordEnd, RecordError, RecordEvent, RecordSummary,
     Recorder, FLUSH_INTERVAL,
 };

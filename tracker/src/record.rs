@@ -13,6 +13,7 @@ use std::fs::File;
 use std::io::{BufWriter, Write as _};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use datasets::runlog::{RunWriteError, RunWriter, WriterOptions};
@@ -141,6 +142,17 @@ pub struct RecordConfig {
     pub truth: Option<Vec<TruePose>>,
     /// Keep each robot's path (t, x, y) for [`Recorder::paths`].
     pub keep_paths: bool,
+    /// Shown every recorded frame (a live page); `None`: nobody watches.
+    pub observer: Option<Arc<dyn FrameObserver>>,
+}
+
+/// Watches the recording loop without driving it: shown each frame once it
+/// is recorded, with its time on the recording's clock. It runs on the
+/// loop's thread, so it must return at once (hand slow work elsewhere or
+/// drop it).
+pub trait FrameObserver: std::fmt::Debug + Send + Sync {
+    /// `frame` was recorded at `t` seconds.
+    fn frame_recorded(&self, frame: &FrameOutput, t: f64);
 }
 
 impl Default for RecordConfig {
@@ -156,6 +168,7 @@ impl Default for RecordConfig {
             camera_files: CameraFiles::default(),
             truth: None,
             keep_paths: false,
+            observer: None,
         }
     }
 }
@@ -490,6 +503,7 @@ pub struct Recorder {
     keep_paths: bool,
     paths: BTreeMap<u32, Vec<(f64, f64, f64)>>,
     stats: Statistics,
+    observer: Option<Arc<dyn FrameObserver>>,
 }
 
 impl Recorder {
@@ -568,6 +582,7 @@ impl Recorder {
                 cameras,
                 ..Statistics::default()
             },
+            observer: config.observer,
         })
     }
 
@@ -682,6 +697,9 @@ impl Recorder {
             }
         }
         self.camera_files.write(frame)?;
+        if let Some(observer) = &self.observer {
+            observer.frame_recorded(frame, t);
+        }
         events(RecordEvent::Frame { frame: frame.frame });
         Ok(None)
     }
@@ -1063,6 +1081,29 @@ mod tests {
                 udp_datagram(&frame(n, &[]))
             );
         }
+    }
+
+    #[test]
+    fn an_observer_sees_each_recorded_frame_at_its_time_but_not_one_that_ended_the_recording() {
+        #[derive(Debug, Default)]
+        struct Seen(std::sync::Mutex<Vec<(u64, f64, usize)>>);
+        impl FrameObserver for Seen {
+            fn frame_recorded(&self, frame: &FrameOutput, t: f64) {
+                self.0.lock().unwrap().push((frame.frame, t, frame.robots.len()));
+            }
+        }
+        let seen = Arc::new(Seen::default());
+        let config = RecordConfig {
+            on_dropped_camera: OnDroppedCamera::EndRecording,
+            observer: Some(seen.clone()),
+            ..RecordConfig::default()
+        };
+        let mut recorder = Recorder::start(config, &mut |_| {}).unwrap();
+        let list = vec![frame(0, &[]), frame(1, &[]), frame(2, &["cam2"])];
+        recorder
+            .run(&mut frames(list), &AtomicBool::new(false), &mut (), &mut |_| {})
+            .unwrap();
+        assert_eq!(*seen.0.lock().unwrap(), [(0, 0.0, 1), (1, 0.1, 1)]);
     }
 
     #[test]
