@@ -43,7 +43,7 @@ impl ViewArgs {
     /// (`finished` says how), unless `stop` is set.
     pub fn hold(&self, page: Option<LivePage>, finished: &str, stop: &AtomicBool) {
         let Some(page) = page else { return };
-        page.feed().status(finished);
+        page.feed().ended(finished);
         let Some(hold) = self.view_hold.filter(|s| *s > 0.0) else {
             return;
         };

@@ -17,8 +17,8 @@ use crate::EventChannel;
 const TRAIL_POINTS: usize = 600;
 /// Readings of a robot's trace kept.
 const TRACE_POINTS: usize = 600;
-/// The frame rate is counted over this much of the latest frames.
-const RATE_WINDOW: Duration = Duration::from_secs(2);
+/// The frame rate is counted over this many of the latest frames.
+const RATE_FRAMES: usize = 20;
 /// A camera's thumbnail at most this often: a few per second.
 const THUMBNAIL_INTERVAL: Duration = Duration::from_millis(250);
 
@@ -125,7 +125,7 @@ struct FrameView {
     frame: u64,
     /// Seconds on the recording's clock.
     t: f64,
-    /// Frames per second over the last seconds.
+    /// Frames per second over the latest frames.
     frames_per_second: f64,
     /// From the frame's arrival to the page's hearing of it, ms.
     latency_ms: f64,
@@ -143,6 +143,8 @@ struct FrameView {
 struct LiveState {
     scene: LiveScene,
     status: String,
+    /// The run is over: nothing more will come.
+    ended: bool,
     frame: Option<FrameView>,
     trails: BTreeMap<u32, VecDeque<[f64; 2]>>,
     odor: BTreeMap<u32, VecDeque<[f64; 2]>>,
@@ -188,6 +190,7 @@ impl LiveFeed {
             state: Mutex::new(LiveState {
                 scene,
                 status: String::new(),
+                ended: false,
                 frame: None,
                 trails: BTreeMap::new(),
                 odor: BTreeMap::new(),
@@ -215,6 +218,15 @@ impl LiveFeed {
     pub fn status(&self, text: &str) {
         self.channel.publish("status", &text);
         self.state().status = text.to_string();
+    }
+
+    /// The run is over (`text` says how): pages stop listening, the
+    /// state stays served.
+    pub fn ended(&self, text: &str) {
+        self.channel.publish("ended", &text);
+        let mut state = self.state();
+        state.status = text.to_string();
+        state.ended = true;
     }
 
     /// A robot's odor reading, onto its trace.
@@ -270,14 +282,7 @@ impl FrameObserver for LiveFeed {
     fn frame_recorded(&self, frame: &FrameOutput, t: f64) {
         let now = Instant::now();
         let mut state = self.state();
-        push_bounded(&mut state.arrivals, frame.arrived, usize::MAX);
-        while state
-            .arrivals
-            .front()
-            .is_some_and(|a| frame.arrived.saturating_duration_since(*a) > RATE_WINDOW)
-        {
-            state.arrivals.pop_front();
-        }
+        push_bounded(&mut state.arrivals, frame.arrived, RATE_FRAMES);
         let frames_per_second = match (state.arrivals.front(), state.arrivals.back()) {
             (Some(first), Some(last)) if state.arrivals.len() > 1 => {
                 (state.arrivals.len() - 1) as f64

@@ -361,6 +361,13 @@ function listen() {
   on("scene", showScene);
   on("frame", showFrame);
   on("thumbnail", showThumbnail);
+  on("ended", (text) => {
+    live.status = text;
+    events.close();
+    connection.dataset.state = "ended";
+    connection.textContent = "run ended";
+    redraw();
+  });
   on("status", (text) => {
     live.status = text;
     redraw();
@@ -391,10 +398,16 @@ fetch("/state.json")
     if (state.frame) showFrame(state.frame);
     for (const view of state.thumbnails) showThumbnail(view);
     document.body.dataset.state = "loaded";
+    // A run that is over sends nothing more.
+    if (state.ended) {
+      $("connection").dataset.state = "ended";
+      $("connection").textContent = "run ended";
+    } else {
+      listen();
+    }
   })
   .catch((e) => {
     $("status").textContent = "cannot read the run's state: " + e;
-  })
-  .finally(listen);
+  });
 
 window.addEventListener("resize", redraw);
