@@ -16,27 +16,23 @@ use opencv::prelude::*;
 use serde_json::Value;
 
 mod common;
+use common::chromium::{find_chromium, open_url_in_chromium};
 use common::{ok_json, rehearsal_fixture, s, send_signal};
 
 fn chromium() -> Option<&'static str> {
-    let found = ["chromium", "chromium-browser", "google-chrome"]
-        .into_iter()
-        .find(|name| {
-            Command::new("sh")
-                .args(["-c", &format!("command -v {name}")])
-                .output()
-                .is_ok_and(|o| o.status.success())
-        });
+    let found = find_chromium();
     if found.is_none() {
         eprintln!("skipped: headless Chromium is not installed here; `make test` installs it (apt-get install chromium)");
     }
     found
 }
 
-/// `plumelab ARGS` started with stderr read line by line.
-fn spawn(args: &[&str]) -> (Child, impl Iterator<Item = String>) {
+/// `plumelab ARGS --view 127.0.0.1:0 --view-hold 600 --json` started,
+/// its stderr read line by line.
+fn spawn_viewed(args: &[&str]) -> (Child, impl Iterator<Item = String>) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_plumelab"))
         .args(args)
+        .args(["--view", "127.0.0.1:0", "--view-hold", "600", "--json"])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -81,53 +77,22 @@ fn end_with_ctrl_c(child: Child, lines: impl Iterator<Item = String>) -> Value {
     serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{e}: {rest:#?}"))
 }
 
-fn chromium_args(browser: &str, profile: &Path, extra: &[&str]) -> Vec<String> {
-    let _ = browser;
-    let mut args: Vec<String> = [
-        "--headless=new",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--hide-scrollbars",
-        "--enable-logging=stderr",
-        "--v=0",
-        "--virtual-time-budget=5000",
-        "--window-size=1280,900",
-    ]
-    .iter()
-    .map(|a| a.to_string())
-    .collect();
-    args.push(format!("--user-data-dir={}", profile.display()));
-    args.extend(extra.iter().map(|a| a.to_string()));
-    args
-}
-
-/// The page's DOM after its script ran, and the console lines Chromium logged.
-fn dom_of(browser: &str, url: &str) -> (String, Vec<String>) {
-    let profile = tempfile::tempdir().unwrap();
-    let out = Command::new(browser)
-        .args(chromium_args(browser, profile.path(), &["--dump-dom", url]))
-        .output()
-        .expect("chromium runs");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{stderr}");
-    let console = stderr
-        .lines()
-        .filter(|l| l.contains(":CONSOLE"))
-        .map(str::to_string)
-        .collect();
-    (String::from_utf8_lossy(&out.stdout).into_owned(), console)
-}
-
 /// The page's screenshot, read back.
 fn screenshot_of(browser: &str, url: &str, dir: &Path) -> Mat {
     let profile = tempfile::tempdir().unwrap();
     let png = dir.join("live.png");
     let out = Command::new(browser)
-        .args(chromium_args(
-            browser,
-            profile.path(),
-            &[&format!("--screenshot={}", png.display()), url],
-        ))
+        .args([
+            "--headless=new",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--hide-scrollbars",
+            "--virtual-time-budget=10000",
+            "--window-size=1280,900",
+            &format!("--user-data-dir={}", profile.path().display()),
+            &format!("--screenshot={}", png.display()),
+            url,
+        ])
         .output()
         .expect("chromium runs");
     assert!(
@@ -231,7 +196,7 @@ fn tracking_shows_the_robots_on_the_arena_and_each_cameras_thumbnail() {
         s(&video), "--json",
     ]);
     let run = tmp.path().join("tracked.mcap");
-    let (child, mut lines) = spawn(&[
+    let (child, mut lines) = spawn_viewed(&[
         "track",
         "--session",
         s(&video.join("session.toml")),
@@ -239,11 +204,6 @@ fn tracking_shows_the_robots_on_the_arena_and_each_cameras_thumbnail() {
         s(&run),
         "--robots",
         "11,12,13",
-        "--view",
-        "127.0.0.1:0",
-        "--view-hold",
-        "600",
-        "--json",
     ]);
     let (url, _) = url_and_run_end(&mut lines);
 
@@ -256,7 +216,7 @@ fn tracking_shows_the_robots_on_the_arena_and_each_cameras_thumbnail() {
     // The lab's 1024x768 cameras, shrunk to 320 pixels across.
     assert_eq!((thumbnail.cols(), thumbnail.rows()), (320, 240));
 
-    let (dom, console) = dom_of(browser, &url);
+    let (dom, console) = open_url_in_chromium(&url);
     assert!(console.is_empty(), "console: {console:?}");
     for id in [11, 12, 13] {
         assert!(
@@ -296,23 +256,20 @@ fn tracking_shows_the_robots_on_the_arena_and_each_cameras_thumbnail() {
 
 #[test]
 fn an_experiment_run_shows_the_devices_and_the_robots_odor_trace() {
-    let Some(browser) = chromium() else { return };
+    if chromium().is_none() {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     let config = rehearsal_fixture(dir.path(), 2.0, Some(3.0));
-    let (child, mut lines) = spawn(&[
+    let (child, mut lines) = spawn_viewed(&[
         "experiment",
         "run",
         "--config",
         s(&config),
         "--simulate",
-        "--view",
-        "127.0.0.1:0",
-        "--view-hold",
-        "600",
-        "--json",
     ]);
     let (url, _) = url_and_run_end(&mut lines);
-    let (dom, console) = dom_of(browser, &url);
+    let (dom, console) = open_url_in_chromium(&url);
     assert!(console.is_empty(), "console: {console:?}");
     // The devices after the run: the pump left as configured (stopped),
     // the trigger disabled after its pulses.

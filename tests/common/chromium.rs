@@ -5,22 +5,33 @@
 use std::path::Path;
 use std::process::Command;
 
+/// The installed Chromium's command, if one is.
+pub fn find_chromium() -> Option<&'static str> {
+    ["chromium", "chromium-browser", "google-chrome"]
+        .into_iter()
+        .find(|name| {
+            Command::new("sh")
+                .args(["-c", &format!("command -v {name}")])
+                .output()
+                .is_ok_and(|o| o.status.success())
+        })
+}
+
 fn chromium() -> &'static str {
-    for name in ["chromium", "chromium-browser", "google-chrome"] {
-        if Command::new("sh")
-            .args(["-c", &format!("command -v {name}")])
-            .output()
-            .is_ok_and(|o| o.status.success())
-        {
-            return name;
-        }
-    }
-    panic!("headless Chromium is needed for this test: `make test` installs it (apt-get install chromium)");
+    find_chromium().unwrap_or_else(|| {
+        panic!("headless Chromium is needed for this test: `make test` installs it (apt-get install chromium)")
+    })
 }
 
 /// Opens `report` in headless Chromium: its DOM after the page's scripts
 /// ran, and the console lines Chromium logged.
 pub fn open_in_chromium(report: &Path) -> (String, Vec<String>) {
+    open_url_in_chromium(&format!("file://{}", report.display()))
+}
+
+/// Opens `url` in headless Chromium: its DOM after the page's scripts
+/// ran, and the console lines Chromium logged.
+pub fn open_url_in_chromium(url: &str) -> (String, Vec<String>) {
     let profile = tempfile::tempdir().unwrap();
     let out = Command::new(chromium())
         .args([
@@ -32,7 +43,7 @@ pub fn open_in_chromium(report: &Path) -> (String, Vec<String>) {
             "--virtual-time-budget=10000",
             &format!("--user-data-dir={}", profile.path().display()),
             "--dump-dom",
-            &format!("file://{}", report.display()),
+            url,
         ])
         .output()
         .expect("chromium runs");
