@@ -13,6 +13,9 @@
 //!   (`plumelab track setup`): each camera's frames with the LEDs and the
 //!   blobs turned away drawn, the detector's settings and masks edited,
 //!   the manifest saved with a backup.
+//! - [`LivePage`]: the live page of a run (`--view ADDR` of
+//!   `plumelab track` and `plumelab experiment run`), fed by a
+//!   [`LiveFeed`] that watches the recording loop.
 //!
 //! ```
 //! use std::io::{Read, Write};
@@ -32,10 +35,14 @@
 #![deny(missing_docs)]
 
 mod events;
+mod live;
 mod server;
 mod setup;
 
 pub use events::EventChannel;
+pub use live::{
+    DeviceStates, LiveCamera, LiveFeed, LivePage, LivePump, LiveScene, LiveTrigger,
+};
 pub use server::{view_address, PageError, PageServer};
 pub use setup::{
     setup_router, BlobView, CameraSummary, DetectorSettings, FrameBlobs, MaskShape, Saved,
