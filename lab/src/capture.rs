@@ -12,10 +12,29 @@
 //! [[camera]]
 //! name = "cam1"
 //! calibration = "cam1.toml"   # plumelab.tsai/1 or SwisTrack XML, relative to this file
-//! input = "cam1.mkv"          # video file | "frames/%06d.png" | "v4l2:/dev/video0" | "gst:<pipeline>"
+//! input = "cam1.mkv"          # video file | "frames/%06d.png" | "v4l2:/dev/video0" | "gst:<pipeline>" | "swistrack://HOST:PORT"
 //! ```
 //! Optional per camera: `threshold`, `roi = [x, y, w, h]`, `mask` (an image;
 //! black = ignore).
+//!
+//! A camera may be a running SwisTrack instance: `input =
+//! "swistrack://HOST:PORT"` (its TCP server, port 3000 by default in
+//! SwisTrack) gives the particles of its NMEA stream instead of frames
+//! (`tracker/PROTOCOL.md`, "SwisTrack instances as inputs"). By default
+//! they are taken in the instance's own world coordinates (its own
+//! calibration, which must be in the arena frame), and such a camera needs
+//! no `calibration`; its optional table:
+//! ```toml
+//! [[camera]]
+//! name = "cam5"
+//! input = "swistrack://192.168.1.15:3000"
+//! calibration = "cam5.toml"   # only for positions = "image"
+//! [camera.swistrack]
+//! positions = "image"         # "world" (default): its world coordinates; "image": its image positions through `calibration`
+//! frames = "arrival"          # "step" (default): $FRAMENUMBER is the frame; "arrival": the frame period it arrived in
+//! stall_frames = 20           # dropped after this many frame periods without a step (default 20)
+//! world_unit_m = 0.001        # metres per world unit of its calibration (default 1)
+//! ```
 
 use std::path::{Path, PathBuf};
 
@@ -51,10 +70,13 @@ pub struct CaptureCamera {
     /// Its name.
     pub name: String,
     /// Its calibration (`plumelab.tsai/1` TOML or SwisTrack XML), relative
-    /// to the manifest.
+    /// to the manifest; empty (left out) only for a SwisTrack instance
+    /// giving world positions.
+    #[serde(default, skip_serializing_if = "is_empty_path")]
     pub calibration: PathBuf,
     /// Its frames: a video file, an image sequence (`frames/%06d.png`),
-    /// `v4l2:/dev/videoN` or `gst:<pipeline>`.
+    /// `v4l2:/dev/videoN`, `gst:<pipeline>`, or a SwisTrack instance's
+    /// particles, `swistrack://HOST:PORT`.
     pub input: String,
     /// Colour threshold of the LED detection.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -65,6 +87,73 @@ pub struct CaptureCamera {
     /// A mask image, relative to the manifest: black pixels are ignored.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mask: Option<PathBuf>,
+    /// How a `swistrack://` input's particles are taken (`None`: the
+    /// defaults); only for such an input.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub swistrack: Option<SwisTrackInput>,
+}
+
+fn is_empty_path(path: &Path) -> bool {
+    path.as_os_str().is_empty()
+}
+
+/// The scheme of an input that is a SwisTrack instance's NMEA stream.
+pub const SWISTRACK_SCHEME: &str = "swistrack://";
+
+/// The `HOST:PORT` of a `swistrack://HOST:PORT` input; `None` for other
+/// inputs.
+pub fn swistrack_address(input: &str) -> Option<&str> {
+    input.strip_prefix(SWISTRACK_SCHEME)
+}
+
+/// How a SwisTrack instance's particles are taken (`[camera.swistrack]`).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SwisTrackInput {
+    /// Which of a particle's positions is used.
+    #[serde(default)]
+    pub positions: SwisTrackPositions,
+    /// Which frame a step belongs to.
+    #[serde(default)]
+    pub frames: SwisTrackFrames,
+    /// Frame periods without a step after which the instance is dropped
+    /// (`None`: [`DEFAULT_STALL_FRAMES`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stall_frames: Option<u32>,
+    /// Metres per world unit of the instance's calibration (`None`: 1,
+    /// metres; 0.001 for millimetres).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub world_unit_m: Option<f64>,
+}
+
+/// Frame periods without a step before a SwisTrack instance is dropped,
+/// unless its `stall_frames` says otherwise: two seconds at the lab's
+/// 10 Hz, well beyond a network's or SwisTrack's own hiccups.
+pub const DEFAULT_STALL_FRAMES: u32 = 20;
+
+/// Which of a SwisTrack particle's positions is used.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SwisTrackPositions {
+    /// Its world position, by the instance's own calibration, taken as
+    /// being in the arena frame.
+    #[default]
+    World,
+    /// Its image position, mapped through the camera's `calibration`.
+    Image,
+}
+
+/// How a SwisTrack instance's steps meet the other cameras' frames.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SwisTrackFrames {
+    /// A step's `$FRAMENUMBER` is its frame (the instance counts the same
+    /// trigger pulses from the same enable).
+    #[default]
+    Step,
+    /// A step belongs to the frame period it arrived in, counted from the
+    /// session's start (an instance with a count of its own).
+    Arrival,
 }
 
 /// A capture manifest that cannot be used.
@@ -127,12 +216,18 @@ impl CaptureManifest {
     /// folder `calib rose` writes), with every file path (input, mask) made
     /// absolute so that the copy can be written anywhere; `dir` is the
     /// folder this manifest's relative paths are relative to (its own
-    /// folder). Device inputs (`v4l2:`, `gst:`) are kept as they are.
+    /// folder). Device inputs (`v4l2:`, `gst:`, `swistrack://`) are kept as
+    /// they are, and so is a SwisTrack instance giving world positions
+    /// (it needs no calibration).
     pub fn recalibrated(&self, dir: &Path, calibrations: &Path) -> std::io::Result<Self> {
         let mut manifest = self.clone();
         for c in &mut manifest.camera {
-            c.calibration = std::path::absolute(calibrations.join(format!("{}.toml", c.name)))?;
-            if !(c.input.starts_with("v4l2:") || c.input.starts_with("gst:")) {
+            let swistrack = swistrack_address(&c.input).is_some();
+            let positions = c.swistrack.unwrap_or_default().positions;
+            if !(swistrack && positions == SwisTrackPositions::World) {
+                c.calibration = std::path::absolute(calibrations.join(format!("{}.toml", c.name)))?;
+            }
+            if !(c.input.starts_with("v4l2:") || c.input.starts_with("gst:") || swistrack) {
                 c.input = std::path::absolute(dir.join(&c.input))?
                     .to_string_lossy()
                     .into_owned();
@@ -185,6 +280,7 @@ impl CaptureManifest {
                     c.name
                 )));
             }
+            check_swistrack(c).map_err(|reason| invalid(format!("camera {}: {reason}", c.name)))?;
             if let Some([_, _, w, h]) = c.roi {
                 if w == 0 || h == 0 {
                     return Err(invalid(format!(
@@ -233,6 +329,145 @@ impl CaptureManifest {
             Ok(CalibrationFile::parse(&text, &path)
                 .map_err(failed)?
                 .camera())
+        }
+    }
+}
+
+/// A camera's input against its calibration and its `[camera.swistrack]`.
+fn check_swistrack(c: &CaptureCamera) -> Result<(), String> {
+    let Some(address) = swistrack_address(&c.input) else {
+        if c.swistrack.is_some() {
+            return Err(format!(
+                "[camera.swistrack] is for a swistrack://HOST:PORT input, the input is '{}'",
+                c.input
+            ));
+        }
+        if c.calibration.as_os_str().is_empty() {
+            return Err("no calibration".into());
+        }
+        return Ok(());
+    };
+    let port_ok = address
+        .rsplit_once(':')
+        .is_some_and(|(host, port)| !host.is_empty() && port.parse::<u16>().is_ok_and(|p| p > 0));
+    if !port_ok {
+        return Err(format!(
+            "input '{}' is not swistrack://HOST:PORT (a host name or address and a port 1-65535)",
+            c.input
+        ));
+    }
+    let options = c.swistrack.unwrap_or_default();
+    if options.positions == SwisTrackPositions::Image && c.calibration.as_os_str().is_empty() {
+        return Err(
+            "[camera.swistrack] positions = \"image\" maps image positions through the camera's calibration: it has none"
+                .into(),
+        );
+    }
+    if let Some(unit) = options.world_unit_m {
+        if !(unit.is_finite() && unit > 0.0) {
+            return Err(format!(
+                "[camera.swistrack] world_unit_m = {unit} must be positive"
+            ));
+        }
+    }
+    if c.threshold.is_some() || c.roi.is_some() || c.mask.is_some() {
+        return Err("threshold, roi and mask are the tracker's LED detection; a SwisTrack instance detects its own (set them in SwisTrack)".into());
+    }
+    if options.stall_frames == Some(0) {
+        return Err("[camera.swistrack] stall_frames = 0: at least one frame period".into());
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn manifest(camera: &str) -> Result<CaptureManifest, CaptureManifestError> {
+        let text = format!(
+            "format = \"plumelab.session/1\"\nframe_rate_hz = 10\nmarker_height_m = 0.1\n[[camera]]\nname = \"cam5\"\n{camera}"
+        );
+        CaptureManifest::parse(&text, Path::new("session.toml"))
+    }
+
+    #[test]
+    fn a_swistrack_instance_needs_no_calibration_for_world_positions() {
+        let m = manifest("input = \"swistrack://localhost:3000\"\n").unwrap();
+        let c = &m.camera[0];
+        assert_eq!(swistrack_address(&c.input), Some("localhost:3000"));
+        assert_eq!(
+            c.swistrack.unwrap_or_default().positions,
+            SwisTrackPositions::World
+        );
+        assert_eq!(
+            c.swistrack.unwrap_or_default().frames,
+            SwisTrackFrames::Step
+        );
+        // Written and read again the same, without a calibration line.
+        let text = toml::to_string_pretty(&m).unwrap();
+        assert!(!text.contains("calibration"), "{text}");
+        assert_eq!(
+            CaptureManifest::parse(&text, Path::new("s.toml")).unwrap(),
+            m
+        );
+    }
+
+    #[test]
+    fn the_swistrack_table_is_read() {
+        let m = manifest(
+            "input = \"swistrack://10.0.0.2:3000\"\ncalibration = \"cam5.toml\"\n[camera.swistrack]\npositions = \"image\"\nframes = \"arrival\"\nstall_frames = 5\n",
+        )
+        .unwrap();
+        assert_eq!(
+            m.camera[0].swistrack,
+            Some(SwisTrackInput {
+                positions: SwisTrackPositions::Image,
+                frames: SwisTrackFrames::Arrival,
+                stall_frames: Some(5),
+                world_unit_m: None,
+            })
+        );
+    }
+
+    #[test]
+    fn bad_swistrack_cameras_are_named() {
+        let cases = [
+            (
+                "input = \"swistrack://localhost\"\n",
+                "not swistrack://HOST:PORT",
+            ),
+            (
+                "input = \"swistrack://:3000\"\n",
+                "not swistrack://HOST:PORT",
+            ),
+            (
+                "input = \"swistrack://h:99999\"\n",
+                "not swistrack://HOST:PORT",
+            ),
+            (
+                "input = \"swistrack://h:3000\"\n[camera.swistrack]\npositions = \"image\"\n",
+                "has none",
+            ),
+            (
+                "input = \"swistrack://h:3000\"\n[camera.swistrack]\nstall_frames = 0\n",
+                "stall_frames = 0",
+            ),
+            (
+                "input = \"cam5.mkv\"\ncalibration = \"c.toml\"\n[camera.swistrack]\n",
+                "is for a swistrack://",
+            ),
+            ("input = \"cam5.mkv\"\n", "no calibration"),
+            (
+                "input = \"swistrack://h:3000\"\nthreshold = 40\n",
+                "detects its own",
+            ),
+        ];
+        for (camera, expected) in cases {
+            let e = manifest(camera).unwrap_err().to_string();
+            assert!(
+                e.contains("camera cam5") && e.contains(expected),
+                "{camera}: {e}"
+            );
         }
     }
 }

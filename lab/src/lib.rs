@@ -21,6 +21,7 @@
 //!             threshold: None,
 //!             roi: None,
 //!             mask: None,
+//!             swistrack: None,
 //!         })
 //!         .collect(),
 //! };
@@ -49,5 +50,9 @@
 mod capture;
 mod layout;
 
-pub use capture::{CaptureCamera, CaptureManifest, CaptureManifestError, CAPTURE_MANIFEST_FORMAT};
+pub use capture::{
+    swistrack_address, CaptureCamera, CaptureManifest, CaptureManifestError, SwisTrackFrames,
+    SwisTrackInput, SwisTrackPositions, CAPTURE_MANIFEST_FORMAT, DEFAULT_STALL_FRAMES,
+    SWISTRACK_SCHEME,
+};
 pub use layout::{CameraLayout, LAB_CAMERAS};

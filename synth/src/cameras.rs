@@ -202,6 +202,7 @@ pub fn write_capture_manifest(
             threshold: None,
             roi: None,
             mask: None,
+            swistrack: None,
         });
     }
     let path = dir.join("session.toml");

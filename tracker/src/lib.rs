@@ -44,6 +44,10 @@
 //!   that missed a pulse has no frame of it ([`FrameOutput::missed`],
 //!   [`CameraPulses`]) and its later frames meet the right ones.
 //!
+//!   A camera may be a running SwisTrack instance (`swistrack://HOST:PORT`):
+//!   its NMEA stream's particles are that camera's, merged with the
+//!   others' ([`SwisTrackError`] when it cannot be reached).
+//!
 //! - [`Recorder`] with [`RecordConfig`], and [`record_tracking`]: the
 //!   recording loop, frames into a run file and out live, per-camera files
 //!   (image-only rows, annotated video), cameras that drop out, statistics
@@ -68,6 +72,7 @@ mod merge;
 mod pair;
 mod pulse;
 mod record;
+mod swistrack_camera;
 mod tracking;
 mod world;
 
@@ -89,6 +94,7 @@ pub use record::{
     PoseClock, RecordChecks, RecordConfig, RecordEnd, RecordError, RecordEvent, RecordSummary,
     Recorder, FLUSH_INTERVAL,
 };
+pub use swistrack_camera::{SwisTrackError, SWISTRACK_WORLD_SD_M};
 pub use tracking::{
     CameraFrame, CameraState, FrameOutput, PulsedImage, TrackError, Tracker, TrackingOptions,
 };

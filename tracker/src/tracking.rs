@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use calib::tsai::TsaiCamera;
-use lab::{CaptureManifest, CaptureManifestError};
+use lab::{CaptureManifest, CaptureManifestError, SwisTrackPositions};
 
 use crate::detect::{detect_blobs, DetectorConfig};
 use crate::identity::{IdentityConfig, IdentityTracker, TrackedRobot};
@@ -20,6 +20,7 @@ use crate::input::{FrameSource, InputError};
 use crate::merge::{merge_cameras, Detection};
 use crate::pair::{pair_leds, LedPair};
 use crate::pulse::{CameraPulses, PairedPulse, PulseError, PulsePairing};
+use crate::swistrack_camera::{SwisTrackCamera, SwisTrackError};
 use crate::world::{particles_in_world, Particle};
 
 /// What the tracker cannot start with, named.
@@ -43,6 +44,9 @@ pub enum TrackError {
         /// Width and height of the input's frames.
         video_size: (u32, u32),
     },
+    /// A SwisTrack instance that cannot be connected to.
+    #[error(transparent)]
+    SwisTrack(#[from] SwisTrackError),
     /// A mask image that cannot be used.
     #[error("camera {camera}: mask {path}: {reason}")]
     Mask {
@@ -99,6 +103,8 @@ pub struct CameraState {
     /// Its image size, pixels.
     pub size: (u32, u32),
     source: Option<FrameSource>,
+    /// A SwisTrack instance giving particles instead of frames.
+    swistrack: Option<SwisTrackCamera>,
     detector: DetectorConfig,
     max_separation_px: f64,
     /// Why it was dropped, if it was.
@@ -283,14 +289,25 @@ impl Tracker {
             .unwrap_or(options.default_led_spacing_m);
         let mut cameras = Vec::new();
         for c in &manifest.camera {
-            let source = if open_inputs {
+            let swistrack =
+                lab::swistrack_address(&c.input).map(|a| (a, c.swistrack.unwrap_or_default()));
+            if swistrack.is_some() && !open_inputs {
+                return Err(SwisTrackError::NotInMemory {
+                    camera: c.name.clone(),
+                    input: c.input.clone(),
+                }
+                .into());
+            }
+            let source = if open_inputs && swistrack.is_none() {
                 Some(FrameSource::open(&c.name, &c.input, base)?)
             } else {
                 None
             };
             let video_size = source.as_ref().map_or((0, 0), FrameSource::size);
             let calibration_missing = !base.join(&c.calibration).exists();
-            let camera = if options.calibrations_optional && calibration_missing {
+            let world_only =
+                swistrack.is_some_and(|(_, s)| s.positions == SwisTrackPositions::World);
+            let camera = if world_only || (options.calibrations_optional && calibration_missing) {
                 None
             } else {
                 Some(manifest.load_calibration(
@@ -338,12 +355,23 @@ impl Tracker {
                 }
                 None => UNCALIBRATED_MAX_SEPARATION_PX,
             };
+            let swistrack = match swistrack {
+                Some((address, input)) => Some(SwisTrackCamera::connect(
+                    &c.name,
+                    address,
+                    input,
+                    manifest.frame_rate_hz,
+                    max_separation_px / 2.0,
+                )?),
+                None => None,
+            };
             cameras.push(CameraState {
                 name: c.name.clone(),
                 input: c.input.clone(),
                 camera,
                 size,
                 source,
+                swistrack,
                 detector,
                 max_separation_px: max_separation_px.max(4.0),
                 dropped: None,
@@ -366,7 +394,7 @@ impl Tracker {
     /// file's frame index is its pulse); `None` when no camera is left.
     pub fn next_frame(&mut self) -> Option<FrameOutput> {
         for (k, cam) in self.cameras.iter().enumerate() {
-            if cam.source.is_none() {
+            if cam.source.is_none() && cam.swistrack.is_none() {
                 self.pairing.end(k);
             }
         }
@@ -391,6 +419,10 @@ impl Tracker {
                             scope.spawn(move || {
                                 if waiting {
                                     return None;
+                                }
+                                if let Some(swistrack) = cam.swistrack.as_mut() {
+                                    let camera = cam.camera.as_ref();
+                                    return Some(swistrack.next_frame(k, camera, marker, floor));
                                 }
                                 let source = cam.source.as_mut()?;
                                 let started = Instant::now();
@@ -461,6 +493,7 @@ impl Tracker {
     fn drop_camera(&mut self, k: usize, why: String) {
         let cam = &mut self.cameras[k];
         cam.source = None;
+        cam.swistrack = None;
         cam.dropped = Some(why.clone());
         self.dropped.push((cam.name.clone(), why));
         self.pairing.end(k);

@@ -6,5 +6,5 @@ mod swistrack;
 
 pub use swistrack::{
     import_swistrack_files, parse_swistrack, FileLayout, HeadingSource, ImportError, ImportReport,
-    NmeaLayout, SwisTrackOptions, ASSUMED_FRAME,
+    NmeaLayout, NmeaParticle, NmeaStep, NmeaStepReader, SwisTrackOptions, ASSUMED_FRAME,
 };

@@ -56,6 +56,7 @@ mod parser;
 mod particles_2022;
 mod run;
 mod simulation_particles;
+mod stream;
 mod tracks_2010;
 
 use std::collections::BTreeMap;
@@ -66,6 +67,7 @@ use chrono::{DateTime, Utc};
 use crate::model::*;
 use parser::{Parsed, Parser};
 use run::build_run;
+pub use stream::{NmeaParticle, NmeaStep, NmeaStepReader};
 
 /// Which `$PARTICLE` field order an NMEA log uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -7,6 +7,7 @@
 //! have no `$STEP_START`: their frames are told by `$FRAMENUMBER` alone.
 
 use super::parser::{Clock, Parser, Sample};
+use super::stream::NmeaParticle;
 use super::{ImportError, NmeaLayout};
 
 /// A step of SwisTrack's core under way: its `$STEP_START` read, its
@@ -105,13 +106,10 @@ impl Parser<'_> {
                         }
                     };
                     if layout == NmeaLayout::Auto {
-                        layout = match sentence.fields.len() {
-                            8 => NmeaLayout::Current,
-                            4 => NmeaLayout::Old,
-                            n => {
-                                self.bad_line(line_no, format!(
-                                    "PARTICLE has {n} fields; expected 8 (id,x_img,y_img,x_world,y_world,area,orientation,compactness) or 4 (id,x,y,alpha)"
-                                ))?;
+                        layout = match NmeaLayout::of_particle(&sentence) {
+                            Ok(layout) => layout,
+                            Err(reason) => {
+                                self.bad_line(line_no, reason)?;
                                 continue;
                             }
                         };
@@ -158,27 +156,14 @@ impl Parser<'_> {
         frame: u64,
         t: f64,
     ) -> Result<Sample, String> {
-        let expected = if layout == NmeaLayout::Old { 4 } else { 8 };
-        if s.fields.len() != expected {
-            return Err(format!(
-                "PARTICLE has {} fields; this log's layout has {expected}",
-                s.fields.len()
-            ));
-        }
-        let e = |e: nmea::NmeaError| e.to_string();
-        let robot: u32 = s.field(0, "id").map_err(e)?;
-        let (x, y, orientation) = match layout {
-            NmeaLayout::Old => (
-                s.field::<f64>(1, "x").map_err(e)?,
-                s.field::<f64>(2, "y").map_err(e)?,
-                s.field::<f64>(3, "alpha").map_err(e)?,
-            ),
-            _ => (
-                s.field::<f64>(3, "x_world").map_err(e)?,
-                s.field::<f64>(4, "y_world").map_err(e)?,
-                s.field::<f64>(6, "orientation").map_err(e)?,
-            ),
-        };
-        self.sample(robot, Some(frame), Clock::Seconds(t), x, y, orientation)
+        let p = NmeaParticle::parse(s, layout)?;
+        self.sample(
+            p.id,
+            Some(frame),
+            Clock::Seconds(t),
+            p.world.0,
+            p.world.1,
+            p.orientation,
+        )
     }
 }
