@@ -35,34 +35,40 @@ fn sentence(name: &str, fields: &[String]) -> String {
 }
 
 /// SwisTrack's stream for `frames` steps (its core's framing, its output
-/// component's sentences, `%f` numbers; orientation the image angle, y
-/// down, of a camera whose image runs along +x and -y).
-fn swistrack_log(frames: std::ops::Range<u64>) -> String {
-    let f = |v: f64| format!("{v:.6}");
+/// component's sentences, `%f` numbers), each step's particles
+/// `(id, [x_img, y_img, x_world, y_world, area, orientation, compactness])`.
+fn swistrack_log(
+    frames: std::ops::Range<u64>,
+    particles: impl Fn(u64) -> Vec<(u32, [f64; 7])>,
+) -> String {
     let mut log = sentence("START", &["Thu Dec 17 14:26:18 2026".into()]);
     log += &sentence("TRIGGER_START", &[]);
     for n in frames {
         log += &sentence("STEP_START", &[]);
         log += &sentence("FRAMENUMBER", &[n.to_string()]);
-        let heading = 0.01f64.atan2(0.02);
-        for (id, (x, y), heading) in [(7, lone_robot(n), heading), (8, shared_robot(n), 0.0)] {
-            log += &sentence(
-                "PARTICLE",
-                &[
-                    id.to_string(),
-                    f(300.0),
-                    f(200.0),
-                    f(x),
-                    f(y),
-                    f(40.0),
-                    f(-heading),
-                    f(0.9),
-                ],
-            );
+        for (id, values) in particles(n) {
+            let mut fields = vec![id.to_string()];
+            fields.extend(values.iter().map(|v| format!("{v:.6}")));
+            log += &sentence("PARTICLE", &fields);
         }
         log += &sentence("STEP_STOP", &[]);
     }
     log
+}
+
+/// The lone robot's heading, radians.
+fn lone_heading() -> f64 {
+    0.01f64.atan2(0.02)
+}
+
+/// The lone robot and robot 0 in world coordinates (the orientation the
+/// image angle, y down, of a camera whose image runs along +x and -y).
+fn world_particles(n: u64) -> Vec<(u32, [f64; 7])> {
+    let ((x, y), (sx, sy)) = (lone_robot(n), shared_robot(n));
+    vec![
+        (7, [300.0, 200.0, x, y, 40.0, -lone_heading(), 0.9]),
+        (8, [300.0, 200.0, sx, sy, 40.0, 0.0, 0.9]),
+    ]
 }
 
 /// A SwisTrack instance: on the first connection, `log` at once, then
@@ -152,7 +158,7 @@ fn poses(run: &Path) -> Vec<datasets::Pose> {
 #[test]
 fn a_swistrack_instance_is_merged_with_the_video_cameras() {
     let tmp = tempfile::tempdir().unwrap();
-    let (port, server) = serve(swistrack_log(0..FRAMES), true);
+    let (port, server) = serve(swistrack_log(0..FRAMES, world_particles), true);
     let session = session(tmp.path(), port, "");
     let out = tmp.path().join("run.mcap");
     let summary = track(&session, &out);
@@ -167,8 +173,7 @@ fn a_swistrack_instance_is_merged_with_the_video_cameras() {
         if (p.x - lx).hypot(p.y - ly) < 0.5 {
             // SwisTrack's own robot, as it sent it (%f: 1e-6).
             assert!((p.x - lx).abs() < 2e-6 && (p.y - ly).abs() < 2e-6, "{p:?}");
-            let heading = 0.01f64.atan2(0.02);
-            assert!((p.heading - heading).abs() < 2e-6, "{p:?}: heading");
+            assert!((p.heading - lone_heading()).abs() < 2e-6, "{p:?}: heading");
             lone += 1;
             continue;
         }
@@ -215,7 +220,7 @@ fn a_swistrack_instance_is_merged_with_the_video_cameras() {
 #[test]
 fn a_stalled_instance_is_dropped_and_the_video_goes_on() {
     let tmp = tempfile::tempdir().unwrap();
-    let (port, server) = serve(swistrack_log(0..8), false);
+    let (port, server) = serve(swistrack_log(0..8, world_particles), false);
     let session = session(tmp.path(), port, "[camera.swistrack]\nstall_frames = 10\n");
     let out = tmp.path().join("run.mcap");
     let summary = track(&session, &out);
@@ -266,4 +271,60 @@ fn an_instance_that_refuses_the_connection_is_named() {
         e.contains("camera swistrack1") && e.contains(&format!("127.0.0.1:{port}")),
         "{e}"
     );
+}
+
+#[test]
+fn image_positions_are_mapped_through_the_cameras_calibration() {
+    let tmp = tempfile::tempdir().unwrap();
+    // The instance's camera is the lab's cam3 (its calibration the one
+    // `sim video` wrote); its robot drives under it, and the instance
+    // sends image positions and angles only (world fields zero).
+    let lab = tmp.path().join("lab");
+    ok_json(&[
+        "sim",
+        "video",
+        "--robots",
+        "2",
+        "--seconds",
+        "0.5",
+        "--out",
+        s(&lab),
+        "--json",
+    ]);
+    let path = lab.join("cam3.toml");
+    let cam3 = calib::tsai::CalibrationFile::read(&path).unwrap().camera();
+    let marker = 0.1;
+    let under_cam3 = |n: u64| (7.0 + 0.02 * n as f64, 1.5 + 0.01 * n as f64);
+    let (port, server) = serve(
+        swistrack_log(0..FRAMES, |n| {
+            let (x, y) = under_cam3(n);
+            let h = lone_heading();
+            // The image angle: towards a point ahead along the heading.
+            let (u, v) = cam3.world_to_image(x, y, marker).unwrap();
+            let (ua, va) = cam3
+                .world_to_image(x + 0.01 * h.cos(), y + 0.01 * h.sin(), marker)
+                .unwrap();
+            vec![(3, [u, v, 0.0, 0.0, 40.0, (va - v).atan2(ua - u), 0.9])]
+        }),
+        true,
+    );
+    let table = format!(
+        "calibration = \"{}\"\n[camera.swistrack]\npositions = \"image\"\n",
+        path.display()
+    );
+    let session = session(tmp.path(), port, &table);
+    let out = tmp.path().join("run.mcap");
+    track(&session, &out);
+    server.join().unwrap();
+    let mut seen = 0;
+    for p in poses(&out) {
+        let (x, y) = under_cam3((p.t * 10.0).round() as u64);
+        if (p.x - x).hypot(p.y - y) < 0.5 {
+            // Through the model and back (%f pixels: a micrometre).
+            assert!((p.x - x).hypot(p.y - y) < 1e-3, "{p:?} against ({x}, {y})");
+            assert!((p.heading - lone_heading()).abs() < 0.01, "{p:?}: heading");
+            seen += 1;
+        }
+    }
+    assert_eq!(seen, FRAMES as usize - 2);
 }
