@@ -88,9 +88,9 @@ fn serve(log: String, close: bool) -> (u16, std::thread::JoinHandle<()>) {
     (port, server)
 }
 
-/// The lab's cam2 rendering the scripted robots for 2 s, and a session of
-/// it and a SwisTrack camera at `port` (with `extra` lines in its table).
-fn session(tmp: &Path, port: u16, swistrack_table: &str) -> PathBuf {
+/// `tmp/lab`: the lab's six cameras' calibrations (and a short video),
+/// rendered once.
+fn lab_cameras(tmp: &Path) -> PathBuf {
     let lab = tmp.join("lab");
     if !lab.exists() {
         ok_json(&[
@@ -105,6 +105,13 @@ fn session(tmp: &Path, port: u16, swistrack_table: &str) -> PathBuf {
             "--json",
         ]);
     }
+    lab
+}
+
+/// The lab's cam2 rendering the scripted robots for 2 s, and a session of
+/// it and a SwisTrack camera at `port` (with `extra` lines in its table).
+fn session(tmp: &Path, port: u16, swistrack_table: &str) -> PathBuf {
+    let lab = lab_cameras(tmp);
     let dir = tmp.join("video");
     if !dir.exists() {
         let one = tmp.join("one.toml");
@@ -279,18 +286,7 @@ fn image_positions_are_mapped_through_the_cameras_calibration() {
     // The instance's camera is the lab's cam3 (its calibration the one
     // `sim video` wrote); its robot drives under it, and the instance
     // sends image positions and angles only (world fields zero).
-    let lab = tmp.path().join("lab");
-    ok_json(&[
-        "sim",
-        "video",
-        "--robots",
-        "2",
-        "--seconds",
-        "0.5",
-        "--out",
-        s(&lab),
-        "--json",
-    ]);
+    let lab = lab_cameras(tmp.path());
     let path = lab.join("cam3.toml");
     let cam3 = calib::tsai::CalibrationFile::read(&path).unwrap().camera();
     let marker = 0.1;
