@@ -48,6 +48,8 @@ mod capture;
 mod layout;
 
 pub use capture::{
-    back_up, CaptureCamera, CaptureManifest, CaptureManifestError, CAPTURE_MANIFEST_FORMAT,
+    back_up, swistrack_address, CaptureCamera, CaptureManifest, CaptureManifestError,
+    SwisTrackFrames, SwisTrackInput, SwisTrackPositions, CAPTURE_MANIFEST_FORMAT,
+    DEFAULT_STALL_FRAMES, SWISTRACK_SCHEME,
 };
 pub use layout::{CameraLayout, LAB_CAMERAS};

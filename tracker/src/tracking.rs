@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use calib::tsai::TsaiCamera;
-use lab::{CaptureCamera, CaptureManifest, CaptureManifestError};
+use lab::{CaptureCamera, CaptureManifest, CaptureManifestError, SwisTrackPositions};
 
 use crate::detect::{detect_blobs, DetectorConfig};
 use crate::identity::{IdentityConfig, IdentityTracker, TrackedRobot};
@@ -22,6 +22,7 @@ use crate::merge::{merge_cameras, Detection};
 use crate::pair::{pair_leds, pair_leds_known, LedPair, PairingPrior};
 use crate::pulse::{CameraPulses, PairedPulse, PulseError, PulsePairing};
 use crate::reflections::{StaticBlobConfig, StaticBlobs};
+use crate::swistrack_camera::{SwisTrackCamera, SwisTrackError};
 use crate::world::{particles_in_world, Particle};
 
 /// What the tracker cannot start with, named.
@@ -55,6 +56,9 @@ pub enum TrackError {
         /// Why.
         reason: String,
     },
+    /// A SwisTrack instance that cannot be connected to.
+    #[error(transparent)]
+    SwisTrack(#[from] SwisTrackError),
     /// A mask image that cannot be used.
     #[error("camera {camera}: mask {path}: {reason}")]
     Mask {
@@ -120,6 +124,8 @@ pub struct CameraState {
     /// Its image size, pixels.
     pub size: (u32, u32),
     source: Option<FrameSource>,
+    /// A SwisTrack instance giving particles instead of frames.
+    swistrack: Option<SwisTrackCamera>,
     detector: DetectorConfig,
     max_separation_px: f64,
     floor_blobs: StaticBlobs,
@@ -418,14 +424,25 @@ impl Tracker {
             .unwrap_or(options.default_led_spacing_m);
         let mut cameras = Vec::new();
         for c in &manifest.camera {
-            let source = if open_inputs {
+            let swistrack =
+                lab::swistrack_address(&c.input).map(|a| (a, c.swistrack.unwrap_or_default()));
+            if swistrack.is_some() && !open_inputs {
+                return Err(SwisTrackError::NotInMemory {
+                    camera: c.name.clone(),
+                    input: c.input.clone(),
+                }
+                .into());
+            }
+            let source = if open_inputs && swistrack.is_none() {
                 Some(FrameSource::open(&c.name, &c.input, base)?)
             } else {
                 None
             };
             let video_size = source.as_ref().map_or((0, 0), FrameSource::size);
             let calibration_missing = !base.join(&c.calibration).exists();
-            let camera = if options.calibrations_optional && calibration_missing {
+            let world_only =
+                swistrack.is_some_and(|(_, s)| s.positions == SwisTrackPositions::World);
+            let camera = if world_only || (options.calibrations_optional && calibration_missing) {
                 None
             } else {
                 Some(manifest.load_calibration(
@@ -468,12 +485,23 @@ impl Tracker {
                 }
                 None => UNCALIBRATED_MAX_SEPARATION_PX,
             };
+            let swistrack = match swistrack {
+                Some((address, input)) => Some(SwisTrackCamera::connect(
+                    &c.name,
+                    address,
+                    input,
+                    manifest.frame_rate_hz,
+                    max_separation_px / 2.0,
+                )?),
+                None => None,
+            };
             cameras.push(CameraState {
                 name: c.name.clone(),
                 input: c.input.clone(),
                 camera,
                 size,
                 source,
+                swistrack,
                 detector,
                 max_separation_px: max_separation_px.max(4.0),
                 floor_blobs,
@@ -498,7 +526,7 @@ impl Tracker {
     /// file's frame index is its pulse); `None` when no camera is left.
     pub fn next_frame(&mut self) -> Option<FrameOutput> {
         for (k, cam) in self.cameras.iter().enumerate() {
-            if cam.source.is_none() {
+            if cam.source.is_none() && cam.swistrack.is_none() {
                 self.pairing.end(k);
             }
         }
@@ -527,6 +555,15 @@ impl Tracker {
                             scope.spawn(move || {
                                 if waiting {
                                     return None;
+                                }
+                                if let Some(swistrack) = cam.swistrack.as_mut() {
+                                    let camera = cam.camera.as_ref();
+                                    return Some(swistrack.next_frame(
+                                        k,
+                                        camera,
+                                        setting.marker_height_m,
+                                        setting.floor,
+                                    ));
                                 }
                                 let source = cam.source.as_mut()?;
                                 let started = Instant::now();
@@ -599,6 +636,7 @@ impl Tracker {
     fn drop_camera(&mut self, k: usize, why: String) {
         let cam = &mut self.cameras[k];
         cam.source = None;
+        cam.swistrack = None;
         cam.dropped = Some(why.clone());
         self.dropped.push((cam.name.clone(), why));
         self.pairing.end(k);
