@@ -3,12 +3,20 @@
 //! world error with Tz fixed (and sx = 1), for a tenth of its 10 000
 //! iterations, timed and extrapolated.
 //!
+//!
+//! Then the maximum-error refinement on a case like a real lab camera (a
+//! lens with a second radial term fitted with Tsai's single one, a few
+//! border points off by 1-3 cm, 3 500 points): the earlier method (every
+//! point at once) against the active set, both from the same least-squares
+//! fit, and a slow search (the swarm, long, around the better of the two)
+//! as the model's limit.
+//!
 //! `cargo bench -p calib --bench tsai` prints one line per measurement.
 
 use std::time::Instant;
 
-use calib::synthetic::{point_pairs, tilted_camera};
-use calib::tsai::solvers::{search, ObjectiveCost};
+use calib::synthetic::{point_pairs, shift_border_points, tilted_camera};
+use calib::tsai::solvers::{minimise_max_error_with, search, MinimaxSettings, ObjectiveCost};
 use calib::tsai::solvers::{Parameterization, WorldPlaneProblem};
 use calib::tsai::{fit_tsai, FitOptions, Height, Objective};
 use calib::tsai::{SensorConstants, TsaiParameters};
@@ -80,5 +88,96 @@ fn main() {
         "peer: PSO of 96 particles, max objective, {iterations} iterations: {s:.1} s (max error {:.1} mm); its 10 000 iterations: ~{:.0} s",
         cost * 1e3,
         s * 10.0
+    );
+    minimax_against_a_slow_search();
+}
+
+/// The minimax refinement, earlier and now, on a lens the model cannot fit.
+fn minimax_against_a_slow_search() {
+    let mut truth = tilted_camera(SensorConstants::square(0.0046, 1024, 768), 1.8, 1.6);
+    truth.params.kappa2 = 0.002;
+    let plane_z_m = 0.1;
+    let mut points = point_pairs(&truth, 3500, plane_z_m, 0.5, 71);
+    shift_border_points(&mut points, &truth.sensor, 540.0, 4, (0.01, 0.03), 72);
+    let lens_height = truth.params.lens_height();
+    let mut options = FitOptions::new(truth.sensor);
+    options.plane_z_m = plane_z_m;
+    options.height = Height::Fixed(lens_height);
+    options.focal_mm = Some(1.8);
+    options.folds = 0;
+    let t = Instant::now();
+    let rms = fit_tsai(&points, &options).expect("fit");
+    let rms_seconds = t.elapsed().as_secs_f64();
+    options.objective = Objective::Max;
+    let t = Instant::now();
+    let max = fit_tsai(&points, &options).expect("fit");
+    println!(
+        "max objective, single-term model of a two-term lens, 4 border outliers, {} points: whole fit {:.2} s (least squares alone {rms_seconds:.2} s), max error {:.2} mm",
+        points.len(),
+        t.elapsed().as_secs_f64(),
+        max.report.max_world_error_m * 1e3
+    );
+    // Both refinements from the least-squares fit, in the points' frame.
+    let mut free = [true; TsaiParameters::COUNT];
+    free[5] = false; // Tz follows the stated lens height
+    free[TsaiParameters::KAPPA2] = false;
+    let base = rms.camera.params.to_array();
+    let problem = WorldPlaneProblem {
+        points: &points,
+        sensor: truth.sensor,
+        plane_z_m,
+        parameterization: Parameterization {
+            base,
+            free,
+            lens_height: Some(lens_height),
+        },
+        weights: None,
+    };
+    let start = problem.parameterization.free_values(&base);
+    let max_of = |x: &[f64]| problem.errors(x).into_iter().fold(0.0, f64::max);
+    let mut reached = Vec::new();
+    for (label, settings) in [
+        ("every point at once (earlier)", MinimaxSettings::EVERY_POINT),
+        ("active set (now)", MinimaxSettings::ACTIVE_SET),
+    ] {
+        let t = Instant::now();
+        let x = minimise_max_error_with(&problem, &start, &settings);
+        let s = t.elapsed().as_secs_f64();
+        println!(
+            "minimax refinement, {label}: {s:.2} s, max error {:.2} mm (least squares {:.2} mm)",
+            max_of(&x) * 1e3,
+            max_of(&start) * 1e3
+        );
+        reached.push(x);
+    }
+    // The slow search: a long swarm in a small box around the better one.
+    let better = if max_of(&reached[0]) < max_of(&reached[1]) {
+        &reached[0]
+    } else {
+        &reached[1]
+    };
+    let idx = problem.parameterization.free_indices();
+    let widths: Vec<f64> = idx
+        .iter()
+        .map(|&i| 2e-3 * WorldPlaneProblem::scale(i))
+        .collect();
+    let lower: Vec<f64> = better.iter().zip(&widths).map(|(c, w)| c - w).collect();
+    let upper: Vec<f64> = better.iter().zip(&widths).map(|(c, w)| c + w).collect();
+    let t = Instant::now();
+    let (_, cost) = search(
+        ObjectiveCost {
+            problem: &problem,
+            objective: Objective::Max,
+        },
+        (lower, upper),
+        64,
+        800,
+        3,
+    )
+    .expect("pso");
+    println!(
+        "slow search (swarm of 64, 800 iterations, around the better result): {:.0} s, max error {:.2} mm",
+        t.elapsed().as_secs_f64(),
+        cost.min(max_of(better)) * 1e3
     );
 }

@@ -69,3 +69,33 @@ pub fn point_pairs(
     }
     out
 }
+
+/// Moves the world points of the first `count` pairs seen farther than
+/// `radius_px` from the image centre of `sensor` by `shift_m.0` to
+/// `shift_m.1` metres in random directions (seeded): a badly reconstructed
+/// image border, where least squares and minimax differ by centimetres.
+/// Returns how many moved (fewer than `count` if fewer lie that far out).
+pub fn shift_border_points(
+    points: &mut [PointPair],
+    sensor: &SensorConstants,
+    radius_px: f64,
+    count: usize,
+    shift_m: (f64, f64),
+    seed: u64,
+) -> usize {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let centre = (sensor.width_px as f64 / 2.0, sensor.height_px as f64 / 2.0);
+    let mut shifted = 0;
+    for p in points.iter_mut() {
+        if shifted == count {
+            break;
+        }
+        if (p.image.0 - centre.0).hypot(p.image.1 - centre.1) > radius_px {
+            let a = rng.random::<f64>() * std::f64::consts::TAU;
+            let d = shift_m.0 + (shift_m.1 - shift_m.0) * rng.random::<f64>();
+            p.world = (p.world.0 + d * a.cos(), p.world.1 + d * a.sin());
+            shifted += 1;
+        }
+    }
+    shifted
+}

@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use calib::points::{parse_point_list_xml, parse_points_text, PointPair};
-use calib::synthetic::{point_pairs, tilted_camera};
+use calib::synthetic::{point_pairs, shift_border_points, tilted_camera};
 use calib::tsai::{
     fit_tsai, single_term_approximation, Distortion, FitError, FitOptions, Height, Objective,
 };
@@ -622,6 +622,46 @@ fn max_error_of(params: &TsaiParameters, points: &[PointPair]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The smallest maximum error a long seeded random search ((1+1) evolution
+/// strategy with a shrinking step) reaches from `start` on the maximum
+/// alone, with kappa2 = 0 and the lens at `lens_height`: an estimate of the
+/// single-term model's minimax independent of the fit's own method.
+fn random_search_max(
+    start: &TsaiParameters,
+    points: &[PointPair],
+    lens_height: f64,
+    iterations: usize,
+    rng: &mut rand_chacha::ChaCha8Rng,
+) -> f64 {
+    let free: Vec<usize> = (0..11).filter(|&i| i != 5).collect();
+    let scale = [
+        1e-3, 1e-3, 1e-3, 2e-3, 2e-3, 0.0, 2e-3, 2e-4, 1.0, 1.0, 1e-4,
+    ];
+    let mut best = *start;
+    let mut best_max = max_error_of(start, points);
+    let mut step = 1.0;
+    let normal = rand_distr::StandardNormal;
+    for k in 0..iterations {
+        let mut p = best.to_array();
+        for &i in &free {
+            let z: f64 = rand_distr::Distribution::sample(&normal, rng);
+            p[i] += step * scale[i] * z;
+        }
+        let mut candidate = TsaiParameters::from_array(&p);
+        candidate.tz = candidate.tz_for_lens_height(lens_height);
+        let m = max_error_of(&candidate, points);
+        if m < best_max {
+            best_max = m;
+            best = candidate;
+            step *= 1.5;
+        } else {
+            step *= 0.995f64.max(if k % 1000 == 999 { 0.5 } else { 0.995 });
+        }
+        step = step.clamp(1e-4, 4.0);
+    }
+    best_max
+}
+
 #[test]
 fn the_max_objective_reaches_the_minimax_of_a_long_random_search() {
     use rand::{RngExt, SeedableRng};
@@ -652,34 +692,13 @@ fn the_max_objective_reaches_the_minimax_of_a_long_random_search() {
     let ls_max = max_error_of(&rms.camera.params, &points);
     let minimax = max_error_of(&max.camera.params, &points);
     assert!((minimax - max.report.max_world_error_m).abs() < 1e-9);
-    // A long seeded random search ((1+1) evolution strategy with a
-    // shrinking step) from the least-squares optimum, on the maximum alone.
-    let free: Vec<usize> = (0..11).filter(|&i| i != 5).collect();
-    let scale = [
-        1e-3, 1e-3, 1e-3, 2e-3, 2e-3, 0.0, 2e-3, 2e-4, 1.0, 1.0, 1e-4,
-    ];
-    let mut best = rms.camera.params;
-    let mut best_max = ls_max;
-    let mut step = 1.0;
-    let normal = rand_distr::StandardNormal;
-    for k in 0..30_000 {
-        let mut p = best.to_array();
-        for &i in &free {
-            let z: f64 = rand_distr::Distribution::sample(&normal, &mut rng);
-            p[i] += step * scale[i] * z;
-        }
-        let mut candidate = TsaiParameters::from_array(&p);
-        candidate.tz = candidate.tz_for_lens_height(truth.params.lens_height());
-        let m = max_error_of(&candidate, &points);
-        if m < best_max {
-            best_max = m;
-            best = candidate;
-            step *= 1.5;
-        } else {
-            step *= 0.995f64.max(if k % 1000 == 999 { 0.5 } else { 0.995 });
-        }
-        step = step.clamp(1e-4, 4.0);
-    }
+    let best_max = random_search_max(
+        &rms.camera.params,
+        &points,
+        truth.params.lens_height(),
+        30_000,
+        &mut rng,
+    );
     eprintln!(
         "maximum world error: least squares {:.2} mm, max objective {:.2} mm, random search {:.2} mm",
         ls_max * 1e3,
@@ -694,4 +713,40 @@ fn the_max_objective_reaches_the_minimax_of_a_long_random_search() {
         minimax <= best_max + 2e-4,
         "minimax {minimax}, random search {best_max}"
     );
+}
+
+#[test]
+fn on_a_lens_the_model_cannot_fit_the_max_objective_reaches_a_long_searchs_minimax() {
+    use rand::SeedableRng;
+    // Like a real lab camera: a lens with a second radial term fitted with
+    // Tsai's single one (the minimax well above the noise, over the whole
+    // border) and a few border points off by 1-3 cm, 3 000 points as a
+    // rose pattern gives. The earlier method (L_p and Lawson over every
+    // point, a single Nelder-Mead polish) stopped 1.4 mm above the search
+    // here.
+    let truth = two_term_camera();
+    let mut points = point_pairs(&truth, 3000, MARKER_Z, 0.5, 61);
+    let moved = shift_border_points(&mut points, &truth.sensor, 540.0, 4, (0.01, 0.03), 62);
+    assert_eq!(moved, 4);
+    let height = Height::Fixed(truth.params.lens_height());
+    let rms = fit_tsai(&points, &options(height)).unwrap();
+    let mut o = options(height);
+    o.objective = Objective::Max;
+    let max = fit_tsai(&points, &o).unwrap();
+    let minimax = max_error_of(&max.camera.params, &points);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(63);
+    let searched = random_search_max(
+        &rms.camera.params,
+        &points,
+        truth.params.lens_height(),
+        30_000,
+        &mut rng,
+    );
+    eprintln!(
+        "maximum world error: least squares {:.2} mm, max objective {:.2} mm, random search {:.2} mm",
+        max_error_of(&rms.camera.params, &points) * 1e3,
+        minimax * 1e3,
+        searched * 1e3
+    );
+    assert!(minimax <= searched + 2e-4, "minimax {minimax}, random search {searched}");
 }

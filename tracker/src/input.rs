@@ -3,11 +3,13 @@
 //! 8-bit BGR.
 
 use std::path::Path;
+use std::time::Duration;
 
 use opencv::core::{Mat, CV_8UC3};
 use opencv::prelude::*;
 use opencv::videoio::{self, VideoCapture};
 
+use crate::decode::{DecodeThread, Decoded};
 use crate::image::BgrImage;
 
 /// A camera input that cannot be opened or read, named.
@@ -41,9 +43,21 @@ pub enum InputError {
 pub struct FrameSource {
     camera: String,
     input: String,
-    capture: VideoCapture,
+    reader: Reader,
+    size: (u32, u32),
     frame: Mat,
     frames_read: u64,
+    last_decode: Duration,
+}
+
+/// Where a source's frames are decoded.
+enum Reader {
+    /// In the caller's thread, when asked for.
+    Here(VideoCapture),
+    /// On its own thread, ahead ([`FrameSource::decode_ahead`]).
+    Ahead(DecodeThread),
+    /// Nowhere: only while the capture moves to its thread.
+    Moving,
 }
 
 impl std::fmt::Debug for FrameSource {
@@ -85,22 +99,43 @@ impl FrameSource {
         if !capture.is_opened().map_err(|e| failed(e.to_string()))? {
             return Err(failed("OpenCV's videoio cannot read it (a missing file, an unknown codec, or no such device)".into()));
         }
+        let get = |p| capture.get(p).unwrap_or(0.0).max(0.0) as u32;
+        let size = (
+            get(videoio::CAP_PROP_FRAME_WIDTH),
+            get(videoio::CAP_PROP_FRAME_HEIGHT),
+        );
         Ok(FrameSource {
             camera: camera.into(),
             input: input.into(),
-            capture,
+            reader: Reader::Here(capture),
+            size,
             frame: Mat::default(),
             frames_read: 0,
+            last_decode: Duration::ZERO,
         })
+    }
+
+    /// From now on decodes up to `frames` frames ahead on a thread of its
+    /// own (0: keeps decoding when asked). The frames are the same.
+    pub fn decode_ahead(&mut self, frames: usize) {
+        if frames == 0 {
+            return;
+        }
+        self.reader = match std::mem::replace(&mut self.reader, Reader::Moving) {
+            Reader::Here(capture) => Reader::Ahead(DecodeThread::start(capture, frames)),
+            other => other,
+        };
     }
 
     /// The frame size the input reports, pixels.
     pub fn size(&self) -> (u32, u32) {
-        let get = |p| self.capture.get(p).unwrap_or(0.0).max(0.0) as u32;
-        (
-            get(videoio::CAP_PROP_FRAME_WIDTH),
-            get(videoio::CAP_PROP_FRAME_HEIGHT),
-        )
+        self.size
+    }
+
+    /// How long decoding the last frame took (on its thread when decoded
+    /// ahead, so not the time [`FrameSource::next_frame`] waited).
+    pub fn last_decode_time(&self) -> Duration {
+        self.last_decode
     }
 
     /// Frames read so far.
@@ -116,12 +151,32 @@ impl FrameSource {
             frame,
             reason,
         };
-        let got = self
-            .capture
-            .read(&mut self.frame)
-            .map_err(|e| failed(self.frames_read, e.to_string()))?;
-        if !got || self.frame.empty() {
-            return Ok(None);
+        match &mut self.reader {
+            Reader::Here(capture) => {
+                let started = std::time::Instant::now();
+                let got = capture
+                    .read(&mut self.frame)
+                    .map_err(|e| failed(self.frames_read, e.to_string()))?;
+                self.last_decode = started.elapsed();
+                if !got || self.frame.empty() {
+                    return Ok(None);
+                }
+            }
+            Reader::Ahead(thread) => {
+                let done = std::mem::replace(&mut self.frame, Mat::default());
+                if !done.empty() {
+                    thread.recycle(done);
+                }
+                match thread.next() {
+                    Decoded::Frame(frame, took) => {
+                        self.frame = frame;
+                        self.last_decode = took;
+                    }
+                    Decoded::End => return Ok(None),
+                    Decoded::Failed(reason) => return Err(failed(self.frames_read, reason)),
+                }
+            }
+            Reader::Moving => return Ok(None),
         }
         if self.frame.typ() != CV_8UC3 {
             return Err(failed(

@@ -59,6 +59,7 @@
 
 mod accuracy;
 mod annotate;
+mod decode;
 mod detect;
 mod identity;
 mod image;
@@ -73,6 +74,7 @@ mod world;
 
 pub use accuracy::{read_video_truth, tracking_accuracy, TrackingAccuracy, TruePose, TruthError};
 pub use annotate::Annotator;
+pub use decode::DecodeOptions;
 pub use detect::{detect_blobs, Blob, DetectorConfig, LedColour};
 pub use identity::{IdentityConfig, IdentityTracker, TrackedRobot};
 pub use image::{BgrImage, ImageSizeError, Mask, Roi};

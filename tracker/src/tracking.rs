@@ -13,6 +13,7 @@ use std::time::{Duration, Instant};
 use calib::tsai::TsaiCamera;
 use lab::{CaptureManifest, CaptureManifestError};
 
+use crate::decode::DecodeOptions;
 use crate::detect::{detect_blobs, DetectorConfig};
 use crate::identity::{IdentityConfig, IdentityTracker, TrackedRobot};
 use crate::image::{BgrImage, Mask, Roi};
@@ -73,6 +74,8 @@ pub struct TrackingOptions {
     /// the rose pattern, which calibrates them); they give no world
     /// particles.
     pub calibrations_optional: bool,
+    /// How the cameras' videos are decoded (each ahead on its own thread).
+    pub decode: DecodeOptions,
 }
 
 impl Default for TrackingOptions {
@@ -84,6 +87,7 @@ impl Default for TrackingOptions {
             default_led_spacing_m: 0.05,
             keep_images: false,
             calibrations_optional: false,
+            decode: DecodeOptions::default(),
         }
     }
 }
@@ -284,7 +288,9 @@ impl Tracker {
         let mut cameras = Vec::new();
         for c in &manifest.camera {
             let source = if open_inputs {
-                Some(FrameSource::open(&c.name, &c.input, base)?)
+                let mut source = FrameSource::open(&c.name, &c.input, base)?;
+                source.decode_ahead(options.decode.frames_ahead);
+                Some(source)
             } else {
                 None
             };
@@ -393,7 +399,6 @@ impl Tracker {
                                     return None;
                                 }
                                 let source = cam.source.as_mut()?;
-                                let started = Instant::now();
                                 let image = match source.next_frame() {
                                     Ok(Some(image)) => image,
                                     Ok(None) => {
@@ -404,7 +409,6 @@ impl Tracker {
                                     }
                                     Err(e) => return Some(Err(e.to_string())),
                                 };
-                                let decode = started.elapsed();
                                 let mut frame = camera_frame(
                                     k,
                                     cam.camera.as_ref(),
@@ -414,7 +418,6 @@ impl Tracker {
                                     floor,
                                     &image,
                                 );
-                                frame.decode = decode;
                                 if keep {
                                     frame.image = Some(
                                         (0..image.height)
@@ -422,6 +425,7 @@ impl Tracker {
                                             .collect(),
                                     );
                                 }
+                                frame.decode = source.last_decode_time();
                                 // The input's frame index is its pulse: an
                                 // input numbers its frames by count.
                                 Some(Ok((source.frames_read() - 1, frame)))

@@ -41,7 +41,7 @@ pub use fit::{
 pub mod solvers {
     pub use super::fit::init::{homography, initial_parameters, ScaleHint};
     pub use super::fit::lm::{refine, refine_within};
-    pub use super::fit::minimax::minimise_max_error;
+    pub use super::fit::minimax::{minimise_max_error, minimise_max_error_with, MinimaxSettings};
     pub use super::fit::problem::{rms, Parameterization, WorldPlaneProblem, UNMAPPED_ERROR_M};
     pub use super::fit::pso::{search, ObjectiveCost};
 }
