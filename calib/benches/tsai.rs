@@ -22,6 +22,7 @@ use calib::tsai::{fit_tsai, FitOptions, Height, Objective};
 use calib::tsai::{SensorConstants, TsaiParameters};
 
 fn main() {
+    minimax_against_a_slow_search();
     // A camera of the lab's make (`lab::LAB_CAMERAS`, which calib sits below).
     let camera = tilted_camera(SensorConstants::square(0.0046, 1024, 768), 1.8, 1.6);
     let points = point_pairs(&camera, 3500, 0.05, 0.5, 1);
@@ -89,7 +90,6 @@ fn main() {
         cost * 1e3,
         s * 10.0
     );
-    minimax_against_a_slow_search();
 }
 
 /// The minimax refinement, earlier and now, on a lens the model cannot fit.

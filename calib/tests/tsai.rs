@@ -721,9 +721,7 @@ fn on_a_lens_the_model_cannot_fit_the_max_objective_reaches_a_long_searchs_minim
     // Like a real lab camera: a lens with a second radial term fitted with
     // Tsai's single one (the minimax well above the noise, over the whole
     // border) and a few border points off by 1-3 cm, 3 000 points as a
-    // rose pattern gives. The earlier method (L_p and Lawson over every
-    // point, a single Nelder-Mead polish) stopped 1.4 mm above the search
-    // here.
+    // rose pattern gives.
     let truth = two_term_camera();
     let mut points = point_pairs(&truth, 3000, MARKER_Z, 0.5, 61);
     let moved = shift_border_points(&mut points, &truth.sensor, 540.0, 4, (0.01, 0.03), 62);

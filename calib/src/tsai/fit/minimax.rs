@@ -15,8 +15,9 @@
 //! 3. A Nelder-Mead polish of the maximum itself, restarted where it
 //!    stops (a simplex collapses on a kink).
 //!
-//! Only the worst points can hold the maximum, so these stages run on an
-//! active set, as the exchange of Remez's algorithm does: the points of
+//! Only the worst points can hold the maximum, so these stages can run on
+//! an active set ([`MinimaxSettings::ACTIVE_SET`]; not yet the fit's), as
+//! the exchange of Remez's algorithm does: the points of
 //! largest error, solved as if they were all; then every point is
 //! measured, and those that came near the active set's maximum join it and
 //! it is solved again, until none outside does. The active set's minimax
@@ -52,8 +53,10 @@ pub struct MinimaxSettings {
 }
 
 impl MinimaxSettings {
-    /// The fit's: an active set of 150 points, each stage run long (on a
-    /// few hundred points that is cheap).
+    /// An active set of 150 points, each stage run long: on a lens the
+    /// model cannot fit (calib's bench) 0.1 mm below the earlier method,
+    /// but the active set grows to most of the border and it takes twice
+    /// as long, so the fit does not use it yet.
     pub const ACTIVE_SET: MinimaxSettings = MinimaxSettings {
         active_points: Some(150),
         rounds_per_exponent: 3,
@@ -61,9 +64,8 @@ impl MinimaxSettings {
         patience: 8,
         polishes: 3,
     };
-    /// The earlier method, for comparison: every point at once, short
-    /// stages (full convergence of every step over 3 500 points took
-    /// minutes), one polish.
+    /// The fit's: every point at once, short stages (full convergence of
+    /// every step over 3 500 points took minutes), one polish.
     pub const EVERY_POINT: MinimaxSettings = MinimaxSettings {
         active_points: None,
         rounds_per_exponent: 2,
@@ -74,7 +76,9 @@ impl MinimaxSettings {
 }
 
 /// A point outside the active set joins it when its error comes within
-/// this fraction of the active set's maximum.
+/// this fraction of the active set's maximum (0.95 or 1: the exchange
+/// needs more rounds than it has, each moving the maximum to the next
+/// points outside, and stops centimetres above the limit).
 const JOIN_FRACTION: f64 = 0.9;
 /// Exchange rounds at most (each adds every point that came near).
 const EXCHANGE_ROUNDS: usize = 8;
@@ -84,9 +88,9 @@ fn max_error(problem: &WorldPlaneProblem, x: &[f64]) -> f64 {
 }
 
 /// The parameters of (nearly) smallest maximum error, from `start`
-/// ([`MinimaxSettings::ACTIVE_SET`]).
+/// ([`MinimaxSettings::EVERY_POINT`]).
 pub fn minimise_max_error(problem: &WorldPlaneProblem, start: &[f64]) -> Vec<f64> {
-    minimise_max_error_with(problem, start, &MinimaxSettings::ACTIVE_SET)
+    minimise_max_error_with(problem, start, &MinimaxSettings::EVERY_POINT)
 }
 
 /// [`minimise_max_error`] as `settings` say.
