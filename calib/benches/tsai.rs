@@ -69,21 +69,9 @@ fn main() {
     };
     let centre = problem.parameterization.free_values(&truth);
     let widths = [0.1, 0.1, 0.1, 0.3, 0.3, 0.3, 0.02, 60.0, 60.0];
-    let lower: Vec<f64> = centre.iter().zip(widths).map(|(c, w)| c - w).collect();
-    let upper: Vec<f64> = centre.iter().zip(widths).map(|(c, w)| c + w).collect();
     let iterations = 1000;
     let t = Instant::now();
-    let (_, cost) = search(
-        ObjectiveCost {
-            problem: &problem,
-            objective: Objective::Max,
-        },
-        (lower, upper),
-        96,
-        iterations,
-        1,
-    )
-    .expect("pso");
+    let cost = swarm_max(&problem, &centre, &widths, 96, iterations, 1);
     let s = t.elapsed().as_secs_f64();
     println!(
         "peer: PSO of 96 particles, max objective, {iterations} iterations: {s:.1} s (max error {:.1} mm); its 10 000 iterations: ~{:.0} s",
@@ -161,23 +149,32 @@ fn minimax_against_a_slow_search() {
         .iter()
         .map(|&i| 2e-3 * WorldPlaneProblem::scale(i))
         .collect();
-    let lower: Vec<f64> = better.iter().zip(&widths).map(|(c, w)| c - w).collect();
-    let upper: Vec<f64> = better.iter().zip(&widths).map(|(c, w)| c + w).collect();
     let t = Instant::now();
-    let (_, cost) = search(
-        ObjectiveCost {
-            problem: &problem,
-            objective: Objective::Max,
-        },
-        (lower, upper),
-        64,
-        800,
-        3,
-    )
-    .expect("pso");
+    let cost = swarm_max(&problem, better, &widths, 64, 800, 3);
     println!(
         "slow search (swarm of 64, 800 iterations, around the better result): {:.0} s, max error {:.2} mm",
         t.elapsed().as_secs_f64(),
         cost.min(max_of(better)) * 1e3
     );
+}
+
+/// The smallest maximum error a seeded swarm finds in the box `centre` +-
+/// `widths`.
+fn swarm_max(
+    problem: &WorldPlaneProblem,
+    centre: &[f64],
+    widths: &[f64],
+    particles: usize,
+    iterations: u64,
+    seed: u64,
+) -> f64 {
+    let lower: Vec<f64> = centre.iter().zip(widths).map(|(c, w)| c - w).collect();
+    let upper: Vec<f64> = centre.iter().zip(widths).map(|(c, w)| c + w).collect();
+    let objective = ObjectiveCost {
+        problem,
+        objective: Objective::Max,
+    };
+    search(objective, (lower, upper), particles, iterations, seed)
+        .expect("pso")
+        .1
 }

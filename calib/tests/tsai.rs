@@ -662,6 +662,32 @@ fn random_search_max(
     best_max
 }
 
+/// The maximum world errors of the least-squares fit, of the max-objective
+/// fit and of a 30 000-step random search from the first (printed), the
+/// lens at `lens_height`.
+fn max_fit_against_a_random_search(
+    points: &[PointPair],
+    lens_height: f64,
+    rng: &mut rand_chacha::ChaCha8Rng,
+) -> (f64, f64, f64) {
+    let height = Height::Fixed(lens_height);
+    let rms = fit_tsai(points, &options(height)).unwrap();
+    let mut o = options(height);
+    o.objective = Objective::Max;
+    let max = fit_tsai(points, &o).unwrap();
+    let ls_max = max_error_of(&rms.camera.params, points);
+    let minimax = max_error_of(&max.camera.params, points);
+    assert!((minimax - max.report.max_world_error_m).abs() < 1e-9);
+    let searched = random_search_max(&rms.camera.params, points, lens_height, 30_000, rng);
+    eprintln!(
+        "maximum world error: least squares {:.2} mm, max objective {:.2} mm, random search {:.2} mm",
+        ls_max * 1e3,
+        minimax * 1e3,
+        searched * 1e3
+    );
+    (ls_max, minimax, searched)
+}
+
 #[test]
 fn the_max_objective_reaches_the_minimax_of_a_long_random_search() {
     use rand::{RngExt, SeedableRng};
@@ -684,27 +710,8 @@ fn the_max_objective_reaches_the_minimax_of_a_long_random_search() {
         }
     }
     assert_eq!(shifted, k);
-    let height = Height::Fixed(truth.params.lens_height());
-    let rms = fit_tsai(&points, &options(height)).unwrap();
-    let mut o = options(height);
-    o.objective = Objective::Max;
-    let max = fit_tsai(&points, &o).unwrap();
-    let ls_max = max_error_of(&rms.camera.params, &points);
-    let minimax = max_error_of(&max.camera.params, &points);
-    assert!((minimax - max.report.max_world_error_m).abs() < 1e-9);
-    let best_max = random_search_max(
-        &rms.camera.params,
-        &points,
-        truth.params.lens_height(),
-        30_000,
-        &mut rng,
-    );
-    eprintln!(
-        "maximum world error: least squares {:.2} mm, max objective {:.2} mm, random search {:.2} mm",
-        ls_max * 1e3,
-        minimax * 1e3,
-        best_max * 1e3
-    );
+    let (ls_max, minimax, best_max) =
+        max_fit_against_a_random_search(&points, truth.params.lens_height(), &mut rng);
     assert!(
         ls_max - minimax > 0.005,
         "least squares {ls_max}, minimax {minimax}"
@@ -726,25 +733,8 @@ fn on_a_lens_the_model_cannot_fit_the_max_objective_reaches_a_long_searchs_minim
     let mut points = point_pairs(&truth, 3000, MARKER_Z, 0.5, 61);
     let moved = shift_border_points(&mut points, &truth.sensor, 540.0, 4, (0.01, 0.03), 62);
     assert_eq!(moved, 4);
-    let height = Height::Fixed(truth.params.lens_height());
-    let rms = fit_tsai(&points, &options(height)).unwrap();
-    let mut o = options(height);
-    o.objective = Objective::Max;
-    let max = fit_tsai(&points, &o).unwrap();
-    let minimax = max_error_of(&max.camera.params, &points);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(63);
-    let searched = random_search_max(
-        &rms.camera.params,
-        &points,
-        truth.params.lens_height(),
-        30_000,
-        &mut rng,
-    );
-    eprintln!(
-        "maximum world error: least squares {:.2} mm, max objective {:.2} mm, random search {:.2} mm",
-        max_error_of(&rms.camera.params, &points) * 1e3,
-        minimax * 1e3,
-        searched * 1e3
-    );
+    let (_, minimax, searched) =
+        max_fit_against_a_random_search(&points, truth.params.lens_height(), &mut rng);
     assert!(minimax <= searched + 2e-4, "minimax {minimax}, random search {searched}");
 }
