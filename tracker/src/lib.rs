@@ -74,6 +74,7 @@
 
 mod accuracy;
 mod annotate;
+mod decode;
 mod detect;
 mod identity;
 mod image;
@@ -90,6 +91,7 @@ mod world;
 
 pub use accuracy::{read_video_truth, tracking_accuracy, TrackingAccuracy, TruePose, TruthError};
 pub use annotate::Annotator;
+pub use decode::DecodeOptions;
 pub use detect::{
     detect_blobs, explain_blobs, Blob, DetectorConfig, ExplainedBlobs, LedColour, RejectedBlob,
     Rejection,

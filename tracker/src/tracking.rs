@@ -14,6 +14,7 @@ use std::time::{Duration, Instant};
 use calib::tsai::TsaiCamera;
 use lab::{CaptureCamera, CaptureManifest, CaptureManifestError, SwisTrackPositions};
 
+use crate::decode::DecodeOptions;
 use crate::detect::{detect_blobs, DetectorConfig};
 use crate::identity::{IdentityConfig, IdentityTracker, TrackedRobot};
 use crate::image::{BgrImage, Mask, Roi};
@@ -96,6 +97,8 @@ pub struct TrackingOptions {
     /// files, relative to the manifest's folder; their blobs are floor from
     /// the first frame.
     pub background_frames: BTreeMap<String, PathBuf>,
+    /// How the cameras' videos are decoded (each ahead on its own thread).
+    pub decode: DecodeOptions,
 }
 
 impl Default for TrackingOptions {
@@ -109,6 +112,7 @@ impl Default for TrackingOptions {
             calibrations_optional: false,
             static_blobs: StaticBlobConfig::default(),
             background_frames: BTreeMap::new(),
+            decode: DecodeOptions::default(),
         }
     }
 }
@@ -434,7 +438,9 @@ impl Tracker {
                 .into());
             }
             let source = if open_inputs && swistrack.is_none() {
-                Some(FrameSource::open(&c.name, &c.input, base)?)
+                let mut source = FrameSource::open(&c.name, &c.input, base)?;
+                source.decode_ahead(options.decode.frames_ahead);
+                Some(source)
             } else {
                 None
             };
@@ -566,7 +572,6 @@ impl Tracker {
                                     ));
                                 }
                                 let source = cam.source.as_mut()?;
-                                let started = Instant::now();
                                 // The input's frame index is its pulse: an
                                 // input numbers its frames by count.
                                 let pulse = source.frames_read();
@@ -580,7 +585,6 @@ impl Tracker {
                                     }
                                     Err(e) => return Some(Err(e.to_string())),
                                 };
-                                let decode = started.elapsed();
                                 let mut frame = camera_frame(
                                     k,
                                     cam.camera.as_ref(),
@@ -591,7 +595,6 @@ impl Tracker {
                                     pulse,
                                     &image,
                                 );
-                                frame.decode = decode;
                                 if keep {
                                     frame.image = Some(
                                         (0..image.height)
@@ -599,6 +602,7 @@ impl Tracker {
                                             .collect(),
                                     );
                                 }
+                                frame.decode = source.last_decode_time();
                                 Some(Ok((pulse, frame)))
                             })
                         })
