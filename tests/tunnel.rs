@@ -146,7 +146,7 @@ fn scans_are_imported_mapped_and_their_page_renders() {
         );
         for section in p["sections"].as_array().unwrap() {
             let x = section["x_m"].as_f64().unwrap();
-            let width = section["fit"]["width_m"].as_f64().unwrap();
+            let width = section["fit"]["spread_m"].as_f64().unwrap();
             assert!(
                 (width - 4.0 * (0.06 + 0.004 * (x - 1.0))).abs() < 1e-6,
                 "{section}"
@@ -158,7 +158,7 @@ fn scans_are_imported_mapped_and_their_page_renders() {
         "odor-z5cm",
         "odor-z34.5cm",
         "plume-centre-z5cm",
-        "plume-width-z34.5cm",
+        "plume-spread-z34.5cm",
     ] {
         let png = std::fs::read(out.join(format!("{file}.png"))).unwrap();
         assert!(png.starts_with(b"\x89PNG"), "{file}");
@@ -178,10 +178,11 @@ fn scans_are_imported_mapped_and_their_page_renders() {
     );
     assert!(dom.contains("Wind homogeneity"));
 
-    // Stored beside a campaign's runs, twice (the second replaces the first).
+    // Stored beside a campaign's runs; the same name again is refused
+    // unless --replace, which replaces it.
     let export = d.join("export");
-    for configuration in ["A", "B"] {
-        let stored = ok_json(&[
+    let store = |configuration: &str, extra: &[&str]| {
+        let mut args = vec![
             "tunnel",
             "store",
             "--scan",
@@ -191,9 +192,28 @@ fn scans_are_imported_mapped_and_their_page_renders() {
             "--configuration",
             configuration,
             "--json",
-        ]);
-        assert_eq!(stored["scans_stored"], 1, "{stored}");
-    }
+        ];
+        args.extend_from_slice(extra);
+        args.into_iter().map(String::from).collect::<Vec<_>>()
+    };
+    let run = |args: &[String]| args.iter().map(String::as_str).collect::<Vec<_>>();
+    let stored = ok_json(&run(&store("A", &[])));
+    assert_eq!(stored["scans_stored"], 1, "{stored}");
+    let e = fails(&run(&store("B", &[])));
+    assert!(
+        e.contains("'tunnel' is stored already") && e.contains("--replace"),
+        "{e}"
+    );
+    let stored = ok_json(&run(&store("B", &["--replace"])));
+    assert_eq!(
+        (&stored["scans_stored"], &stored["replaced"]),
+        (&serde_json::json!(1), &serde_json::json!(true)),
+        "{stored}"
+    );
+    // A store that fails (a partition name too long for the file system)
+    // loses none of the scans stored before.
+    let long = "c".repeat(300);
+    fails(&run(&store(&long, &["--id", "other"])));
     let back = datasets::tables::read_scans(&export).unwrap();
     assert_eq!(back.len(), 1);
     assert_eq!(

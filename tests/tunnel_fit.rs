@@ -224,3 +224,82 @@ fn a_rehearsal_reads_its_plume_from_a_plume_file_beside_it() {
         "{e}"
     );
 }
+
+/// `tunnel compare` on a scan with unevenly spaced points across the wind
+/// and odor at two heights: it asks for the height, then compares every
+/// point of the chosen layer's section (none dropped, no rms from nothing).
+#[test]
+fn compare_takes_uneven_spacing_and_asks_for_the_height() {
+    let dir = tempfile::tempdir().unwrap();
+    let tunnel = dir.path().join("tunnel.toml");
+    std::fs::write(&tunnel, TUNNEL).unwrap();
+    let grid = dir.path().join("grid.csv");
+    ok_json(&[
+        "--json",
+        "sim",
+        "scan",
+        "--config",
+        s(&tunnel),
+        "--out",
+        s(&grid),
+        "--grid",
+        "3:6:3,1.5:2.5:0.1",
+        "--no-wind",
+        "--averaging-s",
+        "2",
+    ]);
+    let mut scan = datasets::Scan::read(&grid).unwrap();
+    let kept = [1.5, 1.6, 1.8, 2.1, 2.5];
+    scan.points
+        .retain(|p| kept.iter().any(|y| (p.y_m - y).abs() < 1e-6));
+    let upper: Vec<_> = scan
+        .points
+        .iter()
+        .map(|p| datasets::ScanPoint {
+            z_m: 0.3,
+            ..p.clone()
+        })
+        .collect();
+    scan.points.extend(upper);
+    let path = dir.path().join("uneven.csv");
+    scan.write(&path).unwrap();
+    let compare = dir.path().join("compare");
+    let args = |extra: &[&'static str]| {
+        let mut a = vec![
+            "--json",
+            "tunnel",
+            "compare",
+            "--scan",
+            s(&path),
+            "--config",
+            s(&tunnel),
+            "--at",
+            "2",
+            "--averaging-s",
+            "2",
+            "--out",
+            s(&compare),
+        ];
+        a.extend_from_slice(extra);
+        a.into_iter().map(String::from).collect::<Vec<_>>()
+    };
+    let strs = |a: &[String]| a.iter().map(String::as_str).collect::<Vec<_>>();
+    let e = fails(&strs(&args(&[])));
+    assert!(
+        e.contains("several heights (0, 0.3 m)") && e.contains("--height"),
+        "{e}"
+    );
+    let compared = ok_json(&strs(&args(&["--height", "0"])));
+    assert_eq!(compared["height_m"], 0.0);
+    let section = &compared["sections"][0];
+    assert!(section[2].as_f64().unwrap() > 0.0, "{compared}");
+    let csv = std::fs::read_to_string(compare.join("compare.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), kept.len(), "{csv}");
+    assert!(!csv.contains("NaN"), "{csv}");
+    let ys: Vec<f64> = rows
+        .iter()
+        .map(|r| r.split(',').nth(2).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(ys, kept);
+}

@@ -81,7 +81,7 @@ fn an_exact_plume_gives_its_width_centre_and_drift() {
             .as_ref()
             .unwrap_or_else(|| panic!("x = {}: {:?}", s.x_m, s.unavailable));
         assert!(
-            (fit.width_m - 4.0 * sigma(s.x_m)).abs() < 1e-6,
+            (fit.spread_m - 4.0 * sigma(s.x_m)).abs() < 1e-6,
             "x = {}: {fit:?}",
             s.x_m
         );
@@ -91,7 +91,7 @@ fn an_exact_plume_gives_its_width_centre_and_drift() {
         let a = PEAK * sigma(2.0) / sigma(s.x_m);
         let expected = 2.0 * sigma(s.x_m) * (2.0 * (a / 100.0).ln()).sqrt();
         assert!(
-            (fit.above_threshold_m.unwrap() - expected).abs() < 1e-6,
+            (fit.width_m.unwrap() - expected).abs() < 1e-6,
             "{fit:?}"
         );
     }
@@ -125,15 +125,15 @@ fn a_noisy_plume_gives_its_width_and_drift_within_their_uncertainty() {
                 .fit
                 .as_ref()
                 .unwrap_or_else(|| panic!("x = {}: {:?}", s.x_m, s.unavailable));
-            assert!(fit.width_sd_m > 0.0 && fit.width_sd_m < 0.02, "{fit:?}");
-            (fit.width_m - 4.0 * sigma(s.x_m)).abs() / fit.width_sd_m
+            assert!(fit.spread_sd_m > 0.0 && fit.spread_sd_m < 0.02, "{fit:?}");
+            (fit.spread_m - 4.0 * sigma(s.x_m)).abs() / fit.spread_sd_m
         })
         .collect();
     let within = |k: f64| errors.iter().filter(|&&e| e < k).count() as f64 / errors.len() as f64;
     assert!((0.5..=0.9).contains(&within(1.0)), "{errors:?}");
     assert!(within(2.0) >= 0.88, "{errors:?}");
     // The width line at 12 m against the known width there.
-    let (w, w_sd) = e.width_at(12.0).unwrap();
+    let (w, w_sd) = e.spread_at(12.0).unwrap();
     assert!(
         (w - 4.0 * sigma(12.0)).abs() < 2.0 * w_sd.max(0.01),
         "{w} +- {w_sd}"

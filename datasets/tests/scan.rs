@@ -30,7 +30,7 @@ const GRID: &str =
 
 #[test]
 fn a_file_reads_with_its_metadata() {
-    let text = "# format: plumelab.scan/1\n# date: 2009-06-12\n# sensor: MiCS-5521\n# averaging_s: 20\n# samples_per_point: 200\n# source: 1, 2, 0.05\n# flow: 1.2 l/min\n# wind_speed_m_s: 1\n# arena: 16, 4\n# obstacles: [{\"shape\":\"cylinder\",\"x_m\":5,\"y_m\":2,\"radius_m\":0.3,\"height\":\"tall\"}]\n# operator: tl\n# a plain comment\n\nx,y,z,quantity,value,sd,n\n2,1.9,0.05,odor,310,12.5,200\n2,2.1,0.05,odor,330,,\n";
+    let text = "# format: plumelab.scan/1\n# date: 2009-06-12\n# sensor: MiCS-5521\n# averaging_s: 20\n# samples_per_point: 200\n# source: 1, 2, 0.05\n# flow: 1.2 l/min\n# wind_speed_m_s: 1\n# arena: 16, 4\n# obstacles: [{\"shape\":\"cylinder\",\"x_m\":5,\"y_m\":2,\"radius_m\":0.3,\"height\":\"tall\"}]\n# settle_s: 2\n# operator: tl\n# Note: probe cleaned\n# Note: twice is a comment\n# a plain comment\n\nx,y,z,quantity,value,sd,n\n2,1.9,0.05,odor,310,12.5,200\n2,2.1,0.05,odor,330,,\n";
     let scan = Scan::parse(text, origin()).unwrap();
     let m = &scan.metadata;
     assert_eq!(m.date.as_deref(), Some("2009-06-12"));
@@ -57,8 +57,13 @@ fn a_file_reads_with_its_metadata() {
             height: ObstacleHeight::Tall
         }]
     );
-    assert_eq!(m.other.get("operator").map(String::as_str), Some("tl"));
+    // Only the documented keys are metadata: `operator` and `Note` are
+    // comments (and `Note` twice is no repeat).
+    assert_eq!(m.other.get("settle_s").map(String::as_str), Some("2"));
     assert_eq!(m.other.len(), 1);
+    // Set by hand (`tunnel import --meta`), an undocumented key is refused.
+    let e = ScanMetadata::default().set("operator", "tl").unwrap_err();
+    assert!(e.contains("not a metadata key") && e.contains("settle_s"), "{e}");
     assert_eq!(
         scan.points[0],
         ScanPoint {
@@ -362,7 +367,12 @@ fn metadata() -> impl Strategy<Value = ScanMetadata> {
             proptest::option::of(text),
             proptest::option::of(number),
             proptest::bool::ANY,
-            proptest::collection::btree_map("[a-z][a-z0-9_]{0,8}_x", text, 0..3),
+            proptest::collection::btree_map(
+                proptest::sample::select(datasets::FURTHER_METADATA_KEYS.to_vec())
+                    .prop_map(String::from),
+                text,
+                0..3,
+            ),
         ),
     )
         .prop_map(

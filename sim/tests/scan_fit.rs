@@ -136,14 +136,46 @@ fn a_drift_of_5_cm_per_m_is_recovered() {
     assert!((drift_per_m - 0.05).abs() < 2.0 * sd);
 }
 
-/// The odor board's slow recovery (1 s against a 0.1 s rise) holds the
-/// reading up between filaments: a mean reading is above the lag-free
-/// one, so a fit that takes it as linear finds too many particles.
+/// The shipped odor board (its recovery ten times slower than its rise)
+/// scanned as `plumelab sim scan` does (20 s a point, no settling, the
+/// serpentine path): the fit models the board and recovers the plume, over
+/// a few seeds.
 #[test]
-fn the_boards_slow_recovery_raises_the_mean_reading() {
+fn the_fit_recovers_the_plume_through_the_shipped_board() {
+    for seed in [11, 12, 13] {
+        let truth =
+            config("plume = { model = \"filament\", sigma_p_m_s = 0.14, particles = 1.2e10 }");
+        let scan = synthetic_scan(&truth, &plan(&truth, seed)).unwrap();
+        let fit = fit_plume(&scan, &FitOptions::default()).unwrap();
+        assert!(fit.warnings.is_empty(), "{:?}", fit.warnings);
+        assert!(fit.probe.contains("MiCS-5521"), "{}", fit.probe);
+        assert_recovered(
+            &fit,
+            &[
+                ("sigma_p_m_s", 0.14),
+                ("particles", 1.2e10),
+                ("drift_per_m", 0.0),
+                ("baseline", 200.0),
+            ],
+        );
+    }
+}
+
+/// A scan whose sensor the fit does not know is fitted as a linear,
+/// instantaneous probe, and says so; through the shipped board that reads
+/// high (the board's slow recovery holds the reading up between filaments).
+#[test]
+fn an_unknown_sensor_is_fitted_as_linear_with_a_warning() {
     let truth = config("plume = { model = \"filament\", sigma_p_m_s = 0.14, particles = 1.2e10 }");
-    let scan = synthetic_scan(&truth, &plan(&truth, 11)).unwrap();
+    let mut scan = synthetic_scan(&truth, &plan(&truth, 11)).unwrap();
+    scan.metadata.sensor = Some("PID 3000".into());
     let fit = fit_plume(&scan, &FitOptions::default()).unwrap();
+    assert!(
+        fit.warnings.len() == 1 && fit.warnings[0].contains("PID 3000"),
+        "{:?}",
+        fit.warnings
+    );
+    assert!(fit.probe.contains("linear"), "{}", fit.probe);
     let p = fit.parameter("particles").unwrap();
     assert!(p.value > 1.2e10 + 4.0 * p.sd.unwrap(), "{p:?}");
 }
@@ -310,4 +342,65 @@ fn the_plume_drifts_by_its_own_drift_in_either_wind() {
             "{field}: {profile:?}"
         );
     }
+}
+
+/// A scan with wind at two heights: the wind grid and the fit's wind speed
+/// are one layer's (the plume's height by default, or the one asked for),
+/// never the two mixed, and the fit says which it took.
+#[test]
+fn the_wind_is_taken_at_one_height_of_a_scan_with_several() {
+    let truth = config(PROBE);
+    let mut plan = plan(&truth, 5);
+    plan.wind_grid = Some(ScanGrid {
+        x: GridAxis {
+            from_m: 2.0,
+            to_m: 14.0,
+            step_m: 2.0,
+        },
+        y: GridAxis {
+            from_m: 0.5,
+            to_m: 3.5,
+            step_m: 0.5,
+        },
+    });
+    let mut scan = synthetic_scan(&truth, &plan).unwrap();
+    // Higher up the air is half as fast again.
+    let upper: Vec<datasets::ScanPoint> = scan
+        .points_of(datasets::ScanQuantity::WindSpeed)
+        .map(|p| datasets::ScanPoint {
+            z_m: 0.5,
+            value: 1.5 * p.value,
+            ..p.clone()
+        })
+        .collect();
+    scan.points.extend(upper);
+    let speeds = |text: &str| -> Vec<f64> {
+        text.lines()
+            .filter(|l| !l.starts_with('#') && !l.starts_with('x'))
+            .map(|l| l.split(',').nth(2).unwrap().parse().unwrap())
+            .collect()
+    };
+    for (z, speed) in [(0.0, 1.0), (0.5, 1.5)] {
+        let layer = sim::wind_grid_text(&scan, z, "wind").unwrap().unwrap();
+        assert_eq!((layer.height_m, &layer.heights_m[..]), (z, &[0.0, 0.5][..]));
+        let u = speeds(&layer.text);
+        assert_eq!(u.len(), 7 * 7);
+        assert!(u.iter().all(|u| (u - speed).abs() < 0.1), "{z}: {u:?}");
+    }
+    let fit = fit_plume(&scan, &FitOptions::default()).unwrap();
+    assert!((fit.wind_speed.value - 1.0).abs() < 0.01, "{:?}", fit.wind_speed);
+    assert_eq!(fit.wind_height_m, Some(0.0));
+    assert!(
+        fit.warnings
+            .iter()
+            .any(|w| w.contains("heights 0, 0.5 m") && w.contains("layer at 0 m")),
+        "{:?}",
+        fit.warnings
+    );
+    let above = FitOptions {
+        wind_height_m: Some(0.5),
+        ..FitOptions::default()
+    };
+    let fit = fit_plume(&scan, &above).unwrap();
+    assert!((fit.wind_speed.value - 1.5).abs() < 0.015, "{:?}", fit.wind_speed);
 }

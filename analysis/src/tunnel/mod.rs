@@ -10,8 +10,9 @@
 //!   downwind row (Levenberg-Marquardt, weighted by the readings' own sds
 //!   where the scan has them, the covariance scaled by the residuals), then
 //!   a weighted line through the rows' centres: its slope is the drift
-//!   ([`PlumeEstimate`], [`LineFit`]). The width is [`WIDTH_IN_SD`] sigma,
-//!   and where a threshold is given also the band above it.
+//!   ([`PlumeEstimate`], [`LineFit`]). The plume's width (the thesis's w)
+//!   is the band above the threshold, where one is given; its spread is
+//!   [`SPREAD_IN_SD`] sigma.
 //! - [`write_scan_report`]: the maps, the figures and `index.html`.
 
 mod homogeneity;
@@ -24,7 +25,7 @@ mod report;
 pub use homogeneity::{wind_homogeneity, WindHomogeneity};
 pub use line::LineFit;
 pub use plume::{
-    plume_estimates, CrossSection, PlumeEstimate, PlumeOptions, SectionFit, WIDTH_IN_SD,
+    plume_estimates, CrossSection, PlumeEstimate, PlumeOptions, SectionFit, SPREAD_IN_SD,
 };
 pub use report::{write_scan_report, ScanReport, ScanReportOptions, TunnelError};
 

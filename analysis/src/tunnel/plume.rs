@@ -12,10 +12,13 @@ use super::lm;
 use super::profile::{CrossWindProblem, AMPLITUDE, BASELINE, CENTRE, SIGMA};
 use super::WorkingArea;
 
-/// A plume's width, read as Table 3.2's w: four standard deviations of the
-/// cross-wind section, the band holding about 95 % of the odor (the
-/// reading the simulator's plume profile uses for its 35 cm at 14 m).
-pub const WIDTH_IN_SD: f64 = 4.0;
+/// A plume's spread: this many standard deviations of its cross-wind
+/// section, the band holding about 95 % of the odor. Not the thesis's
+/// width (Table 3.2's w, 35 cm at 14 m: the band a robot reads as in the
+/// plume, above its threshold; [`SectionFit::width_m`]): the mean
+/// concentration's section is wider than that band, about 46 cm at 14 m
+/// in the shipped plume.
+pub const SPREAD_IN_SD: f64 = 4.0;
 
 /// Readings further apart than this many section sds cannot resolve the
 /// section's shape (two readings across its core).
@@ -46,17 +49,18 @@ pub struct SectionFit {
     pub sigma_m: f64,
     /// Its sd.
     pub sigma_sd_m: f64,
-    /// The width, [`WIDTH_IN_SD`] x sigma.
-    pub width_m: f64,
+    /// The spread, [`SPREAD_IN_SD`] x sigma.
+    pub spread_m: f64,
     /// Its sd.
-    pub width_sd_m: f64,
-    /// Where the fitted section is above baseline + the threshold's delta
-    /// (the binary plume a robot with that threshold sees in the mean
-    /// reading), metres; `None` without a delta, 0 where the peak stays
-    /// below it.
-    pub above_threshold_m: Option<f64>,
+    pub spread_sd_m: f64,
+    /// The plume's width as the thesis gives it (Table 3.2's w, "measured
+    /// in cross-wind direction" on the thresholded signal, Figure 3.10:
+    /// the band a robot takes as in the plume): where the fitted section is
+    /// above baseline + the threshold's delta, metres; `None` without a
+    /// delta, 0 where the peak stays below it.
+    pub width_m: Option<f64>,
     /// Its sd (from the amplitude's and sigma's covariance).
-    pub above_threshold_sd_m: Option<f64>,
+    pub width_sd_m: Option<f64>,
     /// Root mean square of the readings' residuals, counts.
     pub residual_rms: f64,
     /// Readings minus parameters.
@@ -90,8 +94,8 @@ pub struct PlumeEstimate {
     /// The centre's y against x through the fitted rows (weighted by their
     /// centres' sds): `slope` is the sideways drift, metres per metre.
     pub centre_line: Option<LineFit>,
-    /// The width against x through the fitted rows.
-    pub width_line: Option<LineFit>,
+    /// The spread against x through the fitted rows.
+    pub spread_line: Option<LineFit>,
     /// Why a line is missing (fewer than two fitted rows).
     pub unavailable: Option<String>,
 }
@@ -102,9 +106,9 @@ impl PlumeEstimate {
         self.centre_line.map(|l| (l.slope, l.slope_sd))
     }
 
-    /// The width at `x_m` from the width line, and its sd.
-    pub fn width_at(&self, x_m: f64) -> Option<(f64, f64)> {
-        self.width_line.map(|l| l.at(x_m))
+    /// The spread at `x_m` from the spread line, and its sd.
+    pub fn spread_at(&self, x_m: f64) -> Option<(f64, f64)> {
+        self.spread_line.map(|l| l.at(x_m))
     }
 }
 
@@ -112,7 +116,7 @@ impl PlumeEstimate {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PlumeOptions {
     /// The threshold's margin over the baseline, counts, for
-    /// [`SectionFit::above_threshold_m`] (the thesis's 100; `None`: not
+    /// [`SectionFit::width_m`] (the thesis's 100; `None`: not
     /// computed, say for a scan of relative levels as Figure 3.20's).
     pub threshold_delta: Option<f64>,
     /// Only the readings inside it (the whole scan without one).
@@ -191,7 +195,7 @@ fn estimate_layer(
         LineFit::fit(&points, reference_x_m)
     };
     let centre_line = line(|f| (f.centre_y_m, f.centre_sd_m));
-    let width_line = line(|f| (f.width_m, f.width_sd_m));
+    let spread_line = line(|f| (f.spread_m, f.spread_sd_m));
     let unavailable = centre_line.is_none().then(|| {
         format!(
             "{} of {} downwind rows gave a plume section: the centre line and the drift need two",
@@ -204,7 +208,7 @@ fn estimate_layer(
         reference_x_m,
         sections,
         centre_line,
-        width_line,
+        spread_line,
         unavailable,
     }
 }
@@ -249,7 +253,7 @@ fn fit_section(row: &[&ScanPoint], threshold_delta: Option<f64>) -> Result<Secti
             sigma * 100.0
         ));
     }
-    let threshold = threshold_delta.map(|delta| above_threshold(amplitude, sigma, delta, &c));
+    let threshold = threshold_delta.map(|delta| thresholded_width(amplitude, sigma, delta, &c));
     Ok(SectionFit {
         baseline: p[BASELINE],
         baseline_sd: sd(BASELINE),
@@ -259,10 +263,10 @@ fn fit_section(row: &[&ScanPoint], threshold_delta: Option<f64>) -> Result<Secti
         centre_sd_m: sd(CENTRE),
         sigma_m: sigma,
         sigma_sd_m: sd(SIGMA),
-        width_m: WIDTH_IN_SD * sigma,
-        width_sd_m: WIDTH_IN_SD * sd(SIGMA),
-        above_threshold_m: threshold.map(|t| t.0),
-        above_threshold_sd_m: threshold.map(|t| t.1),
+        spread_m: SPREAD_IN_SD * sigma,
+        spread_sd_m: SPREAD_IN_SD * sd(SIGMA),
+        width_m: threshold.map(|t| t.0),
+        width_sd_m: threshold.map(|t| t.1),
         residual_rms: solution.rms,
         dof: solution.dof,
     })
@@ -271,7 +275,7 @@ fn fit_section(row: &[&ScanPoint], threshold_delta: Option<f64>) -> Result<Secti
 /// The width where `A exp(-d^2 / (2 s^2))` exceeds `delta`,
 /// 2 s sqrt(2 ln(A / delta)), and its sd by the gradient through the
 /// covariance of A and s.
-fn above_threshold(a: f64, s: f64, delta: f64, c: &[[f64; 4]; 4]) -> (f64, f64) {
+fn thresholded_width(a: f64, s: f64, delta: f64, c: &[[f64; 4]; 4]) -> (f64, f64) {
     if !(a > delta) || !(delta > 0.0) {
         return (0.0, 0.0);
     }

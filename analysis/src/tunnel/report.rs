@@ -10,7 +10,7 @@ use datasets::{Scan, ScanQuantity};
 use serde::Serialize;
 
 use super::{plume_estimates, wind_homogeneity, PlumeEstimate, PlumeOptions, WindHomogeneity};
-use super::{WorkingArea, WIDTH_IN_SD};
+use super::{WorkingArea, SPREAD_IN_SD};
 
 /// What the report is taken over.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
@@ -88,7 +88,7 @@ fn value_label(q: ScanQuantity) -> &'static str {
 }
 
 /// The plume's lines over an odor map: the centre line through the fitted
-/// rows, and the band of the width (centre +- width / 2) row by row.
+/// rows, and the band of the spread (centre +- spread / 2) row by row.
 fn plume_lines(plume: &PlumeEstimate) -> Vec<(String, Vec<(f64, f64)>)> {
     let fits: Vec<(f64, &super::SectionFit)> = plume
         .sections
@@ -109,13 +109,13 @@ fn plume_lines(plume: &PlumeEstimate) -> Vec<(String, Vec<(f64, f64)>)> {
     }
     if !fits.is_empty() {
         for (name, side) in [
-            (format!("width ({WIDTH_IN_SD} sd)"), 0.5),
+            (format!("spread ({SPREAD_IN_SD} sd)"), 0.5),
             (String::new(), -0.5),
         ] {
             lines.push((
                 name,
                 fits.iter()
-                    .map(|(x, f)| (*x, f.centre_y_m + side * f.width_m))
+                    .map(|(x, f)| (*x, f.centre_y_m + side * f.spread_m))
                     .collect(),
             ));
         }
@@ -157,7 +157,7 @@ fn along_chart(
 
 /// The rows' estimates as CSV.
 fn plume_csv(plume: &PlumeEstimate) -> String {
-    let mut out = String::from("x_m,downwind_m,readings,centre_y_m,centre_sd_m,sigma_m,sigma_sd_m,width_m,width_sd_m,above_threshold_m,above_threshold_sd_m,baseline,baseline_sd,amplitude,amplitude_sd,unavailable\n");
+    let mut out = String::from("x_m,downwind_m,readings,centre_y_m,centre_sd_m,sigma_m,sigma_sd_m,spread_m,spread_sd_m,width_m,width_sd_m,baseline,baseline_sd,amplitude,amplitude_sd,unavailable\n");
     let opt = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
     for s in &plume.sections {
         let _ = write!(out, "{},{},{},", s.x_m, opt(s.downwind_m), s.readings);
@@ -170,10 +170,10 @@ fn plume_csv(plume: &PlumeEstimate) -> String {
                     f.centre_sd_m,
                     f.sigma_m,
                     f.sigma_sd_m,
-                    f.width_m,
-                    f.width_sd_m,
-                    opt(f.above_threshold_m),
-                    opt(f.above_threshold_sd_m),
+                    f.spread_m,
+                    f.spread_sd_m,
+                    opt(f.width_m),
+                    opt(f.width_sd_m),
                     f.baseline,
                     f.baseline_sd,
                     f.amplitude,
@@ -259,16 +259,16 @@ pub fn write_scan_report(
                 ),
             ),
             (
-                "width",
+                "spread",
                 along_chart(
                     p,
                     format!(
-                        "plume width ({WIDTH_IN_SD} sd) at z = {} m (+- 1 sd)",
+                        "plume spread ({SPREAD_IN_SD} sd) at z = {} m (+- 1 sd)",
                         p.z_m
                     ),
-                    "width [m]",
-                    |f| (f.width_m, f.width_sd_m),
-                    p.width_line,
+                    "spread [m]",
+                    |f| (f.spread_m, f.spread_sd_m),
+                    p.spread_line,
                 ),
             ),
         ];
@@ -417,14 +417,14 @@ fn html(
     }
     for p in &report.plume {
         let _ = writeln!(h, "<h2>The plume at z = {} m</h2>", p.z_m);
-        let _ = writeln!(h, "<p>Across the wind at each downwind row, a Gaussian section b + A exp(-(y - &mu;)&sup2; / (2&sigma;&sup2;)) fitted by weighted least squares (Levenberg-Marquardt; weights n/sd&sup2; of the points where the scan has them); each parameter's uncertainty is one sd from the fit's covariance scaled by its residuals. The width is {WIDTH_IN_SD} &sigma; (the band holding about 95 % of the odor: the reading of the thesis's Table 3.2 w, 35 cm at 14 m, that the simulator's plume profile uses){}. The centre line is a weighted straight line through the rows' centres; its slope is the sideways drift (2.1.7: about 5 cm/m). Lines are referred to x = {} m ({}).</p>",
+        let _ = writeln!(h, "<p>Across the wind at each downwind row, a Gaussian section b + A exp(-(y - &mu;)&sup2; / (2&sigma;&sup2;)) fitted by weighted least squares (Levenberg-Marquardt; weights n/sd&sup2; of the points where the scan has them); each parameter's uncertainty is one sd from the fit's covariance scaled by its residuals. The plume's width is the thesis's w (Table 3.2, 35 cm at 14 m, measured across the wind on the thresholded signal, Figure 3.10: the band a robot takes as in the plume){}; its spread is {SPREAD_IN_SD} &sigma;, the band holding about 95 % of the odor (wider: about 46 cm at 14 m in the shipped plume). The centre line is a weighted straight line through the rows' centres; its slope is the sideways drift (2.1.7: about 5 cm/m). Lines are referred to x = {} m ({}).</p>",
             match options.plume.threshold_delta {
-                Some(d) => format!("; beside it the band where the fitted section is above its baseline + {d} counts, what a robot with the thesis's threshold sees in the mean reading"),
-                None => String::new(),
+                Some(d) => format!(": the band where the fitted section is above its baseline + {d} counts, what a robot with the thesis's threshold sees in the mean reading"),
+                None => ": not computed without a threshold".to_string(),
             },
             p.reference_x_m,
             if scan.metadata.source.is_some() { "the source" } else { "the first row: the scan names no source" });
-        match (p.centre_line, p.width_line) {
+        match (p.centre_line, p.spread_line) {
             (Some(c), w) => {
                 h += "<table>";
                 let _ = writeln!(
@@ -444,7 +444,7 @@ fn html(
                 if let Some(w) = w {
                     let _ = writeln!(
                         h,
-                        "<tr><td>width growth [cm/m]</td><td>{}</td></tr>",
+                        "<tr><td>spread growth [cm/m]</td><td>{}</td></tr>",
                         pm(w.slope, w.slope_sd, 100.0, 2)
                     );
                 }
@@ -464,7 +464,7 @@ fn html(
                 );
             }
         }
-        h += "<table><tr><th>x [m]</th><th>downwind [m]</th><th>readings</th><th>centre y [m]</th><th>width [cm]</th><th>above threshold [cm]</th><th>baseline</th><th>peak above it</th><th>residual rms</th></tr>\n";
+        h += "<table><tr><th>x [m]</th><th>downwind [m]</th><th>readings</th><th>centre y [m]</th><th>spread [cm]</th><th>width (above threshold) [cm]</th><th>baseline</th><th>peak above it</th><th>residual rms</th></tr>\n";
         for s in &p.sections {
             let down = s
                 .downwind_m
@@ -472,12 +472,12 @@ fn html(
                 .unwrap_or_else(|| "-".into());
             match &s.fit {
                 Some(f) => {
-                    let above = match (f.above_threshold_m, f.above_threshold_sd_m) {
+                    let above = match (f.width_m, f.width_sd_m) {
                         (Some(v), Some(sd)) => pm(v, sd, 100.0, 1),
                         _ => "-".into(),
                     };
                     let _ = writeln!(h, "<tr><td>{}</td><td>{down}</td><td>{}</td><td>{}</td><td>{}</td><td>{above}</td><td>{}</td><td>{}</td><td>{:.2}</td></tr>",
-                        s.x_m, s.readings, pm(f.centre_y_m, f.centre_sd_m, 1.0, 3), pm(f.width_m, f.width_sd_m, 100.0, 1),
+                        s.x_m, s.readings, pm(f.centre_y_m, f.centre_sd_m, 1.0, 3), pm(f.spread_m, f.spread_sd_m, 100.0, 1),
                         pm(f.baseline, f.baseline_sd, 1.0, 1), pm(f.amplitude, f.amplitude_sd, 1.0, 1), f.residual_rms);
                 }
                 None => {

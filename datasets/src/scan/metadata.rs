@@ -22,6 +22,34 @@ const NAMED_KEYS: [&str; 9] = [
     "obstacles",
 ];
 
+/// The documented keys kept in [`ScanMetadata::other`] as text: the
+/// traversing system's sampling and the probe's response (which a fit of
+/// the scan reads) and a synthetic scan's account of its simulated tunnel.
+/// Any other `# word: text` line is a comment.
+pub const FURTHER_METADATA_KEYS: [&str; 10] = [
+    // Seconds the probe waits at a point before its readings count.
+    "settle_s",
+    // The odor board's seconds to 90 % of a step rising and recovering.
+    "sensor_rise_t90_s",
+    "sensor_recovery_t90_s",
+    // The source disc's radius, metres.
+    "source_radius_m",
+    // A synthetic scan's simulation step, configuration, seed, plume (JSON),
+    // wind drift per metre and wind readings per point.
+    "dt_s",
+    "configuration",
+    "seed",
+    "simulated_plume",
+    "simulated_wind_drift_per_m",
+    "wind_readings_per_point",
+];
+
+/// Whether `key` is a documented metadata key (the format line's, a named
+/// field's or one of [`FURTHER_METADATA_KEYS`]).
+fn is_documented(key: &str) -> bool {
+    key == FORMAT_KEY || NAMED_KEYS.contains(&key) || FURTHER_METADATA_KEYS.contains(&key)
+}
+
 /// A metadata key: letters, digits, `_`, `-` and `.`.
 fn is_key(key: &str) -> bool {
     !key.is_empty()
@@ -31,11 +59,12 @@ fn is_key(key: &str) -> bool {
 }
 
 /// `(key, value)` of a `#` comment's text when it is a metadata line
-/// (`key: value`, the key a word); `None` for a plain comment.
+/// (`key: value`, the key a documented one); `None` for a comment (any
+/// other text, `# Note: ...` included).
 pub(super) fn key_value(comment: &str) -> Option<(&str, &str)> {
     let (key, value) = comment.split_once(':')?;
     let key = key.trim();
-    is_key(key).then(|| (key, value.trim()))
+    is_documented(key).then(|| (key, value.trim()))
 }
 
 /// Reads the metadata lines of a file (`(line, comment text after '#')`)
@@ -157,8 +186,15 @@ pub(super) fn set(m: &mut ScanMetadata, key: &str, value: &str) -> Result<(), St
                 .map_err(|e| format!("not a JSON list of obstacles: {e}"))?;
         }
         FORMAT_KEY => return Err(format!("the format is {SCAN_FORMAT}, not set by hand")),
-        _ => {
+        _ if FURTHER_METADATA_KEYS.contains(&key) => {
             m.other.insert(key.to_string(), value.to_string());
+        }
+        _ => {
+            return Err(format!(
+                "not a metadata key (the keys: {}, {})",
+                NAMED_KEYS.join(", "),
+                FURTHER_METADATA_KEYS.join(", ")
+            ))
         }
     }
     Ok(())
@@ -239,10 +275,11 @@ impl ScanMetadata {
             }
         }
         for key in self.other.keys() {
-            if !is_key(key) || key == FORMAT_KEY || NAMED_KEYS.contains(&key.as_str()) {
+            if !FURTHER_METADATA_KEYS.contains(&key.as_str()) {
                 return Err(bad(
                     key,
-                    "not a key of its own: a word that names no field of the metadata",
+                    "not a documented key of `other` (datasets::FURTHER_METADATA_KEYS): it would \
+                     read back as a comment",
                 ));
             }
         }

@@ -31,8 +31,15 @@
 //!   (seconds a point), `samples_per_point`, `source` (`x, y, z` of the odor
 //!   outlet), `flow` (the pump's, as text: `1.2 l/min`), `wind_speed_m_s`
 //!   (the fan's nominal), `arena` (`length, width`), `obstacles` (a JSON
-//!   list of [`crate::Obstacle`], as in a run file). Other keys are kept as
-//!   text. Other `#` lines and blank lines are comments.
+//!   list of [`crate::Obstacle`], as in a run file); and, kept as text in
+//!   [`ScanMetadata::other`], the further keys of [`FURTHER_METADATA_KEYS`]:
+//!   `settle_s` (seconds the probe waits at a point before its readings
+//!   count), `sensor_rise_t90_s` and `sensor_recovery_t90_s` (the odor
+//!   board's response), `source_radius_m`, and a synthetic scan's `dt_s`,
+//!   `configuration`, `seed`, `simulated_plume`,
+//!   `simulated_wind_drift_per_m`, `wind_readings_per_point`. Each key
+//!   once. Every other `#` line (`# Note: probe cleaned` included) and
+//!   blank lines are comments.
 //! - The points of one quantity at one height are a regular grid: every x
 //!   line of it crosses every y line (the lines need not be equally
 //!   spaced), each point once. A grid point inside an obstacle may be left
@@ -71,6 +78,8 @@ mod check;
 mod csv;
 mod import;
 mod metadata;
+
+pub use metadata::FURTHER_METADATA_KEYS;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -186,7 +195,7 @@ pub struct ScanMetadata {
     pub arena: Option<(f64, f64)>,
     /// Obstacles on the floor during the scan (`obstacles`, JSON).
     pub obstacles: Vec<crate::Obstacle>,
-    /// Any other `# key: value`, as text.
+    /// The further documented keys given ([`FURTHER_METADATA_KEYS`]), as text.
     pub other: BTreeMap<String, String>,
 }
 
@@ -296,8 +305,8 @@ impl Scan {
 
 impl ScanMetadata {
     /// Sets one key as a `# key: value` line would (`arena` as `16, 4`,
-    /// `obstacles` as JSON, unknown keys kept as text); `Err(reason)` for a
-    /// value the key cannot take.
+    /// `obstacles` as JSON, the further keys as text); `Err(reason)` for a
+    /// key that is not documented or a value the key cannot take.
     pub fn set(&mut self, key: &str, value: &str) -> Result<(), String> {
         metadata::set(self, key, value)
     }

@@ -33,12 +33,56 @@ pub struct StoredScan {
 
 /// Writes `scans` into the export folder `out_dir` (created if missing),
 /// one part per configuration, in place of the scans stored there before
-/// (to add one, read them with [`read_scans`] and write them all). Returns
-/// the files written.
+/// (to add one, read them with [`read_scans`] and write them all). The new
+/// tables are written beside the old ones first (`.scans.new`,
+/// `.scan_points.new`) and swapped in only once both are complete, so a
+/// failed write leaves the stored scans as they were. Returns the files
+/// written.
 pub fn write_scans(out_dir: &Path, scans: &[StoredScan]) -> Result<Vec<PathBuf>, TablesError> {
+    let staged = |table: &str| out_dir.join(format!(".{table}.new"));
+    let written = write_tables(out_dir, scans, &staged);
+    if written.is_err() {
+        for table in [SCANS_TABLE, SCAN_POINTS_TABLE] {
+            let _ = fs::remove_dir_all(staged(table));
+        }
+    }
+    let written = written?;
     for table in [SCANS_TABLE, SCAN_POINTS_TABLE] {
-        let dir = out_dir.join(table);
-        if dir.is_dir() {
+        let (dir, old) = (out_dir.join(table), out_dir.join(format!(".{table}.old")));
+        let io = |path: &Path| {
+            let path = path.to_path_buf();
+            move |source: std::io::Error| TablesError::Write { path, source }
+        };
+        if old.exists() {
+            fs::remove_dir_all(&old).map_err(io(&old))?;
+        }
+        if dir.exists() {
+            fs::rename(&dir, &old).map_err(io(&dir))?;
+        }
+        let new = staged(table);
+        if new.exists() {
+            fs::rename(&new, &dir).map_err(io(&new))?;
+        }
+        if old.exists() {
+            fs::remove_dir_all(&old).map_err(io(&old))?;
+        }
+    }
+    Ok(written
+        .into_iter()
+        .map(|(table, rest)| out_dir.join(table).join(rest))
+        .collect())
+}
+
+/// Writes the tables of `scans` into `staged(table)`; returns each file as
+/// (its table, its path inside the table).
+fn write_tables(
+    out_dir: &Path,
+    scans: &[StoredScan],
+    staged: &dyn Fn(&str) -> PathBuf,
+) -> Result<Vec<(&'static str, PathBuf)>, TablesError> {
+    for table in [SCANS_TABLE, SCAN_POINTS_TABLE] {
+        let dir = staged(table);
+        if dir.exists() {
             fs::remove_dir_all(&dir).map_err(|source| TablesError::Write { path: dir, source })?;
         }
     }
@@ -56,10 +100,11 @@ pub fn write_scans(out_dir: &Path, scans: &[StoredScan]) -> Result<Vec<PathBuf>,
             (SCANS_TABLE, &mut scans_df),
             (SCAN_POINTS_TABLE, &mut points_df),
         ] {
-            let dir = out_dir.join(table).join(format!(
+            let partition = PathBuf::from(format!(
                 "{PARTITION_COLUMN}={}",
                 escape_partition_value(configuration)
             ));
+            let dir = staged(table).join(&partition);
             fs::create_dir_all(&dir).map_err(|source| TablesError::Write {
                 path: dir.clone(),
                 source,
@@ -73,7 +118,7 @@ pub fn write_scans(out_dir: &Path, scans: &[StoredScan]) -> Result<Vec<PathBuf>,
                 .with_compression(ParquetCompression::Zstd(None))
                 .finish(df)
                 .map_err(|e| polars_err(&path, e))?;
-            files.push(path);
+            files.push((table, partition.join("part-0.parquet")));
         }
     }
     Ok(files)

@@ -3,24 +3,27 @@
 //! from the solver ([`super::fit_lm`]).
 //!
 //! The model of a scan point's mean reading is the odor board's baseline
-//! plus its gain times the plume's time-averaged concentration there
-//! ([`MeanPlume`]); the gain is the simulator's default (the thesis's 100
-//! counts at [`FilamentPlume::DEFAULT_THRESHOLD`]), so the fitted
-//! `particles` put the measured readings on the simulator's scale: a robot
-//! in the fitted plume reads what the probe read. Least squares, every
-//! point weighted alike; each parameter's sd from the Jacobian J at the
-//! optimum and the residuals r, point by point (the sandwich
+//! plus what the board that took the scan would average there
+//! ([`ScanBoard`]): its gain times the plume's time-averaged concentration
+//! ([`MeanPlume`]), plus the board's rectification of the concentration's
+//! fluctuations (a board slower to recover than to rise reads above the
+//! mean), carried along the traversing system's path point after point.
+//! A scan whose `sensor` is not the odor board is taken as linear and
+//! instantaneous in the concentration, with a warning in the fit. The gain
+//! is the simulator's default (the thesis's 100 counts at
+//! [`FilamentPlume::DEFAULT_THRESHOLD`]), so the fitted `particles` put the
+//! measured readings on the simulator's scale: a robot in the fitted plume
+//! reads what the probe read. Least squares, every point weighted alike;
+//! each parameter's sd from the Jacobian J at the optimum and the
+//! residuals r, point by point (the sandwich
 //! (J^T J)^-1 J^T diag(r^2) J (J^T J)^-1 m / (m - n): the residual
 //! variance where each point has its own, as a scan's do).
-//!
-//! The model is linear in the concentration: the board's recovery, slower
-//! than its rise, holds the reading up between filaments, so a scan taken
-//! with it reads high where the plume is intermittent, and the fit puts
-//! that into `particles` (a tenth or so for the shipped board).
 
 use datasets::ThresholdRule;
 
+use super::board::ScanBoard;
 use super::mean_field::MeanPlume;
+use super::wind_map::wind_layer_height;
 use super::{Scan, ScanQuantity};
 use crate::config::{PlumeConfig, SourceConfig};
 use crate::plume::FilamentPlume;
@@ -107,6 +110,9 @@ pub struct FitOptions {
     /// The simulation step the walk is drawn at (the scan's `dt_s` if it
     /// says, else 32 ms): sigma_p is a velocity per step of it.
     pub dt_s: Option<f64>,
+    /// The height whose wind the fit takes (the layer nearest it); `None`:
+    /// the odor layer's it fits, the plume's and the robots' sensors'.
+    pub wind_height_m: Option<f64>,
 }
 
 impl Default for FitOptions {
@@ -115,6 +121,7 @@ impl Default for FitOptions {
             free: FitParameter::DEFAULT_FREE.to_vec(),
             start: PlumeConfig::default(),
             dt_s: None,
+            wind_height_m: None,
         }
     }
 }
@@ -194,6 +201,17 @@ pub struct PlumeFitProblem {
     /// The measured wind's own drift (the mean tangent of its direction
     /// points), where the scan has them: the plume's own is the rest.
     wind_drift_per_m: Option<f64>,
+    odor_height_m: f64,
+    wind_height_m: Option<f64>,
+    /// The scan's board, `None`: the reading taken as linear and instantaneous.
+    board: Option<ScanBoard>,
+    /// The board's rectification at each point, counts, computed for
+    /// `rectified_particles` particles (it scales with them).
+    rectification: Vec<f64>,
+    rectified_particles: f64,
+    /// What the fit says about its model of the probe.
+    probe: String,
+    warnings: Vec<String>,
 }
 
 /// A value the fit reports: fitted (with its sd) or held fixed.
@@ -242,6 +260,15 @@ pub struct PlumeFit {
     pub residual_sd: f64,
     /// Every odor point's measured and fitted reading.
     pub residuals: Vec<FitResidual>,
+    /// The height of the odor layer fitted, metres.
+    pub odor_height_m: f64,
+    /// The height of the wind layer whose speed (and directions) the fit
+    /// took, `None` without wind points.
+    pub wind_height_m: Option<f64>,
+    /// How the fit modelled the scan's probe.
+    pub probe: String,
+    /// What the fit could not model as the scan says (an unknown sensor).
+    pub warnings: Vec<String>,
     free: Vec<FitParameter>,
     /// Covariance of the free parameters (in their units), row-major.
     covariance: Vec<f64>,
@@ -254,11 +281,9 @@ impl PlumeFitProblem {
         let source = scan.metadata.source.ok_or(FitError::NoSource)?;
         // The plume is fitted in the source's plane: of a scan at several
         // heights, the layer nearest the outlet.
+        let odor_height_m = nearest(&scan.heights(ScanQuantity::Odor), source.z_m);
         let points: Vec<[f64; 3]> = scan
-            .layer(
-                ScanQuantity::Odor,
-                nearest(&scan.heights(ScanQuantity::Odor), source.z_m),
-            )
+            .layer(ScanQuantity::Odor, odor_height_m)
             .into_iter()
             .map(|p| [p.x_m, p.y_m, p.value])
             .collect();
@@ -274,7 +299,10 @@ impl PlumeFitProblem {
                 parameters: free.len(),
             });
         }
-        let wind_speed = wind_speed(scan).ok_or(FitError::NoWindSpeed)?;
+        let wind_heights = scan.heights(ScanQuantity::WindSpeed);
+        let wind_height_m =
+            wind_layer_height(scan, options.wind_height_m.unwrap_or(odor_height_m));
+        let wind_speed = wind_speed(scan, wind_height_m).ok_or(FitError::NoWindSpeed)?;
         if !(wind_speed.0 > 0.0 && wind_speed.0.is_finite()) {
             return Err(FitError::StillWind {
                 speed_m_s: wind_speed.0,
@@ -299,6 +327,30 @@ impl PlumeFitProblem {
             value: f64::NAN,
             reason: "the fit is of the filament model".into(),
         })?;
+        let (board, probe, mut warnings) = match ScanBoard::of_scan(&scan.metadata) {
+            Ok(board) => (Some(board.clone()), board.describe(), Vec::new()),
+            Err(why) => (
+                None,
+                "a linear, instantaneous probe (the mean concentration times the board's gain)"
+                    .to_string(),
+                vec![why],
+            ),
+        };
+        if let (Some(z), true) = (wind_height_m, wind_heights.len() > 1) {
+            let all: Vec<String> = wind_heights.iter().map(|h| format!("{h}")).collect();
+            warnings.push(format!(
+                "the scan has wind at heights {} m: the fit takes the layer at {z} m (nearest {} m, \
+                 {}); the others are not used",
+                all.join(", "),
+                options.wind_height_m.unwrap_or(odor_height_m),
+                if options.wind_height_m.is_some() {
+                    "the height asked for"
+                } else {
+                    "the odor layer fitted, the robots' sensors' height"
+                }
+            ));
+        }
+        let rectification = vec![0.0; points.len()];
         let mut problem = PlumeFitProblem {
             points,
             start,
@@ -307,7 +359,14 @@ impl PlumeFitProblem {
             scale: Vec::new(),
             free,
             wind_speed,
-            wind_drift_per_m: wind_drift(scan),
+            wind_drift_per_m: wind_drift(scan, wind_height_m),
+            odor_height_m,
+            wind_height_m,
+            board,
+            rectification,
+            rectified_particles: 1.0,
+            probe,
+            warnings,
         };
         problem.guess_start();
         problem.scale = problem
@@ -414,10 +473,35 @@ impl PlumeFitProblem {
     /// Model minus measured reading at every odor point, counts.
     pub fn residuals(&self, theta: &[f64]) -> Vec<f64> {
         let (plume, baseline) = self.model(theta);
+        let scale = plume.particles / self.rectified_particles;
+        let levels: Vec<f64> = self
+            .points
+            .iter()
+            .zip(&self.rectification)
+            .map(|(p, e)| self.gain * plume.concentration(p[0], p[1]) + e * scale)
+            .collect();
+        let readings = match &self.board {
+            Some(board) => board.along_path(&levels),
+            None => levels,
+        };
         self.points
             .iter()
-            .map(|p| baseline + self.gain * plume.concentration(p[0], p[1]) - p[2])
+            .zip(readings)
+            .map(|(p, reading)| baseline + reading - p[2])
             .collect()
+    }
+
+    /// Takes the board's rectification at unknowns `theta` (see
+    /// [`ScanBoard`]); false without a board (nothing to take).
+    pub fn rectify_at(&mut self, theta: &[f64]) -> bool {
+        let Some(board) = &self.board else {
+            return false;
+        };
+        let (plume, _) = self.model(theta);
+        let xy: Vec<[f64; 2]> = self.points.iter().map(|p| [p[0], p[1]]).collect();
+        self.rectification = board.rectification(&plume, self.gain, &xy);
+        self.rectified_particles = plume.particles;
+        true
     }
 
     /// The residuals' Jacobian (central differences), row-major, one row
@@ -600,6 +684,10 @@ impl PlumeFitProblem {
                     fitted: p[2] + r,
                 })
                 .collect(),
+            odor_height_m: self.odor_height_m,
+            wind_height_m: self.wind_height_m,
+            probe: self.probe.clone(),
+            warnings: self.warnings.clone(),
             free: self.free.clone(),
             covariance,
         })
@@ -628,20 +716,23 @@ fn collinear_why(a: FitParameter, b: FitParameter) -> &'static str {
 }
 
 /// The wind's drift across per metre along: the mean tangent of the
-/// scan's direction points.
-fn wind_drift(scan: &Scan) -> Option<f64> {
+/// scan's direction points at height `z`.
+fn wind_drift(scan: &Scan, z: Option<f64>) -> Option<f64> {
     let tangents: Vec<f64> = scan
-        .points_of(ScanQuantity::WindDirection)
+        .layer(ScanQuantity::WindDirection, z?)
+        .into_iter()
         .map(|p| p.value.tan())
         .collect();
     (!tangents.is_empty()).then(|| tangents.iter().sum::<f64>() / tangents.len() as f64)
 }
 
-/// The wind's speed: the anemometer points' mean and the sd of that mean,
-/// or the metadata's without an sd.
-fn wind_speed(scan: &Scan) -> Option<(f64, Option<f64>)> {
-    let speeds: Vec<f64> = scan
-        .points_of(ScanQuantity::WindSpeed)
+/// The wind's speed: the anemometer points' mean at height `z` and the sd
+/// of that mean, or the metadata's without an sd.
+fn wind_speed(scan: &Scan, z: Option<f64>) -> Option<(f64, Option<f64>)> {
+    let speeds: Vec<f64> = z
+        .map(|z| scan.layer(ScanQuantity::WindSpeed, z))
+        .unwrap_or_default()
+        .into_iter()
         .map(|p| p.value)
         .collect();
     if speeds.is_empty() {
@@ -659,11 +750,27 @@ impl PlumeFit {
         self.parameters.iter().find(|p| p.name == name).copied()
     }
 
-    /// The plume's width `downwind_m` from the source ([`MeanPlume::width_m`]),
-    /// with its sd from the fit's covariance and the wind speed's sd (the
-    /// delta method).
+    /// The plume's width `downwind_m` from the source, the thesis's w: the
+    /// band where the fitted mean concentration is above the robots'
+    /// default "in plume" concentration, where a robot in the fitted plume
+    /// reads 100 counts over its baseline ([`MeanPlume::width_m`]), with
+    /// its sd from the fit's covariance and the wind speed's sd.
     pub fn width_m(&self, downwind_m: f64) -> FittedValue {
-        let value = self.mean.width_m(downwind_m);
+        self.derived("width_m", |m| {
+            m.width_m(downwind_m, FilamentPlume::DEFAULT_THRESHOLD)
+        })
+    }
+
+    /// The fitted filaments' spread `downwind_m` from the source, 4 sd of
+    /// their centres ([`MeanPlume::filament_spread_m`]), with its sd.
+    pub fn filament_spread_m(&self, downwind_m: f64) -> FittedValue {
+        self.derived("filament_spread_m", |m| m.filament_spread_m(downwind_m))
+    }
+
+    /// A quantity of the fitted mean plume and its sd by the delta method
+    /// (through the fit's covariance and the wind speed's sd).
+    fn derived(&self, name: &'static str, f: impl Fn(&MeanPlume) -> f64) -> FittedValue {
+        let value = f(&self.mean);
         let n = self.free.len();
         let mut gradient = vec![0.0; n];
         for (k, &p) in self.free.iter().enumerate() {
@@ -677,7 +784,7 @@ impl PlumeFit {
                 FitParameter::Particles => shifted.particles += h,
                 FitParameter::Baseline => {}
             }
-            gradient[k] = (shifted.width_m(downwind_m) - value) / h;
+            gradient[k] = (f(&shifted) - value) / h;
         }
         let mut var = 0.0;
         for a in 0..n {
@@ -689,10 +796,10 @@ impl PlumeFit {
             let mut faster = self.mean;
             let h = 1e-6 * faster.wind_speed_m_s;
             faster.wind_speed_m_s += h;
-            var += ((faster.width_m(downwind_m) - value) / h * sd_u).powi(2);
+            var += ((f(&faster) - value) / h * sd_u).powi(2);
         }
         FittedValue {
-            name: "width_m",
+            name,
             value,
             sd: Some(var.sqrt()),
         }

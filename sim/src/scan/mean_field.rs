@@ -42,9 +42,14 @@
 //!    form is off, so the integral is taken numerically (Simpson's rule
 //!    over the window where the x Gaussian is not negligible).
 //!
-//! The cross-wind spread of the filaments' centres, what `sim plume`
-//! measures and the thesis's "width" (4 sd) reads, is sqrt(R^2 / 4 + D tau):
-//! the walk and the source, not the filaments' own width.
+//! The cross-wind spread of the filaments' centres (what `sim plume`
+//! measures) is sqrt(R^2 / 4 + D tau): the walk and the source, not the
+//! filaments' own width. The plume's width as the thesis gives it (Table
+//! 3.2's w, "measured in cross-wind direction" on the robot's thresholded
+//! signal, Figure 3.10) is the band where the mean concentration is above
+//! the robots' threshold ([`MeanPlume::width_m`]): for the shipped plume
+//! 35.4 cm at 14 m, where 4 sd of the filaments' centres are 36 cm and 4 sd
+//! of the mean concentration's own section about 46 cm.
 
 use crate::config::{PlumeConfig, SimConfig};
 
@@ -209,11 +214,38 @@ impl MeanPlume {
         (self.source_variance() + self.sigma_p_m_s.powi(2) * self.dt_s * tau).sqrt()
     }
 
-    /// The plume's width as the thesis quotes it (Table 3.2's 35 cm at
-    /// 14 m) and `sim plume` measures it: 4 standard deviations of the
-    /// filaments' cross-wind positions.
-    pub fn width_m(&self, downwind_m: f64) -> f64 {
+    /// The filaments' spread: 4 standard deviations of their centres'
+    /// cross-wind positions (what `sim plume` reports as its `width_m`).
+    pub fn filament_spread_m(&self, downwind_m: f64) -> f64 {
         4.0 * self.lateral_sd_m(downwind_m)
+    }
+
+    /// The plume's width as the thesis gives it (Table 3.2's w, 35 cm at
+    /// 14 m): the cross-wind band `downwind_m` from the source where the
+    /// mean concentration is above `threshold` (the robots' "in plume"
+    /// concentration, [`crate::FilamentPlume::DEFAULT_THRESHOLD`] on the
+    /// default board); 0 where the centre line is below it.
+    pub fn width_m(&self, downwind_m: f64, threshold: f64) -> f64 {
+        let x = self.source_xy[0] + downwind_m;
+        let yc = self.centre_y(x);
+        let above = |d: f64| self.concentration(x, yc + d) > threshold;
+        if !above(0.0) {
+            return 0.0;
+        }
+        // The section falls away from its centre either side alike.
+        let (mut inside, mut outside) = (0.0, 0.1);
+        while above(outside) && outside < 100.0 {
+            (inside, outside) = (outside, outside * 2.0);
+        }
+        for _ in 0..60 {
+            let mid = 0.5 * (inside + outside);
+            if above(mid) {
+                inside = mid;
+            } else {
+                outside = mid;
+            }
+        }
+        inside + outside
     }
 }
 
@@ -255,10 +287,19 @@ mod tests {
         }
     }
 
-    /// The shipped plume's width 14 m downwind is the thesis's 35 cm.
+    /// The shipped plume's width 14 m downwind (above the default "in
+    /// plume" concentration) is the thesis's 35 cm; its filaments' spread
+    /// is close, the mean section's own 4 sd far wider.
     #[test]
     fn the_shipped_plume_is_35_cm_wide_at_14_m() {
-        let w = thesis().width_m(14.0);
+        let p = thesis();
+        let w = p.width_m(14.0, crate::FilamentPlume::DEFAULT_THRESHOLD);
         assert!((w - 0.354).abs() < 0.01, "{w}");
+        // The band's edge is where the concentration crosses the threshold.
+        let x = p.source_xy[0] + 14.0;
+        let edge = p.concentration(x, p.centre_y(x) + w / 2.0);
+        assert!((edge / crate::FilamentPlume::DEFAULT_THRESHOLD - 1.0).abs() < 1e-9);
+        let spread = p.filament_spread_m(14.0);
+        assert!((spread - 0.36).abs() < 0.01, "{spread}");
     }
 }

@@ -207,8 +207,31 @@ impl ScanPlan {
 /// arena, the obstacles and the sampling; `other` the configuration's
 /// label and plume (the known answer; the fit never reads it).
 pub fn synthetic_scan(config: &SimConfig, plan: &ScanPlan) -> Result<Scan, SimError> {
+    synthetic_scan_along(config, plan, &plan.odor_grid.points())
+}
+
+/// [`synthetic_scan`] with the odor probe visiting `odor_path`'s points
+/// (x, y) in their order instead of `plan`'s odor grid: any spacing, such
+/// as a measured scan's own points (`tunnel compare`).
+pub fn synthetic_scan_along(
+    config: &SimConfig,
+    plan: &ScanPlan,
+    odor_path: &[(f64, f64)],
+) -> Result<Scan, SimError> {
     config.validate()?;
     plan.check(config)?;
+    if let Some(&(x, y)) = odor_path.iter().find(|(x, y)| {
+        !(0.0..=config.arena.length_m).contains(x) || !(0.0..=config.arena.width_m).contains(y)
+    }) {
+        return Err(SimError::Config {
+            configuration: config.label.clone(),
+            field: "scan odor path".into(),
+            reason: format!(
+                "point ({x}, {y}) is outside the {} x {} m arena",
+                config.arena.length_m, config.arena.width_m
+            ),
+        });
+    }
     let dt = config.dt_s;
     let mut rng = ChaCha8Rng::seed_from_u64(plan.seed);
     let mut points = Vec::new();
@@ -243,7 +266,7 @@ pub fn synthetic_scan(config: &SimConfig, plan: &ScanPlan) -> Result<Scan, SimEr
     let averaging = (plan.averaging_s / dt).round().max(1.0) as u64;
     let mut response = 0.0;
     let mut readings = Vec::with_capacity(averaging as usize);
-    for (x, y) in plan.odor_grid.points() {
+    for &(x, y) in odor_path {
         readings.clear();
         for k in 0..settle + averaging {
             wind.step(dt, &mut rng);
@@ -293,7 +316,16 @@ fn metadata(config: &SimConfig, plan: &ScanPlan) -> ScanMetadata {
         "simulated_wind_drift_per_m".into(),
         config.wind.drift_per_m.to_string(),
     );
-    other.insert("settle_s".into(), plan.settle_s.to_string());
+    other.insert(super::SETTLE_KEY.into(), plan.settle_s.to_string());
+    // The board's response, which the fit models (`ScanBoard`).
+    other.insert(
+        super::SENSOR_RISE_KEY.into(),
+        config.odor_sensor.rise_t90_s.to_string(),
+    );
+    other.insert(
+        super::SENSOR_RECOVERY_KEY.into(),
+        config.odor_sensor.recovery_t90_s.to_string(),
+    );
     if plan.wind_grid.is_some() {
         other.insert(
             "wind_readings_per_point".into(),

@@ -9,7 +9,7 @@ use charts::{Figure, LineChart, Series};
 use clap::Args;
 use datasets::{Scan, ScanQuantity};
 use serde::Serialize;
-use sim::{synthetic_scan, GridAxis, ScanGrid, ScanPlan, Sweep};
+use sim::{synthetic_scan_along, GridAxis, ScanGrid, ScanPlan, Sweep};
 
 use crate::output::Output;
 
@@ -31,6 +31,11 @@ pub struct CompareArgs {
     /// Seconds the simulated probe averages a point (default: the scan's averaging, else 20).
     #[arg(long)]
     pub averaging_s: Option<f64>,
+    /// The height of the scan's odor layer to compare, metres (needed when
+    /// the scan has odor at several heights: the simulated plume is the one
+    /// at the robots' sensors).
+    #[arg(long)]
+    pub height: Option<f64>,
     /// Seed of the simulated scan.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -57,6 +62,8 @@ pub struct ComparedPoint {
 /// What `tunnel compare` found and wrote (`--json`).
 #[derive(Debug, Serialize)]
 pub struct CompareSummary {
+    /// The height of the odor layer compared, metres.
+    pub height_m: f64,
     /// Per distance: (asked, cross-section x, rms difference in counts).
     pub sections: Vec<(f64, f64, f64)>,
     /// Files written.
@@ -69,10 +76,37 @@ pub fn run(args: CompareArgs, out: &Output) -> anyhow::Result<ExitCode> {
     let config = sweep
         .configuration(args.configuration.as_deref())
         .with_context(|| args.config.display().to_string())?;
-    let odor: Vec<_> = scan.points_of(ScanQuantity::Odor).collect();
-    if odor.is_empty() {
+    let heights = scan.heights(ScanQuantity::Odor);
+    if heights.is_empty() {
         bail!("{}: no odor points to compare", args.scan.display());
     }
+    let named = || {
+        heights
+            .iter()
+            .map(|h| format!("{h}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let height = match args.height {
+        Some(z) => *heights
+            .iter()
+            .find(|h| (*h - z).abs() < 5e-3)
+            .with_context(|| {
+                format!(
+                    "{}: --height {z}: the scan has odor at {} m only",
+                    args.scan.display(),
+                    named()
+                )
+            })?,
+        None if heights.len() == 1 => heights[0],
+        None => bail!(
+            "{}: the scan has odor at several heights ({} m): the simulated plume is the one at \
+             the robots' sensors, so compare one of them (--height Z)",
+            args.scan.display(),
+            named()
+        ),
+    };
+    let odor = scan.layer(ScanQuantity::Odor, height);
     let source_x = scan.metadata.source.map_or(config.source.x_m, |s| s.x_m);
     let mut xs: Vec<f64> = odor.iter().map(|p| p.x_m).collect();
     xs.sort_by(f64::total_cmp);
@@ -80,6 +114,7 @@ pub fn run(args: CompareArgs, out: &Output) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&args.out).with_context(|| args.out.display().to_string())?;
     let mut compared = Vec::new();
     let mut summary = CompareSummary {
+        height_m: height,
         sections: Vec::new(),
         files: Vec::new(),
     };
@@ -93,41 +128,40 @@ pub fn run(args: CompareArgs, out: &Output) -> anyhow::Result<ExitCode> {
                     .total_cmp(&(b - source_x - d).abs())
             })
             .expect("a scan with odor points has a cross-section");
-        let mut section: Vec<_> = odor.iter().filter(|p| (p.x_m - x).abs() < 1e-6).collect();
-        section.sort_by(|a, b| a.y_m.total_cmp(&b.y_m));
-        let ys: Vec<f64> = section.iter().map(|p| p.y_m).collect();
+        // The measured section's points in the scan's order (the path the
+        // traversing system took), at whatever spacing it has.
+        let section: Vec<_> = odor.iter().filter(|p| (p.x_m - x).abs() < 1e-6).collect();
+        let path: Vec<(f64, f64)> = section.iter().map(|p| (p.x_m, p.y_m)).collect();
         let mut plan = ScanPlan::thesis(config, args.seed);
         plan.wind_grid = None;
         plan.averaging_s = args
             .averaging_s
             .or(scan.metadata.averaging_s)
             .unwrap_or(20.0);
-        // The measured section's y lines (a scan's grid is regular: its
-        // smallest gap is its step).
-        let step = ys
-            .windows(2)
-            .map(|w| w[1] - w[0])
-            .fold(f64::INFINITY, f64::min);
+        let single = GridAxis {
+            from_m: 0.0,
+            to_m: 0.0,
+            step_m: 1.0,
+        };
         plan.odor_grid = ScanGrid {
             x: GridAxis {
                 from_m: x,
                 to_m: x,
-                step_m: 1.0,
+                ..single
             },
             y: GridAxis {
-                from_m: ys[0],
-                to_m: ys[ys.len() - 1],
-                step_m: if step.is_finite() { step } else { 1.0 },
+                from_m: path[0].1,
+                to_m: path[0].1,
+                ..single
             },
         };
-        let simulated = synthetic_scan(config, &plan)?;
+        let simulated = synthetic_scan_along(config, &plan, &path)?;
+        let simulated: Vec<f64> = simulated
+            .points_of(ScanQuantity::Odor)
+            .map(|s| s.value)
+            .collect();
         let mut points = Vec::new();
-        for p in &section {
-            let s = simulated
-                .points_of(ScanQuantity::Odor)
-                .find(|s| (s.y_m - p.y_m).abs() < 1e-6)
-                .map(|s| s.value)
-                .unwrap_or(f64::NAN);
+        for (p, &s) in section.iter().zip(&simulated) {
             points.push(ComparedPoint {
                 downwind_m: d,
                 x_m: x,
@@ -141,7 +175,14 @@ pub fn run(args: CompareArgs, out: &Output) -> anyhow::Result<ExitCode> {
             .map(|p| p.simulated - p.measured)
             .filter(|v| v.is_finite())
             .collect();
-        let rms = (diffs.iter().map(|v| v * v).sum::<f64>() / diffs.len().max(1) as f64).sqrt();
+        if diffs.is_empty() {
+            bail!(
+                "{}: the cross-section at x = {x} m has no point both measured and simulated",
+                args.scan.display()
+            );
+        }
+        let rms = (diffs.iter().map(|v| v * v).sum::<f64>() / diffs.len() as f64).sqrt();
+        points.sort_by(|a, b| a.y_m.total_cmp(&b.y_m));
         summary.sections.push((d, x, rms));
         let series = |name: &str, f: &dyn Fn(&ComparedPoint) -> f64| Series {
             name: name.into(),
@@ -184,6 +225,7 @@ pub fn run(args: CompareArgs, out: &Output) -> anyhow::Result<ExitCode> {
     std::fs::write(&path, csv).with_context(|| path.display().to_string())?;
     summary.files.push(path);
     out.result(&summary, || {
+        println!("odor layer at z = {} m", summary.height_m);
         for (d, x, rms) in &summary.sections {
             println!("{d} m downwind (x = {x} m): rms difference {rms:.2} counts");
         }

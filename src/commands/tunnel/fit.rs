@@ -71,6 +71,11 @@ pub struct FitArgs {
         default_value = "sigma_p_m_s,drift_per_m,particles,baseline"
     )]
     pub free: Vec<String>,
+    /// The height whose wind the fit and the wind grid take, metres (of a
+    /// scan with wind at several heights; default: the height of the odor
+    /// layer fitted, the robots' sensors').
+    #[arg(long)]
+    pub wind_height: Option<f64>,
     /// The plume's width is reported this far downwind of the source, metres.
     #[arg(long, default_value_t = 14.0)]
     pub width_at_m: f64,
@@ -85,14 +90,24 @@ pub struct FitSummary {
     pub wind_speed: FittedValue,
     /// The measured wind's own drift per metre, where the scan gave directions.
     pub wind_drift_per_m: Option<f64>,
-    /// The plume's width (4 sd of its filaments) at `width_at_m`.
+    /// The plume's width at `width_at_m`, the thesis's w: the band where a
+    /// robot in the fitted plume reads, on average, 100 counts over its
+    /// baseline.
     pub width_m: FittedValue,
+    /// The fitted filaments' spread (4 sd of their centres) there.
+    pub filament_spread_m: FittedValue,
     /// Where the width is taken, metres downwind.
     pub width_at_m: f64,
     /// The residuals' standard deviation, counts.
     pub residual_sd: f64,
     /// Odor points fitted.
     pub points: usize,
+    /// How the fit modelled the scan's probe.
+    pub probe: String,
+    /// What the fit could not model as the scan says.
+    pub warnings: Vec<String>,
+    /// The height of the wind layer taken, metres.
+    pub wind_height_m: Option<f64>,
     /// Files written.
     pub files: Vec<PathBuf>,
 }
@@ -118,12 +133,29 @@ pub fn run(args: FitArgs, out: &Output) -> anyhow::Result<ExitCode> {
             })
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
+    let wind_heights = scan.heights(datasets::ScanQuantity::WindSpeed);
+    if let Some(z) = args.wind_height {
+        if !wind_heights.iter().any(|h| (h - z).abs() < 5e-3) {
+            let all: Vec<String> = wind_heights.iter().map(|h| h.to_string()).collect();
+            anyhow::bail!(
+                "{}: --wind-height {z}: the scan has wind at {} only",
+                args.scan.display(),
+                if all.is_empty() {
+                    "no height".to_string()
+                } else {
+                    format!("{} m", all.join(", "))
+                }
+            );
+        }
+    }
     let options = FitOptions {
         free,
+        wind_height_m: args.wind_height,
         ..FitOptions::default()
     };
     let fit = fit_plume(&scan, &options).with_context(|| args.scan.display().to_string())?;
     let width = fit.width_m(args.width_at_m);
+    let spread = fit.filament_spread_m(args.width_at_m);
     let mut files = Vec::new();
     let write = |path: PathBuf, text: String, files: &mut Vec<PathBuf>| -> anyhow::Result<()> {
         std::fs::write(&path, text).with_context(|| path.display().to_string())?;
@@ -134,6 +166,7 @@ pub fn run(args: FitArgs, out: &Output) -> anyhow::Result<ExitCode> {
     let wind = beside(&args.out, "wind.csv");
     let wind_text = match wind_grid_text(
         &scan,
+        args.wind_height.unwrap_or(fit.odor_height_m),
         &format!(
             "The wind map of {} as a wind grid (plumelab tunnel fit):\n\
              wind.field = {{ from = \"{}\" }}",
@@ -142,7 +175,7 @@ pub fn run(args: FitArgs, out: &Output) -> anyhow::Result<ExitCode> {
         ),
     ) {
         None => None,
-        Some(Ok(text)) => Some(text),
+        Some(Ok(layer)) => Some(layer.text),
         // The plume's fit does not need it: say why there is no grid file.
         Some(Err(e)) => {
             eprintln!(
@@ -173,6 +206,19 @@ pub fn run(args: FitArgs, out: &Output) -> anyhow::Result<ExitCode> {
     if wind_text.is_some() {
         account.insert("wind_grid".into(), name_of(&wind).into());
     }
+    if let Some(z) = fit.wind_height_m {
+        account.insert("wind_height_m".into(), z.into());
+    }
+    account.insert("probe".into(), fit.probe.clone().into());
+    if !fit.warnings.is_empty() {
+        account.insert(
+            "warnings".into(),
+            toml::Value::Array(fit.warnings.iter().map(|w| w.clone().into()).collect()),
+        );
+    }
+    for w in &fit.warnings {
+        eprintln!("warning: {w}");
+    }
     let mut sd = toml::Table::new();
     for p in &fit.parameters {
         if let Some(v) = p.sd {
@@ -185,6 +231,10 @@ pub fn run(args: FitArgs, out: &Output) -> anyhow::Result<ExitCode> {
     account.insert(
         format!("width_at_{}_m", args.width_at_m),
         toml::Value::Array(vec![width.value.into(), width.sd.unwrap_or(0.0).into()]),
+    );
+    account.insert(
+        format!("filament_spread_at_{}_m", args.width_at_m),
+        toml::Value::Array(vec![spread.value.into(), spread.sd.unwrap_or(0.0).into()]),
     );
     let comment = format!(
         "The filament plume fitted to the scan {} (plumelab tunnel fit):\n\
@@ -211,15 +261,19 @@ pub fn run(args: FitArgs, out: &Output) -> anyhow::Result<ExitCode> {
         wind_speed: fit.wind_speed,
         wind_drift_per_m: fit.wind_drift_per_m,
         width_m: width,
+        filament_spread_m: spread,
         width_at_m: args.width_at_m,
         residual_sd: fit.residual_sd,
         points: fit.residuals.len(),
+        probe: fit.probe.clone(),
+        warnings: fit.warnings.clone(),
+        wind_height_m: fit.wind_height_m,
         files,
     };
     out.result(&summary, || {
         println!(
-            "{} odor points, residual sd {:.2} counts",
-            summary.points, summary.residual_sd
+            "{} odor points, residual sd {:.2} counts; the probe: {}",
+            summary.points, summary.residual_sd, summary.probe
         );
         for p in &summary.parameters {
             match p.sd {
@@ -241,6 +295,11 @@ pub fn run(args: FitArgs, out: &Output) -> anyhow::Result<ExitCode> {
             summary.width_at_m,
             summary.width_m.value,
             summary.width_m.sd.unwrap_or(0.0)
+        );
+        println!(
+            "  filaments' spread {:.3} +- {:.3} m (4 sd of their centres)",
+            summary.filament_spread_m.value,
+            summary.filament_spread_m.sd.unwrap_or(0.0)
         );
         for f in &summary.files {
             println!("wrote {}", f.display());
