@@ -181,12 +181,13 @@ fn scans_are_imported_mapped_and_their_page_renders() {
     // Stored beside a campaign's runs; the same name again is refused
     // unless --replace, which replaces it.
     let export = d.join("export");
+    let tunnel_csv = d.join("tunnel.csv");
     let store = |configuration: &str, extra: &[&str]| {
         let mut args = vec![
             "tunnel",
             "store",
             "--scan",
-            s(&d.join("tunnel.csv")),
+            s(&tunnel_csv),
             "--export",
             s(&export),
             "--configuration",
@@ -196,7 +197,9 @@ fn scans_are_imported_mapped_and_their_page_renders() {
         args.extend_from_slice(extra);
         args.into_iter().map(String::from).collect::<Vec<_>>()
     };
-    let run = |args: &[String]| args.iter().map(String::as_str).collect::<Vec<_>>();
+    fn run(args: &[String]) -> Vec<&str> {
+        args.iter().map(String::as_str).collect()
+    }
     let stored = ok_json(&run(&store("A", &[])));
     assert_eq!(stored["scans_stored"], 1, "{stored}");
     let e = fails(&run(&store("B", &[])));

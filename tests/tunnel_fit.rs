@@ -283,7 +283,9 @@ fn compare_takes_uneven_spacing_and_asks_for_the_height() {
         a.extend_from_slice(extra);
         a.into_iter().map(String::from).collect::<Vec<_>>()
     };
-    let strs = |a: &[String]| a.iter().map(String::as_str).collect::<Vec<_>>();
+    fn strs(a: &[String]) -> Vec<&str> {
+        a.iter().map(String::as_str).collect()
+    }
     let e = fails(&strs(&args(&[])));
     assert!(
         e.contains("several heights (0, 0.3 m)") && e.contains("--height"),
