@@ -148,12 +148,16 @@ fn a_scanned_drift_is_fitted_and_the_sweep_runs_in_the_fitted_plume() {
     }
 }
 
-#[test]
-fn a_parameter_the_scan_cannot_tell_is_refused_by_name() {
-    let dir = tempfile::tempdir().unwrap();
-    let tunnel = dir.path().join("tunnel.toml");
+/// `sim scan` of [`TUNNEL`] (written into `dir`) over `grid`, odor only,
+/// `averaging_s` a point: the tunnel file and the scan file.
+fn odor_scan(
+    dir: &std::path::Path,
+    grid: &str,
+    averaging_s: &str,
+) -> (std::path::PathBuf, std::path::PathBuf) {
+    let tunnel = dir.join("tunnel.toml");
     std::fs::write(&tunnel, TUNNEL).unwrap();
-    let scan = dir.path().join("scan.csv");
+    let scan = dir.join("scan.csv");
     ok_json(&[
         "--json",
         "sim",
@@ -163,11 +167,18 @@ fn a_parameter_the_scan_cannot_tell_is_refused_by_name() {
         "--out",
         s(&scan),
         "--grid",
-        "4:13:3,1.5:3.4:0.1",
+        grid,
         "--no-wind",
         "--averaging-s",
-        "5",
+        averaging_s,
     ]);
+    (tunnel, scan)
+}
+
+#[test]
+fn a_parameter_the_scan_cannot_tell_is_refused_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, scan) = odor_scan(dir.path(), "4:13:3,1.5:3.4:0.1", "5");
     let out = dir.path().join("PLUME.toml");
     let e = fails(&[
         "tunnel",
@@ -231,23 +242,7 @@ fn a_rehearsal_reads_its_plume_from_a_plume_file_beside_it() {
 #[test]
 fn compare_takes_uneven_spacing_and_asks_for_the_height() {
     let dir = tempfile::tempdir().unwrap();
-    let tunnel = dir.path().join("tunnel.toml");
-    std::fs::write(&tunnel, TUNNEL).unwrap();
-    let grid = dir.path().join("grid.csv");
-    ok_json(&[
-        "--json",
-        "sim",
-        "scan",
-        "--config",
-        s(&tunnel),
-        "--out",
-        s(&grid),
-        "--grid",
-        "3:6:3,1.5:2.5:0.1",
-        "--no-wind",
-        "--averaging-s",
-        "2",
-    ]);
+    let (tunnel, grid) = odor_scan(dir.path(), "3:6:3,1.5:2.5:0.1", "2");
     let mut scan = datasets::Scan::read(&grid).unwrap();
     let kept = [1.5, 1.6, 1.8, 2.1, 2.5];
     scan.points

@@ -90,10 +90,7 @@ fn an_exact_plume_gives_its_width_centre_and_drift() {
         // Above baseline + 100: 2 s sqrt(2 ln(A / 100)).
         let a = PEAK * sigma(2.0) / sigma(s.x_m);
         let expected = 2.0 * sigma(s.x_m) * (2.0 * (a / 100.0).ln()).sqrt();
-        assert!(
-            (fit.width_m.unwrap() - expected).abs() < 1e-6,
-            "{fit:?}"
-        );
+        assert!((fit.width_m.unwrap() - expected).abs() < 1e-6, "{fit:?}");
     }
     let (drift, drift_sd) = e.drift_per_m().unwrap();
     assert!(

@@ -104,7 +104,7 @@ pub use model::{
 };
 pub use obstacle::{Obstacle, ObstacleHeight};
 pub use scan::{
-    Scan, ScanError, FURTHER_METADATA_KEYS, ScanMetadata, ScanPoint, ScanQuantity, ScanSource, SCAN_FORMAT,
-    TUNNEL_HEIGHT_M,
+    Scan, ScanError, ScanMetadata, ScanPoint, ScanQuantity, ScanSource, FURTHER_METADATA_KEYS,
+    SCAN_FORMAT, TUNNEL_HEIGHT_M,
 };
 pub use source_motion::SourceMotion;

@@ -63,7 +63,10 @@ fn a_file_reads_with_its_metadata() {
     assert_eq!(m.other.len(), 1);
     // Set by hand (`tunnel import --meta`), an undocumented key is refused.
     let e = ScanMetadata::default().set("operator", "tl").unwrap_err();
-    assert!(e.contains("not a metadata key") && e.contains("settle_s"), "{e}");
+    assert!(
+        e.contains("not a metadata key") && e.contains("settle_s"),
+        "{e}"
+    );
     assert_eq!(
         scan.points[0],
         ScanPoint {

@@ -115,9 +115,9 @@ pub use profile::{concentration_trace, plume_profile, ConcentrationTrace, PlumeP
 pub use robot::Body;
 pub use scan::{
     fit_plume, plume_file_text, resolve_plume_from, resolve_plume_from_at, synthetic_scan,
-    wind_grid_text, FitError, FitOptions, FitParameter, FitResidual, FittedValue, GridAxis,
-    MeanPlume, PlumeFileError, PlumeFit, PlumeFitProblem, ScanBoard, ScanGrid, ScanPlan,
-    WindMapLayer, PLUME_FORMAT, wind_layer_height, synthetic_scan_along,
+    synthetic_scan_along, wind_grid_text, wind_layer_height, FitError, FitOptions, FitParameter,
+    FitResidual, FittedValue, GridAxis, MeanPlume, PlumeFileError, PlumeFit, PlumeFitProblem,
+    ScanBoard, ScanGrid, ScanPlan, WindMapLayer, PLUME_FORMAT,
 };
 pub use sweep::{
     run_path, run_seed, run_sweep, ConfigurationSummary, PlannedRun, Shard, Sweep, SweepOptions,

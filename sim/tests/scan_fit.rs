@@ -78,6 +78,14 @@ fn the_mean_plume_is_the_long_simulations_average() {
 /// the board's slower recovery does not, see the next test).
 const PROBE: &str = "odor_sensor = { rise_t90_s = 0.1, recovery_t90_s = 0.1 }";
 
+/// The known plume of the recovery tests (with the board's baseline).
+const KNOWN: &[(&str, f64)] = &[
+    ("sigma_p_m_s", 0.14),
+    ("particles", 1.2e10),
+    ("drift_per_m", 0.0),
+    ("baseline", 200.0),
+];
+
 /// Each parameter within two of its reported sd of the known one.
 fn assert_recovered(fit: &sim::PlumeFit, known: &[(&str, f64)]) {
     for &(name, value) in known {
@@ -98,15 +106,7 @@ fn the_fit_recovers_a_synthetic_scans_plume() {
     ));
     let scan = synthetic_scan(&truth, &plan(&truth, 11)).unwrap();
     let fit = fit_plume(&scan, &FitOptions::default()).unwrap();
-    assert_recovered(
-        &fit,
-        &[
-            ("sigma_p_m_s", 0.14),
-            ("particles", 1.2e10),
-            ("drift_per_m", 0.0),
-            ("baseline", 200.0),
-        ],
-    );
+    assert_recovered(&fit, KNOWN);
     // The fixed ones are as the fit started, without an sd.
     let gamma = fit.parameter("gamma_m2_s").unwrap();
     assert_eq!((gamma.value, gamma.sd), (4e-7, None));
@@ -149,15 +149,7 @@ fn the_fit_recovers_the_plume_through_the_shipped_board() {
         let fit = fit_plume(&scan, &FitOptions::default()).unwrap();
         assert!(fit.warnings.is_empty(), "{:?}", fit.warnings);
         assert!(fit.probe.contains("MiCS-5521"), "{}", fit.probe);
-        assert_recovered(
-            &fit,
-            &[
-                ("sigma_p_m_s", 0.14),
-                ("particles", 1.2e10),
-                ("drift_per_m", 0.0),
-                ("baseline", 200.0),
-            ],
-        );
+        assert_recovered(&fit, KNOWN);
     }
 }
 
@@ -388,7 +380,11 @@ fn the_wind_is_taken_at_one_height_of_a_scan_with_several() {
         assert!(u.iter().all(|u| (u - speed).abs() < 0.1), "{z}: {u:?}");
     }
     let fit = fit_plume(&scan, &FitOptions::default()).unwrap();
-    assert!((fit.wind_speed.value - 1.0).abs() < 0.01, "{:?}", fit.wind_speed);
+    assert!(
+        (fit.wind_speed.value - 1.0).abs() < 0.01,
+        "{:?}",
+        fit.wind_speed
+    );
     assert_eq!(fit.wind_height_m, Some(0.0));
     assert!(
         fit.warnings
@@ -402,5 +398,9 @@ fn the_wind_is_taken_at_one_height_of_a_scan_with_several() {
         ..FitOptions::default()
     };
     let fit = fit_plume(&scan, &above).unwrap();
-    assert!((fit.wind_speed.value - 1.5).abs() < 0.015, "{:?}", fit.wind_speed);
+    assert!(
+        (fit.wind_speed.value - 1.5).abs() < 0.015,
+        "{:?}",
+        fit.wind_speed
+    );
 }

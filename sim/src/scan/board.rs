@@ -94,13 +94,20 @@ impl ScanBoard {
     /// fit then takes the reading as linear and instantaneous).
     pub fn of_scan(metadata: &ScanMetadata) -> Result<Self, String> {
         let sensor = metadata.sensor.as_deref().unwrap_or("");
-        if !sensor.to_ascii_lowercase().contains(&BOARD_NAME.to_ascii_lowercase()) {
+        if !sensor
+            .to_ascii_lowercase()
+            .contains(&BOARD_NAME.to_ascii_lowercase())
+        {
             return Err(format!(
                 "the scan's sensor ({}) is not the odor board ({BOARD_NAME}): its response is \
                  unknown, so the fit takes the reading as linear and instantaneous in the \
                  concentration (a board slower to recover than to rise reads high in an \
                  intermittent plume, and the fitted particles with it)",
-                if sensor.is_empty() { "not given" } else { sensor }
+                if sensor.is_empty() {
+                    "not given"
+                } else {
+                    sensor
+                }
             ));
         }
         let number = |key: &str| -> Result<Option<f64>, String> {
@@ -120,10 +127,7 @@ impl ScanBoard {
              so the fit takes the reading as linear and instantaneous"
                 .to_string()
         })?;
-        let samples = metadata
-            .samples_per_point
-            .map_or(1.0, f64::from)
-            .max(1.0);
+        let samples = metadata.samples_per_point.map_or(1.0, f64::from).max(1.0);
         let interval = averaging_s / samples;
         let settle = number(SETTLE_KEY)?.unwrap_or(0.0);
         Ok(ScanBoard {

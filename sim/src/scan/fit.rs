@@ -300,8 +300,7 @@ impl PlumeFitProblem {
             });
         }
         let wind_heights = scan.heights(ScanQuantity::WindSpeed);
-        let wind_height_m =
-            wind_layer_height(scan, options.wind_height_m.unwrap_or(odor_height_m));
+        let wind_height_m = wind_layer_height(scan, options.wind_height_m.unwrap_or(odor_height_m));
         let wind_speed = wind_speed(scan, wind_height_m).ok_or(FitError::NoWindSpeed)?;
         if !(wind_speed.0 > 0.0 && wind_speed.0.is_finite()) {
             return Err(FitError::StillWind {

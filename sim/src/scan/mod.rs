@@ -14,8 +14,8 @@ mod plume_file;
 mod synthetic;
 mod wind_map;
 
-use datasets::{Scan, ScanMetadata, ScanPoint, ScanQuantity, ScanSource};
 pub use board::{ScanBoard, SENSOR_RECOVERY_KEY, SENSOR_RISE_KEY, SETTLE_KEY};
+use datasets::{Scan, ScanMetadata, ScanPoint, ScanQuantity, ScanSource};
 pub use fit::{
     FitError, FitOptions, FitParameter, FitResidual, FittedValue, PlumeFit, PlumeFitProblem,
 };

@@ -81,7 +81,11 @@ pub fn run(args: StoreArgs, out: &Output) -> anyhow::Result<ExitCode> {
             "{}: scan '{}' {} ({} scans in the export)",
             args.export.display(),
             result.scan_id,
-            if result.replaced { "replaced" } else { "stored" },
+            if result.replaced {
+                "replaced"
+            } else {
+                "stored"
+            },
             result.scans_stored
         )
     })?;
