@@ -148,12 +148,16 @@ fn a_scanned_drift_is_fitted_and_the_sweep_runs_in_the_fitted_plume() {
     }
 }
 
-#[test]
-fn a_parameter_the_scan_cannot_tell_is_refused_by_name() {
-    let dir = tempfile::tempdir().unwrap();
-    let tunnel = dir.path().join("tunnel.toml");
+/// `sim scan` of [`TUNNEL`] (written into `dir`) over `grid`, odor only,
+/// `averaging_s` a point: the tunnel file and the scan file.
+fn odor_scan(
+    dir: &std::path::Path,
+    grid: &str,
+    averaging_s: &str,
+) -> (std::path::PathBuf, std::path::PathBuf) {
+    let tunnel = dir.join("tunnel.toml");
     std::fs::write(&tunnel, TUNNEL).unwrap();
-    let scan = dir.path().join("scan.csv");
+    let scan = dir.join("scan.csv");
     ok_json(&[
         "--json",
         "sim",
@@ -163,11 +167,18 @@ fn a_parameter_the_scan_cannot_tell_is_refused_by_name() {
         "--out",
         s(&scan),
         "--grid",
-        "4:13:3,1.5:3.4:0.1",
+        grid,
         "--no-wind",
         "--averaging-s",
-        "5",
+        averaging_s,
     ]);
+    (tunnel, scan)
+}
+
+#[test]
+fn a_parameter_the_scan_cannot_tell_is_refused_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, scan) = odor_scan(dir.path(), "4:13:3,1.5:3.4:0.1", "5");
     let out = dir.path().join("PLUME.toml");
     let e = fails(&[
         "tunnel",
@@ -223,4 +234,69 @@ fn a_rehearsal_reads_its_plume_from_a_plume_file_beside_it() {
         e.contains("simulate.world.plume") && e.contains("NONE.toml"),
         "{e}"
     );
+}
+
+/// `tunnel compare` on a scan with unevenly spaced points across the wind
+/// and odor at two heights: it asks for the height, then compares every
+/// point of the chosen layer's section (none dropped, no rms from nothing).
+#[test]
+fn compare_takes_uneven_spacing_and_asks_for_the_height() {
+    let dir = tempfile::tempdir().unwrap();
+    let (tunnel, grid) = odor_scan(dir.path(), "3:6:3,1.5:2.5:0.1", "2");
+    let mut scan = datasets::Scan::read(&grid).unwrap();
+    let kept = [1.5, 1.6, 1.8, 2.1, 2.5];
+    scan.points
+        .retain(|p| kept.iter().any(|y| (p.y_m - y).abs() < 1e-6));
+    let upper: Vec<_> = scan
+        .points
+        .iter()
+        .map(|p| datasets::ScanPoint {
+            z_m: 0.3,
+            ..p.clone()
+        })
+        .collect();
+    scan.points.extend(upper);
+    let path = dir.path().join("uneven.csv");
+    scan.write(&path).unwrap();
+    let compare = dir.path().join("compare");
+    let args = |extra: &[&'static str]| {
+        let mut a = vec![
+            "--json",
+            "tunnel",
+            "compare",
+            "--scan",
+            s(&path),
+            "--config",
+            s(&tunnel),
+            "--at",
+            "2",
+            "--averaging-s",
+            "2",
+            "--out",
+            s(&compare),
+        ];
+        a.extend_from_slice(extra);
+        a.into_iter().map(String::from).collect::<Vec<_>>()
+    };
+    fn strs(a: &[String]) -> Vec<&str> {
+        a.iter().map(String::as_str).collect()
+    }
+    let e = fails(&strs(&args(&[])));
+    assert!(
+        e.contains("several heights (0, 0.3 m)") && e.contains("--height"),
+        "{e}"
+    );
+    let compared = ok_json(&strs(&args(&["--height", "0"])));
+    assert_eq!(compared["height_m"], 0.0);
+    let section = &compared["sections"][0];
+    assert!(section[2].as_f64().unwrap() > 0.0, "{compared}");
+    let csv = std::fs::read_to_string(compare.join("compare.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), kept.len(), "{csv}");
+    assert!(!csv.contains("NaN"), "{csv}");
+    let ys: Vec<f64> = rows
+        .iter()
+        .map(|r| r.split(',').nth(2).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(ys, kept);
 }
