@@ -114,7 +114,7 @@ fn get(url: &str, path: &str) -> (String, Vec<u8>) {
     let mut stream = std::net::TcpStream::connect(address).unwrap();
     write!(
         stream,
-        "GET {path} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n"
+        "GET {path} HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n"
     )
     .unwrap();
     let mut reply = Vec::new();
@@ -192,8 +192,19 @@ fn tracking_shows_the_robots_on_the_arena_and_each_cameras_thumbnail() {
     let video = tmp.path().join("video");
     // Three robots on random walks under the lab's six cameras, 3 s.
     ok_json(&[
-        "sim", "video", "--robots", "3", "--seconds", "3", "--fps", "10", "--seed", "4", "--out",
-        s(&video), "--json",
+        "sim",
+        "video",
+        "--robots",
+        "3",
+        "--seconds",
+        "3",
+        "--fps",
+        "10",
+        "--seed",
+        "4",
+        "--out",
+        s(&video),
+        "--json",
     ]);
     let run = tmp.path().join("tracked.mcap");
     let (child, mut lines) = spawn_viewed(&[
@@ -235,7 +246,10 @@ fn tracking_shows_the_robots_on_the_arena_and_each_cameras_thumbnail() {
     let image = screenshot_of(browser, &url, tmp.path());
     assert!(colours(&image) > 20, "the page looks blank");
     let arena = box_of(&image, ARENA_OUTLINE).expect("the arena's outline is drawn");
-    assert!(arena.2 - arena.0 > 400 && arena.3 - arena.1 > 80, "{arena:?}");
+    assert!(
+        arena.2 - arena.0 > 400 && arena.3 - arena.1 > 80,
+        "{arena:?}"
+    );
     for id in [11, 12, 13] {
         let colour = rgb_after(&dom, &format!("data-robot=\"{id}\""));
         let n = pixels_of(&image, colour, arena);
@@ -261,20 +275,18 @@ fn an_experiment_run_shows_the_devices_and_the_robots_odor_trace() {
     }
     let dir = tempfile::tempdir().unwrap();
     let config = rehearsal_fixture(dir.path(), 2.0, Some(3.0));
-    let (child, mut lines) = spawn_viewed(&[
-        "experiment",
-        "run",
-        "--config",
-        s(&config),
-        "--simulate",
-    ]);
+    let (child, mut lines) =
+        spawn_viewed(&["experiment", "run", "--config", s(&config), "--simulate"]);
     let (url, _) = url_and_run_end(&mut lines);
     let (dom, console) = open_url_in_chromium(&url);
     assert!(console.is_empty(), "console: {console:?}");
     // The devices after the run: the pump left as configured (stopped),
     // the trigger disabled after its pulses.
     assert!(dom.contains("id=\"pump\" data-running=\"false\""), "{dom}");
-    assert!(dom.contains("id=\"trigger\" data-enabled=\"false\""), "{dom}");
+    assert!(
+        dom.contains("id=\"trigger\" data-enabled=\"false\""),
+        "{dom}"
+    );
     let pulses: u64 = dom
         .split(" pulses")
         .next()

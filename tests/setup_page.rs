@@ -54,7 +54,8 @@ fn dechunk(mut data: &[u8]) -> Vec<u8> {
     let mut out = Vec::new();
     loop {
         let line = data.windows(2).position(|w| w == b"\r\n").unwrap();
-        let size = usize::from_str_radix(std::str::from_utf8(&data[..line]).unwrap().trim(), 16).unwrap();
+        let size =
+            usize::from_str_radix(std::str::from_utf8(&data[..line]).unwrap().trim(), 16).unwrap();
         if size == 0 {
             return out;
         }
@@ -85,7 +86,14 @@ impl Drop for Served {
 
 fn serve(session: &Path) -> Served {
     let mut child = Command::new(env!("CARGO_BIN_EXE_plumelab"))
-        .args(["track", "setup", "--session", s(session), "--view", "127.0.0.1:0"])
+        .args([
+            "track",
+            "setup",
+            "--session",
+            s(session),
+            "--view",
+            "127.0.0.1:0",
+        ])
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
         .spawn()
@@ -111,7 +119,12 @@ fn serve(session: &Path) -> Served {
 fn blobs_here(session: &Path, name: &str, frame: u64, threshold: Option<f64>) -> Vec<Blob> {
     let manifest = CaptureManifest::read(session).unwrap();
     let dir = session.parent().unwrap();
-    let mut camera = manifest.camera.iter().find(|c| c.name == name).unwrap().clone();
+    let mut camera = manifest
+        .camera
+        .iter()
+        .find(|c| c.name == name)
+        .unwrap()
+        .clone();
     if threshold.is_some() {
         camera.threshold = threshold;
     }
@@ -144,17 +157,22 @@ fn same_blobs(page: &Value, here: &[Blob]) {
     for (p, h) in page.iter().zip(here) {
         let colour = format!("{:?}", h.colour).to_lowercase();
         assert_eq!((&p.0, p.3), (&colour, h.area as u64));
-        assert!((p.1 - h.x).abs() < 1e-9 && (p.2 - h.y).abs() < 1e-9, "{p:?} {h:?}");
+        assert!(
+            (p.1 - h.x).abs() < 1e-9 && (p.2 - h.y).abs() < 1e-9,
+            "{p:?} {h:?}"
+        );
     }
 }
 
 fn chromium() -> Option<&'static str> {
-    ["chromium", "chromium-browser", "google-chrome"].into_iter().find(|name| {
-        Command::new("sh")
-            .args(["-c", &format!("command -v {name}")])
-            .output()
-            .is_ok_and(|o| o.status.success())
-    })
+    ["chromium", "chromium-browser", "google-chrome"]
+        .into_iter()
+        .find(|name| {
+            Command::new("sh")
+                .args(["-c", &format!("command -v {name}")])
+                .output()
+                .is_ok_and(|o| o.status.success())
+        })
 }
 
 /// The page at `url` in headless Chromium: its DOM after its script ran
@@ -175,8 +193,15 @@ fn chromium_page(browser: &str, url: &str, screenshot: Option<&Path>) -> String 
         None => args.push("--dump-dom".into()),
     }
     args.push(url.into());
-    let run = Command::new(browser).args(&args).output().expect("chromium runs");
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let run = Command::new(browser)
+        .args(&args)
+        .output()
+        .expect("chromium runs");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     String::from_utf8_lossy(&run.stdout).into_owned()
 }
 
@@ -196,7 +221,16 @@ fn the_setup_page_shows_the_blobs_changes_them_and_saves_the_manifest() {
     scripted_run(&script);
     let dir = tmp.path().join("video");
     ok_json(&[
-        "sim", "video", "--run", s(&script), "--seconds", "0.5", "--seed", "4", "--out", s(&dir),
+        "sim",
+        "video",
+        "--run",
+        s(&script),
+        "--seconds",
+        "0.5",
+        "--seed",
+        "4",
+        "--out",
+        s(&dir),
         "--json",
     ]);
     let session = dir.join("session.toml");
@@ -212,14 +246,32 @@ fn the_setup_page_shows_the_blobs_changes_them_and_saves_the_manifest() {
     // The camera with the most LEDs in the frame (robots 0 and 1 start
     // under cam2).
     let (k, blobs) = (0..cameras.len())
-        .map(|k| (k, json_of(address, "GET", &format!("/api/cameras/{k}/blobs?frame={FRAME}"), None)))
+        .map(|k| {
+            (
+                k,
+                json_of(
+                    address,
+                    "GET",
+                    &format!("/api/cameras/{k}/blobs?frame={FRAME}"),
+                    None,
+                ),
+            )
+        })
         .max_by_key(|(_, b)| b["accepted"].as_array().unwrap().len())
         .unwrap();
     let name = cameras[k]["name"].as_str().unwrap().to_string();
     assert_eq!(blobs["frame"], FRAME);
-    assert!(blobs["red"].as_u64().unwrap() >= 2 && blobs["green"].as_u64().unwrap() >= 2, "{blobs}");
+    assert!(
+        blobs["red"].as_u64().unwrap() >= 2 && blobs["green"].as_u64().unwrap() >= 2,
+        "{blobs}"
+    );
     same_blobs(&blobs, &blobs_here(&session, &name, FRAME, None));
-    let (status, before_jpeg) = http(address, "GET", &format!("/api/cameras/{k}/image.jpg?frame={FRAME}"), None);
+    let (status, before_jpeg) = http(
+        address,
+        "GET",
+        &format!("/api/cameras/{k}/image.jpg?frame={FRAME}"),
+        None,
+    );
     assert_eq!(status, 200);
     assert_eq!(&before_jpeg[..2], &[0xff, 0xd8], "a JPEG");
 
@@ -258,31 +310,57 @@ fn the_setup_page_shows_the_blobs_changes_them_and_saves_the_manifest() {
         changed["accepted"], blobs["accepted"],
         "threshold 200 finds other LEDs than 60"
     );
-    let (_, after_jpeg) = http(address, "GET", &format!("/api/cameras/{k}/image.jpg?frame={FRAME}"), None);
-    assert_ne!(after_jpeg, before_jpeg, "the image is drawn with the new blobs");
+    let (_, after_jpeg) = http(
+        address,
+        "GET",
+        &format!("/api/cameras/{k}/image.jpg?frame={FRAME}"),
+        None,
+    );
+    assert_ne!(
+        after_jpeg, before_jpeg,
+        "the image is drawn with the new blobs"
+    );
     if let Some(browser) = browser {
         let dom = chromium_page(browser, &page, None);
         let section = camera_section(&dom, k);
-        assert!(section.contains(&format!("data-red=\"{}\"", changed["red"])), "{section}");
-        assert!(section.contains("data-threshold=\"200\""), "the page shows the threshold: {section}");
+        assert!(
+            section.contains(&format!("data-red=\"{}\"", changed["red"])),
+            "{section}"
+        );
+        assert!(
+            section.contains("data-threshold=\"200\""),
+            "the page shows the threshold: {section}"
+        );
     }
     // Bad settings are refused by name.
     let mut bad = settings.clone();
     bad["min_area_px"] = json!(9000);
-    let (status, said) = http(address, "POST", &format!("/api/cameras/{k}/settings?frame={FRAME}"), Some(&bad));
+    let (status, said) = http(
+        address,
+        "POST",
+        &format!("/api/cameras/{k}/settings?frame={FRAME}"),
+        Some(&bad),
+    );
     assert_eq!(status, 400);
     assert!(String::from_utf8_lossy(&said).contains("min_area_px"));
 
     // A mask over the first LED: it is turned away as masked.
     settings["threshold"] = json!(60);
-    json_of(address, "POST", &format!("/api/cameras/{k}/settings?frame={FRAME}"), Some(&settings));
+    json_of(
+        address,
+        "POST",
+        &format!("/api/cameras/{k}/settings?frame={FRAME}"),
+        Some(&settings),
+    );
     let first = &blobs["accepted"][0];
     let (x, y) = (first["x"].as_f64().unwrap(), first["y"].as_f64().unwrap());
     let masked = json_of(
         address,
         "POST",
         &format!("/api/cameras/{k}/mask?frame={FRAME}"),
-        Some(&json!({"shapes": [{"kind": "rectangle", "x": x - 6.0, "y": y - 6.0, "width": 12.0, "height": 12.0}]})),
+        Some(
+            &json!({"shapes": [{"kind": "rectangle", "x": x - 6.0, "y": y - 6.0, "width": 12.0, "height": 12.0}]}),
+        ),
     );
     assert_eq!(
         masked["accepted"].as_array().unwrap().len() + 1,
@@ -296,7 +374,12 @@ fn the_setup_page_shows_the_blobs_changes_them_and_saves_the_manifest() {
         .any(|b| b["reason"] == "masked" && (b["x"].as_f64().unwrap() - x).abs() < 1.0));
     let mut saved_settings = settings.clone();
     saved_settings["threshold"] = json!(200);
-    json_of(address, "POST", &format!("/api/cameras/{k}/settings?frame={FRAME}"), Some(&saved_settings));
+    json_of(
+        address,
+        "POST",
+        &format!("/api/cameras/{k}/settings?frame={FRAME}"),
+        Some(&saved_settings),
+    );
 
     // Save: the manifest with threshold 200 and the mask, the old one kept.
     let saved = json_of(address, "POST", "/api/save", Some(&json!({})));
@@ -306,11 +389,23 @@ fn the_setup_page_shows_the_blobs_changes_them_and_saves_the_manifest() {
     let manifest = CaptureManifest::read(&session).unwrap();
     let camera = &manifest.camera[k];
     assert_eq!(camera.threshold, Some(200.0));
-    assert_eq!(camera.mask.as_deref(), Some(Path::new(&format!("{name}.mask.png"))));
-    assert!(manifest.camera.iter().enumerate().all(|(i, c)| i == k || c.mask.is_none()));
+    assert_eq!(
+        camera.mask.as_deref(),
+        Some(Path::new(&format!("{name}.mask.png")))
+    );
+    assert!(manifest
+        .camera
+        .iter()
+        .enumerate()
+        .all(|(i, c)| i == k || c.mask.is_none()));
     // The tracker reads the saved settings and mask back: the page's last
     // blobs are the detector's with them.
-    let last = json_of(address, "GET", &format!("/api/cameras/{k}/blobs?frame={FRAME}"), None);
+    let last = json_of(
+        address,
+        "GET",
+        &format!("/api/cameras/{k}/blobs?frame={FRAME}"),
+        None,
+    );
     same_blobs(&last, &blobs_here(&session, &name, FRAME, None));
     drop(served);
 
@@ -327,15 +422,30 @@ fn track_and_track_setup_keep_apart() {
     assert!(String::from_utf8_lossy(&missing.stderr).contains("--session <SESSION>"));
     // Tracking's arguments are not setup's, nor the other way round.
     let mixed = plumelab(&["track", "--session", "s.toml", "--out", "x.mcap", "setup"]);
-    assert_eq!(mixed.status.code(), Some(2), "{}", String::from_utf8_lossy(&mixed.stderr));
+    assert_eq!(
+        mixed.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&mixed.stderr)
+    );
     let mixed = plumelab(&["track", "setup", "--session", "s.toml", "--out", "x.mcap"]);
     assert_eq!(mixed.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&mixed.stderr).contains("--out"));
     // A manifest that is not there is named.
-    let absent = plumelab(&["track", "setup", "--session", "no-such.toml", "--view", "127.0.0.1:0"]);
+    let absent = plumelab(&[
+        "track",
+        "setup",
+        "--session",
+        "no-such.toml",
+        "--view",
+        "127.0.0.1:0",
+    ]);
     assert_eq!(absent.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&absent.stderr).contains("no-such.toml"));
     let help = plumelab(&["track", "setup", "--help"]);
     let help = String::from_utf8_lossy(&help.stdout);
-    assert!(help.contains("session.toml.bak") && help.contains("--view"), "{help}");
+    assert!(
+        help.contains("session.toml.bak") && help.contains("--view"),
+        "{help}"
+    );
 }

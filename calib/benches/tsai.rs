@@ -125,7 +125,10 @@ fn minimax_against_a_slow_search() {
     let max_of = |x: &[f64]| problem.errors(x).into_iter().fold(0.0, f64::max);
     let mut reached = Vec::new();
     for (label, settings) in [
-        ("every point at once (earlier)", MinimaxSettings::EVERY_POINT),
+        (
+            "every point at once (earlier)",
+            MinimaxSettings::EVERY_POINT,
+        ),
         ("active set (now)", MinimaxSettings::ACTIVE_SET),
     ] {
         let t = Instant::now();

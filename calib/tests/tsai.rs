@@ -736,5 +736,8 @@ fn on_a_lens_the_model_cannot_fit_the_max_objective_reaches_a_long_searchs_minim
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(63);
     let (_, minimax, searched) =
         max_fit_against_a_random_search(&points, truth.params.lens_height(), &mut rng);
-    assert!(minimax <= searched + 2e-4, "minimax {minimax}, random search {searched}");
+    assert!(
+        minimax <= searched + 2e-4,
+        "minimax {minimax}, random search {searched}"
+    );
 }

@@ -52,7 +52,9 @@ pub use error::{ExperimentError, FrameError};
 /// A complete, commented `EXPERIMENT.toml` (`experiment/EXPERIMENT.example.toml`),
 /// with a `[simulate]` section, to start from.
 pub const EXAMPLE_CONFIG: &str = include_str!("../EXPERIMENT.example.toml");
-pub use run::{run_experiment, run_experiment_watched, DeviceAfter, ExperimentEvent, ExperimentSummary, Rig};
+pub use run::{
+    run_experiment, run_experiment_watched, DeviceAfter, ExperimentEvent, ExperimentSummary, Rig,
+};
 pub use simulate::{CameraFaults, CameraFaultsError, Rehearsal, RehearsalFaults, RehearsalReport};
 pub use telemetry::{
     read_team_odor, stop_sentence, team_odor_sentence, threshold_sentence, RobotSentence,

@@ -34,8 +34,8 @@ use devices::{FlowCalibration, LinkOptions, Pump, SafeState, SentenceLog, Trigge
 use pages::{DeviceStates, LiveCamera, LiveFeed, LivePump, LiveScene, LiveTrigger};
 use serde::{Deserialize, Serialize};
 use tracker::{
-    FrameObserver, FrameOutput, NewRunFile, OnDroppedCamera, PoseClock, RecordChecks, RecordConfig, RecordEnd,
-    RecordError, RecordEvent, Recorder, FLUSH_INTERVAL,
+    FrameObserver, FrameOutput, NewRunFile, OnDroppedCamera, PoseClock, RecordChecks, RecordConfig,
+    RecordEnd, RecordError, RecordEvent, Recorder, FLUSH_INTERVAL,
 };
 
 use crate::cameras::{missed_frame_event, CameraRig, FrameCheck, LabCameras};
@@ -246,7 +246,9 @@ impl Devices {
     fn saw_pump(&mut self, state: &devices::PumpState, flow_l_min: Option<f64>) {
         let flow_l_min = match self.states.pump {
             _ if !state.running => None,
-            Some(LivePump { flow_l_min: kept, .. }) if flow_l_min.is_none() => kept,
+            Some(LivePump {
+                flow_l_min: kept, ..
+            }) if flow_l_min.is_none() => kept,
             _ => flow_l_min,
         };
         self.states.pump = Some(LivePump {
@@ -322,13 +324,13 @@ impl Devices {
             Ok(s) => {
                 self.saw_trigger(&s);
                 DeviceAfter {
-                state: format!(
-                    "{} at {} ms",
-                    if s.enabled { "enabled" } else { "disabled" },
-                    s.interval_ms
-                ),
-                safe: Some(!s.enabled),
-            }
+                    state: format!(
+                        "{} at {} ms",
+                        if s.enabled { "enabled" } else { "disabled" },
+                        s.interval_ms
+                    ),
+                    safe: Some(!s.enabled),
+                }
             }
             Err(e) => DeviceAfter {
                 state: format!("cannot be read: {e}"),
@@ -339,13 +341,13 @@ impl Devices {
             Ok(s) => {
                 self.saw_pump(&s, None);
                 DeviceAfter {
-                state: if s.running {
-                    format!("running at {} %", s.speed_percent())
-                } else {
-                    "stopped".into()
-                },
-                safe: Some(s.running == (after == PumpAfter::Keep)),
-            }
+                    state: if s.running {
+                        format!("running at {} %", s.speed_percent())
+                    } else {
+                        "stopped".into()
+                    },
+                    safe: Some(s.running == (after == PumpAfter::Keep)),
+                }
             }
             Err(e) => DeviceAfter {
                 state: format!("cannot be read: {e}"),
@@ -647,7 +649,9 @@ impl<'a> ExperimentRun<'a> {
             let cameras = rig.cameras.names().into_iter();
             live.set_scene(LiveScene::of_run(
                 &metadata,
-                cameras.map(|name| LiveCamera { name, size: None }).collect(),
+                cameras
+                    .map(|name| LiveCamera { name, size: None })
+                    .collect(),
             ));
         }
         let recorder = Recorder::start(
@@ -835,13 +839,12 @@ impl<'a> ExperimentRun<'a> {
         self.rig
             .cameras
             .triggered(Duration::from_millis(trigger.interval_ms as u64));
+        // Watching must not change the run: a failed read only leaves the
+        // page's trigger state until the next poll.
         if self.devices.live.is_some() {
-            let state = self
-                .devices
-                .trigger
-                .status()
-                .map_err(|e| trigger_fault(&self.devices.trigger_port, e))?;
-            self.devices.saw_trigger(&state);
+            if let Ok(state) = self.devices.trigger.status() {
+                self.devices.saw_trigger(&state);
+            }
         }
         self.devices
             .record_sentences(&mut self.recorder, self.started)?;

@@ -39,8 +39,20 @@ fn a_saved_manifest_reads_back_equal_and_the_old_file_is_kept_byte_for_byte() {
     assert_eq!(read.frame_rate_hz, 15.0);
     let cam5 = &read.camera[0];
     assert_eq!(
-        (cam5.threshold, cam5.min_area_px, cam5.max_area_px, cam5.min_compactness, cam5.roi),
-        (Some(45.0), Some(6), Some(900), Some(0.5), Some([10, 20, 1000, 700]))
+        (
+            cam5.threshold,
+            cam5.min_area_px,
+            cam5.max_area_px,
+            cam5.min_compactness,
+            cam5.roi
+        ),
+        (
+            Some(45.0),
+            Some(6),
+            Some(900),
+            Some(0.5),
+            Some([10, 20, 1000, 700])
+        )
     );
     assert_eq!(read.camera[1].min_area_px, None);
 
@@ -55,7 +67,10 @@ fn a_saved_manifest_reads_back_equal_and_the_old_file_is_kept_byte_for_byte() {
     // The same format: the saved text parses as the hand-written one did
     // and says the new values in TOML's own words.
     let text = std::fs::read_to_string(&path).unwrap();
-    assert!(text.contains("threshold = 70.0") && text.contains("max_area_px = 400"), "{text}");
+    assert!(
+        text.contains("threshold = 70.0") && text.contains("max_area_px = 400"),
+        "{text}"
+    );
     assert!(!text.contains('#'), "comments are not kept: {text}");
 
     // A second save keeps the first backup and adds another.
@@ -74,7 +89,10 @@ fn a_manifest_that_would_not_read_back_is_not_saved() {
     let mut bad = CaptureManifest::read(&path).unwrap();
     bad.camera[0].min_area_px = Some(1000); // above max_area_px = 900
     let error = bad.save(&path).unwrap_err().to_string();
-    assert!(error.contains("cam5") && error.contains("min_area_px"), "{error}");
+    assert!(
+        error.contains("cam5") && error.contains("min_area_px"),
+        "{error}"
+    );
     assert_eq!(std::fs::read_to_string(&path).unwrap(), HANDWRITTEN);
     assert!(!dir.path().join("session.toml.bak").exists());
 }

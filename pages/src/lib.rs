@@ -26,7 +26,7 @@
 //! assert!(address.ip().is_loopback());
 //! let server = PageServer::start(address, router).unwrap();
 //! let mut stream = std::net::TcpStream::connect(server.address()).unwrap();
-//! stream.write_all(b"GET / HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n").unwrap();
+//! stream.write_all(b"GET / HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n").unwrap();
 //! let mut reply = String::new();
 //! stream.read_to_string(&mut reply).unwrap();
 //! assert!(reply.starts_with("HTTP/1.1 200") && reply.ends_with("arena"));
@@ -40,9 +40,7 @@ mod server;
 mod setup;
 
 pub use events::EventChannel;
-pub use live::{
-    DeviceStates, LiveCamera, LiveFeed, LivePage, LivePump, LiveScene, LiveTrigger,
-};
+pub use live::{DeviceStates, LiveCamera, LiveFeed, LivePage, LivePump, LiveScene, LiveTrigger};
 pub use server::{view_address, PageError, PageServer};
 pub use setup::{
     setup_router, BlobView, CameraSummary, DetectorSettings, FrameBlobs, MaskShape, Saved,

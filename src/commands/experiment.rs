@@ -9,8 +9,8 @@ use anyhow::Context;
 use clap::{Args, Subcommand};
 use devices::Faults;
 use experiment::{
-    run_experiment_watched, CameraFaults, ExperimentConfig, ExperimentEvent, ExperimentSummary, Rehearsal,
-    RehearsalFaults, Rig,
+    run_experiment_watched, CameraFaults, ExperimentConfig, ExperimentEvent, ExperimentSummary,
+    Rehearsal, RehearsalFaults, Rig,
 };
 use serde::Serialize;
 
@@ -69,6 +69,10 @@ fn run_one(args: RunArgs, out: &Output) -> anyhow::Result<ExitCode> {
         ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst))
             .context("cannot catch Ctrl-C")?;
     }
+    // Served before any device opens: an address in use is said before
+    // the lab is touched. The run's own scene (arena, source, obstacles,
+    // cameras) comes once it starts.
+    let page = args.view.serve(pages::LiveScene::default())?;
     let (rehearsal, rig) = if args.simulate {
         let faults = RehearsalFaults {
             trigger: args.trigger_faults.unwrap_or_default(),
@@ -83,8 +87,6 @@ fn run_one(args: RunArgs, out: &Output) -> anyhow::Result<ExitCode> {
     // On a terminal the recording's progress is one line, rewritten; in a
     // log, a line per flush (what a supervisor or a test reads).
     let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
-    // The run's own scene (arena, source, obstacles, cameras) comes once it starts.
-    let page = args.view.serve(pages::LiveScene::default())?;
     let live = page.as_ref().map(|p| p.feed());
     let summary = run_experiment_watched(&config, rig, &stop, live, &mut |event| match event {
         ExperimentEvent::Step(what) => eprintln!("{what}"),

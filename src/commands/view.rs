@@ -47,7 +47,10 @@ impl ViewArgs {
         let Some(hold) = self.view_hold.filter(|s| *s > 0.0) else {
             return;
         };
-        eprintln!("live page kept up {hold} s at {} (Ctrl-C ends it)", page.url());
+        eprintln!(
+            "live page kept up {hold} s at {} (Ctrl-C ends it)",
+            page.url()
+        );
         let until = Instant::now() + Duration::from_secs_f64(hold);
         while Instant::now() < until && !stop.load(Ordering::SeqCst) {
             std::thread::sleep(Duration::from_millis(100));

@@ -52,14 +52,15 @@ fn main() {
     for _ in 0..2 {
         for frames_ahead in [0, DecodeOptions::default().frames_ahead] {
             let (took, robots) = track(&session, floor_m, frames_ahead);
-            let best = if frames_ahead == 0 { &mut old } else { &mut new };
+            let best = if frames_ahead == 0 {
+                &mut old
+            } else {
+                &mut new
+            };
             *best = best.min(took.as_secs_f64());
             match &reference {
                 None => reference = Some(robots),
-                Some(r) => assert!(
-                    *r == robots,
-                    "decoding ahead changed the tracked robots"
-                ),
+                Some(r) => assert!(*r == robots, "decoding ahead changed the tracked robots"),
             }
         }
     }
@@ -137,7 +138,11 @@ fn main() {
 }
 
 /// Tracks the session to its end: the time, and every frame's robots.
-fn track(session: &Path, floor_m: (f64, f64), frames_ahead: usize) -> (Duration, Vec<(u64, Vec<TrackedRobot>)>) {
+fn track(
+    session: &Path,
+    floor_m: (f64, f64),
+    frames_ahead: usize,
+) -> (Duration, Vec<(u64, Vec<TrackedRobot>)>) {
     let mut tracker = Tracker::open(
         session,
         TrackingOptions {

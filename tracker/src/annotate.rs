@@ -16,7 +16,9 @@ const TRAIL: usize = 60;
 
 /// Writes one annotated video per camera.
 pub struct Annotator {
-    writers: Vec<(videoio::VideoWriter, (i32, i32))>,
+    /// By camera; `None` for a camera without images (a SwisTrack
+    /// instance giving world positions).
+    writers: Vec<Option<(videoio::VideoWriter, (i32, i32))>>,
     trails: Vec<BTreeMap<u32, VecDeque<Point>>>,
     /// The files written.
     pub files: Vec<PathBuf>,
@@ -34,6 +36,10 @@ impl Annotator {
         let mut files = Vec::new();
         let fourcc = videoio::VideoWriter::fourcc('F', 'F', 'V', '1').map_err(cv)?;
         for (name, w, h) in cameras {
+            if *w == 0 || *h == 0 {
+                writers.push(None);
+                continue;
+            }
             let path = dir.join(format!("{name}.annotated.mkv"));
             let size = (*w as i32, *h as i32);
             let writer = videoio::VideoWriter::new(
@@ -50,7 +56,7 @@ impl Annotator {
                     path.display()
                 )));
             }
-            writers.push((writer, size));
+            writers.push(Some((writer, size)));
             files.push(path);
         }
         Ok(Annotator {
@@ -77,7 +83,9 @@ impl Annotator {
         }
         for (k, c) in out.cameras.iter().enumerate() {
             let Some(bytes) = &c.image else { continue };
-            let (writer, (w, h)) = &mut self.writers[k];
+            let Some((writer, (w, h))) = self.writers[k].as_mut() else {
+                continue;
+            };
             let flat = Mat::new_rows_cols_with_data(*h, 3 * *w, bytes).map_err(cv)?;
             let mut image = flat.reshape(3, *h).map_err(cv)?.try_clone().map_err(cv)?;
             let at = |x: f64, y: f64| Point::new(x.round() as i32, y.round() as i32);
@@ -153,7 +161,7 @@ impl Annotator {
 
     /// Closes the videos.
     pub fn finish(mut self) -> std::io::Result<Vec<PathBuf>> {
-        for (writer, _) in &mut self.writers {
+        for (writer, _) in self.writers.iter_mut().flatten() {
             writer.release().map_err(cv)?;
         }
         Ok(self.files)

@@ -378,7 +378,8 @@ pub fn explain_blobs(image: &BgrImage, config: &DetectorConfig) -> ExplainedBlob
                     !((r.x..r.x + r.width).contains(&px) && (r.y..r.y + r.height).contains(&py))
                 }) {
                     Rejection::OutsideRoi
-                } else if mask.is_some_and(|m| !m.allows(px.min(m.width - 1), py.min(m.height - 1))) {
+                } else if mask.is_some_and(|m| !m.allows(px.min(m.width - 1), py.min(m.height - 1)))
+                {
                     Rejection::Masked
                 } else {
                     // Inside and unmasked: the first scan saw it.
@@ -405,7 +406,11 @@ fn usable_mask<'a>(image: &BgrImage, config: &'a DetectorConfig) -> Option<&'a M
 
 /// Both colours' connected components of lit pixels, inside the ROI and
 /// the mask when `restricted` (else over the whole frame).
-fn components(image: &BgrImage, config: &DetectorConfig, restricted: bool) -> (Components, Components) {
+fn components(
+    image: &BgrImage,
+    config: &DetectorConfig,
+    restricted: bool,
+) -> (Components, Components) {
     let whole = Roi {
         x: 0,
         y: 0,
@@ -479,7 +484,9 @@ mod tests {
     /// A dark frame with red squares (x, y, side) and one red streak.
     fn frame(w: usize, h: usize, squares: &[(usize, usize, usize)]) -> Vec<u8> {
         let mut px = vec![12u8; 3 * w * h];
-        let mut paint = |x: usize, y: usize| px[3 * (y * w + x)..3 * (y * w + x) + 3].copy_from_slice(&[20, 30, 230]);
+        let mut paint = |x: usize, y: usize| {
+            px[3 * (y * w + x)..3 * (y * w + x) + 3].copy_from_slice(&[20, 30, 230])
+        };
         for &(x0, y0, side) in squares {
             for y in y0..y0 + side {
                 for x in x0..x0 + side {
@@ -499,7 +506,17 @@ mod tests {
         let (w, h) = (120, 80);
         // A 1-pixel speck, a 40x40 flood, two LEDs (one at x 90, outside the
         // ROI below), one LED under the mask.
-        let px = frame(w, h, &[(2, 2, 1), (60, 2, 40), (10, 20, 3), (90, 50, 3), (30, 50, 3)]);
+        let px = frame(
+            w,
+            h,
+            &[
+                (2, 2, 1),
+                (60, 2, 40),
+                (10, 20, 3),
+                (90, 50, 3),
+                (30, 50, 3),
+            ],
+        );
         let image = BgrImage::new(w, h, &px).unwrap();
         let mut mask = Mask {
             width: w,
@@ -514,7 +531,12 @@ mod tests {
         let config = DetectorConfig {
             min_area: 4,
             max_area: 500,
-            roi: Some(Roi { x: 0, y: 0, width: 80, height: 80 }),
+            roi: Some(Roi {
+                x: 0,
+                y: 0,
+                width: 80,
+                height: 80,
+            }),
             mask: Some(mask),
             ..DetectorConfig::default()
         };
@@ -542,7 +564,10 @@ mod tests {
             ]
         );
         // Reds only here, in the order of detect_blobs's colours.
-        assert!(explained.rejected.iter().all(|r| r.blob.colour == LedColour::Red));
+        assert!(explained
+            .rejected
+            .iter()
+            .all(|r| r.blob.colour == LedColour::Red));
     }
 
     #[test]

@@ -122,9 +122,14 @@ impl FrameSource {
     }
 
     /// From now on decodes up to `frames` frames ahead on a thread of its
-    /// own (0: keeps decoding when asked). The frames are the same.
+    /// own (0: keeps decoding when asked). The frames are the same. Files
+    /// and image sequences only: a device (`v4l2:`, `gst:`) delivers at its
+    /// own rate anyway, and a thread blocked in its read (a camera whose
+    /// trigger stopped) would hold the session's end for the device's
+    /// timeout, or for ever.
     pub fn decode_ahead(&mut self, frames: usize) {
-        if frames == 0 {
+        let device = self.input.starts_with("v4l2:") || self.input.starts_with("gst:");
+        if frames == 0 || device {
             return;
         }
         self.reader = match std::mem::replace(&mut self.reader, Reader::Moving) {

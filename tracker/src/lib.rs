@@ -110,9 +110,9 @@ pub use pair::{
 };
 pub use pulse::{CameraPulses, MissedFrame, PairedPulse, PulseError, PulsePairing};
 pub use record::{
-    record_tracking, CameraFiles, DroppedCamera, FrameObserver, LiveLatency, NewRunFile, NmeaOut, OnDroppedCamera,
-    PoseClock, RecordChecks, RecordConfig, RecordEnd, RecordError, RecordEvent, RecordSummary,
-    Recorder, FLUSH_INTERVAL,
+    record_tracking, CameraFiles, DroppedCamera, FrameObserver, LiveLatency, NewRunFile, NmeaOut,
+    OnDroppedCamera, PoseClock, RecordChecks, RecordConfig, RecordEnd, RecordError, RecordEvent,
+    RecordSummary, Recorder, FLUSH_INTERVAL,
 };
 pub use reflections::{StaticBlobConfig, StaticBlobs};
 pub use swistrack_camera::{SwisTrackError, SWISTRACK_WORLD_SD_M};

@@ -1089,7 +1089,10 @@ mod tests {
         struct Seen(std::sync::Mutex<Vec<(u64, f64, usize)>>);
         impl FrameObserver for Seen {
             fn frame_recorded(&self, frame: &FrameOutput, t: f64) {
-                self.0.lock().unwrap().push((frame.frame, t, frame.robots.len()));
+                self.0
+                    .lock()
+                    .unwrap()
+                    .push((frame.frame, t, frame.robots.len()));
             }
         }
         let seen = Arc::new(Seen::default());
@@ -1101,7 +1104,12 @@ mod tests {
         let mut recorder = Recorder::start(config, &mut |_| {}).unwrap();
         let list = vec![frame(0, &[]), frame(1, &[]), frame(2, &["cam2"])];
         recorder
-            .run(&mut frames(list), &AtomicBool::new(false), &mut (), &mut |_| {})
+            .run(
+                &mut frames(list),
+                &AtomicBool::new(false),
+                &mut (),
+                &mut |_| {},
+            )
             .unwrap();
         assert_eq!(*seen.0.lock().unwrap(), [(0, 0.0, 1), (1, 0.1, 1)]);
     }

@@ -74,8 +74,10 @@ pub(crate) struct SwisTrackCamera {
     stream: TcpStream,
     stall: Duration,
     frame_rate_hz: f64,
-    /// The arrival rule's origin: when the session connected.
-    connected: Instant,
+    /// The arrival rule's origin: the tracker's first ask for a frame, when
+    /// the other cameras' frame 0 is read too (not the connection, which
+    /// comes before the session's start-up and any wait for clients).
+    origin: Option<Instant>,
     /// The LEDs' image distance, pixels, for image positions.
     led_distance_px: f64,
     /// The pulse of the last step given.
@@ -129,7 +131,7 @@ impl SwisTrackCamera {
             stream,
             stall: Duration::from_secs_f64(f64::from(stall_frames) / frame_rate_hz),
             frame_rate_hz,
-            connected: Instant::now(),
+            origin: None,
             led_distance_px,
             last_pulse: None,
             steps: 0,
@@ -145,6 +147,7 @@ impl SwisTrackCamera {
         marker_height_m: f64,
         floor: Option<(f64, f64)>,
     ) -> Result<(u64, CameraFrame), String> {
+        let origin = *self.origin.get_or_insert_with(Instant::now);
         let deadline = Instant::now() + self.stall;
         loop {
             let wait = deadline.saturating_duration_since(Instant::now());
@@ -175,10 +178,10 @@ impl SwisTrackCamera {
                     // A step without a frame number cannot be placed.
                     None => continue,
                 },
+                // Steps from before the session started belong to no frame.
+                SwisTrackFrames::Arrival if arrived < origin => continue,
                 SwisTrackFrames::Arrival => {
-                    let period = arrived
-                        .saturating_duration_since(self.connected)
-                        .as_secs_f64()
+                    let period = arrived.saturating_duration_since(origin).as_secs_f64()
                         * self.frame_rate_hz;
                     let pulse = period.floor() as u64;
                     // Two steps in one period (jitter): the later one the

@@ -649,7 +649,8 @@ impl Tracker {
     /// Frames that arrived in memory (a live capture of one's own, or
     /// rendered frames), each camera's with the pulse it was exposed on, in
     /// any grouping: a camera's own frames in the order of their pulses.
-    /// Detection runs in parallel, one thread per frame; the frames wait
+    /// Detection runs in parallel, one thread per camera taking its frames
+    /// in pulse order (its floor spots learn in sequence); the frames wait
     /// to be paired by pulse ([`Tracker::paired_frame`]).
     pub fn receive_images(&mut self, images: &[PulsedImage<'_>]) -> Result<(), PulseError> {
         let cameras = self.cameras.len();

@@ -229,8 +229,7 @@ fn a_background_frame_makes_its_blobs_floor_from_the_first_frame() {
     let dir = tempfile::tempdir().unwrap();
     let cameras: Vec<_> = synth::lab_cameras().into_iter().take(1).collect();
     let camera = cameras[0].camera;
-    synth::write_capture_manifest(dir.path(), &cameras, 10.0, 0.1, |n| format!("{n}.mkv"))
-        .unwrap();
+    synth::write_capture_manifest(dir.path(), &cameras, 10.0, 0.1, |n| format!("{n}.mkv")).unwrap();
     let (red, green) = ([20, 30, 240], [30, 230, 20]);
     // The floor: a red spot. A robot whose red LED is hidden stands with its
     // green one the LED spacing from the spot: a false robot, unless the
@@ -261,8 +260,14 @@ fn a_background_frame_makes_its_blobs_floor_from_the_first_frame() {
             .sum();
         Ok::<usize, tracker::TrackError>(robots)
     };
-    assert_eq!(robots_with(&[]).unwrap(), 8, "without the background: a false robot from frame 3");
+    assert_eq!(
+        robots_with(&[]).unwrap(),
+        8,
+        "without the background: a false robot from frame 3"
+    );
     assert_eq!(robots_with(&[("cam1", "background.ppm")]).unwrap(), 0);
-    let e = robots_with(&[("cam1", "gone.ppm")]).unwrap_err().to_string();
+    let e = robots_with(&[("cam1", "gone.ppm")])
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("camera cam1") && e.contains("gone.ppm"), "{e}");
 }

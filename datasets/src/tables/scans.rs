@@ -47,12 +47,13 @@ pub fn write_scans(out_dir: &Path, scans: &[StoredScan]) -> Result<Vec<PathBuf>,
         }
     }
     let written = written?;
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source: std::io::Error| TablesError::Write { path, source }
+    };
+    restore_interrupted(out_dir).map_err(io(out_dir))?;
     for table in [SCANS_TABLE, SCAN_POINTS_TABLE] {
         let (dir, old) = (out_dir.join(table), out_dir.join(format!(".{table}.old")));
-        let io = |path: &Path| {
-            let path = path.to_path_buf();
-            move |source: std::io::Error| TablesError::Write { path, source }
-        };
         if old.exists() {
             fs::remove_dir_all(&old).map_err(io(&old))?;
         }
@@ -61,7 +62,11 @@ pub fn write_scans(out_dir: &Path, scans: &[StoredScan]) -> Result<Vec<PathBuf>,
         }
         let new = staged(table);
         if new.exists() {
-            fs::rename(&new, &dir).map_err(io(&new))?;
+            if let Err(e) = fs::rename(&new, &dir) {
+                // The old table back in its place: nothing lost.
+                let _ = fs::rename(&old, &dir);
+                return Err(io(&new)(e));
+            }
         }
         if old.exists() {
             fs::remove_dir_all(&old).map_err(io(&old))?;
@@ -71,6 +76,18 @@ pub fn write_scans(out_dir: &Path, scans: &[StoredScan]) -> Result<Vec<PathBuf>,
         .into_iter()
         .map(|(table, rest)| out_dir.join(table).join(rest))
         .collect())
+}
+
+/// A store cut between its renames (a crash, a full disk) leaves a table
+/// only as `.TABLE.old`: put it back, so the next read or store sees it.
+fn restore_interrupted(out_dir: &Path) -> std::io::Result<()> {
+    for table in [SCANS_TABLE, SCAN_POINTS_TABLE] {
+        let (dir, old) = (out_dir.join(table), out_dir.join(format!(".{table}.old")));
+        if old.exists() && !dir.exists() {
+            fs::rename(&old, &dir)?;
+        }
+    }
+    Ok(())
 }
 
 /// Writes the tables of `scans` into `staged(table)`; returns each file as
@@ -204,6 +221,10 @@ fn frames(scans: &[&StoredScan]) -> PolarsResult<[DataFrame; 2]> {
 /// Every scan stored in the export folder `root`, in the order of their
 /// partitions, then rows; none where it holds no scans.
 pub fn read_scans(root: &Path) -> Result<Vec<StoredScan>, TablesError> {
+    restore_interrupted(root).map_err(|source| TablesError::Write {
+        path: root.to_path_buf(),
+        source,
+    })?;
     let mut out: Vec<StoredScan> = Vec::new();
     for part in partition_files(root, SCANS_TABLE)? {
         let df = read_frame(&part.path)?;

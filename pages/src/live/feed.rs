@@ -286,7 +286,10 @@ impl FrameObserver for LiveFeed {
         let frames_per_second = match (state.arrivals.front(), state.arrivals.back()) {
             (Some(first), Some(last)) if state.arrivals.len() > 1 => {
                 (state.arrivals.len() - 1) as f64
-                    / last.saturating_duration_since(*first).as_secs_f64().max(1e-9)
+                    / last
+                        .saturating_duration_since(*first)
+                        .as_secs_f64()
+                        .max(1e-9)
             }
             _ => 0.0,
         };
@@ -319,11 +322,7 @@ impl FrameObserver for LiveFeed {
                     heading: r.heading,
                 })
                 .collect(),
-            pairs: frame
-                .cameras
-                .iter()
-                .map(|c| c.pairs.len())
-                .collect(),
+            pairs: frame.cameras.iter().map(|c| c.pairs.len()).collect(),
             missed: frame.missed.clone(),
             dropped: state.dropped.clone(),
         };
@@ -333,11 +332,18 @@ impl FrameObserver for LiveFeed {
         let cameras = state.scene.cameras.clone();
         state.last_thumbnail.resize(cameras.len(), None);
         for (k, c) in frame.cameras.iter().enumerate() {
-            let (Some(pixels), Some(LiveCamera { size: Some(size), .. })) = (&c.image, cameras.get(k))
+            let (
+                Some(pixels),
+                Some(LiveCamera {
+                    size: Some(size), ..
+                }),
+            ) = (&c.image, cameras.get(k))
             else {
                 continue;
             };
-            if state.last_thumbnail[k].is_some_and(|last| now.duration_since(last) < THUMBNAIL_INTERVAL) {
+            if state.last_thumbnail[k]
+                .is_some_and(|last| now.duration_since(last) < THUMBNAIL_INTERVAL)
+            {
                 continue;
             }
             let job = ThumbnailJob {

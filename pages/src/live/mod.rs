@@ -9,7 +9,7 @@
 //!   page. It watches the tracker's loop as its
 //!   [`tracker::FrameObserver`], never blocking it: events to slow pages
 //!   are dropped, a thumbnail is encoded on a thread of its own and
-//!   skipped while the last one is still being encoded.
+//!   skipped while eight frames already wait for it.
 //! - [`LiveScene`], [`LiveCamera`]: the run's arena, source, obstacles and
 //!   cameras, as the page draws them.
 //! - [`DeviceStates`]: the pump and the trigger box as last read.

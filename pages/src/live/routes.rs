@@ -22,7 +22,12 @@ pub(super) fn router(feed: Arc<LiveFeed>) -> Router {
         .route("/", get(|| async { Html(PAGE) }))
         .route(
             "/live.js",
-            get(|| async { ([(header::CONTENT_TYPE, "text/javascript; charset=utf-8")], SCRIPT) }),
+            get(|| async {
+                (
+                    [(header::CONTENT_TYPE, "text/javascript; charset=utf-8")],
+                    SCRIPT,
+                )
+            }),
         )
         .route(
             "/live.css",

@@ -13,7 +13,9 @@ use crate::EventChannel;
 
 /// A thumbnail's width, pixels.
 const THUMBNAIL_WIDTH: i32 = 320;
-/// Frames waiting for the encoder before new ones are skipped.
+/// Frames waiting for the encoder before new ones are skipped: one queue
+/// for every camera, so enough for each of the lab's six to have one
+/// waiting (each a full frame's copy, 2.4 MB at 1024 x 768).
 const QUEUED_FRAMES: usize = 8;
 /// JPEG quality, 0-100.
 const JPEG_QUALITY: i32 = 75;
@@ -140,7 +142,11 @@ mod tests {
         let (w, h) = (640usize, 480usize);
         let mut pixels = vec![0u8; 3 * w * h];
         for (i, p) in pixels.chunks_mut(3).enumerate() {
-            p.copy_from_slice(if i % w < w / 2 { &[0, 0, 255] } else { &[0, 255, 0] });
+            p.copy_from_slice(if i % w < w / 2 {
+                &[0, 0, 255]
+            } else {
+                &[0, 255, 0]
+            });
         }
         let job = ThumbnailJob {
             camera: 0,

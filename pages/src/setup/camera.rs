@@ -6,7 +6,10 @@ use std::path::{Path, PathBuf};
 
 use lab::CaptureCamera;
 use serde::{Deserialize, Serialize};
-use tracker::{camera_detector, explain_blobs, BgrImage, DetectorConfig, ExplainedBlobs, FrameSource, Mask, Roi};
+use tracker::{
+    camera_detector, explain_blobs, BgrImage, DetectorConfig, ExplainedBlobs, FrameSource, Mask,
+    Roi,
+};
 
 use super::SetupError;
 
@@ -47,7 +50,10 @@ impl DetectorSettings {
             reason,
         };
         if self.threshold == 0 || self.threshold == 255 {
-            return Err(bad(format!("threshold {} is not from 1 to 254", self.threshold)));
+            return Err(bad(format!(
+                "threshold {} is not from 1 to 254",
+                self.threshold
+            )));
         }
         if self.min_area_px > self.max_area_px {
             return Err(bad(format!(
@@ -233,7 +239,11 @@ impl SetupCamera {
 
     /// Paints `shapes` black (ignored) on the mask; `clear` first makes
     /// every pixel looked at again.
-    pub(super) fn paint_mask(&mut self, clear: bool, shapes: &[MaskShape]) -> Result<(), SetupError> {
+    pub(super) fn paint_mask(
+        &mut self,
+        clear: bool,
+        shapes: &[MaskShape],
+    ) -> Result<(), SetupError> {
         let (w, h) = (self.size.0 as usize, self.size.1 as usize);
         let mut mask = match (clear, self.detector.mask.take()) {
             (false, Some(mask)) => mask,
@@ -255,5 +265,7 @@ impl SetupCamera {
 
 /// An image's pixels without row padding.
 fn packed(image: &BgrImage) -> Vec<u8> {
-    (0..image.height).flat_map(|y| image.row(y).iter().copied()).collect()
+    (0..image.height)
+        .flat_map(|y| image.row(y).iter().copied())
+        .collect()
 }

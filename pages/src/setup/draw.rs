@@ -51,8 +51,14 @@ pub(super) fn annotated_jpeg(
     blobs: &ExplainedBlobs,
 ) -> Result<Vec<u8>, String> {
     let (w, h) = (image.width as i32, image.height as i32);
-    let mut pixels: Vec<u8> = (0..image.height).flat_map(|y| image.row(y).iter().copied()).collect();
-    if let Some(mask) = detector.mask.as_ref().filter(|m| (m.width, m.height) == (image.width, image.height)) {
+    let mut pixels: Vec<u8> = (0..image.height)
+        .flat_map(|y| image.row(y).iter().copied())
+        .collect();
+    if let Some(mask) = detector
+        .mask
+        .as_ref()
+        .filter(|m| (m.width, m.height) == (image.width, image.height))
+    {
         for (i, &allowed) in mask.data.iter().enumerate() {
             if allowed == 0 {
                 let p = &mut pixels[3 * i..3 * i + 3];
@@ -68,7 +74,12 @@ pub(super) fn annotated_jpeg(
     if let Some(roi) = detector.roi {
         imgproc::rectangle(
             &mut mat,
-            Rect::new(roi.x as i32, roi.y as i32, roi.width as i32, roi.height as i32),
+            Rect::new(
+                roi.x as i32,
+                roi.y as i32,
+                roi.width as i32,
+                roi.height as i32,
+            ),
             colour(ROI),
             1,
             imgproc::LINE_8,
@@ -83,8 +94,16 @@ pub(super) fn annotated_jpeg(
             LedColour::Red => RED,
             LedColour::Green => GREEN,
         };
-        imgproc::circle(&mut mat, at(b.x, b.y), radius(b.area), colour(c), 2, imgproc::LINE_AA, 0)
-            .map_err(cv)?;
+        imgproc::circle(
+            &mut mat,
+            at(b.x, b.y),
+            radius(b.area),
+            colour(c),
+            2,
+            imgproc::LINE_AA,
+            0,
+        )
+        .map_err(cv)?;
     }
     for r in &blobs.rejected {
         let b = &r.blob;
@@ -121,7 +140,8 @@ pub(super) fn annotated_jpeg(
 }
 
 fn mask_mat(mask: &Mask) -> Result<Mat, String> {
-    let flat = Mat::new_rows_cols_with_data(mask.height as i32, mask.width as i32, &mask.data).map_err(cv)?;
+    let flat = Mat::new_rows_cols_with_data(mask.height as i32, mask.width as i32, &mask.data)
+        .map_err(cv)?;
     let mat = flat.try_clone().map_err(cv)?;
     debug_assert_eq!(mat.typ(), CV_8UC1);
     Ok(mat)
@@ -133,12 +153,25 @@ pub(super) fn fill_shapes(mask: &mut Mask, shapes: &[MaskShape]) -> Result<(), S
     let mut polygons = Vector::<Vector<Point>>::new();
     for shape in shapes {
         let corners: Vec<[f64; 2]> = match shape {
-            MaskShape::Rectangle { x, y, width, height } => {
-                vec![[*x, *y], [x + width, *y], [x + width, y + height], [*x, y + height]]
+            MaskShape::Rectangle {
+                x,
+                y,
+                width,
+                height,
+            } => {
+                vec![
+                    [*x, *y],
+                    [x + width, *y],
+                    [x + width, y + height],
+                    [*x, y + height],
+                ]
             }
             MaskShape::Polygon { points } if points.len() >= 3 => points.clone(),
             MaskShape::Polygon { points } => {
-                return Err(format!("a mask polygon needs three corners or more, not {}", points.len()))
+                return Err(format!(
+                    "a mask polygon needs three corners or more, not {}",
+                    points.len()
+                ))
             }
         };
         if corners.iter().flatten().any(|v| !v.is_finite()) {
@@ -154,8 +187,15 @@ pub(super) fn fill_shapes(mask: &mut Mask, shapes: &[MaskShape]) -> Result<(), S
     if polygons.is_empty() {
         return Ok(());
     }
-    imgproc::fill_poly(&mut mat, &polygons, Scalar::all(0.0), imgproc::LINE_8, 0, Point::new(0, 0))
-        .map_err(cv)?;
+    imgproc::fill_poly(
+        &mut mat,
+        &polygons,
+        Scalar::all(0.0),
+        imgproc::LINE_8,
+        0,
+        Point::new(0, 0),
+    )
+    .map_err(cv)?;
     mask.data.copy_from_slice(mat.data_bytes().map_err(cv)?);
     Ok(())
 }
@@ -163,11 +203,16 @@ pub(super) fn fill_shapes(mask: &mut Mask, shapes: &[MaskShape]) -> Result<(), S
 /// Writes `mask` as a PNG: black where ignored, white where looked at.
 pub(super) fn write_mask_png(mask: &Mask, path: &Path) -> Result<(), String> {
     let binary = Mask {
-        data: mask.data.iter().map(|&v| if v == 0 { 0 } else { 255 }).collect(),
+        data: mask
+            .data
+            .iter()
+            .map(|&v| if v == 0 { 0 } else { 255 })
+            .collect(),
         ..*mask
     };
     let mat = mask_mat(&binary)?;
-    let written = imgcodecs::imwrite(path.to_str().unwrap_or_default(), &mat, &Vector::new()).map_err(cv)?;
+    let written =
+        imgcodecs::imwrite(path.to_str().unwrap_or_default(), &mat, &Vector::new()).map_err(cv)?;
     if !written {
         return Err("OpenCV cannot write PNG there".into());
     }

@@ -164,7 +164,11 @@ impl FrameBlobs {
             red: count(tracker::LedColour::Red),
             green: count(tracker::LedColour::Green),
             accepted: blobs.accepted.iter().map(|b| view(b, None)).collect(),
-            rejected: blobs.rejected.iter().map(|r| view(&r.blob, Some(r.reason))).collect(),
+            rejected: blobs
+                .rejected
+                .iter()
+                .map(|r| view(&r.blob, Some(r.reason)))
+                .collect(),
             settings,
         }
     }
@@ -192,13 +196,16 @@ pub struct SetupSession {
 
 impl SetupSession {
     /// Reads the manifest at `path` and opens every camera's input (no
-    /// calibration is needed: the page works in image pixels).
+    /// calibration is needed: the page works in image pixels). A SwisTrack
+    /// instance (`swistrack://`) is left off the page and its entry left
+    /// as it is: it detects its own LEDs, set up in SwisTrack.
     pub fn open(path: &Path) -> Result<Self, SetupError> {
         let manifest = CaptureManifest::read(path)?;
         let base = path.parent().unwrap_or(Path::new(""));
         let cameras = manifest
             .camera
             .iter()
+            .filter(|c| lab::swistrack_address(&c.input).is_none())
             .map(|c| SetupCamera::open(c, base))
             .collect::<Result<Vec<_>, _>>()?;
         Ok(SetupSession {
@@ -261,13 +268,22 @@ impl SetupSession {
 
     /// Sets camera `index`'s detector settings (not saved until
     /// [`SetupSession::save`]).
-    pub fn set_settings(&mut self, index: usize, settings: DetectorSettings) -> Result<(), SetupError> {
+    pub fn set_settings(
+        &mut self,
+        index: usize,
+        settings: DetectorSettings,
+    ) -> Result<(), SetupError> {
         self.camera(index)?.set_settings(settings)
     }
 
     /// Paints `shapes` on camera `index`'s mask as ignored pixels;
     /// `clear` first looks at every pixel again.
-    pub fn paint_mask(&mut self, index: usize, clear: bool, shapes: &[MaskShape]) -> Result<(), SetupError> {
+    pub fn paint_mask(
+        &mut self,
+        index: usize,
+        clear: bool,
+        shapes: &[MaskShape],
+    ) -> Result<(), SetupError> {
         self.camera(index)?.paint_mask(clear, shapes)
     }
 
@@ -278,11 +294,18 @@ impl SetupSession {
     /// overwritten). The manifest is written from its fields: its comments
     /// are lost.
     pub fn save(&mut self) -> Result<Saved, SetupError> {
-        let base = self.manifest_path.parent().unwrap_or(Path::new("")).to_path_buf();
+        let base = self
+            .manifest_path
+            .parent()
+            .unwrap_or(Path::new(""))
+            .to_path_buf();
         let mut manifest = self.manifest.clone();
         let mut masks = Vec::new();
         let mut mask_backups = Vec::new();
-        for (entry, camera) in manifest.camera.iter_mut().zip(&mut self.cameras) {
+        for entry in manifest.camera.iter_mut() {
+            let Some(camera) = self.cameras.iter_mut().find(|c| c.name == entry.name) else {
+                continue; // a SwisTrack instance: not the page's
+            };
             let d = &camera.detector;
             entry.threshold = Some(d.threshold as f64);
             entry.min_area_px = Some(d.min_area);

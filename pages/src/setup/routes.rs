@@ -30,14 +30,27 @@ type Shared = Arc<Mutex<SetupSession>>;
 pub fn setup_router(session: SetupSession) -> Router {
     let state: Shared = Arc::new(Mutex::new(session));
     Router::new()
-        .route("/", get(|| async { Html(include_str!("assets/index.html")) }))
+        .route(
+            "/",
+            get(|| async { Html(include_str!("assets/index.html")) }),
+        )
         .route(
             "/setup.js",
-            get(|| async { ([(header::CONTENT_TYPE, "text/javascript")], include_str!("assets/setup.js")) }),
+            get(|| async {
+                (
+                    [(header::CONTENT_TYPE, "text/javascript")],
+                    include_str!("assets/setup.js"),
+                )
+            }),
         )
         .route(
             "/setup.css",
-            get(|| async { ([(header::CONTENT_TYPE, "text/css")], include_str!("assets/setup.css")) }),
+            get(|| async {
+                (
+                    [(header::CONTENT_TYPE, "text/css")],
+                    include_str!("assets/setup.css"),
+                )
+            }),
         )
         .route("/api/session", get(session_summary))
         .route("/api/cameras/{index}/blobs", get(blobs))

@@ -162,7 +162,8 @@ pub fn run(args: TrackArgs, out: &Output) -> anyhow::Result<ExitCode> {
             .iter()
             .map(|c| LiveCamera {
                 name: c.name.clone(),
-                size: Some(c.size),
+                // A SwisTrack instance in world positions has no images.
+                size: Some(c.size).filter(|&(w, h)| w > 0 && h > 0),
             })
             .collect(),
     })?;
