@@ -6,7 +6,7 @@
 //! (`--view-hold`) so that the page read is the whole run's, then Ctrl-C
 //! ends the wait.
 
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 
@@ -105,28 +105,6 @@ fn screenshot_of(browser: &str, url: &str, dir: &Path) -> Mat {
     image
 }
 
-/// `GET path` of the page's server: status line and body.
-fn get(url: &str, path: &str) -> (String, Vec<u8>) {
-    let address = url
-        .trim_start_matches("http://")
-        .trim_end_matches('/')
-        .to_string();
-    let mut stream = std::net::TcpStream::connect(address).unwrap();
-    write!(
-        stream,
-        "GET {path} HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n"
-    )
-    .unwrap();
-    let mut reply = Vec::new();
-    stream.read_to_end(&mut reply).unwrap();
-    let split = reply
-        .windows(4)
-        .position(|w| w == b"\r\n\r\n")
-        .expect("a header");
-    let head = String::from_utf8_lossy(&reply[..split]).into_owned();
-    (head, reply[split + 4..].to_vec())
-}
-
 /// `(r, g, b)` of an element's inline `background: rgb(R, G, B)`.
 fn rgb_after(dom: &str, marker: &str) -> (u8, u8, u8) {
     let rest = &dom[dom.find(marker).unwrap_or_else(|| panic!("no {marker}"))..];
@@ -219,7 +197,7 @@ fn tracking_shows_the_robots_on_the_arena_and_each_cameras_thumbnail() {
     let (url, _) = url_and_run_end(&mut lines);
 
     // The page's thumbnails are JPEGs of the cameras' frames.
-    let (head, body) = get(&url, "/camera/0");
+    let (_, head, body) = common::http::request(&url, "GET", "/camera/0", "");
     assert!(head.starts_with("HTTP/1.1 200"), "{head}");
     assert!(head.to_ascii_lowercase().contains("image/jpeg"), "{head}");
     let thumbnail =

@@ -90,18 +90,10 @@ fn installed(tool: &str, package: &str) -> bool {
 }
 
 fn chromium() -> Option<&'static str> {
-    ["chromium", "chromium-browser", "google-chrome"]
-        .into_iter()
-        .find(|name| {
-            Command::new("sh")
-                .args(["-c", &format!("command -v {name}")])
-                .output()
-                .is_ok_and(|o| o.status.success())
-        })
-        .or_else(|| {
-            installed("chromium", "chromium");
-            None
-        })
+    common::chromium::find_chromium().or_else(|| {
+        installed("chromium", "chromium");
+        None
+    })
 }
 
 /// Measures, once the page has loaded, the page's width, how wide its

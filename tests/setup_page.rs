@@ -7,8 +7,8 @@
 //! The blobs the page reports are checked against the detector run here
 //! on the same frame read through OpenCV.
 
-use std::io::{BufRead, BufReader, Read, Write};
-use std::net::{SocketAddr, TcpStream};
+use std::io::{BufRead, BufReader};
+use std::net::SocketAddr;
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 
@@ -27,41 +27,9 @@ const FRAME: u64 = 2;
 
 /// One HTTP/1.1 request: the status and the body.
 fn http(address: SocketAddr, method: &str, path: &str, body: Option<&Value>) -> (u16, Vec<u8>) {
-    let mut stream = TcpStream::connect(address).expect("the setup page listens");
     let body = body.map(|b| b.to_string()).unwrap_or_default();
-    write!(
-        stream,
-        "{method} {path} HTTP/1.1\r\nHost: {address}\r\nConnection: close\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
-        body.len()
-    )
-    .unwrap();
-    let mut reply = Vec::new();
-    stream.read_to_end(&mut reply).unwrap();
-    let split = reply
-        .windows(4)
-        .position(|w| w == b"\r\n\r\n")
-        .expect("an HTTP reply");
-    let head = String::from_utf8_lossy(&reply[..split]).to_lowercase();
-    let status: u16 = head.split_whitespace().nth(1).unwrap().parse().unwrap();
-    let mut content = reply[split + 4..].to_vec();
-    if head.contains("transfer-encoding: chunked") {
-        content = dechunk(&content);
-    }
+    let (status, _, content) = common::http::request(&address.to_string(), method, path, &body);
     (status, content)
-}
-
-fn dechunk(mut data: &[u8]) -> Vec<u8> {
-    let mut out = Vec::new();
-    loop {
-        let line = data.windows(2).position(|w| w == b"\r\n").unwrap();
-        let size =
-            usize::from_str_radix(std::str::from_utf8(&data[..line]).unwrap().trim(), 16).unwrap();
-        if size == 0 {
-            return out;
-        }
-        out.extend_from_slice(&data[line + 2..line + 2 + size]);
-        data = &data[line + 2 + size + 2..];
-    }
 }
 
 fn json_of(address: SocketAddr, method: &str, path: &str, body: Option<&Value>) -> Value {
@@ -164,17 +132,6 @@ fn same_blobs(page: &Value, here: &[Blob]) {
     }
 }
 
-fn chromium() -> Option<&'static str> {
-    ["chromium", "chromium-browser", "google-chrome"]
-        .into_iter()
-        .find(|name| {
-            Command::new("sh")
-                .args(["-c", &format!("command -v {name}")])
-                .output()
-                .is_ok_and(|o| o.status.success())
-        })
-}
-
 /// The page at `url` in headless Chromium: its DOM after its script ran
 /// (or, with `screenshot`, a PNG of it).
 fn chromium_page(browser: &str, url: &str, screenshot: Option<&Path>) -> String {
@@ -275,7 +232,7 @@ fn the_setup_page_shows_the_blobs_changes_them_and_saves_the_manifest() {
     assert_eq!(status, 200);
     assert_eq!(&before_jpeg[..2], &[0xff, 0xd8], "a JPEG");
 
-    let browser = chromium();
+    let browser = common::chromium::find_chromium();
     let page = format!("http://{address}/?frame={FRAME}");
     match browser {
         Some(browser) => {

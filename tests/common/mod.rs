@@ -8,6 +8,7 @@ use std::process::{Child, Command, Output};
 use serde_json::Value;
 
 pub mod chromium;
+pub mod http;
 
 /// Runs `plumelab ARGS` to completion.
 pub fn plumelab(args: &[&str]) -> Output {

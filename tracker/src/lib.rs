@@ -74,8 +74,10 @@
 
 mod accuracy;
 mod annotate;
+mod camera_frame;
 mod decode;
 mod detect;
+mod expected_accuracy;
 mod identity;
 mod image;
 mod input;
@@ -91,11 +93,13 @@ mod world;
 
 pub use accuracy::{read_video_truth, tracking_accuracy, TrackingAccuracy, TruePose, TruthError};
 pub use annotate::Annotator;
+pub use camera_frame::CameraFrame;
 pub use decode::DecodeOptions;
 pub use detect::{
     detect_blobs, explain_blobs, Blob, DetectorConfig, ExplainedBlobs, LedColour, RejectedBlob,
     Rejection,
 };
+pub use expected_accuracy::{expected_sd_m, CENTRE_SD_M, CORNER_SD_M};
 pub use identity::{IdentityConfig, IdentityTracker, TrackedRobot};
 pub use image::{BgrImage, ImageSizeError, Mask, Roi};
 pub use input::{FrameSource, InputError};
@@ -117,7 +121,6 @@ pub use record::{
 pub use reflections::{StaticBlobConfig, StaticBlobs};
 pub use swistrack_camera::{SwisTrackError, SWISTRACK_WORLD_SD_M};
 pub use tracking::{
-    camera_detector, CameraFrame, CameraState, FrameOutput, PulsedImage, TrackError, Tracker,
-    TrackingOptions,
+    camera_detector, CameraState, FrameOutput, PulsedImage, TrackError, Tracker, TrackingOptions,
 };
-pub use world::{expected_sd_m, particles_in_world, Particle, CENTRE_SD_M, CORNER_SD_M};
+pub use world::{particles_in_world, Particle};

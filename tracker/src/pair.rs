@@ -17,7 +17,7 @@ use calib::tsai::TsaiCamera;
 use datasets::optimal_assignment;
 
 use crate::detect::{Blob, LedColour};
-use crate::world::expected_sd_m;
+use crate::expected_accuracy::expected_sd_m;
 
 /// A red and a green blob taken as one robot's marker.
 #[derive(Debug, Clone, Copy, PartialEq)]

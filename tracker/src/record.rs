@@ -876,9 +876,9 @@ pub fn record_tracking(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::camera_frame::CameraFrame;
     use crate::identity::TrackedRobot;
     use crate::merge::Detection;
-    use crate::tracking::CameraFrame;
     use crate::world::Particle;
 
     /// Frame `n` of two cameras with robot 7 seen by the first; `dropped`

@@ -19,10 +19,11 @@ use calib::tsai::TsaiCamera;
 use datasets::import::{NmeaLayout, NmeaParticle, NmeaStep, NmeaStepReader};
 use lab::{SwisTrackFrames, SwisTrackInput, SwisTrackPositions, DEFAULT_STALL_FRAMES};
 
+use crate::camera_frame::CameraFrame;
 use crate::detect::{Blob, LedColour};
+use crate::expected_accuracy::{CENTRE_SD_M, CORNER_SD_M};
 use crate::pair::LedPair;
-use crate::tracking::CameraFrame;
-use crate::world::{particles_in_world, Particle, CENTRE_SD_M, CORNER_SD_M};
+use crate::world::{particles_in_world, Particle};
 
 /// The expected accuracy of a SwisTrack instance's world position,
 /// metres: the instance says nothing of where in its image it saw the

@@ -14,13 +14,14 @@ use std::time::{Duration, Instant};
 use calib::tsai::TsaiCamera;
 use lab::{CaptureCamera, CaptureManifest, CaptureManifestError, SwisTrackPositions};
 
+use crate::camera_frame::CameraFrame;
 use crate::decode::DecodeOptions;
 use crate::detect::{detect_blobs, DetectorConfig};
 use crate::identity::{IdentityConfig, IdentityTracker, TrackedRobot};
 use crate::image::{BgrImage, Mask, Roi};
 use crate::input::{FrameSource, InputError};
 use crate::merge::{merge_cameras, Detection};
-use crate::pair::{pair_leds, pair_leds_known, LedPair, PairingPrior};
+use crate::pair::{pair_leds, pair_leds_known, PairingPrior};
 use crate::pulse::{CameraPulses, PairedPulse, PulseError, PulsePairing};
 use crate::reflections::{StaticBlobConfig, StaticBlobs};
 use crate::swistrack_camera::{SwisTrackCamera, SwisTrackError};
@@ -135,25 +136,6 @@ pub struct CameraState {
     floor_blobs: StaticBlobs,
     /// Why it was dropped, if it was.
     pub dropped: Option<String>,
-}
-
-/// One camera's part of a frame.
-#[derive(Debug, Clone, Default)]
-pub struct CameraFrame {
-    /// Its LED pairs on the floor (image coordinates), in the order of
-    /// `particles`.
-    pub pairs: Vec<LedPair>,
-    /// Every LED pair, before any calibration (what `--image-only` writes).
-    pub image_pairs: Vec<LedPair>,
-    /// Their world particles, in the same order.
-    pub particles: Vec<Particle>,
-    /// Time to decode the frame.
-    pub decode: Duration,
-    /// Time to detect, pair and map.
-    pub detect: Duration,
-    /// The frame itself (packed BGR), kept when the session keeps images
-    /// (for annotated video).
-    pub image: Option<Vec<u8>>,
 }
 
 /// Everything one frame (one trigger pulse) gave.

@@ -11,6 +11,7 @@ use tracker::{
     Roi,
 };
 
+use super::draw::MaskShape;
 use super::SetupError;
 
 /// The detector settings a page edits (the manifest's per-camera fields).
@@ -74,28 +75,6 @@ impl DetectorSettings {
         }
         Ok(())
     }
-}
-
-/// A shape painted on a camera's mask, image pixels.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum MaskShape {
-    /// A rectangle: left, top, width, height.
-    Rectangle {
-        /// Left column.
-        x: f64,
-        /// Top row.
-        y: f64,
-        /// Columns.
-        width: f64,
-        /// Rows.
-        height: f64,
-    },
-    /// A closed polygon through these points (x, y).
-    Polygon {
-        /// Its corners, at least three.
-        points: Vec<[f64; 2]>,
-    },
 }
 
 /// A camera's frame on show: its number and its pixels, packed BGR.
@@ -180,12 +159,15 @@ impl SetupCamera {
         Ok(())
     }
 
-    /// Puts frame `frame` of a recording on show (a device: its next
-    /// frame, whatever is asked) and returns its number. Forward by reading
-    /// on; back by opening the input again and reading up to it, so that
-    /// the frame is exactly the one the tracker reads as number `frame`.
+    /// Puts frame `frame` of a recording on show (a device: the frame on
+    /// show when that one is asked again, so that the page's blobs and its
+    /// image are of one frame; else its next frame) and returns its number.
+    /// Forward by reading on; back by opening the input again and reading
+    /// up to it, so that the frame is exactly the one the tracker reads as
+    /// number `frame`.
     pub(super) fn show(&mut self, frame: u64) -> Result<u64, SetupError> {
-        let wanted = if self.live {
+        let on_show = self.shown.as_ref().map(|s| s.frame);
+        let wanted = if self.live && on_show != Some(frame) {
             self.source.frames_read()
         } else {
             frame

@@ -12,7 +12,29 @@ use opencv::prelude::*;
 
 use tracker::{BgrImage, DetectorConfig, ExplainedBlobs, LedColour, Mask, Rejection};
 
-use super::camera::MaskShape;
+use serde::{Deserialize, Serialize};
+
+/// A shape painted on a camera's mask, image pixels.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum MaskShape {
+    /// A rectangle: left, top, width, height.
+    Rectangle {
+        /// Left column.
+        x: f64,
+        /// Top row.
+        y: f64,
+        /// Columns.
+        width: f64,
+        /// Rows.
+        height: f64,
+    },
+    /// A closed polygon through these points (x, y).
+    Polygon {
+        /// Its corners, at least three.
+        points: Vec<[f64; 2]>,
+    },
+}
 
 /// JPEG quality of the frames sent to the page.
 const JPEG_QUALITY: i32 = 85;

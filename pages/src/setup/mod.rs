@@ -21,7 +21,8 @@ use lab::{back_up, CaptureManifest, CaptureManifestError};
 use serde::Serialize;
 use tracker::{ExplainedBlobs, InputError, TrackError};
 
-pub use camera::{DetectorSettings, MaskShape};
+pub use camera::DetectorSettings;
+pub use draw::MaskShape;
 pub use routes::setup_router;
 
 use camera::SetupCamera;
