@@ -27,6 +27,20 @@ fn chromium() -> Option<&'static str> {
     found
 }
 
+/// The page at `url` once its script has drawn `drawn`: headless
+/// Chromium's virtual time can run out before the page's first fetch
+/// returns on a loaded machine, so up to three reads; the last is returned
+/// whatever it shows, for the assertions to judge.
+fn page_once_drawn(url: &str, drawn: &str) -> (String, Vec<String>) {
+    for _ in 0..2 {
+        let (dom, console) = open_url_in_chromium(url);
+        if dom.contains(drawn) {
+            return (dom, console);
+        }
+    }
+    open_url_in_chromium(url)
+}
+
 /// `plumelab ARGS --view 127.0.0.1:0 --view-hold 600 --json` started,
 /// its stderr read line by line.
 fn spawn_viewed(args: &[&str]) -> (Child, impl Iterator<Item = String>) {
@@ -256,7 +270,7 @@ fn an_experiment_run_shows_the_devices_and_the_robots_odor_trace() {
     let (child, mut lines) =
         spawn_viewed(&["experiment", "run", "--config", s(&config), "--simulate"]);
     let (url, _) = url_and_run_end(&mut lines);
-    let (dom, console) = open_url_in_chromium(&url);
+    let (dom, console) = page_once_drawn(&url, "id=\"pump\" data-running=");
     assert!(console.is_empty(), "console: {console:?}");
     // The devices after the run: the pump left as configured (stopped),
     // the trigger disabled after its pulses.
